@@ -1,0 +1,1 @@
+htmsph_add_bench(bench_links SOURCES bench_links.cpp LIBS htmsph_links)

@@ -1,0 +1,57 @@
+# Revision stamped into one generated source, so that a new commit rebuilds one file.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  OUTPUT_VARIABLE HTMSPH_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT HTMSPH_GIT_REVISION)
+  set(HTMSPH_GIT_REVISION "unknown")
+endif()
+configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
+# The core is a few small libraries, so that a change rebuilds and relinks little:
+#   state  particle arrays and region table
+#   links  CSR links, neighbour search, reference kernel data (on kernels)
+#   scene  units, the scene model and parser, geometry and discretisation
+#   graph  the step graph on oneTBB flow graph
+add_library(htmsph_state STATIC
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  state/particles.cpp
+)
+target_link_libraries(htmsph_state PUBLIC htmsph_warnings)
+
+add_library(htmsph_links STATIC
+  links/build_links.cpp
+)
+target_link_libraries(htmsph_links PUBLIC htmsph_kernels PRIVATE TBB::tbb)
+
+add_library(htmsph_scene STATIC
+  units.cpp
+  scene/names.cpp
+  scene/parse.cpp
+  geometry/domain.cpp
+)
+target_link_libraries(htmsph_scene PUBLIC htmsph_state PRIVATE tomlplusplus::tomlplusplus)
+
+add_library(htmsph_graph STATIC
+  graph/step_graph.cpp
+)
+target_link_libraries(htmsph_graph PUBLIC htmsph_warnings TBB::tbb)
+
+add_library(htmsph_core INTERFACE)
+target_link_libraries(htmsph_core INTERFACE htmsph_state htmsph_links htmsph_scene htmsph_graph htmsph_kernels)
+
+# io: the HDF5 result file, XDMF, monitor CSVs.
+add_library(htmsph_io STATIC
+  io/result_writer.cpp
+  io/result_reader.cpp
+)
+target_link_libraries(htmsph_io PUBLIC htmsph_state PRIVATE HDF5::HDF5)
+
+# sim: stages, the time loop, frames and monitors; what the command line and embedders call.
+add_library(htmsph_sim STATIC
+  sim/assemble.cpp
+  sim/output.cpp
+  sim/progress.cpp
+  sim/simulation.cpp
+  sim/time_step.cpp
+)
+target_link_libraries(htmsph_sim PUBLIC htmsph_core htmsph_io)

@@ -1,0 +1,34 @@
+#pragma once
+// The domain: a rectangle minus holes (circles, arch-topped roadways), its discretisation
+// on a lattice, and the regions particles belong to.
+#include <cstddef>
+#include <vector>
+
+#include "engine/scene/scene.hpp"
+#include "engine/state/particles.hpp"
+
+namespace htmsph {
+
+/// True when p lies strictly inside the hole's outline.
+bool inside_hole(const Hole& hole, const Vec2& p);
+/// Distance from p (outside the hole) to the hole's outline (m); 0 inside.
+double distance_to_hole(const Hole& hole, const Vec2& p);
+/// True when p lies in the domain rectangle (closed).
+bool inside_rectangle(const Domain& domain, const Vec2& p);
+/// True when p is in the rectangle and outside every hole open from the start.
+bool inside_material(const Domain& domain, const Vec2& p);
+
+/// Lattice points of the rectangle (square: cell centres at dx/2 from the edges;
+/// hexagonal: rows dx*sqrt(3)/2 apart, every other row shifted by dx/2), minus the holes
+/// open from the start. Particles of holes excavated later are kept.
+std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& disc);
+/// The number of particles lattice_points() would give, without storing them.
+std::size_t count_lattice_points(const Domain& domain, const Discretisation& disc);
+
+/// Particles of a scene: positions, volumes (lattice cell area x thickness), masses from
+/// the material density, material ids and group bitmasks. Fills `groups` with the
+/// built-in regions ("all", "left", "right", "bottom", "top", "wall:H", "hole:H") and the
+/// scene's [[region]]s.
+Particles discretise(const Scene& scene, GroupTable& groups);
+
+}  // namespace htmsph

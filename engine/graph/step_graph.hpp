@@ -1,0 +1,78 @@
+#pragma once
+// The step as a oneTBB flow graph, assembled from kernel nodes that declare the fields
+// they read and write. compile() checks the declarations and derives the edges:
+//   - a node that reads a field runs after the earlier node that writes it (read after write);
+//   - a node that writes a field runs after the earlier nodes that read it (write after read);
+//   - two nodes writing the same field are rejected, unless the later one also reads it
+//     (an update, ordered after the first); a blind second write would make the result
+//     depend on the order the nodes happen to run in.
+// "Earlier" is the order of add(): the assembly (engine/sim/assemble.cpp) is the one place
+// that states it. Nodes with no path between them may run concurrently.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/state/fields.hpp"
+
+namespace htmsph {
+
+/// What a node sees of the step it runs in.
+struct StepContext {
+  std::int64_t step = 0;  // the step being taken (0-based, over the whole run)
+  double time = 0;        // simulated time at the start of the step (s)
+  double dt = 0;          // the step (s)
+};
+
+struct KernelNode {
+  std::string name;
+  std::vector<Field> reads;
+  std::vector<Field> writes;
+  std::int64_t every = 1;  // runs on steps with step % every == 0 (subcycling)
+  std::function<void(const StepContext&)> run;
+};
+
+/// A graph that cannot be assembled (conflicting declarations).
+class GraphError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+class StepGraph {
+ public:
+  StepGraph();
+  ~StepGraph();
+  StepGraph(const StepGraph&) = delete;
+  StepGraph& operator=(const StepGraph&) = delete;
+
+  /// Add a node; only before compile().
+  void add(KernelNode node);
+  /// Check the declarations, derive and reduce the edges, build the tbb::flow nodes once.
+  void compile();
+  /// Fire the graph for one step and wait for it; rethrows the first exception of a node.
+  void run(const StepContext& context);
+
+  [[nodiscard]] const std::vector<KernelNode>& nodes() const { return nodes_; }
+  /// Edges (from, to) as node indices, transitively reduced; valid after compile().
+  [[nodiscard]] const std::vector<std::pair<std::size_t, std::size_t>>& edges() const {
+    return edges_;
+  }
+  /// Fields written by some node.
+  [[nodiscard]] FieldSet written() const;
+  /// The graph in Graphviz DOT: nodes with their reads/writes, edges labelled with the
+  /// fields that order them.
+  [[nodiscard]] std::string dot(const std::string& title = "step") const;
+
+ private:
+  struct Flow;
+  std::vector<KernelNode> nodes_;
+  std::vector<std::pair<std::size_t, std::size_t>> edges_;
+  std::vector<std::vector<Field>> edge_fields_;
+  std::unique_ptr<Flow> flow_;
+  StepContext context_{};
+};
+
+}  // namespace htmsph

@@ -1,0 +1,55 @@
+#pragma once
+// Virtual links in CSR form, built once in the reference configuration.
+// Link k runs from particle i (the row, offsets[i] <= k < offsets[i+1]) to neighbour[k];
+// both directions are stored, twin[k] is the link j -> i, so every kernel is a gather.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "engine/scene/scene.hpp"
+#include "kernels/sph_kernel.hpp"
+
+namespace htmsph {
+
+struct Links {
+  std::vector<std::uint32_t> offsets;    // n + 1
+  std::vector<std::uint32_t> neighbour;  // per link: j
+  std::vector<std::uint32_t> twin;       // per link: the link j -> i
+  std::vector<double> W;                 // W(|X_j - X_i|, h), reference (1/m^2)
+  std::vector<double> dWx, dWy;          // grad_i W_ij in the reference configuration,
+                                         // corrected where the correction is on (1/m^3)
+  std::vector<std::uint8_t> intact;      // f_k (Eq. 29): 1 intact, 0 broken
+  // per particle: the gradient-correction matrix B_i (identity when off)
+  std::vector<double> Bxx, Bxy, Byx, Byy;
+  // particles whose correction matrix was singular (isolated, collinear neighbours):
+  // they keep B_i = I and their raw gradients
+  std::size_t singular_corrections = 0;
+
+  [[nodiscard]] std::size_t particles() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+  [[nodiscard]] std::size_t size() const { return neighbour.size(); }
+  [[nodiscard]] std::size_t bytes() const;
+};
+
+struct LinkOptions {
+  SphKernel kernel;                  // kind and support radius
+  bool gradient_correction = true;
+  std::span<const Flaw> flaws;       // no link crosses one of these segments
+};
+
+/// Cell-list neighbour search (O(n)), CSR by count, exclusive scan and fill, neighbours of
+/// each particle in ascending index order; twins; reference kernel values and gradients;
+/// the correction matrices. Links join the pairs with 0 < |X_j - X_i| < delta (strict;
+/// coincident particles are not linked) whose segment crosses or touches no flaw.
+/// `area` is the particle volume per unit thickness V (m^2). The result is the same for
+/// any thread count. Throws std::invalid_argument on mismatched lengths, a support
+/// radius <= 0 or a non-finite position; std::length_error beyond 32-bit indices.
+Links build_links(std::span<const double> X, std::span<const double> Y,
+                  std::span<const double> area, const LinkOptions& options);
+
+/// True when the closed segments [a,b] and [c,d] share a point: a proper crossing, an
+/// endpoint of one on the other, or a collinear overlap. Exact orientation signs, so a
+/// touching case is decided the same way for the same argument order.
+bool segments_cross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d);
+
+}  // namespace htmsph

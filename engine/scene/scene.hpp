@@ -1,0 +1,258 @@
+#pragma once
+// The typed scene model: everything one scene file (scenarios/*.toml) asks for.
+// Values are SI; temperatures in degC; angles in rad. The format is documented key by
+// key in docs/SCENE_FORMAT.md; the parser (scene/parse.cpp) is its only producer.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace htmsph {
+
+using Vec2 = std::array<double, 2>;
+
+/// Where a value came from: file and 1-based line (line 0: the command line, --set).
+struct SourceRef {
+  std::string file;
+  int line = 0;
+};
+
+// ---------------------------------------------------------------- [domain]
+enum class HoleShape { circle, roadway };
+
+/// A hole cut from the domain rectangle. Circle: centre + radius. Roadway: a rectangle
+/// of `width` x `wall_height` standing on its floor centre `centre`, topped by a circular
+/// arch of `arch_radius` through the two wall tops (a semicircle when arch_radius = width/2).
+struct Hole {
+  std::string name;
+  HoleShape shape = HoleShape::circle;
+  Vec2 centre{0, 0};
+  double radius = 0;                                      // circle (m)
+  double width = 0, wall_height = 0, arch_radius = 0;     // roadway (m)
+  std::string excavate_at;  // derived from [[stage]] excavate: the stage that opens the hole
+                            // (empty: open from the start)
+  SourceRef where;
+};
+
+struct Domain {
+  Vec2 origin{0, 0};  // lower-left corner (m)
+  double width = 0, height = 0;  // (m)
+  std::vector<Hole> holes;
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [discretisation]
+enum class Lattice { square, hexagonal };
+enum class KernelKind { cubic_spline, wendland_c2 };
+enum class Precision { float64, float32 };
+
+struct Discretisation {
+  double spacing = 0;          // dx (m)
+  Lattice lattice = Lattice::square;
+  KernelKind kernel = KernelKind::cubic_spline;
+  double support_radius = 0;   // delta (m); the scene gives it in metres or as a factor of dx
+  bool gradient_correction = true;
+  Precision precision = Precision::float64;
+  double thickness = 1.0;      // out-of-plane thickness for volumes and masses (m)
+  int boundary_layers = 1;     // particle layers that make up an outer boundary or hole wall
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [materials.NAME]
+/// Material properties a scene may give. A property missing from a material is absent
+/// (std::nullopt); the physics that needs it asks for it at load time.
+enum class Prop : int {
+  density,                   // kg/m^3 (skeleton/rock)
+  youngs_modulus,            // Pa
+  poisson_ratio,             // -
+  porosity,                  // -
+  biot_coefficient,          // -
+  thermal_expansion,         // 1/K, linear, skeleton
+  tensile_strength,          // Pa
+  cohesion,                  // Pa
+  friction_angle,            // rad
+  permeability,              // m^2 (intrinsic, storage domain)
+  hydraulic_conductivity,    // m/s (storage domain, at the reference temperature)
+  damaged_hydraulic_conductivity,  // m/s (damage domain)
+  thermal_conductivity,      // W/(m K) (skeleton)
+  specific_heat,             // J/(kg K) (skeleton)
+  thermal_diffusivity,       // m^2/s
+  water_density,             // kg/m^3
+  water_compressibility,     // 1/Pa
+  water_thermal_expansion,   // 1/K, volumetric
+  water_viscosity,           // Pa s (dynamic)
+  water_thermal_conductivity,  // W/(m K)
+  water_specific_heat,       // J/(kg K)
+  damage_lower,              // c1 of Eq. 1, -
+  damage_upper,              // c2 of Eq. 1, -
+  count
+};
+inline constexpr int prop_count = static_cast<int>(Prop::count);
+
+struct Material {
+  std::string name;
+  std::string region = "all";  // particles of this region get this material
+  std::array<std::optional<double>, prop_count> value{};
+  SourceRef where;
+
+  [[nodiscard]] const std::optional<double>& operator[](Prop p) const {
+    return value[static_cast<int>(p)];
+  }
+  std::optional<double>& operator[](Prop p) { return value[static_cast<int>(p)]; }
+};
+
+// ---------------------------------------------------------------- [physics]
+struct Physics {
+  bool mechanics = false;
+  bool fracture = false;
+  bool seepage = false;
+  bool heat = false;
+  Vec2 gravity{0, 0};  // m/s^2
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [[region]]
+enum class RegionShape { box, circle };
+
+/// A named region beside the built-in ones: "all", "left", "right", "bottom", "top"
+/// (outer boundary layers), "wall:HOLE" (the wall layer of a hole) and "hole:HOLE" (the
+/// particles inside a hole that is excavated at a stage).
+struct Region {
+  std::string name;
+  RegionShape shape = RegionShape::box;
+  Vec2 min{0, 0}, max{0, 0};  // box (m)
+  Vec2 centre{0, 0};          // circle (m)
+  double radius = 0;          // circle (m)
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [[boundary]]
+enum class BcField {
+  displacement_x,     // m
+  displacement_y,     // m
+  normal_displacement,  // m, along the outward normal of an outer boundary or hole wall (rollers: 0)
+  velocity_x,         // m/s
+  velocity_y,         // m/s
+  traction_x,         // Pa
+  traction_y,         // Pa
+  normal_pressure,    // Pa, compressive, on the outward normal
+  pore_pressure,      // Pa
+  head,               // m
+  temperature,        // degC
+  water_flux,         // m/s, outward positive
+  heat_flux,          // W/m^2, outward positive
+};
+
+struct Boundary {
+  std::string region;
+  BcField field = BcField::displacement_x;
+  double value = 0;
+  std::vector<std::string> stages;  // empty: every stage
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [[flaw]]
+/// A pre-existing flaw: a segment that no link crosses.
+struct Flaw {
+  Vec2 start{0, 0}, end{0, 0};  // (m)
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [heterogeneity]
+enum class WeibullParameter { mean, scale };
+enum class LinkStrengthRule { mean, minimum };
+
+struct Heterogeneity {
+  bool enabled = false;
+  double modulus = 0;                 // Weibull modulus m (homogeneity), > 0
+  WeibullParameter given = WeibullParameter::mean;  // the material's cohesion is the mean or the scale
+  bool tensile_strength = false;      // also draw the tensile strength
+  LinkStrengthRule link_rule = LinkStrengthRule::mean;
+  std::uint64_t seed = 0;
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [initial]
+struct Initial {
+  std::optional<double> vertical_stress;  // Pa, compressive magnitude (e.g. 21 MPa)
+  double lateral_coefficient = 1.0;       // K0 = sigma_h / sigma_v
+  std::optional<std::array<double, 3>> stress;  // xx, yy, xy (Pa, tension positive)
+  double pore_pressure = 0;               // Pa
+  double temperature = 20;                // degC
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [[stage]]
+enum class StageKind { geostatic, steady_flow, excavation, loading, transient };
+
+struct StopRule {
+  std::optional<double> residual;        // relative residual force
+  std::optional<double> kinetic_energy;  // relative kinetic energy
+};
+
+struct Stage {
+  std::string name;
+  StageKind kind = StageKind::loading;
+  std::int64_t steps = 0;              // maximum mechanical steps (0: run to `duration`)
+  std::optional<double> dt;            // s; absent: the stable step times `cfl`
+  std::optional<double> duration;      // simulated time (s)
+  double cfl = 0.5;
+  bool reduce_dt = false;              // a dt above the stable limit is reduced, not refused
+  StopRule stop;
+  bool zero_displacement = false;      // displacements set to zero at the end of the stage
+  std::vector<std::string> excavate;   // holes excavated at the start of this stage
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [[monitor]]
+enum class MonitorKind { point, line };
+
+struct Monitor {
+  std::string name;
+  MonitorKind kind = MonitorKind::point;
+  Vec2 point{0, 0};                   // point
+  Vec2 start{0, 0}, end{0, 0};        // line
+  int points = 2;                     // samples along a line
+  std::vector<std::string> quantities;  // names from monitor_quantity_names()
+  std::int64_t every = 1;             // steps between samples
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- [output]
+struct Output {
+  std::vector<std::string> fields;    // frame fields written (names from frame_field_names())
+  std::int64_t every = 100;           // steps between frames (the last step always writes)
+  bool xdmf = true;
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- the scene
+struct Scene {
+  std::string title;
+  std::uint64_t seed = 0;
+  Domain domain;
+  Discretisation discretisation;
+  std::vector<Material> materials;
+  Physics physics;
+  std::vector<Region> regions;
+  std::vector<Boundary> boundaries;
+  std::vector<Flaw> flaws;
+  Heterogeneity heterogeneity;
+  Initial initial;
+  std::vector<Stage> stages;
+  std::vector<Monitor> monitors;
+  Output output;
+
+  std::string source_path;              // the scene file as given
+  std::string source_text;              // its text, verbatim
+  std::vector<std::string> overrides;   // the --set key=value pairs, in order
+  std::string resolved_text;            // the scene after overrides, as TOML
+};
+
+/// Names accepted in [output] fields and their meaning; kept in one place for the parser,
+/// the writer and --help.
+const std::vector<std::string>& frame_field_names();    // u v sigma p T D vw kappa
+const std::vector<std::string>& monitor_quantity_names();  // ux uy vx vy sxx syy sxy szz p T D
+
+}  // namespace htmsph

@@ -1,0 +1,160 @@
+#include "engine/sim/simulation.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <optional>
+#include <ostream>
+#include <sstream>
+
+#include "engine/geometry/domain.hpp"
+#include "engine/io/result_file.hpp"
+#include "engine/sim/assemble.hpp"
+#include "engine/sim/output.hpp"
+#include "engine/sim/progress.hpp"
+#include "engine/sim/time_step.hpp"
+#include "engine/version.hpp"
+
+namespace htmsph {
+
+namespace {
+
+SphKernel sph_kernel_of(const Discretisation& d) {
+  return SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
+                                                       : KernelShape::cubic_spline,
+                   d.support_radius};
+}
+
+/// Initial values of the fields the scene holds.
+void set_initial_fields(const Scene& scene, Particles& p) {
+  if (!p.T.empty()) p.T.assign(p.n, scene.initial.temperature);
+  if (!p.p.empty()) p.p.assign(p.n, scene.initial.pore_pressure);
+}
+
+RunMeta meta_of(const Scene& scene, int threads) {
+  RunMeta m;
+  m.scene_path = scene.source_path;
+  m.scene_text = scene.source_text;
+  m.resolved_scene = scene.resolved_text;
+  m.overrides = scene.overrides;
+  m.version = version();
+  m.git_revision = git_revision();
+  m.seed = scene.seed;
+  m.threads = threads;
+  m.precision = scene.discretisation.precision == Precision::float32 ? "float" : "double";
+  return m;
+}
+
+}  // namespace
+
+Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(scene)) {
+  if (build_particles) {
+    state_.particles = discretise(scene_, state_.groups);
+    state_.particles.allocate(fields_needed(scene_.physics));
+    set_initial_fields(scene_, state_.particles);
+    std::vector<double> area(state_.particles.n);
+    for (std::size_t i = 0; i < area.size(); ++i) {
+      area[i] = state_.particles.volume[i] / scene_.discretisation.thickness;
+    }
+    LinkOptions opt{sph_kernel_of(scene_.discretisation),
+                    scene_.discretisation.gradient_correction,
+                    {scene_.flaws.data(), scene_.flaws.size()}};
+    state_.links = build_links(state_.particles.X, state_.particles.Y, area, opt);
+  }
+  assemble_step(graph_, state_, scene_);
+  graph_.compile();
+  notes_ = unscheduled_physics(scene_, graph_);
+}
+
+Simulation::~Simulation() = default;
+
+RunSummary Simulation::run(const RunOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const int threads =
+      options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+
+  // Plan every stage first, so that a refused time step stops the run before it writes.
+  std::vector<StagePlan> plans;
+  std::int64_t total_steps = 0;
+  for (std::size_t s = 0; s < scene_.stages.size(); ++s) {
+    plans.push_back(plan_stage(scene_, s));
+    total_steps += plans.back().steps;
+  }
+
+  std::ostringstream null_stream;
+  std::ostream& log = options.log ? *options.log : null_stream;
+  Progress progress(log, options.terminal && options.log != nullptr, total_steps);
+  {
+    std::ostringstream head;
+    head << "htmsph " << version() << " (" << git_revision() << "): " << state_.particles.n
+         << " particles, " << state_.links.size() << " links, " << threads << " thread"
+         << (threads == 1 ? "" : "s");
+    progress.note(head.str());
+    for (const auto& n : notes_) progress.note("note: " + n);
+  }
+
+  ResultWriter writer(options.out_dir, meta_of(scene_, threads), state_.particles, state_.groups);
+  std::vector<MonitorProbe> probes;
+  for (const Monitor& m : scene_.monitors) {
+    probes.push_back(resolve_monitor(m, state_.particles));
+    writer.add_monitor(probes.back().name, probes.back().columns);
+  }
+  auto write_frame = [&] {
+    const auto cols = frame_columns(state_.particles, scene_.output.fields);
+    writer.write_frame(state_.step, state_.time, cols);
+  };
+  std::vector<std::int64_t> last_sampled(probes.size(), -1);
+  // Sample the probes due at this step (or all not yet sampled at it, when `force`).
+  auto sample_monitors = [&](bool force) {
+    for (std::size_t m = 0; m < probes.size(); ++m) {
+      const bool due = force ? last_sampled[m] != state_.step : state_.step % probes[m].every == 0;
+      if (!due) continue;
+      writer.append_monitor(probes[m].name, state_.time, state_.step,
+                            sample(probes[m], state_.particles));
+      last_sampled[m] = state_.step;
+    }
+  };
+
+  write_frame();
+  sample_monitors(true);
+  std::int64_t last_frame_step = state_.step;
+
+  for (std::size_t s = 0; s < scene_.stages.size(); ++s) {
+    const Stage& stage = scene_.stages[s];
+    const StagePlan& plan = plans[s];
+    {
+      std::ostringstream o;
+      o << "stage " << s + 1 << "/" << scene_.stages.size() << " '" << stage.name << "': "
+        << plan.steps << " steps of " << plan.dt << " s (" << plan.governed_by << ")";
+      progress.note(o.str());
+    }
+    for (std::int64_t k = 0; k < plan.steps; ++k) {
+      const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
+      graph_.run(StepContext{state_.step, state_.time, dt});
+      if (state_.step % scene_.output.every == 0) {
+        write_frame();
+        last_frame_step = state_.step;
+      }
+      sample_monitors(false);
+      progress.update(stage.name, state_.step, state_.time);
+    }
+  }
+  if (last_frame_step != state_.step) write_frame();
+  sample_monitors(true);
+  progress.finish(state_.step, state_.time);
+
+  RunSummary summary;
+  summary.steps = state_.step;
+  summary.time = state_.time;
+  summary.frames = writer.frames();
+  writer.close();
+  summary.result = options.out_dir / "run.h5";
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return summary;
+}
+
+}  // namespace htmsph

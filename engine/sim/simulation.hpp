@@ -1,0 +1,58 @@
+#pragma once
+// A simulation built from a scene: particles, links and the step graph, run stage by stage
+// with frames and monitors written to a result directory. What the command line and
+// embedding programs call.
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/graph/step_graph.hpp"
+#include "engine/scene/scene.hpp"
+#include "engine/sim/sim_state.hpp"
+
+namespace htmsph {
+
+struct RunOptions {
+  std::filesystem::path out_dir = "out";
+  int threads = 0;               // 0: all cores
+  std::ostream* log = nullptr;   // progress and notes; nullptr: silent
+  bool terminal = false;         // progress line rewritten in place
+};
+
+struct RunSummary {
+  std::int64_t steps = 0;
+  double time = 0;               // s
+  std::int64_t frames = 0;
+  double wall_seconds = 0;
+  std::filesystem::path result;  // DIR/run.h5
+};
+
+class Simulation {
+ public:
+  /// Discretise the scene, build the links and the step graph. With `build_particles`
+  /// false only the graph is assembled (for `htmsph graph`).
+  explicit Simulation(Scene scene, bool build_particles = true);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  /// Run every stage; write DIR/run.h5, DIR/run.xdmf, DIR/monitors/*.csv.
+  RunSummary run(const RunOptions& options);
+
+  [[nodiscard]] const Scene& scene() const { return scene_; }
+  [[nodiscard]] const SimState& state() const { return state_; }
+  [[nodiscard]] const StepGraph& graph() const { return graph_; }
+  /// Lines worth telling the user before a run (physics without kernels, ...).
+  [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
+
+ private:
+  Scene scene_;
+  SimState state_;
+  StepGraph graph_;
+  std::vector<std::string> notes_;
+};
+
+}  // namespace htmsph

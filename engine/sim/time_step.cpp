@@ -1,0 +1,137 @@
+#include "engine/sim/time_step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/scene/load.hpp"
+
+namespace htmsph {
+
+namespace {
+
+constexpr double g_standard = 9.80665;  // m/s^2
+
+std::string seconds(double s) {
+  std::ostringstream o;
+  o.precision(4);
+  o << s << " s";
+  return o.str();
+}
+
+}  // namespace
+
+TimeStepLimits stable_limits(const Scene& scene) {
+  TimeStepLimits lim;
+  if (scene.materials.empty()) return lim;
+  const double dx = scene.discretisation.spacing;
+  // The most restrictive material governs.
+  for (const Material& m : scene.materials) {
+    auto take = [](std::optional<double>& slot, double v) {
+      if (std::isfinite(v) && v > 0) slot = slot ? std::min(*slot, v) : v;
+    };
+    if (scene.physics.mechanics && m[Prop::youngs_modulus] && m[Prop::poisson_ratio] &&
+        m[Prop::density]) {
+      const double E = *m[Prop::youngs_modulus], nu = *m[Prop::poisson_ratio];
+      const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+      const double c = std::sqrt(M / *m[Prop::density]);
+      lim.wave_speed = std::max(lim.wave_speed, c);
+      take(lim.mechanics, dx / c);
+    }
+    if (scene.physics.seepage) {
+      const double n = m[Prop::porosity].value_or(0.0);
+      const double aw = m[Prop::water_compressibility].value_or(4.4e-10);
+      const double storage = n * aw;  // 1/Pa
+      double D = 0;
+      if (storage > 0 && m[Prop::hydraulic_conductivity]) {
+        const double rho_w = m[Prop::water_density].value_or(1000.0);
+        D = *m[Prop::hydraulic_conductivity] / (rho_w * g_standard * storage);
+      } else if (storage > 0 && m[Prop::permeability]) {
+        D = *m[Prop::permeability] / (m[Prop::water_viscosity].value_or(1.0e-3) * storage);
+      }
+      if (D > 0) take(lim.seepage, dx * dx / (4 * D));
+    }
+    if (scene.physics.heat) {
+      double a = m[Prop::thermal_diffusivity].value_or(0.0);
+      if (a <= 0 && m[Prop::thermal_conductivity] && m[Prop::density] && m[Prop::specific_heat]) {
+        a = *m[Prop::thermal_conductivity] / (*m[Prop::density] * *m[Prop::specific_heat]);
+      }
+      if (a > 0) take(lim.heat, dx * dx / (4 * a));
+    }
+  }
+  return lim;
+}
+
+StagePlan plan_stage(const Scene& scene, std::size_t index) {
+  const Stage& st = scene.stages.at(index);
+  const TimeStepLimits lim = stable_limits(scene);
+  const std::string key = "stage[" + std::to_string(index) + "].dt";
+
+  // The field whose explicit step governs this stage.
+  std::optional<double> limit;
+  std::string governed;
+  auto consider = [&](const std::optional<double>& l, const char* name) {
+    if (l && (!limit || *l < *limit)) {
+      limit = l;
+      governed = name;
+    }
+  };
+  switch (st.kind) {
+    case StageKind::geostatic:
+    case StageKind::excavation:
+    case StageKind::loading:
+      consider(lim.mechanics, "mechanics");
+      if (!limit) {
+        consider(lim.seepage, "seepage");
+        consider(lim.heat, "heat");
+      }
+      break;
+    case StageKind::steady_flow:
+      consider(lim.seepage, "seepage");
+      if (!limit) consider(lim.heat, "heat");
+      break;
+    case StageKind::transient:
+      consider(lim.mechanics, "mechanics");
+      consider(lim.seepage, "seepage");
+      consider(lim.heat, "heat");
+      break;
+  }
+
+  StagePlan plan;
+  if (st.dt) {
+    plan.dt = *st.dt;
+    plan.governed_by = "scene dt";
+    if (limit && *st.dt > *limit) {
+      if (!st.reduce_dt) {
+        throw SceneError(scene.source_path, st.where.line, key,
+                         "dt = " + seconds(*st.dt) + ", above the stable " + governed +
+                             " limit " + seconds(*limit),
+                         "dt <= " + seconds(*limit) + ", or reduce_dt = true to use the limit");
+      }
+      plan.dt = st.cfl * *limit;
+      plan.governed_by = governed + " (reduced)";
+    }
+  } else if (limit) {
+    plan.dt = st.cfl * *limit;
+    plan.governed_by = governed;
+  } else {
+    throw SceneError(scene.source_path, st.where.line, key, "no dt, and no physics of this stage sets a stable step",
+                     "a time step dt > 0 (s)");
+  }
+
+  plan.last_dt = plan.dt;
+  if (st.duration) {
+    const double n = std::ceil(*st.duration / plan.dt * (1 - 1e-12));
+    plan.steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(n));
+    plan.last_dt = *st.duration - static_cast<double>(plan.steps - 1) * plan.dt;
+    if (st.steps > 0 && st.steps < plan.steps) {
+      plan.steps = st.steps;
+      plan.last_dt = plan.dt;
+    }
+  } else {
+    plan.steps = st.steps;
+  }
+  return plan;
+}
+
+}  // namespace htmsph

@@ -1,0 +1,52 @@
+#pragma once
+// The fields of the simulation state, known at compile time. Kernels declare the fields
+// they read and write (engine/graph); names exist for I/O and for the DOT graph only.
+#include <bitset>
+#include <cstdint>
+#include <string_view>
+
+namespace htmsph {
+
+enum class Field : std::uint8_t {
+  // particle fields (structure of arrays; tensors as one array per component)
+  position,        // X, Y reference positions (m)
+  volume,          // V (m^3 per unit thickness times thickness)
+  mass,            // m (kg)
+  group,           // region bitmask
+  material,        // material index
+  displacement,    // ux, uy (m)
+  velocity,        // vx, vy (m/s)
+  force,           // fx, fy (N), assembled per step
+  deformation,     // Fxx, Fxy, Fyx, Fyy (-)
+  piola,           // Pxx, Pxy, Pyx, Pyy first Piola-Kirchhoff stress (Pa)
+  stress,          // sxx, syy, sxy, szz Cauchy stress (Pa, tension positive)
+  pore_pressure,   // p (Pa)
+  temperature,     // T (degC)
+  damage,          // D (-)
+  water_velocity,  // vwx, vwy Darcy velocity (m/s)
+  conductivity,    // kappa hydraulic conductivity (m/s)
+  // link fields (CSR, indexed by link id)
+  link_geometry,   // reference kernel values and (corrected) gradients
+  link_state,      // f_k (Eq. 29)
+  // global
+  clock,           // step counter and simulated time
+  count
+};
+inline constexpr int field_count = static_cast<int>(Field::count);
+
+using FieldSet = std::bitset<field_count>;
+
+inline FieldSet& operator|=(FieldSet& s, Field f) { return s.set(static_cast<int>(f)); }
+inline bool has(const FieldSet& s, Field f) { return s.test(static_cast<int>(f)); }
+
+constexpr std::string_view field_name(Field f) {
+  constexpr std::string_view names[] = {
+      "position", "volume",   "mass",          "group",        "material",
+      "displacement", "velocity", "force",     "deformation",  "piola",
+      "stress",   "pore_pressure", "temperature", "damage",    "water_velocity",
+      "conductivity", "link_geometry", "link_state", "clock"};
+  static_assert(std::size(names) == field_count);
+  return names[static_cast<int>(f)];
+}
+
+}  // namespace htmsph

@@ -1,0 +1,50 @@
+#include "engine/state/particles.hpp"
+
+#include <stdexcept>
+
+namespace htmsph {
+
+int GroupTable::bit(std::string_view name) const {
+  for (std::size_t b = 0; b < names.size(); ++b) {
+    if (names[b] == name) return static_cast<int>(b);
+  }
+  return -1;
+}
+
+int GroupTable::add(std::string_view name) {
+  if (const int b = bit(name); b >= 0) return b;
+  if (names.size() >= 64) {
+    throw std::length_error("more than 64 regions: cannot register '" + std::string(name) + "'");
+  }
+  names.emplace_back(name);
+  return static_cast<int>(names.size() - 1);
+}
+
+void Particles::allocate(const FieldSet& fields) {
+  auto zeros = [this](std::vector<double>& v) { v.assign(n, 0.0); };
+  auto ones = [this](std::vector<double>& v) { v.assign(n, 1.0); };
+  if (has(fields, Field::displacement)) { zeros(ux); zeros(uy); }
+  if (has(fields, Field::velocity)) { zeros(vx); zeros(vy); }
+  if (has(fields, Field::force)) { zeros(fx); zeros(fy); }
+  if (has(fields, Field::deformation)) { ones(Fxx); zeros(Fxy); zeros(Fyx); ones(Fyy); }
+  if (has(fields, Field::piola)) { zeros(Pxx); zeros(Pxy); zeros(Pyx); zeros(Pyy); }
+  if (has(fields, Field::stress)) { zeros(sxx); zeros(syy); zeros(sxy); zeros(szz); }
+  if (has(fields, Field::pore_pressure)) zeros(p);
+  if (has(fields, Field::temperature)) zeros(T);
+  if (has(fields, Field::water_velocity)) { zeros(vwx); zeros(vwy); }
+  if (has(fields, Field::conductivity)) zeros(kappa);
+  if (has(fields, Field::damage)) zeros(D);
+  present |= fields;
+}
+
+std::size_t Particles::bytes() const {
+  std::size_t total = groups.size() * sizeof(std::uint64_t) + material.size() * sizeof(std::uint16_t);
+  for (const auto* v : {&X, &Y, &volume, &mass, &ux, &uy, &vx, &vy, &fx, &fy, &Fxx, &Fxy, &Fyx,
+                        &Fyy, &Pxx, &Pxy, &Pyx, &Pyy, &sxx, &syy, &sxy, &szz, &p, &T, &vwx, &vwy,
+                        &kappa, &D}) {
+    total += v->size() * sizeof(double);
+  }
+  return total;
+}
+
+}  // namespace htmsph

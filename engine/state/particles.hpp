@@ -1,0 +1,54 @@
+#pragma once
+// Particle state as structure of arrays. The always-present arrays describe the reference
+// configuration; the physics arrays exist only when allocate() is given their Field.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/state/fields.hpp"
+
+namespace htmsph {
+
+/// Region names and their bit in Particles::groups. Bit order is the order of
+/// registration: the built-in regions first, then the scene's [[region]]s.
+struct GroupTable {
+  std::vector<std::string> names;
+  /// The bit of `name`, or -1.
+  [[nodiscard]] int bit(std::string_view name) const;
+  /// Register `name` (once) and return its bit. At most 64 regions.
+  int add(std::string_view name);
+};
+
+struct Particles {
+  std::size_t n = 0;
+  FieldSet present;  // which optional fields are allocated
+
+  // reference configuration (always present)
+  std::vector<double> X, Y;          // m
+  std::vector<double> volume;        // m^3
+  std::vector<double> mass;          // kg (0 where no density is known)
+  std::vector<std::uint64_t> groups; // bitmask over GroupTable
+  std::vector<std::uint16_t> material;
+
+  // mechanics
+  std::vector<double> ux, uy, vx, vy, fx, fy;
+  std::vector<double> Fxx, Fxy, Fyx, Fyy;
+  std::vector<double> Pxx, Pxy, Pyx, Pyy;
+  std::vector<double> sxx, syy, sxy, szz;
+  // seepage and heat
+  std::vector<double> p, T, vwx, vwy, kappa;
+  // fracture
+  std::vector<double> D;
+
+  /// Allocate the optional arrays of `fields` (zero-initialised; F to the identity).
+  void allocate(const FieldSet& fields);
+  [[nodiscard]] bool in_group(std::size_t i, int bit) const {
+    return bit >= 0 && ((groups[i] >> bit) & 1u) != 0;
+  }
+  /// Bytes held by all allocated arrays.
+  [[nodiscard]] std::size_t bytes() const;
+};
+
+}  // namespace htmsph

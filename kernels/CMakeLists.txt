@@ -1,0 +1,7 @@
+# Numerical kernels: pure functions over spans, no engine header, no threads.
+add_library(htmsph_kernels STATIC
+  sph_kernel.cpp
+  gradient_correction.cpp
+)
+target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)
+target_compile_options(htmsph_kernels PRIVATE -O3)

@@ -1,0 +1,7 @@
+# cli: the htmsph command line.
+add_executable(htmsph
+  main.cpp
+  cli_args.cpp
+)
+target_link_libraries(htmsph PRIVATE htmsph_sim)
+set_target_properties(htmsph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,33 @@
+#pragma once
+// Command-line arguments of htmsph: verb, positional arguments and options, checked.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace htmsph::cli {
+
+/// A command line that cannot be used (exit code 2).
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Args {
+  std::string verb;                     // run, graph, info; empty with --help / --version
+  std::vector<std::string> positional;  // SCENE.toml or RUN.h5
+  std::optional<std::string> out;       // --out DIR (run) or FILE (graph)
+  int threads = 0;                      // --threads N (0: all cores)
+  std::vector<std::string> sets;        // --set key=value, in order
+  bool help = false;
+  bool version = false;
+  bool quiet = false;
+};
+
+/// Parse argv. Throws UsageError naming the argument, what was found and what is allowed.
+Args parse_args(int argc, const char* const* argv);
+
+/// The help text of a verb ("" for the overview).
+std::string usage(const std::string& verb);
+
+}  // namespace htmsph::cli
