@@ -25,6 +25,11 @@ include(HtmsphHelpers)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 find_package(xsimd REQUIRED)
+# Debian's xsimd 8 package names an `xtl` link target that nothing defines; xsimd needs
+# none of xtl for what htmsph uses, so an empty target stands in for it.
+if(NOT TARGET xtl)
+  add_library(xtl INTERFACE IMPORTED GLOBAL)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)

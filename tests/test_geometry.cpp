@@ -1,1 +1,577 @@
-// placeholder: being written
+// Geometry and discretisation: lattices, holes, built-in and scene regions, materials.
+// Scenes are built as C++ literals so that these tests do not depend on the parser.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/domain.hpp"
+
+namespace htmsph {
+namespace {
+
+// Scene pieces, field by field (designated initialisers would have to name every field).
+Domain rect(Vec2 origin, double width, double height) {
+  Domain d;
+  d.origin = origin;
+  d.width = width;
+  d.height = height;
+  return d;
+}
+
+Hole circle_hole(const std::string& name, Vec2 c, double r, const std::string& stage = "") {
+  Hole h;
+  h.name = name;
+  h.shape = HoleShape::circle;
+  h.centre = c;
+  h.radius = r;
+  h.excavate_at = stage;
+  return h;
+}
+
+Hole roadway_hole(const std::string& name, Vec2 floor_centre, double w, double wall, double R,
+                  const std::string& stage = "") {
+  Hole h;
+  h.name = name;
+  h.shape = HoleShape::roadway;
+  h.centre = floor_centre;
+  h.width = w;
+  h.wall_height = wall;
+  h.arch_radius = R;
+  h.excavate_at = stage;
+  return h;
+}
+
+Discretisation disc_of(double dx, Lattice lattice = Lattice::square, int layers = 1,
+                       double thickness = 1.0) {
+  Discretisation d;
+  d.spacing = dx;
+  d.lattice = lattice;
+  d.thickness = thickness;
+  d.boundary_layers = layers;
+  return d;
+}
+
+Material material(const std::string& name, const std::string& region,
+                  std::optional<double> density) {
+  Material m;
+  m.name = name;
+  m.region = region;
+  m[Prop::density] = density;
+  return m;
+}
+
+Region box_region(const std::string& name, Vec2 min, Vec2 max) {
+  Region r;
+  r.name = name;
+  r.shape = RegionShape::box;
+  r.min = min;
+  r.max = max;
+  return r;
+}
+
+Region circle_region(const std::string& name, Vec2 centre, double radius) {
+  Region r;
+  r.name = name;
+  r.shape = RegionShape::circle;
+  r.centre = centre;
+  r.radius = radius;
+  return r;
+}
+
+// ---------------------------------------------------------------- brute-force references
+
+/// A closed outline as a function of a parameter s in [0, 1).
+using Curve = std::function<Vec2(double)>;
+
+Curve circle_curve(const Hole& h) {
+  return [h](double s) {
+    const double t = 2 * std::numbers::pi * s;
+    return Vec2{h.centre[0] + h.radius * std::cos(t), h.centre[1] + h.radius * std::sin(t)};
+  };
+}
+
+/// Floor, right wall, arch (right to left through the apex), left wall; written from the
+/// shape's definition, independent of the implementation.
+Curve roadway_curve(const Hole& h) {
+  return [h](double s) {
+    const double a = h.width / 2, R = h.arch_radius, x0 = h.centre[0], y0 = h.centre[1];
+    const double y1 = y0 + h.wall_height, yc = y1 - std::sqrt(R * R - a * a);
+    const double t0 = std::atan2(y1 - yc, a);  // angle of the right wall top
+    const double u = 4 * s;
+    if (u < 1) return Vec2{x0 - a + 2 * a * u, y0};
+    if (u < 2) return Vec2{x0 + a, y0 + h.wall_height * (u - 1)};
+    if (u < 3) {
+      const double t = t0 + (std::numbers::pi - 2 * t0) * (u - 2);
+      return Vec2{x0 + R * std::cos(t), yc + R * std::sin(t)};
+    }
+    return Vec2{x0 - a, y1 - h.wall_height * (u - 3)};
+  };
+}
+
+double dist(const Vec2& p, const Vec2& q) { return std::hypot(p[0] - q[0], p[1] - q[1]); }
+
+/// Distance from p to a curve: the best of n samples, refined by a ternary search between
+/// its neighbouring samples (the distance is unimodal there once the sampling is fine).
+double sampled_distance(const Curve& c, const Vec2& p, int n = 4000) {
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    const double d = dist(p, c(static_cast<double>(k) / n));
+    if (d < best_d) { best_d = d; best = k; }
+  }
+  // the curve pieces meet at corners: refine on each side of the best sample separately
+  auto wrap = [](double s) { return s - std::floor(s); };
+  for (const int side : {-1, 1}) {
+    double lo = static_cast<double>(best) / n, hi = static_cast<double>(best + side) / n;
+    if (lo > hi) std::swap(lo, hi);
+    for (int it = 0; it < 200; ++it) {
+      const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+      if (dist(p, c(wrap(m1))) < dist(p, c(wrap(m2)))) hi = m2; else lo = m1;
+    }
+    best_d = std::min(best_d, dist(p, c(wrap(0.5 * (lo + hi)))));
+  }
+  return best_d;
+}
+
+/// The square lattice of a rectangle, by the definition, with a keep predicate.
+std::vector<Vec2> square_points(const Domain& d, double dx, const std::function<bool(Vec2)>& keep) {
+  std::vector<Vec2> out;
+  for (int j = 0; (j + 0.5) * dx <= d.height; ++j) {
+    for (int i = 0; (i + 0.5) * dx <= d.width; ++i) {
+      const Vec2 p{d.origin[0] + (i + 0.5) * dx, d.origin[1] + (j + 0.5) * dx};
+      if (keep(p)) out.push_back(p);
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- lattices
+
+TEST(GeometryLattice, SquareCountAndTotalVolume) {
+  Scene scene;
+  scene.domain = rect({-20, -20}, 40, 40);
+  scene.discretisation = disc_of(0.2, Lattice::square, 1, 0.5);
+  scene.materials = {material("rock", "all", 2600)};
+  EXPECT_EQ(count_lattice_points(scene.domain, scene.discretisation), 40000u);
+  GroupTable groups;
+  const Particles P = discretise(scene, groups);
+  ASSERT_EQ(P.n, 40000u);
+  double volume = 0, mass = 0;
+  for (std::size_t i = 0; i < P.n; ++i) { volume += P.volume[i]; mass += P.mass[i]; }
+  const double expected = 40.0 * 40.0 * 0.5;
+  EXPECT_NEAR(volume, expected, 1e-9 * expected);
+  EXPECT_NEAR(mass, 2600 * expected, 1e-9 * 2600 * expected);
+}
+
+TEST(GeometryLattice, SquareRowMajorOrder) {
+  const Domain d = rect({1, 2}, 1, 0.5);
+  const auto pts = lattice_points(d, disc_of(0.25));
+  ASSERT_EQ(pts.size(), 8u);
+  EXPECT_DOUBLE_EQ(pts[0][0], 1.125);
+  EXPECT_DOUBLE_EQ(pts[0][1], 2.125);
+  EXPECT_DOUBLE_EQ(pts[3][0], 1.875);
+  EXPECT_DOUBLE_EQ(pts[4][0], 1.125);
+  EXPECT_DOUBLE_EQ(pts[4][1], 2.375);
+}
+
+TEST(GeometryLattice, CircularHoleRemovesInsidePoints) {
+  Domain d = rect({0, 0}, 10, 8);
+  d.holes = {circle_hole("c", {4.3, 3.9}, 1.7)};
+  const double dx = 0.1;
+  const auto expected = square_points(d, dx, [](Vec2 p) {
+    return std::pow(p[0] - 4.3, 2) + std::pow(p[1] - 3.9, 2) >= 1.7 * 1.7;
+  });
+  const auto pts = lattice_points(d, disc_of(dx));
+  ASSERT_EQ(pts.size(), expected.size());
+  EXPECT_LT(pts.size(), 100u * 80u);
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    EXPECT_DOUBLE_EQ(pts[k][0], expected[k][0]);
+    EXPECT_DOUBLE_EQ(pts[k][1], expected[k][1]);
+  }
+}
+
+TEST(GeometryLattice, HoleExcavatedLaterKeepsItsPoints) {
+  Domain d = rect({0, 0}, 10, 8);
+  const std::size_t full = count_lattice_points(d, disc_of(0.1));
+  d.holes = {circle_hole("c", {5, 4}, 2, "excavate")};
+  EXPECT_EQ(count_lattice_points(d, disc_of(0.1)), full);
+}
+
+TEST(GeometryLattice, HexagonalNearestNeighbourDistanceIsDx) {
+  const Domain d = rect({-1, 0.5}, 3, 2.5);
+  const double dx = 0.2, dy = dx * std::sqrt(3.0) / 2;
+  const auto pts = lattice_points(d, disc_of(dx, Lattice::hexagonal));
+  ASSERT_GT(pts.size(), 100u);
+  // rows and their shift, as defined
+  EXPECT_DOUBLE_EQ(pts[0][0], -1 + 0.5 * dx);
+  EXPECT_DOUBLE_EQ(pts[0][1], 0.5 + 0.5 * dy);
+  int interior = 0;
+  for (std::size_t a = 0; a < pts.size(); ++a) {
+    const Vec2& p = pts[a];
+    EXPECT_TRUE(inside_rectangle(d, p));
+    const bool is_interior = p[0] - d.origin[0] > 1.5 * dx && d.origin[0] + d.width - p[0] > 1.5 * dx &&
+                             p[1] - d.origin[1] > 1.5 * dx && d.origin[1] + d.height - p[1] > 1.5 * dx;
+    if (!is_interior) continue;
+    ++interior;
+    double nearest = std::numeric_limits<double>::infinity();
+    int at_dx = 0;
+    for (std::size_t b = 0; b < pts.size(); ++b) {
+      if (a == b) continue;
+      const double r = dist(p, pts[b]);
+      nearest = std::min(nearest, r);
+      if (std::abs(r - dx) < 1e-9) ++at_dx;
+    }
+    EXPECT_NEAR(nearest, dx, 1e-12);
+    EXPECT_EQ(at_dx, 6);
+  }
+  EXPECT_GT(interior, 50);
+}
+
+TEST(GeometryLattice, HexagonalCellVolume) {
+  Scene scene;
+  scene.domain = rect({0, 0}, 2, 2);
+  scene.discretisation = disc_of(0.1, Lattice::hexagonal, 1, 2.0);
+  GroupTable groups;
+  const Particles P = discretise(scene, groups);
+  ASSERT_GT(P.n, 0u);
+  EXPECT_DOUBLE_EQ(P.volume[0], 0.1 * 0.1 * std::sqrt(3.0) / 2 * 2.0);
+  EXPECT_EQ(P.mass[0], 0.0);  // no material, no density
+}
+
+TEST(GeometryLattice, CountEqualsPointsSize) {
+  Domain plain = rect({-3, 1}, 7.3, 5.1);
+  Domain with_circle = plain;
+  with_circle.holes = {circle_hole("c", {0.5, 3.5}, 1.2)};
+  Domain with_roadway = plain;
+  with_roadway.holes = {roadway_hole("r", {0.5, 2.0}, 2.4, 1.5, 1.6)};
+  Domain with_both = plain;
+  with_both.holes = {roadway_hole("r", {-1.5, 1.5}, 2.0, 1.0, 1.0),
+                     circle_hole("c", {2.5, 4.0}, 0.8), circle_hole("later", {2.5, 2.0}, 0.6, "s2")};
+  for (const Domain* d : {&plain, &with_circle, &with_roadway, &with_both}) {
+    for (const Lattice l : {Lattice::square, Lattice::hexagonal}) {
+      for (const double dx : {0.1, 0.13, 0.25}) {
+        const auto disc = disc_of(dx, l);
+        EXPECT_EQ(count_lattice_points(*d, disc), lattice_points(*d, disc).size());
+      }
+    }
+  }
+  // the holes do remove points
+  EXPECT_LT(count_lattice_points(with_roadway, disc_of(0.1)), count_lattice_points(plain, disc_of(0.1)));
+}
+
+TEST(GeometryLattice, HexagonalShiftedRowsReachTheFarEdge) {
+  // width a multiple of dx: the shifted rows end exactly on the right edge and are kept
+  const Domain d = rect({0, 0}, 0.3, 1);
+  const auto pts = lattice_points(d, disc_of(0.1, Lattice::hexagonal));
+  std::size_t row0 = 0, row1 = 0;
+  for (const Vec2& p : pts) {
+    if (p[1] == pts.front()[1]) ++row0;
+    if (std::abs(p[1] - pts.front()[1] - 0.1 * std::sqrt(3.0) / 2) < 1e-12) ++row1;
+  }
+  EXPECT_EQ(row0, 3u);
+  EXPECT_EQ(row1, 3u);
+  EXPECT_THROW(lattice_points(d, disc_of(0.0)), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------- holes
+
+TEST(GeometryHole, CircleInsideIsStrict) {
+  const Hole h = circle_hole("c", {1, 2}, 0.5);
+  EXPECT_TRUE(inside_hole(h, {1, 2}));
+  EXPECT_TRUE(inside_hole(h, {1.49, 2}));
+  EXPECT_FALSE(inside_hole(h, {1.5, 2}));
+  EXPECT_FALSE(inside_hole(h, {1, 2.5}));
+  EXPECT_DOUBLE_EQ(distance_to_hole(h, {3, 2}), 1.5);
+  EXPECT_EQ(distance_to_hole(h, {1.2, 2}), 0.0);
+}
+
+TEST(GeometryHole, RoadwaySemicircleInsideOutside) {
+  // floor at y = 1 around x = 0, 4 m wide, walls 3 m, arch radius 2: apex at y = 6
+  const Hole h = roadway_hole("r", {0, 1}, 4, 3, 2);
+  const double e = 1e-9;
+  EXPECT_TRUE(inside_hole(h, {0, 1 + e}));     // just above the floor
+  EXPECT_FALSE(inside_hole(h, {0, 1}));        // on the floor
+  EXPECT_FALSE(inside_hole(h, {0, 1 - e}));    // below the floor
+  EXPECT_FALSE(inside_hole(h, {2, 2.5}));      // on the right wall
+  EXPECT_FALSE(inside_hole(h, {-2, 2.5}));     // on the left wall
+  EXPECT_TRUE(inside_hole(h, {2 - e, 2.5}));   // just inside the wall
+  EXPECT_FALSE(inside_hole(h, {2 + e, 2.5}));  // just outside the wall
+  EXPECT_TRUE(inside_hole(h, {0, 4}));         // the wall-top line is inside the union
+  EXPECT_TRUE(inside_hole(h, {1.9, 4}));
+  EXPECT_TRUE(inside_hole(h, {0, 6 - e}));     // below the apex
+  EXPECT_FALSE(inside_hole(h, {0, 6}));        // the apex itself
+  EXPECT_FALSE(inside_hole(h, {0, 6 + e}));    // above the apex
+  const double c45 = 2 / std::sqrt(2.0);
+  EXPECT_TRUE(inside_hole(h, {c45 * (1 - 1e-6), 4 + c45 * (1 - 1e-6)}));
+  EXPECT_FALSE(inside_hole(h, {c45 * (1 + 1e-6), 4 + c45 * (1 + 1e-6)}));  // just outside the arch
+  for (const Vec2 corner : {Vec2{-2, 1}, Vec2{2, 1}, Vec2{-2, 4}, Vec2{2, 4}}) {
+    EXPECT_FALSE(inside_hole(h, corner)) << corner[0] << "," << corner[1];
+  }
+  EXPECT_TRUE(inside_hole(h, {-2 + e, 1 + e}));
+  EXPECT_TRUE(inside_hole(h, {2 - e, 4 - e}));
+  EXPECT_FALSE(inside_hole(h, {2 - e, 4 + 1e-3}));  // above a wall top, beside the arch foot
+}
+
+TEST(GeometryHole, RoadwayFlatterArch) {
+  // arch radius 3 > width/2 = 2: arch centre at y = 4 - sqrt(5), apex at 4 + 3 - sqrt(5)
+  const Hole h = roadway_hole("r", {0, 1}, 4, 3, 3);
+  const double apex = 4 + 3 - std::sqrt(5.0), e = 1e-9;
+  EXPECT_TRUE(inside_hole(h, {0, apex - e}));
+  EXPECT_FALSE(inside_hole(h, {0, apex}));
+  EXPECT_FALSE(inside_hole(h, {0, apex + e}));
+  EXPECT_TRUE(inside_hole(h, {0, 4.5}));
+  // inside a semicircular arch of the same width, outside this one
+  EXPECT_FALSE(inside_hole(h, {1.9, 4.3}));
+  EXPECT_TRUE(inside_hole(roadway_hole("s", {0, 1}, 4, 3, 2), {1.9, 4.3}));
+  // only the part above the wall tops belongs to the arch: below, the walls bound the hole
+  EXPECT_FALSE(inside_hole(h, {2.5, 3.5}));
+  EXPECT_FALSE(inside_hole(h, {0, 0.5}));
+  EXPECT_TRUE(inside_hole(h, {1.99, 4.0}));
+  EXPECT_TRUE(inside_hole(h, {1.99, 1.01}));
+  EXPECT_DOUBLE_EQ(distance_to_hole(h, {0, apex + 1}), 1.0);
+  EXPECT_DOUBLE_EQ(distance_to_hole(h, {0, -1}), 2.0);
+  EXPECT_DOUBLE_EQ(distance_to_hole(h, {3, 2}), 1.0);
+}
+
+void expect_distance_matches_sampling(const Hole& h, const Curve& c, Vec2 lo, Vec2 hi) {
+  int checked = 0;
+  for (int j = 0; j <= 30; ++j) {
+    for (int i = 0; i <= 30; ++i) {
+      const Vec2 p{lo[0] + (hi[0] - lo[0]) * i / 30.0 + 1e-3 * j, lo[1] + (hi[1] - lo[1]) * j / 30.0};
+      if (inside_hole(h, p)) {
+        EXPECT_EQ(distance_to_hole(h, p), 0.0);
+        continue;
+      }
+      ++checked;
+      EXPECT_NEAR(distance_to_hole(h, p), sampled_distance(c, p), 1e-6) << p[0] << "," << p[1];
+    }
+  }
+  EXPECT_GT(checked, 300);
+}
+
+TEST(GeometryHole, DistanceMatchesSampledOutline) {
+  const Hole circle = circle_hole("c", {1, -1}, 1.5);
+  expect_distance_matches_sampling(circle, circle_curve(circle), {-2, -4}, {4, 2});
+  const Hole semi = roadway_hole("s", {0, 0}, 4, 2.5, 2);
+  expect_distance_matches_sampling(semi, roadway_curve(semi), {-4, -2}, {4, 7});
+  const Hole flat = roadway_hole("f", {1, -1}, 5, 2, 4);
+  expect_distance_matches_sampling(flat, roadway_curve(flat), {-3, -3}, {5, 4});
+  // an arch centre below the floor: short walls under a flat arch
+  const Hole low = roadway_hole("l", {0, 0}, 4, 0.5, 6);
+  expect_distance_matches_sampling(low, roadway_curve(low), {-3, -7}, {3, 3});
+}
+
+// ---------------------------------------------------------------- regions and materials
+
+Scene box_scene(int layers) {
+  Scene s;
+  s.domain = rect({-2, 1}, 4, 3);
+  s.discretisation = disc_of(0.25, Lattice::square, layers);
+  s.materials = {material("rock", "all", 2500)};
+  return s;
+}
+
+TEST(GeometryRegions, BuiltInRegistrationOrder) {
+  Scene s = box_scene(1);
+  s.domain.holes = {circle_hole("a", {0, 2.5}, 0.5), roadway_hole("b", {1, 1.5}, 0.6, 0.3, 0.3, "st")};
+  s.regions = {circle_region("zone", {0, 0}, 1)};
+  GroupTable g;
+  discretise(s, g);
+  const std::vector<std::string> expected{"all", "left", "right", "bottom", "top", "wall:a",
+                                          "hole:a", "wall:b", "hole:b", "zone"};
+  EXPECT_EQ(g.names, expected);
+}
+
+TEST(GeometryRegions, OuterBoundaryLayers) {
+  for (const int layers : {1, 2}) {
+    GroupTable g;
+    const Particles P = discretise(box_scene(layers), g);
+    ASSERT_EQ(P.n, 16u * 12u);
+    const int left = g.bit("left"), right = g.bit("right"), bottom = g.bit("bottom"),
+              top = g.bit("top"), all = g.bit("all");
+    std::size_t n_left = 0, n_right = 0, n_bottom = 0, n_top = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const std::size_t col = i % 16, row = i / 16;  // row-major
+      EXPECT_TRUE(P.in_group(i, all));
+      EXPECT_EQ(P.in_group(i, left), col < static_cast<std::size_t>(layers)) << i;
+      EXPECT_EQ(P.in_group(i, right), col >= 16u - static_cast<std::size_t>(layers)) << i;
+      EXPECT_EQ(P.in_group(i, bottom), row < static_cast<std::size_t>(layers)) << i;
+      EXPECT_EQ(P.in_group(i, top), row >= 12u - static_cast<std::size_t>(layers)) << i;
+      n_left += P.in_group(i, left);
+      n_right += P.in_group(i, right);
+      n_bottom += P.in_group(i, bottom);
+      n_top += P.in_group(i, top);
+    }
+    EXPECT_EQ(n_left, 12u * layers);
+    EXPECT_EQ(n_right, 12u * layers);
+    EXPECT_EQ(n_bottom, 16u * layers);
+    EXPECT_EQ(n_top, 16u * layers);
+  }
+}
+
+TEST(GeometryRegions, HexagonalBoundaryLayersByDistance) {
+  // the rule on any lattice: distance to the edge <= boundary_layers * dx
+  for (const int layers : {1, 2, 3}) {
+    Scene s = box_scene(layers);
+    s.discretisation.lattice = Lattice::hexagonal;
+    GroupTable g;
+    const Particles P = discretise(s, g);
+    const double reach = layers * 0.25 * (1 + 1e-9);
+    std::size_t n_bottom = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      EXPECT_EQ(P.in_group(i, g.bit("left")), P.X[i] - (-2.0) <= reach);
+      EXPECT_EQ(P.in_group(i, g.bit("right")), 2.0 - P.X[i] <= reach);
+      EXPECT_EQ(P.in_group(i, g.bit("bottom")), P.Y[i] - 1.0 <= reach);
+      EXPECT_EQ(P.in_group(i, g.bit("top")), 4.0 - P.Y[i] <= reach);
+      n_bottom += P.in_group(i, g.bit("bottom"));
+    }
+    // rows at (j + 1/2) dx sqrt(3)/2: boundary_layers 1 to 3 take that many rows
+    EXPECT_EQ(n_bottom, 16u * static_cast<std::size_t>(layers));
+  }
+  // the odd rows start exactly dx from the left edge: with one layer every row still has
+  // its first point in "left", so a boundary condition reaches every row
+  GroupTable g;
+  Scene s = box_scene(1);
+  s.discretisation.lattice = Lattice::hexagonal;
+  const Particles P = discretise(s, g);
+  EXPECT_TRUE(P.in_group(0, g.bit("left")));
+  EXPECT_TRUE(P.in_group(16, g.bit("left")));  // first point of row 1 (16 points in row 0)
+  EXPECT_DOUBLE_EQ(P.X[16], -2.0 + 0.25);
+  EXPECT_FALSE(P.in_group(17, g.bit("left")));
+}
+
+TEST(GeometryRegions, HoleWallLayer) {
+  Scene s;
+  s.domain = rect({0, 0}, 12, 8);
+  s.discretisation = disc_of(0.1);
+  const Hole c = circle_hole("c", {3, 4}, 1.3);
+  const Hole r = roadway_hole("r", {8, 2.5}, 3, 2, 2.2);
+  s.domain.holes = {c, r};
+  GroupTable g;
+  const Particles P = discretise(s, g);
+  const double dx = 0.1;
+  for (const auto& [hole, curve] : {std::pair{c, circle_curve(c)}, std::pair{r, roadway_curve(r)}}) {
+    const int wall = g.bit("wall:" + hole.name);
+    ASSERT_GE(wall, 0);
+    // the outline's bounding box, grown by dx: particles beyond it are far from the wall
+    Vec2 lo{1e30, 1e30}, hi{-1e30, -1e30};
+    for (int k = 0; k < 1000; ++k) {
+      const Vec2 q = curve(k / 1000.0);
+      for (int a = 0; a < 2; ++a) { lo[a] = std::min(lo[a], q[a] - dx); hi[a] = std::max(hi[a], q[a] + dx); }
+    }
+    std::size_t members = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const Vec2 p{P.X[i], P.Y[i]};
+      EXPECT_FALSE(inside_hole(hole, p));
+      const bool near = p[0] > lo[0] && p[0] < hi[0] && p[1] > lo[1] && p[1] < hi[1];
+      if (!near) {
+        EXPECT_FALSE(P.in_group(i, wall));
+        continue;
+      }
+      const double d = sampled_distance(curve, p, 2000);
+      if (P.in_group(i, wall)) {
+        ++members;
+        EXPECT_LT(d, dx + 1e-9);
+      }
+      if (d < 0.5 * dx) {
+        EXPECT_TRUE(P.in_group(i, wall)) << hole.name << " " << p[0] << "," << p[1];
+      }
+    }
+    EXPECT_GT(members, 50u);
+  }
+}
+
+TEST(GeometryRegions, HoleOfLaterExcavation) {
+  Scene s;
+  s.domain = rect({0, 0}, 10, 6);
+  s.discretisation = disc_of(0.1);
+  s.domain.holes = {circle_hole("open", {2, 3}, 1), circle_hole("later", {6.05, 2.95}, 1.25, "excavation"),
+                    roadway_hole("tunnel", {8.5, 1}, 1.6, 1, 0.8, "excavation")};
+  GroupTable g;
+  const Particles P = discretise(s, g);
+  const int open = g.bit("hole:open"), later = g.bit("hole:later"), tunnel = g.bit("hole:tunnel");
+  std::size_t n_later = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double x = P.X[i], y = P.Y[i];
+    EXPECT_GE(std::pow(x - 2, 2) + std::pow(y - 3, 2), 1.0);  // the open hole has no particles
+    EXPECT_FALSE(P.in_group(i, open));
+    const bool in_later = std::pow(x - 6.05, 2) + std::pow(y - 2.95, 2) < 1.25 * 1.25;
+    EXPECT_EQ(P.in_group(i, later), in_later);
+    n_later += in_later;
+    const bool in_tunnel = std::abs(x - 8.5) < 0.8 && y > 1 &&
+                           (y <= 2 || std::pow(x - 8.5, 2) + std::pow(y - 2, 2) < 0.64);
+    EXPECT_EQ(P.in_group(i, tunnel), in_tunnel);
+  }
+  EXPECT_GT(n_later, 400u);
+}
+
+TEST(GeometryRegions, BoxAndCircleMembership) {
+  Scene s = box_scene(1);
+  // lattice x and y are (k + 1/2) * 0.25 from the origin, exactly representable: boundaries
+  // placed on lattice points test the closed comparisons
+  s.regions = {box_region("box", {-1.375, 1.625}, {0.125, 2.375}),
+               circle_region("disc", {0.125, 2.625}, 0.75)};
+  GroupTable g;
+  const Particles P = discretise(s, g);
+  const int box = g.bit("box"), disc = g.bit("disc");
+  std::size_t n_box = 0, n_disc = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double x = P.X[i], y = P.Y[i];
+    const bool in_box = x >= -1.375 && x <= 0.125 && y >= 1.625 && y <= 2.375;
+    const bool in_disc = (x - 0.125) * (x - 0.125) + (y - 2.625) * (y - 2.625) <= 0.75 * 0.75;
+    EXPECT_EQ(P.in_group(i, box), in_box);
+    EXPECT_EQ(P.in_group(i, disc), in_disc);
+    n_box += in_box;
+    n_disc += in_disc;
+  }
+  EXPECT_EQ(n_box, 7u * 4u);  // boundaries included
+  EXPECT_EQ(n_disc, 29u);  // integer offsets (a, b) with a^2 + b^2 <= 3^2
+}
+
+TEST(GeometryRegions, MaterialByRegionAndMass) {
+  Scene s = box_scene(1);
+  s.discretisation.thickness = 2.0;
+  s.regions = {box_region("weak", {-2, 1}, {0, 4}),
+               circle_region("core", {0, 2.5}, 0.6)};
+  s.materials = {material("rock", "all", 2500), material("soft", "weak", 1800),
+                 material("void", "core", std::nullopt), material("skin", "bottom", 3000)};
+  GroupTable g;
+  const Particles P = discretise(s, g);
+  const double volume = 0.25 * 0.25 * 2.0;
+  std::vector<std::size_t> used(4, 0);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double x = P.X[i], y = P.Y[i];
+    std::uint16_t m = 0;
+    if (x <= 0) m = 1;
+    if (x * x + (y - 2.5) * (y - 2.5) <= 0.36) m = 2;
+    if (y - 1 < 0.25) m = 3;
+    ASSERT_EQ(P.material[i], m) << x << "," << y;
+    const double rho[] = {2500, 1800, 0, 3000};
+    EXPECT_DOUBLE_EQ(P.volume[i], volume);
+    EXPECT_DOUBLE_EQ(P.mass[i], rho[m] * volume);
+    ++used[m];
+  }
+  for (const std::size_t u : used) EXPECT_GT(u, 0u);
+}
+
+TEST(GeometryRegions, RefusesBadInput) {
+  Scene s = box_scene(1);
+  s.materials.push_back(material("x", "nowhere", 1000));
+  GroupTable g;
+  EXPECT_THROW(discretise(s, g), std::invalid_argument);
+  Scene r = box_scene(1);
+  r.domain.holes = {roadway_hole("r", {0, 2}, 2, 1, 0.5)};  // arch narrower than the roadway
+  GroupTable g2;
+  EXPECT_THROW(discretise(r, g2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace htmsph

@@ -1,1 +1,281 @@
-// placeholder: being written
+#include "engine/geometry/domain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace htmsph {
+namespace {
+
+double hypot2(double x, double y) { return std::sqrt(x * x + y * y); }
+
+/// Distance from p to the segment a-b (m).
+double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const double ex = b[0] - a[0], ey = b[1] - a[1];
+  const double len2 = ex * ex + ey * ey;
+  double t = 0;
+  if (len2 > 0) t = std::clamp(((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / len2, 0.0, 1.0);
+  return hypot2(p[0] - (a[0] + t * ex), p[1] - (a[1] + t * ey));
+}
+
+/// The pieces of a roadway outline: floor at y0, wall tops at y1, half width a,
+/// arch circle of radius R centred at (cx, yc) with yc <= y1.
+struct RoadwayOutline {
+  double cx, y0, y1, a, R, yc;
+};
+
+RoadwayOutline roadway_outline(const Hole& h) {
+  const double a = 0.5 * h.width;
+  const double R = h.arch_radius;
+  // arch_radius < width/2 cannot reach the wall tops; discretise() refuses it, and the
+  // clamp keeps the geometry queries defined (a semicircle) meanwhile.
+  const double rise = std::sqrt(std::max(0.0, R * R - a * a));
+  const double y1 = h.centre[1] + h.wall_height;
+  return {h.centre[0], h.centre[1], y1, a, std::max(R, a), y1 - rise};
+}
+
+// Lattice rows and columns. Offsets are measured from the domain origin; a point is kept
+// when its offset is at most the rectangle's extent plus a rounding tolerance, so that a
+// point that lies on the far edge in exact arithmetic (the shifted hexagonal rows when the
+// width is a multiple of dx) is kept whatever the rounding.
+constexpr double edge_tolerance = 1e-9;  // relative to dx
+
+/// Number of k >= 0 with first + k * step <= extent (+ tolerance).
+std::size_t count_steps(double first, double step, double extent) {
+  const double limit = extent + edge_tolerance * step;
+  if (first > limit) return 0;
+  auto n = static_cast<std::size_t>(std::floor((limit - first) / step)) + 1;
+  // The division may round either way; settle on the points as they will be computed.
+  while (n > 0 && first + static_cast<double>(n - 1) * step > limit) --n;
+  while (first + static_cast<double>(n) * step <= limit) ++n;
+  return n;
+}
+
+struct LatticeShape {
+  double dx, dy;          // column and row spacing (m)
+  std::size_t rows;
+  std::size_t cols_even;  // points in rows 0, 2, 4, ...
+  std::size_t cols_odd;   // points in rows 1, 3, 5, ...
+  double shift_odd;       // x shift of odd rows (m)
+};
+
+LatticeShape lattice_shape(const Domain& domain, const Discretisation& disc) {
+  const double dx = disc.spacing;
+  if (!(dx > 0) || !std::isfinite(dx)) {
+    throw std::invalid_argument("discretisation spacing must be positive and finite, got " +
+                                std::to_string(dx));
+  }
+  if (!(domain.width >= 0) || !(domain.height >= 0)) {
+    throw std::invalid_argument("domain width and height must not be negative");
+  }
+  LatticeShape s{};
+  s.dx = dx;
+  if (disc.lattice == Lattice::hexagonal) {
+    s.dy = dx * std::sqrt(3.0) / 2;
+    s.shift_odd = 0.5 * dx;
+  } else {
+    s.dy = dx;
+    s.shift_odd = 0;
+  }
+  s.rows = count_steps(0.5 * s.dy, s.dy, domain.height);
+  s.cols_even = count_steps(0.5 * dx, dx, domain.width);
+  s.cols_odd = count_steps(0.5 * dx + s.shift_odd, dx, domain.width);
+  return s;
+}
+
+/// Calls f(point) for every lattice point of the rectangle outside the holes open from the
+/// start, row by row (bottom to top), left to right within a row.
+template <class F>
+void for_each_lattice_point(const Domain& domain, const Discretisation& disc, F&& f) {
+  const LatticeShape s = lattice_shape(domain, disc);
+  for (std::size_t j = 0; j < s.rows; ++j) {
+    const double y = domain.origin[1] + (static_cast<double>(j) + 0.5) * s.dy;
+    const bool odd = (j % 2) == 1;
+    const std::size_t cols = odd ? s.cols_odd : s.cols_even;
+    const double x0 = 0.5 * s.dx + (odd ? s.shift_odd : 0.0);
+    for (std::size_t i = 0; i < cols; ++i) {
+      const Vec2 p{domain.origin[0] + x0 + static_cast<double>(i) * s.dx, y};
+      bool open = false;
+      for (const Hole& h : domain.holes) {
+        if (h.excavate_at.empty() && inside_hole(h, p)) {
+          open = true;
+          break;
+        }
+      }
+      if (!open) f(p);
+    }
+  }
+}
+
+bool inside_region(const Region& r, const Vec2& p) {
+  if (r.shape == RegionShape::circle) {
+    const double ex = p[0] - r.centre[0], ey = p[1] - r.centre[1];
+    return ex * ex + ey * ey <= r.radius * r.radius;
+  }
+  return r.min[0] <= p[0] && p[0] <= r.max[0] && r.min[1] <= p[1] && p[1] <= r.max[1];
+}
+
+void check_holes(const Domain& domain) {
+  for (const Hole& h : domain.holes) {
+    if (h.shape == HoleShape::circle) {
+      if (!(h.radius > 0)) throw std::invalid_argument("hole '" + h.name + "': radius must be positive");
+    } else if (!(h.width > 0) || !(h.wall_height >= 0) || !(h.arch_radius >= 0.5 * h.width)) {
+      throw std::invalid_argument("hole '" + h.name +
+                                  "': a roadway needs width > 0, wall_height >= 0 and "
+                                  "arch_radius >= width/2");
+    }
+  }
+}
+
+}  // namespace
+
+bool inside_hole(const Hole& hole, const Vec2& p) {
+  if (hole.shape == HoleShape::circle) {
+    const double ex = p[0] - hole.centre[0], ey = p[1] - hole.centre[1];
+    return ex * ex + ey * ey < hole.radius * hole.radius;
+  }
+  const RoadwayOutline o = roadway_outline(hole);
+  const double ex = p[0] - o.cx;
+  if (!(std::abs(ex) < o.a) || !(p[1] > o.y0)) return false;
+  if (p[1] <= o.y1) return true;  // the wall part; the wall-top line is interior to the union
+  const double ey = p[1] - o.yc;
+  return ex * ex + ey * ey < o.R * o.R;
+}
+
+double distance_to_hole(const Hole& hole, const Vec2& p) {
+  if (inside_hole(hole, p)) return 0;
+  if (hole.shape == HoleShape::circle) {
+    return std::max(0.0, hypot2(p[0] - hole.centre[0], p[1] - hole.centre[1]) - hole.radius);
+  }
+  const RoadwayOutline o = roadway_outline(hole);
+  const Vec2 floor_l{o.cx - o.a, o.y0}, floor_r{o.cx + o.a, o.y0};
+  const Vec2 top_l{o.cx - o.a, o.y1}, top_r{o.cx + o.a, o.y1};
+  double d = std::min({distance_to_segment(p, floor_l, floor_r),
+                       distance_to_segment(p, floor_l, top_l),
+                       distance_to_segment(p, floor_r, top_r)});
+  // The arch: the arc between the wall tops through the apex. A point whose direction from
+  // the arch centre lies in the arc's sector is nearest to the arc along the radius;
+  // otherwise the nearest arc point is a wall top, which the walls already cover.
+  const double ex = p[0] - o.cx, ey = p[1] - o.yc;
+  const double rise = o.y1 - o.yc;  // >= 0
+  if (ey * o.a >= std::abs(ex) * rise) d = std::min(d, std::abs(hypot2(ex, ey) - o.R));
+  return d;
+}
+
+bool inside_rectangle(const Domain& domain, const Vec2& p) {
+  return domain.origin[0] <= p[0] && p[0] <= domain.origin[0] + domain.width &&
+         domain.origin[1] <= p[1] && p[1] <= domain.origin[1] + domain.height;
+}
+
+bool inside_material(const Domain& domain, const Vec2& p) {
+  if (!inside_rectangle(domain, p)) return false;
+  for (const Hole& h : domain.holes) {
+    if (h.excavate_at.empty() && inside_hole(h, p)) return false;
+  }
+  return true;
+}
+
+std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& disc) {
+  const LatticeShape s = lattice_shape(domain, disc);
+  std::vector<Vec2> points;
+  points.reserve(s.rows * std::max(s.cols_even, s.cols_odd));  // upper bound
+  for_each_lattice_point(domain, disc, [&points](const Vec2& p) { points.push_back(p); });
+  return points;
+}
+
+std::size_t count_lattice_points(const Domain& domain, const Discretisation& disc) {
+  std::size_t n = 0;
+  for_each_lattice_point(domain, disc, [&n](const Vec2&) { ++n; });
+  return n;
+}
+
+Particles discretise(const Scene& scene, GroupTable& groups) {
+  const Domain& domain = scene.domain;
+  const Discretisation& disc = scene.discretisation;
+  check_holes(domain);
+  if (disc.boundary_layers < 1) throw std::invalid_argument("boundary_layers must be at least 1");
+  if (!(disc.thickness > 0)) throw std::invalid_argument("thickness must be positive");
+  if (scene.materials.size() > std::numeric_limits<std::uint16_t>::max()) {
+    throw std::invalid_argument("too many materials");
+  }
+
+  const LatticeShape shape = lattice_shape(domain, disc);
+  const std::vector<Vec2> points = lattice_points(domain, disc);
+
+  // Built-in regions first, in the documented order, then the scene's.
+  const int all = groups.add("all");
+  const int left = groups.add("left");
+  const int right = groups.add("right");
+  const int bottom = groups.add("bottom");
+  const int top = groups.add("top");
+  std::vector<int> wall_bit, hole_bit;
+  for (const Hole& h : domain.holes) {
+    wall_bit.push_back(groups.add("wall:" + h.name));
+    hole_bit.push_back(groups.add("hole:" + h.name));
+  }
+  std::vector<int> region_bit;
+  for (const Region& r : scene.regions) region_bit.push_back(groups.add(r.name));
+
+  std::vector<int> material_bit;
+  std::vector<double> density;
+  for (const Material& m : scene.materials) {
+    const int b = groups.bit(m.region);
+    if (b < 0) {
+      throw std::invalid_argument("material '" + m.name + "': unknown region '" + m.region + "'");
+    }
+    material_bit.push_back(b);
+    density.push_back(m[Prop::density].value_or(0.0));
+  }
+
+  // A boundary layer holds the particles within boundary_layers x dx of the edge, the edge
+  // distance included: on the hexagonal lattice the shifted rows start exactly dx from the
+  // left edge, and every row needs its first particle in `left`.
+  const double layer = disc.boundary_layers * disc.spacing * (1 + 1e-9);  // m
+  const double x_max = domain.origin[0] + domain.width, y_max = domain.origin[1] + domain.height;
+  const double volume = shape.dx * shape.dy * disc.thickness;  // m^3
+
+  Particles P;
+  P.n = points.size();
+  P.X.resize(P.n);
+  P.Y.resize(P.n);
+  P.volume.assign(P.n, volume);
+  P.mass.resize(P.n);
+  P.groups.resize(P.n);
+  P.material.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const Vec2& p = points[i];
+    P.X[i] = p[0];
+    P.Y[i] = p[1];
+    std::uint64_t g = std::uint64_t{1} << all;
+    auto set = [&g](int b) { g |= std::uint64_t{1} << b; };
+    if (p[0] - domain.origin[0] <= layer) set(left);
+    if (x_max - p[0] <= layer) set(right);
+    if (p[1] - domain.origin[1] <= layer) set(bottom);
+    if (y_max - p[1] <= layer) set(top);
+    for (std::size_t h = 0; h < domain.holes.size(); ++h) {
+      const Hole& hole = domain.holes[h];
+      if (inside_hole(hole, p)) {
+        if (!hole.excavate_at.empty()) set(hole_bit[h]);
+      } else if (distance_to_hole(hole, p) < layer) {
+        set(wall_bit[h]);
+      }
+    }
+    for (std::size_t r = 0; r < scene.regions.size(); ++r) {
+      if (inside_region(scene.regions[r], p)) set(region_bit[r]);
+    }
+    P.groups[i] = g;
+
+    std::size_t mat = 0;
+    for (std::size_t m = 0; m < material_bit.size(); ++m) {
+      if (((g >> material_bit[m]) & 1u) != 0) mat = m;
+    }
+    P.material[i] = static_cast<std::uint16_t>(mat);
+    P.mass[i] = density.empty() ? 0.0 : volume * density[mat];
+  }
+  return P;
+}
+
+}  // namespace htmsph
