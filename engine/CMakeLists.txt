@@ -27,6 +27,8 @@ add_library(htmsph_scene STATIC
   units.cpp
   scene/names.cpp
   scene/parse.cpp
+  scene/parse_sections.cpp
+  scene/parse_conditions.cpp
   geometry/domain.cpp
 )
 target_link_libraries(htmsph_scene PUBLIC htmsph_state PRIVATE tomlplusplus::tomlplusplus)

@@ -36,14 +36,14 @@ inline constexpr Dimension heat_flux{0, 1, -3, 0};        // W/m^2
 inline constexpr Dimension angle = none;                  // rad
 }  // namespace dim
 
-/// The SI unit of a dimension as text ("Pa", "m^2/s", "J/(kg K)" is written "m^2 s^-2 K^-1").
+/// The SI unit of a dimension as text: friendly names for the common ones ("Pa", "m^2/s",
+/// "J/(kg K)", "degC", "-" for none), else base-unit powers ("m^5", "m s^-3").
 std::string si_unit_name(const Dimension& d);
 /// What a dimension is, with units a user may write, for error messages:
 /// "a pressure (Pa, kPa, MPa, GPa, bar)"; "a dimensionless number" for dim::none.
 std::string dimension_description(const Dimension& d);
 
-/// A parsed quantity: SI value and dimension. `affine_celsius` marks a value given in
-/// degC or K (a temperature level, converted to degC), as opposed to a difference.
+/// A parsed quantity: SI value and dimension (a temperature level in degC).
 struct Quantity {
   double value = 0.0;
   Dimension dimension{};

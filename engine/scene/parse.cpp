@@ -1,1 +1,631 @@
-// placeholder: being written
+// Scene loading: file -> TOML tree -> --set overrides -> typed Scene (parse_sections.cpp),
+// and the checked reads of toml_reader.hpp that every section uses.
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <system_error>
+
+#include "engine/scene/load.hpp"
+#include "engine/scene/toml_reader.hpp"
+
+namespace htmsph {
+
+namespace {
+
+std::string compose_message(const std::string& file, int line, const std::string& key,
+                            const std::string& found, const std::string& allowed) {
+  std::string s = file;
+  // a file that cannot be opened has no line; everything else has one (0: the command line)
+  if (line > 0 || !key.empty() || file == "--set") s += ":" + std::to_string(line);
+  s += ": ";
+  if (!key.empty()) s += "key '" + key + "': found ";
+  s += found;
+  if (!allowed.empty()) s += "; allowed " + allowed;
+  return s;
+}
+
+}  // namespace
+
+SceneError::SceneError(std::string file, int line, std::string key, std::string found,
+                       std::string allowed)
+    : std::runtime_error(compose_message(file, line, key, found, allowed)),
+      file_(std::move(file)),
+      line_(line),
+      key_(std::move(key)) {}
+
+namespace scene_detail {
+
+// ---------------------------------------------------------------- small helpers
+
+bool Range::contains(double v) const {
+  if (lo && (lo_open ? !(v > *lo) : !(v >= *lo))) return false;
+  if (hi && (hi_open ? !(v < *hi) : !(v <= *hi))) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  if (lo && hi) {
+    return std::string("in ") + (lo_open ? "(" : "[") + format_number(*lo) + ", " +
+           format_number(*hi) + (hi_open ? ")" : "]");
+  }
+  if (lo) return (lo_open ? "> " : ">= ") + format_number(*lo);
+  if (hi) return (hi_open ? "< " : "<= ") + format_number(*hi);
+  return {};
+}
+
+std::string format_number(double v) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  if (ec != std::errc{}) return std::to_string(v);
+  return std::string(buf, ptr);
+}
+
+std::string format_point(const Vec2& p) {
+  return "(" + format_number(p[0]) + ", " + format_number(p[1]) + ")";
+}
+
+namespace {
+
+char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + cost});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+std::string closest(std::string_view word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_distance) {
+      best = c;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+std::string join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i > 0) out += sep;
+    out += items[i];
+  }
+  return out;
+}
+
+bool is_identifier(std::string_view s) {
+  if (s.empty() || (s[0] >= '0' && s[0] <= '9')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
+std::string quote(const std::string& s) { return "\"" + s + "\""; }
+
+std::string index_path(std::string_view base, std::size_t i) {
+  return std::string(base) + "[" + std::to_string(i) + "]";
+}
+
+std::string rectangle_text(const Domain& d) {
+  return "x in [" + format_number(d.origin[0]) + ", " + format_number(d.origin[0] + d.width) +
+         "], y in [" + format_number(d.origin[1]) + ", " + format_number(d.origin[1] + d.height) +
+         "]";
+}
+
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+std::string unknown_name(const std::string& name, const std::vector<std::string>& known) {
+  std::string found = quote(name);
+  const std::string hint = closest(name, known);
+  if (!hint.empty()) found += " (did you mean " + quote(hint) + "?)";
+  return found;
+}
+
+// ---------------------------------------------------------------- Context
+
+namespace {
+
+bool from_override(const toml::source_region& r) {
+  return r.path && r.path->rfind(override_source_prefix, 0) == 0;
+}
+
+std::string quote_text(std::string_view s) {
+  std::string out = "\"";
+  if (s.size() > 80) {
+    out += s.substr(0, 77);
+    out += "...";
+  } else {
+    out += s;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+SourceRef Context::where(const toml::source_region& r) const {
+  if (from_override(r)) return {"--set", 0};
+  return {file_, static_cast<int>(r.begin.line)};
+}
+
+std::string Context::origin_note(const toml::source_region& r) {
+  if (!from_override(r)) return {};
+  return " (from --set '" + r.path->substr(override_source_prefix.size()) + "')";
+}
+
+void Context::fail(const toml::source_region& at, const std::string& key, const std::string& found,
+                   const std::string& allowed) const {
+  const SourceRef w = where(at);
+  throw SceneError(w.file, w.line, key, found + origin_note(at), allowed);
+}
+
+std::string Context::describe(const toml::node& n) {
+  if (const auto* s = n.as_string()) return "the string " + quote_text(s->get());
+  if (const auto* i = n.as_integer()) return "the integer " + std::to_string(i->get());
+  if (const auto* f = n.as_floating_point()) return "the number " + format_number(f->get());
+  if (const auto* b = n.as_boolean()) return std::string("the boolean ") + (b->get() ? "true" : "false");
+  if (const auto* a = n.as_array()) {
+    if (!a->empty() && a->is_array_of_tables()) return "an array of " + std::to_string(a->size()) + " tables";
+    return "an array of " + std::to_string(a->size()) + " values";
+  }
+  if (n.is_table()) return "a table";
+  return "a date/time";
+}
+
+std::string Context::allowed_quantity(const Dimension& d, const Range& range) {
+  std::string out = d == dim::temperature
+                        ? std::string("a temperature level (degC, K; a bare number is degC)")
+                        : dimension_description(d);
+  const std::string r = range.describe();
+  if (!r.empty()) {
+    out += ", " + r;
+    if (!(d == dim::none)) out += " " + si_unit_name(d);
+  }
+  return out;
+}
+
+double Context::quantity(const toml::node& n, const std::string& key, const Dimension& d,
+                         const Range& range, const std::string& description) const {
+  const std::string allowed = description.empty() ? allowed_quantity(d, range) : description;
+  double v = 0;
+  std::string found;
+  if (const auto* i = n.as_integer()) {
+    v = static_cast<double>(i->get());
+    found = std::to_string(i->get());
+  } else if (const auto* f = n.as_floating_point()) {
+    v = f->get();
+    found = format_number(v);
+    if (!std::isfinite(v)) fail(n, key, "the non-finite number " + found, allowed);
+  } else if (const auto* s = n.as_string()) {
+    const QuantityParse q = parse_quantity(s->get(), d);
+    if (!q.quantity) fail(n, key, quote_text(s->get()) + ": " + q.error, allowed);
+    v = q.quantity->value;
+    found = quote_text(s->get()) + " (= " + format_number(v) +
+            (d == dim::none ? std::string() : " " + si_unit_name(d)) + ")";
+  } else {
+    fail(n, key, describe(n), allowed);
+  }
+  if (!range.contains(v)) fail(n, key, found, allowed);
+  return v;
+}
+
+// ---------------------------------------------------------------- TableReader
+
+TableReader::TableReader(const Context& ctx, const toml::table& table, std::string path,
+                         std::initializer_list<std::string_view> keys)
+    : ctx_(ctx), table_(table), path_(std::move(path)) {
+  for (auto k : keys) keys_.emplace_back(k);
+  check_keys();
+}
+
+TableReader::TableReader(const Context& ctx, const toml::table& table, std::string path,
+                         const std::vector<std::string>& keys)
+    : ctx_(ctx), table_(table), path_(std::move(path)), keys_(keys) {
+  check_keys();
+}
+
+void TableReader::check_keys() const {
+  // report the first unknown key in file order (overrides after the file)
+  const toml::node* worst = nullptr;
+  std::string worst_key;
+  auto order = [](const toml::node& n) {
+    return from_override(n.source()) ? std::uint64_t{1} << 40 : std::uint64_t{n.source().begin.line};
+  };
+  for (const auto& [k, v] : table_) {
+    if (std::find(keys_.begin(), keys_.end(), k.str()) != keys_.end()) continue;
+    if (worst == nullptr || order(v) < order(*worst)) {
+      worst = &v;
+      worst_key = std::string(k.str());
+    }
+  }
+  if (worst == nullptr) return;
+  std::string found = "an unknown key";
+  const std::string hint = closest(worst_key, keys_);
+  if (!hint.empty()) found += " (did you mean '" + hint + "'?)";
+  const std::string where = path_.empty() ? std::string("at the top level") : "in [" + path_ + "]";
+  ctx_.fail(*worst, key_path(worst_key), found, "the keys " + where + ": " + join(keys_));
+}
+
+std::string TableReader::key_path(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+const toml::node* TableReader::get(std::string_view key) const { return table_.get(key); }
+
+void TableReader::fail(std::string_view key, const std::string& found,
+                       const std::string& allowed) const {
+  if (const toml::node* n = get(key)) ctx_.fail(*n, key_path(key), found, allowed);
+  ctx_.fail(table_, key_path(key), found, allowed);
+}
+
+void TableReader::missing(std::string_view key, const std::string& allowed) const {
+  ctx_.fail(table_, key_path(key), "no value (the key is required)", allowed);
+}
+
+std::optional<double> TableReader::quantity(std::string_view key, const Dimension& d,
+                                            const Range& range,
+                                            const std::string& description) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  return ctx_.quantity(*n, key_path(key), d, range, description);
+}
+
+double TableReader::quantity_or(std::string_view key, const Dimension& d, const Range& range,
+                                double fallback) const {
+  return quantity(key, d, range).value_or(fallback);
+}
+
+double TableReader::required_quantity(std::string_view key, const Dimension& d,
+                                      const Range& range) const {
+  const auto v = quantity(key, d, range);
+  if (!v) missing(key, Context::allowed_quantity(d, range));
+  return *v;
+}
+
+std::optional<std::int64_t> TableReader::integer(std::string_view key, std::int64_t min) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const std::string allowed = "an integer >= " + std::to_string(min);
+  const auto* i = n->as_integer();
+  if (i == nullptr) fail(key, Context::describe(*n), allowed);
+  if (i->get() < min) fail(key, std::to_string(i->get()), allowed);
+  return i->get();
+}
+
+std::optional<bool> TableReader::boolean(std::string_view key) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const auto* b = n->as_boolean();
+  if (b == nullptr) fail(key, Context::describe(*n), "true or false");
+  return b->get();
+}
+
+std::optional<std::string> TableReader::string(std::string_view key) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const auto* s = n->as_string();
+  if (s == nullptr) fail(key, Context::describe(*n), "a string");
+  return s->get();
+}
+
+std::string TableReader::required_string(std::string_view key, const std::string& allowed) const {
+  auto s = string(key);
+  if (!s) missing(key, allowed);
+  return *s;
+}
+
+std::optional<std::size_t> TableReader::choice(std::string_view key,
+                                               const std::vector<std::string>& choices) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  std::vector<std::string> quoted_choices;
+  for (const auto& c : choices) quoted_choices.push_back("\"" + c + "\"");
+  const std::string allowed = "one of " + join(quoted_choices);
+  const auto* s = n->as_string();
+  if (s == nullptr) fail(key, Context::describe(*n), allowed);
+  const auto it = std::find(choices.begin(), choices.end(), s->get());
+  if (it == choices.end()) {
+    std::string found = quote_text(s->get());
+    const std::string hint = closest(s->get(), choices);
+    if (!hint.empty()) found += " (did you mean \"" + hint + "\"?)";
+    fail(key, found, allowed);
+  }
+  return static_cast<std::size_t>(it - choices.begin());
+}
+
+std::optional<Vec2> TableReader::vec2(std::string_view key, const Dimension& d) const {
+  const auto v = quantities(key, d, 2, "x, y");
+  if (!v) return std::nullopt;
+  return Vec2{(*v)[0], (*v)[1]};
+}
+
+Vec2 TableReader::required_vec2(std::string_view key, const Dimension& d) const {
+  const auto v = vec2(key, d);
+  if (!v) missing(key, "[x, y], each " + Context::allowed_quantity(d, {}));
+  return *v;
+}
+
+std::optional<std::vector<double>> TableReader::quantities(std::string_view key,
+                                                           const Dimension& d, std::size_t count,
+                                                           const std::string& names) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const std::string allowed = "[" + names + "], each " + Context::allowed_quantity(d, {});
+  const auto* a = n->as_array();
+  if (a == nullptr || a->size() != count) fail(key, Context::describe(*n), allowed);
+  std::vector<double> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    out.push_back(ctx_.quantity(*a->get(i), key_path(key), d, {}, allowed));
+  }
+  return out;
+}
+
+std::optional<std::vector<std::string>> TableReader::strings(std::string_view key) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return std::nullopt;
+  const auto* a = n->as_array();
+  if (a == nullptr) fail(key, Context::describe(*n), "an array of strings");
+  std::vector<std::string> out;
+  for (const auto& e : *a) {
+    const auto* s = e.as_string();
+    if (s == nullptr) ctx_.fail(e, key_path(key), Context::describe(e), "an array of strings");
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+const toml::node& TableReader::element(std::string_view key, std::size_t i) const {
+  return *get(key)->as_array()->get(i);
+}
+
+const toml::table* TableReader::subtable(std::string_view key) const {
+  const toml::node* n = get(key);
+  if (n == nullptr) return nullptr;
+  const auto* t = n->as_table();
+  if (t == nullptr) fail(key, Context::describe(*n), "a table ([" + key_path(key) + "] or { ... })");
+  return t;
+}
+
+std::vector<const toml::table*> TableReader::table_array(std::string_view key) const {
+  std::vector<const toml::table*> out;
+  const toml::node* n = get(key);
+  if (n == nullptr) return out;
+  const std::string allowed = "an array of tables, each written [[" + key_path(key) + "]]";
+  const auto* a = n->as_array();
+  if (a == nullptr) {
+    fail(key, Context::describe(*n) + (n->is_table() ? " ([" + key_path(key) + "])" : ""), allowed);
+  }
+  for (const auto& e : *a) {
+    const auto* t = e.as_table();
+    if (t == nullptr) ctx_.fail(e, key_path(key), Context::describe(e), allowed);
+    out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace scene_detail
+
+// ---------------------------------------------------------------- --set overrides
+
+namespace {
+
+using scene_detail::override_source_prefix;
+
+struct PathStep {
+  std::string key;
+  std::optional<std::size_t> index;
+};
+
+constexpr const char* override_syntax =
+    "KEY.PATH=VALUE, e.g. stage[2].steps=100 or materials.rock.cohesion=\"5 MPa\"";
+
+[[noreturn]] void override_error(const std::string& text, const std::string& key,
+                                 const std::string& found, const std::string& allowed) {
+  throw SceneError("--set", 0, key, found + " (in --set '" + text + "')", allowed);
+}
+
+std::string trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return std::string(s);
+}
+
+std::vector<PathStep> parse_path(const std::string& text, const std::string& path) {
+  std::vector<PathStep> steps;
+  std::size_t pos = 0;
+  for (;;) {
+    const std::size_t dot = path.find('.', pos);
+    const std::string segment = trim(path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos));
+    PathStep step;
+    const std::size_t bracket = segment.find('[');
+    step.key = trim(segment.substr(0, bracket));
+    bool ok = !step.key.empty() && step.key.find(']') == std::string::npos;
+    if (bracket != std::string::npos) {
+      const std::size_t close = segment.find(']', bracket);
+      const std::string digits = segment.substr(bracket + 1, close == std::string::npos ? 0 : close - bracket - 1);
+      std::size_t index = 0;
+      const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+      ok = ok && close == segment.size() - 1 && !digits.empty() && ec == std::errc{} &&
+           ptr == digits.data() + digits.size();
+      step.index = index;
+    }
+    if (!ok) {
+      override_error(text, path, "the malformed key path segment '" + segment + "'",
+                     std::string("NAME or NAME[INDEX] segments joined by '.' (") + override_syntax + ")");
+    }
+    steps.push_back(std::move(step));
+    if (dot == std::string::npos) break;
+    pos = dot + 1;
+  }
+  return steps;
+}
+
+/// The TOML basic string literal of `s`.
+std::string toml_string_literal(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+/// The value of an override as a TOML node whose source names the override: TOML syntax
+/// first ("100", "true", "[1, 2]", "\"5 MPa\""), else the text as a string ("5 MPa").
+toml::table parse_override_value(const std::string& text, const std::string& value) {
+  const std::string source = std::string(override_source_prefix) + text;
+  try {
+    toml::table doc = toml::parse(std::string_view("x = " + value), std::string_view(source));
+    if (doc.size() == 1 && doc.contains("x")) return doc;
+  } catch (const toml::parse_error&) {
+    // not TOML: a bare string
+  }
+  return toml::parse(std::string_view("x = " + toml_string_literal(value)), std::string_view(source));
+}
+
+std::string step_text(const std::vector<PathStep>& steps, std::size_t upto) {
+  std::string out;
+  for (std::size_t i = 0; i <= upto; ++i) {
+    if (i > 0) out += '.';
+    out += steps[i].key;
+    if (steps[i].index) out += "[" + std::to_string(*steps[i].index) + "]";
+  }
+  return out;
+}
+
+void apply_override(toml::table& root, const std::string& text) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos) {
+    override_error(text, "", "'" + text + "', which is not of the form key=value", override_syntax);
+  }
+  const std::string path = trim(std::string_view(text).substr(0, eq));
+  const std::string value = trim(std::string_view(text).substr(eq + 1));
+  if (path.empty()) override_error(text, "", "no key before '='", override_syntax);
+  const std::vector<PathStep> steps = parse_path(text, path);
+  if (value.empty()) override_error(text, path, "no value after '='", override_syntax);
+  toml::table value_doc = parse_override_value(text, value);
+  toml::node& new_value = *value_doc.get("x");
+
+  toml::table* table = &root;
+  for (std::size_t s = 0; s < steps.size(); ++s) {
+    const PathStep& step = steps[s];
+    const bool last = s + 1 == steps.size();
+    const std::string here = step_text(steps, s);
+    toml::node* node = table->get(step.key);
+    if (step.index) {
+      const std::string array_path = here.substr(0, here.rfind('['));
+      if (node == nullptr || !node->is_array()) {
+        override_error(text, here,
+                       node == nullptr ? "no array '" + array_path + "' in the scene"
+                                       : "'" + array_path + "' is " + scene_detail::Context::describe(*node) + ", not an array",
+                       "an index into an existing array");
+      }
+      toml::array& array = *node->as_array();
+      if (*step.index >= array.size()) {
+        override_error(text, here,
+                       "no element " + std::to_string(*step.index) + " ('" + array_path + "' has " +
+                           std::to_string(array.size()) + " elements)",
+                       array.empty() ? std::string("no index: the array is empty")
+                                     : "an index from 0 to " + std::to_string(array.size() - 1));
+      }
+      const auto at = array.cbegin() + static_cast<std::ptrdiff_t>(*step.index);
+      if (last) {
+        array.replace(at, std::move(new_value));
+        return;
+      }
+      node = array.get(*step.index);
+      if (!node->is_table()) {
+        override_error(text, here, scene_detail::Context::describe(*node) + ", not a table",
+                       "a path through tables");
+      }
+      table = node->as_table();
+      continue;
+    }
+    if (last) {
+      table->insert_or_assign(step.key, std::move(new_value));
+      return;
+    }
+    if (node == nullptr) {
+      // a new intermediate table; its source names the override
+      toml::table doc = toml::parse(std::string_view("x = {}"),
+                                    std::string_view(std::string(override_source_prefix) + text));
+      doc.get("x")->as_table()->is_inline(false);
+      table->insert_or_assign(step.key, std::move(*doc.get("x")));
+      node = table->get(step.key);
+    }
+    if (!node->is_table()) {
+      override_error(text, here, scene_detail::Context::describe(*node) + ", not a table",
+                     "a path through tables");
+    }
+    table = node->as_table();
+  }
+}
+
+std::string serialise(const toml::table& root) {
+  std::ostringstream os;
+  os << toml::toml_formatter(root);
+  os << '\n';
+  return os.str();
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& file_name,
+                  const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, std::string_view(file_name));
+  } catch (const toml::parse_error& e) {
+    throw SceneError(file_name, static_cast<int>(e.source().begin.line), "",
+                     "TOML syntax error: " + std::string(e.description()), "");
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+
+  const scene_detail::Context ctx(file_name);
+  Scene scene = scene_detail::read_scene(ctx, root);
+  scene.source_path = file_name;
+  scene.source_text = std::string(text);
+  scene.overrides = overrides;
+  scene.resolved_text = serialise(root);
+  return scene;
+}
+
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw SceneError(file.string(), 0, "", "cannot open scene file", "");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw SceneError(file.string(), 0, "", "cannot read scene file", "");
+  return parse_scene(text.str(), file.string(), overrides);
+}
+
+}  // namespace htmsph

@@ -1,0 +1,353 @@
+// The scene format, second half (docs/SCENE_FORMAT.md): boundary conditions, flaws,
+// heterogeneity, initial state, monitors and output.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/geometry/domain.hpp"
+#include "engine/scene/toml_reader.hpp"
+
+namespace htmsph::scene_detail {
+namespace {
+
+enum class Needs { mechanics, seepage, heat, fracture };
+
+bool has(const Physics& p, Needs n) {
+  switch (n) {
+    case Needs::mechanics: return p.mechanics;
+    case Needs::seepage: return p.seepage;
+    case Needs::heat: return p.heat;
+    case Needs::fracture: return p.fracture;
+  }
+  return false;
+}
+
+const char* physics_key(Needs n) {
+  switch (n) {
+    case Needs::mechanics: return "physics.mechanics";
+    case Needs::seepage: return "physics.seepage";
+    case Needs::heat: return "physics.heat";
+    case Needs::fracture: return "physics.fracture";
+  }
+  return "";
+}
+
+struct BcSpec {
+  const char* name;
+  BcField field;
+  Dimension dimension;
+  Needs needs;
+};
+
+constexpr std::array<BcSpec, 13> bc_specs{{
+    {"displacement_x", BcField::displacement_x, dim::length, Needs::mechanics},
+    {"displacement_y", BcField::displacement_y, dim::length, Needs::mechanics},
+    {"normal_displacement", BcField::normal_displacement, dim::length, Needs::mechanics},
+    {"velocity_x", BcField::velocity_x, dim::velocity, Needs::mechanics},
+    {"velocity_y", BcField::velocity_y, dim::velocity, Needs::mechanics},
+    {"traction_x", BcField::traction_x, dim::pressure, Needs::mechanics},
+    {"traction_y", BcField::traction_y, dim::pressure, Needs::mechanics},
+    {"normal_pressure", BcField::normal_pressure, dim::pressure, Needs::mechanics},
+    {"pore_pressure", BcField::pore_pressure, dim::pressure, Needs::seepage},
+    {"head", BcField::head, dim::length, Needs::seepage},
+    {"temperature", BcField::temperature, dim::temperature, Needs::heat},
+    {"water_flux", BcField::water_flux, dim::velocity, Needs::seepage},
+    {"heat_flux", BcField::heat_flux, dim::heat_flux, Needs::heat},
+}};
+
+std::string fields_needing(Needs n) {
+  std::vector<std::string> names;
+  for (const auto& s : bc_specs) {
+    if (s.needs == n) names.emplace_back(s.name);
+  }
+  return join(names);
+}
+
+/// Frame fields and monitor quantities, and the physics that produces each.
+Needs needs_of_field(const std::string& f) {
+  if (f == "p" || f == "vw" || f == "kappa") return Needs::seepage;
+  if (f == "T") return Needs::heat;
+  if (f == "D") return Needs::fracture;
+  return Needs::mechanics;  // u v sigma
+}
+Needs needs_of_quantity(const std::string& q) {
+  if (q == "p") return Needs::seepage;
+  if (q == "T") return Needs::heat;
+  if (q == "D") return Needs::fracture;
+  return Needs::mechanics;  // ux uy vx vy sxx syy sxy szz
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- [[boundary]]
+
+std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<std::string>& regions,
+                                      const std::vector<Stage>& stages, const Physics& physics) {
+  const Context& ctx = top.context();
+  std::vector<std::string> field_names;
+  for (const auto& s : bc_specs) field_names.emplace_back(s.name);
+  std::vector<std::string> stage_names;
+  for (const auto& s : stages) stage_names.push_back(s.name);
+
+  std::vector<Boundary> out;
+  const auto tables = top.table_array("boundary");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    const std::string path = index_path("boundary", i);
+    const TableReader r(ctx, *tables[i], path, {"region", "field", "value", "stages"});
+    Boundary b;
+    b.where = r.where();
+    b.region = r.required_string("region", "a known region: " + join(regions));
+    if (!contains(regions, b.region)) {
+      r.fail("region", unknown_name(b.region, regions), "a known region: " + join(regions));
+    }
+    const auto field = r.choice("field", field_names);
+    if (!field) r.missing("field", "one of " + join(field_names));
+    const BcSpec& spec = bc_specs[*field];
+    b.field = spec.field;
+    if (!has(physics, spec.needs)) {
+      r.fail("field", quote(spec.name) + " with " + physics_key(spec.needs) + " = false",
+             std::string(physics_key(spec.needs)) + " = true for " + fields_needing(spec.needs));
+    }
+    const Range range = spec.dimension == dim::temperature ? at_least(-273.15) : any_value();
+    b.value = r.required_quantity("value", spec.dimension, range);
+    if (auto names = r.strings("stages")) {
+      for (std::size_t j = 0; j < names->size(); ++j) {
+        if (!contains(stage_names, (*names)[j])) {
+          ctx.fail(r.element("stages", j), path + ".stages", unknown_name((*names)[j], stage_names),
+                   "names of stages: " + join(stage_names));
+        }
+      }
+      b.stages = std::move(*names);
+    }
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- [[flaw]]
+
+std::vector<Flaw> read_flaws(const TableReader& top, const Domain& domain) {
+  const Context& ctx = top.context();
+  const std::string forms = "either start + end, or centre + length + angle";
+  std::vector<Flaw> out;
+  const auto tables = top.table_array("flaw");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    const std::string path = index_path("flaw", i);
+    const TableReader r(ctx, *tables[i], path, {"start", "end", "centre", "length", "angle"});
+    Flaw f;
+    f.where = r.where();
+    const bool ends = r.has("start") || r.has("end");
+    const bool centred = r.has("centre") || r.has("length") || r.has("angle");
+    if (ends && centred) {
+      r.fail(r.has("centre") ? "centre" : r.has("length") ? "length" : "angle",
+             "both forms (start/end and centre/length/angle)", forms);
+    }
+    if (!ends && !centred) r.missing("start", forms);
+    std::string end_key = "end";
+    if (ends) {
+      f.start = r.required_vec2("start");
+      f.end = r.required_vec2("end");
+      if (f.start == f.end) r.fail("end", format_point(f.end) + ", the same point as start", "an end other than start");
+    } else {
+      const Vec2 c = r.required_vec2("centre");
+      const double length = r.required_quantity("length", dim::length, positive());
+      const auto angle = r.quantity("angle", dim::angle, any_value(),
+                                    "an angle from +x, counter-clockwise (a bare number is rad; "
+                                    "\"60 deg\" for degrees)");
+      if (!angle) r.missing("angle", "an angle from +x, counter-clockwise (rad, or \"60 deg\")");
+      const double hx = 0.5 * length * std::cos(*angle), hy = 0.5 * length * std::sin(*angle);
+      f.start = {c[0] - hx, c[1] - hy};
+      f.end = {c[0] + hx, c[1] + hy};
+      end_key = "length";
+    }
+    for (const Vec2& p : {f.start, f.end}) {
+      if (!inside_rectangle(domain, p)) {
+        const std::string key = ends ? (p == f.start ? "start" : "end") : end_key;
+        r.fail(key, "an end at " + format_point(p) + ", outside the domain",
+               "flaw ends inside the domain rectangle, " + rectangle_text(domain));
+      }
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- [heterogeneity]
+
+Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,
+                                 std::uint64_t seed) {
+  Heterogeneity h;
+  h.seed = seed;
+  h.where = top.where();
+  const toml::table* t = top.subtable("heterogeneity");
+  if (t == nullptr) return h;
+  const Context& ctx = top.context();
+  if (!physics.fracture) {
+    ctx.fail(*t, "heterogeneity", "a [heterogeneity] table with physics.fracture = false",
+             "[heterogeneity] only with physics.fracture = true (it draws the link strengths)");
+  }
+  const TableReader r(ctx, *t, "heterogeneity",
+                      {"modulus", "given", "tensile_strength", "link_rule", "seed"});
+  h.enabled = true;
+  h.where = r.where();
+  h.modulus = r.required_quantity("modulus", dim::none, positive());
+  if (auto c = r.choice("given", {"mean", "scale"})) {
+    h.given = *c == 0 ? WeibullParameter::mean : WeibullParameter::scale;
+  }
+  h.tensile_strength = r.boolean("tensile_strength").value_or(false);
+  if (auto c = r.choice("link_rule", {"mean", "minimum"})) {
+    h.link_rule = *c == 0 ? LinkStrengthRule::mean : LinkStrengthRule::minimum;
+  }
+  if (auto s = r.integer("seed", 0)) h.seed = static_cast<std::uint64_t>(*s);
+  return h;
+}
+
+// ---------------------------------------------------------------- [initial]
+
+Initial read_initial(const TableReader& top) {
+  Initial init;
+  init.where = top.where();
+  const toml::table* t = top.subtable("initial");
+  if (t == nullptr) return init;
+  const TableReader r(top.context(), *t, "initial",
+                      {"vertical_stress", "lateral_coefficient", "stress", "pore_pressure",
+                       "temperature"});
+  init.where = r.where();
+  if (r.has("stress") && r.has("vertical_stress")) {
+    r.fail("stress", "both stress and vertical_stress",
+           "one of vertical_stress (+ lateral_coefficient) or stress = [sxx, syy, sxy]");
+  }
+  if (r.has("stress") && r.has("lateral_coefficient")) {
+    r.fail("lateral_coefficient", "lateral_coefficient together with stress",
+           "lateral_coefficient only with vertical_stress");
+  }
+  init.vertical_stress = r.quantity("vertical_stress", dim::pressure, non_negative());
+  init.lateral_coefficient = r.quantity_or("lateral_coefficient", dim::none, non_negative(), 1.0);
+  if (auto s = r.quantities("stress", dim::pressure, 3, "sxx, syy, sxy (tension positive)")) {
+    init.stress = std::array<double, 3>{(*s)[0], (*s)[1], (*s)[2]};
+  }
+  init.pore_pressure = r.quantity_or("pore_pressure", dim::pressure, any_value(), 0.0);
+  init.temperature = r.quantity_or("temperature", dim::temperature, at_least(-273.15), 20.0);
+  return init;
+}
+
+// ---------------------------------------------------------------- [[monitor]]
+
+std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
+                                   const Physics& physics) {
+  const Context& ctx = top.context();
+  const std::vector<std::string>& known = monitor_quantity_names();
+  const std::string name_rule = "a name of letters, digits and underscores, unique among the monitors";
+  const std::string forms = "one of point = [x, y] or line = { start = [x, y], end = [x, y], points = N }";
+  std::vector<Monitor> out;
+  const auto tables = top.table_array("monitor");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    const std::string path = index_path("monitor", i);
+    const TableReader r(ctx, *tables[i], path, {"name", "point", "line", "quantities", "every"});
+    Monitor m;
+    m.where = r.where();
+    m.name = r.required_string("name", name_rule);
+    if (!is_identifier(m.name)) r.fail("name", quote(m.name), name_rule);
+    for (const auto& other : out) {
+      if (other.name == m.name) r.fail("name", quote(m.name) + ", the name of an earlier monitor too", name_rule);
+    }
+    if (r.has("point") && r.has("line")) r.fail("line", "both point and line", forms);
+    if (!r.has("point") && !r.has("line")) r.missing("point", forms);
+    const std::string inside = "a point inside the domain rectangle, " + rectangle_text(domain);
+    if (r.has("point")) {
+      m.kind = MonitorKind::point;
+      m.point = r.required_vec2("point");
+      if (!inside_rectangle(domain, m.point)) {
+        r.fail("point", format_point(m.point) + ", outside the domain", inside);
+      }
+      for (const auto& h : domain.holes) {
+        if (h.excavate_at.empty() && inside_hole(h, m.point)) {
+          r.fail("point", format_point(m.point) + ", inside hole '" + h.name + "' (open from the start)",
+                 "a point in the rock, outside the holes open from the start");
+        }
+      }
+    } else {
+      m.kind = MonitorKind::line;
+      const toml::table* lt = r.subtable("line");
+      const TableReader lr(ctx, *lt, path + ".line", {"start", "end", "points"});
+      m.start = lr.required_vec2("start");
+      m.end = lr.required_vec2("end");
+      m.points = static_cast<int>(lr.integer("points", 2).value_or(2));
+      for (const char* k : {"start", "end"}) {
+        const Vec2& p = std::string_view(k) == "start" ? m.start : m.end;
+        if (!inside_rectangle(domain, p)) lr.fail(k, format_point(p) + ", outside the domain", inside);
+      }
+    }
+    const std::string allowed = "a non-empty array of " + join(known);
+    const auto q = r.strings("quantities");
+    if (!q) r.missing("quantities", allowed);
+    if (q->empty()) r.fail("quantities", "an empty array", allowed);
+    for (std::size_t j = 0; j < q->size(); ++j) {
+      const std::string& name = (*q)[j];
+      if (!contains(known, name)) {
+        ctx.fail(r.element("quantities", j), path + ".quantities", unknown_name(name, known), allowed);
+      }
+      const Needs n = needs_of_quantity(name);
+      if (!has(physics, n)) {
+        ctx.fail(r.element("quantities", j), path + ".quantities",
+                 quote(name) + " with " + physics_key(n) + " = false",
+                 "quantities that the scene's physics computes (" + std::string(physics_key(n)) +
+                     " = true for " + quote(name) + ")");
+      }
+      if (std::count(q->begin(), q->begin() + static_cast<std::ptrdiff_t>(j), name) > 0) {
+        ctx.fail(r.element("quantities", j), path + ".quantities", quote(name) + " twice",
+                 "each quantity once");
+      }
+    }
+    m.quantities = *q;
+    m.every = r.integer("every", 1).value_or(1);
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- [output]
+
+Output read_output(const TableReader& top, const Physics& physics) {
+  Output o;
+  o.where = top.where();
+  const toml::table* t = top.subtable("output");
+  const std::vector<std::string>& known = frame_field_names();
+  if (t == nullptr || t->get("fields") == nullptr) {
+    if (physics.mechanics) o.fields = {"u", "v", "sigma"};
+    if (physics.seepage) o.fields.emplace_back("p");
+    if (physics.heat) o.fields.emplace_back("T");
+    if (physics.fracture) o.fields.emplace_back("D");
+  }
+  if (t == nullptr) return o;
+  const Context& ctx = top.context();
+  const TableReader r(ctx, *t, "output", {"fields", "every", "xdmf"});
+  o.where = r.where();
+  if (auto f = r.strings("fields")) {
+    const std::string allowed = "an array of " + join(known);
+    for (std::size_t j = 0; j < f->size(); ++j) {
+      const std::string& name = (*f)[j];
+      if (!contains(known, name)) {
+        ctx.fail(r.element("fields", j), "output.fields", unknown_name(name, known), allowed);
+      }
+      const Needs n = needs_of_field(name);
+      if (!has(physics, n)) {
+        ctx.fail(r.element("fields", j), "output.fields",
+                 quote(name) + " with " + physics_key(n) + " = false",
+                 "fields that the scene's physics produces (" + std::string(physics_key(n)) +
+                     " = true for " + quote(name) + ")");
+      }
+      if (std::count(f->begin(), f->begin() + static_cast<std::ptrdiff_t>(j), name) > 0) {
+        ctx.fail(r.element("fields", j), "output.fields", quote(name) + " twice", "each field once");
+      }
+    }
+    o.fields = std::move(*f);
+  }
+  o.every = r.integer("every", 1).value_or(100);
+  o.xdmf = r.boolean("xdmf").value_or(true);
+  return o;
+}
+
+}  // namespace htmsph::scene_detail

@@ -1,0 +1,534 @@
+// The scene format, section by section (docs/SCENE_FORMAT.md): typing the TOML tree into a
+// Scene, with the checks across sections (regions, stages, holes, physics) and the geometry
+// checks that need the domain.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/geometry/domain.hpp"
+#include "engine/scene/toml_reader.hpp"
+
+namespace htmsph::scene_detail {
+namespace {
+
+// ---------------------------------------------------------------- [domain]
+
+Hole read_hole(const Context& ctx, const toml::table& t, const std::string& path,
+               const Domain& domain) {
+  const TableReader h(ctx, t, path,
+                      {"name", "shape", "centre", "radius", "width", "wall_height", "arch_radius"});
+  Hole hole;
+  hole.where = h.where();
+  const std::string name_rule = "a name of letters, digits and underscores, unique among the holes";
+  hole.name = h.required_string("name", name_rule);
+  if (!is_identifier(hole.name)) h.fail("name", quote(hole.name), name_rule);
+  const auto shape = h.choice("shape", {"circle", "roadway"});
+  if (!shape) h.missing("shape", "one of \"circle\", \"roadway\"");
+  hole.shape = *shape == 0 ? HoleShape::circle : HoleShape::roadway;
+  hole.centre = h.required_vec2("centre");
+
+  double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // bounding box
+  if (hole.shape == HoleShape::circle) {
+    for (const char* k : {"width", "wall_height", "arch_radius"}) {
+      if (h.has(k)) {
+        h.fail(k, "a key of roadway holes in a circle hole",
+               "for shape \"circle\": name, shape, centre, radius");
+      }
+    }
+    hole.radius = h.required_quantity("radius", dim::length, positive());
+    x0 = hole.centre[0] - hole.radius;
+    x1 = hole.centre[0] + hole.radius;
+    y0 = hole.centre[1] - hole.radius;
+    y1 = hole.centre[1] + hole.radius;
+  } else {
+    if (h.has("radius")) {
+      h.fail("radius", "a key of circle holes in a roadway hole",
+             "for shape \"roadway\": name, shape, centre, width, wall_height, arch_radius");
+    }
+    hole.width = h.required_quantity("width", dim::length, positive());
+    hole.wall_height = h.quantity_or("wall_height", dim::length, non_negative(), 0.0);
+    const double half = hole.width / 2;
+    hole.arch_radius = h.quantity_or("arch_radius", dim::length, positive(), half);
+    if (hole.arch_radius < half) {
+      h.fail("arch_radius", format_number(hole.arch_radius) + " m",
+             "a length >= width / 2 = " + format_number(half) +
+                 " m (the arch passes through both wall tops)");
+    }
+    const double rise =
+        hole.arch_radius - std::sqrt(hole.arch_radius * hole.arch_radius - half * half);
+    x0 = hole.centre[0] - half;
+    x1 = hole.centre[0] + half;
+    y0 = hole.centre[1];
+    y1 = hole.centre[1] + hole.wall_height + rise;
+  }
+  const double tol = 1e-12 * std::max(domain.width, domain.height);
+  if (x0 < domain.origin[0] - tol || x1 > domain.origin[0] + domain.width + tol ||
+      y0 < domain.origin[1] - tol || y1 > domain.origin[1] + domain.height + tol) {
+    h.fail("centre",
+           "a hole reaching x in [" + format_number(x0) + ", " + format_number(x1) + "], y in [" +
+               format_number(y0) + ", " + format_number(y1) + "]",
+           "a hole inside the domain rectangle, " + rectangle_text(domain));
+  }
+  return hole;
+}
+
+Domain read_domain(const TableReader& top) {
+  const Context& ctx = top.context();
+  const toml::table* t = top.subtable("domain");
+  if (t == nullptr) top.missing("domain", "a [domain] table with width and height");
+  const TableReader r(ctx, *t, "domain", {"origin", "width", "height", "hole"});
+  Domain d;
+  d.where = r.where();
+  d.origin = r.vec2("origin").value_or(Vec2{0, 0});
+  d.width = r.required_quantity("width", dim::length, positive());
+  d.height = r.required_quantity("height", dim::length, positive());
+  const auto holes = r.table_array("hole");
+  for (std::size_t i = 0; i < holes.size(); ++i) {
+    const std::string path = index_path("domain.hole", i);
+    Hole hole = read_hole(ctx, *holes[i], path, d);
+    for (const auto& other : d.holes) {
+      if (other.name == hole.name) {
+        ctx.fail(*holes[i]->get("name"), path + ".name",
+                 quote(hole.name) + ", the name of an earlier hole too",
+                 "a name unique among the holes");
+      }
+    }
+    d.holes.push_back(std::move(hole));
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------- [discretisation]
+
+Discretisation read_discretisation(const TableReader& top) {
+  const Context& ctx = top.context();
+  const toml::table* t = top.subtable("discretisation");
+  if (t == nullptr) top.missing("discretisation", "a [discretisation] table with spacing");
+  const TableReader r(ctx, *t, "discretisation",
+                      {"spacing", "lattice", "kernel", "support_factor", "support_radius",
+                       "gradient_correction", "precision", "thickness", "boundary_layers"});
+  Discretisation d;
+  d.where = r.where();
+  d.spacing = r.required_quantity("spacing", dim::length, positive());
+  if (auto c = r.choice("lattice", {"square", "hexagonal"})) {
+    d.lattice = *c == 0 ? Lattice::square : Lattice::hexagonal;
+  }
+  if (auto c = r.choice("kernel", {"cubic_spline", "wendland_c2"})) {
+    d.kernel = *c == 0 ? KernelKind::cubic_spline : KernelKind::wendland_c2;
+  }
+  if (r.has("support_factor") && r.has("support_radius")) {
+    r.fail("support_radius", "both support_factor and support_radius",
+           "one of support_factor (a number >= 1, times the spacing) or support_radius (a "
+           "length >= spacing)");
+  }
+  const auto factor = r.quantity("support_factor", dim::none, at_least(1.0));
+  const auto radius =
+      r.quantity("support_radius", dim::length, at_least(d.spacing),
+                 "a length (m, mm, cm, km) >= spacing = " + format_number(d.spacing) + " m");
+  d.support_radius = radius ? *radius : factor.value_or(3.015) * d.spacing;
+  d.gradient_correction = r.boolean("gradient_correction").value_or(true);
+  if (auto c = r.choice("precision", {"double", "float"})) {
+    d.precision = *c == 0 ? Precision::float64 : Precision::float32;
+  }
+  d.thickness = r.quantity_or("thickness", dim::length, positive(), 1.0);
+  d.boundary_layers = static_cast<int>(r.integer("boundary_layers", 1).value_or(1));
+  return d;
+}
+
+// ---------------------------------------------------------------- [physics]
+
+Physics read_physics(const TableReader& top) {
+  Physics p;
+  p.where = top.where();
+  const toml::table* t = top.subtable("physics");
+  if (t == nullptr) return p;
+  const TableReader r(top.context(), *t, "physics",
+                      {"mechanics", "fracture", "seepage", "heat", "gravity"});
+  p.where = r.where();
+  p.mechanics = r.boolean("mechanics").value_or(false);
+  p.fracture = r.boolean("fracture").value_or(false);
+  p.seepage = r.boolean("seepage").value_or(false);
+  p.heat = r.boolean("heat").value_or(false);
+  p.gravity = r.vec2("gravity", dim::acceleration).value_or(Vec2{0, 0});
+  if (p.fracture && !p.mechanics) {
+    r.fail("fracture", "true with mechanics = false",
+           "fracture = true only together with mechanics = true");
+  }
+  return p;
+}
+
+// ---------------------------------------------------------------- [[region]]
+
+const std::vector<std::string>& builtin_regions() {
+  static const std::vector<std::string> names{"all", "left", "right", "bottom", "top"};
+  return names;
+}
+
+std::vector<Region> read_regions(const TableReader& top) {
+  const Context& ctx = top.context();
+  std::vector<Region> regions;
+  const auto tables = top.table_array("region");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    const std::string path = index_path("region", i);
+    const TableReader r(ctx, *tables[i], path, {"name", "shape", "min", "max", "centre", "radius"});
+    Region g;
+    g.where = r.where();
+    const std::string rule =
+        "a name without ':', other than the built-in " + join(builtin_regions()) +
+        ", unique among the regions";
+    g.name = r.required_string("name", rule);
+    if (g.name.empty() || g.name.find(':') != std::string::npos ||
+        contains(builtin_regions(), g.name)) {
+      r.fail("name", quote(g.name), rule);
+    }
+    for (const auto& other : regions) {
+      if (other.name == g.name) r.fail("name", quote(g.name) + ", the name of an earlier region too", rule);
+    }
+    const auto shape = r.choice("shape", {"box", "circle"});
+    if (!shape) r.missing("shape", "one of \"box\", \"circle\"");
+    g.shape = *shape == 0 ? RegionShape::box : RegionShape::circle;
+    if (g.shape == RegionShape::box) {
+      for (const char* k : {"centre", "radius"}) {
+        if (r.has(k)) r.fail(k, "a key of circle regions in a box region", "for shape \"box\": name, shape, min, max");
+      }
+      g.min = r.required_vec2("min");
+      g.max = r.required_vec2("max");
+      if (!(g.min[0] < g.max[0] && g.min[1] < g.max[1])) {
+        r.fail("max", format_point(g.max) + " with min = " + format_point(g.min),
+               "max above min in both x and y");
+      }
+    } else {
+      for (const char* k : {"min", "max"}) {
+        if (r.has(k)) r.fail(k, "a key of box regions in a circle region", "for shape \"circle\": name, shape, centre, radius");
+      }
+      g.centre = r.required_vec2("centre");
+      g.radius = r.required_quantity("radius", dim::length, positive());
+    }
+    regions.push_back(std::move(g));
+  }
+  return regions;
+}
+
+std::vector<std::string> known_regions(const Domain& d, const std::vector<Region>& regions) {
+  std::vector<std::string> names = builtin_regions();
+  for (const auto& h : d.holes) {
+    names.push_back("wall:" + h.name);
+    names.push_back("hole:" + h.name);
+  }
+  for (const auto& g : regions) names.push_back(g.name);
+  return names;
+}
+
+// ---------------------------------------------------------------- [materials.NAME]
+
+struct PropSpec {
+  Prop prop;
+  const char* name;
+  Dimension dimension;
+  Range range;
+};
+
+const std::array<PropSpec, prop_count>& prop_specs() {
+  static const std::array<PropSpec, prop_count> specs{{
+      {Prop::density, "density", dim::density, positive()},
+      {Prop::youngs_modulus, "youngs_modulus", dim::pressure, positive()},
+      {Prop::poisson_ratio, "poisson_ratio", dim::none, interval(-1, 0.5, true, true)},
+      {Prop::porosity, "porosity", dim::none, interval(0, 1, false, true)},
+      {Prop::biot_coefficient, "biot_coefficient", dim::none, interval(0, 1, false, false)},
+      {Prop::thermal_expansion, "thermal_expansion", dim::inverse_temperature, any_value()},
+      {Prop::tensile_strength, "tensile_strength", dim::pressure, non_negative()},
+      {Prop::cohesion, "cohesion", dim::pressure, non_negative()},
+      {Prop::friction_angle, "friction_angle", dim::angle, any_value()},  // checked below
+      {Prop::permeability, "permeability", dim::area, non_negative()},
+      {Prop::hydraulic_conductivity, "hydraulic_conductivity", dim::velocity, non_negative()},
+      {Prop::damaged_hydraulic_conductivity, "damaged_hydraulic_conductivity", dim::velocity,
+       non_negative()},
+      {Prop::thermal_conductivity, "thermal_conductivity", dim::conductivity, positive()},
+      {Prop::specific_heat, "specific_heat", dim::specific_heat, positive()},
+      {Prop::thermal_diffusivity, "thermal_diffusivity", dim::diffusivity, positive()},
+      {Prop::water_density, "water_density", dim::density, positive()},
+      {Prop::water_compressibility, "water_compressibility", dim::inverse_pressure,
+       non_negative()},
+      {Prop::water_thermal_expansion, "water_thermal_expansion", dim::inverse_temperature,
+       any_value()},
+      {Prop::water_viscosity, "water_viscosity", dim::viscosity, positive()},
+      {Prop::water_thermal_conductivity, "water_thermal_conductivity", dim::conductivity,
+       positive()},
+      {Prop::water_specific_heat, "water_specific_heat", dim::specific_heat, positive()},
+      {Prop::damage_lower, "damage_lower", dim::none, interval(0, 1, false, false)},
+      {Prop::damage_upper, "damage_upper", dim::none, interval(0, 1, false, false)},
+  }};
+  return specs;
+}
+
+const PropSpec& spec_of(Prop p) { return prop_specs()[static_cast<std::size_t>(p)]; }
+
+struct MaterialEntry {
+  Material material;
+  const toml::table* table;
+};
+
+Material read_material(const Context& ctx, const toml::table& t, const std::string& name,
+                       const std::vector<std::string>& regions) {
+  std::vector<std::string> keys{"region"};
+  for (const auto& s : prop_specs()) keys.emplace_back(s.name);
+  const TableReader r(ctx, t, "materials." + name, keys);
+  Material m;
+  m.name = name;
+  m.where = r.where();
+  m.region = r.string("region").value_or("all");
+  if (!contains(regions, m.region)) {
+    r.fail("region", unknown_name(m.region, regions), "a known region: " + join(regions));
+  }
+  for (const auto& s : prop_specs()) {
+    if (s.prop != Prop::friction_angle) {
+      m[s.prop] = r.quantity(s.name, s.dimension, s.range);
+      continue;
+    }
+    const std::string angle_rule = "an angle in [0, 90 deg) (a bare number is rad)";
+    const auto v = r.quantity(s.name, dim::angle, any_value(), angle_rule);
+    if (v && !(*v >= 0 && *v < std::numbers::pi / 2)) {
+      const toml::node& n = *r.get(s.name);
+      if (n.is_number()) {
+        r.fail(s.name, format_number(*v) + " (a bare number is rad)",
+               "an angle in [0, 90 deg): for degrees write \"" + format_number(*v) + " deg\"");
+      }
+      r.fail(s.name, Context::describe(n) + " (= " + format_number(*v) + " rad)", angle_rule);
+    }
+    m[s.prop] = v;
+  }
+  return m;
+}
+
+[[noreturn]] void missing_property(const Context& ctx, const MaterialEntry& base, Prop p,
+                                   const std::string& found) {
+  const PropSpec& s = spec_of(p);
+  ctx.fail(*base.table, "materials." + base.material.name + "." + s.name, found,
+           std::string(s.name) + " = " + Context::allowed_quantity(s.dimension, s.range) +
+               " in the base material '" + base.material.name + "' (region = \"all\")");
+}
+
+void check_requirements(const Context& ctx, const MaterialEntry& base, const Physics& physics) {
+  const Material& m = base.material;
+  const auto need = [&](Prop p, const char* physics_key) {
+    if (!m[p]) {
+      missing_property(ctx, base, p,
+                       std::string("no ") + spec_of(p).name + " (physics." + physics_key +
+                           " = true needs it)");
+    }
+  };
+  if (physics.mechanics) {
+    for (Prop p : {Prop::density, Prop::youngs_modulus, Prop::poisson_ratio}) need(p, "mechanics");
+  }
+  if (physics.fracture) {
+    for (Prop p : {Prop::tensile_strength, Prop::cohesion, Prop::friction_angle}) need(p, "fracture");
+  }
+  if (physics.seepage) {
+    need(Prop::porosity, "seepage");
+    if (!m[Prop::hydraulic_conductivity] && !m[Prop::permeability]) {
+      missing_property(ctx, base, Prop::hydraulic_conductivity,
+                       "neither hydraulic_conductivity nor permeability (physics.seepage = true "
+                       "needs one of them)");
+    }
+  }
+  if (physics.heat && !m[Prop::thermal_diffusivity]) {
+    for (Prop p : {Prop::thermal_conductivity, Prop::specific_heat, Prop::density}) {
+      if (!m[p]) {
+        missing_property(ctx, base, p,
+                         std::string("no ") + spec_of(p).name +
+                             " and no thermal_diffusivity (physics.heat = true needs "
+                             "thermal_conductivity, specific_heat and density, or "
+                             "thermal_diffusivity)");
+      }
+    }
+  }
+}
+
+std::vector<Material> read_materials(const TableReader& top, const std::vector<std::string>& regions,
+                                     const Physics& physics) {
+  const Context& ctx = top.context();
+  const std::string one_base =
+      "exactly one material with region = \"all\" (the base, which the others inherit from)";
+  const toml::table* t = top.subtable("materials");
+  if (t == nullptr || t->empty()) {
+    if (t == nullptr) top.missing("materials", "[materials.NAME] tables, " + one_base);
+    ctx.fail(*t, "materials", "no material", "[materials.NAME] tables, " + one_base);
+  }
+  // file order: by line, what --set made last
+  std::vector<std::pair<std::string, const toml::node*>> order;
+  for (const auto& [k, v] : *t) order.emplace_back(std::string(k.str()), &v);
+  const auto rank = [&ctx](const toml::node* n) {
+    const SourceRef w = ctx.where(*n);
+    return w.line == 0 ? std::int64_t{1} << 40 : std::int64_t{w.line};
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](const auto& a, const auto& b) { return rank(a.second) < rank(b.second); });
+
+  std::vector<MaterialEntry> entries;
+  for (const auto& [name, node] : order) {
+    const std::string key = "materials." + name;
+    const auto* mt = node->as_table();
+    if (mt == nullptr) {
+      ctx.fail(*node, key, Context::describe(*node),
+               "a material table [" + key + "] (materials are tables of properties)");
+    }
+    if (!is_identifier(name)) {
+      ctx.fail(*node, key, "the material name " + quote(name),
+               "a name of letters, digits and underscores");
+    }
+    entries.push_back({read_material(ctx, *mt, name, regions), mt});
+  }
+
+  std::size_t base = entries.size();
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    if (entries[i].material.region != "all") continue;
+    if (base != entries.size()) {
+      const toml::table& mt = *entries[i].table;
+      const toml::node* at = mt.get("region");
+      ctx.fail(at != nullptr ? at->source() : mt.source(), "materials." + entries[i].material.name + ".region",
+               "a second material with region \"all\" (material '" + entries[base].material.name +
+                   "' is the base already)",
+               one_base);
+    }
+    base = i;
+  }
+  if (base == entries.size()) ctx.fail(*t, "materials", "no material with region \"all\"", one_base);
+  std::rotate(entries.begin(), entries.begin() + static_cast<std::ptrdiff_t>(base),
+              entries.begin() + static_cast<std::ptrdiff_t>(base) + 1);
+
+  check_requirements(ctx, entries[0], physics);
+  std::vector<Material> out;
+  for (auto& e : entries) {
+    Material& m = e.material;
+    for (int p = 0; p < prop_count; ++p) {
+      if (!m.value[static_cast<std::size_t>(p)]) {
+        m.value[static_cast<std::size_t>(p)] = entries[0].material.value[static_cast<std::size_t>(p)];
+      }
+    }
+    if (m[Prop::damage_lower] && m[Prop::damage_upper] &&
+        *m[Prop::damage_lower] > *m[Prop::damage_upper]) {
+      const toml::node* at = e.table->get("damage_lower");
+      if (at == nullptr) at = e.table->get("damage_upper");
+      if (at == nullptr) at = e.table;
+      ctx.fail(*at, "materials." + m.name + ".damage_lower",
+               "damage_lower = " + format_number(*m[Prop::damage_lower]) + " above damage_upper = " +
+                   format_number(*m[Prop::damage_upper]),
+               "damage_lower <= damage_upper, both in [0, 1]");
+    }
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- [[stage]]
+
+std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
+  const Context& ctx = top.context();
+  const auto tables = top.table_array("stage");
+  if (tables.empty()) top.missing("stage", "at least one [[stage]] table");
+  std::vector<std::string> hole_names;
+  for (const auto& h : domain.holes) hole_names.push_back(h.name);
+  const std::vector<std::string> kinds{"geostatic", "steady_flow", "excavation", "loading", "transient"};
+
+  std::vector<Stage> stages;
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    const std::string path = index_path("stage", i);
+    const TableReader r(ctx, *tables[i], path,
+                        {"name", "kind", "steps", "dt", "duration", "cfl", "reduce_dt", "stop",
+                         "zero_displacement", "excavate"});
+    Stage s;
+    s.where = r.where();
+    s.name = r.required_string("name", "a name unique among the stages");
+    if (s.name.empty()) r.fail("name", "the empty string", "a name unique among the stages");
+    for (const auto& other : stages) {
+      if (other.name == s.name) {
+        r.fail("name", quote(s.name) + ", the name of an earlier stage too",
+               "a name unique among the stages");
+      }
+    }
+    const auto kind = r.choice("kind", kinds);
+    if (!kind) r.missing("kind", "one of \"" + join(kinds, "\", \"") + "\"");
+    s.kind = static_cast<StageKind>(*kind);
+    s.steps = r.integer("steps", 0).value_or(0);
+    s.dt = r.quantity("dt", dim::time, positive());
+    s.duration = r.quantity("duration", dim::time, positive());
+    if (s.steps == 0 && !s.duration) {
+      r.fail("steps", r.has("steps") ? std::string("0 and no duration") : std::string("neither steps nor duration"),
+             "steps (an integer > 0) or duration (a time > 0), or both");
+    }
+    s.cfl = r.quantity_or("cfl", dim::none, interval(0, 1, true, false), 0.5);
+    s.reduce_dt = r.boolean("reduce_dt").value_or(false);
+    if (const toml::table* st = r.subtable("stop")) {
+      const TableReader sr(ctx, *st, path + ".stop", {"residual", "kinetic_energy"});
+      s.stop.residual = sr.quantity("residual", dim::none, positive());
+      s.stop.kinetic_energy = sr.quantity("kinetic_energy", dim::none, positive());
+    }
+    s.zero_displacement = r.boolean("zero_displacement").value_or(false);
+    if (auto ex = r.strings("excavate")) {
+      for (std::size_t j = 0; j < ex->size(); ++j) {
+        const std::string& name = (*ex)[j];
+        const auto hole = std::find_if(domain.holes.begin(), domain.holes.end(),
+                                       [&](const Hole& h) { return h.name == name; });
+        if (hole == domain.holes.end()) {
+          ctx.fail(r.element("excavate", j), path + ".excavate", unknown_name(name, hole_names),
+                   hole_names.empty() ? std::string("the name of a [[domain.hole]] (the scene has none)")
+                                      : "names of holes: " + join(hole_names));
+        }
+        if (!hole->excavate_at.empty()) {
+          ctx.fail(r.element("excavate", j), path + ".excavate",
+                   quote(name) + ", which stage '" + hole->excavate_at + "' excavates already",
+                   "each hole excavated by at most one stage");
+        }
+        hole->excavate_at = s.name;
+        s.excavate.push_back(name);
+      }
+    }
+    stages.push_back(std::move(s));
+  }
+  return stages;
+}
+
+}  // namespace
+
+
+Scene read_scene(const Context& ctx, const toml::table& root) {
+  const TableReader top(ctx, root, "",
+                        {"title", "seed", "domain", "discretisation", "materials", "physics",
+                         "region", "boundary", "flaw", "heterogeneity", "initial", "stage",
+                         "monitor", "output"});
+  Scene scene;
+  scene.title = top.string("title").value_or("");
+  scene.seed = static_cast<std::uint64_t>(top.integer("seed", 0).value_or(0));
+  scene.domain = read_domain(top);
+  scene.discretisation = read_discretisation(top);
+  scene.physics = read_physics(top);
+  scene.regions = read_regions(top);
+  const std::vector<std::string> regions = known_regions(scene.domain, scene.regions);
+  scene.materials = read_materials(top, regions, scene.physics);
+  scene.stages = read_stages(top, scene.domain);
+  scene.boundaries = read_boundaries(top, regions, scene.stages, scene.physics);
+  scene.flaws = read_flaws(top, scene.domain);
+  scene.heterogeneity = read_heterogeneity(top, scene.physics, scene.seed);
+  scene.initial = read_initial(top);
+  scene.monitors = read_monitors(top, scene.domain, scene.physics);
+  scene.output = read_output(top, scene.physics);
+
+  if (count_lattice_points(scene.domain, scene.discretisation) == 0) {
+    std::size_t open = 0;
+    for (const auto& h : scene.domain.holes) open += h.excavate_at.empty() ? 1 : 0;
+    ctx.fail(*root.get("domain"), "domain",
+             "geometry leaves no particles (a " + format_number(scene.domain.width) + " m x " +
+                 format_number(scene.domain.height) + " m rectangle at spacing " +
+                 format_number(scene.discretisation.spacing) + " m, minus " + std::to_string(open) +
+                 " hole(s) open from the start)",
+             "a domain with at least one lattice point in the rock");
+  }
+  return scene;
+}
+
+}  // namespace htmsph::scene_detail
