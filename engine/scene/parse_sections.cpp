@@ -440,7 +440,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
     const std::string path = index_path("stage", i);
     const TableReader r(ctx, *tables[i], path,
                         {"name", "kind", "steps", "dt", "duration", "cfl", "reduce_dt", "stop",
-                         "zero_displacement", "excavate"});
+                         "zero_displacement", "excavate", "output_every"});
     Stage s;
     s.where = r.where();
     s.name = r.required_string("name", "a name unique among the stages");
@@ -469,6 +469,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
       s.stop.kinetic_energy = sr.quantity("kinetic_energy", dim::none, positive());
     }
     s.zero_displacement = r.boolean("zero_displacement").value_or(false);
+    s.output_every = r.integer("output_every", 1);
     if (auto ex = r.strings("excavate")) {
       for (std::size_t j = 0; j < ex->size(); ++j) {
         const std::string& name = (*ex)[j];

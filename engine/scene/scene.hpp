@@ -202,6 +202,7 @@ struct Stage {
   StopRule stop;
   bool zero_displacement = false;      // displacements set to zero at the end of the stage
   std::vector<std::string> excavate;   // holes excavated at the start of this stage
+  std::optional<std::int64_t> output_every;  // steps between frames in this stage ([output] every)
   SourceRef where;
 };
 

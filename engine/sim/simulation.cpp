@@ -65,6 +65,11 @@ Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(sce
   assemble_step(graph_, state_, scene_);
   graph_.compile();
   notes_ = unscheduled_physics(scene_, graph_);
+  if (state_.links.singular_corrections > 0) {
+    notes_.push_back(std::to_string(state_.links.singular_corrections) +
+                     " particles have too few links for a gradient correction and keep the "
+                     "plain gradient (isolated by flaws, or a flaw through the particle?)");
+  }
 }
 
 Simulation::~Simulation() = default;
@@ -131,18 +136,22 @@ RunSummary Simulation::run(const RunOptions& options) {
         << plan.steps << " steps of " << plan.dt << " s (" << plan.governed_by << ")";
       progress.note(o.str());
     }
+    const std::int64_t frame_every = stage.output_every.value_or(scene_.output.every);
     for (std::int64_t k = 0; k < plan.steps; ++k) {
       const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
       graph_.run(StepContext{state_.step, state_.time, dt});
-      if (state_.step % scene_.output.every == 0) {
+      if ((k + 1) % frame_every == 0) {
         write_frame();
         last_frame_step = state_.step;
       }
       sample_monitors(false);
       progress.update(stage.name, state_.step, state_.time);
     }
+    if (last_frame_step != state_.step) {  // every stage ends with a frame
+      write_frame();
+      last_frame_step = state_.step;
+    }
   }
-  if (last_frame_step != state_.step) write_frame();
   sample_monitors(true);
   progress.finish(state_.step, state_.time);
 
