@@ -9,7 +9,9 @@ for sigma the component given as sigma.xx / sigma.yy / sigma.xy / sigma.zz) or "
 regions. Uses Debian's python3-h5py, numpy and matplotlib.
 """
 import argparse
+import math
 import sys
+import tomllib
 
 import h5py
 import matplotlib
@@ -31,6 +33,44 @@ def values_of(frame, name):
     if data.ndim == 2:
         return np.hypot(data[:, 0], data[:, 1])
     return data
+
+
+LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3}
+ANGLE = {"rad": 1.0, "deg": math.pi / 180}
+
+
+def number(v, units):
+    """A scene value: a number (SI) or "value unit" with a unit from `units`."""
+    if isinstance(v, (int, float)):
+        return float(v)
+    value, _, unit = str(v).strip().partition(" ")
+    return float(value) * units.get(unit.strip() or "m", 1.0)
+
+
+def flaw_segments(scene_text):
+    """The scene's [[flaw]] segments as ((x0, y0), (x1, y1)) pairs."""
+    try:
+        scene = tomllib.loads(scene_text)
+    except (tomllib.TOMLDecodeError, TypeError):
+        return []
+    out = []
+    for f in scene.get("flaw", []):
+        if "start" in f:
+            a = [number(c, LENGTH) for c in f["start"]]
+            b = [number(c, LENGTH) for c in f["end"]]
+        else:
+            c = [number(x, LENGTH) for x in f["centre"]]
+            half = 0.5 * number(f["length"], LENGTH)
+            ang = number(f["angle"], ANGLE)
+            a = [c[0] - half * math.cos(ang), c[1] - half * math.sin(ang)]
+            b = [c[0] + half * math.cos(ang), c[1] + half * math.sin(ang)]
+        out.append((a, b))
+    return out
+
+
+def text_attr(obj, name):
+    v = obj.attrs.get(name, "")
+    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 def main():
@@ -60,9 +100,17 @@ def main():
             names = f["particles/group"].attrs.get("group_names", "")
             if isinstance(names, bytes):
                 names = names.decode()
-            # colour by the highest region bit a particle belongs to
-            values = np.floor(np.log2(np.maximum(groups, 1).astype(float)))
-            label = "region (highest bit)"
+            # each particle coloured by the last-registered region it belongs to
+            names = names.split("\n") if "\n" in names else names.split(",")
+            top = np.zeros(len(groups), dtype=int)
+            for b in range(len(names)):
+                top[(groups >> np.uint64(b)) & np.uint64(1) == 1] = b
+            present = sorted(set(top.tolist()))
+            values = np.searchsorted(present, top)
+            ticks = [names[b] if b < len(names) else str(b) for b in present]
+            cmap = matplotlib.colormaps["tab10"].resampled(max(len(present), 1))
+            norm = matplotlib.colors.BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
+            label = "region"
             title_extra = ""
         else:
             if frame is None:
@@ -72,21 +120,38 @@ def main():
                 sys.exit(f"plot_run: frame has no '{base}'; it has {', '.join(frame.keys())}")
             values = values_of(frame, name)
             label = f"{name} ({UNITS.get(base, '')})"
+            ticks, cmap, norm = None, "viridis", None
             title_extra = f"  step {frame.attrs['step']}, t = {frame.attrs['time']:.4g} s"
-        title = f.get("meta").attrs.get("scene_path", "") if "meta" in f else ""
-        if isinstance(title, bytes):
-            title = title.decode()
+        meta = f["meta"] if "meta" in f else None
+        title = text_attr(meta, "scene_path") if meta is not None else ""
+        flaws = flaw_segments(text_attr(meta, "resolved_scene")) if meta is not None else []
 
     fig, ax = plt.subplots(figsize=(7, 6), dpi=120)
-    size = max(0.2, 2.0e5 / max(len(X), 1) / 40.0)
-    sc = ax.scatter(X[:, 0], X[:, 1], c=values, s=size, marker="s", linewidths=0, cmap="viridis")
-    fig.colorbar(sc, ax=ax, label=label)
     ax.set_aspect("equal")
+    lo, hi = X.min(axis=0), X.max(axis=0)
+    pad = 0.02 * max(hi - lo)
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    # Square markers one particle spacing wide, so that the particles tile the domain.
+    sc = ax.scatter(X[:, 0], X[:, 1], c=values, s=1.0, marker="s", linewidths=0,
+                    cmap=cmap, norm=norm)
+    for (x0, y0), (x1, y1) in flaws:
+        ax.plot([x0, x1], [y0, y1], color="red", linewidth=1.2)
+    bar = fig.colorbar(sc, ax=ax, label=label)
+    if ticks is not None:
+        bar.set_ticks(range(len(ticks)))
+        bar.set_ticklabels(ticks)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{title}{title_extra}\n{len(X)} particles", fontsize=9)
-    ax.margins(0.02)
+    flaw_note = f", {len(flaws)} flaws (red)" if flaws else ""
+    ax.set_title(f"{title}{title_extra}\n{len(X)} particles{flaw_note}", fontsize=9)
     fig.tight_layout()
+    # Square markers one particle spacing wide, so that the particles tile the domain.
+    dx = float(np.hypot(X[1:, 0] - X[0, 0], X[1:, 1] - X[0, 1]).min()) if len(X) > 1 else 0.0
+    width_px = ax.get_window_extent().width
+    span = float(max(hi - lo) + 2 * pad)
+    side_pt = (dx / span) * width_px * 72.0 / fig.dpi if dx > 0 else 1.0
+    sc.set_sizes([max(side_pt, 0.3) ** 2])
     fig.savefig(a.png)
     print(f"plot_run: wrote {a.png} ({label})")
 

@@ -1,16 +1,27 @@
 #pragma once
 // The result file contract (DESIGN.md "Output file"): DIR/run.h5, DIR/run.xdmf and
 // DIR/monitors/*.csv.
-//   /meta                 attributes: scene_text, resolved_scene, scene_path, overrides,
-//                         version, git_revision, seed, threads, precision, units = "SI"
+//   /meta                 attributes: scene_text, resolved_scene, scene_path, overrides
+//                         (newline-joined), version, git_revision (strings), seed (uint64),
+//                         threads (int32), precision, units = "SI", format_version (int32, 1)
 //   /particles/X          n x 2 reference positions (m)
-//   /particles/group      n region bitmask (uint64); attribute group_names
+//   /particles/group      n region bitmask (uint64); attribute group_names (newline-joined,
+//                         bit b is line b)
 //   /particles/volume     n (m^3)
-//   /particles/material   n
-//   /frames/<k>           attributes step, time (s); datasets u (n x 2), v, sigma (n x 4:
-//                         xx, yy, xy, zz), p, T, D, vw (n x 2), kappa: those written
-//   /monitors/<name>      rows x columns table (time, step, quantities...), attribute columns
-// Frames are flushed to disk as they are written, so a run that stops keeps them.
+//   /particles/material   n (uint16)
+//   /frames/<k>           k zero-padded to 6 digits ("000000"); attributes step (int64),
+//                         time (s, double); datasets u (n x 2), v, sigma (n x 4: xx, yy, xy,
+//                         zz), p, T, D, vw (n x 2), kappa: those written, float64, n x c for
+//                         c columns and n for one; a multi-column dataset has attribute
+//                         components ("x,y", "xx,yy,xy,zz"), a known field attribute units
+//   /monitors/<name>      rows x columns table of float64 (time, step, quantities...),
+//                         attribute columns ("time,step,..."); DIR/monitors/<name>.csv holds
+//                         the same header and rows
+// Each frame is flushed to disk before write_frame returns, and only then does run.xdmf
+// (rewritten atomically) refer to it. A run that is killed keeps every frame whose
+// write_frame returned, the monitor table rows appended before that frame, and every CSV row
+// (each line is flushed); see result_writer.cpp for what this rests on.
+// Readers do not take HDF5's file lock, so a live run can be inspected.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -47,28 +58,39 @@ struct FrameColumns {
   std::vector<std::span<const double>> columns;
 };
 
+/// Writes one run's result files. One writer per directory; calls on one writer must not
+/// overlap (writers in different threads are fine: the HDF5 library is thread-safe).
+/// Every failure throws ResultFileError naming the file and the object.
 class ResultWriter {
  public:
-  /// Create DIR (and DIR/monitors), DIR/run.h5 with /meta and /particles. Replaces an
-  /// existing run.h5.
+  /// Create DIR (and DIR/monitors), DIR/run.h5 with /meta, /particles and empty /frames and
+  /// /monitors, and DIR/run.xdmf with no frames. Replaces an existing run.h5 and removes the
+  /// previous run's DIR/monitors/*.csv, but refuses a run.h5 that another process holds open
+  /// (a live run, an HDF5 reader that locks). An empty meta.version or meta.git_revision is filled
+  /// in from this build. The Particles arrays X, Y, volume, groups, material must hold n values.
   ResultWriter(const std::filesystem::path& dir, const RunMeta& meta, const Particles& particles,
                const GroupTable& groups);
   ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  /// Append /frames/<k> (k = 0, 1, ...), flush the file and rewrite DIR/run.xdmf.
+  /// Append /frames/<k> (k = 0, 1, ...), flush the file and rewrite DIR/run.xdmf. Field
+  /// names use letters, digits, '_', '-', '.'; every column holds n values. A call that
+  /// throws leaves no frame behind, and the next call writes the same k.
   void write_frame(std::int64_t step, double time, std::span<const FrameColumns> fields);
 
   /// Declare a monitor table: /monitors/<name> and DIR/monitors/<name>.csv with the header
-  /// "time,step,<columns...>".
+  /// "time,step,<columns...>". A name uses letters, digits, '_', '-', '.'; a column name holds
+  /// no comma, quote or line break.
   void add_monitor(const std::string& name, const std::vector<std::string>& columns);
-  /// Append one row (time, step, values...) to a monitor's table and CSV.
+  /// Append one row (time, step, values...) to a monitor's table and CSV; values holds one
+  /// number per declared column. CSV numbers are the shortest text that reads back exactly.
   void append_monitor(const std::string& name, double time, std::int64_t step,
                       std::span<const double> values);
 
   [[nodiscard]] std::int64_t frames() const;
-  /// Flush and close; called by the destructor too.
+  /// Flush and close; called by the destructor too (which swallows errors). Idempotent; the
+  /// writer refuses further writes.
   void close();
 
  private:
@@ -77,11 +99,15 @@ class ResultWriter {
 };
 
 /// A readable summary of a result file (htmsph info): meta attributes, particle count,
-/// datasets with shapes, frames with step and time, monitors with rows. Throws
-/// ResultFileError for a file that is missing, not HDF5, truncated or lacks /meta.
+/// datasets with shapes, frames with step and time (all up to 20, else the first and last 5),
+/// monitors with rows and columns. `file` may also be a run directory holding run.h5. Throws
+/// ResultFileError for a file that is missing ("no such file"), not HDF5 ("not an HDF5
+/// file"), truncated or damaged ("damaged or truncated HDF5 file") or lacks /meta ("not an
+/// htmsph result file: no /meta").
 std::string describe_result(const std::filesystem::path& file);
 
-/// Read one dataset of doubles (any shape, row-major) from a result file.
+/// Read one numeric dataset (any shape, row-major) as doubles; integers are converted. Throws
+/// ResultFileError as describe_result does, and "no dataset PATH" for a missing one.
 std::vector<double> read_dataset(const std::filesystem::path& file, const std::string& path);
 
 }  // namespace htmsph

@@ -1,1 +1,425 @@
-// placeholder: being written
+// describe_result and read_dataset: read a result file, also one that a live or killed run
+// left open (file locking is off for readers), and turn every failure into ResultFileError.
+#include <hdf5.h>
+
+#include <array>
+#include <charconv>
+#include <new>
+#include <sstream>
+#include <system_error>
+
+#include "engine/io/h5_handle.hpp"
+#include "engine/io/result_file.hpp"
+
+namespace htmsph {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// An open result file and its name for messages.
+struct Source {
+  std::string file;
+  h5::Handle id;
+
+  [[noreturn]] void damaged(const std::string& what) const {
+    throw h5::error(file, "damaged or truncated HDF5 file: " + what);
+  }
+  template <typename Status>
+  Status check(Status status, const std::string& what) const {
+    if (status < 0) damaged(what);
+    return status;
+  }
+};
+
+Source open_source(const fs::path& given) {
+  h5::silence_errors();
+  fs::path path = given;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) throw ResultFileError(path.string() + ": no such file");
+  if (fs::is_directory(st)) {
+    // A run directory stands for its run.h5.
+    if (!fs::exists(path / "run.h5", ec)) {
+      throw ResultFileError(path.string() + ": is a directory without run.h5, not a result file");
+    }
+    path /= "run.h5";
+  }
+  Source s;
+  s.file = path.string();
+  const htri_t is_hdf5 = H5Fis_hdf5(s.file.c_str());
+  if (is_hdf5 == 0) throw ResultFileError(s.file + ": not an HDF5 file");
+  if (is_hdf5 < 0) throw h5::error(s.file, "cannot read the file");
+
+  h5::Handle fapl = h5::plist(H5Pcreate(H5P_FILE_ACCESS));
+  if (!fapl) throw h5::error(s.file, "cannot open");
+  // A running writer holds its lock for as long as the file is open; reading must not wait.
+  H5Pset_file_locking(fapl.get(), 0, 1);
+  s.id = h5::file(H5Fopen(s.file.c_str(), H5F_ACC_RDONLY, fapl.get()));
+  // A file this process writes is shared with the writer and must be opened with its
+  // (default) locking setting.
+  if (!s.id) s.id = h5::file(H5Fopen(s.file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  if (!s.id) throw h5::error(s.file, "damaged or truncated HDF5 file: cannot open it");
+  return s;
+}
+
+/// True when every link of the absolute `path` exists and ends at an object.
+bool object_exists(const Source& s, const std::string& path) {
+  if (path.empty() || path.front() != '/') return false;
+  std::size_t at = 1;
+  while (at <= path.size()) {
+    std::size_t end = path.find('/', at);
+    if (end == std::string::npos) end = path.size();
+    const std::string prefix = path.substr(0, end);
+    if (end > at) {
+      if (s.check(H5Lexists(s.id.get(), prefix.c_str(), H5P_DEFAULT), "cannot look up " + prefix) <=
+          0)
+        return false;
+      if (s.check(H5Oexists_by_name(s.id.get(), prefix.c_str(), H5P_DEFAULT),
+                  "cannot look up " + prefix) <= 0)
+        return false;
+    }
+    at = end + 1;
+  }
+  return true;
+}
+
+H5O_type_t object_type(const Source& s, hid_t loc, const std::string& name,
+                       const std::string& path) {
+  H5O_info_t info{};
+  s.check(H5Oget_info_by_name2(loc, name.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT),
+          "cannot read object " + path);
+  return info.type;
+}
+
+/// Link names of a group, in creation order where the file tracks it, else by name.
+std::vector<std::string> children(const Source& s, hid_t group, const std::string& path) {
+  H5_index_t index = H5_INDEX_NAME;
+  {
+    h5::Handle gcpl = h5::plist(s.check(H5Gget_create_plist(group), "cannot read group " + path));
+    unsigned flags = 0;
+    s.check(H5Pget_link_creation_order(gcpl.get(), &flags), "cannot read group " + path);
+    if ((flags & H5P_CRT_ORDER_INDEXED) != 0) index = H5_INDEX_CRT_ORDER;
+  }
+  H5G_info_t info{};
+  s.check(H5Gget_info(group, &info), "cannot read group " + path);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t size =
+        s.check(H5Lget_name_by_idx(group, ".", index, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT),
+                "cannot list group " + path);
+    std::string name(static_cast<std::size_t>(size) + 1, '\0');
+    s.check(H5Lget_name_by_idx(group, ".", index, H5_ITER_INC, i, name.data(), name.size(),
+                               H5P_DEFAULT),
+            "cannot list group " + path);
+    name.resize(static_cast<std::size_t>(size));
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+bool has_attribute(const Source& s, hid_t obj, const char* name, const std::string& path) {
+  return s.check(H5Aexists(obj, name), "cannot read attributes of " + path) > 0;
+}
+
+/// A string attribute, variable-length or fixed-size.
+std::string string_attr(const Source& s, hid_t obj, const char* name, const std::string& path) {
+  const std::string what = "cannot read attribute " + path + "@" + name;
+  h5::Handle a = h5::attribute(s.check(H5Aopen(obj, name, H5P_DEFAULT), what));
+  h5::Handle t = h5::type(s.check(H5Aget_type(a.get()), what));
+  if (H5Tget_class(t.get()) != H5T_STRING) return "(not a string)";
+  h5::Handle sp = h5::space(s.check(H5Aget_space(a.get()), what));
+  if (s.check(H5Sget_simple_extent_npoints(sp.get()), what) != 1) return "(not a single string)";
+  h5::Handle mem = h5::type(s.check(H5Tcopy(H5T_C_S1), what));
+  // HDF5 converts no character sets: read UTF-8 as UTF-8, ASCII as ASCII.
+  s.check(H5Tset_cset(mem.get(), H5Tget_cset(t.get())), what);
+  if (s.check(H5Tis_variable_str(t.get()), what) > 0) {
+    s.check(H5Tset_size(mem.get(), H5T_VARIABLE), what);
+    char* text = nullptr;
+    s.check(H5Aread(a.get(), mem.get(), &text), what);
+    std::string out = text != nullptr ? text : "";
+    H5Dvlen_reclaim(mem.get(), sp.get(), H5P_DEFAULT, &text);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(t.get());
+  if (size == 0) s.damaged(what);
+  s.check(H5Tset_size(mem.get(), size), what);
+  std::string out(size, '\0');
+  s.check(H5Aread(a.get(), mem.get(), out.data()), what);
+  out.resize(out.find('\0') == std::string::npos ? size : out.find('\0'));
+  return out;
+}
+
+/// A numeric scalar attribute converted to T by HDF5.
+template <typename T>
+T number_attr(const Source& s, hid_t obj, const char* name, hid_t mem_type,
+              const std::string& path) {
+  const std::string what = "cannot read attribute " + path + "@" + name;
+  h5::Handle a = h5::attribute(s.check(H5Aopen(obj, name, H5P_DEFAULT), what));
+  h5::Handle sp = h5::space(s.check(H5Aget_space(a.get()), what));
+  if (s.check(H5Sget_simple_extent_npoints(sp.get()), what) != 1) s.damaged(what);
+  T value{};
+  s.check(H5Aread(a.get(), mem_type, &value), what);
+  return value;
+}
+
+struct Shape {
+  std::vector<hsize_t> dims;
+  std::string type;  // float64, uint64, ...
+};
+
+std::string type_name(hid_t t) {
+  const std::size_t bytes = H5Tget_size(t);
+  switch (H5Tget_class(t)) {
+    case H5T_FLOAT:
+      return "float" + std::to_string(8 * bytes);
+    case H5T_INTEGER:
+      return std::string(H5Tget_sign(t) == H5T_SGN_NONE ? "uint" : "int") +
+             std::to_string(8 * bytes);
+    case H5T_STRING:
+      return "string";
+    default:
+      return "other";
+  }
+}
+
+Shape dataset_shape(const Source& s, hid_t loc, const std::string& name, const std::string& path) {
+  const std::string what = "cannot read dataset " + path;
+  h5::Handle d = h5::dataset(s.check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), what));
+  h5::Handle sp = h5::space(s.check(H5Dget_space(d.get()), what));
+  const int rank = s.check(H5Sget_simple_extent_ndims(sp.get()), what);
+  Shape shape;
+  shape.dims.resize(static_cast<std::size_t>(rank));
+  if (rank > 0) s.check(H5Sget_simple_extent_dims(sp.get(), shape.dims.data(), nullptr), what);
+  h5::Handle t = h5::type(s.check(H5Dget_type(d.get()), what));
+  shape.type = type_name(t.get());
+  return shape;
+}
+
+std::string shape_text(const Shape& shape) {
+  if (shape.dims.empty()) return "scalar";
+  std::string out;
+  for (std::size_t i = 0; i < shape.dims.size(); ++i) {
+    if (i > 0) out += " x ";
+    out += std::to_string(shape.dims[i]);
+  }
+  return out;
+}
+
+std::string pad(std::string text, std::size_t width) {
+  if (text.size() < width) text.append(width - text.size(), ' ');
+  return text;
+}
+
+std::string one_line(const std::string& text) {
+  std::string out;
+  for (const char c : text) out += c == '\n' ? std::string("; ") : std::string(1, c);
+  return out;
+}
+
+/// The shortest text that reads back as `value`.
+std::string number(double value) {
+  std::array<char, 32> buf{};
+  const auto result = std::to_chars(buf.data(), buf.data() + buf.size(), value);
+  return {buf.data(), result.ptr};
+}
+
+void describe_meta(const Source& s, std::ostringstream& out) {
+  if (s.check(H5Lexists(s.id.get(), "meta", H5P_DEFAULT), "cannot read /") <= 0 ||
+      object_type(s, s.id.get(), "meta", "/meta") != H5O_TYPE_GROUP) {
+    throw ResultFileError(s.file + ": not an htmsph result file: no /meta");
+  }
+  h5::Handle meta =
+      h5::group(s.check(H5Gopen2(s.id.get(), "meta", H5P_DEFAULT), "cannot open /meta"));
+  const hid_t m = meta.get();
+  auto text = [&](const char* label, const char* name) {
+    out << pad(std::string(label) + ":", 17);
+    if (has_attribute(s, m, name, "/meta")) {
+      const std::string value = string_attr(s, m, name, "/meta");
+      out << (value.empty() ? "(none)" : one_line(value)) << '\n';
+    } else {
+      out << "(missing)\n";
+    }
+  };
+  auto integer = [&](const char* label, const char* name, bool is_unsigned) {
+    out << pad(std::string(label) + ":", 17);
+    if (!has_attribute(s, m, name, "/meta")) {
+      out << "(missing)\n";
+    } else if (is_unsigned) {
+      out << number_attr<std::uint64_t>(s, m, name, H5T_NATIVE_UINT64, "/meta") << '\n';
+    } else {
+      out << number_attr<std::int64_t>(s, m, name, H5T_NATIVE_INT64, "/meta") << '\n';
+    }
+  };
+  text("engine version", "version");
+  text("git revision", "git_revision");
+  integer("seed", "seed", true);
+  integer("threads", "threads", false);
+  text("precision", "precision");
+  text("units", "units");
+  text("scene path", "scene_path");
+  text("overrides", "overrides");
+  if (has_attribute(s, m, "scene_text", "/meta")) {
+    out << pad("scene text:", 17) << string_attr(s, m, "scene_text", "/meta").size() << " bytes\n";
+  }
+}
+
+void describe_particles(const Source& s, std::ostringstream& out) {
+  if (!object_exists(s, "/particles")) {
+    out << pad("particles:", 17) << "(no /particles)\n";
+    return;
+  }
+  h5::Handle g =
+      h5::group(s.check(H5Gopen2(s.id.get(), "particles", H5P_DEFAULT), "cannot open /particles"));
+  std::string count = "(no /particles/X)";
+  std::ostringstream rows;
+  for (const std::string& name : children(s, g.get(), "/particles")) {
+    const std::string path = "/particles/" + name;
+    if (object_type(s, g.get(), name, path) != H5O_TYPE_DATASET) continue;
+    const Shape shape = dataset_shape(s, g.get(), name, path);
+    if (name == "X" && !shape.dims.empty()) count = std::to_string(shape.dims[0]);
+    rows << "  " << pad(path, 22) << pad(shape_text(shape), 12) << shape.type;
+    if (name == "group") {
+      h5::Handle d = h5::dataset(
+          s.check(H5Dopen2(g.get(), "group", H5P_DEFAULT), "cannot read dataset " + path));
+      if (has_attribute(s, d.get(), "group_names", path)) {
+        std::string names = string_attr(s, d.get(), "group_names", path);
+        for (char& c : names) c = c == '\n' ? ',' : c;
+        rows << "  groups: " << names;
+      }
+    }
+    rows << '\n';
+  }
+  out << pad("particles:", 17) << count << '\n' << rows.str();
+}
+
+std::string describe_frame(const Source& s, hid_t frames, const std::string& name) {
+  const std::string path = "/frames/" + name;
+  h5::Handle g =
+      h5::group(s.check(H5Gopen2(frames, name.c_str(), H5P_DEFAULT), "cannot open " + path));
+  std::ostringstream line;
+  line << "  " << name;
+  if (has_attribute(s, g.get(), "step", path)) {
+    line << "  step " << number_attr<std::int64_t>(s, g.get(), "step", H5T_NATIVE_INT64, path);
+  }
+  if (has_attribute(s, g.get(), "time", path)) {
+    line << "  time " << number(number_attr<double>(s, g.get(), "time", H5T_NATIVE_DOUBLE, path))
+         << " s";
+  }
+  line << " ";
+  bool first = true;
+  for (const std::string& field : children(s, g.get(), path)) {
+    const std::string field_path = path + "/" + field;
+    if (object_type(s, g.get(), field, field_path) != H5O_TYPE_DATASET) continue;
+    line << (first ? " " : ", ") << field << " ("
+         << shape_text(dataset_shape(s, g.get(), field, field_path)) << ")";
+    first = false;
+  }
+  line << '\n';
+  return line.str();
+}
+
+void describe_frames(const Source& s, std::ostringstream& out) {
+  if (!object_exists(s, "/frames")) {
+    out << pad("frames:", 17) << "0 (no /frames)\n";
+    return;
+  }
+  h5::Handle g =
+      h5::group(s.check(H5Gopen2(s.id.get(), "frames", H5P_DEFAULT), "cannot open /frames"));
+  const std::vector<std::string> names = children(s, g.get(), "/frames");
+  out << pad("frames:", 17) << names.size() << '\n';
+  constexpr std::size_t all_up_to = 20;
+  constexpr std::size_t ends = 5;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names.size() > all_up_to && i == ends) {
+      out << "  ... (" << names.size() - 2 * ends << " more)\n";
+      i = names.size() - ends - 1;
+      continue;
+    }
+    out << describe_frame(s, g.get(), names[i]);
+  }
+}
+
+void describe_monitors(const Source& s, std::ostringstream& out) {
+  if (!object_exists(s, "/monitors")) {
+    out << pad("monitors:", 17) << "0 (no /monitors)\n";
+    return;
+  }
+  h5::Handle g =
+      h5::group(s.check(H5Gopen2(s.id.get(), "monitors", H5P_DEFAULT), "cannot open /monitors"));
+  const std::vector<std::string> names = children(s, g.get(), "/monitors");
+  out << pad("monitors:", 17) << names.size() << '\n';
+  for (const std::string& name : names) {
+    const std::string path = "/monitors/" + name;
+    if (object_type(s, g.get(), name, path) != H5O_TYPE_DATASET) continue;
+    const Shape shape = dataset_shape(s, g.get(), name, path);
+    out << "  " << pad(name, 20);
+    if (shape.dims.size() == 2) {
+      out << shape.dims[0] << " rows x " << shape.dims[1] << " columns";
+    } else {
+      out << shape_text(shape);
+    }
+    h5::Handle d = h5::dataset(
+        s.check(H5Dopen2(g.get(), name.c_str(), H5P_DEFAULT), "cannot read dataset " + path));
+    if (has_attribute(s, d.get(), "columns", path)) {
+      // A line monitor has a column per quantity and sample: show the first dozen.
+      const std::string cols = string_attr(s, d.get(), "columns", path);
+      std::size_t cut = 0;
+      for (int k = 0; k < 12 && cut != std::string::npos; ++k) cut = cols.find(',', cut + 1);
+      out << ": " << (cut == std::string::npos ? cols : cols.substr(0, cut) + ",...");
+    }
+    out << '\n';
+  }
+}
+
+/// Run `body`, turning allocation failures (sizes read from a damaged file) into errors.
+template <typename Body>
+auto guarded(const std::string& file, Body body) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    throw ResultFileError(file + ": damaged or truncated HDF5 file (a size is out of range)");
+  } catch (const std::length_error&) {
+    throw ResultFileError(file + ": damaged or truncated HDF5 file (a size is out of range)");
+  }
+}
+
+}  // namespace
+
+std::string describe_result(const fs::path& file) {
+  return guarded(file.string(), [&] {
+    const Source s = open_source(file);
+    std::ostringstream out;
+    out << pad("file:", 17) << s.file << '\n';
+    describe_meta(s, out);
+    describe_particles(s, out);
+    describe_frames(s, out);
+    describe_monitors(s, out);
+    return out.str();
+  });
+}
+
+std::vector<double> read_dataset(const fs::path& file, const std::string& path) {
+  return guarded(file.string(), [&] {
+    const Source s = open_source(file);
+    if (!object_exists(s, path) || object_type(s, s.id.get(), path, path) != H5O_TYPE_DATASET) {
+      throw ResultFileError(s.file + ": no dataset " + path);
+    }
+    const std::string what = "cannot read dataset " + path;
+    h5::Handle d = h5::dataset(s.check(H5Dopen2(s.id.get(), path.c_str(), H5P_DEFAULT), what));
+    h5::Handle t = h5::type(s.check(H5Dget_type(d.get()), what));
+    const H5T_class_t type_class = H5Tget_class(t.get());
+    if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
+      throw ResultFileError(s.file + ": dataset " + path + " is not numeric");
+    }
+    h5::Handle sp = h5::space(s.check(H5Dget_space(d.get()), what));
+    const hssize_t count = s.check(H5Sget_simple_extent_npoints(sp.get()), what);
+    std::vector<double> values(static_cast<std::size_t>(count));
+    if (count > 0) {
+      s.check(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+              what);
+    }
+    return values;
+  });
+}
+
+}  // namespace htmsph
