@@ -47,12 +47,13 @@ constexpr Dimension energy_dim{2, 1, -2, 0};
 constexpr Dimension power_dim{2, 1, -3, 0};
 constexpr double darcy = 9.869233e-13;  // m^2
 
-constexpr std::array<BaseUnit, 22> base_units{{
+constexpr std::array<BaseUnit, 23> base_units{{
     {"m", 1.0, dim::length, true},
     {"g", 1e-3, mass_dim, true},
     {"s", 1.0, dim::time, true},
     {"min", 60.0, dim::time, false},
     {"h", 3600.0, dim::time, false},
+    {"Hz", 1.0, dim::inverse_time, true},
     {"d", 86400.0, dim::time, false},
     {"K", 1.0, dim::temperature, true},
     {"degC", 1.0, dim::temperature, false},
@@ -316,7 +317,7 @@ struct Named {
   std::string_view examples; // units a user may write
 };
 
-constexpr std::array<Named, 21> named_dimensions{{
+constexpr std::array<Named, 22> named_dimensions{{
     {dim::none, "-", "dimensionless", "a plain number, %, deg, rad"},
     {dim::length, "m", "a length", "m, mm, cm, km"},
     {dim::area, "m^2", "an area", "m^2, mm^2, darcy, mD"},
@@ -333,6 +334,7 @@ constexpr std::array<Named, 21> named_dimensions{{
     {dim::specific_heat, "J/(kg K)", "a specific heat", "J/(kg K), kJ/(kg K)"},
     {dim::conductivity, "W/(m K)", "a thermal conductivity", "W/(m K)"},
     {dim::inverse_length, "1/m", "an inverse length", "1/m"},
+    {dim::inverse_time, "1/s", "a rate", "1/s, Hz"},
     {dim::heat_flux, "W/m^2", "a heat flux", "W/m^2, kW/m^2"},
     {mass_dim, "kg", "a mass", "kg, g, t"},
     {force_dim, "N", "a force", "N, kN, MN"},

@@ -32,6 +32,7 @@ inline constexpr Dimension inverse_temperature{0, 0, 0, -1};
 inline constexpr Dimension specific_heat{2, 0, -2, -1};   // J/(kg K)
 inline constexpr Dimension conductivity{1, 1, -3, -1};    // W/(m K)
 inline constexpr Dimension inverse_length{-1, 0, 0, 0};   // 1/m
+inline constexpr Dimension inverse_time{0, 0, -1, 0};     // 1/s (a rate)
 inline constexpr Dimension heat_flux{0, 1, -3, 0};        // W/m^2
 inline constexpr Dimension angle = none;                  // rad
 }  // namespace dim

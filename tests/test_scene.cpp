@@ -221,6 +221,13 @@ TEST(Scene, Defaults) {
   EXPECT_DOUBLE_EQ(s.stages[0].cfl, 0.5);
   EXPECT_FALSE(s.stages[0].reduce_dt);
   EXPECT_FALSE(s.stages[0].zero_displacement);
+  EXPECT_DOUBLE_EQ(s.stages[0].viscous_damping, 0.0);
+  EXPECT_DOUBLE_EQ(s.stages[0].local_damping, 0.0);
+  EXPECT_FALSE(s.stages[0].kinetic_damping);
+  EXPECT_EQ(s.mechanics.strain, StrainMeasure::euler_almansi);
+  EXPECT_DOUBLE_EQ(s.mechanics.viscosity_alpha, 1.0);
+  EXPECT_DOUBLE_EQ(s.mechanics.viscosity_beta, 0.0);
+  EXPECT_DOUBLE_EQ(s.mechanics.hourglass, 0.0);
   EXPECT_TRUE(s.boundaries.empty() && s.flaws.empty() && s.monitors.empty() && s.regions.empty());
   EXPECT_EQ(s.output.fields, (std::vector<std::string>{"u", "v", "sigma"}));
   EXPECT_EQ(s.output.every, 100);
@@ -482,12 +489,123 @@ every = 10
   EXPECT_EQ(s.output.fields, (std::vector<std::string>{"T"}));
 }
 
+TEST(Scene, MechanicsOptionsDampingAndSampling) {
+  const char* text = R"(
+[domain]
+width = 4.0
+height = 2.0
+
+[discretisation]
+spacing = 0.1
+
+[materials.rock]
+density = 2500
+youngs_modulus = "10 GPa"
+poisson_ratio = 0.25
+
+[physics]
+mechanics = true
+
+[mechanics]
+strain = "green_lagrange"
+viscosity_alpha = 0.5
+viscosity_beta = 1
+hourglass = 0.1
+
+[[stage]]
+name = "settle"
+kind = "geostatic"
+steps = 10
+viscous_damping = "50 1/s"
+local_damping = 0.8
+kinetic_damping = true
+
+[[stage]]
+name = "load"
+kind = "loading"
+steps = 10
+viscous_damping = 20
+
+[[stage]]
+name = "shake"
+kind = "loading"
+steps = 10
+viscous_damping = "2 kHz"
+
+[[monitor]]
+name = "probe"
+point = [1.0, 1.0]
+quantities = ["s1", "s2", "tau_max"]
+sampling = "kernel"
+
+[[monitor]]
+name = "plain"
+point = [2.0, 1.0]
+quantities = ["ux"]
+
+[output]
+fields = ["u", "sigma", "active"]
+)";
+  const Scene s = parse_scene(text, "mech.toml");
+  EXPECT_EQ(s.mechanics.strain, StrainMeasure::green_lagrange);
+  EXPECT_DOUBLE_EQ(s.mechanics.viscosity_alpha, 0.5);
+  EXPECT_DOUBLE_EQ(s.mechanics.viscosity_beta, 1.0);
+  EXPECT_DOUBLE_EQ(s.mechanics.hourglass, 0.1);
+  EXPECT_EQ(s.mechanics.where.file, "mech.toml");
+  EXPECT_EQ(s.mechanics.where.line, 17);
+  ASSERT_EQ(s.stages.size(), 3u);
+  expect_rel(s.stages[0].viscous_damping, 50);
+  expect_rel(s.stages[0].local_damping, 0.8);
+  EXPECT_TRUE(s.stages[0].kinetic_damping);
+  expect_rel(s.stages[1].viscous_damping, 20);  // a bare number is 1/s
+  EXPECT_DOUBLE_EQ(s.stages[1].local_damping, 0.0);
+  EXPECT_FALSE(s.stages[1].kinetic_damping);
+  expect_rel(s.stages[2].viscous_damping, 2000);
+  ASSERT_EQ(s.monitors.size(), 2u);
+  EXPECT_EQ(s.monitors[0].sampling, MonitorSampling::kernel);
+  EXPECT_EQ(s.monitors[0].quantities, (std::vector<std::string>{"s1", "s2", "tau_max"}));
+  EXPECT_EQ(s.monitors[1].sampling, MonitorSampling::nearest);
+  EXPECT_EQ(s.output.fields, (std::vector<std::string>{"u", "sigma", "active"}));
+
+  // the resolved text keeps the new keys and reparses to the same values
+  EXPECT_NE(s.resolved_text.find("[mechanics]"), std::string::npos) << s.resolved_text;
+  EXPECT_NE(s.resolved_text.find("strain = 'green_lagrange'"), std::string::npos) << s.resolved_text;
+  EXPECT_NE(s.resolved_text.find("viscous_damping = '50 1/s'"), std::string::npos) << s.resolved_text;
+  EXPECT_NE(s.resolved_text.find("sampling = 'kernel'"), std::string::npos) << s.resolved_text;
+  const Scene r = parse_scene(s.resolved_text, "resolved.toml");
+  EXPECT_EQ(r.mechanics.strain, s.mechanics.strain);
+  EXPECT_EQ(r.mechanics.hourglass, s.mechanics.hourglass);
+  EXPECT_EQ(r.stages[0].viscous_damping, s.stages[0].viscous_damping);
+  EXPECT_EQ(r.stages[0].local_damping, s.stages[0].local_damping);
+  EXPECT_EQ(r.stages[0].kinetic_damping, s.stages[0].kinetic_damping);
+  EXPECT_EQ(r.monitors[0].sampling, s.monitors[0].sampling);
+}
+
+TEST(Scene, MechanicsTableByOverrideAndWithoutMechanics) {
+  const Scene s = parse_scene(minimal_scene, "m.toml",
+                              {"mechanics.strain=green_lagrange", "mechanics.hourglass=0.05",
+                               "stage[0].viscous_damping=\"10 Hz\"", "stage[0].local_damping=0.7"});
+  EXPECT_EQ(s.mechanics.strain, StrainMeasure::green_lagrange);
+  EXPECT_DOUBLE_EQ(s.mechanics.hourglass, 0.05);
+  EXPECT_DOUBLE_EQ(s.mechanics.viscosity_alpha, 1.0);
+  EXPECT_EQ(s.mechanics.where.file, "--set");
+  expect_rel(s.stages[0].viscous_damping, 10);
+  expect_rel(s.stages[0].local_damping, 0.7);
+  EXPECT_NE(s.resolved_text.find("hourglass = 0.05"), std::string::npos) << s.resolved_text;
+
+  // a [mechanics] table with physics.mechanics = false is read, not refused
+  const Scene h = parse_scene(minimal_scene, "m.toml",
+                              {"physics.mechanics=false", "mechanics.viscosity_beta=2"});
+  EXPECT_FALSE(h.physics.mechanics);
+  EXPECT_DOUBLE_EQ(h.mechanics.viscosity_beta, 2.0);
+}
+
 TEST(Scene, NamesInOnePlace) {
-  EXPECT_EQ(frame_field_names(),
-            (std::vector<std::string>{"u", "v", "sigma", "p", "T", "D", "vw", "kappa"}));
+  EXPECT_EQ(frame_field_names(), (std::vector<std::string>{"u", "v", "sigma", "p", "T", "D", "vw",
+                                                           "kappa", "active"}));
   EXPECT_EQ(monitor_quantity_names(),
-            (std::vector<std::string>{"ux", "uy", "vx", "vy", "sxx", "syy", "sxy", "szz", "p",
-                                      "T", "D"}));
+            (std::vector<std::string>{"ux", "uy", "vx", "vy", "sxx", "syy", "sxy", "szz", "s1",
+                                      "s2", "tau_max", "p", "T", "D"}));
 }
 
 }  // namespace

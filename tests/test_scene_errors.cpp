@@ -481,5 +481,110 @@ TEST(SceneErrors, TemperatureBelowAbsoluteZero) {
   expect_error(t, line_of(t, "temperature"), "initial.temperature", {">= -273.15 degC"});
 }
 
+// ---------------------------------------------------------------- [mechanics], damping, sampling
+
+TEST(SceneErrors, UnknownKeyInMechanics) {
+  const std::string t = base_scene + "\n[mechanics]\nstrian = \"green_lagrange\"\n";
+  expect_error(t, line_of(t, "strian"), "mechanics.strian",
+               {"found an unknown key (did you mean 'strain'?)",
+                "allowed the keys in [mechanics]: strain, viscosity_alpha, viscosity_beta, hourglass"});
+}
+
+TEST(SceneErrors, MechanicsNotATable) {
+  const std::string t = with("title = \"errors\"", "title = \"errors\"\nmechanics = 1");
+  expect_error(t, 2, "mechanics", {"found the integer 1", "allowed a table ([mechanics] or { ... })"});
+}
+
+TEST(SceneErrors, UnknownStrainMeasure) {
+  const std::string t = base_scene + "\n[mechanics]\nstrain = \"small\"\n";
+  expect_error(t, line_of(t, "strain = "), "mechanics.strain",
+               {"found \"small\"; allowed one of \"euler_almansi\", \"green_lagrange\""});
+}
+
+TEST(SceneErrors, StrainMeasureSuggestion) {
+  const std::string t = base_scene + "\n[mechanics]\nstrain = \"green_lagrang\"\n";
+  expect_error(t, line_of(t, "strain = "), "mechanics.strain",
+               {"\"green_lagrang\" (did you mean \"green_lagrange\"?)", "one of \"euler_almansi\""});
+}
+
+TEST(SceneErrors, NegativeViscosityAlpha) {
+  const std::string t = base_scene + "\n[mechanics]\nviscosity_alpha = -1\n";
+  expect_error(t, line_of(t, "viscosity_alpha"), "mechanics.viscosity_alpha",
+               {"found -1; allowed a dimensionless number, >= 0"});
+}
+
+TEST(SceneErrors, ViscosityBetaOfTheWrongType) {
+  const std::string t = base_scene + "\n[mechanics]\nviscosity_beta = true\n";
+  expect_error(t, line_of(t, "viscosity_beta"), "mechanics.viscosity_beta",
+               {"found the boolean true; allowed a dimensionless number, >= 0"});
+}
+
+TEST(SceneErrors, HourglassNotANumber) {
+  const std::string t = base_scene + "\n[mechanics]\nhourglass = \"abc\"\n";
+  expect_error(t, line_of(t, "hourglass"), "mechanics.hourglass",
+               {"found \"abc\": 'abc' does not start with a number",
+                "; allowed a dimensionless number, >= 0"});
+}
+
+TEST(SceneErrors, LocalDampingOfOne) {
+  const std::string t = with("steps = 10", "steps = 10\nlocal_damping = 1.0");
+  expect_error(t, line_of(t, "local_damping"), "stage[0].local_damping",
+               {"found 1; allowed a dimensionless number, in [0, 1)"});
+}
+
+TEST(SceneErrors, NegativeLocalDamping) {
+  const std::string t = with("steps = 10", "steps = 10\nlocal_damping = -0.1");
+  expect_error(t, line_of(t, "local_damping"), "stage[0].local_damping", {"found -0.1", "in [0, 1)"});
+}
+
+TEST(SceneErrors, ViscousDampingOfTheWrongUnit) {
+  const std::string t = with("steps = 10", "steps = 10\nviscous_damping = \"5 m\"");
+  expect_error(t, line_of(t, "viscous_damping"), "stage[0].viscous_damping",
+               {"found \"5 m\": unit 'm' is a length, expected a rate (1/s, Hz)",
+                "; allowed a rate (1/s, Hz), >= 0 1/s"});
+}
+
+TEST(SceneErrors, NegativeViscousDamping) {
+  const std::string t = with("steps = 10", "steps = 10\nviscous_damping = \"-5 1/s\"");
+  expect_error(t, line_of(t, "viscous_damping"), "stage[0].viscous_damping",
+               {"found \"-5 1/s\" (= -5 1/s)", "allowed a rate (1/s, Hz), >= 0 1/s"});
+}
+
+TEST(SceneErrors, KineticDampingNotABoolean) {
+  const std::string t = with("steps = 10", "steps = 10\nkinetic_damping = 3");
+  expect_error(t, line_of(t, "kinetic_damping"), "stage[0].kinetic_damping",
+               {"found the integer 3; allowed true or false"});
+}
+
+TEST(SceneErrors, MisspeltStageDampingKey) {
+  const std::string t = with("steps = 10", "steps = 10\nkinetic_dampng = true");
+  expect_error(t, line_of(t, "kinetic_dampng"), "stage[0].kinetic_dampng",
+               {"did you mean 'kinetic_damping'?", "viscous_damping, local_damping, kinetic_damping"});
+}
+
+TEST(SceneErrors, UnknownMonitorSampling) {
+  const std::string t = with("quantities = [\"ux\"]", "quantities = [\"ux\"]\nsampling = \"linear\"");
+  expect_error(t, line_of(t, "sampling"), "monitor[0].sampling",
+               {"found \"linear\"; allowed one of \"nearest\", \"kernel\""});
+}
+
+TEST(SceneErrors, PrincipalStressWithoutMechanics) {
+  std::string t = with("mechanics = true", "mechanics = false");
+  t = with(t, "[[boundary]]\nregion = \"left\"\nfield = \"normal_displacement\"\nvalue = 0.0\n", "");
+  t = with(t, "quantities = [\"ux\"]", "quantities = [\"tau_max\"]");
+  expect_error(t, line_of(t, "tau_max"), "monitor[0].quantities",
+               {"found \"tau_max\" with physics.mechanics = false",
+                "(physics.mechanics = true for \"tau_max\")"});
+}
+
+TEST(SceneErrors, NewNamesAreListed) {
+  const std::string t = with("quantities = [\"ux\"]", "quantities = [\"ux\", \"tau\"]");
+  expect_error(t, line_of(t, "quantities"), "monitor[0].quantities",
+               {"sxy, szz, s1, s2, tau_max, p, T, D"});
+  const std::string o = base_scene + "\n[output]\nfields = [\"u\", \"alive\"]\n";
+  expect_error(o, line_of(o, "fields = "), "output.fields",
+               {"\"alive\" (did you mean \"active\"?)", "u, v, sigma, p, T, D, vw, kappa, active"});
+}
+
 }  // namespace
 }  // namespace htmsph

@@ -44,8 +44,11 @@ TEST(Simulation, BuildsParticlesLinksAndGraph) {
   EXPECT_EQ(s.particles.n, 200u);  // 20 x 10 at 0.05 m
   EXPECT_EQ(s.links.particles(), 200u);
   EXPECT_GT(s.links.size(), 200u * 10);
-  ASSERT_EQ(sim.graph().nodes().size(), 1u);
-  EXPECT_EQ(sim.graph().nodes()[0].name, "advance_clock");
+  // Mechanics: velocity Verlet's five nodes, then the clock.
+  std::vector<std::string> names;
+  for (const auto& n : sim.graph().nodes()) names.push_back(n.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"kick_drift", "deformation_gradient", "stress",
+                                             "momentum", "kick", "advance_clock"}));
 }
 
 TEST(Simulation, AllocatesOnlyTheFieldsThePhysicsNeeds) {
@@ -71,9 +74,8 @@ TEST(Simulation, AllocatesOnlyTheFieldsThePhysicsNeeds) {
 TEST(Simulation, TellsWhichPhysicsHasNoKernelYet) {
   Simulation sim(small_block());
   const auto& notes = sim.notes();
-  ASSERT_EQ(notes.size(), 2u);
-  EXPECT_NE(notes[0].find("physics.mechanics"), std::string::npos);
-  EXPECT_NE(notes[1].find("physics.heat"), std::string::npos);
+  ASSERT_EQ(notes.size(), 1u);  // mechanics has its kernels
+  EXPECT_NE(notes[0].find("physics.heat"), std::string::npos);
 }
 
 TEST(TimeStep, MechanicsLimitIsSpacingOverPWaveSpeed) {

@@ -119,7 +119,9 @@ void StepGraph::compile() {
     const StepContext* ctx = &context_;
     flow_->nodes.push_back(std::make_unique<tbb::flow::continue_node<tbb::flow::continue_msg>>(
         flow_->graph, [node, ctx](const tbb::flow::continue_msg&) {
-          if (ctx->step % node->every == 0) node->run(*ctx);
+          if (ctx->step % node->every == 0 && (node->physics & ctx->physics) == node->physics) {
+            node->run(*ctx);
+          }
           return tbb::flow::continue_msg();
         }));
   }

@@ -21,10 +21,21 @@
 namespace htmsph {
 
 /// What a node sees of the step it runs in.
+/// Physics a stage runs, as bits: a node tagged with some of these runs only in stages that
+/// run all of its bits (a geostatic stage runs mechanics alone, a steady-flow stage no
+/// mechanics).
+enum PhysicsBit : std::uint32_t {
+  physics_mechanics = 1u << 0,
+  physics_fracture = 1u << 1,
+  physics_seepage = 1u << 2,
+  physics_heat = 1u << 3,
+};
+
 struct StepContext {
   std::int64_t step = 0;  // the step being taken (0-based, over the whole run)
   double time = 0;        // simulated time at the start of the step (s)
   double dt = 0;          // the step (s)
+  std::uint32_t physics = ~0u;  // PhysicsBits of the stage
 };
 
 struct KernelNode {
@@ -33,6 +44,7 @@ struct KernelNode {
   std::vector<Field> writes;
   std::int64_t every = 1;  // runs on steps with step % every == 0 (subcycling)
   std::function<void(const StepContext&)> run;
+  std::uint32_t physics = 0;  // PhysicsBits the node belongs to (0: runs in every stage)
 };
 
 /// A graph that cannot be assembled (conflicting declarations).

@@ -340,4 +340,33 @@ bool segments_cross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) 
          (o3 == 0 && within(c, d, a)) || (o4 == 0 && within(c, d, b));
 }
 
+std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<const double> Y,
+                           std::span<const double> area, const LinkOptions& options,
+                           std::span<const std::uint32_t> rows) {
+  const GradientCorrectionInput in{links.offsets, links.neighbour, X, Y, area,
+                                   links.dWx,     links.dWy,       links.intact};
+  const GradientCorrectionOutput out{links.dWx, links.dWy, links.Bxx,
+                                     links.Bxy, links.Byx, links.Byy};
+  std::atomic<std::size_t> singular{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows.size(), 256), [&](const auto& range) {
+    for (std::size_t r = range.begin(); r < range.end(); ++r) {
+      const std::uint32_t i = rows[r];
+      for (std::uint32_t k = links.offsets[i]; k < links.offsets[i + 1]; ++k) {
+        const std::uint32_t j = links.neighbour[k];
+        const double dx = X[j] - X[i];
+        const double dy = Y[j] - Y[i];
+        const double rr = std::sqrt(dx * dx + dy * dy);
+        const double g = -options.kernel.derivative(rr) / rr;
+        links.dWx[k] = g * dx;
+        links.dWy[k] = g * dy;
+      }
+      if (options.gradient_correction) {
+        const std::size_t s = correct_gradients(in, out, i, i + 1);
+        if (s > 0) singular.fetch_add(s, std::memory_order_relaxed);
+      }
+    }
+  });
+  return singular.load();
+}
+
 }  // namespace htmsph

@@ -47,6 +47,16 @@ struct LinkOptions {
 Links build_links(std::span<const double> X, std::span<const double> Y,
                   std::span<const double> area, const LinkOptions& options);
 
+/// Recompute the reference gradients of `rows` over their intact links only: the raw
+/// gradient of every link of the row from the kernel, then (with the correction on) B_i and
+/// the corrected gradients from the links with f_k = 1 (PAPER-NOTES on Eqs. 29, 32: a
+/// particle that lost links keeps first-order consistency). Rows are independent; the
+/// result does not depend on their order. Returns the number of rows whose correction was
+/// singular (they keep B_i = I and their raw gradients).
+std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<const double> Y,
+                           std::span<const double> area, const LinkOptions& options,
+                           std::span<const std::uint32_t> rows);
+
 /// True when the closed segments [a,b] and [c,d] share a point: a proper crossing, an
 /// endpoint of one on the other, or a collinear overlap. Exact orientation signs, so a
 /// touching case is decided the same way for the same argument order.

@@ -8,13 +8,15 @@
 namespace htmsph {
 
 const std::vector<std::string>& frame_field_names() {
-  static const std::vector<std::string> names{"u", "v", "sigma", "p", "T", "D", "vw", "kappa"};
+  static const std::vector<std::string> names{"u",  "v",  "sigma", "p",     "T",
+                                              "D",  "vw", "kappa", "active"};
   return names;
 }
 
 const std::vector<std::string>& monitor_quantity_names() {
-  static const std::vector<std::string> names{"ux",  "uy",  "vx", "vy", "sxx", "syy",
-                                              "sxy", "szz", "p",  "T",  "D"};
+  static const std::vector<std::string> names{"ux",  "uy",  "vx", "vy", "sxx",     "syy",
+                                              "sxy", "szz", "s1", "s2", "tau_max", "p",
+                                              "T",   "D"};
   return names;
 }
 

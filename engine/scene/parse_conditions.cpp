@@ -70,13 +70,13 @@ Needs needs_of_field(const std::string& f) {
   if (f == "p" || f == "vw" || f == "kappa") return Needs::seepage;
   if (f == "T") return Needs::heat;
   if (f == "D") return Needs::fracture;
-  return Needs::mechanics;  // u v sigma
+  return Needs::mechanics;  // u v sigma active
 }
 Needs needs_of_quantity(const std::string& q) {
   if (q == "p") return Needs::seepage;
   if (q == "T") return Needs::heat;
   if (q == "D") return Needs::fracture;
-  return Needs::mechanics;  // ux uy vx vy sxx syy sxy szz
+  return Needs::mechanics;  // ux uy vx vy sxx syy sxy szz s1 s2 tau_max
 }
 
 }  // namespace
@@ -213,7 +213,7 @@ Initial read_initial(const TableReader& top) {
   if (t == nullptr) return init;
   const TableReader r(top.context(), *t, "initial",
                       {"vertical_stress", "lateral_coefficient", "stress", "pore_pressure",
-                       "temperature"});
+                       "temperature", "balance"});
   init.where = r.where();
   if (r.has("stress") && r.has("vertical_stress")) {
     r.fail("stress", "both stress and vertical_stress",
@@ -230,6 +230,7 @@ Initial read_initial(const TableReader& top) {
   }
   init.pore_pressure = r.quantity_or("pore_pressure", dim::pressure, any_value(), 0.0);
   init.temperature = r.quantity_or("temperature", dim::temperature, at_least(-273.15), 20.0);
+  init.balance = r.boolean("balance").value_or(true);
   return init;
 }
 
@@ -245,7 +246,8 @@ std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
   const auto tables = top.table_array("monitor");
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const std::string path = index_path("monitor", i);
-    const TableReader r(ctx, *tables[i], path, {"name", "point", "line", "quantities", "every"});
+    const TableReader r(ctx, *tables[i], path,
+                        {"name", "point", "line", "quantities", "every", "sampling"});
     Monitor m;
     m.where = r.where();
     m.name = r.required_string("name", name_rule);
@@ -303,6 +305,9 @@ std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
     }
     m.quantities = *q;
     m.every = r.integer("every", 1).value_or(1);
+    if (auto c = r.choice("sampling", {"nearest", "kernel"})) {
+      m.sampling = *c == 0 ? MonitorSampling::nearest : MonitorSampling::kernel;
+    }
     out.push_back(std::move(m));
   }
   return out;

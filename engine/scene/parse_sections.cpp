@@ -162,6 +162,25 @@ Physics read_physics(const TableReader& top) {
   return p;
 }
 
+// ---------------------------------------------------------------- [mechanics]
+
+MechanicsOptions read_mechanics(const TableReader& top) {
+  MechanicsOptions m;
+  m.where = top.where();
+  const toml::table* t = top.subtable("mechanics");
+  if (t == nullptr) return m;
+  const TableReader r(top.context(), *t, "mechanics",
+                      {"strain", "viscosity_alpha", "viscosity_beta", "hourglass"});
+  m.where = r.where();
+  if (auto c = r.choice("strain", {"euler_almansi", "green_lagrange"})) {
+    m.strain = *c == 0 ? StrainMeasure::euler_almansi : StrainMeasure::green_lagrange;
+  }
+  m.viscosity_alpha = r.quantity_or("viscosity_alpha", dim::none, non_negative(), 1.0);
+  m.viscosity_beta = r.quantity_or("viscosity_beta", dim::none, non_negative(), 0.0);
+  m.hourglass = r.quantity_or("hourglass", dim::none, non_negative(), 0.0);
+  return m;
+}
+
 // ---------------------------------------------------------------- [[region]]
 
 const std::vector<std::string>& builtin_regions() {
@@ -440,7 +459,8 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
     const std::string path = index_path("stage", i);
     const TableReader r(ctx, *tables[i], path,
                         {"name", "kind", "steps", "dt", "duration", "cfl", "reduce_dt", "stop",
-                         "zero_displacement", "excavate", "output_every"});
+                         "zero_displacement", "excavate", "output_every", "viscous_damping",
+                         "local_damping", "kinetic_damping"});
     Stage s;
     s.where = r.where();
     s.name = r.required_string("name", "a name unique among the stages");
@@ -470,6 +490,10 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
     }
     s.zero_displacement = r.boolean("zero_displacement").value_or(false);
     s.output_every = r.integer("output_every", 1);
+    s.viscous_damping = r.quantity_or("viscous_damping", dim::inverse_time, non_negative(), 0.0);
+    s.local_damping =
+        r.quantity_or("local_damping", dim::none, interval(0, 1, false, true), 0.0);
+    s.kinetic_damping = r.boolean("kinetic_damping").value_or(false);
     if (auto ex = r.strings("excavate")) {
       for (std::size_t j = 0; j < ex->size(); ++j) {
         const std::string& name = (*ex)[j];
@@ -500,14 +524,15 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
 Scene read_scene(const Context& ctx, const toml::table& root) {
   const TableReader top(ctx, root, "",
                         {"title", "seed", "domain", "discretisation", "materials", "physics",
-                         "region", "boundary", "flaw", "heterogeneity", "initial", "stage",
-                         "monitor", "output"});
+                         "mechanics", "region", "boundary", "flaw", "heterogeneity", "initial",
+                         "stage", "monitor", "output"});
   Scene scene;
   scene.title = top.string("title").value_or("");
   scene.seed = static_cast<std::uint64_t>(top.integer("seed", 0).value_or(0));
   scene.domain = read_domain(top);
   scene.discretisation = read_discretisation(top);
   scene.physics = read_physics(top);
+  scene.mechanics = read_mechanics(top);
   scene.regions = read_regions(top);
   const std::vector<std::string> regions = known_regions(scene.domain, scene.regions);
   scene.materials = read_materials(top, regions, scene.physics);

@@ -112,6 +112,21 @@ struct Physics {
   SourceRef where;
 };
 
+// ---------------------------------------------------------------- [mechanics]
+/// Strain measure of the constitutive law (Eq. 22):
+///   euler_almansi:  e = (I - F^-T F^-1) / 2, sigma = C:e + ... (the paper, Eq. 23)
+///   green_lagrange: E = (F^T F - I) / 2, S = C:E + ..., sigma = F S F^T / J
+///                   (St Venant-Kirchhoff: hyperelastic, conserves energy exactly)
+enum class StrainMeasure { euler_almansi, green_lagrange };
+
+struct MechanicsOptions {
+  StrainMeasure strain = StrainMeasure::euler_almansi;
+  double viscosity_alpha = 1.0;   // Monaghan-Gingold linear coefficient (Eq. 27), >= 0
+  double viscosity_beta = 0.0;    // quadratic coefficient, >= 0
+  double hourglass = 0.0;         // zero-energy mode control gamma, >= 0 (0: off)
+  SourceRef where;
+};
+
 // ---------------------------------------------------------------- [[region]]
 enum class RegionShape { box, circle };
 
@@ -180,6 +195,10 @@ struct Initial {
   std::optional<std::array<double, 3>> stress;  // xx, yy, xy (Pa, tension positive)
   double pore_pressure = 0;               // Pa
   double temperature = 20;                // degC
+  /// With a prestress: make the initial state a discrete equilibrium with the first
+  /// mechanics stage's loads (a constant correction force where the SPH boundary
+  /// deficiency would otherwise disturb it), again after each zero_displacement.
+  bool balance = true;
   SourceRef where;
 };
 
@@ -203,11 +222,18 @@ struct Stage {
   bool zero_displacement = false;      // displacements set to zero at the end of the stage
   std::vector<std::string> excavate;   // holes excavated at the start of this stage
   std::optional<std::int64_t> output_every;  // steps between frames in this stage ([output] every)
+  // damping for quasi-static stages (all off by default)
+  double viscous_damping = 0;          // 1/s: f -= c m v
+  double local_damping = 0;            // [0, 1): Cundall's local damping, f -= a |f| sign(v)
+  bool kinetic_damping = false;        // dynamic relaxation: v = 0 at each kinetic-energy peak
   SourceRef where;
 };
 
 // ---------------------------------------------------------------- [[monitor]]
 enum class MonitorKind { point, line };
+/// How a monitor point takes its value: the nearest particle, or the Shepard-normalised
+/// kernel average of the particles within the support radius.
+enum class MonitorSampling { nearest, kernel };
 
 struct Monitor {
   std::string name;
@@ -217,6 +243,7 @@ struct Monitor {
   int points = 2;                     // samples along a line
   std::vector<std::string> quantities;  // names from monitor_quantity_names()
   std::int64_t every = 1;             // steps between samples
+  MonitorSampling sampling = MonitorSampling::nearest;
   SourceRef where;
 };
 
@@ -236,6 +263,7 @@ struct Scene {
   Discretisation discretisation;
   std::vector<Material> materials;
   Physics physics;
+  MechanicsOptions mechanics;
   std::vector<Region> regions;
   std::vector<Boundary> boundaries;
   std::vector<Flaw> flaws;
@@ -253,7 +281,8 @@ struct Scene {
 
 /// Names accepted in [output] fields and their meaning; kept in one place for the parser,
 /// the writer and --help.
-const std::vector<std::string>& frame_field_names();    // u v sigma p T D vw kappa
-const std::vector<std::string>& monitor_quantity_names();  // ux uy vx vy sxx syy sxy szz p T D
+const std::vector<std::string>& frame_field_names();    // u v sigma p T D vw kappa active
+const std::vector<std::string>& monitor_quantity_names();  // ux uy vx vy sxx syy sxy szz
+                                                           // s1 s2 tau_max p T D
 
 }  // namespace htmsph

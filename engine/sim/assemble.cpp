@@ -1,5 +1,7 @@
 #include "engine/sim/assemble.hpp"
 
+#include "engine/sim/mechanics.hpp"
+
 namespace htmsph {
 
 FieldSet fields_needed(const Physics& physics) {
@@ -13,7 +15,7 @@ FieldSet fields_needed(const Physics& physics) {
   s |= Field::clock;
   if (physics.mechanics) {
     for (const Field f : {Field::displacement, Field::velocity, Field::force, Field::deformation,
-                          Field::piola, Field::stress}) {
+                          Field::piola, Field::stress, Field::prestress, Field::active}) {
       s |= f;
     }
   }
@@ -30,9 +32,45 @@ FieldSet fields_needed(const Physics& physics) {
   return s;
 }
 
-void assemble_step(StepGraph& graph, SimState& state, const Scene& /*scene*/) {
+std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
+  const StageKind kind = scene.stages[s].kind;
+  std::uint32_t bits = 0;
+  if (scene.physics.mechanics && kind != StageKind::steady_flow) bits |= physics_mechanics;
+  if (scene.physics.fracture && kind != StageKind::steady_flow) bits |= physics_fracture;
+  if (scene.physics.seepage && kind != StageKind::geostatic) bits |= physics_seepage;
+  if (scene.physics.heat && kind != StageKind::geostatic) bits |= physics_heat;
+  return bits;
+}
+
+void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
+                   MechanicsModel* mechanics) {
   // The physics kernels join here as they land (mechanics, fracture, seepage, heat), each
   // declaring its reads and writes; the clock advances last.
+  using F = Field;
+  if (scene.physics.mechanics) {
+    // Velocity Verlet (kick-drift-kick), kernels/integrate.hpp; Sect. 2.2 of the paper.
+    MechanicsModel* m = mechanics;
+    graph.add(KernelNode{"kick_drift",
+                         {F::force, F::mass, F::velocity, F::displacement, F::active},
+                         {F::velocity, F::displacement}, 1,
+                         [m](const StepContext& c) { m->kick_drift(c.dt); }, physics_mechanics});
+    graph.add(KernelNode{"deformation_gradient",
+                         {F::displacement, F::link_geometry, F::link_state, F::volume},
+                         {F::deformation}, 1, [m](const StepContext&) { m->deformation(); },
+                         physics_mechanics});
+    graph.add(KernelNode{"stress",
+                         {F::deformation, F::prestress, F::pore_pressure, F::temperature,
+                          F::material, F::active},
+                         {F::stress, F::piola}, 1,
+                         [m](const StepContext& c) { m->stress(c.step); }, physics_mechanics});
+    graph.add(KernelNode{"momentum",
+                         {F::piola, F::deformation, F::displacement, F::velocity, F::link_geometry,
+                          F::link_state, F::mass, F::volume, F::group, F::active},
+                         {F::force}, 1, [m](const StepContext&) { m->forces(); },
+                         physics_mechanics});
+    graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass}, {F::velocity}, 1,
+                         [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
+  }
   graph.add(KernelNode{"advance_clock", {Field::clock}, {Field::clock}, 1,
                        [&state](const StepContext& c) {
                          state.time = c.time + c.dt;

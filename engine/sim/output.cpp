@@ -5,11 +5,23 @@
 #include <limits>
 #include <span>
 
+#include "kernels/principal.hpp"
+
 namespace htmsph {
 
 namespace {
 
 std::span<const double> span_of(const std::vector<double>& v) { return {v.data(), v.size()}; }
+
+/// The value of a derived quantity (principal stresses) at particle i, or NaN.
+double derived_value(const Particles& p, const std::string& q, std::size_t i) {
+  if (p.sxx.size() != p.n) return std::numeric_limits<double>::quiet_NaN();
+  const Principal s = principal_stresses(p.sxx[i], p.syy[i], p.sxy[i]);
+  if (q == "s1") return s.s1;
+  if (q == "s2") return s.s2;
+  if (q == "tau_max") return s.tau_max;
+  return std::numeric_limits<double>::quiet_NaN();
+}
 
 /// The array behind a monitor quantity, or nullptr when absent.
 const std::vector<double>* quantity_array(const Particles& p, const std::string& q) {
@@ -31,7 +43,8 @@ const std::vector<double>* quantity_array(const Particles& p, const std::string&
 }  // namespace
 
 std::vector<FrameColumns> frame_columns(const Particles& particles,
-                                        const std::vector<std::string>& names) {
+                                        const std::vector<std::string>& names,
+                                        std::vector<double>* scratch) {
   std::vector<FrameColumns> out;
   auto add = [&](const std::string& name, std::initializer_list<const std::vector<double>*> cols) {
     FrameColumns fc{name, {}};
@@ -51,11 +64,16 @@ std::vector<FrameColumns> frame_columns(const Particles& particles,
     else if (name == "D") add(name, {&p.D});
     else if (name == "vw") add(name, {&p.vwx, &p.vwy});
     else if (name == "kappa") add(name, {&p.kappa});
+    else if (name == "active" && p.active.size() == p.n && scratch != nullptr) {
+      scratch->assign(p.active.begin(), p.active.end());
+      out.push_back(FrameColumns{name, {span_of(*scratch)}});
+    }
   }
   return out;
 }
 
-MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles) {
+MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles,
+                             const SphKernel* kernel) {
   MonitorProbe probe;
   probe.name = monitor.name;
   probe.quantities = monitor.quantities;
@@ -74,7 +92,9 @@ MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles)
   for (const Vec2& pt : points) {
     std::size_t best = 0;
     double best_d2 = std::numeric_limits<double>::infinity();
+    const bool has_active = particles.active.size() == particles.n;
     for (std::size_t i = 0; i < particles.n; ++i) {
+      if (has_active && particles.active[i] == 0) continue;
       const double dx = particles.X[i] - pt[0], dy = particles.Y[i] - pt[1];
       const double d2 = dx * dx + dy * dy;
       if (d2 < best_d2) {  // first nearest by index: deterministic
@@ -83,6 +103,28 @@ MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles)
       }
     }
     probe.particle.push_back(best);
+    if (kernel != nullptr && monitor.sampling == MonitorSampling::kernel) {
+      std::vector<std::size_t> nb;
+      std::vector<double> w;
+      double total = 0;
+      for (std::size_t i = 0; i < particles.n; ++i) {
+        if (has_active && particles.active[i] == 0) continue;
+        const double r = std::hypot(particles.X[i] - pt[0], particles.Y[i] - pt[1]);
+        if (r >= kernel->support) continue;
+        const double wi = kernel->value(r) * particles.volume[i];
+        nb.push_back(i);
+        w.push_back(wi);
+        total += wi;
+      }
+      if (total > 0) {
+        for (double& x : w) x /= total;
+      } else {  // no particle within reach: the nearest
+        nb.assign(1, best);
+        w.assign(1, 1.0);
+      }
+      probe.neighbours.push_back(std::move(nb));
+      probe.weights.push_back(std::move(w));
+    }
   }
   for (std::size_t k = 0; k < probe.particle.size(); ++k) {
     for (const std::string& q : probe.quantities) {
@@ -96,10 +138,22 @@ MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles)
 std::vector<double> sample(const MonitorProbe& probe, const Particles& particles) {
   std::vector<double> values;
   values.reserve(probe.columns.size());
-  for (const std::size_t i : probe.particle) {
+  const bool kernel = !probe.weights.empty();
+  for (std::size_t s = 0; s < probe.particle.size(); ++s) {
     for (const std::string& q : probe.quantities) {
       const auto* a = quantity_array(particles, q);
-      values.push_back(a ? (*a)[i] : std::numeric_limits<double>::quiet_NaN());
+      auto at = [&](std::size_t i) {
+        return a ? (*a)[i] : derived_value(particles, q, i);
+      };
+      if (!kernel) {
+        values.push_back(at(probe.particle[s]));
+        continue;
+      }
+      double v = 0;  // in index order: deterministic
+      for (std::size_t k = 0; k < probe.neighbours[s].size(); ++k) {
+        v += probe.weights[s][k] * at(probe.neighbours[s][k]);
+      }
+      values.push_back(v);
     }
   }
   return values;

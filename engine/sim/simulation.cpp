@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <ostream>
@@ -11,6 +12,7 @@
 #include "engine/geometry/domain.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/sim/assemble.hpp"
+#include "engine/sim/mechanics.hpp"
 #include "engine/sim/output.hpp"
 #include "engine/sim/progress.hpp"
 #include "engine/sim/time_step.hpp"
@@ -61,8 +63,9 @@ Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(sce
                     scene_.discretisation.gradient_correction,
                     {scene_.flaws.data(), scene_.flaws.size()}};
     state_.links = build_links(state_.particles.X, state_.particles.Y, area, opt);
+    if (scene_.physics.mechanics) mechanics_ = std::make_unique<MechanicsModel>(scene_, state_);
   }
-  assemble_step(graph_, state_, scene_);
+  assemble_step(graph_, state_, scene_, mechanics_.get());
   graph_.compile();
   notes_ = unscheduled_physics(scene_, graph_);
   if (state_.links.singular_corrections > 0) {
@@ -104,11 +107,22 @@ RunSummary Simulation::run(const RunOptions& options) {
   ResultWriter writer(options.out_dir, meta_of(scene_, threads), state_.particles, state_.groups);
   std::vector<MonitorProbe> probes;
   for (const Monitor& m : scene_.monitors) {
-    probes.push_back(resolve_monitor(m, state_.particles));
+    const SphKernel kernel = sph_kernel_of(scene_.discretisation);
+    probes.push_back(resolve_monitor(m, state_.particles, &kernel));
     writer.add_monitor(probes.back().name, probes.back().columns);
   }
+  // An excavating scene writes `active` in every frame, so that readers can hide the
+  // particles removed by then.
+  std::vector<std::string> frame_fields = scene_.output.fields;
+  bool excavates = false;
+  for (const Stage& st : scene_.stages) excavates = excavates || !st.excavate.empty();
+  if (excavates && scene_.physics.mechanics &&
+      std::find(frame_fields.begin(), frame_fields.end(), "active") == frame_fields.end()) {
+    frame_fields.push_back("active");
+  }
+  std::vector<double> frame_scratch;
   auto write_frame = [&] {
-    const auto cols = frame_columns(state_.particles, scene_.output.fields);
+    const auto cols = frame_columns(state_.particles, frame_fields, &frame_scratch);
     writer.write_frame(state_.step, state_.time, cols);
   };
   std::vector<std::int64_t> last_sampled(probes.size(), -1);
@@ -126,6 +140,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   write_frame();
   sample_monitors(true);
   std::int64_t last_frame_step = state_.step;
+  std::vector<std::int64_t> summary_steps;
 
   for (std::size_t s = 0; s < scene_.stages.size(); ++s) {
     const Stage& stage = scene_.stages[s];
@@ -137,20 +152,43 @@ RunSummary Simulation::run(const RunOptions& options) {
       progress.note(o.str());
     }
     const std::int64_t frame_every = stage.output_every.value_or(scene_.output.every);
+    const std::uint32_t physics = stage_physics(scene_, s);
+    const bool moves = mechanics_ && (physics & physics_mechanics) != 0;
+    if (mechanics_) mechanics_->begin_stage(s);
+    std::int64_t taken = 0;
     for (std::int64_t k = 0; k < plan.steps; ++k) {
       const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
-      graph_.run(StepContext{state_.step, state_.time, dt});
-      if ((k + 1) % frame_every == 0) {
+      graph_.run(StepContext{state_.step, state_.time, dt, physics});
+      ++taken;
+      const bool done = moves && mechanics_->converged();
+      if ((k + 1) % frame_every == 0 && !done) {
         write_frame();
         last_frame_step = state_.step;
       }
       sample_monitors(false);
       progress.update(stage.name, state_.step, state_.time);
+      if (done) {
+        std::ostringstream o;
+        o << "stage '" << stage.name << "' met its stop rule after " << taken << " steps (residual "
+          << mechanics_->stats().residual << ", kinetic energy " << mechanics_->stats().kinetic_energy
+          << " J)";
+        progress.note(o.str());
+        break;
+      }
     }
+    if (moves && !mechanics_->converged() && (stage.stop.residual || stage.stop.kinetic_energy)) {
+      std::ostringstream o;
+      o << "stage '" << stage.name << "' ran its " << taken
+        << " steps without meeting its stop rule (residual " << mechanics_->stats().residual
+        << ")";
+      progress.note("note: " + o.str());
+    }
+    summary_steps.push_back(taken);
     if (last_frame_step != state_.step) {  // every stage ends with a frame
       write_frame();
       last_frame_step = state_.step;
     }
+    if (mechanics_) mechanics_->end_stage(s);
   }
   sample_monitors(true);
   progress.finish(state_.step, state_.time);
@@ -159,6 +197,7 @@ RunSummary Simulation::run(const RunOptions& options) {
   summary.steps = state_.step;
   summary.time = state_.time;
   summary.frames = writer.frames();
+  summary.stage_steps = summary_steps;
   writer.close();
   summary.result = options.out_dir / "run.h5";
   summary.wall_seconds =

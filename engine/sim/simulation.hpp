@@ -15,6 +15,8 @@
 
 namespace htmsph {
 
+class MechanicsModel;
+
 struct RunOptions {
   std::filesystem::path out_dir = "out";
   int threads = 0;               // 0: all cores
@@ -27,6 +29,7 @@ struct RunSummary {
   double time = 0;               // s
   std::int64_t frames = 0;
   double wall_seconds = 0;
+  std::vector<std::int64_t> stage_steps;  // steps each stage took (a stop rule may end it early)
   std::filesystem::path result;  // DIR/run.h5
 };
 
@@ -44,6 +47,11 @@ class Simulation {
 
   [[nodiscard]] const Scene& scene() const { return scene_; }
   [[nodiscard]] const SimState& state() const { return state_; }
+  /// The state, to set initial conditions the scene format cannot express (an embedding
+  /// program's initial velocity field, a test's perturbation) before run().
+  [[nodiscard]] SimState& mutable_state() { return state_; }
+  /// The mechanics model (null without physics.mechanics).
+  [[nodiscard]] const MechanicsModel* mechanics() const { return mechanics_.get(); }
   [[nodiscard]] const StepGraph& graph() const { return graph_; }
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
@@ -51,6 +59,7 @@ class Simulation {
  private:
   Scene scene_;
   SimState state_;
+  std::unique_ptr<MechanicsModel> mechanics_;
   StepGraph graph_;
   std::vector<std::string> notes_;
 };

@@ -20,6 +20,8 @@ enum class Field : std::uint8_t {
   deformation,     // Fxx, Fxy, Fyx, Fyy (-)
   piola,           // Pxx, Pxy, Pyx, Pyy first Piola-Kirchhoff stress (Pa)
   stress,          // sxx, syy, sxy, szz Cauchy stress (Pa, tension positive)
+  prestress,       // s0xx, s0yy, s0xy, s0zz initial (geostatic) stress (Pa)
+  active,          // 1 in the rock, 0 once excavated
   pore_pressure,   // p (Pa)
   temperature,     // T (degC)
   damage,          // D (-)
@@ -43,7 +45,7 @@ constexpr std::string_view field_name(Field f) {
   constexpr std::string_view names[] = {
       "position", "volume",   "mass",          "group",        "material",
       "displacement", "velocity", "force",     "deformation",  "piola",
-      "stress",   "pore_pressure", "temperature", "damage",    "water_velocity",
+      "stress",   "prestress", "active", "pore_pressure", "temperature", "damage",    "water_velocity",
       "conductivity", "link_geometry", "link_state", "clock"};
   static_assert(std::size(names) == field_count);
   return names[static_cast<int>(f)];

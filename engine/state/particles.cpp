@@ -29,6 +29,8 @@ void Particles::allocate(const FieldSet& fields) {
   if (has(fields, Field::deformation)) { ones(Fxx); zeros(Fxy); zeros(Fyx); ones(Fyy); }
   if (has(fields, Field::piola)) { zeros(Pxx); zeros(Pxy); zeros(Pyx); zeros(Pyy); }
   if (has(fields, Field::stress)) { zeros(sxx); zeros(syy); zeros(sxy); zeros(szz); }
+  if (has(fields, Field::prestress)) { zeros(s0xx); zeros(s0yy); zeros(s0xy); zeros(s0zz); }
+  if (has(fields, Field::active)) active.assign(n, 1);
   if (has(fields, Field::pore_pressure)) zeros(p);
   if (has(fields, Field::temperature)) zeros(T);
   if (has(fields, Field::water_velocity)) { zeros(vwx); zeros(vwy); }
@@ -38,9 +40,10 @@ void Particles::allocate(const FieldSet& fields) {
 }
 
 std::size_t Particles::bytes() const {
-  std::size_t total = groups.size() * sizeof(std::uint64_t) + material.size() * sizeof(std::uint16_t);
+  std::size_t total = groups.size() * sizeof(std::uint64_t) +
+                      material.size() * sizeof(std::uint16_t) + active.size();
   for (const auto* v : {&X, &Y, &volume, &mass, &ux, &uy, &vx, &vy, &fx, &fy, &Fxx, &Fxy, &Fyx,
-                        &Fyy, &Pxx, &Pxy, &Pyx, &Pyy, &sxx, &syy, &sxy, &szz, &p, &T, &vwx, &vwy,
+                        &Fyy, &Pxx, &Pxy, &Pyx, &Pyy, &sxx, &syy, &sxy, &szz, &s0xx, &s0yy, &s0xy, &s0zz, &p, &T, &vwx, &vwy,
                         &kappa, &D}) {
     total += v->size() * sizeof(double);
   }

@@ -37,6 +37,8 @@ struct Particles {
   std::vector<double> Fxx, Fxy, Fyx, Fyy;
   std::vector<double> Pxx, Pxy, Pyx, Pyy;
   std::vector<double> sxx, syy, sxy, szz;
+  std::vector<double> s0xx, s0yy, s0xy, s0zz;  // prestress: the stress at zero displacement
+  std::vector<std::uint8_t> active;            // 1 in the rock, 0 once excavated
   // seepage and heat
   std::vector<double> p, T, vwx, vwy, kappa;
   // fracture

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "engine/graph/step_graph.hpp"
+#include "engine/sim/run_error.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/simulation.hpp"
@@ -87,6 +88,10 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   } catch (const htmsph::ResultFileError& e) {
     std::cerr << "htmsph: " << e.what() << "\n";
+    return exit_failure;
+  } catch (const htmsph::RunError& e) {
+    std::cerr << "htmsph " << args.verb << ": stopped at " << e.what()
+              << "\n(the frames written so far are kept)\n";
     return exit_failure;
   } catch (const std::exception& e) {
     std::cerr << "htmsph " << args.verb << ": failed: " << e.what() << "\n";

@@ -1,0 +1,468 @@
+#include "engine/sim/mechanics.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "engine/geometry/domain.hpp"
+#include "engine/scene/load.hpp"
+#include "engine/sim/parallel.hpp"
+#include "engine/sim/run_error.hpp"
+#include "kernels/deformation_gradient.hpp"
+#include "kernels/integrate.hpp"
+#include "kernels/momentum.hpp"
+
+namespace htmsph {
+
+namespace {
+
+template <class T>
+std::span<const T> cspan(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+template <class T>
+std::span<T> mspan(std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+LinkView link_view(const Links& l) {
+  return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),
+          cspan(l.W),       cspan(l.dWx),       cspan(l.dWy)};
+}
+
+bool applies_in(const Boundary& b, const std::string& stage) {
+  return b.stages.empty() || std::find(b.stages.begin(), b.stages.end(), stage) != b.stages.end();
+}
+
+/// Perimeter of a hole's outline (m).
+double perimeter(const Hole& h) {
+  if (h.shape == HoleShape::circle) return 2 * std::numbers::pi * h.radius;
+  const double a = 0.5 * h.width;
+  return h.width + 2 * h.wall_height + 2 * h.arch_radius * std::asin(std::min(1.0, a / h.arch_radius));
+}
+
+/// The outward normal of the rock at a hole-wall point p (pointing into the hole): minus
+/// the gradient of the distance to the outline, by central differences.
+std::array<double, 2> wall_normal(const Hole& h, const Vec2& p, double dx) {
+  const double e = 1e-4 * dx;
+  const double gx = distance_to_hole(h, {p[0] + e, p[1]}) - distance_to_hole(h, {p[0] - e, p[1]});
+  const double gy = distance_to_hole(h, {p[0], p[1] + e}) - distance_to_hole(h, {p[0], p[1] - e});
+  const double n = std::hypot(gx, gy);
+  if (!(n > 0)) return {0, 0};
+  return {-gx / n, -gy / n};
+}
+
+std::string where_of(const Scene& scene, const SourceRef& w) {
+  return w.file.empty() ? scene.source_path : w.file;
+}
+
+}  // namespace
+
+MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
+  Particles& P = state_.particles;
+  for (const Material& m : scene.materials) {
+    constants_.push_back(ElasticConstants::from(
+        m[Prop::youngs_modulus].value_or(0), m[Prop::poisson_ratio].value_or(0),
+        m[Prop::density].value_or(0), m[Prop::biot_coefficient].value_or(1.0),
+        m[Prop::thermal_expansion].value_or(0.0)));
+  }
+  area_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) area_[i] = P.volume[i] / scene.discretisation.thickness;
+  strain_ = scene.mechanics.strain == StrainMeasure::green_lagrange ? StrainKind::green_lagrange
+                                                                    : StrainKind::euler_almansi;
+  h_ = 0.5 * scene.discretisation.support_radius;
+
+  // Prestress: a given tensor, or vertical stress with K0 (plus the overburden below the
+  // top when gravity points down); sigma_zz = K0 sigma_v, or nu (sxx + syy) for a tensor.
+  const Initial& ini = scene.initial;
+  const double top = scene.domain.origin[1] + scene.domain.height;
+  const double g_down = std::max(0.0, -scene.physics.gravity[1]);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    double sx = 0, sy = 0, sxy = 0, sz = 0;
+    if (ini.stress) {
+      const Material& m = scene.materials[P.material[i]];
+      sx = (*ini.stress)[0];
+      sy = (*ini.stress)[1];
+      sxy = (*ini.stress)[2];
+      sz = m[Prop::poisson_ratio].value_or(0) * (sx + sy);
+    } else if (ini.vertical_stress) {
+      const double rho = constants_[P.material[i]].density;
+      const double sv = *ini.vertical_stress + rho * g_down * (top - P.Y[i]);
+      sy = -sv;
+      sx = -ini.lateral_coefficient * sv;
+      sz = sx;
+    }
+    P.s0xx[i] = P.sxx[i] = P.Pxx[i] = sx;
+    P.s0yy[i] = P.syy[i] = P.Pyy[i] = sy;
+    P.s0xy[i] = P.sxy[i] = P.Pxy[i] = P.Pyx[i] = sxy;
+    P.s0zz[i] = P.szz[i] = sz;
+  }
+  // Holes excavated by a stage are still rock now; holes open from the start have no
+  // particles. Validate every stage's conditions up front, so that a bad one fails at load.
+  for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
+  balance_pending_ = ini.balance && (ini.vertical_stress || ini.stress);
+  constraints_.clear();
+  load_particle_.clear();
+  load_x_.clear();
+  load_y_.clear();
+}
+
+bool MechanicsModel::runs_in(std::size_t s) const {
+  return scene_.stages[s].kind != StageKind::steady_flow;
+}
+
+void MechanicsModel::set_stage_conditions(std::size_t s, bool opened_walls_only) {
+  const Stage& stage = scene_.stages[s];
+  const Particles& P = state_.particles;
+  const double dx = scene_.discretisation.spacing;
+  const double t = scene_.discretisation.thickness;
+  constraints_.clear();
+  load_particle_.clear();
+  load_x_.clear();
+  load_y_.clear();
+  std::vector<double> lx(P.n, 0.0), ly(P.n, 0.0);
+  std::vector<std::uint8_t> loaded(P.n, 0);
+
+  for (const Boundary& b : scene_.boundaries) {
+    if (!applies_in(b, stage.name)) continue;
+    const bool normal = b.field == BcField::normal_displacement || b.field == BcField::normal_pressure;
+    const bool load = b.field == BcField::normal_pressure || b.field == BcField::traction_x ||
+                      b.field == BcField::traction_y;
+    const bool kinematic = b.field == BcField::displacement_x || b.field == BcField::displacement_y ||
+                           b.field == BcField::velocity_x || b.field == BcField::velocity_y ||
+                           b.field == BcField::normal_displacement;
+    if (!load && !kinematic) continue;  // a seepage or heat condition
+    const int bit = state_.groups.bit(b.region);
+    if (opened_walls_only && load && b.region.rfind("wall:", 0) == 0) {
+      const std::string name = b.region.substr(5);
+      bool open = std::find(opened_.begin(), opened_.end(), name) != opened_.end();
+      for (const Hole& h : scene_.domain.holes) open = open || (h.name == name && h.excavate_at.empty());
+      if (!open) continue;
+    }
+    // The region's normal and length: an outer side or a hole wall.
+    const Hole* hole = nullptr;
+    std::array<double, 2> side{0, 0};
+    double length = 0;
+    if (b.region == "left") side = {-1, 0}, length = scene_.domain.height;
+    else if (b.region == "right") side = {1, 0}, length = scene_.domain.height;
+    else if (b.region == "bottom") side = {0, -1}, length = scene_.domain.width;
+    else if (b.region == "top") side = {0, 1}, length = scene_.domain.width;
+    else if (b.region.rfind("wall:", 0) == 0) {
+      for (const Hole& h : scene_.domain.holes) {
+        if ("wall:" + h.name == b.region) hole = &h;
+      }
+      if (hole) length = perimeter(*hole);
+    }
+    if ((normal || load) && length == 0) {
+      throw SceneError(where_of(scene_, b.where), b.where.line, "boundary.field",
+                       std::string(normal ? "a normal" : "a traction") + " condition on region '" +
+                           b.region + "', which has no outward normal or length",
+                       "displacement_x, displacement_y, velocity_x or velocity_y on this region; "
+                       "normal and traction conditions on left, right, bottom, top or wall:HOLE");
+    }
+    std::vector<std::uint32_t> members;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (P.in_group(i, bit)) members.push_back(static_cast<std::uint32_t>(i));
+    }
+    if (members.empty()) continue;
+    const double tributary = length * t / static_cast<double>(members.size());  // m^2 each
+    for (const std::uint32_t i : members) {
+      std::array<double, 2> n = side;
+      if (hole) n = wall_normal(*hole, {P.X[i], P.Y[i]}, dx);
+      switch (b.field) {
+        case BcField::displacement_x: constraints_.push_back({i, 1, 0, b.value, false}); break;
+        case BcField::displacement_y: constraints_.push_back({i, 0, 1, b.value, false}); break;
+        case BcField::velocity_x: constraints_.push_back({i, 1, 0, b.value, true}); break;
+        case BcField::velocity_y: constraints_.push_back({i, 0, 1, b.value, true}); break;
+        case BcField::normal_displacement:
+          constraints_.push_back({i, n[0], n[1], b.value, false});
+          break;
+        case BcField::normal_pressure:
+          lx[i] -= b.value * n[0] * tributary;
+          ly[i] -= b.value * n[1] * tributary;
+          loaded[i] = 1;
+          break;
+        case BcField::traction_x: lx[i] += b.value * tributary; loaded[i] = 1; break;
+        case BcField::traction_y: ly[i] += b.value * tributary; loaded[i] = 1; break;
+        default: break;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!loaded[i]) continue;
+    load_particle_.push_back(static_cast<std::uint32_t>(i));
+    load_x_.push_back(lx[i]);
+    load_y_.push_back(ly[i]);
+  }
+}
+
+void MechanicsModel::excavate(const std::string& hole) {
+  Particles& P = state_.particles;
+  opened_.push_back(hole);
+  Links& L = state_.links;
+  const int bit = state_.groups.bit("hole:" + hole);
+  std::vector<std::uint8_t> touched(P.n, 0);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!P.in_group(i, bit) || P.active[i] == 0) continue;
+    P.active[i] = 0;
+    P.vx[i] = P.vy[i] = P.fx[i] = P.fy[i] = 0;
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      L.intact[k] = 0;
+      L.intact[L.twin[k]] = 0;
+      touched[L.neighbour[k]] = 1;
+    }
+  }
+  std::vector<std::uint32_t> rows;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (touched[i] && P.active[i]) rows.push_back(static_cast<std::uint32_t>(i));
+  }
+  const Discretisation& d = scene_.discretisation;
+  const LinkOptions opt{SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
+                                                                      : KernelShape::cubic_spline,
+                                  d.support_radius},
+                        d.gradient_correction,
+                        {}};
+  recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows);
+}
+
+void MechanicsModel::begin_stage(std::size_t s) {
+  stage_ = s;
+  stats_ = MechanicsStats{};
+  previous_kinetic_ = 0;
+  rising_ = false;
+  if (balance_pending_ && runs_in(s)) {  // before this stage's excavation
+    compute_balance(s);
+    balance_pending_ = false;
+  }
+  for (const std::string& h : scene_.stages[s].excavate) excavate(h);
+  set_stage_conditions(s);
+  free_.assign(state_.particles.active.begin(), state_.particles.active.end());
+  if (!runs_in(s)) return;
+  apply_displacement_constraints(0.0);
+  deformation();
+  stress(state_.step);
+  forces();
+}
+
+void MechanicsModel::compute_balance(std::size_t s) {
+  Particles& P = state_.particles;
+  set_stage_conditions(s, /*opened_walls_only=*/true);
+  free_.assign(P.active.begin(), P.active.end());
+  balance_x_.clear();
+  balance_y_.clear();
+  apply_displacement_constraints(0.0);
+  deformation();
+  stress(state_.step);
+  undamped_forces();
+  balance_x_.resize(P.n);
+  balance_y_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    balance_x_[i] = P.active[i] ? -P.fx[i] : 0.0;
+    balance_y_[i] = P.active[i] ? -P.fy[i] : 0.0;
+  }
+}
+
+void MechanicsModel::end_stage(std::size_t s) {
+  if (!scene_.stages[s].zero_displacement) return;
+  balance_pending_ = scene_.initial.balance;
+  Particles& P = state_.particles;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    // sigma = s0 + C:e - [alpha (p - p0) + 3 K beta (T - T0)] I: keep the coupling part out
+    // of the new prestress so that it is not counted twice later.
+    const ElasticConstants& c = constants_[P.material[i]];
+    double coupling = 0;
+    if (!P.p.empty()) coupling += c.biot * (P.p[i] - scene_.initial.pore_pressure);
+    if (!P.T.empty()) coupling += c.thermal * (P.T[i] - scene_.initial.temperature);
+    P.s0xx[i] = P.sxx[i] + coupling;
+    P.s0yy[i] = P.syy[i] + coupling;
+    P.s0xy[i] = P.sxy[i];
+    P.s0zz[i] = P.szz[i] + coupling;
+    P.ux[i] = P.uy[i] = P.vx[i] = P.vy[i] = 0;
+    P.Fxx[i] = P.Fyy[i] = 1;
+    P.Fxy[i] = P.Fyx[i] = 0;
+  }
+}
+
+bool MechanicsModel::converged() const {
+  const StopRule& rule = scene_.stages[stage_].stop;
+  if (!rule.residual && !rule.kinetic_energy) return false;
+  if (stats_.steps < 2) return false;
+  bool ok = true;
+  if (rule.residual) ok = ok && stats_.residual < *rule.residual;
+  if (rule.kinetic_energy) {
+    const bool kinetic = scene_.stages[stage_].kinetic_damping;
+    const double e = kinetic ? stats_.last_peak : stats_.kinetic_energy;
+    ok = ok && stats_.peak_kinetic > 0 && (!kinetic || stats_.peaks >= 2) &&
+         e < *rule.kinetic_energy * stats_.peak_kinetic;
+  }
+  return ok;
+}
+
+void MechanicsModel::apply_velocity_constraints() {
+  Particles& P = state_.particles;
+  for (const Constraint& c : constraints_) {
+    const std::uint32_t i = c.particle;
+    const double target = c.velocity ? c.value : 0.0;
+    const double d = target - (P.vx[i] * c.nx + P.vy[i] * c.ny);
+    P.vx[i] += d * c.nx;
+    P.vy[i] += d * c.ny;
+  }
+}
+
+void MechanicsModel::apply_displacement_constraints(double /*dt*/) {
+  Particles& P = state_.particles;
+  for (const Constraint& c : constraints_) {
+    if (c.velocity) continue;  // u advances with the prescribed velocity
+    const std::uint32_t i = c.particle;
+    const double d = c.value - (P.ux[i] * c.nx + P.uy[i] * c.ny);
+    P.ux[i] += d * c.nx;
+    P.uy[i] += d * c.ny;
+  }
+}
+
+void MechanicsModel::kick_drift(double dt) {
+  Particles& P = state_.particles;
+  const KickInput kin{cspan(P.fx), cspan(P.fy), cspan(P.mass), cspan(P.active)};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    htmsph::kick(kin, 0.5 * dt, mspan(P.vx), mspan(P.vy), b, e);
+  });
+  apply_velocity_constraints();
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    drift(cspan(P.vx), cspan(P.vy), dt, cspan(P.active), mspan(P.ux), mspan(P.uy), b, e);
+  });
+  apply_displacement_constraints(dt);
+}
+
+void MechanicsModel::deformation() {
+  Particles& P = state_.particles;
+  const VectorGradientInput in{link_view(state_.links), cspan(area_), cspan(P.ux), cspan(P.uy)};
+  const TensorOutput out{mspan(P.Fxx), mspan(P.Fxy), mspan(P.Fyx), mspan(P.Fyy)};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
+}
+
+void MechanicsModel::stress(std::int64_t step) {
+  Particles& P = state_.particles;
+  const StressInput in{cspan(P.Fxx),  cspan(P.Fxy),  cspan(P.Fyx),  cspan(P.Fyy),
+                       cspan(P.s0xx), cspan(P.s0yy), cspan(P.s0xy), cspan(P.s0zz),
+                       cspan(P.material), cspan(constants_), cspan(P.p), cspan(P.T),
+                       scene_.initial.pore_pressure, scene_.initial.temperature, cspan(P.active)};
+  const StressOutput out{mspan(P.sxx), mspan(P.syy), mspan(P.sxy), mspan(P.szz),
+                         mspan(P.Pxx), mspan(P.Pxy), mspan(P.Pyx), mspan(P.Pyy)};
+  std::atomic<std::size_t> bad{StressStatus::none};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    const StressStatus st = htmsph::stress(in, out, strain_, b, e);
+    if (st.ok()) return;
+    std::size_t cur = bad.load();
+    while (st.particle < cur && !bad.compare_exchange_weak(cur, st.particle)) {
+    }
+  });
+  const std::size_t i = bad.load();
+  if (i == StressStatus::none) return;
+  const double J = P.Fxx[i] * P.Fyy[i] - P.Fxy[i] * P.Fyx[i];
+  std::ostringstream m;
+  m << "step " << step << ": particle " << i << " at (" << P.X[i] << ", " << P.Y[i] << ") m: ";
+  if (!std::isfinite(J)) {
+    m << "deformation gradient is not finite (det F = " << J
+      << "): the run diverged; likely a time step above the stable limit (lower the stage's "
+         "cfl or dt)";
+  } else if (J <= 0) {
+    m << "inverted particle, det F = " << J
+      << " <= 0: likely a time step above the stable limit, zero-energy (hourglass) modes "
+         "(raise [mechanics] hourglass), or a load beyond what the rock carries";
+  } else {
+    m << "stress is not finite (sigma_xx = " << P.sxx[i] << ", det F = " << J
+      << "): check the material constants, pore pressure and temperature of this particle";
+  }
+  throw RunError(m.str());
+}
+
+void MechanicsModel::forces() {
+  undamped_forces();
+  Particles& P = state_.particles;
+  const Stage& stage = scene_.stages[stage_];
+  if (stage.viscous_damping > 0 || stage.local_damping > 0) {
+    const DampingOptions d{stage.viscous_damping, stage.local_damping};
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      damp(d, cspan(P.mass), cspan(P.vx), cspan(P.vy), mspan(P.fx), mspan(P.fy), b, e);
+    });
+  }
+}
+
+void MechanicsModel::undamped_forces() {
+  Particles& P = state_.particles;
+  const MomentumInput in{link_view(state_.links),
+                         cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
+                         cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
+                         cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
+                         cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
+                         cspan(constants_)};
+  const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
+                            scene_.mechanics.hourglass};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
+  });
+  for (std::size_t k = 0; k < load_particle_.size(); ++k) {
+    P.fx[load_particle_[k]] += load_x_[k];
+    P.fy[load_particle_[k]] += load_y_[k];
+  }
+  const double gx = scene_.physics.gravity[0], gy = scene_.physics.gravity[1];
+  if (gx != 0 || gy != 0) {
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        if (!P.active[i]) continue;
+        P.fx[i] += P.mass[i] * gx;
+        P.fy[i] += P.mass[i] * gy;
+      }
+    });
+  }
+  if (!balance_x_.empty()) {
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        P.fx[i] += balance_x_[i];
+        P.fy[i] += balance_y_[i];
+      }
+    });
+  }
+  // The residual: unbalanced force over the free components, before damping.
+  ResidualSums r = sum_rows<ResidualSums>(P.n, [&](std::size_t b, std::size_t e) {
+    return residual_sums(cspan(P.fx), cspan(P.fy), cspan(P.sxx), cspan(P.syy), cspan(P.sxy),
+                         cspan(P.volume), scene_.discretisation.spacing, cspan(free_), b, e);
+  });
+  for (const Constraint& c : constraints_) {
+    const double fn = P.fx[c.particle] * c.nx + P.fy[c.particle] * c.ny;
+    r.unbalanced -= fn * fn;
+  }
+  stats_.residual = r.scale > 0 ? std::sqrt(std::max(0.0, r.unbalanced) / r.scale)
+                                : (r.unbalanced > 0 ? INFINITY : 0.0);
+}
+
+void MechanicsModel::kick(double dt) {
+  Particles& P = state_.particles;
+  const KickInput kin{cspan(P.fx), cspan(P.fy), cspan(P.mass), cspan(P.active)};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    htmsph::kick(kin, 0.5 * dt, mspan(P.vx), mspan(P.vy), b, e);
+  });
+  apply_velocity_constraints();
+  double ke = sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+    return kinetic_energy(cspan(P.mass), cspan(P.vx), cspan(P.vy), cspan(P.active), b, e);
+  });
+  ++stats_.steps;
+  stats_.peak_kinetic = std::max(stats_.peak_kinetic, ke);
+  if (ke < previous_kinetic_ && rising_) {  // the previous step was a peak
+    ++stats_.peaks;
+    stats_.last_peak = previous_kinetic_;
+    if (scene_.stages[stage_].kinetic_damping) {
+      std::fill(P.vx.begin(), P.vx.end(), 0.0);
+      std::fill(P.vy.begin(), P.vy.end(), 0.0);
+      apply_velocity_constraints();  // prescribed velocities stay
+      ke = 0;
+    }
+  }
+  rising_ = ke > previous_kinetic_;
+  previous_kinetic_ = ke;
+  stats_.kinetic_energy = ke;
+}
+
+}  // namespace htmsph

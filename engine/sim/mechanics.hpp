@@ -1,0 +1,97 @@
+#pragma once
+// TLF-SPH mechanics of a scene (the paper's Sect. 2.2): the material table, the prestress,
+// the boundary conditions and loads of each stage, excavation, damping and stop rules, and
+// the step's mechanics kernels (kernels/) run over the particle rows. The step graph
+// (engine/sim/assemble.cpp) calls the node functions in the order of velocity Verlet:
+//   kick_drift -> deformation -> stress -> forces -> kick
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "engine/scene/scene.hpp"
+#include "engine/sim/sim_state.hpp"
+#include "kernels/stress.hpp"
+
+namespace htmsph {
+
+/// A kinematic constraint on one particle: the component of u (or v) along n is held.
+struct Constraint {
+  std::uint32_t particle = 0;
+  double nx = 0, ny = 0;   // unit direction
+  double value = 0;        // m (displacement) or m/s (velocity)
+  bool velocity = false;   // prescribed velocity (u advances with it) instead of displacement
+};
+
+/// Convergence figures of the running stage.
+struct MechanicsStats {
+  double kinetic_energy = 0;  // J, after the step
+  double peak_kinetic = 0;    // J, the stage's largest
+  double last_peak = 0;       // J, the latest peak (kinetic damping resets there)
+  std::int64_t peaks = 0;     // kinetic-energy peaks seen in the stage
+  double residual = 0;        // |f_unbalanced| / |f_internal scale|
+  std::int64_t steps = 0;     // steps taken in the stage
+};
+
+class MechanicsModel {
+ public:
+  /// Throws SceneError for a boundary condition the geometry cannot carry (a normal load on
+  /// a region that has no normal).
+  MechanicsModel(const Scene& scene, SimState& state);
+
+  /// Stage `s` begins: excavate its holes, set its constraints and loads, compute the
+  /// forces of the current state so that the first kick has them.
+  void begin_stage(std::size_t s);
+  /// Stage `s` ends: with zero_displacement the stress becomes the prestress and u, v
+  /// are zeroed (the paper's Sect. 3.2.1).
+  void end_stage(std::size_t s);
+  /// Whether stage `s` moves the rock (every kind but steady_flow).
+  [[nodiscard]] bool runs_in(std::size_t s) const;
+  /// The running stage's stop rule is met.
+  [[nodiscard]] bool converged() const;
+  [[nodiscard]] const MechanicsStats& stats() const { return stats_; }
+
+  // ---- the step's nodes
+  void kick_drift(double dt);  // v += dt/2 f/m; u += dt v; displacement constraints
+  void deformation();          // F from u
+  void stress(std::int64_t step);  // sigma, P; throws RunError naming a bad particle
+  void forces();               // internal + loads + damping
+  void kick(double dt);        // v += dt/2 f/m; velocity constraints; kinetic damping; stats
+
+  /// Excavate the particles of region `hole:NAME` now (also called by begin_stage).
+  void excavate(const std::string& hole);
+
+  [[nodiscard]] const std::vector<ElasticConstants>& constants() const { return constants_; }
+  [[nodiscard]] const std::vector<Constraint>& constraints() const { return constraints_; }
+
+ private:
+  /// Constraints and loads of stage `s`; with `opened_walls_only` loads on the walls of
+  /// holes not yet excavated are left out (for the balance).
+  void set_stage_conditions(std::size_t s, bool opened_walls_only = false);
+  /// The balance force: minus the residual of the current state under stage `s`'s loads.
+  void compute_balance(std::size_t s);
+  /// Internal force, loads, gravity and balance, without damping.
+  void undamped_forces();
+  void apply_displacement_constraints(double dt);
+  void apply_velocity_constraints();
+
+  const Scene& scene_;
+  SimState& state_;
+  std::vector<ElasticConstants> constants_;  // per material
+  std::vector<double> area_;                 // V / thickness (m^2)
+  StrainKind strain_ = StrainKind::euler_almansi;
+  double h_ = 0;                             // smoothing length (m)
+  std::vector<Constraint> constraints_;
+  std::vector<std::uint32_t> load_particle_;  // external loads of the stage
+  std::vector<double> load_x_, load_y_;       // N
+  std::vector<std::uint8_t> free_;            // 1: counts in the residual
+  std::vector<double> balance_x_, balance_y_; // N, constant (empty: no balance)
+  bool balance_pending_ = false;
+  std::vector<std::string> opened_;           // holes excavated so far
+  std::size_t stage_ = 0;
+  MechanicsStats stats_;
+  double previous_kinetic_ = 0;
+  bool rising_ = false;
+};
+
+}  // namespace htmsph

@@ -1,0 +1,91 @@
+#include "kernels/momentum.hpp"
+
+#include <cmath>
+
+namespace htmsph {
+
+namespace {
+
+template <bool Viscous, bool Hourglass>
+void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                   std::span<double> fy, std::size_t begin, std::size_t end) {
+  const LinkView& L = in.links;
+  const double h = o.h, eps_h2 = 0.01 * o.h * o.h;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double pxx = in.Pxx[i], pxy = in.Pxy[i], pyx = in.Pyx[i], pyy = in.Pyy[i];
+    double ax = 0, ay = 0;  // sum_k A_j (P_i g_ij - P_j g_ji)
+    double vix = 0, viy = 0;  // viscous force
+    double hgx = 0, hgy = 0;  // hourglass force / (V_i gamma / 2)
+    [[maybe_unused]] const ElasticConstants& ci = in.constants[in.material[i]];
+    [[maybe_unused]] const double xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (!L.intact[k]) continue;
+      const std::uint32_t j = L.neighbour[k];
+      const std::uint32_t t = L.twin[k];
+      const double Aj = in.area[j];
+      const double gx = L.dWx[k], gy = L.dWy[k];
+      const double hx = L.dWx[t], hy = L.dWy[t];  // g_ji
+      ax += Aj * ((pxx * gx + pxy * gy) - (in.Pxx[j] * hx + in.Pxy[j] * hy));
+      ay += Aj * ((pyx * gx + pyy * gy) - (in.Pyx[j] * hx + in.Pyy[j] * hy));
+      if constexpr (Viscous || Hourglass) {
+        const double xjx = in.X[j] + in.ux[j], xjy = in.Y[j] + in.uy[j];
+        const double dx = xjx - xi, dy = xjy - yi;  // x_j - x_i
+        const ElasticConstants& cj = in.constants[in.material[j]];
+        if constexpr (Viscous) {
+          // v_ij . x_ij with x_ij = x_i - x_j, v_ij = v_i - v_j: same as (v_j - v_i).(x_j - x_i)
+          const double vr = (in.vx[j] - in.vx[i]) * dx + (in.vy[j] - in.vy[i]) * dy;
+          if (vr < 0) {
+            const double mu = h * vr / (dx * dx + dy * dy + eps_h2);
+            const double rho_j = in.mass[j] / in.volume[j];
+            const double rho_ij = 0.5 * (in.mass[i] / in.volume[i] + rho_j);
+            const double c = 0.5 * (ci.wave_speed + cj.wave_speed);
+            const double Pi = (-o.viscosity_alpha * c * mu + o.viscosity_beta * mu * mu) / rho_ij;
+            const double s = rho_j * Aj * Pi * 0.5;
+            vix -= s * (gx - hx);
+            viy -= s * (gy - hy);
+          }
+        }
+        if constexpr (Hourglass) {
+          const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
+          const double R2 = Xx * Xx + Xy * Xy;
+          const double r = std::sqrt(dx * dx + dy * dy);
+          // (F_i + F_j) X_ij - 2 x_ij
+          const double ex = (in.Fxx[i] + in.Fxx[j]) * Xx + (in.Fxy[i] + in.Fxy[j]) * Xy - 2 * dx;
+          const double ey = (in.Fyx[i] + in.Fyx[j]) * Xx + (in.Fyy[i] + in.Fyy[j]) * Xy - 2 * dy;
+          const double delta = (ex * dx + ey * dy) / r;
+          const double E = 0.5 * (ci.youngs + cj.youngs);
+          const double s = E * Aj * L.W[k] / R2 * delta / r;
+          hgx -= s * dx;
+          hgy -= s * dy;
+        }
+      }
+    }
+    const double Vi = in.volume[i];
+    double f_x = Vi * ax, f_y = Vi * ay;
+    if constexpr (Viscous) {
+      f_x += in.mass[i] * vix;
+      f_y += in.mass[i] * viy;
+    }
+    if constexpr (Hourglass) {
+      const double g = 0.5 * o.hourglass * Vi;
+      f_x += g * hgx;
+      f_y += g * hgy;
+    }
+    fx[i] = f_x;
+    fy[i] = f_y;
+  }
+}
+
+}  // namespace
+
+void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
+              std::span<double> fy, std::size_t begin, std::size_t end) {
+  const bool visc = options.viscosity_alpha > 0 || options.viscosity_beta > 0;
+  const bool hg = options.hourglass > 0;
+  if (visc && hg) momentum_rows<true, true>(in, options, fx, fy, begin, end);
+  else if (visc) momentum_rows<true, false>(in, options, fx, fy, begin, end);
+  else if (hg) momentum_rows<false, true>(in, options, fx, fy, begin, end);
+  else momentum_rows<false, false>(in, options, fx, fy, begin, end);
+}
+
+}  // namespace htmsph

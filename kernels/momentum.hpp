@@ -1,0 +1,49 @@
+#pragma once
+// The momentum equation's link terms (Eqs. 26-27, 32), gathered per particle:
+//   stress:      f_i  = V_i sum_k f_k A_j (P_i g_ij - P_j g_ji),   g_ij = gradtilde_i W_ij,
+//                g_ji the twin's gradient; a pair's two contributions are equal and
+//                opposite, so momentum is conserved to round-off.
+//   viscosity:   Monaghan-Gingold (Eq. 27) on approaching pairs (v_ij . x_ij < 0):
+//                mu = h v_ij . x_ij / (r^2 + 0.01 h^2),  Pi = (-a c mu + b mu^2) / rho_ij,
+//                f_i -= m_i rho_j A_j Pi (g_ij - g_ji) / 2,  c the mean P-wave speed.
+//   hourglass:   Ganzenmueller's zero-energy-mode control: with X_ij = X_j - X_i,
+//                x_ij = x_j - x_i and r = |x_ij|,
+//                delta = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / r   (the pair's mean misfit x2),
+//                f_i -= (gamma / 2) E V_i A_j W_ij / |X_ij|^2 delta x_ij / r.
+//                An affine motion has delta = 0, so the control leaves it alone.
+// Broken links (f_k = 0) carry nothing. Pure function over spans and a particle range.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "kernels/link_view.hpp"
+#include "kernels/stress.hpp"
+
+namespace htmsph {
+
+struct MomentumInput {
+  LinkView links;
+  std::span<const double> X, Y;            // reference positions (m)
+  std::span<const double> ux, uy;          // displacement (m)
+  std::span<const double> vx, vy;          // velocity (m/s)
+  std::span<const double> Fxx, Fxy, Fyx, Fyy;
+  std::span<const double> Pxx, Pxy, Pyx, Pyy;
+  std::span<const double> volume;          // V_i (m^3)
+  std::span<const double> area;            // A_j = V_j / thickness (m^2)
+  std::span<const double> mass;            // m_i (kg)
+  std::span<const std::uint16_t> material;
+  std::span<const ElasticConstants> constants;  // per material
+};
+
+struct MomentumOptions {
+  double viscosity_alpha = 0;  // Eq. 27 linear coefficient
+  double viscosity_beta = 0;   // quadratic coefficient
+  double h = 0;                // smoothing length (m), support radius / 2
+  double hourglass = 0;        // gamma; 0: off
+};
+
+/// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.
+void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
+              std::span<double> fy, std::size_t begin, std::size_t end);
+
+}  // namespace htmsph

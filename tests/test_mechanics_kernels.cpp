@@ -1,0 +1,356 @@
+// The mechanics kernels on their own (kernels/): deformation gradient, constitutive law,
+// momentum, integration. References: exact reproduction of affine fields (the patch test),
+// the closed-form constitutive law, conservation of linear momentum.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "engine/links/links.hpp"
+#include "kernels/deformation_gradient.hpp"
+#include "kernels/integrate.hpp"
+#include "kernels/momentum.hpp"
+#include "kernels/principal.hpp"
+#include "kernels/stress.hpp"
+
+using namespace htmsph;
+
+namespace {
+
+/// A square-lattice block nx x ny at spacing dx with its links.
+struct Block {
+  std::size_t n = 0;
+  double dx = 0;
+  std::vector<double> X, Y, area, volume, mass;
+  std::vector<std::uint16_t> material;
+  Links links;
+
+  Block(int nx, int ny, double spacing, bool correction = true, double support_factor = 3.015)
+      : dx(spacing) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        X.push_back((i + 0.5) * dx);
+        Y.push_back((j + 0.5) * dx);
+      }
+    }
+    n = X.size();
+    area.assign(n, dx * dx);
+    volume.assign(n, dx * dx * 1.0);
+    mass.assign(n, 2600 * dx * dx);
+    material.assign(n, 0);
+    links = build_links(X, Y, area,
+                        LinkOptions{SphKernel{KernelShape::cubic_spline, support_factor * dx},
+                                    correction, {}});
+  }
+  [[nodiscard]] LinkView view() const {
+    return {links.offsets, links.neighbour, links.twin, links.intact,
+            links.W,       links.dWx,       links.dWy};
+  }
+};
+
+struct Tensor {
+  std::vector<double> xx, xy, yx, yy;
+  explicit Tensor(std::size_t n) : xx(n), xy(n), yx(n), yy(n) {}
+  TensorOutput out() { return {xx, xy, yx, yy}; }
+};
+
+}  // namespace
+
+// Patch test: an affine displacement u = A X + b gives F = I + A exactly at every particle,
+// interior and boundary, with the corrected gradient (reference: first-order consistency of
+// the correction, kernels/gradient_correction.hpp). Tolerance 1e-10.
+TEST(DeformationGradient, PatchTestAffineFieldIsExactEverywhere) {
+  const Block b(16, 12, 0.1);
+  const double A[2][2] = {{1.5e-3, -0.7e-3}, {2.1e-3, -0.4e-3}};
+  std::vector<double> ux(b.n), uy(b.n);
+  for (std::size_t i = 0; i < b.n; ++i) {
+    ux[i] = A[0][0] * b.X[i] + A[0][1] * b.Y[i] + 0.3;
+    uy[i] = A[1][0] * b.X[i] + A[1][1] * b.Y[i] - 0.2;
+  }
+  Tensor F(b.n);
+  vector_gradient({b.view(), b.area, ux, uy}, F.out(), true, 0, b.n);
+  for (std::size_t i = 0; i < b.n; ++i) {
+    EXPECT_NEAR(F.xx[i], 1 + A[0][0], 1e-10) << i;
+    EXPECT_NEAR(F.xy[i], A[0][1], 1e-10) << i;
+    EXPECT_NEAR(F.yx[i], A[1][0], 1e-10) << i;
+    EXPECT_NEAR(F.yy[i], 1 + A[1][1], 1e-10) << i;
+  }
+}
+
+// A large rotation: F equals the rotation matrix and the stress stays zero (objectivity of
+// both strain measures).
+TEST(DeformationGradient, RigidRotationGivesRotationAndNoStress) {
+  const Block b(10, 10, 0.1);
+  const double th = 0.6, c = std::cos(th), s = std::sin(th);
+  std::vector<double> ux(b.n), uy(b.n);
+  for (std::size_t i = 0; i < b.n; ++i) {
+    ux[i] = c * b.X[i] - s * b.Y[i] - b.X[i];
+    uy[i] = s * b.X[i] + c * b.Y[i] - b.Y[i];
+  }
+  Tensor F(b.n);
+  vector_gradient({b.view(), b.area, ux, uy}, F.out(), true, 0, b.n);
+  const std::vector<ElasticConstants> mat{ElasticConstants::from(3.6e9, 0.3, 2600, 1, 0)};
+  const std::vector<double> zero(b.n, 0.0);
+  for (StrainKind k : {StrainKind::euler_almansi, StrainKind::green_lagrange}) {
+    Tensor sig(b.n), P(b.n);
+    std::vector<double> szz(b.n);
+    const StressInput in{F.xx, F.xy, F.yx, F.yy, zero, zero, zero, zero, b.material, mat,
+                         {}, {}, 0, 0, {}};
+    const StressStatus st =
+        stress(in, {sig.xx, sig.yy, sig.xy, szz, P.xx, P.xy, P.yx, P.yy}, k, 0, b.n);
+    ASSERT_TRUE(st.ok());
+    for (std::size_t i = 0; i < b.n; ++i) {
+      EXPECT_NEAR(F.xx[i], c, 1e-10);
+      EXPECT_NEAR(F.yx[i], s, 1e-10);
+      EXPECT_NEAR(sig.xx[i], 0, 1e-10 * 3.6e9);
+      EXPECT_NEAR(sig.xy[i], 0, 1e-10 * 3.6e9);
+      EXPECT_NEAR(szz[i], 0, 1e-10 * 3.6e9);
+    }
+  }
+}
+
+// Without the correction the boundary particles miss the affine gradient: the test above
+// is not vacuous.
+TEST(DeformationGradient, WithoutCorrectionTheBoundaryIsWrong) {
+  const Block b(12, 12, 0.1, /*correction=*/false);
+  std::vector<double> ux(b.n), uy(b.n, 0.0);
+  for (std::size_t i = 0; i < b.n; ++i) ux[i] = 1e-3 * b.X[i];
+  Tensor F(b.n);
+  vector_gradient({b.view(), b.area, ux, uy}, F.out(), true, 0, b.n);
+  double worst = 0;
+  for (std::size_t i = 0; i < b.n; ++i) worst = std::max(worst, std::abs(F.xx[i] - 1.001));
+  EXPECT_GT(worst, 1e-4);
+}
+
+// Broken links carry nothing (Eq. 32): a particle whose links are all broken sees F = I.
+TEST(DeformationGradient, BrokenLinksCarryNothing) {
+  Block b(8, 8, 0.1);
+  const std::size_t i = 27;
+  for (std::uint32_t k = b.links.offsets[i]; k < b.links.offsets[i + 1]; ++k) b.links.intact[k] = 0;
+  std::vector<double> ux(b.n), uy(b.n);
+  for (std::size_t p = 0; p < b.n; ++p) ux[p] = 1e-3 * b.X[p] * b.Y[p];
+  Tensor F(b.n);
+  vector_gradient({b.view(), b.area, ux, uy}, F.out(), true, 0, b.n);
+  EXPECT_EQ(F.xx[i], 1.0);
+  EXPECT_EQ(F.yy[i], 1.0);
+  EXPECT_EQ(F.xy[i], 0.0);
+}
+
+// The constitutive law in closed form for a small uniaxial strain, plane strain: both
+// strain measures agree to O(strain^2) with Hooke's law; the pore pressure and temperature
+// terms follow Biot (a rise in p makes the stress more compressive) and thermoelasticity.
+TEST(Stress, HookeBiotAndThermalTermsInPlaneStrain) {
+  const double E = 10e9, nu = 0.25, alpha = 0.8, beta = 1e-5;
+  const ElasticConstants c = ElasticConstants::from(E, nu, 2500, alpha, beta);
+  const double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), G = E / (2 * (1 + nu));
+  EXPECT_NEAR(c.lambda, lam, 1e-6);
+  EXPECT_NEAR(c.shear, G, 1e-6);
+  EXPECT_NEAR(c.wave_speed, std::sqrt((lam + 2 * G) / 2500), 1e-9);
+  const std::vector<ElasticConstants> mat{c};
+  const double eps = 1e-6;
+  const std::vector<double> Fxx{1 + eps}, Fxy{0}, Fyx{0}, Fyy{1}, s0xx{-1e6}, s0yy{-2e6},
+      s0xy{0.5e6}, s0zz{-1.5e6}, p{3e6}, T{70};
+  const std::vector<std::uint16_t> m{0};
+  for (StrainKind k : {StrainKind::euler_almansi, StrainKind::green_lagrange}) {
+    std::vector<double> sxx(1), syy(1), sxy(1), szz(1), Pxx(1), Pxy(1), Pyx(1), Pyy(1);
+    const StressInput in{Fxx, Fxy, Fyx, Fyy, s0xx, s0yy, s0xy, s0zz, m, mat, p, T, 1e6, 20, {}};
+    ASSERT_TRUE(stress(in, {sxx, syy, sxy, szz, Pxx, Pxy, Pyx, Pyy}, k, 0, 1).ok());
+    const double coupling = alpha * (3e6 - 1e6) + E / (1 - 2 * nu) * beta * (70 - 20);
+    const double tol = 1e-3 * (lam + 2 * G) * eps + 2e-9 * 2e6;  // O(eps^2) terms
+    EXPECT_NEAR(sxx[0], -1e6 + (lam + 2 * G) * eps - coupling, 3 * tol) << int(k);
+    EXPECT_NEAR(syy[0], -2e6 + lam * eps - coupling, 3 * tol);
+    EXPECT_NEAR(szz[0], -1.5e6 + lam * eps - coupling, 3 * tol);
+    EXPECT_NEAR(sxy[0], 0.5e6, 3 * tol + 1e-3);
+    EXPECT_LT(coupling, sxx[0] - (-1e6 + (lam + 2 * G) * eps) + 1e9);  // sanity
+  }
+}
+
+// P = J sigma F^-T for a finite homogeneous deformation, and sigma = P F^T / J (Eq. 21).
+TEST(Stress, PiolaIsJSigmaFInverseTranspose) {
+  const std::vector<ElasticConstants> mat{ElasticConstants::from(1e9, 0.3, 2000, 1, 0)};
+  const std::vector<double> Fxx{1.1}, Fxy{0.2}, Fyx{-0.05}, Fyy{0.9}, z{0};
+  const std::vector<std::uint16_t> m{0};
+  for (StrainKind k : {StrainKind::euler_almansi, StrainKind::green_lagrange}) {
+    std::vector<double> sxx(1), syy(1), sxy(1), szz(1), Pxx(1), Pxy(1), Pyx(1), Pyy(1);
+    const StressInput in{Fxx, Fxy, Fyx, Fyy, z, z, z, z, m, mat, {}, {}, 0, 0, {}};
+    ASSERT_TRUE(stress(in, {sxx, syy, sxy, szz, Pxx, Pxy, Pyx, Pyy}, k, 0, 1).ok());
+    const double J = 1.1 * 0.9 + 0.2 * 0.05;
+    // sigma = P F^T / J
+    EXPECT_NEAR((Pxx[0] * 1.1 + Pxy[0] * 0.2) / J, sxx[0], 1e-6);
+    EXPECT_NEAR((Pyx[0] * -0.05 + Pyy[0] * 0.9) / J, syy[0], 1e-6);
+    EXPECT_NEAR((Pxx[0] * -0.05 + Pxy[0] * 0.9) / J, sxy[0], 1e-6);
+    EXPECT_NEAR((Pyx[0] * 1.1 + Pyy[0] * 0.2) / J, sxy[0], 1e-6);  // symmetric
+  }
+}
+
+TEST(Stress, InvertedParticleIsReported) {
+  const std::vector<ElasticConstants> mat{ElasticConstants::from(1e9, 0.3, 2000, 1, 0)};
+  const std::vector<double> Fxx{1, -0.5, 1}, Fxy{0, 0, 0}, Fyx{0, 0, 0}, Fyy{1, 1, 1}, z(3, 0.0);
+  const std::vector<std::uint16_t> m(3, 0);
+  std::vector<double> o1(3), o2(3), o3(3), o4(3), o5(3), o6(3), o7(3), o8(3);
+  const StressInput in{Fxx, Fxy, Fyx, Fyy, z, z, z, z, m, mat, {}, {}, 0, 0, {}};
+  const StressStatus st =
+      stress(in, {o1, o2, o3, o4, o5, o6, o7, o8}, StrainKind::euler_almansi, 0, 3);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.particle, 1u);
+  EXPECT_DOUBLE_EQ(st.det_F, -0.5);
+}
+
+namespace {
+
+struct MomentumCase {
+  Block b{22, 18, 0.1};
+  std::vector<double> ux, uy, vx, vy;
+  Tensor F{0}, P{0};
+  std::vector<double> sxx, syy, sxy, szz;
+  std::vector<ElasticConstants> mat{ElasticConstants::from(3.6e9, 0.3, 2600, 1, 0)};
+
+  explicit MomentumCase(double amplitude, std::uint32_t seed = 1)
+      : ux(b.n), uy(b.n), vx(b.n), vy(b.n), F(b.n), P(b.n), sxx(b.n), syy(b.n), sxy(b.n), szz(b.n) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> d(-1, 1);
+    for (std::size_t i = 0; i < b.n; ++i) {
+      ux[i] = amplitude * d(rng) * b.dx;
+      uy[i] = amplitude * d(rng) * b.dx;
+      vx[i] = d(rng);
+      vy[i] = d(rng);
+    }
+    update();
+  }
+  void update() {
+    vector_gradient({b.view(), b.area, ux, uy}, F.out(), true, 0, b.n);
+    const std::vector<double> z(b.n, 0.0);
+    const StressInput in{F.xx, F.xy, F.yx, F.yy, z, z, z, z, b.material, mat, {}, {}, 0, 0, {}};
+    stress(in, {sxx, syy, sxy, szz, P.xx, P.xy, P.yx, P.yy}, StrainKind::euler_almansi, 0, b.n);
+  }
+  MomentumInput input() const {
+    return {b.view(), b.X, b.Y, ux, uy, vx, vy, F.xx, F.xy, F.yx, F.yy,
+            P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat};
+  }
+};
+
+}  // namespace
+
+// Linear momentum: the pair terms are equal and opposite, so sum_i f_i = 0 to round-off for
+// any displacement and velocity field, with viscosity and hourglass control on (reference:
+// Newton's third law of the pairwise forms in kernels/momentum.hpp). Tolerance 1e-9 of the
+// largest particle force.
+TEST(Momentum, ConservesLinearMomentum) {
+  const MomentumCase c(0.01);
+  std::vector<double> fx(c.b.n), fy(c.b.n);
+  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0};
+  momentum(c.input(), opt, fx, fy, 0, c.b.n);
+  double sx = 0, sy = 0, fmax = 0;
+  for (std::size_t i = 0; i < c.b.n; ++i) {
+    sx += fx[i];
+    sy += fy[i];
+    fmax = std::max({fmax, std::abs(fx[i]), std::abs(fy[i])});
+  }
+  ASSERT_GT(fmax, 0);
+  EXPECT_LT(std::abs(sx), 1e-9 * fmax);
+  EXPECT_LT(std::abs(sy), 1e-9 * fmax);
+}
+
+// A uniform stress gives no force on interior particles (the divergence of a constant);
+// interior: two support radii from the edge, so that every neighbour has a full row too.
+TEST(Momentum, UniformStressHasNoInteriorForce) {
+  MomentumCase c(0.0);
+  std::fill(c.vx.begin(), c.vx.end(), 0.0);
+  std::fill(c.vy.begin(), c.vy.end(), 0.0);
+  std::fill(c.P.xx.begin(), c.P.xx.end(), -5e6);
+  std::fill(c.P.yy.begin(), c.P.yy.end(), -2e6);
+  std::fill(c.P.xy.begin(), c.P.xy.end(), 1e6);
+  std::fill(c.P.yx.begin(), c.P.yx.end(), 1e6);
+  std::vector<double> fx(c.b.n), fy(c.b.n);
+  momentum(c.input(), {}, fx, fy, 0, c.b.n);
+  const double scale = 5e6 * c.b.dx;  // a typical boundary force (N)
+  for (std::size_t i = 0; i < c.b.n; ++i) {
+    const bool interior = c.b.X[i] > 0.65 && c.b.X[i] < 1.55 && c.b.Y[i] > 0.65 && c.b.Y[i] < 1.15;
+    if (interior) {
+      EXPECT_LT(std::hypot(fx[i], fy[i]), 1e-9 * scale) << i;
+    }
+  }
+}
+
+// The hourglass control leaves an affine motion alone (delta = 0) and resists a
+// zero-energy perturbation (it does work against it).
+TEST(Momentum, HourglassControlIgnoresAffineAndOpposesNoise) {
+  MomentumCase affine(0.0);
+  for (std::size_t i = 0; i < affine.b.n; ++i) {
+    affine.ux[i] = 2e-3 * affine.b.X[i] - 1e-3 * affine.b.Y[i];
+    affine.uy[i] = 0.5e-3 * affine.b.X[i];
+  }
+  affine.update();
+  std::vector<double> f0x(affine.b.n), f0y(affine.b.n), f1x(affine.b.n), f1y(affine.b.n);
+  momentum(affine.input(), {0, 0, 0.15, 0}, f0x, f0y, 0, affine.b.n);
+  momentum(affine.input(), {0, 0, 0.15, 10}, f1x, f1y, 0, affine.b.n);
+  for (std::size_t i = 0; i < affine.b.n; ++i) {
+    EXPECT_NEAR(f1x[i], f0x[i], 1e-9 * std::abs(f0x[i]) + 1e-3);
+    EXPECT_NEAR(f1y[i], f0y[i], 1e-9 * std::abs(f0y[i]) + 1e-3);
+  }
+  // Noise: the hourglass force alone does negative work on the perturbation.
+  MomentumCase noisy(1e-4, 3);
+  std::vector<double> gx(noisy.b.n), gy(noisy.b.n);
+  momentum(noisy.input(), {0, 0, 0.15, 0}, f0x, f0y, 0, noisy.b.n);
+  momentum(noisy.input(), {0, 0, 0.15, 10}, gx, gy, 0, noisy.b.n);
+  double work = 0;
+  for (std::size_t i = 0; i < noisy.b.n; ++i) {
+    work += (gx[i] - f0x[i]) * noisy.ux[i] + (gy[i] - f0y[i]) * noisy.uy[i];
+  }
+  EXPECT_LT(work, 0);
+}
+
+// Viscosity acts only on approaching pairs and removes energy: on a field of separating
+// velocities it adds nothing.
+TEST(Momentum, ViscosityOnlyOnApproachingPairs) {
+  MomentumCase c(0.0);
+  for (std::size_t i = 0; i < c.b.n; ++i) {  // uniform expansion: every pair separates
+    c.vx[i] = c.b.X[i];
+    c.vy[i] = c.b.Y[i];
+  }
+  std::vector<double> a(c.b.n), b2(c.b.n), d(c.b.n), e(c.b.n);
+  momentum(c.input(), {0, 0, 0.15, 0}, a, b2, 0, c.b.n);
+  momentum(c.input(), {1, 1, 0.15, 0}, d, e, 0, c.b.n);
+  for (std::size_t i = 0; i < c.b.n; ++i) {
+    EXPECT_EQ(a[i], d[i]);
+    EXPECT_EQ(b2[i], e[i]);
+  }
+  for (std::size_t i = 0; i < c.b.n; ++i) {  // contraction: viscosity does negative work
+    c.vx[i] = -c.b.X[i];
+    c.vy[i] = -c.b.Y[i];
+  }
+  momentum(c.input(), {0, 0, 0.15, 0}, a, b2, 0, c.b.n);
+  momentum(c.input(), {1, 0, 0.15, 0}, d, e, 0, c.b.n);
+  double work = 0;
+  for (std::size_t i = 0; i < c.b.n; ++i) work += (d[i] - a[i]) * c.vx[i] + (e[i] - b2[i]) * c.vy[i];
+  EXPECT_LT(work, 0);
+}
+
+TEST(Integrate, KickDriftAndDamping) {
+  std::vector<double> f{2, -4}, fy{0, 1}, m{2, 1}, vx{0, 1}, vy{0, 0}, ux{0, 0}, uy{0, 0};
+  kick({f, fy, m, {}}, 0.5, vx, vy, 0, 2);
+  EXPECT_DOUBLE_EQ(vx[0], 0.5);
+  EXPECT_DOUBLE_EQ(vx[1], -1.0);
+  EXPECT_DOUBLE_EQ(vy[1], 0.5);
+  drift(vx, vy, 2.0, {}, ux, uy, 0, 2);
+  EXPECT_DOUBLE_EQ(ux[0], 1.0);
+  EXPECT_DOUBLE_EQ(uy[1], 1.0);
+  // Local damping removes a fraction of |f| against the motion; viscous c m v.
+  std::vector<double> gx{10, 10}, gy{0, 0};
+  const std::vector<double> wx{1, -1}, wy{0, 0}, mm{1, 1};
+  damp({0, 0.5}, mm, wx, wy, gx, gy, 0, 2);
+  EXPECT_DOUBLE_EQ(gx[0], 5);
+  EXPECT_DOUBLE_EQ(gx[1], 15);
+  damp({2.0, 0}, mm, wx, wy, gx, gy, 0, 2);
+  EXPECT_DOUBLE_EQ(gx[0], 3);
+  EXPECT_DOUBLE_EQ(gx[1], 17);
+  EXPECT_DOUBLE_EQ(kinetic_energy(mm, wx, wy, {}, 0, 2), 1.0);
+}
+
+TEST(Principal, StressesAndMaximumShear) {
+  const Principal p = principal_stresses(-10, -2, 3);
+  EXPECT_NEAR(p.s1, -6 + 5, 1e-12);
+  EXPECT_NEAR(p.s2, -6 - 5, 1e-12);
+  EXPECT_NEAR(p.tau_max, 5, 1e-12);
+}
