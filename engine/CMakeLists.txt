@@ -52,6 +52,7 @@ target_link_libraries(htmsph_io PUBLIC htmsph_state PRIVATE HDF5::HDF5)
 add_library(htmsph_sim STATIC
   sim/assemble.cpp
   sim/mechanics.cpp
+  sim/fracture.cpp
   sim/output.cpp
   sim/progress.cpp
   sim/simulation.cpp

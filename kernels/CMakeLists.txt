@@ -6,6 +6,8 @@ add_library(htmsph_kernels STATIC
   stress.cpp
   momentum.cpp
   integrate.cpp
+  link_failure.cpp
+  weibull.cpp
 )
 target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)
 target_compile_options(htmsph_kernels PRIVATE -O3)

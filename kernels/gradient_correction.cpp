@@ -34,7 +34,7 @@ std::size_t correct_gradients(const GradientCorrectionInput& in,
     const double norm2 = mxx * mxx + mxy * mxy + myx * myx + myy * myy;
     double bxx = 1, bxy = 0, byx = 0, byy = 1;
     // A non-finite M (bad input) counts as singular too.
-    if (std::isfinite(det) && std::abs(det) > kSingularRelDet * norm2) {
+    if (std::isfinite(det) && std::abs(det) > in.singular_rel_det * norm2) {
       const double inv = 1.0 / det;
       bxx = myy * inv;
       bxy = -mxy * inv;

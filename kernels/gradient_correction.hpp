@@ -19,6 +19,7 @@ struct GradientCorrectionInput {
   std::span<const double> area;              // V_j, per particle, per unit thickness (m^2)
   std::span<const double> dWx, dWy;          // raw grad_i W_ij, per link (1/m^3)
   std::span<const std::uint8_t> intact;      // per link f_k; empty: every link counts
+  double singular_rel_det;                   // kSingularRelDet, or stricter (kDamagedRelDet)
 };
 
 struct GradientCorrectionOutput {
@@ -27,10 +28,15 @@ struct GradientCorrectionOutput {
 };
 
 /// Relative singularity threshold: M_i counts as singular when
-/// |det M_i| <= kSingularRelDet * |M_i|_F^2 (a condition number beyond about 1e9), or
+/// |det M_i| <= singular_rel_det * |M_i|_F^2 (kSingularRelDet: a condition number beyond about 1e9), or
 /// when it is not finite. Such a particle (isolated, or with collinear neighbours) gets
 /// B_i = I and keeps its raw gradients.
 inline constexpr double kSingularRelDet = 1e-9;
+/// The threshold for a particle that has lost links (recorrection): a condition number
+/// beyond about 100 means its remaining links no longer span the plane well, and an
+/// inverse of that M would amplify every error along the weak direction; such a particle
+/// keeps its raw gradients instead (docs/FRACTURE.md).
+inline constexpr double kDamagedRelDet = 1e-2;
 
 /// Writes B_i and the corrected gradients of rows [begin, end). Only links with
 /// f_k = 1 enter M_i; every link of the row is written (broken ones are masked by f_k

@@ -1,10 +1,48 @@
 #include "kernels/momentum.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace htmsph {
 
 namespace {
+
+/// The contact force on i of a broken link k (a crack or a flaw; see the header), added to
+/// (fx, fy) in N.
+inline void contact_force(const MomentumInput& in, std::size_t i, std::uint32_t k, double& fx,
+                          double& fy) {
+  const std::uint8_t m = in.mode[k];
+  if (m != 1 && m != 2 && m != 4) return;  // cracks and flaws; excavated carries nothing
+  const std::uint32_t j = in.links.neighbour[k];
+  const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
+  const double R = std::sqrt(Xx * Xx + Xy * Xy);
+  double nx = Xx + in.ux[j] - in.ux[i], ny = Xy + in.uy[j] - in.uy[i];  // x_j - x_i
+  const double r = std::sqrt(nx * nx + ny * ny);
+  const double overlap = R - r;
+  if (overlap <= 0) return;  // open
+  nx /= r;
+  ny /= r;
+  const ElasticConstants& ci = in.constants[in.material[i]];
+  const ElasticConstants& cj = in.constants[in.material[j]];
+  const double E = 0.5 * (ci.youngs + cj.youngs);
+  const double kn = kContactStiffness * E * in.volume[i] * in.area[j] * in.links.W[k] / (R * R);
+  const double fn = kn * overlap;  // pushes i away from j
+  fx -= fn * nx;
+  fy -= fn * ny;
+  // Coulomb friction, regularised: the tangential force opposes the relative sliding
+  // velocity, at most critical damping of the contact spring, capped at tan(phi) fn.
+  const double vx = in.vx[j] - in.vx[i], vy = in.vy[j] - in.vy[i];
+  const double vn = vx * nx + vy * ny;
+  const double tx = vx - vn * nx, ty = vy - vn * ny;
+  const double vt = std::sqrt(tx * tx + ty * ty);
+  if (vt > 0) {
+    const double mr = in.mass[i] * in.mass[j] / (in.mass[i] + in.mass[j]);
+    const double mu = 0.5 * (in.tan_phi[in.material[i]] + in.tan_phi[in.material[j]]);
+    const double ft = std::min(mu * fn, 2 * std::sqrt(kn * mr) * vt);
+    fx += ft * tx / vt;  // along the velocity of j relative to i: drags i with j
+    fy += ft * ty / vt;
+  }
+}
 
 template <bool Viscous, bool Hourglass>
 void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
@@ -16,10 +54,14 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
     double ax = 0, ay = 0;  // sum_k A_j (P_i g_ij - P_j g_ji)
     double vix = 0, viy = 0;  // viscous force
     double hgx = 0, hgy = 0;  // hourglass force / (V_i gamma / 2)
+    double cx = 0, cy = 0;    // contact force (N)
     [[maybe_unused]] const ElasticConstants& ci = in.constants[in.material[i]];
     [[maybe_unused]] const double xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-      if (!L.intact[k]) continue;
+      if (!L.intact[k]) {
+        if (o.contact) contact_force(in, i, k, cx, cy);
+        continue;
+      }
       const std::uint32_t j = L.neighbour[k];
       const std::uint32_t t = L.twin[k];
       const double Aj = in.area[j];
@@ -71,8 +113,8 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
       f_x += g * hgx;
       f_y += g * hgy;
     }
-    fx[i] = f_x;
-    fy[i] = f_y;
+    fx[i] = f_x + cx;
+    fy[i] = f_y + cy;
   }
 }
 

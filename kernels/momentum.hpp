@@ -11,7 +11,15 @@
 //                delta = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / r   (the pair's mean misfit x2),
 //                f_i -= (gamma / 2) E V_i A_j W_ij / |X_ij|^2 delta x_ij / r.
 //                An affine motion has delta = 0, so the control leaves it alone.
-// Broken links (f_k = 0) carry nothing. Pure function over spans and a particle range.
+//   contact:     optional (MomentumOptions::contact), for links broken by tension or
+//                shear and links across flaws: when the pair is closer than in the
+//                reference configuration (overlap = |X_ij| - |x_ij| > 0) a penalty force
+//                k overlap pushes it apart, k = (16/3) E V_i A_j W_ij / |X_ij|^2 (so that a
+//                fully cracked, closed region under uniform compression is about as stiff
+//                as the rock), with Coulomb friction against the sliding velocity,
+//                regularised at critical damping of the contact spring and capped at
+//                tan(phi) times the normal force. Off, broken links carry nothing (Eq. 32).
+// Pure function over spans and a particle range.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -20,6 +28,9 @@
 #include "kernels/stress.hpp"
 
 namespace htmsph {
+
+/// The contact stiffness factor (see above).
+inline constexpr double kContactStiffness = 16.0 / 3.0;
 
 struct MomentumInput {
   LinkView links;
@@ -33,6 +44,8 @@ struct MomentumInput {
   std::span<const double> mass;            // m_i (kg)
   std::span<const std::uint16_t> material;
   std::span<const ElasticConstants> constants;  // per material
+  std::span<const std::uint8_t> mode;       // LinkFailureMode per link (contact only)
+  std::span<const double> tan_phi;          // per material (contact only)
 };
 
 struct MomentumOptions {
@@ -40,6 +53,7 @@ struct MomentumOptions {
   double viscosity_beta = 0;   // quadratic coefficient
   double h = 0;                // smoothing length (m), support radius / 2
   double hourglass = 0;        // gamma; 0: off
+  bool contact = false;        // closed cracks carry compression and friction
 };
 
 /// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.

@@ -2,7 +2,10 @@ htmsph_add_test(test_scene SOURCES test_units.cpp test_scene.cpp test_scene_erro
 htmsph_add_test(test_links SOURCES test_sph_kernel.cpp test_links.cpp LIBS htmsph_links)
 htmsph_add_test(test_io SOURCES test_io.cpp LIBS htmsph_io HDF5::HDF5)
 htmsph_add_test(test_engine SOURCES test_graph.cpp test_simulation.cpp LIBS htmsph_sim)
+htmsph_add_test(test_fracture SOURCES test_fracture.cpp LIBS htmsph_sim)
+htmsph_add_test(test_fracture_scenes SOURCES test_fracture_scenes.cpp LIBS htmsph_sim)
 htmsph_add_test(test_mechanics SOURCES test_mechanics_kernels.cpp test_mechanics.cpp LIBS htmsph_sim)
+htmsph_add_test(test_kirsch SOURCES test_kirsch.cpp LIBS htmsph_sim)
 
 # The command line, end to end: exit codes, messages, files written.
 add_test(NAME cli.end_to_end

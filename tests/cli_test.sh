@@ -87,6 +87,15 @@ expect "info on a missing file" 2 "missing.h5" -- "$HTMSPH" info missing.h5
 
 # The default scene, shortened, runs end to end.
 expect "default scene runs (shortened)" 0 "wrote def/run.h5" -- "$HTMSPH" run "$SRC/scenarios/roadway_excavation.toml" --out def --set "stage[0].steps=20" --set "stage[2].steps=30"
+expect "info summarises the links" 0 "links: +[0-9]+ pairs, [0-9]+ broken" -- "$HTMSPH" info def/run.h5
+
+# The crack plot: D and the link table of a fracture run; a run without D exits 2.
+if /usr/bin/python3 -c "import h5py, matplotlib, numpy" 2>/dev/null; then
+  expect "plot_cracks draws a fracture run" 0 "wrote def/cracks.png" -- /usr/bin/python3 "$SRC/tools/plot_cracks.py" def/run.h5 def/cracks.png
+  expect "plot_cracks without D exits 2" 2 "has no damage D" -- /usr/bin/python3 "$SRC/tools/plot_cracks.py" run1/run.h5 run1/cracks.png
+else
+  echo "skip   plot_cracks (no python3 h5py / matplotlib)"
+fi
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -281,6 +281,115 @@ TEST(GeometryLattice, HexagonalShiftedRowsReachTheFarEdge) {
   EXPECT_THROW(lattice_points(d, disc_of(0.0)), std::invalid_argument);
 }
 
+// ---------------------------------------------------------------- disc domains
+
+Domain disc_domain(Vec2 origin, double diameter) {
+  Domain d = rect(origin, diameter, diameter);
+  d.shape = DomainShape::disc;
+  return d;
+}
+
+// The disc inscribed in the rectangle: exactly the rectangle's lattice points within the
+// closed circle (a reference written from the definition), about pi R^2 / cell area of
+// them (within 2%; the Gauss circle error at R/dx = 25 is well under 1%), and
+// count_lattice_points, lattice_points and inside_material agree.
+TEST(GeometryDisc, LatticePointsInsideTheCircle) {
+  const double D = 0.05, dx = 0.001, R = D / 2;
+  const Domain d = disc_domain({0.1, -0.2}, D);
+  const Vec2 c{0.1 + R, -0.2 + R};
+  EXPECT_DOUBLE_EQ(disc_centre(d)[0], c[0]);
+  EXPECT_DOUBLE_EQ(disc_centre(d)[1], c[1]);
+  EXPECT_DOUBLE_EQ(disc_radius(d), R);
+  const auto expected = square_points(d, dx, [&](Vec2 p) {
+    return (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) <= R * R;
+  });
+  const auto pts = lattice_points(d, disc_of(dx));
+  ASSERT_EQ(pts.size(), expected.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    EXPECT_DOUBLE_EQ(pts[k][0], expected[k][0]);
+    EXPECT_DOUBLE_EQ(pts[k][1], expected[k][1]);
+    EXPECT_TRUE(inside_material(d, pts[k]));
+  }
+  EXPECT_NEAR(static_cast<double>(pts.size()) / (std::numbers::pi * R * R / (dx * dx)), 1.0, 0.02);
+  // the rectangle's points outside the circle are not material
+  Domain full = d;
+  full.shape = DomainShape::rectangle;
+  std::size_t outside = 0;
+  for (const Vec2& p : lattice_points(full, disc_of(dx))) outside += inside_material(d, p) ? 0 : 1;
+  EXPECT_EQ(outside + pts.size(), count_lattice_points(full, disc_of(dx)));
+  EXPECT_FALSE(inside_material(d, {0.1 + 0.001, -0.2 + 0.001}));  // a corner of the rectangle
+  EXPECT_TRUE(inside_material(d, {c[0] + R, c[1]}));              // on the circle: closed
+  EXPECT_FALSE(inside_outline(d, {c[0] + R * (1 + 1e-9), c[1]}));
+  EXPECT_TRUE(inside_rectangle(d, {0.1 + 0.001, -0.2 + 0.001}));
+}
+
+TEST(GeometryDisc, CountAgreesOnBothLatticesAndWithHoles) {
+  Domain plain = disc_domain({-1, 2}, 3.0);
+  Domain holed = plain;
+  holed.holes = {circle_hole("c", {0.5, 3.5}, 0.4), circle_hole("later", {-0.2, 3.0}, 0.3, "s2")};
+  for (const Domain* d : {&plain, &holed}) {
+    for (const Lattice l : {Lattice::square, Lattice::hexagonal}) {
+      for (const double dx : {0.05, 0.07, 0.1}) {
+        const auto disc = disc_of(dx, l);
+        const auto pts = lattice_points(*d, disc);
+        EXPECT_EQ(count_lattice_points(*d, disc), pts.size());
+        for (const Vec2& p : pts) EXPECT_TRUE(inside_material(*d, p));
+        const double cell = l == Lattice::square ? dx * dx : dx * dx * std::sqrt(3.0) / 2;
+        if (d == &plain) {
+          EXPECT_NEAR(static_cast<double>(pts.size()) * cell / (std::numbers::pi * 1.5 * 1.5), 1.0, 0.02)
+              << dx;
+        }
+      }
+    }
+  }
+  EXPECT_LT(count_lattice_points(holed, disc_of(0.05)), count_lattice_points(plain, disc_of(0.05)));
+}
+
+// The sides of a disc: the ring within boundary_layers x dx of the circle, split into four
+// quarters by the direction of the outward normal (within 45 degrees, inclusive, of -x, +x,
+// -y, +y). By symmetry of the square lattice about the centre the four have equal counts.
+TEST(GeometryDisc, SideRegionsAreQuarterRings) {
+  for (const int layers : {1, 2}) {
+    Scene s;
+    s.domain = disc_domain({0, 0}, 0.05);
+    s.discretisation = disc_of(0.001, Lattice::square, layers, 0.025);
+    s.materials = {material("granite", "all", 2650)};
+    GroupTable g;
+    const Particles P = discretise(s, g);
+    const double R = 0.025, reach = layers * 0.001 * (1 + 1e-9);
+    std::size_t n[4] = {0, 0, 0, 0};
+    double volume = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double ex = P.X[i] - R, ey = P.Y[i] - R, r = std::hypot(ex, ey);
+      const bool ring = R - r <= reach;
+      const double a = std::atan2(ey, ex);  // the outward normal's angle
+      const double pi = std::numbers::pi, q = pi / 4 + 1e-12;
+      const bool in[4] = {ring && std::abs(std::abs(a) - pi) <= q, ring && std::abs(a) <= q,
+                          ring && std::abs(a + pi / 2) <= q, ring && std::abs(a - pi / 2) <= q};
+      const char* names[4] = {"left", "right", "bottom", "top"};
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_EQ(P.in_group(i, g.bit(names[k])), in[k]) << names[k] << " " << P.X[i] << "," << P.Y[i];
+        n[k] += in[k];
+      }
+      volume += P.volume[i];
+    }
+    EXPECT_GT(n[0], static_cast<std::size_t>(layers) * 35u);  // a quarter of 2 pi R / dx ~ 39 per layer
+    EXPECT_EQ(n[0], n[1]);
+    EXPECT_EQ(n[0], n[2]);
+    EXPECT_EQ(n[0], n[3]);
+    EXPECT_NEAR(volume / (std::numbers::pi * R * R * 0.025), 1.0, 0.02);
+  }
+}
+
+TEST(GeometryDisc, RefusesANonSquareRectangle) {
+  Scene s;
+  s.domain = rect({0, 0}, 1, 2);
+  s.domain.shape = DomainShape::disc;
+  s.discretisation = disc_of(0.1);
+  GroupTable g;
+  EXPECT_THROW(discretise(s, g), std::invalid_argument);
+}
+
 // ---------------------------------------------------------------- holes
 
 TEST(GeometryHole, CircleInsideIsStrict) {

@@ -156,6 +156,8 @@ struct H5File {
     H5Pset_file_locking(fapl, 0, 1);
     id = H5Fopen(p.c_str(), H5F_ACC_RDONLY, fapl);
     H5Pclose(fapl);
+    // a file this process has open for writing opens only with its (default) locking setting
+    if (id < 0) id = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   }
   ~H5File() {
     if (id >= 0) H5Fclose(id);
@@ -513,7 +515,332 @@ TEST_F(ResultFileTest, BadCallsLeaveTheFileAsItWas) {
       << describe_result(h5);
 }
 
+// --- frame scalars and the link table ------------------------------------------------------
+
+/// A link table over the 50 test particles: pairs (a, a+1) and (a, a+10), some broken by
+/// tension, shear or excavation, one crack face per tension or shear pair. `variant` shifts
+/// which pairs broke, so that two tables differ.
+LinkTable make_links(int variant) {
+  LinkTable t;
+  const auto n = static_cast<std::uint32_t>(n_particles);
+  for (std::uint32_t a = 0; a < n; ++a) {
+    for (const std::uint32_t b : {a + 1, a + 10}) {
+      if (b >= n) continue;
+      const auto k = static_cast<int>(t.i.size()) + variant;
+      t.i.push_back(a);
+      t.j.push_back(b);
+      std::uint8_t mode = 0;
+      if (k % 7 == 1) mode = 1;
+      if (k % 7 == 3) mode = 2;
+      if (mode == 0 && k % 11 == 5) mode = 3;
+      t.mode.push_back(mode);
+      t.broken_step.push_back(mode == 0 ? -1 : 100 + k);
+      if (mode == 1 || mode == 2) {
+        const double x = 0.1 * a + 1.0 / 3.0, y = 0.1 * b - 1.0 / 7.0;
+        t.segments.insert(t.segments.end(), {x, y, x + 0.125, y - 0.0625});
+        (mode == 1 ? t.tension : t.shear) += 1;
+      }
+    }
+  }
+  t.face_length = 0.125;
+  t.crack_length = 0.125 * static_cast<double>(t.tension + t.shear);
+  for (int b = 0; b < 18; ++b) t.orientation.push_back((b + variant) % 4);
+  return t;
+}
+
+template <typename T>
+std::vector<double> as_doubles(const std::vector<T>& v) {
+  return {v.begin(), v.end()};
+}
+
+/// Dimensions, type class, size and signedness of a dataset.
+struct DatasetInfo {
+  std::vector<hsize_t> dims;
+  H5T_class_t type_class = H5T_NO_CLASS;
+  std::size_t bytes = 0;
+  bool is_signed = false;
+};
+
+DatasetInfo dataset_info(hid_t file, const char* path) {
+  DatasetInfo info;
+  const hid_t d = H5Dopen2(file, path, H5P_DEFAULT);
+  EXPECT_GE(d, 0) << path;
+  if (d < 0) return info;
+  const hid_t s = H5Dget_space(d);
+  info.dims.resize(static_cast<std::size_t>(H5Sget_simple_extent_ndims(s)));
+  H5Sget_simple_extent_dims(s, info.dims.data(), nullptr);
+  const hid_t t = H5Dget_type(d);
+  info.type_class = H5Tget_class(t);
+  info.bytes = H5Tget_size(t);
+  info.is_signed = H5Tget_sign(t) == H5T_SGN_2;
+  H5Tclose(t);
+  H5Sclose(s);
+  H5Dclose(d);
+  return info;
+}
+
+void expect_links_read_back(const fs::path& h5, const LinkTable& t) {
+  EXPECT_EQ(read_dataset(h5, "/links/i"), as_doubles(t.i));
+  EXPECT_EQ(read_dataset(h5, "/links/j"), as_doubles(t.j));
+  EXPECT_EQ(read_dataset(h5, "/links/broken_step"), as_doubles(t.broken_step));
+  EXPECT_EQ(read_dataset(h5, "/links/mode"), as_doubles(t.mode));
+  EXPECT_EQ(read_dataset(h5, "/links/segments"), t.segments);
+  EXPECT_EQ(read_dataset(h5, "/links/orientation"), as_doubles(t.orientation));
+  const H5File f(h5);
+  ASSERT_GE(f.id, 0);
+  EXPECT_EQ(read_attr<double>(f.id, "/links", "face_length", H5T_NATIVE_DOUBLE), t.face_length);
+  EXPECT_EQ(read_attr<double>(f.id, "/links", "crack_length", H5T_NATIVE_DOUBLE), t.crack_length);
+  EXPECT_EQ(read_attr<std::int64_t>(f.id, "/links", "tension", H5T_NATIVE_INT64), t.tension);
+  EXPECT_EQ(read_attr<std::int64_t>(f.id, "/links", "shear", H5T_NATIVE_INT64), t.shear);
+  EXPECT_EQ(H5Lexists(f.id, "links.new", H5P_DEFAULT), 0);  // no staging group left behind
+}
+
+/// Two frames with scalars, one without, then the link table.
+void write_run_with_links(const fs::path& dir, const LinkTable& links) {
+  ResultWriter w(dir, make_meta(), make_particles(), make_groups());
+  for (int k = 0; k < 3; ++k) {
+    const FrameData data(k);
+    const auto cols = data.columns();
+    const std::vector<FrameScalar> scalars{{"broken_links", 12.0 * k},
+                                           {"broken_tension", 7.0 * k},
+                                           {"broken_shear", 5.0 * k}};
+    if (k == 1) {
+      w.write_frame(10 * k, 0.5 * k, cols);
+    } else {
+      w.write_frame(10 * k, 0.5 * k, cols, scalars);
+    }
+  }
+  w.write_links(links);
+  w.close();
+}
+
+TEST_F(ResultFileTest, FrameScalarsAreFloat64Attributes) {
+  write_run_with_links(root_ / "a", make_links(0));
+  write_run(root_ / "b", 3);
+  const fs::path h5 = root_ / "a" / "run.h5";
+  {
+    const H5File f(h5);
+    ASSERT_GE(f.id, 0);
+    EXPECT_EQ(read_attr<double>(f.id, "/frames/000002", "broken_links", H5T_NATIVE_DOUBLE), 24.0);
+    EXPECT_EQ(read_attr<double>(f.id, "/frames/000002", "broken_tension", H5T_NATIVE_DOUBLE),
+              14.0);
+    EXPECT_EQ(read_attr<double>(f.id, "/frames/000000", "broken_shear", H5T_NATIVE_DOUBLE), 0.0);
+    EXPECT_EQ(H5Aexists_by_name(f.id, "/frames/000001", "broken_links", H5P_DEFAULT), 0);
+    const hid_t a = H5Aopen_by_name(f.id, "/frames/000002", "broken_links", H5P_DEFAULT,
+                                    H5P_DEFAULT);
+    const hid_t t = H5Aget_type(a);
+    EXPECT_EQ(H5Tget_class(t), H5T_FLOAT);
+    EXPECT_EQ(H5Tget_size(t), 8u);
+    H5Tclose(t);
+    H5Aclose(a);
+  }
+  // the frames themselves, and the XDMF, are those of a run without scalars or links
+  EXPECT_EQ(read_dataset(h5, "/frames/000002/sigma"), expected(2, 1, 4));
+  EXPECT_EQ(slurp(root_ / "a" / "run.xdmf"), slurp(root_ / "b" / "run.xdmf"));
+}
+
+TEST_F(ResultFileTest, BadFrameScalarsLeaveNoFrame) {
+  ResultWriter w(root_, make_meta(), make_particles(), make_groups());
+  const fs::path h5 = root_ / "run.h5";
+  const FrameData data(0);
+  const auto cols = data.columns();
+  const std::vector<FrameScalar> bad_name{{"broken links", 1.0}};
+  expect_error([&] { w.write_frame(0, 0.0, cols, bad_name); }, h5,
+               "/frames/000000@broken links");
+  const std::vector<FrameScalar> reserved{{"time", 1.0}};
+  expect_error([&] { w.write_frame(0, 0.0, cols, reserved); }, h5, "/frames/000000@time");
+  const std::vector<FrameScalar> twice{{"broken_links", 1.0}, {"broken_links", 2.0}};
+  expect_error([&] { w.write_frame(0, 0.0, cols, twice); }, h5, "given twice");
+  EXPECT_EQ(w.frames(), 0);
+  const std::vector<FrameScalar> good{{"broken_links", 3.0}};
+  w.write_frame(0, 0.0, cols, good);
+  EXPECT_EQ(w.frames(), 1);
+  w.close();
+  const H5File f(h5);
+  EXPECT_EQ(read_attr<double>(f.id, "/frames/000000", "broken_links", H5T_NATIVE_DOUBLE), 3.0);
+  H5G_info_t info{};
+  ASSERT_GE(H5Gget_info_by_name(f.id, "/frames", &info, H5P_DEFAULT), 0);
+  EXPECT_EQ(info.nlinks, 1u);
+}
+
+TEST_F(ResultFileTest, LinksReadBackExactly) {
+  const LinkTable t = make_links(0);
+  ASSERT_GT(t.tension, 0);
+  ASSERT_GT(t.shear, 0);
+  write_run_with_links(root_, t);
+  const fs::path h5 = root_ / "run.h5";
+  expect_links_read_back(h5, t);
+  const H5File f(h5);
+  ASSERT_GE(f.id, 0);
+  const auto pairs = static_cast<hsize_t>(t.i.size());
+  const auto segments = static_cast<hsize_t>(t.segments.size() / 4);
+  struct Expect {
+    const char* path;
+    std::vector<hsize_t> dims;
+    H5T_class_t type_class;
+    std::size_t bytes;
+    bool is_signed;
+  };
+  for (const Expect& e : std::vector<Expect>{
+           {"/links/i", {pairs}, H5T_INTEGER, 4, false},
+           {"/links/j", {pairs}, H5T_INTEGER, 4, false},
+           {"/links/broken_step", {pairs}, H5T_INTEGER, 4, true},
+           {"/links/mode", {pairs}, H5T_INTEGER, 1, false},
+           {"/links/segments", {segments, 4}, H5T_FLOAT, 8, true},
+           {"/links/orientation", {18}, H5T_INTEGER, 8, true}}) {
+    const DatasetInfo info = dataset_info(f.id, e.path);
+    EXPECT_EQ(info.dims, e.dims) << e.path;
+    EXPECT_EQ(info.type_class, e.type_class) << e.path;
+    EXPECT_EQ(info.bytes, e.bytes) << e.path;
+    if (e.type_class == H5T_INTEGER) {
+      EXPECT_EQ(info.is_signed, e.is_signed) << e.path;
+    }
+  }
+  EXPECT_EQ(read_string_attr(f.id, "/links/segments", "components"), "x0,y0,x1,y1");
+  EXPECT_EQ(read_string_attr(f.id, "/links/mode", "mode_names"),
+            "intact\ntension\nshear\nexcavated");
+  // the segments belong to the pairs of mode 1 or 2, in pair order
+  EXPECT_EQ(segments, static_cast<hsize_t>(t.tension + t.shear));
+}
+
+TEST_F(ResultFileTest, EmptyLinkTable) {
+  {
+    ResultWriter w(root_, make_meta(), make_particles(), make_groups());
+    write_frames(w, 0, 1);
+    w.write_links(LinkTable{});
+  }
+  const fs::path h5 = root_ / "run.h5";
+  expect_links_read_back(h5, LinkTable{});
+  {
+    const H5File f(h5);
+    EXPECT_EQ(dataset_info(f.id, "/links/segments").dims, (std::vector<hsize_t>{0, 4}));
+    EXPECT_EQ(dataset_info(f.id, "/links/i").dims, (std::vector<hsize_t>{0}));
+    EXPECT_EQ(dataset_info(f.id, "/links/orientation").dims, (std::vector<hsize_t>{0}));
+  }
+  const std::string d = describe_result(h5);
+  for (const char* part : {"links:           0 pairs, 0 broken: 0 tension, 0 shear, 0 excavated\n",
+                           "crack length:  0 m, 0 crack faces of 0 m\n",
+                           "orientation:   0 bins over [0, 180) deg\n", "/links/segments",
+                           "0 x 4"}) {
+    EXPECT_NE(d.find(part), std::string::npos) << "missing '" << part << "' in\n" << d;
+  }
+}
+
+TEST_F(ResultFileTest, SecondWriteLinksReplacesTheFirst) {
+  const LinkTable first = make_links(0);
+  LinkTable second = make_links(3);
+  second.i.resize(20);
+  second.j.resize(20);
+  second.broken_step.resize(20);
+  second.mode.resize(20);
+  second.orientation.resize(6);
+  auto write = [&](const fs::path& dir) {
+    ResultWriter w(dir, make_meta(), make_particles(), make_groups());
+    write_frames(w, 0, 1);
+    w.write_links(first);
+    write_frames(w, 1, 1);
+    w.write_links(second);
+    write_frames(w, 2, 1);  // frames after a replacement are unaffected
+  };
+  write(root_ / "a");
+  write(root_ / "b");
+  const fs::path h5 = root_ / "a" / "run.h5";
+  expect_links_read_back(h5, second);
+  EXPECT_EQ(read_dataset(h5, "/frames/000002/u"), expected(2, 0, 2));
+  EXPECT_EQ(read_dataset(h5, "/frames/000000/u"), expected(0, 0, 2));
+  {
+    const H5File f(h5);
+    H5G_info_t info{};
+    ASSERT_GE(H5Gget_info_by_name(f.id, "/links", &info, H5P_DEFAULT), 0);
+    EXPECT_EQ(info.nlinks, 6u);
+    ASSERT_GE(H5Gget_info(f.id, &info), 0);
+    EXPECT_EQ(info.nlinks, 5u);  // meta particles frames monitors links
+  }
+  // deterministic with replacement too
+  EXPECT_EQ(slurp(root_ / "a" / "run.h5"), slurp(root_ / "b" / "run.h5"));
+}
+
+TEST_F(ResultFileTest, BadLinkTableKeepsThePrevious) {
+  ResultWriter w(root_, make_meta(), make_particles(), make_groups());
+  const fs::path h5 = root_ / "run.h5";
+  const LinkTable good = make_links(0);
+  w.write_links(good);
+  LinkTable bad = make_links(1);
+  bad.j.pop_back();
+  expect_error([&] { w.write_links(bad); }, h5, "LinkTable::j");
+  bad = make_links(1);
+  bad.mode.push_back(0);
+  expect_error([&] { w.write_links(bad); }, h5, "LinkTable::mode");
+  bad = make_links(1);
+  bad.segments.push_back(1.0);
+  expect_error([&] { w.write_links(bad); }, h5, "/links/segments");
+  expect_links_read_back(h5, good);
+  w.close();
+  expect_links_read_back(h5, good);
+  expect_error([&] { w.write_links(good); }, h5, "closed");
+}
+
+TEST_F(ResultFileTest, DescribeShowsLinksAndFrameScalars) {
+  const LinkTable t = make_links(0);
+  write_run_with_links(root_, t);
+  const std::string d = describe_result(root_ / "run.h5");
+  std::int64_t excavated = 0;
+  for (const std::uint8_t m : t.mode) excavated += m == 3 ? 1 : 0;
+  const std::int64_t broken = t.tension + t.shear + excavated;
+  const std::string summary = "links:           " + std::to_string(t.i.size()) + " pairs, " +
+                              std::to_string(broken) + " broken: " + std::to_string(t.tension) +
+                              " tension, " + std::to_string(t.shear) + " shear, " +
+                              std::to_string(excavated) + " excavated\n";
+  ASSERT_GT(excavated, 0);
+  const double length = t.crack_length;  // k / 8: printed exactly
+  std::ostringstream crack_line;
+  crack_line << "crack length:  " << length << " m, " << t.tension + t.shear
+             << " crack faces of 0.125 m\n";
+  const std::string segments = std::to_string(t.tension + t.shear) + " x 4";
+  for (const std::string& part :
+       {summary, crack_line.str(), std::string("orientation:   18 bins over [0, 180) deg, most in "
+                                               "30-40 deg (3)\n"),
+        std::string("/links/i"), std::string("uint32"), std::string("/links/broken_step"),
+        std::string("int32"), std::string("/links/mode"), std::string("uint8"),
+        std::string("/links/segments"), segments, std::string("/links/orientation"),
+        std::string("int64"),
+        std::string("000000  step 0  time 0 s  broken_links=0 broken_shear=0 broken_tension=0  "
+                    "u (50 x 2)"),
+        std::string("000001  step 10  time 0.5 s  u (50 x 2)"),
+        std::string("000002  step 20  time 1 s  broken_links=24 broken_shear=10 "
+                    "broken_tension=14  u (50 x 2), sigma (50 x 4), T (50)\n")}) {
+    EXPECT_NE(d.find(part), std::string::npos) << "missing '" << part << "' in\n" << d;
+  }
+  // the links come after the frames and before the monitors
+  EXPECT_LT(d.find("frames:"), d.find("links:"));
+  EXPECT_LT(d.find("links:"), d.find("monitors:"));
+  // a run without a link table shows none
+  write_run(root_ / "plain", 1);
+  EXPECT_EQ(describe_result(root_ / "plain").find("links:"), std::string::npos);
+}
+
 // --- a writer that dies -------------------------------------------------------------------
+
+TEST_F(ResultFileTest, ExitAfterWriteLinksKeepsThem) {
+  const fs::path dir = root_ / "crashed";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    try {
+      auto* w = new ResultWriter(dir, make_meta(), make_particles(), make_groups());
+      write_frames(*w, 0, 2);
+      w->write_links(make_links(0));
+      _exit(0);  // no close: as if the process were killed
+    } catch (...) {
+      _exit(1);
+    }
+  }
+  ChildGuard guard{child};
+  const int status = guard.wait();
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  expect_links_read_back(dir / "run.h5", make_links(0));
+  EXPECT_EQ(read_dataset(dir / "run.h5", "/frames/000001/u"), expected(1, 0, 2));
+}
 
 TEST_F(ResultFileTest, ExitWithoutCloseKeepsFlushedFrames) {
   write_run(root_ / "earlier", 2);  // a finished run beside, untouched by the crash

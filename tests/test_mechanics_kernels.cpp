@@ -226,7 +226,7 @@ struct MomentumCase {
   }
   MomentumInput input() const {
     return {b.view(), b.X, b.Y, ux, uy, vx, vy, F.xx, F.xy, F.yx, F.yy,
-            P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat};
+            P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat, {}, {}};
   }
 };
 

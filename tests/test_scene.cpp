@@ -166,8 +166,9 @@ TEST(Scene, ExampleParsesToTheExpectedValues) {
   EXPECT_EQ(s.stages[0].kind, StageKind::geostatic);
   EXPECT_EQ(s.stages[0].steps, 2000);
   EXPECT_DOUBLE_EQ(s.stages[0].cfl, 0.5);
-  expect_rel(*s.stages[0].stop.kinetic_energy, 1e-6);
-  EXPECT_FALSE(s.stages[0].stop.residual.has_value());
+  expect_rel(*s.stages[0].stop.residual, 1e-6);
+  EXPECT_FALSE(s.stages[0].stop.kinetic_energy.has_value());
+  EXPECT_TRUE(s.stages[0].kinetic_damping);
   EXPECT_TRUE(s.stages[0].zero_displacement);
   EXPECT_EQ(s.stages[1].kind, StageKind::steady_flow);
   EXPECT_EQ(s.stages[1].steps, 0);
@@ -176,6 +177,11 @@ TEST(Scene, ExampleParsesToTheExpectedValues) {
   EXPECT_EQ(s.stages[2].kind, StageKind::excavation);
   EXPECT_EQ(s.stages[2].excavate, (std::vector<std::string>{"roadway"}));
   EXPECT_EQ(s.stages[2].steps, 34600);
+  EXPECT_EQ(s.stages[2].relief_steps, 5000);
+  EXPECT_DOUBLE_EQ(s.stages[2].local_damping, 0.7);
+  EXPECT_DOUBLE_EQ(s.mechanics.hourglass, 1.0);
+  EXPECT_TRUE(s.fracture.contact);
+  EXPECT_EQ(s.fracture.plane, FailurePlane::principal);
 
   // monitors
   ASSERT_EQ(s.monitors.size(), 4u);

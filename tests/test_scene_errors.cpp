@@ -200,6 +200,51 @@ TEST(SceneErrors, GeometryThatLeavesNoParticles) {
   expect_error(t, line_of(t, "[domain]"), "domain", {"geometry leaves no particles", "at least one"});
 }
 
+// shape = "disc": the disc inscribed in the domain rectangle, which must be a square.
+std::string disc_scene() {
+  std::string t = with("height = \"10 m\"\n", "height = \"10 m\"\nshape = \"disc\"\n");
+  t = with(t, "field = \"normal_displacement\"", "field = \"displacement_x\"");
+  return with(t, "point = [1.0, 1.0]", "point = [2.0, 5.0]");
+}
+
+TEST(SceneErrors, DiscSceneIsValid) {
+  const Scene s = parse_scene(disc_scene(), "bad.toml");
+  EXPECT_EQ(s.domain.shape, DomainShape::disc);
+  EXPECT_EQ(parse_scene(base_scene, "bad.toml").domain.shape, DomainShape::rectangle);
+}
+
+TEST(SceneErrors, DiscInARectangleThatIsNotASquare) {
+  const std::string t = with(disc_scene(), "height = \"10 m\"", "height = \"12 m\"");
+  expect_error(t, line_of(t, "shape = \"disc\""), "domain.shape",
+               {"\"disc\" in a 10 m x 12 m rectangle (width and height differ)",
+                "with width = height"});
+}
+
+TEST(SceneErrors, DiscOverrideOnARectangleThatIsNotASquare) {
+  const std::string t = with("height = \"10 m\"", "height = \"12 m\"");
+  expect_error(t, 0, "domain.shape", {"width and height differ"},
+               {"domain.shape = \"disc\""});
+}
+
+TEST(SceneErrors, UnknownDomainShape) {
+  const std::string t = with(disc_scene(), "shape = \"disc\"", "shape = \"circle\"");
+  expect_error(t, line_of(t, "height = \"10 m\"") + 1, "domain.shape",
+               {"\"rectangle\"", "\"disc\""});
+}
+
+TEST(SceneErrors, NormalConditionOnASideOfADisc) {
+  const std::string t = with(disc_scene(), "field = \"displacement_x\"", "field = \"normal_displacement\"");
+  expect_error(t, line_of(t, "field = \"normal_displacement\""), "boundary[0].field",
+               {"\"normal_displacement\" on region 'left' of a disc domain", "velocity_y"});
+}
+
+TEST(SceneErrors, MonitorOutsideTheDisc) {
+  // (1, 1) is in the rectangle but 5.66 m from the centre of the disc of radius 5 m
+  const std::string t = with(disc_scene(), "point = [2.0, 5.0]", "point = [1.0, 1.0]");
+  expect_error(t, line_of(t, "point = [1.0, 1.0]"), "monitor[0].point",
+               {"(1, 1), outside the domain", "inside the disc of centre (5, 5) and radius 5 m"});
+}
+
 TEST(SceneErrors, FlawEndOutsideTheDomain) {
   const std::string t = base_scene + "\n[[flaw]]\nstart = [1.0, 1.0]\nend = [12.0, 3.0]\n";
   expect_error(t, line_of(t, "end = [12.0"), "flaw[0].end",

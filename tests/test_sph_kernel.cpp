@@ -104,7 +104,7 @@ TEST(GradientCorrection, IsolatedAndCollinearParticlesAreSingular) {
       gy.push_back(0.0);
     }
   std::vector<double> cx(gx.size()), cy(gy.size()), B(4 * 4, -7.0);
-  const GradientCorrectionInput in{offsets, neighbour, X, Y, area, gx, gy, {}};
+  const GradientCorrectionInput in{offsets, neighbour, X, Y, area, gx, gy, {}, kSingularRelDet};
   const GradientCorrectionOutput out{cx, cy, std::span(B).subspan(0, 4), std::span(B).subspan(4, 4),
                                      std::span(B).subspan(8, 4), std::span(B).subspan(12, 4)};
   EXPECT_EQ(correct_gradients(in, out, 0, 4), 4u);
@@ -130,7 +130,7 @@ TEST(GradientCorrection, RangeAndMaskAndInPlace) {
   std::vector<double> b(4 * 5, 0.0);
   auto run = [&](std::span<const std::uint8_t> mask) {
     std::vector<double> cx = gx, cy = gy;
-    const GradientCorrectionInput in{offsets, neighbour, X, Y, area, cx, cy, mask};
+    const GradientCorrectionInput in{offsets, neighbour, X, Y, area, cx, cy, mask, kSingularRelDet};
     const std::span<double> bs(b);
     const GradientCorrectionOutput out{cx, cy, bs.subspan(0, 5), bs.subspan(5, 5), bs.subspan(10, 5),
                                        bs.subspan(15, 5)};

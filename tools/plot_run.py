@@ -68,6 +68,24 @@ def flaw_segments(scene_text):
     return out
 
 
+def particle_spacing(X):
+    """The particle spacing (m): the first particle's distance to its nearest neighbour."""
+    if len(X) < 2:
+        return 0.0
+    return float(np.hypot(X[1:, 0] - X[0, 0], X[1:, 1] - X[0, 1]).min())
+
+
+def square_marker_size(fig, ax, dx):
+    """The scatter size (points^2) of a square marker dx wide in ax's data units, so that
+    particles one spacing apart tile the domain. Call once the figure's layout is done."""
+    if dx <= 0:
+        return 1.0
+    ax.apply_aspect()
+    x0, x1 = ax.get_xlim()
+    side_pt = dx / abs(x1 - x0) * ax.get_window_extent().width * 72.0 / fig.dpi
+    return max(side_pt, 0.3) ** 2
+
+
 def text_attr(obj, name):
     v = obj.attrs.get(name, "")
     return v.decode() if isinstance(v, bytes) else str(v)
@@ -146,12 +164,7 @@ def main():
     flaw_note = f", {len(flaws)} flaws (red)" if flaws else ""
     ax.set_title(f"{title}{title_extra}\n{len(X)} particles{flaw_note}", fontsize=9)
     fig.tight_layout()
-    # Square markers one particle spacing wide, so that the particles tile the domain.
-    dx = float(np.hypot(X[1:, 0] - X[0, 0], X[1:, 1] - X[0, 1]).min()) if len(X) > 1 else 0.0
-    width_px = ax.get_window_extent().width
-    span = float(max(hi - lo) + 2 * pad)
-    side_pt = (dx / span) * width_px * 72.0 / fig.dpi if dx > 0 else 1.0
-    sc.set_sizes([max(side_pt, 0.3) ** 2])
+    sc.set_sizes([square_marker_size(fig, ax, particle_spacing(X))])
     fig.savefig(a.png)
     print(f"plot_run: wrote {a.png} ({label})")
 

@@ -86,8 +86,24 @@ LatticeShape lattice_shape(const Domain& domain, const Discretisation& disc) {
   return s;
 }
 
-/// Calls f(point) for every lattice point of the rectangle outside the holes open from the
-/// start, row by row (bottom to top), left to right within a row.
+/// inside_material() without the rectangle test: in the disc (for shape = disc) and
+/// outside the holes open from the start.
+bool inside_disc_and_rock(const Domain& domain, const Vec2& p) {
+  if (domain.shape == DomainShape::disc) {
+    const Vec2 c = disc_centre(domain);
+    const double R = disc_radius(domain);
+    const double ex = p[0] - c[0], ey = p[1] - c[1];
+    if (!(ex * ex + ey * ey <= R * R)) return false;
+  }
+  for (const Hole& h : domain.holes) {
+    if (h.excavate_at.empty() && inside_hole(h, p)) return false;
+  }
+  return true;
+}
+
+/// Calls f(point) for every lattice point of the rectangle in the outline (the disc) and
+/// outside the holes open from the start, row by row (bottom to top), left to right within
+/// a row.
 template <class F>
 void for_each_lattice_point(const Domain& domain, const Discretisation& disc, F&& f) {
   const LatticeShape s = lattice_shape(domain, disc);
@@ -98,14 +114,8 @@ void for_each_lattice_point(const Domain& domain, const Discretisation& disc, F&
     const double x0 = 0.5 * s.dx + (odd ? s.shift_odd : 0.0);
     for (std::size_t i = 0; i < cols; ++i) {
       const Vec2 p{domain.origin[0] + x0 + static_cast<double>(i) * s.dx, y};
-      bool open = false;
-      for (const Hole& h : domain.holes) {
-        if (h.excavate_at.empty() && inside_hole(h, p)) {
-          open = true;
-          break;
-        }
-      }
-      if (!open) f(p);
+      // In the rectangle by construction (up to the edge tolerance): the disc and holes.
+      if (inside_disc_and_rock(domain, p)) f(p);
     }
   }
 }
@@ -170,12 +180,23 @@ bool inside_rectangle(const Domain& domain, const Vec2& p) {
          domain.origin[1] <= p[1] && p[1] <= domain.origin[1] + domain.height;
 }
 
-bool inside_material(const Domain& domain, const Vec2& p) {
+Vec2 disc_centre(const Domain& domain) {
+  return {domain.origin[0] + 0.5 * domain.width, domain.origin[1] + 0.5 * domain.height};
+}
+
+double disc_radius(const Domain& domain) { return 0.5 * domain.width; }
+
+bool inside_outline(const Domain& domain, const Vec2& p) {
   if (!inside_rectangle(domain, p)) return false;
-  for (const Hole& h : domain.holes) {
-    if (h.excavate_at.empty() && inside_hole(h, p)) return false;
-  }
-  return true;
+  if (domain.shape == DomainShape::rectangle) return true;
+  const Vec2 c = disc_centre(domain);
+  const double R = disc_radius(domain);
+  const double ex = p[0] - c[0], ey = p[1] - c[1];
+  return ex * ex + ey * ey <= R * R;
+}
+
+bool inside_material(const Domain& domain, const Vec2& p) {
+  return inside_rectangle(domain, p) && inside_disc_and_rock(domain, p);
 }
 
 std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& disc) {
@@ -235,6 +256,12 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
   // left edge, and every row needs its first particle in `left`.
   const double layer = disc.boundary_layers * disc.spacing * (1 + 1e-9);  // m
   const double x_max = domain.origin[0] + domain.width, y_max = domain.origin[1] + domain.height;
+  const bool is_disc = domain.shape == DomainShape::disc;
+  if (is_disc && !(std::abs(domain.width - domain.height) <= 1e-12 * std::max(domain.width, domain.height))) {
+    throw std::invalid_argument("a disc domain needs width = height");
+  }
+  const Vec2 centre = disc_centre(domain);
+  const double radius = disc_radius(domain);
   const double volume = shape.dx * shape.dy * disc.thickness;  // m^3
 
   Particles P;
@@ -251,10 +278,22 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
     P.Y[i] = p[1];
     std::uint64_t g = std::uint64_t{1} << all;
     auto set = [&g](int b) { g |= std::uint64_t{1} << b; };
-    if (p[0] - domain.origin[0] <= layer) set(left);
-    if (x_max - p[0] <= layer) set(right);
-    if (p[1] - domain.origin[1] <= layer) set(bottom);
-    if (y_max - p[1] <= layer) set(top);
+    if (!is_disc) {
+      if (p[0] - domain.origin[0] <= layer) set(left);
+      if (x_max - p[0] <= layer) set(right);
+      if (p[1] - domain.origin[1] <= layer) set(bottom);
+      if (y_max - p[1] <= layer) set(top);
+    } else {
+      // The ring within `layer` of the circle, split by the direction of the outward
+      // normal (p - centre): within 45 degrees of -x, +x, -y, +y, the diagonals in both.
+      const double ex = p[0] - centre[0], ey = p[1] - centre[1];
+      if (radius - std::sqrt(ex * ex + ey * ey) <= layer) {
+        if (-ex >= std::abs(ey)) set(left);
+        if (ex >= std::abs(ey)) set(right);
+        if (-ey >= std::abs(ex)) set(bottom);
+        if (ey >= std::abs(ex)) set(top);
+      }
+    }
     for (std::size_t h = 0; h < domain.holes.size(); ++h) {
       const Hole& hole = domain.holes[h];
       if (inside_hole(hole, p)) {

@@ -15,12 +15,21 @@ bool inside_hole(const Hole& hole, const Vec2& p);
 double distance_to_hole(const Hole& hole, const Vec2& p);
 /// True when p lies in the domain rectangle (closed).
 bool inside_rectangle(const Domain& domain, const Vec2& p);
-/// True when p is in the rectangle and outside every hole open from the start.
+/// True when p lies in the domain's outline (closed): the rectangle, or for
+/// shape = disc the disc inscribed in it.
+bool inside_outline(const Domain& domain, const Vec2& p);
+/// The centre and radius of a disc domain (origin + (width, height) / 2, width / 2).
+Vec2 disc_centre(const Domain& domain);
+double disc_radius(const Domain& domain);
+/// True when p is in the outline and outside every hole open from the start.
 bool inside_material(const Domain& domain, const Vec2& p);
 
 /// Lattice points of the rectangle (square: cell centres at dx/2 from the edges;
-/// hexagonal: rows dx*sqrt(3)/2 apart, every other row shifted by dx/2), minus the holes
-/// open from the start. Particles of holes excavated later are kept.
+/// hexagonal: rows dx*sqrt(3)/2 apart, every other row shifted by dx/2) that lie in the
+/// outline (for a disc: within the closed disc), minus the holes open from the start.
+/// Particles of holes excavated later are kept. The points p of the rectangle's lattice
+/// with inside_material(domain, p), except that a point on a far side of the rectangle in
+/// exact arithmetic is kept whatever its rounding (a tolerance of 1e-9 dx).
 std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& disc);
 /// The number of particles lattice_points() would give, without storing them.
 std::size_t count_lattice_points(const Domain& domain, const Discretisation& disc);
@@ -28,7 +37,10 @@ std::size_t count_lattice_points(const Domain& domain, const Discretisation& dis
 /// Particles of a scene: positions, volumes (lattice cell area x thickness), masses from
 /// the material density, material ids and group bitmasks. Fills `groups` with the
 /// built-in regions ("all", "left", "right", "bottom", "top", "wall:H", "hole:H") and the
-/// scene's [[region]]s.
+/// scene's [[region]]s. The sides of a rectangle: the particles within boundary_layers x dx
+/// of that side. The sides of a disc: the particles within boundary_layers x dx of the
+/// circle whose outward normal (from the centre) is within 45 degrees (inclusive) of -x,
+/// +x, -y, +y: four quarter-rings, a particle on a diagonal in two of them.
 Particles discretise(const Scene& scene, GroupTable& groups);
 
 }  // namespace htmsph

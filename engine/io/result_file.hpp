@@ -14,9 +14,20 @@
 //                         zz), p, T, D, vw (n x 2), kappa: those written, float64, n x c for
 //                         c columns and n for one; a multi-column dataset has attribute
 //                         components ("x,y", "xx,yy,xy,zz"), a known field attribute units
+//                         Frame scalars (FrameScalar: broken_links, broken_tension, ...) are
+//                         further float64 attributes of /frames/<k>.
 //   /monitors/<name>      rows x columns table of float64 (time, step, quantities...),
 //                         attribute columns ("time,step,..."); DIR/monitors/<name>.csv holds
 //                         the same header and rows
+//   /links                (runs with fracture; written by write_links) the link state at the
+//                         end: datasets i, j (N, uint32: pairs i < j, in CSR order of i),
+//                         broken_step (N, int32, -1 intact), mode (N, uint8: 0 intact,
+//                         1 tension, 2 shear, 3 excavated; attribute mode_names), segments
+//                         (S x 4 float64 x0,y0,x1,y1 in m, S may be 0: one crack face per pair
+//                         of mode 1 or 2, in pair order), orientation (B, int64: histogram of
+//                         crack-face angles, B bins of equal width over [0, 180) deg);
+//                         attributes face_length, crack_length (m, double), tension, shear
+//                         (int64, broken pairs by mode)
 // Each frame is flushed to disk before write_frame returns, and only then does run.xdmf
 // (rewritten atomically) refer to it. A run that is killed keeps every frame whose
 // write_frame returned, the monitor table rows appended before that frame, and every CSV row
@@ -58,6 +69,29 @@ struct FrameColumns {
   std::vector<std::span<const double>> columns;
 };
 
+/// The link state at the end of a run, for the /links group (written by write_links(); a
+/// later call replaces it): every reference pair once (i < j), the step it broke at (-1:
+/// intact) and how (LinkFailureMode: 0 intact, 1 tension, 2 shear, 3 excavated), and the
+/// crack summary.
+struct LinkTable {
+  std::vector<std::uint32_t> i, j;          // reference pairs, i < j, in CSR order of i
+  std::vector<std::int32_t> broken_step;    // per pair
+  std::vector<std::uint8_t> mode;           // per pair
+  // cracks: one face segment per pair broken by tension or shear, through the midpoint of
+  // the pair's current positions, perpendicular to it, of length `face_length`
+  std::vector<double> segments;             // 4 per segment: x0, y0, x1, y1 (m)
+  double face_length = 0;                   // m, the crack length one broken pair stands for
+  double crack_length = 0;                  // m, total
+  std::int64_t tension = 0, shear = 0;      // broken pairs by mode (excavation not counted)
+  std::vector<std::int64_t> orientation;    // histogram of crack-face angles in [0, 180) deg
+};
+
+/// Scalars of one frame, written as attributes of /frames/<k> (e.g. broken_links).
+struct FrameScalar {
+  std::string name;
+  double value = 0;
+};
+
 /// Writes one run's result files. One writer per directory; calls on one writer must not
 /// overlap (writers in different threads are fine: the HDF5 library is thread-safe).
 /// Every failure throws ResultFileError naming the file and the object.
@@ -76,8 +110,16 @@ class ResultWriter {
 
   /// Append /frames/<k> (k = 0, 1, ...), flush the file and rewrite DIR/run.xdmf. Field
   /// names use letters, digits, '_', '-', '.'; every column holds n values. A call that
-  /// throws leaves no frame behind, and the next call writes the same k.
-  void write_frame(std::int64_t step, double time, std::span<const FrameColumns> fields);
+  /// throws leaves no frame behind, and the next call writes the same k. Each scalar becomes
+  /// a float64 attribute of the frame; its name follows the field-name rule, differs from
+  /// "step" and "time" and is given once.
+  void write_frame(std::int64_t step, double time, std::span<const FrameColumns> fields,
+                   std::span<const FrameScalar> scalars = {});
+
+  /// Write (or replace) the /links group from `links` and flush. i, j, broken_step and mode
+  /// hold one value per pair, segments 4 per segment. A call that throws leaves the previous
+  /// /links (or none) in place.
+  void write_links(const LinkTable& links);
 
   /// Declare a monitor table: /monitors/<name> and DIR/monitors/<name>.csv with the header
   /// "time,step,<columns...>". A name uses letters, digits, '_', '-', '.'; a column name holds
@@ -99,11 +141,12 @@ class ResultWriter {
 };
 
 /// A readable summary of a result file (htmsph info): meta attributes, particle count,
-/// datasets with shapes, frames with step and time (all up to 20, else the first and last 5),
-/// monitors with rows and columns. `file` may also be a run directory holding run.h5. Throws
-/// ResultFileError for a file that is missing ("no such file"), not HDF5 ("not an HDF5
-/// file"), truncated or damaged ("damaged or truncated HDF5 file") or lacks /meta ("not an
-/// htmsph result file: no /meta").
+/// datasets with shapes, frames with step, time and their scalars (all up to 20, else the
+/// first and last 5), the /links summary where there is one (pairs, broken by tension, shear
+/// and excavation, crack length, orientation bins), monitors with rows and columns. `file`
+/// may also be a run directory holding run.h5. Throws ResultFileError for a file that is
+/// missing ("no such file"), not HDF5 ("not an HDF5 file"), truncated or damaged ("damaged
+/// or truncated HDF5 file") or lacks /meta ("not an htmsph result file: no /meta").
 std::string describe_result(const std::filesystem::path& file);
 
 /// Read one numeric dataset (any shape, row-major) as doubles; integers are converted. Throws

@@ -4,7 +4,9 @@
 
 #include <array>
 #include <charconv>
+#include <cstdint>
 #include <new>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -119,6 +121,34 @@ std::vector<std::string> children(const Source& s, hid_t group, const std::strin
 
 bool has_attribute(const Source& s, hid_t obj, const char* name, const std::string& path) {
   return s.check(H5Aexists(obj, name), "cannot read attributes of " + path) > 0;
+}
+
+/// Attribute names of an object, by name.
+std::vector<std::string> attribute_names(const Source& s, hid_t obj, const std::string& path) {
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+    try {
+      static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+      return 0;
+    } catch (...) {  // no exception may cross the C library
+      return -1;
+    }
+  };
+  hsize_t at = 0;
+  s.check(H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &at, collect, &names),
+          "cannot read attributes of " + path);
+  return names;
+}
+
+/// True for an attribute holding one integer or floating-point number.
+bool is_number_attr(const Source& s, hid_t obj, const std::string& name, const std::string& path) {
+  const std::string what = "cannot read attribute " + path + "@" + name;
+  h5::Handle a = h5::attribute(s.check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), what));
+  h5::Handle t = h5::type(s.check(H5Aget_type(a.get()), what));
+  const H5T_class_t type_class = H5Tget_class(t.get());
+  if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) return false;
+  h5::Handle sp = h5::space(s.check(H5Aget_space(a.get()), what));
+  return s.check(H5Sget_simple_extent_npoints(sp.get()), what) == 1;
 }
 
 /// A string attribute, variable-length or fixed-size.
@@ -305,6 +335,14 @@ std::string describe_frame(const Source& s, hid_t frames, const std::string& nam
     line << "  time " << number(number_attr<double>(s, g.get(), "time", H5T_NATIVE_DOUBLE, path))
          << " s";
   }
+  // The frame scalars (broken_links=12 ...): every other numeric attribute.
+  bool first_scalar = true;
+  for (const std::string& attr : attribute_names(s, g.get(), path)) {
+    if (attr == "step" || attr == "time" || !is_number_attr(s, g.get(), attr, path)) continue;
+    line << (first_scalar ? "  " : " ") << attr << '='
+         << number(number_attr<double>(s, g.get(), attr.c_str(), H5T_NATIVE_DOUBLE, path));
+    first_scalar = false;
+  }
   line << " ";
   bool first = true;
   for (const std::string& field : children(s, g.get(), path)) {
@@ -371,6 +409,114 @@ void describe_monitors(const Source& s, std::ostringstream& out) {
   }
 }
 
+/// Every value of the numeric dataset at `path` (row-major), converted by HDF5 to T.
+template <typename T>
+std::vector<T> read_values(const Source& s, const std::string& path, hid_t mem_type) {
+  if (!object_exists(s, path) || object_type(s, s.id.get(), path, path) != H5O_TYPE_DATASET) {
+    throw ResultFileError(s.file + ": no dataset " + path);
+  }
+  const std::string what = "cannot read dataset " + path;
+  h5::Handle d = h5::dataset(s.check(H5Dopen2(s.id.get(), path.c_str(), H5P_DEFAULT), what));
+  h5::Handle t = h5::type(s.check(H5Dget_type(d.get()), what));
+  const H5T_class_t type_class = H5Tget_class(t.get());
+  if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
+    throw ResultFileError(s.file + ": dataset " + path + " is not numeric");
+  }
+  h5::Handle sp = h5::space(s.check(H5Dget_space(d.get()), what));
+  const hssize_t count = s.check(H5Sget_simple_extent_npoints(sp.get()), what);
+  std::vector<T> values(static_cast<std::size_t>(count));
+  if (count > 0) {
+    s.check(H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), what);
+  }
+  return values;
+}
+
+/// The /links summary: pairs and how they broke (counted from /links/mode), the crack length
+/// and faces, the orientation histogram's bins and its fullest bin, and the datasets.
+void describe_links(const Source& s, std::ostringstream& out) {
+  if (!object_exists(s, "/links")) return;  // a run without fracture, or an older file
+  if (object_type(s, s.id.get(), "links", "/links") != H5O_TYPE_GROUP) {
+    out << pad("links:", 17) << "(/links is not a group)\n";
+    return;
+  }
+  h5::Handle g =
+      h5::group(s.check(H5Gopen2(s.id.get(), "links", H5P_DEFAULT), "cannot open /links"));
+  const hid_t id = g.get();
+  auto int_attr = [&](const char* name) -> std::optional<std::int64_t> {
+    if (!has_attribute(s, id, name, "/links") || !is_number_attr(s, id, name, "/links")) {
+      return std::nullopt;
+    }
+    return number_attr<std::int64_t>(s, id, name, H5T_NATIVE_INT64, "/links");
+  };
+  auto double_attr = [&](const char* name) -> std::optional<double> {
+    if (!has_attribute(s, id, name, "/links") || !is_number_attr(s, id, name, "/links")) {
+      return std::nullopt;
+    }
+    return number_attr<double>(s, id, name, H5T_NATIVE_DOUBLE, "/links");
+  };
+
+  out << pad("links:", 17);
+  if (object_exists(s, "/links/mode")) {
+    const std::vector<std::uint8_t> mode = read_values<std::uint8_t>(s, "/links/mode",
+                                                                     H5T_NATIVE_UINT8);
+    std::array<std::int64_t, 4> by_mode{};  // intact, tension, shear, excavated
+    std::int64_t other = 0;
+    for (const std::uint8_t m : mode) {
+      if (m < by_mode.size()) {
+        ++by_mode[m];
+      } else {
+        ++other;
+      }
+    }
+    out << mode.size() << " pairs, " << mode.size() - static_cast<std::size_t>(by_mode[0])
+        << " broken: " << by_mode[1] << " tension, " << by_mode[2] << " shear, " << by_mode[3]
+        << " excavated";
+    if (other > 0) out << ", " << other << " of unknown mode";
+    const auto tension = int_attr("tension");
+    const auto shear = int_attr("shear");
+    if ((tension && *tension != by_mode[1]) || (shear && *shear != by_mode[2])) {
+      out << " (attributes: tension " << (tension ? std::to_string(*tension) : "-") << ", shear "
+          << (shear ? std::to_string(*shear) : "-") << ")";
+    }
+    out << '\n';
+  } else {
+    out << "(no /links/mode)\n";
+  }
+
+  out << "  " << pad("crack length:", 15);
+  const auto crack = double_attr("crack_length");
+  out << (crack ? number(*crack) + " m" : std::string("(missing)"));
+  if (object_exists(s, "/links/segments")) {
+    const Shape shape = dataset_shape(s, id, "segments", "/links/segments");
+    if (!shape.dims.empty()) out << ", " << shape.dims[0] << " crack faces";
+  }
+  if (const auto face = double_attr("face_length")) out << " of " << number(*face) << " m";
+  out << '\n';
+
+  if (object_exists(s, "/links/orientation")) {
+    const std::vector<std::int64_t> bins =
+        read_values<std::int64_t>(s, "/links/orientation", H5T_NATIVE_INT64);
+    out << "  " << pad("orientation:", 15) << bins.size() << " bins over [0, 180) deg";
+    if (!bins.empty()) {
+      const double width = 180.0 / static_cast<double>(bins.size());
+      std::size_t top = 0;
+      for (std::size_t b = 1; b < bins.size(); ++b) top = bins[b] > bins[top] ? b : top;
+      if (bins[top] > 0) {
+        out << ", most in " << number(width * static_cast<double>(top)) << "-"
+            << number(width * static_cast<double>(top + 1)) << " deg (" << bins[top] << ")";
+      }
+    }
+    out << '\n';
+  }
+
+  for (const std::string& name : children(s, id, "/links")) {
+    const std::string path = "/links/" + name;
+    if (object_type(s, id, name, path) != H5O_TYPE_DATASET) continue;
+    const Shape shape = dataset_shape(s, id, name, path);
+    out << "  " << pad(path, 22) << pad(shape_text(shape), 12) << shape.type << '\n';
+  }
+}
+
 /// Run `body`, turning allocation failures (sizes read from a damaged file) into errors.
 template <typename Body>
 auto guarded(const std::string& file, Body body) {
@@ -393,6 +539,7 @@ std::string describe_result(const fs::path& file) {
     describe_meta(s, out);
     describe_particles(s, out);
     describe_frames(s, out);
+    describe_links(s, out);
     describe_monitors(s, out);
     return out.str();
   });
@@ -401,24 +548,7 @@ std::string describe_result(const fs::path& file) {
 std::vector<double> read_dataset(const fs::path& file, const std::string& path) {
   return guarded(file.string(), [&] {
     const Source s = open_source(file);
-    if (!object_exists(s, path) || object_type(s, s.id.get(), path, path) != H5O_TYPE_DATASET) {
-      throw ResultFileError(s.file + ": no dataset " + path);
-    }
-    const std::string what = "cannot read dataset " + path;
-    h5::Handle d = h5::dataset(s.check(H5Dopen2(s.id.get(), path.c_str(), H5P_DEFAULT), what));
-    h5::Handle t = h5::type(s.check(H5Dget_type(d.get()), what));
-    const H5T_class_t type_class = H5Tget_class(t.get());
-    if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) {
-      throw ResultFileError(s.file + ": dataset " + path + " is not numeric");
-    }
-    h5::Handle sp = h5::space(s.check(H5Dget_space(d.get()), what));
-    const hssize_t count = s.check(H5Sget_simple_extent_npoints(sp.get()), what);
-    std::vector<double> values(static_cast<std::size_t>(count));
-    if (count > 0) {
-      s.check(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-              what);
-    }
-    return values;
+    return read_values<double>(s, path, H5T_NATIVE_DOUBLE);
   });
 }
 

@@ -20,6 +20,11 @@
 //   /frames is kept in dense link storage so that the common such case does not occur), and
 //   power loss (nothing is fsync'ed). tests/test_io.cpp checks _exit and SIGKILL between calls.
 // - Frames are contiguous float64 datasets, no chunking or compression: one H5Dwrite each.
+//   Frame scalars (broken_links, ...) are float64 attributes of the frame group, beside step
+//   and time.
+// - /links (write_links, normally once at the end of a run) is contiguous and uncompressed
+//   too. It is written whole under /links.new, then swapped in for the previous /links and
+//   flushed, so that a failed call keeps the previous table and a later call replaces it.
 //
 // XDMF layout (XDMF 3, for ParaView's XDMF readers): one Temporal collection of Uniform
 // grids, one per frame, each with
@@ -207,20 +212,30 @@ struct ResultWriter::Impl {
                   "cannot create group " + path));
   }
 
-  /// A contiguous dataset of `rows` x `columns` (1-D when columns == 1) written from `data`.
-  void write_dataset(hid_t parent, const std::string& path, const std::string& name,
-                     std::size_t columns, hid_t file_type, hid_t mem_type, const void* data) const {
+  /// A contiguous dataset of `rows` values (`columns` == 0) or `rows` x `columns` written
+  /// from `data` (row-major; unread when empty).
+  h5::Handle write_array(hid_t parent, const std::string& path, const std::string& name,
+                         std::size_t rows, std::size_t columns, hid_t file_type, hid_t mem_type,
+                         const void* data) const {
     const std::string what = "cannot create dataset " + path;
-    const std::array<hsize_t, 2> dims{n, columns};
+    const std::array<hsize_t, 2> dims{rows, columns};
     h5::Handle s = h5::space(
-        h5::check(H5Screate_simple(columns == 1 ? 1 : 2, dims.data(), nullptr), file, what));
+        h5::check(H5Screate_simple(columns == 0 ? 1 : 2, dims.data(), nullptr), file, what));
     h5::Handle d = h5::dataset(h5::check(
         H5Dcreate2(parent, name.c_str(), file_type, s.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
         file, what));
-    if (n > 0) {
+    if (rows * std::max<std::size_t>(columns, 1) > 0) {
       h5::check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), file,
                 "cannot write dataset " + path);
     }
+    return d;
+  }
+
+  /// A particle dataset: n x `columns` (n when columns == 1), with its components and units.
+  void write_dataset(hid_t parent, const std::string& path, const std::string& name,
+                     std::size_t columns, hid_t file_type, hid_t mem_type, const void* data) const {
+    h5::Handle d = write_array(parent, path, name, n, columns == 1 ? 0 : columns, file_type,
+                               mem_type, data);
     if (columns > 1) {
       string_attr(d.get(), path, "components", join(component_names(name, columns), ','));
     }
@@ -453,8 +468,8 @@ ResultWriter::~ResultWriter() {
   }
 }
 
-void ResultWriter::write_frame(std::int64_t step, double time,
-                               std::span<const FrameColumns> fields) {
+void ResultWriter::write_frame(std::int64_t step, double time, std::span<const FrameColumns> fields,
+                               std::span<const FrameScalar> scalars) {
   h5::silence_errors();
   Impl& s = *impl_;
   s.require_open();
@@ -482,11 +497,32 @@ void ResultWriter::write_frame(std::int64_t step, double time,
     }
     shapes.push_back({f.name, f.columns.size()});
   }
+  for (std::size_t a = 0; a < scalars.size(); ++a) {
+    const std::string& scalar = scalars[a].name;
+    const std::string attr = base + "@" + scalar;
+    if (!valid_name(scalar)) {
+      throw ResultFileError(s.file + ": cannot write attribute " + attr +
+                            ": a frame scalar name uses letters, digits, '_', '-', '.'");
+    }
+    if (scalar == "step" || scalar == "time") {
+      throw ResultFileError(s.file + ": cannot write attribute " + attr +
+                            ": the name is the frame's own attribute");
+    }
+    for (std::size_t b = 0; b < a; ++b) {
+      if (scalars[b].name == scalar) {
+        throw ResultFileError(s.file + ": frame scalar " + attr + " given twice");
+      }
+    }
+  }
 
   try {
     h5::Handle g = s.make_group(s.frames_group.get(), base, name);
     s.number_attr(g.get(), base, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step);
     s.number_attr(g.get(), base, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time);
+    for (const FrameScalar& scalar : scalars) {
+      s.number_attr(g.get(), base, scalar.name.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                    &scalar.value);
+    }
     for (const FrameColumns& f : fields) {
       const std::size_t c = f.columns.size();
       const double* data = f.columns[0].data();
@@ -511,6 +547,75 @@ void ResultWriter::write_frame(std::int64_t step, double time,
   ++s.frame_count;
   s.xdmf_text += s.xdmf_grid(name, time, shapes);
   s.write_xdmf();
+}
+
+void ResultWriter::write_links(const LinkTable& links) {
+  h5::silence_errors();
+  Impl& s = *impl_;
+  s.require_open();
+  const std::size_t pairs = links.i.size();
+  auto require = [&](std::size_t size, const char* array) {
+    if (size != pairs) {
+      throw ResultFileError(s.file + ": cannot write /links: LinkTable::" + array + " has " +
+                            std::to_string(size) + " values, LinkTable::i has " +
+                            std::to_string(pairs));
+    }
+  };
+  require(links.j.size(), "j");
+  require(links.broken_step.size(), "broken_step");
+  require(links.mode.size(), "mode");
+  if (links.segments.size() % 4 != 0) {
+    throw ResultFileError(s.file + ": cannot write /links/segments: LinkTable::segments has " +
+                          std::to_string(links.segments.size()) +
+                          " values, not 4 (x0, y0, x1, y1) per segment");
+  }
+
+  // The new table goes to a staging group that replaces /links once it is complete: a call
+  // that throws leaves the previous /links (or none) as it was and no staging group behind,
+  // and the file's last flush holds either the old or the new table, whole.
+  const hid_t root = s.h5file.get();
+  constexpr const char* staging = "links.new";
+  try {
+    h5::Handle g = h5::group(
+        h5::check(H5Gcreate2(root, staging, H5P_DEFAULT, s.gcpl.get(), H5P_DEFAULT), s.file,
+                  "cannot create group /links"));
+    const hid_t id = g.get();
+    s.write_array(id, "/links/i", "i", pairs, 0, H5T_STD_U32LE, H5T_NATIVE_UINT32,
+                  links.i.data());
+    s.write_array(id, "/links/j", "j", pairs, 0, H5T_STD_U32LE, H5T_NATIVE_UINT32,
+                  links.j.data());
+    s.write_array(id, "/links/broken_step", "broken_step", pairs, 0, H5T_STD_I32LE,
+                  H5T_NATIVE_INT32, links.broken_step.data());
+    {
+      h5::Handle d = s.write_array(id, "/links/mode", "mode", pairs, 0, H5T_STD_U8LE,
+                                   H5T_NATIVE_UINT8, links.mode.data());
+      s.string_attr(d.get(), "/links/mode", "mode_names", "intact\ntension\nshear\nexcavated");
+    }
+    {
+      h5::Handle d = s.write_array(id, "/links/segments", "segments", links.segments.size() / 4,
+                                   4, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, links.segments.data());
+      s.string_attr(d.get(), "/links/segments", "components", "x0,y0,x1,y1");
+      s.string_attr(d.get(), "/links/segments", "units", "m");
+    }
+    s.write_array(id, "/links/orientation", "orientation", links.orientation.size(), 0,
+                  H5T_STD_I64LE, H5T_NATIVE_INT64, links.orientation.data());
+    s.number_attr(id, "/links", "face_length", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                  &links.face_length);
+    s.number_attr(id, "/links", "crack_length", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                  &links.crack_length);
+    s.number_attr(id, "/links", "tension", H5T_STD_I64LE, H5T_NATIVE_INT64, &links.tension);
+    s.number_attr(id, "/links", "shear", H5T_STD_I64LE, H5T_NATIVE_INT64, &links.shear);
+  } catch (...) {
+    H5Ldelete(root, staging, H5P_DEFAULT);
+    H5Eclear2(H5E_DEFAULT);
+    throw;
+  }
+  const std::string what = "cannot replace group /links";
+  if (h5::check(H5Lexists(root, "links", H5P_DEFAULT), s.file, what) > 0) {
+    h5::check(H5Ldelete(root, "links", H5P_DEFAULT), s.file, what);
+  }
+  h5::check(H5Lmove(root, staging, root, "links", H5P_DEFAULT, H5P_DEFAULT), s.file, what);
+  h5::check(H5Fflush(root, H5F_SCOPE_GLOBAL), s.file, "cannot flush after /links");
 }
 
 void ResultWriter::add_monitor(const std::string& name, const std::vector<std::string>& columns) {

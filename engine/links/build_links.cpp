@@ -202,7 +202,8 @@ void check_input(std::span<const double> X, std::span<const double> Y,
 
 std::size_t Links::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(offsets) + b(neighbour) + b(twin) + b(W) + b(dWx) + b(dWy) + b(intact) + b(Bxx) +
+  return b(offsets) + b(neighbour) + b(twin) + b(W) + b(dWx) + b(dWy) + b(intact) + b(mode) +
+         b(broken_step) + b(Bxx) +
          b(Bxy) + b(Byx) + b(Byy);
 }
 
@@ -224,7 +225,7 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
     const std::size_t bound = CellGrid::candidates(block);
     if (scratch.size() < bound) scratch.resize(bound);
     std::uint32_t count = grid.gather(block, X[i], Y[i], delta2, scratch.data());
-    if (!flaws.empty()) {
+    if (!flaws.empty() && !options.keep_flaw_links) {
       std::uint32_t kept = 0;
       for (std::uint32_t c = 0; c < count; ++c)
         if (!crosses_flaw(flaws, X, Y, i, scratch[c])) scratch[kept++] = scratch[c];
@@ -256,13 +257,19 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
   assign_large(links.dWx, m, 0.0);
   assign_large(links.dWy, m, 0.0);
   assign_large<std::uint8_t>(links.intact, m, 1);
+  assign_large<std::uint8_t>(links.mode, m, 0);
+  assign_large<std::int32_t>(links.broken_step, m, -1);
   assign_large(links.Bxx, n, 1.0);
   assign_large(links.Bxy, n, 0.0);
   assign_large(links.Byx, n, 0.0);
   assign_large(links.Byy, n, 1.0);
 
   const GradientCorrectionInput correction_in{links.offsets, links.neighbour, X, Y, area,
-                                              links.dWx,     links.dWy,       {}};
+                                              links.dWx,     links.dWy,
+                                              options.keep_flaw_links
+                                                  ? std::span<const std::uint8_t>(links.intact)
+                                                  : std::span<const std::uint8_t>{},
+                                              kSingularRelDet};
   const GradientCorrectionOutput correction_out{links.dWx, links.dWy, links.Bxx,
                                                 links.Bxy, links.Byx, links.Byy};
   std::atomic<std::size_t> singular{0};
@@ -286,6 +293,10 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
         const double g = -options.kernel.derivative(r) / r;
         links.dWx[k] = g * dx;
         links.dWy[k] = g * dy;
+        if (options.keep_flaw_links && !flaws.empty() && crosses_flaw(flaws, X, Y, i, j)) {
+          links.intact[k] = 0;  // a flaw: broken from the start
+          links.mode[k] = kFlawMode;
+        }
       }
     }
     if (options.gradient_correction) {
@@ -344,7 +355,7 @@ std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<co
                            std::span<const double> area, const LinkOptions& options,
                            std::span<const std::uint32_t> rows) {
   const GradientCorrectionInput in{links.offsets, links.neighbour, X, Y, area,
-                                   links.dWx,     links.dWy,       links.intact};
+                                   links.dWx,     links.dWy,       links.intact, kDamagedRelDet};
   const GradientCorrectionOutput out{links.dWx, links.dWy, links.Bxx,
                                      links.Bxy, links.Byx, links.Byy};
   std::atomic<std::size_t> singular{0};

@@ -20,6 +20,8 @@ struct Links {
   std::vector<double> dWx, dWy;          // grad_i W_ij in the reference configuration,
                                          // corrected where the correction is on (1/m^3)
   std::vector<std::uint8_t> intact;      // f_k (Eq. 29): 1 intact, 0 broken
+  std::vector<std::uint8_t> mode;        // LinkFailureMode (kernels/link_failure.hpp): 0 intact
+  std::vector<std::int32_t> broken_step; // the step a link broke at, -1 while intact
   // per particle: the gradient-correction matrix B_i (identity when off)
   std::vector<double> Bxx, Bxy, Byx, Byy;
   // particles whose correction matrix was singular (isolated, collinear neighbours):
@@ -35,7 +37,13 @@ struct LinkOptions {
   SphKernel kernel;                  // kind and support radius
   bool gradient_correction = true;
   std::span<const Flaw> flaws;       // no link crosses one of these segments
+  /// Keep the links that cross a flaw, broken from the start (intact 0, mode kFlawMode),
+  /// so that closed flaws can carry contact; off, they are not created.
+  bool keep_flaw_links = false;
 };
+
+/// LinkFailureMode of a link across a pre-existing flaw (kernels/link_failure.hpp).
+inline constexpr std::uint8_t kFlawMode = 4;
 
 /// Cell-list neighbour search (O(n)), CSR by count, exclusive scan and fill, neighbours of
 /// each particle in ascending index order; twins; reference kernel values and gradients;

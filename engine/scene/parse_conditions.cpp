@@ -84,7 +84,8 @@ Needs needs_of_quantity(const std::string& q) {
 // ---------------------------------------------------------------- [[boundary]]
 
 std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<std::string>& regions,
-                                      const std::vector<Stage>& stages, const Physics& physics) {
+                                      const std::vector<Stage>& stages, const Physics& physics,
+                                      const Domain& domain) {
   const Context& ctx = top.context();
   std::vector<std::string> field_names;
   for (const auto& s : bc_specs) field_names.emplace_back(s.name);
@@ -109,6 +110,19 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
     if (!has(physics, spec.needs)) {
       r.fail("field", quote(spec.name) + " with " + physics_key(spec.needs) + " = false",
              std::string(physics_key(spec.needs)) + " = true for " + fields_needing(spec.needs));
+    }
+    // The engine takes an outer side's normal and length from the rectangle (the axis
+    // normal, the side length): on the quarter-arcs of a disc that would be wrong.
+    const bool side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
+                      b.region == "top";
+    const bool needs_normal = b.field == BcField::normal_displacement ||
+                              b.field == BcField::normal_pressure ||
+                              b.field == BcField::traction_x || b.field == BcField::traction_y;
+    if (domain.shape == DomainShape::disc && side && needs_normal) {
+      r.fail("field", quote(spec.name) + " on region '" + b.region + "' of a disc domain",
+             "on the sides of a disc (left, right, bottom, top): displacement_x, "
+             "displacement_y, velocity_x, velocity_y and the seepage and heat fields (normal "
+             "and traction conditions need a rectangle side or a hole wall)");
     }
     const Range range = spec.dimension == dim::temperature ? at_least(-273.15) : any_value();
     b.value = r.required_quantity("value", spec.dimension, range);
@@ -172,6 +186,28 @@ std::vector<Flaw> read_flaws(const TableReader& top, const Domain& domain) {
     out.push_back(f);
   }
   return out;
+}
+
+// ---------------------------------------------------------------- [fracture]
+
+FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
+  FractureOptions f;
+  f.where = top.where();
+  const toml::table* t = top.subtable("fracture");
+  if (t == nullptr) return f;
+  const Context& ctx = top.context();
+  if (!physics.fracture) {
+    ctx.fail(*t, "fracture", "a [fracture] table with physics.fracture = false",
+             "[fracture] only with physics.fracture = true");
+  }
+  const TableReader r(ctx, *t, "fracture", {"plane", "recorrect", "contact"});
+  f.where = r.where();
+  if (auto c = r.choice("plane", {"principal", "link"})) {
+    f.plane = *c == 0 ? FailurePlane::principal : FailurePlane::link;
+  }
+  f.recorrect = r.boolean("recorrect").value_or(true);
+  f.contact = r.boolean("contact").value_or(false);
+  return f;
 }
 
 // ---------------------------------------------------------------- [heterogeneity]
@@ -257,11 +293,15 @@ std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
     }
     if (r.has("point") && r.has("line")) r.fail("line", "both point and line", forms);
     if (!r.has("point") && !r.has("line")) r.missing("point", forms);
-    const std::string inside = "a point inside the domain rectangle, " + rectangle_text(domain);
+    const std::string inside =
+        domain.shape == DomainShape::disc
+            ? "a point inside the disc of centre " + format_point(disc_centre(domain)) +
+                  " and radius " + format_number(disc_radius(domain)) + " m"
+            : "a point inside the domain rectangle, " + rectangle_text(domain);
     if (r.has("point")) {
       m.kind = MonitorKind::point;
       m.point = r.required_vec2("point");
-      if (!inside_rectangle(domain, m.point)) {
+      if (!inside_outline(domain, m.point)) {
         r.fail("point", format_point(m.point) + ", outside the domain", inside);
       }
       for (const auto& h : domain.holes) {
@@ -279,7 +319,7 @@ std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
       m.points = static_cast<int>(lr.integer("points", 2).value_or(2));
       for (const char* k : {"start", "end"}) {
         const Vec2& p = std::string_view(k) == "start" ? m.start : m.end;
-        if (!inside_rectangle(domain, p)) lr.fail(k, format_point(p) + ", outside the domain", inside);
+        if (!inside_outline(domain, p)) lr.fail(k, format_point(p) + ", outside the domain", inside);
       }
     }
     const std::string allowed = "a non-empty array of " + join(known);

@@ -81,12 +81,23 @@ Domain read_domain(const TableReader& top) {
   const Context& ctx = top.context();
   const toml::table* t = top.subtable("domain");
   if (t == nullptr) top.missing("domain", "a [domain] table with width and height");
-  const TableReader r(ctx, *t, "domain", {"origin", "width", "height", "hole"});
+  const TableReader r(ctx, *t, "domain", {"origin", "width", "height", "shape", "hole"});
   Domain d;
   d.where = r.where();
   d.origin = r.vec2("origin").value_or(Vec2{0, 0});
   d.width = r.required_quantity("width", dim::length, positive());
   d.height = r.required_quantity("height", dim::length, positive());
+  if (auto c = r.choice("shape", {"rectangle", "disc"})) {
+    d.shape = *c == 0 ? DomainShape::rectangle : DomainShape::disc;
+  }
+  if (d.shape == DomainShape::disc &&
+      !(std::abs(d.width - d.height) <= 1e-12 * std::max(d.width, d.height))) {
+    r.fail("shape",
+           "\"disc\" in a " + format_number(d.width) + " m x " + format_number(d.height) +
+               " m rectangle (width and height differ)",
+           "shape = \"disc\" with width = height (the diameter: the disc is inscribed in the "
+           "domain rectangle), or shape = \"rectangle\"");
+  }
   const auto holes = r.table_array("hole");
   for (std::size_t i = 0; i < holes.size(); ++i) {
     const std::string path = index_path("domain.hole", i);
@@ -459,7 +470,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
     const std::string path = index_path("stage", i);
     const TableReader r(ctx, *tables[i], path,
                         {"name", "kind", "steps", "dt", "duration", "cfl", "reduce_dt", "stop",
-                         "zero_displacement", "excavate", "output_every", "viscous_damping",
+                         "zero_displacement", "excavate", "relief_steps", "output_every", "viscous_damping",
                          "local_damping", "kinetic_damping"});
     Stage s;
     s.where = r.where();
@@ -489,6 +500,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
       s.stop.kinetic_energy = sr.quantity("kinetic_energy", dim::none, positive());
     }
     s.zero_displacement = r.boolean("zero_displacement").value_or(false);
+    s.relief_steps = r.integer("relief_steps", 0).value_or(0);
     s.output_every = r.integer("output_every", 1);
     s.viscous_damping = r.quantity_or("viscous_damping", dim::inverse_time, non_negative(), 0.0);
     s.local_damping =
@@ -524,7 +536,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
 Scene read_scene(const Context& ctx, const toml::table& root) {
   const TableReader top(ctx, root, "",
                         {"title", "seed", "domain", "discretisation", "materials", "physics",
-                         "mechanics", "region", "boundary", "flaw", "heterogeneity", "initial",
+                         "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "initial",
                          "stage", "monitor", "output"});
   Scene scene;
   scene.title = top.string("title").value_or("");
@@ -537,9 +549,10 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   const std::vector<std::string> regions = known_regions(scene.domain, scene.regions);
   scene.materials = read_materials(top, regions, scene.physics);
   scene.stages = read_stages(top, scene.domain);
-  scene.boundaries = read_boundaries(top, regions, scene.stages, scene.physics);
+  scene.boundaries = read_boundaries(top, regions, scene.stages, scene.physics, scene.domain);
   scene.flaws = read_flaws(top, scene.domain);
   scene.heterogeneity = read_heterogeneity(top, scene.physics, scene.seed);
+  scene.fracture = read_fracture(top, scene.physics);
   scene.initial = read_initial(top);
   scene.monitors = read_monitors(top, scene.domain, scene.physics);
   scene.output = read_output(top, scene.physics);
@@ -548,8 +561,12 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
     std::size_t open = 0;
     for (const auto& h : scene.domain.holes) open += h.excavate_at.empty() ? 1 : 0;
     ctx.fail(*root.get("domain"), "domain",
-             "geometry leaves no particles (a " + format_number(scene.domain.width) + " m x " +
-                 format_number(scene.domain.height) + " m rectangle at spacing " +
+             "geometry leaves no particles (a " +
+                 (scene.domain.shape == DomainShape::disc
+                      ? "disc of diameter " + format_number(scene.domain.width) + " m"
+                      : format_number(scene.domain.width) + " m x " +
+                            format_number(scene.domain.height) + " m rectangle") +
+                 " at spacing " +
                  format_number(scene.discretisation.spacing) + " m, minus " + std::to_string(open) +
                  " hole(s) open from the start)",
              "a domain with at least one lattice point in the rock");

@@ -35,9 +35,14 @@ struct Hole {
   SourceRef where;
 };
 
+/// The outline of the rock: the domain rectangle, or the disc inscribed in it (width =
+/// height = the diameter; centre at origin + (width, height) / 2).
+enum class DomainShape { rectangle, disc };
+
 struct Domain {
-  Vec2 origin{0, 0};  // lower-left corner (m)
+  Vec2 origin{0, 0};  // lower-left corner of the rectangle (m)
   double width = 0, height = 0;  // (m)
+  DomainShape shape = DomainShape::rectangle;
   std::vector<Hole> holes;
   SourceRef where;
 };
@@ -188,6 +193,25 @@ struct Heterogeneity {
   SourceRef where;
 };
 
+// ---------------------------------------------------------------- [fracture]
+/// Where a link's normal and shear stresses are taken (docs/FRACTURE.md):
+///   principal: tension when the maximum principal stress of the link stress reaches the
+///              tensile strength; shear when its Mohr circle touches the Mohr-Coulomb line
+///              (the critical plane);
+///   link:      on the plane normal to the link's current direction: tension when the
+///              normal stress reaches the tensile strength, shear when
+///              |tau| >= c - sigma_n tan(phi) (sigma_n tension positive).
+enum class FailurePlane { principal, link };
+
+struct FractureOptions {
+  FailurePlane plane = FailurePlane::principal;
+  bool recorrect = true;  // recompute the gradient correction of particles that lose links
+  /// Closed cracks (broken links whose stress term is compressive) carry the normal force
+  /// and Coulomb friction (docs/FRACTURE.md); off: broken links carry nothing (Eq. 32).
+  bool contact = false;
+  SourceRef where;
+};
+
 // ---------------------------------------------------------------- [initial]
 struct Initial {
   std::optional<double> vertical_stress;  // Pa, compressive magnitude (e.g. 21 MPa)
@@ -221,6 +245,8 @@ struct Stage {
   StopRule stop;
   bool zero_displacement = false;      // displacements set to zero at the end of the stage
   std::vector<std::string> excavate;   // holes excavated at the start of this stage
+  std::int64_t relief_steps = 0;       // the excavated holes' support is relaxed linearly over
+                                       // this many steps (0: removed at once)
   std::optional<std::int64_t> output_every;  // steps between frames in this stage ([output] every)
   // damping for quasi-static stages (all off by default)
   double viscous_damping = 0;          // 1/s: f -= c m v
@@ -268,6 +294,7 @@ struct Scene {
   std::vector<Boundary> boundaries;
   std::vector<Flaw> flaws;
   Heterogeneity heterogeneity;
+  FractureOptions fracture;
   Initial initial;
   std::vector<Stage> stages;
   std::vector<Monitor> monitors;

@@ -160,11 +160,13 @@ Scene read_scene(const Context& ctx, const toml::table& root);
 // Sections read in parse_conditions.cpp (boundary and initial conditions, flaws, monitors,
 // output); read_scene (parse_sections.cpp) calls them in this order.
 std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<std::string>& regions,
-                                      const std::vector<Stage>& stages, const Physics& physics);
+                                      const std::vector<Stage>& stages, const Physics& physics,
+                                      const Domain& domain);
 std::vector<Flaw> read_flaws(const TableReader& top, const Domain& domain);
 Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,
                                  std::uint64_t seed);
 Initial read_initial(const TableReader& top);
+FractureOptions read_fracture(const TableReader& top, const Physics& physics);
 std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
                                    const Physics& physics);
 Output read_output(const TableReader& top, const Physics& physics);

@@ -1,5 +1,6 @@
 #include "engine/sim/assemble.hpp"
 
+#include "engine/sim/fracture.hpp"
 #include "engine/sim/mechanics.hpp"
 
 namespace htmsph {
@@ -43,7 +44,7 @@ std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
 }
 
 void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
-                   MechanicsModel* mechanics) {
+                   MechanicsModel* mechanics, FractureModel* fracture) {
   // The physics kernels join here as they land (mechanics, fracture, seepage, heat), each
   // declaring its reads and writes; the clock advances last.
   using F = Field;
@@ -63,6 +64,15 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                           F::material, F::active},
                          {F::stress, F::piola}, 1,
                          [m](const StepContext& c) { m->stress(c.step); }, physics_mechanics});
+    if (scene.physics.fracture) {
+      // Link failure (Sect. 2.3): between the stress and the forces it removes links from.
+      FractureModel* fr = fracture;
+      graph.add(KernelNode{"link_failure",
+                           {F::stress, F::displacement, F::link_state, F::active, F::material},
+                           {F::link_state, F::link_geometry, F::damage}, 1,
+                           [fr](const StepContext& c) { fr->fail(c.step); },
+                           physics_mechanics | physics_fracture});
+    }
     graph.add(KernelNode{"momentum",
                          {F::piola, F::deformation, F::displacement, F::velocity, F::link_geometry,
                           F::link_state, F::mass, F::volume, F::group, F::active},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <climits>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -67,6 +68,9 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
         m[Prop::youngs_modulus].value_or(0), m[Prop::poisson_ratio].value_or(0),
         m[Prop::density].value_or(0), m[Prop::biot_coefficient].value_or(1.0),
         m[Prop::thermal_expansion].value_or(0.0)));
+  }
+  for (const Material& m : scene.materials) {
+    tan_phi_.push_back(std::tan(m[Prop::friction_angle].value_or(0.0)));
   }
   area_.resize(P.n);
   for (std::size_t i = 0; i < P.n; ++i) area_[i] = P.volume[i] / scene.discretisation.thickness;
@@ -208,10 +212,15 @@ void MechanicsModel::excavate(const std::string& hole) {
     if (!P.in_group(i, bit) || P.active[i] == 0) continue;
     P.active[i] = 0;
     P.vx[i] = P.vy[i] = P.fx[i] = P.fy[i] = 0;
+    const auto step = static_cast<std::int32_t>(std::min<std::int64_t>(state_.step, INT32_MAX));
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-      L.intact[k] = 0;
-      L.intact[L.twin[k]] = 0;
       touched[L.neighbour[k]] = 1;
+      if (L.intact[k] == 0) continue;  // broken before (a crack): keeps its mode
+      for (const std::uint32_t e : {k, L.twin[k]}) {
+        L.intact[e] = 0;
+        L.mode[e] = 3;  // LinkFailureMode::excavated
+        L.broken_step[e] = step;
+      }
     }
   }
   std::vector<std::uint32_t> rows;
@@ -223,7 +232,8 @@ void MechanicsModel::excavate(const std::string& hole) {
                                                                       : KernelShape::cubic_spline,
                                   d.support_radius},
                         d.gradient_correction,
-                        {}};
+                        {},
+                        false};
   recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows);
 }
 
@@ -236,7 +246,34 @@ void MechanicsModel::begin_stage(std::size_t s) {
     compute_balance(s);
     balance_pending_ = false;
   }
-  for (const std::string& h : scene_.stages[s].excavate) excavate(h);
+  const Stage& stage = scene_.stages[s];
+  relief_x_.clear();
+  relief_y_.clear();
+  relief_steps_ = 0;
+  if (!stage.excavate.empty() && stage.relief_steps > 0 && runs_in(s)) {
+    // Stress relief: the force the removed rock exerted on the rest is kept as a load and
+    // relaxed linearly over relief_steps, so that the excavation is quasi-static.
+    Particles& P = state_.particles;
+    set_stage_conditions(s, /*opened_walls_only=*/true);
+    apply_displacement_constraints(0.0);
+    deformation();
+    stress(state_.step);
+    undamped_forces();
+    std::vector<double> bx(P.fx), by(P.fy);
+    for (const std::string& h : stage.excavate) excavate(h);
+    deformation();
+    stress(state_.step);
+    undamped_forces();
+    relief_x_.resize(P.n);
+    relief_y_.resize(P.n);
+    for (std::size_t i = 0; i < P.n; ++i) {
+      relief_x_[i] = P.active[i] ? bx[i] - P.fx[i] : 0.0;
+      relief_y_[i] = P.active[i] ? by[i] - P.fy[i] : 0.0;
+    }
+    relief_steps_ = stage.relief_steps;
+  } else {
+    for (const std::string& h : stage.excavate) excavate(h);
+  }
   set_stage_conditions(s);
   free_.assign(state_.particles.active.begin(), state_.particles.active.end());
   if (!runs_in(s)) return;
@@ -288,7 +325,7 @@ void MechanicsModel::end_stage(std::size_t s) {
 bool MechanicsModel::converged() const {
   const StopRule& rule = scene_.stages[stage_].stop;
   if (!rule.residual && !rule.kinetic_energy) return false;
-  if (stats_.steps < 2) return false;
+  if (stats_.steps < 2 || stats_.steps < relief_steps_) return false;
   bool ok = true;
   if (rule.residual) ok = ok && stats_.residual < *rule.residual;
   if (rule.kinetic_energy) {
@@ -369,8 +406,9 @@ void MechanicsModel::stress(std::int64_t step) {
          "cfl or dt)";
   } else if (J <= 0) {
     m << "inverted particle, det F = " << J
-      << " <= 0: likely a time step above the stable limit, zero-energy (hourglass) modes "
-         "(raise [mechanics] hourglass), or a load beyond what the rock carries";
+      << " <= 0: likely a time step above the stable limit (lower the stage's cfl), "
+         "zero-energy modes ([mechanics] hourglass between 1 and 10 controls them), or a load "
+         "beyond what the rock carries (contact off: closed cracks interpenetrate)";
   } else {
     m << "stress is not finite (sigma_xx = " << P.sxx[i] << ", det F = " << J
       << "): check the material constants, pore pressure and temperature of this particle";
@@ -397,9 +435,10 @@ void MechanicsModel::undamped_forces() {
                          cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
                          cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
                          cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
-                         cspan(constants_)};
+                         cspan(constants_), cspan(state_.links.mode), cspan(tan_phi_)};
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
-                            scene_.mechanics.hourglass};
+                            scene_.mechanics.hourglass,
+                            scene_.physics.fracture && scene_.fracture.contact};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
   });
@@ -414,6 +453,15 @@ void MechanicsModel::undamped_forces() {
         if (!P.active[i]) continue;
         P.fx[i] += P.mass[i] * gx;
         P.fy[i] += P.mass[i] * gy;
+      }
+    });
+  }
+  if (!relief_x_.empty() && stats_.steps < relief_steps_) {
+    const double w = 1.0 - static_cast<double>(stats_.steps) / static_cast<double>(relief_steps_);
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        P.fx[i] += w * relief_x_[i];
+        P.fy[i] += w * relief_y_[i];
       }
     });
   }

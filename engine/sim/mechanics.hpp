@@ -79,6 +79,7 @@ class MechanicsModel {
   SimState& state_;
   std::vector<ElasticConstants> constants_;  // per material
   std::vector<double> area_;                 // V / thickness (m^2)
+  std::vector<double> tan_phi_;              // per material, crack friction (contact)
   StrainKind strain_ = StrainKind::euler_almansi;
   double h_ = 0;                             // smoothing length (m)
   std::vector<Constraint> constraints_;
@@ -88,6 +89,8 @@ class MechanicsModel {
   std::vector<double> balance_x_, balance_y_; // N, constant (empty: no balance)
   bool balance_pending_ = false;
   std::vector<std::string> opened_;           // holes excavated so far
+  std::vector<double> relief_x_, relief_y_;   // N: the removed rock's support, relaxed
+  std::int64_t relief_steps_ = 0;             // over this many steps of the stage
   std::size_t stage_ = 0;
   MechanicsStats stats_;
   double previous_kinetic_ = 0;

@@ -149,11 +149,17 @@ std::vector<double> sample(const MonitorProbe& probe, const Particles& particles
         values.push_back(at(probe.particle[s]));
         continue;
       }
-      double v = 0;  // in index order: deterministic
+      // In index order (deterministic); particles excavated since the probe was resolved
+      // are left out and the weights renormalised.
+      const bool has_active = particles.active.size() == particles.n;
+      double v = 0, w = 0;
       for (std::size_t k = 0; k < probe.neighbours[s].size(); ++k) {
-        v += probe.weights[s][k] * at(probe.neighbours[s][k]);
+        const std::size_t i = probe.neighbours[s][k];
+        if (has_active && particles.active[i] == 0) continue;
+        v += probe.weights[s][k] * at(i);
+        w += probe.weights[s][k];
       }
-      values.push_back(v);
+      values.push_back(w > 0 ? v / w : std::numeric_limits<double>::quiet_NaN());
     }
   }
   return values;

@@ -12,6 +12,7 @@
 #include "engine/geometry/domain.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/sim/assemble.hpp"
+#include "engine/sim/fracture.hpp"
 #include "engine/sim/mechanics.hpp"
 #include "engine/sim/output.hpp"
 #include "engine/sim/progress.hpp"
@@ -61,11 +62,13 @@ Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(sce
     }
     LinkOptions opt{sph_kernel_of(scene_.discretisation),
                     scene_.discretisation.gradient_correction,
-                    {scene_.flaws.data(), scene_.flaws.size()}};
+                    {scene_.flaws.data(), scene_.flaws.size()},
+                    scene_.physics.fracture && scene_.fracture.contact};
     state_.links = build_links(state_.particles.X, state_.particles.Y, area, opt);
     if (scene_.physics.mechanics) mechanics_ = std::make_unique<MechanicsModel>(scene_, state_);
+    if (scene_.physics.fracture) fracture_ = std::make_unique<FractureModel>(scene_, state_);
   }
-  assemble_step(graph_, state_, scene_, mechanics_.get());
+  assemble_step(graph_, state_, scene_, mechanics_.get(), fracture_.get());
   graph_.compile();
   notes_ = unscheduled_physics(scene_, graph_);
   if (state_.links.singular_corrections > 0) {
@@ -123,7 +126,14 @@ RunSummary Simulation::run(const RunOptions& options) {
   std::vector<double> frame_scratch;
   auto write_frame = [&] {
     const auto cols = frame_columns(state_.particles, frame_fields, &frame_scratch);
-    writer.write_frame(state_.step, state_.time, cols);
+    std::vector<FrameScalar> scalars;
+    if (fracture_) {
+      const FractureStats& f = fracture_->stats();
+      scalars = {{"broken_links", static_cast<double>(f.broken)},
+                 {"broken_tension", static_cast<double>(f.tension)},
+                 {"broken_shear", static_cast<double>(f.shear)}};
+    }
+    writer.write_frame(state_.step, state_.time, cols, scalars);
   };
   std::vector<std::int64_t> last_sampled(probes.size(), -1);
   // Sample the probes due at this step (or all not yet sampled at it, when `force`).
@@ -155,6 +165,12 @@ RunSummary Simulation::run(const RunOptions& options) {
     const std::uint32_t physics = stage_physics(scene_, s);
     const bool moves = mechanics_ && (physics & physics_mechanics) != 0;
     if (mechanics_) mechanics_->begin_stage(s);
+    if (!stage.excavate.empty()) {  // nearest particles may have left the rock
+      const SphKernel kernel = sph_kernel_of(scene_.discretisation);
+      for (std::size_t m = 0; m < probes.size(); ++m) {
+        probes[m] = resolve_monitor(scene_.monitors[m], state_.particles, &kernel);
+      }
+    }
     std::int64_t taken = 0;
     for (std::int64_t k = 0; k < plan.steps; ++k) {
       const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
@@ -191,6 +207,7 @@ RunSummary Simulation::run(const RunOptions& options) {
     if (mechanics_) mechanics_->end_stage(s);
   }
   sample_monitors(true);
+  if (fracture_) writer.write_links(fracture_->link_table());
   progress.finish(state_.step, state_.time);
 
   RunSummary summary;

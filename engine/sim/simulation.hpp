@@ -16,6 +16,7 @@
 namespace htmsph {
 
 class MechanicsModel;
+class FractureModel;
 
 struct RunOptions {
   std::filesystem::path out_dir = "out";
@@ -52,6 +53,8 @@ class Simulation {
   [[nodiscard]] SimState& mutable_state() { return state_; }
   /// The mechanics model (null without physics.mechanics).
   [[nodiscard]] const MechanicsModel* mechanics() const { return mechanics_.get(); }
+  /// The fracture model (null without physics.fracture).
+  [[nodiscard]] const FractureModel* fracture() const { return fracture_.get(); }
   [[nodiscard]] const StepGraph& graph() const { return graph_; }
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
@@ -60,6 +63,7 @@ class Simulation {
   Scene scene_;
   SimState state_;
   std::unique_ptr<MechanicsModel> mechanics_;
+  std::unique_ptr<FractureModel> fracture_;
   StepGraph graph_;
   std::vector<std::string> notes_;
 };

@@ -33,7 +33,12 @@ TimeStepLimits stable_limits(const Scene& scene) {
     if (scene.physics.mechanics && m[Prop::youngs_modulus] && m[Prop::poisson_ratio] &&
         m[Prop::density]) {
       const double E = *m[Prop::youngs_modulus], nu = *m[Prop::poisson_ratio];
-      const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+      // The zero-energy-mode control stiffens the links: it raises the effective modulus by
+      // about gamma E / 4 (its pair spring is 3/16 of the contact calibration in
+      // kernels/momentum.hpp; 1/4 matches where runs went unstable: Kirsch at gamma = 15,
+      // cfl 0.5 inverted, gamma = 10 did not).
+      const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) +
+                       0.25 * scene.mechanics.hourglass * E;
       const double c = std::sqrt(M / *m[Prop::density]);
       lim.wave_speed = std::max(lim.wave_speed, c);
       take(lim.mechanics, dx / c);

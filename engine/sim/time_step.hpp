@@ -1,7 +1,8 @@
 #pragma once
 // Stable explicit time steps per field and the step each stage runs with.
 //   mechanics: dt <= dx / c_p,  c_p = sqrt(M / rho),  M = E (1 - nu) / ((1 + nu)(1 - 2 nu))
-//              (the P-wave modulus, PAPER-NOTES on Eq. 27)
+//              (the P-wave modulus, PAPER-NOTES on Eq. 27) + gamma E / 4 with the
+//              zero-energy-mode control gamma ([mechanics] hourglass)
 //   seepage:   dt <= dx^2 / (4 D_h),  D_h = kappa / (rho_w g n alpha_w)  (head form, Eqs. 38-40)
 //              or k / (mu n alpha_w) from an intrinsic permeability
 //   heat:      dt <= dx^2 / (4 a),    a = lambda / (rho c) or the thermal diffusivity

@@ -1,0 +1,436 @@
+// The mechanics kernels (kernels/) on a square lattice of rock: dx = 0.2 m, support radius
+// delta = 3.015 dx (about 28 links per interior particle), cubic spline, gradient correction
+// on, E = 3.6 GPa, nu = 0.3, rho = 2600 kg/m^3, thickness 1 m; a small random displacement
+// and velocity field (fixed seed). Each kernel alone, and a full velocity-Verlet mechanics
+// step (kick + drift, F, stress, momentum, kick) run over row ranges with the engine's
+// for_rows (engine/sim/parallel.hpp), under a tbb::global_control thread limit.
+//
+// Counters (rates over wall time, all benchmarks UseRealTime):
+//   link-updates/s    links x iterations / time (for the per-particle kernels too, so that
+//                     the parts of a step compare on one scale)
+//   particle-steps/s  particles x iterations / time
+//   time/link, time/particle   seconds (the console prints them as ns, us)
+//   B/link            estimated memory traffic per link: every array element the kernel
+//                     reads or writes counted once per call (per-particle arrays spread over
+//                     the links), i.e. what a sweep must move at the least when the gathered
+//                     neighbour values (j) hit cache. Write-allocate reads are not counted.
+//   touched_B/link    every load and store the loop issues, the gathers of j counted per link
+//   B/s               B/link x link-updates/s: the bandwidth that the first figure implies
+#include <benchmark/benchmark.h>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/links/links.hpp"
+#include "engine/sim/parallel.hpp"
+#include "kernels/deformation_gradient.hpp"
+#include "kernels/integrate.hpp"
+#include "kernels/momentum.hpp"
+#include "kernels/stress.hpp"
+
+namespace htmsph {
+namespace {
+
+constexpr double kDx = 0.2;               // m
+constexpr double kSupport = 3.015 * kDx;  // m
+constexpr double kYoungs = 3.6e9;         // Pa
+constexpr double kPoisson = 0.3;
+constexpr double kDensity = 2600;         // kg/m^3
+constexpr double kThickness = 1.0;        // m
+constexpr double kViscosityAlpha = 1.0;   // the scene default
+constexpr double kHourglass = 1.0;        // gamma, when on
+constexpr std::uint64_t kSeed = 20261214;
+
+template <class T>
+std::span<const T> cspan(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+template <class T>
+std::span<T> mspan(std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+/// The fields a mechanics step reads and writes, as the engine's Particles holds them.
+struct Fields {
+  std::vector<double> ux, uy, vx, vy, fx, fy;
+  std::vector<double> Fxx, Fxy, Fyx, Fyy;
+  std::vector<double> sxx, syy, sxy, szz;
+  std::vector<double> Pxx, Pxy, Pyx, Pyy;
+};
+
+struct Problem {
+  long side = 0;
+  std::size_t n = 0;
+  std::vector<double> X, Y, area, volume, mass;
+  std::vector<double> s0xx, s0yy, s0xy, s0zz;
+  std::vector<std::uint16_t> material;
+  std::vector<std::uint8_t> active;
+  std::vector<ElasticConstants> constants;
+  Links links;
+  Fields f;
+  Fields initial;  // the state after set-up, restored before each step benchmark
+  double dt = 0;   // s
+  double h = 0.5 * kSupport;
+
+  [[nodiscard]] LinkView link_view() const {
+    return {cspan(links.offsets), cspan(links.neighbour), cspan(links.twin), cspan(links.intact),
+            cspan(links.W),       cspan(links.dWx),       cspan(links.dWy)};
+  }
+  [[nodiscard]] VectorGradientInput gradient_input() const {
+    return {link_view(), cspan(area), cspan(f.ux), cspan(f.uy)};
+  }
+  TensorOutput gradient_output() {
+    return {mspan(f.Fxx), mspan(f.Fxy), mspan(f.Fyx), mspan(f.Fyy)};
+  }
+  [[nodiscard]] StressInput stress_input() const {
+    return {cspan(f.Fxx),     cspan(f.Fxy),      cspan(f.Fyx), cspan(f.Fyy), cspan(s0xx),
+            cspan(s0yy),      cspan(s0xy),       cspan(s0zz),  cspan(material),
+            cspan(constants), {},                {},           0.0,          0.0,
+            cspan(active)};
+  }
+  StressOutput stress_output() {
+    return {mspan(f.sxx), mspan(f.syy), mspan(f.sxy), mspan(f.szz),
+            mspan(f.Pxx), mspan(f.Pxy), mspan(f.Pyx), mspan(f.Pyy)};
+  }
+  [[nodiscard]] MomentumInput momentum_input() const {
+    return {link_view(),    cspan(X),      cspan(Y),        cspan(f.ux),      cspan(f.uy),
+            cspan(f.vx),    cspan(f.vy),   cspan(f.Fxx),    cspan(f.Fxy),     cspan(f.Fyx),
+            cspan(f.Fyy),   cspan(f.Pxx),  cspan(f.Pxy),    cspan(f.Pyx),     cspan(f.Pyy),
+            cspan(volume),  cspan(area),   cspan(mass),     cspan(material),  cspan(constants),
+            {},             {}};
+  }
+  [[nodiscard]] MomentumOptions momentum_options(bool hourglass) const {
+    return {kViscosityAlpha, 0.0, h, hourglass ? kHourglass : 0.0, false};
+  }
+  [[nodiscard]] KickInput kick_input() const {
+    return {cspan(f.fx), cspan(f.fy), cspan(mass), cspan(active)};
+  }
+};
+
+std::unique_ptr<Problem> make_problem(long side) {
+  auto p = std::make_unique<Problem>();
+  p->side = side;
+  const auto n = static_cast<std::size_t>(side * side);
+  p->n = n;
+  p->X.reserve(n);
+  p->Y.reserve(n);
+  for (long b = 0; b < side; ++b)
+    for (long a = 0; a < side; ++a) {
+      p->X.push_back(static_cast<double>(a) * kDx);
+      p->Y.push_back(static_cast<double>(b) * kDx);
+    }
+  p->area.assign(n, kDx * kDx);
+  p->volume.assign(n, kDx * kDx * kThickness);
+  p->mass.assign(n, kDensity * kDx * kDx * kThickness);
+  p->s0xx.assign(n, 0.0);
+  p->s0yy.assign(n, 0.0);
+  p->s0xy.assign(n, 0.0);
+  p->s0zz.assign(n, 0.0);
+  p->material.assign(n, 0);
+  p->active.assign(n, 1);
+  p->constants.push_back(ElasticConstants::from(kYoungs, kPoisson, kDensity, 1.0, 0.0));
+  p->dt = 0.1 * kDx / p->constants[0].wave_speed;  // well inside the stable limit
+
+  LinkOptions options;
+  options.kernel = SphKernel{KernelShape::cubic_spline, kSupport};
+  options.gradient_correction = true;
+  p->links = build_links(p->X, p->Y, p->area, options);
+
+  Fields& f = p->f;
+  std::mt19937_64 rng(kSeed);
+  std::uniform_real_distribution<double> u(-1e-4 * kDx, 1e-4 * kDx);  // strain ~ 1e-4
+  std::uniform_real_distribution<double> v(-1e-2, 1e-2);              // m/s
+  f.ux.resize(n);
+  f.uy.resize(n);
+  f.vx.resize(n);
+  f.vy.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    f.ux[i] = u(rng);
+    f.uy[i] = u(rng);
+    f.vx[i] = v(rng);
+    f.vy[i] = v(rng);
+  }
+  for (auto* a : {&f.fx, &f.fy, &f.Fxx, &f.Fxy, &f.Fyx, &f.Fyy, &f.sxx, &f.syy, &f.sxy, &f.szz,
+                  &f.Pxx, &f.Pxy, &f.Pyx, &f.Pyy})
+    a->assign(n, 0.0);
+  // Consistent F, stress and forces for the state, as begin_stage leaves them.
+  vector_gradient(p->gradient_input(), p->gradient_output(), true, 0, n);
+  htmsph::stress(p->stress_input(), p->stress_output(), StrainKind::euler_almansi, 0, n);
+  const MomentumInput in = p->momentum_input();
+  momentum(in, p->momentum_options(false), mspan(f.fx), mspan(f.fy), 0, n);
+  p->initial = p->f;
+  return p;
+}
+
+/// One problem per lattice side, built on first use and kept for the process (the 1e6
+/// case holds about 1.2 GB: 0.94 GB of links and the particle fields).
+Problem& problem(long side) {
+  static std::map<long, std::unique_ptr<Problem>> cache;
+  auto& slot = cache[side];
+  if (!slot) slot = make_problem(side);
+  return *slot;
+}
+
+std::unique_ptr<tbb::global_control> limit_threads(long threads) {
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               static_cast<std::size_t>(threads));
+}
+
+// ---------------------------------------------------------------- traffic estimates
+// Bytes per call, from the kernels' loops (kernels/*.cpp); n particles, L links.
+struct Traffic {
+  double min_bytes = 0;      // every element read or written once
+  double touched_bytes = 0;  // every load and store of the loop
+  Traffic& operator+=(const Traffic& o) {
+    min_bytes += o.min_bytes;
+    touched_bytes += o.touched_bytes;
+    return *this;
+  }
+};
+
+// vector_gradient: per link offsets-driven neighbour (4), intact (1), dWx, dWy (16) streamed,
+// area_j, ax_j, ay_j (24) gathered; per particle offsets (4), a_i (16), G written (32).
+Traffic gradient_traffic(double n, double L) {
+  return {L * 21 + n * 52, L * (21 + 24) + n * 52};
+}
+// stress: per particle F (32), s0 (32), material (2), active (1), sigma and P written (64).
+Traffic stress_traffic(double n, double /*L*/) { return {n * 131, n * 131}; }
+// momentum: per link intact (1), neighbour (4), twin (4), dWx, dWy (16) streamed and the
+// twin's dWx, dWy (16, a gather inside row j; each element once per sweep); gathered per
+// link area_j (8), P_j (32), X_j, Y_j, u_j (32), v_j (16), material_j (2), mass_j, volume_j
+// (16) = 106 with the viscosity; the hourglass adds W_k (8, streamed) and F_j (32) (and F_i,
+// which the loop reloads per link: 32). Per particle offsets (4), P_i (32), X_i, Y_i, u_i,
+// v_i (48), material (2), mass, volume (16), f written (16); F_i (32) with the hourglass.
+Traffic momentum_traffic(double n, double L, bool hourglass) {
+  if (!hourglass) return {L * 41 + n * 118, L * (41 + 106) + n * 118};
+  return {L * 49 + n * 150, L * (49 + 106 + 64) + n * 150};
+}
+// kick: fx, fy, mass (24), active (1), v read and written (32). drift: v (16), active (1),
+// u read and written (32).
+Traffic kick_traffic(double n) { return {n * 57, n * 57}; }
+Traffic drift_traffic(double n) { return {n * 49, n * 49}; }
+
+Traffic step_traffic(double n, double L, bool hourglass) {
+  Traffic t = kick_traffic(n);
+  t += drift_traffic(n);
+  t += gradient_traffic(n, L);
+  t += stress_traffic(n, L);
+  t += momentum_traffic(n, L, hourglass);
+  t += kick_traffic(n);
+  return t;
+}
+
+void set_counters(benchmark::State& state, const Problem& p, const Traffic& t) {
+  using benchmark::Counter;
+  const auto n = static_cast<double>(p.n);
+  const auto L = static_cast<double>(p.links.size());
+  state.counters["particles"] = n;
+  state.counters["links"] = L;
+  state.counters["link-updates/s"] = Counter(L, Counter::kIsIterationInvariantRate);
+  state.counters["particle-steps/s"] = Counter(n, Counter::kIsIterationInvariantRate);
+  state.counters["time/link"] = Counter(L, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  state.counters["time/particle"] =
+      Counter(n, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  state.counters["B/link"] = t.min_bytes / L;
+  state.counters["touched_B/link"] = t.touched_bytes / L;
+  state.counters["B/s"] = Counter(t.min_bytes, Counter::kIsIterationInvariantRate);
+}
+
+// ---------------------------------------------------------------- each kernel alone
+// range(0): lattice side; range(1): threads. The kernel runs over for_rows as in the engine.
+
+void vector_gradient_bench(benchmark::State& state) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const VectorGradientInput in = p.gradient_input();
+  const TensorOutput out = p.gradient_output();
+  for (auto _ : state) {
+    for_rows(p.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, p,
+               gradient_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size())));
+}
+
+void stress_bench(benchmark::State& state) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const StressInput in = p.stress_input();
+  const StressOutput out = p.stress_output();
+  std::atomic<std::size_t> bad{StressStatus::none};
+  for (auto _ : state) {
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      const StressStatus st = htmsph::stress(in, out, StrainKind::euler_almansi, b, e);
+      if (!st.ok()) bad.store(st.particle);
+    });
+    benchmark::ClobberMemory();
+  }
+  if (bad.load() != StressStatus::none) state.SkipWithError("stress: det F <= 0 or not finite");
+  set_counters(state, p,
+               stress_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size())));
+}
+
+void momentum_bench(benchmark::State& state, bool hourglass) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const MomentumInput in = p.momentum_input();
+  const MomentumOptions opt = p.momentum_options(hourglass);
+  for (auto _ : state) {
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      momentum(in, opt, mspan(p.f.fx), mspan(p.f.fy), b, e);
+    });
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, p,
+               momentum_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size()),
+                                hourglass));
+}
+void momentum_viscous_bench(benchmark::State& state) { momentum_bench(state, false); }
+void momentum_hourglass_bench(benchmark::State& state) { momentum_bench(state, true); }
+
+/// The engine's kick_drift node: v += dt/2 f/m, then u += dt v (no constraints here).
+void kick_drift_bench(benchmark::State& state) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const KickInput kin = p.kick_input();
+  const double dt = p.dt;
+  for (auto _ : state) {
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      kick(kin, 0.5 * dt, mspan(p.f.vx), mspan(p.f.vy), b, e);
+    });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      drift(cspan(p.f.vx), cspan(p.f.vy), dt, cspan(p.active), mspan(p.f.ux), mspan(p.f.uy), b,
+            e);
+    });
+    benchmark::ClobberMemory();
+  }
+  p.f.ux = p.initial.ux;
+  p.f.uy = p.initial.uy;
+  p.f.vx = p.initial.vx;
+  p.f.vy = p.initial.vy;
+  Traffic t = kick_traffic(static_cast<double>(p.n));
+  t += drift_traffic(static_cast<double>(p.n));
+  set_counters(state, p, t);
+}
+
+// ---------------------------------------------------------------- a full mechanics step
+// range(0): side; range(1): threads; range(2): hourglass control on (1) or off (0); the
+// viscosity is on. The order of MechanicsModel's nodes (engine/sim/mechanics.cpp):
+//   kick_drift -> deformation -> stress -> forces -> kick
+// without the constraints, loads and the residual and kinetic-energy sums, which the
+// engine adds per step (two more per-particle sweeps).
+void mechanics_step_bench(benchmark::State& state) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const bool hourglass = state.range(2) != 0;
+  p.f = p.initial;
+  const KickInput kin = p.kick_input();
+  const VectorGradientInput gin = p.gradient_input();
+  const TensorOutput gout = p.gradient_output();
+  const StressInput s_in = p.stress_input();
+  const StressOutput s_out = p.stress_output();
+  const MomentumInput m_in = p.momentum_input();
+  const MomentumOptions mopt = p.momentum_options(hourglass);
+  const double dt = p.dt;
+  std::atomic<std::size_t> bad{StressStatus::none};
+  for (auto _ : state) {
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      kick(kin, 0.5 * dt, mspan(p.f.vx), mspan(p.f.vy), b, e);
+    });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      drift(cspan(p.f.vx), cspan(p.f.vy), dt, cspan(p.active), mspan(p.f.ux), mspan(p.f.uy), b,
+            e);
+    });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) { vector_gradient(gin, gout, true, b, e); });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      const StressStatus st = htmsph::stress(s_in, s_out, StrainKind::euler_almansi, b, e);
+      if (st.ok()) return;
+      std::size_t cur = bad.load();
+      while (st.particle < cur && !bad.compare_exchange_weak(cur, st.particle)) {
+      }
+    });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      momentum(m_in, mopt, mspan(p.f.fx), mspan(p.f.fy), b, e);
+    });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      kick(kin, 0.5 * dt, mspan(p.f.vx), mspan(p.f.vy), b, e);
+    });
+    benchmark::ClobberMemory();
+  }
+  if (bad.load() != StressStatus::none)
+    state.SkipWithError("mechanics step: det F <= 0 or not finite (the run diverged)");
+  p.f = p.initial;
+  set_counters(state, p,
+               step_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size()),
+                            hourglass));
+  state.counters["steps"] = static_cast<double>(state.iterations());
+}
+
+// ---------------------------------------------------------------- registration
+constexpr long kSmall = 200;    // 40,000 particles
+constexpr long kLarge = 1000;   // 1,000,000 particles
+constexpr long kSmoke = 50;     // 2,500 particles, CTest smoke run
+
+// With --benchmark_repetitions: the fastest repetition too, the figure least disturbed by
+// the other work of a shared machine.
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+void kernel_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"side", "threads"})
+      ->Args({kSmall, 1})->Args({kSmall, 2})->Args({kLarge, 1})->Args({kLarge, 2})
+      ->MinTime(0.5)->Unit(benchmark::kMicrosecond)->UseRealTime()
+      ->ComputeStatistics("min", fastest);
+}
+void smoke_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"side", "threads"})->Args({kSmoke, 1})->Args({kSmoke, 2})
+      ->Unit(benchmark::kMicrosecond)->UseRealTime();
+}
+
+BENCHMARK(vector_gradient_bench)->Name("vector_gradient")->Apply(kernel_args);
+BENCHMARK(stress_bench)->Name("stress_euler_almansi")->Apply(kernel_args);
+BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous")->Apply(kernel_args);
+BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass")->Apply(kernel_args);
+BENCHMARK(kick_drift_bench)->Name("kick_drift")->Apply(kernel_args);
+BENCHMARK(mechanics_step_bench)->Name("mechanics_step")
+    ->ArgNames({"side", "threads", "hourglass"})
+    ->Args({kSmall, 1, 0})->Args({kSmall, 2, 0})->Args({kSmall, 1, 1})->Args({kSmall, 2, 1})
+    ->Args({kLarge, 1, 0})->Args({kLarge, 2, 0})
+    ->MinTime(1.0)->Unit(benchmark::kMillisecond)->UseRealTime()
+    ->ComputeStatistics("min", fastest);
+
+// CTest smoke run (--benchmark_filter=/smoke)
+BENCHMARK(vector_gradient_bench)->Name("vector_gradient/smoke")->Apply(smoke_args);
+BENCHMARK(stress_bench)->Name("stress_euler_almansi/smoke")->Apply(smoke_args);
+BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous/smoke")->Apply(smoke_args);
+BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass/smoke")->Apply(smoke_args);
+BENCHMARK(kick_drift_bench)->Name("kick_drift/smoke")->Apply(smoke_args);
+BENCHMARK(mechanics_step_bench)->Name("mechanics_step/smoke")
+    ->ArgNames({"side", "threads", "hourglass"})->Args({kSmoke, 2, 0})->Args({kSmoke, 2, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace htmsph
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::AddCustomContext(
+      "lattice", "square, dx 0.2 m, support 3.015 dx, cubic spline, corrected gradients");
+  benchmark::AddCustomContext("material", "E 3.6 GPa, nu 0.3, rho 2600 kg/m^3, thickness 1 m");
+  benchmark::AddCustomContext("momentum",
+                              "viscosity alpha 1 beta 0; hourglass gamma 1 where on");
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,173 @@
+#include "engine/sim/fracture.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "engine/sim/parallel.hpp"
+#include "kernels/link_failure.hpp"
+#include "kernels/weibull.hpp"
+
+namespace htmsph {
+
+namespace {
+
+template <class T>
+std::span<const T> cspan(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+template <class T>
+std::span<T> mspan(std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+// Weibull streams: independent fields for the two strengths from one seed.
+constexpr std::uint64_t kCohesionStream = 1;
+constexpr std::uint64_t kTensileStream = 2;
+
+}  // namespace
+
+FractureModel::FractureModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
+  const Particles& P = state_.particles;
+  const Heterogeneity& het = scene.heterogeneity;
+  tensile_.resize(P.n);
+  cohesion_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const Material& m = scene.materials[P.material[i]];
+    double c = m[Prop::cohesion].value_or(0), t = m[Prop::tensile_strength].value_or(0);
+    if (het.enabled) {
+      const double mod = het.modulus;
+      auto draw = [&](double value, std::uint64_t stream) {
+        const double x0 = het.given == WeibullParameter::mean ? weibull_scale_for_mean(value, mod) : value;
+        return weibull_sample(het.seed, i, stream, mod, x0);
+      };
+      c = draw(c, kCohesionStream);
+      if (het.tensile_strength) t = draw(t, kTensileStream);
+    }
+    cohesion_[i] = c;
+    tensile_[i] = t;
+  }
+  for (const Material& m : scene.materials) {
+    const double phi = m[Prop::friction_angle].value_or(0);
+    sin_phi_.push_back(std::sin(phi));
+    cos_phi_.push_back(std::cos(phi));
+  }
+  area_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) area_[i] = P.volume[i] / scene.discretisation.thickness;
+  changed_.assign(P.n, 0);
+
+  // Pairs crossed per unit length of a straight line, averaged over directions:
+  // sum over a row's links of |r| (2 / pi) / (2 A_i) (each pair is in two rows). The
+  // fullest row stands for the interior.
+  const Links& L = state_.links;
+  double best = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    double s = 0;
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const std::uint32_t j = L.neighbour[k];
+      s += std::hypot(P.X[j] - P.X[i], P.Y[j] - P.Y[i]);
+    }
+    best = std::max(best, s / (std::numbers::pi * area_[i]));
+  }
+  face_length_ = best > 0 ? 1 / best : 0.0;
+}
+
+void FractureModel::fail(std::int64_t step) {
+  Particles& P = state_.particles;
+  Links& L = state_.links;
+  const auto step32 = static_cast<std::int32_t>(std::min<std::int64_t>(step, INT32_MAX));
+  const LinkFailureInput in{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin),
+                            cspan(P.sxx),     cspan(P.syy),       cspan(P.sxy),
+                            cspan(P.X),       cspan(P.Y),         cspan(P.ux),
+                            cspan(P.uy),      cspan(tensile_),    cspan(cohesion_),
+                            cspan(P.material), cspan(sin_phi_),   cspan(cos_phi_),
+                            cspan(P.active),
+                            scene_.fracture.plane == FailurePlane::link,
+                            scene_.heterogeneity.link_rule == LinkStrengthRule::minimum};
+  const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
+  const std::size_t broken = sum_rows<std::size_t>(P.n, [&](std::size_t b, std::size_t e) {
+    return fail_links(in, out, step32, b, e);
+  });
+  stats_.last_step_broken = static_cast<std::int64_t>(broken);
+  if (broken == 0) return;
+
+  // The rows that lost a link this step (a gather: each row looks at its own links).
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint8_t c = 0;
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        c |= static_cast<std::uint8_t>(L.broken_step[k] == step32);
+      }
+      changed_[i] = c;
+    }
+  });
+  std::vector<std::uint32_t> rows;
+  std::int64_t tension = 0, shear = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!changed_[i]) continue;
+    rows.push_back(static_cast<std::uint32_t>(i));
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (L.broken_step[k] != step32 || L.neighbour[k] < i) continue;
+      if (L.mode[k] == static_cast<std::uint8_t>(LinkFailureMode::tension)) ++tension;
+      else if (L.mode[k] == static_cast<std::uint8_t>(LinkFailureMode::shear)) ++shear;
+    }
+  }
+  stats_.tension += tension;
+  stats_.shear += shear;
+  stats_.broken += tension + shear;
+  if (scene_.fracture.recorrect) {
+    const Discretisation& d = scene_.discretisation;
+    const LinkOptions opt{SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
+                                                                        : KernelShape::cubic_spline,
+                                    d.support_radius},
+                          d.gradient_correction,
+                          {},
+                          false};
+    recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows);
+  }
+  for_rows(rows.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t r = b; r < e; ++r) {
+      const std::size_t i = rows[r];
+      damage(cspan(L.offsets), cspan(L.neighbour), cspan(L.mode), cspan(P.volume), mspan(P.D), i,
+             i + 1);
+    }
+  });
+}
+
+LinkTable FractureModel::link_table() const {
+  const Particles& P = state_.particles;
+  const Links& L = state_.links;
+  LinkTable t;
+  t.face_length = face_length_;
+  t.orientation.assign(kOrientationBins, 0);
+  const bool moves = P.ux.size() == P.n;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const std::uint32_t j = L.neighbour[k];
+      if (j < i) continue;
+      t.i.push_back(static_cast<std::uint32_t>(i));
+      t.j.push_back(j);
+      t.broken_step.push_back(L.broken_step[k]);
+      t.mode.push_back(L.mode[k]);
+      const auto m = static_cast<LinkFailureMode>(L.mode[k]);
+      if (m != LinkFailureMode::tension && m != LinkFailureMode::shear) continue;
+      (m == LinkFailureMode::tension ? t.tension : t.shear) += 1;
+      const double xi = P.X[i] + (moves ? P.ux[i] : 0), yi = P.Y[i] + (moves ? P.uy[i] : 0);
+      const double xj = P.X[j] + (moves ? P.ux[j] : 0), yj = P.Y[j] + (moves ? P.uy[j] : 0);
+      const double mx = 0.5 * (xi + xj), my = 0.5 * (yi + yj);
+      const double r = std::hypot(xj - xi, yj - yi);
+      const double fx = -(yj - yi) / r, fy = (xj - xi) / r;  // the face: normal to the pair
+      const double h = 0.5 * face_length_;
+      t.segments.insert(t.segments.end(), {mx - h * fx, my - h * fy, mx + h * fx, my + h * fy});
+      double a = std::atan2(fy, fx) * 180 / std::numbers::pi;
+      if (a < 0) a += 180;
+      if (a >= 180) a -= 180;
+      const int bin = std::min(kOrientationBins - 1, static_cast<int>(a / (180.0 / kOrientationBins)));
+      ++t.orientation[static_cast<std::size_t>(bin)];
+    }
+  }
+  t.crack_length = static_cast<double>(t.tension + t.shear) * face_length_;
+  return t;
+}
+
+}  // namespace htmsph

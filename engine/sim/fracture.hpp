@@ -1,0 +1,55 @@
+#pragma once
+// Virtual-link failure of a scene (the paper's Sect. 2.3): per-particle strengths (uniform,
+// or Weibull-distributed from [heterogeneity]), the link-failure node body (criteria in
+// kernels/link_failure.hpp), recorrection of the particles that lost links, damage, and
+// the crack summary for the result file.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/io/result_file.hpp"
+#include "engine/scene/scene.hpp"
+#include "engine/sim/sim_state.hpp"
+
+namespace htmsph {
+
+struct FractureStats {
+  std::int64_t broken = 0;   // pairs broken by tension or shear, all stages
+  std::int64_t tension = 0;
+  std::int64_t shear = 0;
+  std::int64_t last_step_broken = 0;  // pairs broken in the latest step
+};
+
+class FractureModel {
+ public:
+  FractureModel(const Scene& scene, SimState& state);
+
+  /// The step's failure node: decide every intact pair, recompute the gradient correction
+  /// of the particles that lost links (when [fracture] recorrect), update D.
+  void fail(std::int64_t step);
+
+  [[nodiscard]] const std::vector<double>& tensile() const { return tensile_; }
+  [[nodiscard]] const std::vector<double>& cohesion() const { return cohesion_; }
+  [[nodiscard]] const FractureStats& stats() const { return stats_; }
+  /// The crack length one broken pair stands for (m): 1 / (pairs crossed per unit length
+  /// of a straight line), from the reference rows (docs/FRACTURE.md).
+  [[nodiscard]] double face_length() const { return face_length_; }
+
+  /// The /links table: pairs, broken steps, modes, crack segments and summary.
+  [[nodiscard]] LinkTable link_table() const;
+
+ private:
+  const Scene& scene_;
+  SimState& state_;
+  std::vector<double> tensile_, cohesion_;  // per particle (Pa)
+  std::vector<double> sin_phi_, cos_phi_;   // per material
+  std::vector<double> area_;                // V / thickness
+  std::vector<std::uint8_t> changed_;       // per row, scratch
+  double face_length_ = 0;
+  FractureStats stats_;
+};
+
+/// The Weibull histogram and crack orientation bins used in the link table.
+inline constexpr int kOrientationBins = 18;  // 10 degrees each over [0, 180)
+
+}  // namespace htmsph

@@ -1,0 +1,72 @@
+#include "kernels/link_failure.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace htmsph {
+
+std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
+                       std::int32_t step, std::size_t begin, std::size_t end) {
+  std::size_t broken = 0;
+  const bool all_active = in.active.empty();
+  for (std::size_t i = begin; i < end; ++i) {
+    if (!all_active && in.active[i] == 0) continue;
+    const auto ii = static_cast<std::uint32_t>(i);
+    for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
+      const std::uint32_t j = in.neighbour[k];
+      if (j < ii || out.intact[k] == 0) continue;  // the lower end decides; never heals
+      const double sxx = 0.5 * (in.sxx[i] + in.sxx[j]);
+      const double syy = 0.5 * (in.syy[i] + in.syy[j]);
+      const double sxy = 0.5 * (in.sxy[i] + in.sxy[j]);
+      const double ft = in.minimum ? std::min(in.tensile[i], in.tensile[j])
+                                   : 0.5 * (in.tensile[i] + in.tensile[j]);
+      const double c = in.minimum ? std::min(in.cohesion[i], in.cohesion[j])
+                                  : 0.5 * (in.cohesion[i] + in.cohesion[j]);
+      const double sp = 0.5 * (in.sin_phi[in.material[i]] + in.sin_phi[in.material[j]]);
+      const double cp = 0.5 * (in.cos_phi[in.material[i]] + in.cos_phi[in.material[j]]);
+      LinkFailureMode m = LinkFailureMode::intact;
+      if (!in.link_plane) {
+        const double centre = 0.5 * (sxx + syy);
+        const double hd = 0.5 * (sxx - syy);
+        const double radius = std::sqrt(hd * hd + sxy * sxy);
+        if (centre + radius >= ft) m = LinkFailureMode::tension;
+        else if (radius >= c * cp - centre * sp) m = LinkFailureMode::shear;
+      } else {
+        const double dx = in.X[j] + in.ux[j] - in.X[i] - in.ux[i];
+        const double dy = in.Y[j] + in.uy[j] - in.Y[i] - in.uy[i];
+        const double r = std::sqrt(dx * dx + dy * dy);
+        const double nx = dx / r, ny = dy / r;
+        const double tx = sxx * nx + sxy * ny, ty = sxy * nx + syy * ny;  // traction
+        const double sn = tx * nx + ty * ny;
+        const double tau = std::abs(-tx * ny + ty * nx);
+        if (sn >= ft) m = LinkFailureMode::tension;
+        else if (tau >= c - sn * sp / cp) m = LinkFailureMode::shear;
+      }
+      if (m == LinkFailureMode::intact) continue;
+      const std::uint32_t t = in.twin[k];
+      out.intact[k] = out.intact[t] = 0;
+      out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(m);
+      out.broken_step[k] = out.broken_step[t] = step;
+      ++broken;
+    }
+  }
+  return broken;
+}
+
+void damage(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+            std::span<const std::uint8_t> mode, std::span<const double> volume,
+            std::span<double> D, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    double all = 0, broken = 0;
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const auto m = static_cast<LinkFailureMode>(mode[k]);
+      if (m == LinkFailureMode::flaw) continue;
+      const double v = volume[neighbour[k]];
+      all += v;
+      if (m == LinkFailureMode::tension || m == LinkFailureMode::shear) broken += v;
+    }
+    D[i] = all > 0 ? broken / all : 0.0;
+  }
+}
+
+}  // namespace htmsph

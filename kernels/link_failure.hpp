@@ -1,0 +1,54 @@
+#pragma once
+// Virtual-link failure (the paper's Sect. 2.3, Eqs. 28-31).
+//   link stress (Eq. 30):  sigma_ij = (sigma_i + sigma_j) / 2
+//   strengths:             sigma_t, c of the link from its two particles (mean or minimum);
+//                          phi from the mean of the two materials' sin/cos
+//   principal reading:     tension when s1 >= sigma_t; else shear when the Mohr circle
+//                          reaches the Mohr-Coulomb line: (s1 - s2)/2 >= c cos(phi) -
+//                          (s1 + s2)/2 sin(phi)          (tension positive)
+//   link reading:          n the link's current direction, sigma_n = n.sigma.n,
+//                          tau = |t.sigma.n|: tension when sigma_n >= sigma_t; else shear when
+//                          tau >= c - sigma_n tan(phi)
+// A pair is decided once, by the row of its lower-index particle, which writes both the
+// link and its twin (a slot no other row writes): a link and its twin break together and a
+// broken link never heals. Pure functions over spans and a particle range.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "kernels/link_view.hpp"
+
+namespace htmsph {
+
+enum class LinkFailureMode : std::uint8_t { intact = 0, tension = 1, shear = 2, excavated = 3, flaw = 4 };
+
+struct LinkFailureInput {
+  std::span<const std::uint32_t> offsets, neighbour, twin;
+  std::span<const double> sxx, syy, sxy;      // Cauchy stress (Pa)
+  std::span<const double> X, Y, ux, uy;       // for the link's current direction (m)
+  std::span<const double> tensile, cohesion;  // per particle (Pa)
+  std::span<const std::uint16_t> material;
+  std::span<const double> sin_phi, cos_phi;   // per material
+  std::span<const std::uint8_t> active;       // empty: all in the rock
+  bool link_plane = false;                    // the link reading instead of the principal
+  bool minimum = false;                       // link strength: minimum instead of mean
+};
+
+struct LinkFailureOutput {
+  std::span<std::uint8_t> intact;        // f_k, written for both directions of a pair
+  std::span<std::uint8_t> mode;          // LinkFailureMode per link
+  std::span<std::int32_t> broken_step;   // step of failure per link (-1: intact)
+};
+
+/// Decide the pairs whose lower-index end is in rows [begin, end) at `step`. Returns the
+/// number of pairs broken.
+std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
+                       std::int32_t step, std::size_t begin, std::size_t end);
+
+/// Damage (Eq. 31): D_i = sum over links broken by tension or shear of V_j / sum over all
+/// reference links of V_j (links across flaws are not reference links). Rows [begin, end).
+void damage(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+            std::span<const std::uint8_t> mode, std::span<const double> volume,
+            std::span<double> D, std::size_t begin, std::size_t end);
+
+}  // namespace htmsph

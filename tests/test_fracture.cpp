@@ -1,0 +1,398 @@
+// Virtual-link failure (kernels/link_failure.hpp, engine/sim/fracture.cpp): criteria,
+// damage, Weibull strengths, invariants, and the failure of simple specimens against
+// strength of materials.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/scene/load.hpp"
+#include "engine/sim/fracture.hpp"
+#include "engine/sim/simulation.hpp"
+#include "kernels/link_failure.hpp"
+#include "kernels/weibull.hpp"
+
+using namespace htmsph;
+
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_frac_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+std::unique_ptr<Simulation> make(const std::string& text,
+                                 const std::vector<std::string>& overrides = {}) {
+  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
+}
+
+RunSummary run(Simulation& sim, const std::string& name, int threads = 0) {
+  RunOptions o;
+  o.out_dir = fresh_dir(name);
+  o.threads = threads;
+  return sim.run(o);
+}
+
+/// A block under a uniform prestress, balanced, for the criteria.
+const char* kBlock = R"(
+title = "stressed block"
+[domain]
+origin = [0.0, 0.0]
+width = "1 m"
+height = "1 m"
+[discretisation]
+spacing = "0.05 m"
+support_factor = 3.015
+[materials.rock]
+density = "2600 kg/m^3"
+youngs_modulus = "10 GPa"
+poisson_ratio = 0.25
+tensile_strength = "2 MPa"
+cohesion = "5 MPa"
+friction_angle = "30 deg"
+[physics]
+mechanics = true
+fracture = true
+[initial]
+stress = ["-10 MPa", "-10 MPa", "0 MPa"]
+[[stage]]
+name = "hold"
+kind = "loading"
+steps = 5
+[output]
+fields = ["sigma", "D"]
+every = 1000
+)";
+
+}  // namespace
+
+// Mohr-Coulomb (Eq. 28) on the critical plane, tension positive: with p the mean pressure
+// and tau the radius of the Mohr circle, shear failure when tau >= c cos(phi) + p sin(phi).
+// Hydrostatic compression (tau = 0) is below it; a pure-shear state on top of p = 10 MPa
+// just above (1.02x) breaks links in shear, just below (0.98x) breaks none. Both readings.
+TEST(Fracture, MohrCoulombLimitOnHydrostaticAndShearStates) {
+  const double c = 5e6, phi = 30 * std::acos(-1.0) / 180, p = 10e6;
+  const double limit = c * std::cos(phi) + p * std::sin(phi);
+  for (const std::string plane : {"principal", "link"}) {
+    {
+      auto sim = make(kBlock, {"fracture.plane = \"" + plane + "\""});
+      run(*sim, "hydro");
+      EXPECT_EQ(sim->fracture()->stats().broken, 0) << plane;
+    }
+    for (const double f : {0.98, 1.02}) {
+      // On the link plane at angle theta from a principal axis, tau sin(2 theta) >=
+      // c + (p - tau cos(2 theta)) tan(phi) first holds at the critical angle, for the same
+      // tau: the two readings share the limit when a link lies near that angle.
+      const double tau = f * limit;
+      std::ostringstream s;
+      s.precision(17);
+      s << "initial.stress = [" << -p + tau << ", " << -p - tau << ", 0]";
+      auto sim = make(kBlock, {"fracture.plane = \"" + plane + "\"", s.str()});
+      run(*sim, "shear");
+      const FractureStats& st = sim->fracture()->stats();
+      if (f < 1) {
+        EXPECT_EQ(st.broken, 0) << plane;
+      } else {
+        EXPECT_GT(st.shear, 0) << plane;
+        // The first breaks are in shear; the redistribution may add tension later.
+        const Links& L = sim->state().links;
+        std::int32_t first = INT32_MAX;
+        for (std::size_t k = 0; k < L.size(); ++k) {
+          if (L.mode[k] != 0) first = std::min(first, L.broken_step[k]);
+        }
+        for (std::size_t k = 0; k < L.size(); ++k) {
+          if (L.broken_step[k] == first) {
+            EXPECT_EQ(L.mode[k], 2) << plane;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Invariants: a link and its twin are broken together with one mode and step; D is in
+// [0, 1], zero without broken links and never decreases; a broken link never heals.
+TEST(Fracture, TwinsBreakTogetherAndDamageIsBounded) {
+  const double c = 5e6, phi = 30 * std::acos(-1.0) / 180, p = 10e6;
+  const double tau = 1.1 * (c * std::cos(phi) + p * std::sin(phi));
+  std::ostringstream s;
+  s << "initial.stress = [" << -p + tau << ", " << -p - tau << ", 0]";
+  auto sim = make(kBlock, {s.str(), "stage[0].steps = 20"});
+  run(*sim, "twins");
+  const SimState& st = sim->state();
+  const Links& L = st.links;
+  std::size_t broken = 0;
+  for (std::size_t k = 0; k < L.size(); ++k) {
+    EXPECT_EQ(L.intact[k], L.intact[L.twin[k]]);
+    EXPECT_EQ(L.mode[k], L.mode[L.twin[k]]);
+    EXPECT_EQ(L.broken_step[k], L.broken_step[L.twin[k]]);
+    EXPECT_EQ(L.intact[k] == 0, L.mode[k] != 0);
+    broken += L.intact[k] == 0;
+  }
+  EXPECT_GT(broken, 0u);
+  for (std::size_t i = 0; i < st.particles.n; ++i) {
+    EXPECT_GE(st.particles.D[i], 0.0);
+    EXPECT_LE(st.particles.D[i], 1.0);
+  }
+  EXPECT_EQ(static_cast<std::size_t>(2 * sim->fracture()->stats().broken), broken);
+}
+
+// Weibull strengths (Eq. 33): with the mean given, the sample mean and the modulus fitted
+// from 10^5 samples (maximum likelihood, Newton on the profile equation) match the
+// requested values within 3%; samples are a pure function of (seed, index).
+TEST(Fracture, WeibullSamplesHaveTheRequestedMeanAndModulus) {
+  const double m = 8, mean = 6e6;
+  const double x0 = weibull_scale_for_mean(mean, m);
+  const int n = 100000;
+  std::vector<double> x(n);
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    x[static_cast<std::size_t>(i)] = weibull_sample(7, static_cast<std::uint64_t>(i), 1, m, x0);
+    sum += x[static_cast<std::size_t>(i)];
+  }
+  EXPECT_NEAR(sum / n / mean, 1.0, 0.03);
+  // MLE of the modulus: 1/k + mean(ln x) - sum(x^k ln x) / sum(x^k) = 0.
+  double mlnx = 0;
+  for (double v : x) mlnx += std::log(v / x0);
+  mlnx /= n;
+  double k = 1;
+  for (int it = 0; it < 50; ++it) {
+    double a = 0, b = 0, c2 = 0;
+    for (double v : x) {
+      const double l = std::log(v / x0), p = std::pow(v / x0, k);
+      a += p;
+      b += p * l;
+      c2 += p * l * l;
+    }
+    const double g = 1 / k + mlnx - b / a;
+    const double dg = -1 / (k * k) - (c2 * a - b * b) / (a * a);
+    k -= g / dg;
+  }
+  EXPECT_NEAR(k / m, 1.0, 0.03);
+  EXPECT_EQ(weibull_sample(7, 123, 1, m, x0), weibull_sample(7, 123, 1, m, x0));
+  EXPECT_NE(weibull_sample(7, 123, 1, m, x0), weibull_sample(8, 123, 1, m, x0));
+  EXPECT_NE(weibull_sample(7, 123, 1, m, x0), weibull_sample(7, 123, 2, m, x0));
+}
+
+// The strength field of a scene is the same for any thread count and any coupling
+// condition (it depends on the seed and the particle only).
+TEST(Fracture, StrengthFieldIndependentOfThreadsAndCoupling) {
+  std::string text = kBlock;
+  text += "\n[heterogeneity]\nmodulus = 5\ngiven = \"mean\"\ntensile_strength = true\nseed = 99\n";
+  std::vector<double> c1, c2, t1;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    auto sim = make(text);
+    c1 = sim->fracture()->cohesion();
+    t1 = sim->fracture()->tensile();
+  }
+  {
+    auto sim = make(text, {"physics.heat = true", "materials.rock.thermal_conductivity = 2.0",
+                           "materials.rock.specific_heat = 800.0"});
+    c2 = sim->fracture()->cohesion();
+  }
+  EXPECT_EQ(c1, c2);
+  EXPECT_NE(c1, t1);
+  const double mean = std::accumulate(c1.begin(), c1.end(), 0.0) / static_cast<double>(c1.size());
+  EXPECT_NEAR(mean / 5e6, 1.0, 0.1);  // 400 samples of modulus 5: sd of the mean ~1.1%
+}
+
+namespace {
+
+const char* kTensionBar = R"(
+title = "bar in uniaxial tension"
+[domain]
+origin = [0.0, 0.0]
+width = "1 m"
+height = "0.1 m"
+[discretisation]
+spacing = "0.01 m"
+support_factor = 3.015
+[materials.rock]
+density = "2500 kg/m^3"
+youngs_modulus = "10 GPa"
+poisson_ratio = 0.25
+tensile_strength = "1 MPa"
+cohesion = "20 MPa"
+friction_angle = "30 deg"
+[materials.grip_left]
+region = "grip_left"
+tensile_strength = "100 MPa"
+[materials.grip_right]
+region = "grip_right"
+tensile_strength = "100 MPa"
+[[region]]
+name = "grip_left"
+shape = "box"
+min = [-0.1, -0.1]
+max = [0.1, 0.2]
+[[region]]
+name = "grip_right"
+shape = "box"
+min = [0.9, -0.1]
+max = [1.1, 0.2]
+[physics]
+mechanics = true
+fracture = true
+[[boundary]]
+region = "left"
+field = "displacement_x"
+value = 0
+[[boundary]]
+region = "right"
+field = "velocity_x"
+value = 0.005
+[[stage]]
+name = "pull"
+kind = "loading"
+duration = "0.03 s"
+viscous_damping = "2000 1/s"
+[[monitor]]
+name = "mid"
+point = [0.505, 0.055]
+quantities = ["sxx"]
+[output]
+fields = ["u", "sigma", "D"]
+every = 100000
+)";
+
+}  // namespace
+
+// A bar in uniaxial tension with uniform strength, pulled slowly (quasi-static: the pull
+// lasts ~70 wave transits, with viscous damping) by strong grips (the end tenths, as a
+// dog-bone specimen: the SPH rows next to a constrained end carry ~7% more than the gauge
+// section): the first link breaks when the stress in the gauge section reaches the
+// tensile strength, within 5%, and none before. Reference: strength of
+// materials, sigma = sigma_t at failure.
+TEST(FractureValidation, TensionBarFailsAtTheTensileStrength) {
+  auto sim = make(kTensionBar);
+  const RunSummary s = run(*sim, "tension");
+  const Links& L = sim->state().links;
+  std::int32_t first = -1;
+  for (std::size_t k = 0; k < L.size(); ++k) {
+    if (L.mode[k] == 1 && (first < 0 || L.broken_step[k] < first)) first = L.broken_step[k];
+  }
+  ASSERT_GE(first, 0) << "the bar did not break";
+  // The stress at mid-bar at the step the first link broke.
+  std::ifstream f(s.result.parent_path() / "monitors/mid.csv");
+  std::string line;
+  std::getline(f, line);
+  double at_failure = NAN, before = -INFINITY;
+  while (std::getline(f, line)) {
+    std::stringstream ls(line);
+    std::string a, b, c;
+    std::getline(ls, a, ',');
+    std::getline(ls, b, ',');
+    std::getline(ls, c, ',');
+    const long step = std::strtol(b.c_str(), nullptr, 10);
+    const double sxx = std::strtod(c.c_str(), nullptr);
+    if (step < first) before = std::max(before, sxx);
+    if (step == first) at_failure = sxx;
+  }
+  EXPECT_NEAR(at_failure / 1e6, 1.0, 0.05) << "first break at step " << first;
+  EXPECT_LT(before, 1e6 * 1.05);
+  EXPECT_EQ(sim->fracture()->stats().shear, 0);
+}
+
+namespace {
+
+// Two halves of a block separated by a flaw across its whole width, pressed together.
+const char* kSplitBlock = R"(
+title = "split block"
+[domain]
+origin = [0.0, 0.0]
+width = "1 m"
+height = "1 m"
+[discretisation]
+spacing = "0.05 m"
+support_factor = 3.015
+[materials.rock]
+density = "2600 kg/m^3"
+youngs_modulus = "10 GPa"
+poisson_ratio = 0.25
+tensile_strength = "100 MPa"
+cohesion = "100 MPa"
+friction_angle = "30 deg"
+[physics]
+mechanics = true
+fracture = true
+[fracture]
+contact = true
+[[flaw]]
+start = [0.0, 0.5]
+end = [1.0, 0.5]
+[[boundary]]
+region = "bottom"
+field = "normal_displacement"
+value = 0
+[[boundary]]
+region = "left"
+field = "normal_displacement"
+value = 0
+[[boundary]]
+region = "right"
+field = "normal_displacement"
+value = 0
+[[boundary]]
+region = "top"
+field = "normal_pressure"
+value = "1 MPa"
+[[stage]]
+name = "press"
+kind = "loading"
+steps = 4000
+kinetic_damping = true
+stop = { residual = 1e-4 }
+[output]
+fields = ["u", "sigma"]
+every = 100000
+)";
+
+std::size_t nearest(const Particles& p, double x, double y) {
+  std::size_t best = 0;
+  double d = INFINITY;
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const double e = std::hypot(p.X[i] - x, p.Y[i] - y);
+    if (e < d) d = e, best = i;
+  }
+  return best;
+}
+
+}  // namespace
+
+// Contact on closed cracks and flaws ([fracture] contact): a flaw across the block carries
+// the compression of the top load to the lower half (uniaxial strain under rollers:
+// sigma_yy = -1 MPa, within 10%), with an overlap across the flaw below 1% of a spacing.
+// Without contact the links across it carry nothing (Eq. 32) and the lower half stays
+// unloaded while the upper half sinks into it.
+TEST(Fracture, ContactCarriesCompressionAcrossAClosedFlaw) {
+  auto with = make(kSplitBlock);
+  run(*with, "contact_on");
+  const Particles& p = with->state().particles;
+  const std::size_t low = nearest(p, 0.525, 0.225), below = nearest(p, 0.525, 0.475),
+                    above = nearest(p, 0.525, 0.525);
+  EXPECT_NEAR(p.syy[low], -1e6, 0.1e6);
+  const double overlap = (p.uy[below] - p.uy[above]);  // > 0 when the faces overlap
+  EXPECT_LT(overlap, 0.01 * 0.05);
+  EXPECT_GT(with->state().links.size(), 0u);
+
+  auto without = make(kSplitBlock, {"fracture.contact = false", "stage[0].steps = 400",
+                                    "stage[0].stop = {}"});
+  run(*without, "contact_off");
+  const Particles& q = without->state().particles;
+  EXPECT_NEAR(q.syy[nearest(q, 0.525, 0.225)], 0.0, 0.05e6);
+  // The faces overlap by far more than with contact (8 mm, a sixth of a spacing, seen).
+  EXPECT_GT(q.uy[nearest(q, 0.525, 0.475)] - q.uy[nearest(q, 0.525, 0.525)], 0.1 * 0.05);
+}

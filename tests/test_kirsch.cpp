@@ -1,0 +1,196 @@
+// Kirsch validation: scenarios/kirsch_hole.toml (a circular hole of radius a = 1 m, a / dx =
+// 10, excavated in a 24 m x 24 m plate prestressed to sigma_v = 10 MPa, K0 = 1.2, with
+// far-field tractions on its edges) run through htmsph::Simulation, and its settled state
+// compared with the analytic solution.
+//
+// Reference: G. Kirsch (1898), Z. VDI 42, 797-807: an infinite, linear elastic plate, plane
+// strain. Tension positive, far field Sx = -K0 sigma_v, Sy = -sigma_v, theta from +x,
+// m = (Sx + Sy) / 2, d = (Sx - Sy) / 2, G = E / (2 (1 + nu)), kappa = 3 - 4 nu:
+//   sigma_tt(r, theta) = m (1 + a^2/r^2) - d (1 + 3 a^4/r^4) cos 2theta
+//   excavation-induced radial displacement (the Kirsch displacement minus that of the
+//   uniform far field, since the run starts from the prestress at u = 0):
+//   du_r(r, theta) = [2 m a^2 + 2 d ((kappa + 1) a^2 - a^4/r^2) cos 2theta] / (4 G r)
+// (tools/kirsch.py derives both and draws the comparison.) Every particle is compared with
+// the analytic value at its own (r, theta): the particle rows nearest the axes lie dx / 2 off
+// them, and the wall particles 0 to dx outside r = a (those nearest the axes at 1.051 a).
+//
+// Measured (docs/VALIDATION.md, "Kirsch"): hoop stress of the wall row -5.0% (x axis) and
+// -5.4% (y axis); from the second row (r = 1.15 a) to r = 4 a within 1.5% on both axes; wall
+// radial displacement +3.8% (theta = 0) and +3.5% (theta = 90 deg). Of these, the finite plate
+// accounts for (plane-strain finite elements of the same square plate) +0.2% / +0.9% on the
+// wall hoop stress, up to +0.9% along the axes, and +1.4% / +0.3% on the wall displacement.
+//
+// Run time, Release, 2 threads (923 steps of 57600 particles): 22-29 s on a 2-core machine,
+// 50 s while other builds shared it.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "engine/scene/load.hpp"
+#include "engine/sim/simulation.hpp"
+
+using namespace htmsph;
+
+namespace {
+
+struct Kirsch {
+  double a = 0, Sx = 0, Sy = 0, G = 0, kappa = 0;
+
+  [[nodiscard]] double hoop(double r, double th) const {
+    const double m = 0.5 * (Sx + Sy), d = 0.5 * (Sx - Sy);
+    const double q2 = a * a / (r * r);
+    return m * (1 + q2) - d * (1 + 3 * q2 * q2) * std::cos(2 * th);
+  }
+  /// Excavation-induced radial displacement (m), negative: into the hole.
+  [[nodiscard]] double induced_ur(double r, double th) const {
+    const double m = 0.5 * (Sx + Sy), d = 0.5 * (Sx - Sy);
+    return (2 * m * a * a + 2 * d * ((kappa + 1) * a * a - a * a * a * a / (r * r)) * std::cos(2 * th)) /
+           (4 * G * r);
+  }
+};
+
+/// Mean computed and analytic values over a set of particles.
+struct Pair {
+  double computed = 0, analytic = 0;
+  int count = 0;
+  void add(double c, double an) {
+    computed += c;
+    analytic += an;
+    ++count;
+  }
+  [[nodiscard]] double error() const { return (computed - analytic) / analytic; }
+};
+
+}  // namespace
+
+TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Scene scene = load_scene(std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/kirsch_hole.toml");
+  ASSERT_EQ(scene.domain.holes.size(), 1u);
+  const Hole hole = scene.domain.holes[0];
+  const double dx = scene.discretisation.spacing;
+  ASSERT_GE(hole.radius / dx, 10.0 - 1e-9);  // a / dx >= 10
+  ASSERT_TRUE(scene.initial.vertical_stress.has_value());
+  const double E = *scene.materials[0][Prop::youngs_modulus];
+  const double nu = *scene.materials[0][Prop::poisson_ratio];
+  Kirsch K;
+  K.a = hole.radius;
+  K.Sy = -*scene.initial.vertical_stress;
+  K.Sx = scene.initial.lateral_coefficient * K.Sy;
+  K.G = E / (2 * (1 + nu));
+  K.kappa = 3 - 4 * nu;
+
+  Simulation sim(std::move(scene));
+  // One directory per process: another build's test_kirsch may run at the same time.
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("htmsph_test_kirsch_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  const RunSummary summary = sim.run(opt);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(summary.stage_steps.size(), 1u);
+  // The stop rule (residual 1e-5) ended the stage, well before its cap of 6000 steps.
+  EXPECT_LT(summary.stage_steps[0], sim.scene().stages[0].steps);
+
+  const Particles& P = sim.state().particles;
+  const int wall_bit = sim.state().groups.bit("wall:" + hole.name);
+  ASSERT_GE(wall_bit, 0);
+  const double pi = std::numbers::pi;
+
+  // The rows nearest each half-axis, |offset| <= dx / 2, out to r = 4a; their particles
+  // counted by the distance along the axis from the wall row.
+  Pair wall_hoop[2], second_hoop[2];  // [0]: x axis, [1]: y axis
+  double max_err[2] = {0, 0};         // from the second row to r = 4a
+  double wall_along[2] = {1e300, 1e300}, wall_r[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (!P.active[i]) continue;
+      const double x = P.X[i] - hole.centre[0], y = P.Y[i] - hole.centre[1];
+      const double r = std::hypot(x, y), th = std::atan2(y, x);
+      for (int ax = 0; ax < 2; ++ax) {
+        const double off = ax == 0 ? std::abs(y) : std::abs(x);
+        const double along = ax == 0 ? std::abs(x) : std::abs(y);
+        if (off > 0.5 * dx * (1 + 1e-6) || r > 4 * K.a + 1e-9) continue;
+        if (pass == 0) {
+          if (along < wall_along[ax]) wall_along[ax] = along, wall_r[ax] = r;
+          continue;
+        }
+        const double c = std::cos(th), s = std::sin(th);
+        const double stt = P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c;
+        const double ana = K.hoop(r, th);
+        const double row = (along - wall_along[ax]) / dx;
+        if (row < 0.5) {
+          wall_hoop[ax].add(stt, ana);
+        } else {
+          if (row < 1.5) second_hoop[ax].add(stt, ana);
+          // Hoop stress on the axes is never small here (at least |Sy| = 10 MPa), so the
+          // error is relative to the local analytic value.
+          max_err[ax] = std::max(max_err[ax], std::abs(stt - ana) / std::abs(ana));
+        }
+      }
+    }
+  }
+  // Wall radial displacement: the wall particles within 10 deg of each axis (both sides).
+  Pair wall_ur[2];
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!P.active[i] || !P.in_group(i, wall_bit)) continue;
+    const double x = P.X[i] - hole.centre[0], y = P.Y[i] - hole.centre[1];
+    const double r = std::hypot(x, y), th = std::atan2(y, x);
+    const double ur = P.ux[i] * std::cos(th) + P.uy[i] * std::sin(th);
+    for (int ax = 0; ax < 2; ++ax) {
+      const double axis = ax == 0 ? 0.0 : 0.5 * pi;
+      // distance of theta from the axis modulo pi (both sides of the hole)
+      const double dth = std::abs(std::remainder(th - axis, pi));
+      if (dth <= 10 * pi / 180) wall_ur[ax].add(ur, K.induced_ur(r, th));
+    }
+  }
+  for (int ax = 0; ax < 2; ++ax) {
+    ASSERT_GT(wall_hoop[ax].count, 0);
+    ASSERT_GT(second_hoop[ax].count, 0);
+    ASSERT_GT(wall_ur[ax].count, 0);
+  }
+  const char* axis_name[2] = {"x axis (theta = 0)", "y axis (theta = 90 deg)"};
+  for (int ax = 0; ax < 2; ++ax) {
+    std::printf("%s: wall row r = %.3f a: hoop %.3f MPa vs Kirsch %.3f MPa (%+.2f%%); second row "
+                "%+.2f%%; max error from the second row to 4a %.2f%%; wall u_r %.4f mm vs %.4f mm "
+                "(%+.2f%%)\n",
+                axis_name[ax], wall_r[ax] / K.a, wall_hoop[ax].computed / wall_hoop[ax].count / 1e6,
+                wall_hoop[ax].analytic / wall_hoop[ax].count / 1e6, 100 * wall_hoop[ax].error(),
+                100 * second_hoop[ax].error(), 100 * max_err[ax],
+                wall_ur[ax].computed / wall_ur[ax].count * 1e3,
+                wall_ur[ax].analytic / wall_ur[ax].count * 1e3, 100 * wall_ur[ax].error());
+  }
+
+  for (int ax = 0; ax < 2; ++ax) {
+    SCOPED_TRACE(axis_name[ax]);
+    // Hoop stress of the wall row (the particles nearest the hole on the rows beside the
+    // axis), at the particles' radius: 7%, not the 5% of the rest. The wall row's stress
+    // comes from a one-sided, first-order corrected gradient of the displacement, which is
+    // biased where the field curves: fed the exact Kirsch displacement, the engine's gradient
+    // gives a wall-row hoop stress 3.6% (x axis) and 5.0% (y axis) below Kirsch at a / dx =
+    // 10, before any error of the solution itself (1.7% / 2.6% at a / dx = 20). Measured
+    // here: -5.0% and -5.4%. The second row on is within 5%.
+    EXPECT_LT(std::abs(wall_hoop[ax].error()), 0.07);
+    // Hoop stress along the axes from the second row (r = a + 1.5 dx) out to r = 4a: 5% of the
+    // local analytic value.
+    EXPECT_LT(std::abs(second_hoop[ax].error()), 0.05);
+    EXPECT_LT(max_err[ax], 0.05);
+    // Excavation-induced radial displacement of the wall particles near each axis: 5%
+    // (1.4% / 0.3% of it is the finite plate).
+    EXPECT_LT(std::abs(wall_ur[ax].error()), 0.05);
+    // The wall moves into the hole.
+    EXPECT_LT(wall_ur[ax].computed, 0.0);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("Kirsch: %lld steps, %.1f s\n", static_cast<long long>(summary.steps), seconds);
+}
