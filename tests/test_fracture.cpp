@@ -396,3 +396,39 @@ TEST(Fracture, ContactCarriesCompressionAcrossAClosedFlaw) {
   // The faces overlap by far more than with contact (8 mm, a sixth of a spacing, seen).
   EXPECT_GT(q.uy[nearest(q, 0.525, 0.475)] - q.uy[nearest(q, 0.525, 0.525)], 0.1 * 0.05);
 }
+
+// Invariants, continued: damage never decreases (a longer run's D is at least the shorter
+// run's at every particle, the runs being identical up to the shorter one's end), and a
+// broken link carries no force without contact: a particle whose links are all broken
+// feels no link force.
+TEST(Fracture, DamageNeverDecreasesAndBrokenLinksCarryNoForce) {
+  std::vector<double> d_short, d_long;
+  for (const char* duration : {"0.0176 s", "0.0179 s"}) {  // mid-rupture: 143, then 355 pairs
+    auto sim = make(kTensionBar, {"discretisation.spacing = 0.02",
+                                  std::string("stage[0].duration = \"") + duration + "\""});
+    run(*sim, "monotone");
+    (d_short.empty() ? d_short : d_long) = sim->state().particles.D;
+  }
+  ASSERT_EQ(d_short.size(), d_long.size());
+  double grew = 0;
+  for (std::size_t i = 0; i < d_short.size(); ++i) {
+    EXPECT_GE(d_long[i], d_short[i]) << i;
+    grew += d_long[i] - d_short[i];
+  }
+  EXPECT_GT(grew, 0);
+
+  // All links of one particle broken by hand: it feels no force and stays put.
+  auto sim = make(kBlock, {"stage[0].steps = 1"});
+  SimState& st = sim->mutable_state();
+  const std::size_t i = nearest(st.particles, 0.525, 0.525);
+  for (std::uint32_t k = st.links.offsets[i]; k < st.links.offsets[i + 1]; ++k) {
+    for (const std::uint32_t e : {k, st.links.twin[k]}) {
+      st.links.intact[e] = 0;
+      st.links.mode[e] = 1;
+    }
+  }
+  run(*sim, "isolated");
+  EXPECT_EQ(sim->state().particles.fx[i], 0.0);
+  EXPECT_EQ(sim->state().particles.fy[i], 0.0);
+  EXPECT_EQ(sim->state().particles.ux[i], 0.0);
+}
