@@ -660,3 +660,51 @@ sampling = "kernel"
   EXPECT_NEAR(smooth.column("sxx").front(), -25.2e6, 1e-6 * 25.2e6);
   EXPECT_NEAR(smooth.column("s1").front(), -21e6, 1e-6 * 21e6);
 }
+
+// A disc under a uniform normal pressure on its four quarter-arcs (radial normals, the
+// load shared over pi R / 2 each): the state is hydrostatic, sigma_xx = sigma_yy = -p at
+// the centre (Lame: a solid disc under external pressure). Tolerance 5%: measured +3.0% at
+// R/dx = 20, the load acting on the outermost row's centres, half a spacing inside R.
+TEST(Mechanics, DiscUnderExternalPressureIsHydrostatic) {
+  std::string text = R"(
+title = "disc under pressure"
+[domain]
+origin = [0.0, 0.0]
+width = "1 m"
+height = "1 m"
+shape = "disc"
+[discretisation]
+spacing = "0.025 m"
+support_factor = 3.015
+[materials.rock]
+density = "2600 kg/m^3"
+youngs_modulus = "10 GPa"
+poisson_ratio = 0.25
+[physics]
+mechanics = true
+[mechanics]
+hourglass = 1.0
+[[stage]]
+name = "press"
+kind = "loading"
+steps = 20000
+local_damping = 0.7
+stop = { residual = 1e-5 }
+[output]
+fields = ["u", "sigma"]
+every = 100000
+)";
+  for (const char* side : {"left", "right", "bottom", "top"}) {
+    text += std::string("[[boundary]]\nregion = \"") + side +
+            "\"\nfield = \"normal_pressure\"\nvalue = \"5 MPa\"\n";
+  }
+  auto sim = make(text);
+  const RunSummary s = run(*sim, "disc_pressure");
+  EXPECT_LT(s.stage_steps[0], 20000) << "a balanced load converges; a net force would not";
+  const Particles& p = sim->state().particles;
+  const std::size_t c = nearest(p, 0.5, 0.5);
+  EXPECT_NEAR(p.sxx[c], -5e6, 0.05 * 5e6);
+  EXPECT_NEAR(p.syy[c], -5e6, 0.05 * 5e6);
+  EXPECT_NEAR(p.sxx[c], p.syy[c], 0.01 * 5e6);  // hydrostatic: the normals are radial
+  EXPECT_NEAR(p.sxy[c], 0.0, 0.01 * 5e6);
+}

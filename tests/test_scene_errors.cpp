@@ -232,12 +232,6 @@ TEST(SceneErrors, UnknownDomainShape) {
                {"\"rectangle\"", "\"disc\""});
 }
 
-TEST(SceneErrors, NormalConditionOnASideOfADisc) {
-  const std::string t = with(disc_scene(), "field = \"displacement_x\"", "field = \"normal_displacement\"");
-  expect_error(t, line_of(t, "field = \"normal_displacement\""), "boundary[0].field",
-               {"\"normal_displacement\" on region 'left' of a disc domain", "velocity_y"});
-}
-
 TEST(SceneErrors, MonitorOutsideTheDisc) {
   // (1, 1) is in the rectangle but 5.66 m from the centre of the disc of radius 5 m
   const std::string t = with(disc_scene(), "point = [2.0, 5.0]", "point = [1.0, 1.0]");

@@ -287,11 +287,14 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
       // The ring within `layer` of the circle, split by the direction of the outward
       // normal (p - centre): within 45 degrees of -x, +x, -y, +y, the diagonals in both.
       const double ex = p[0] - centre[0], ey = p[1] - centre[1];
+      // A tolerance on the diagonal ties, so that the four rings are mirror images of each
+      // other whatever the rounding of the lattice coordinates.
+      const double tie = 1e-9 * radius;
       if (radius - std::sqrt(ex * ex + ey * ey) <= layer) {
-        if (-ex >= std::abs(ey)) set(left);
-        if (ex >= std::abs(ey)) set(right);
-        if (-ey >= std::abs(ex)) set(bottom);
-        if (ey >= std::abs(ex)) set(top);
+        if (-ex >= std::abs(ey) - tie) set(left);
+        if (ex >= std::abs(ey) - tie) set(right);
+        if (-ey >= std::abs(ex) - tie) set(bottom);
+        if (ey >= std::abs(ex) - tie) set(top);
       }
     }
     for (std::size_t h = 0; h < domain.holes.size(); ++h) {

@@ -85,7 +85,7 @@ Needs needs_of_quantity(const std::string& q) {
 
 std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<std::string>& regions,
                                       const std::vector<Stage>& stages, const Physics& physics,
-                                      const Domain& domain) {
+                                      const Domain& /*domain*/) {
   const Context& ctx = top.context();
   std::vector<std::string> field_names;
   for (const auto& s : bc_specs) field_names.emplace_back(s.name);
@@ -110,19 +110,6 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
     if (!has(physics, spec.needs)) {
       r.fail("field", quote(spec.name) + " with " + physics_key(spec.needs) + " = false",
              std::string(physics_key(spec.needs)) + " = true for " + fields_needing(spec.needs));
-    }
-    // The engine takes an outer side's normal and length from the rectangle (the axis
-    // normal, the side length): on the quarter-arcs of a disc that would be wrong.
-    const bool side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
-                      b.region == "top";
-    const bool needs_normal = b.field == BcField::normal_displacement ||
-                              b.field == BcField::normal_pressure ||
-                              b.field == BcField::traction_x || b.field == BcField::traction_y;
-    if (domain.shape == DomainShape::disc && side && needs_normal) {
-      r.fail("field", quote(spec.name) + " on region '" + b.region + "' of a disc domain",
-             "on the sides of a disc (left, right, bottom, top): displacement_x, "
-             "displacement_y, velocity_x, velocity_y and the seepage and heat fields (normal "
-             "and traction conditions need a rectangle side or a hole wall)");
     }
     const Range range = spec.dimension == dim::temperature ? at_least(-273.15) : any_value();
     b.value = r.required_quantity("value", spec.dimension, range);

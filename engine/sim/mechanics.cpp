@@ -149,10 +149,16 @@ void MechanicsModel::set_stage_conditions(std::size_t s, bool opened_walls_only)
     const Hole* hole = nullptr;
     std::array<double, 2> side{0, 0};
     double length = 0;
+    const bool disc = scene_.domain.shape == DomainShape::disc;
+    bool radial = false;  // a quarter-arc of a disc: the normal is radial at each particle
     if (b.region == "left") side = {-1, 0}, length = scene_.domain.height;
     else if (b.region == "right") side = {1, 0}, length = scene_.domain.height;
     else if (b.region == "bottom") side = {0, -1}, length = scene_.domain.width;
     else if (b.region == "top") side = {0, 1}, length = scene_.domain.width;
+    if (disc && length > 0) {
+      radial = true;
+      length = 0.5 * std::numbers::pi * disc_radius(scene_.domain);
+    }
     else if (b.region.rfind("wall:", 0) == 0) {
       for (const Hole& h : scene_.domain.holes) {
         if ("wall:" + h.name == b.region) hole = &h;
@@ -175,6 +181,11 @@ void MechanicsModel::set_stage_conditions(std::size_t s, bool opened_walls_only)
     for (const std::uint32_t i : members) {
       std::array<double, 2> n = side;
       if (hole) n = wall_normal(*hole, {P.X[i], P.Y[i]}, dx);
+      if (radial) {
+        const Vec2 c = disc_centre(scene_.domain);
+        const double rx = P.X[i] - c[0], ry = P.Y[i] - c[1], r = std::hypot(rx, ry);
+        n = r > 0 ? std::array<double, 2>{rx / r, ry / r} : side;
+      }
       switch (b.field) {
         case BcField::displacement_x: constraints_.push_back({i, 1, 0, b.value, false}); break;
         case BcField::displacement_y: constraints_.push_back({i, 0, 1, b.value, false}); break;
