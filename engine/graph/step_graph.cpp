@@ -164,6 +164,18 @@ std::string StepGraph::dot(const std::string& title) const {
     const auto& node = nodes_[i];
     out << "  n" << i << " [label=\"" << node.name;
     if (node.every > 1) out << " (every " << node.every << ")";
+    if (node.physics != 0) {  // the stages it runs in
+      const char* names[] = {"mechanics", "fracture", "seepage", "heat"};
+      out << " [";
+      bool first = true;
+      for (int b = 0; b < 4; ++b) {
+        if ((node.physics >> b) & 1u) {
+          out << (first ? "" : "+") << names[b];
+          first = false;
+        }
+      }
+      out << "]";
+    }
     out << "\\nreads: " << (node.reads.empty() ? "-" : join(node.reads))
         << "\\nwrites: " << (node.writes.empty() ? "-" : join(node.writes)) << "\"];\n";
   }
