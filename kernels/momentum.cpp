@@ -90,13 +90,12 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
         if constexpr (Hourglass) {
           const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
           const double R2 = Xx * Xx + Xy * Xy;
-          const double r = std::sqrt(dx * dx + dy * dy);
-          // (F_i + F_j) X_ij - 2 x_ij
+          const double r2 = dx * dx + dy * dy;
+          // (F_i + F_j) X_ij - 2 x_ij; delta / r = e . x_ij / r^2 (no square root needed)
           const double ex = (in.Fxx[i] + in.Fxx[j]) * Xx + (in.Fxy[i] + in.Fxy[j]) * Xy - 2 * dx;
           const double ey = (in.Fyx[i] + in.Fyx[j]) * Xx + (in.Fyy[i] + in.Fyy[j]) * Xy - 2 * dy;
-          const double delta = (ex * dx + ey * dy) / r;
           const double E = 0.5 * (ci.youngs + cj.youngs);
-          const double s = E * Aj * L.W[k] / R2 * delta / r;
+          const double s = E * Aj * L.W[k] * (ex * dx + ey * dy) / (R2 * r2);
           hgx -= s * dx;
           hgy -= s * dy;
         }
