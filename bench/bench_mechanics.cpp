@@ -67,12 +67,13 @@ struct Fields {
   std::vector<double> Fxx, Fxy, Fyx, Fyy;
   std::vector<double> sxx, syy, sxy, szz;
   std::vector<double> Pxx, Pxy, Pyx, Pyy;
+  std::vector<double> Qxx, Qxy, Qyx, Qyy;  // P B, for the momentum kernel
 };
 
 struct Problem {
   long side = 0;
   std::size_t n = 0;
-  std::vector<double> X, Y, area, volume, mass;
+  std::vector<double> X, Y, area, volume, mass, density;
   std::vector<double> s0xx, s0yy, s0xy, s0zz;
   std::vector<std::uint16_t> material;
   std::vector<std::uint8_t> active;
@@ -108,7 +109,14 @@ struct Problem {
             cspan(f.vx),    cspan(f.vy),   cspan(f.Fxx),    cspan(f.Fxy),     cspan(f.Fyx),
             cspan(f.Fyy),   cspan(f.Pxx),  cspan(f.Pxy),    cspan(f.Pyx),     cspan(f.Pyy),
             cspan(volume),  cspan(area),   cspan(mass),     cspan(material),  cspan(constants),
-            {},             {}};
+            {},             {},            cspan(links.Bxx), cspan(links.Bxy), cspan(links.Byx),
+            cspan(links.Byy), cspan(f.Qxx), cspan(f.Qxy), cspan(f.Qyx), cspan(f.Qyy),
+            cspan(density)};
+  }
+  void correct_piola_rows(std::size_t b, std::size_t e) {
+    correct_piola(cspan(f.Pxx), cspan(f.Pxy), cspan(f.Pyx), cspan(f.Pyy), cspan(links.Bxx),
+                  cspan(links.Bxy), cspan(links.Byx), cspan(links.Byy), mspan(f.Qxx),
+                  mspan(f.Qxy), mspan(f.Qyx), mspan(f.Qyy), b, e);
   }
   [[nodiscard]] MomentumOptions momentum_options(bool hourglass) const {
     return {kViscosityAlpha, 0.0, h, hourglass ? kHourglass : 0.0, false};
@@ -162,11 +170,14 @@ std::unique_ptr<Problem> make_problem(long side) {
     f.vy[i] = v(rng);
   }
   for (auto* a : {&f.fx, &f.fy, &f.Fxx, &f.Fxy, &f.Fyx, &f.Fyy, &f.sxx, &f.syy, &f.sxy, &f.szz,
-                  &f.Pxx, &f.Pxy, &f.Pyx, &f.Pyy})
+                  &f.Pxx, &f.Pxy, &f.Pyx, &f.Pyy, &f.Qxx, &f.Qxy, &f.Qyx, &f.Qyy})
     a->assign(n, 0.0);
+  p->density.resize(n);
+  for (std::size_t i = 0; i < n; ++i) p->density[i] = p->mass[i] / p->volume[i];
   // Consistent F, stress and forces for the state, as begin_stage leaves them.
   vector_gradient(p->gradient_input(), p->gradient_output(), true, 0, n);
   htmsph::stress(p->stress_input(), p->stress_output(), StrainKind::euler_almansi, 0, n);
+  p->correct_piola_rows(0, n);
   const MomentumInput in = p->momentum_input();
   momentum(in, p->momentum_options(false), mspan(f.fx), mspan(f.fy), 0, n);
   p->initial = p->f;
@@ -360,6 +371,7 @@ void mechanics_step_bench(benchmark::State& state) {
       while (st.particle < cur && !bad.compare_exchange_weak(cur, st.particle)) {
       }
     });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) { p.correct_piola_rows(b, e); });
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
       momentum(m_in, mopt, mspan(p.f.fx), mspan(p.f.fy), b, e);
     });

@@ -51,24 +51,28 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
   const double h = o.h, eps_h2 = 0.01 * o.h * o.h;
   for (std::size_t i = begin; i < end; ++i) {
     const double pxx = in.Pxx[i], pxy = in.Pxy[i], pyx = in.Pyx[i], pyy = in.Pyy[i];
+    // M = B_i^-1 turns a corrected gradient back into the raw one
+    const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
+    const double mxx = in.Byy[i] / bdet, mxy = -in.Bxy[i] / bdet;
+    const double myx = -in.Byx[i] / bdet, myy = in.Bxx[i] / bdet;
     double ax = 0, ay = 0;  // sum_k A_j (P_i g_ij - P_j g_ji)
     double vix = 0, viy = 0;  // viscous force
     double hgx = 0, hgy = 0;  // hourglass force / (V_i gamma / 2)
     double cx = 0, cy = 0;    // contact force (N)
     [[maybe_unused]] const ElasticConstants& ci = in.constants[in.material[i]];
     [[maybe_unused]] const double xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
+    [[maybe_unused]] const double rho_i = in.density[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       if (!L.intact[k]) {
         if (o.contact) contact_force(in, i, k, cx, cy);
         continue;
       }
       const std::uint32_t j = L.neighbour[k];
-      const std::uint32_t t = L.twin[k];
       const double Aj = in.area[j];
       const double gx = L.dWx[k], gy = L.dWy[k];
-      const double hx = L.dWx[t], hy = L.dWy[t];  // g_ji
-      ax += Aj * ((pxx * gx + pxy * gy) - (in.Pxx[j] * hx + in.Pxy[j] * hy));
-      ay += Aj * ((pyx * gx + pyy * gy) - (in.Pyx[j] * hx + in.Pyy[j] * hy));
+      const double rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;  // raw gradient
+      ax += Aj * ((pxx * gx + pxy * gy) + (in.Qxx[j] * rx + in.Qxy[j] * ry));
+      ay += Aj * ((pyx * gx + pyy * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
       if constexpr (Viscous || Hourglass) {
         const double xjx = in.X[j] + in.ux[j], xjy = in.Y[j] + in.uy[j];
         const double dx = xjx - xi, dy = xjy - yi;  // x_j - x_i
@@ -78,13 +82,14 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
           const double vr = (in.vx[j] - in.vx[i]) * dx + (in.vy[j] - in.vy[i]) * dy;
           if (vr < 0) {
             const double mu = h * vr / (dx * dx + dy * dy + eps_h2);
-            const double rho_j = in.mass[j] / in.volume[j];
-            const double rho_ij = 0.5 * (in.mass[i] / in.volume[i] + rho_j);
+            const double rho_j = in.density[j];
+            const double rho_ij = 0.5 * (rho_i + rho_j);
             const double c = 0.5 * (ci.wave_speed + cj.wave_speed);
             const double Pi = (-o.viscosity_alpha * c * mu + o.viscosity_beta * mu * mu) / rho_ij;
-            const double s = rho_j * Aj * Pi * 0.5;
-            vix -= s * (gx - hx);
-            viy -= s * (gy - hy);
+            // (g_ij - g_ji) / 2 = (g_ij + B_j r) / 2
+            const double s = 0.5 * rho_j * Aj * Pi;
+            vix -= s * (gx + in.Bxx[j] * rx + in.Bxy[j] * ry);
+            viy -= s * (gy + in.Byx[j] * rx + in.Byy[j] * ry);
           }
         }
         if constexpr (Hourglass) {
@@ -127,6 +132,20 @@ void momentum(const MomentumInput& in, const MomentumOptions& options, std::span
   else if (visc) momentum_rows<true, false>(in, options, fx, fy, begin, end);
   else if (hg) momentum_rows<false, true>(in, options, fx, fy, begin, end);
   else momentum_rows<false, false>(in, options, fx, fy, begin, end);
+}
+
+void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
+                   std::span<const double> Pyx, std::span<const double> Pyy,
+                   std::span<const double> Bxx, std::span<const double> Bxy,
+                   std::span<const double> Byx, std::span<const double> Byy,
+                   std::span<double> Qxx, std::span<double> Qxy, std::span<double> Qyx,
+                   std::span<double> Qyy, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    Qxx[i] = Pxx[i] * Bxx[i] + Pxy[i] * Byx[i];
+    Qxy[i] = Pxx[i] * Bxy[i] + Pxy[i] * Byy[i];
+    Qyx[i] = Pyx[i] * Bxx[i] + Pyy[i] * Byx[i];
+    Qyy[i] = Pyx[i] * Bxy[i] + Pyy[i] * Byy[i];
+  }
 }
 
 }  // namespace htmsph

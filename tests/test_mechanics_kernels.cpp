@@ -205,9 +205,12 @@ struct MomentumCase {
   Tensor F{0}, P{0};
   std::vector<double> sxx, syy, sxy, szz;
   std::vector<ElasticConstants> mat{ElasticConstants::from(3.6e9, 0.3, 2600, 1, 0)};
+  Tensor Q{0};                  // P B, refreshed by input()
+  std::vector<double> density;  // m / V
 
   explicit MomentumCase(double amplitude, std::uint32_t seed = 1)
-      : ux(b.n), uy(b.n), vx(b.n), vy(b.n), F(b.n), P(b.n), sxx(b.n), syy(b.n), sxy(b.n), szz(b.n) {
+      : ux(b.n), uy(b.n), vx(b.n), vy(b.n), F(b.n), P(b.n), sxx(b.n), syy(b.n), sxy(b.n), szz(b.n),
+        Q(b.n), density(b.n, 2600) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> d(-1, 1);
     for (std::size_t i = 0; i < b.n; ++i) {
@@ -224,9 +227,13 @@ struct MomentumCase {
     const StressInput in{F.xx, F.xy, F.yx, F.yy, z, z, z, z, b.material, mat, {}, {}, 0, 0, {}};
     stress(in, {sxx, syy, sxy, szz, P.xx, P.xy, P.yx, P.yy}, StrainKind::euler_almansi, 0, b.n);
   }
-  MomentumInput input() const {
+  MomentumInput input() {
+    const Links& L = b.links;
+    correct_piola(P.xx, P.xy, P.yx, P.yy, L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, 0,
+                  b.n);
     return {b.view(), b.X, b.Y, ux, uy, vx, vy, F.xx, F.xy, F.yx, F.yy,
-            P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat, {}, {}};
+            P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat, {}, {},
+            L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, density};
   }
 };
 
@@ -237,7 +244,7 @@ struct MomentumCase {
 // Newton's third law of the pairwise forms in kernels/momentum.hpp). Tolerance 1e-9 of the
 // largest particle force.
 TEST(Momentum, ConservesLinearMomentum) {
-  const MomentumCase c(0.01);
+  MomentumCase c(0.01);
   std::vector<double> fx(c.b.n), fy(c.b.n);
   const MomentumOptions opt{1.0, 2.0, 0.15, 5.0};
   momentum(c.input(), opt, fx, fy, 0, c.b.n);

@@ -73,7 +73,12 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
     tan_phi_.push_back(std::tan(m[Prop::friction_angle].value_or(0.0)));
   }
   area_.resize(P.n);
-  for (std::size_t i = 0; i < P.n; ++i) area_[i] = P.volume[i] / scene.discretisation.thickness;
+  density_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    area_[i] = P.volume[i] / scene.discretisation.thickness;
+    density_[i] = P.mass[i] / P.volume[i];
+  }
+  for (auto* q : {&qxx_, &qxy_, &qyx_, &qyy_}) q->assign(P.n, 0.0);
   strain_ = scene.mechanics.strain == StrainMeasure::green_lagrange ? StrainKind::green_lagrange
                                                                     : StrainKind::euler_almansi;
   h_ = 0.5 * scene.discretisation.support_radius;
@@ -441,12 +446,20 @@ void MechanicsModel::forces() {
 
 void MechanicsModel::undamped_forces() {
   Particles& P = state_.particles;
+  const Links& L = state_.links;
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    correct_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), cspan(L.Bxx),
+                  cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy), mspan(qxx_), mspan(qxy_),
+                  mspan(qyx_), mspan(qyy_), b, e);
+  });
   const MomentumInput in{link_view(state_.links),
                          cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
                          cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
                          cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
                          cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
-                         cspan(constants_), cspan(state_.links.mode), cspan(tan_phi_)};
+                         cspan(constants_), cspan(state_.links.mode), cspan(tan_phi_),
+                         cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
+                         cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_)};
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
                             scene_.mechanics.hourglass,
                             scene_.physics.fracture && scene_.fracture.contact};

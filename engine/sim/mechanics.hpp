@@ -80,6 +80,8 @@ class MechanicsModel {
   std::vector<ElasticConstants> constants_;  // per material
   std::vector<double> area_;                 // V / thickness (m^2)
   std::vector<double> tan_phi_;              // per material, crack friction (contact)
+  std::vector<double> density_;              // m / V per particle (kg/m^3)
+  std::vector<double> qxx_, qxy_, qyx_, qyy_;  // P B per particle, for the momentum kernel
   StrainKind strain_ = StrainKind::euler_almansi;
   double h_ = 0;                             // smoothing length (m)
   std::vector<Constraint> constraints_;
