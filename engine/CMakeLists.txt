@@ -53,6 +53,7 @@ add_library(htmsph_sim STATIC
   sim/assemble.cpp
   sim/mechanics.cpp
   sim/fracture.cpp
+  sim/thermal.cpp
   sim/output.cpp
   sim/progress.cpp
   sim/simulation.cpp

@@ -7,6 +7,7 @@ add_library(htmsph_kernels STATIC
   momentum.cpp
   integrate.cpp
   link_failure.cpp
+  diffusion.cpp
   weibull.cpp
 )
 target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)

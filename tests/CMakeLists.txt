@@ -12,3 +12,4 @@ add_test(NAME cli.end_to_end
   COMMAND ${CMAKE_COMMAND} -E env HTMSPH=$<TARGET_FILE:htmsph> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
+htmsph_add_test(test_heat SOURCES test_heat.cpp LIBS htmsph_sim)

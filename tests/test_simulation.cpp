@@ -47,8 +47,9 @@ TEST(Simulation, BuildsParticlesLinksAndGraph) {
   // Mechanics: velocity Verlet's five nodes, then the clock.
   std::vector<std::string> names;
   for (const auto& n : sim.graph().nodes()) names.push_back(n.name);
+  // Heat: its node after the mechanics.
   EXPECT_EQ(names, (std::vector<std::string>{"kick_drift", "deformation_gradient", "stress",
-                                             "momentum", "kick", "advance_clock"}));
+                                             "momentum", "kick", "heat", "advance_clock"}));
 }
 
 TEST(Simulation, AllocatesOnlyTheFieldsThePhysicsNeeds) {
@@ -72,10 +73,13 @@ TEST(Simulation, AllocatesOnlyTheFieldsThePhysicsNeeds) {
 }
 
 TEST(Simulation, TellsWhichPhysicsHasNoKernelYet) {
-  Simulation sim(small_block());
+  // Mechanics and heat have their kernels; seepage has none yet.
+  EXPECT_TRUE(Simulation(small_block()).notes().empty());
+  Simulation sim(small_block({"physics.seepage=true", "materials.rock.porosity=0.1",
+                              "materials.rock.hydraulic_conductivity=1e-9"}));
   const auto& notes = sim.notes();
-  ASSERT_EQ(notes.size(), 1u);  // mechanics has its kernels
-  EXPECT_NE(notes[0].find("physics.heat"), std::string::npos);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("physics.seepage"), std::string::npos);
 }
 
 TEST(TimeStep, MechanicsLimitIsSpacingOverPWaveSpeed) {

@@ -212,6 +212,27 @@ struct FractureOptions {
   SourceRef where;
 };
 
+// ---------------------------------------------------------------- [heat]
+/// How a heat update advances the temperature (docs/HEAT.md):
+///   explicit: forward Euler, dt <= dx^2 / (4 a) (refused above);
+///   implicit: backward Euler, any dt (Jacobi-preconditioned CG);
+///   steady:   the steady state of the stage's conditions at every update.
+enum class HeatMethod { explicit_euler, implicit_euler, steady };
+/// The link conductivity: the arithmetic mean of the two particles' (the paper) or the
+/// harmonic mean (series conduction, for material contrasts).
+enum class HeatLinkMean { arithmetic, harmonic };
+
+struct HeatOptions {
+  HeatMethod method = HeatMethod::explicit_euler;
+  HeatLinkMean link_mean = HeatLinkMean::arithmetic;
+  std::optional<double> dt;   // s advanced per heat update; absent: `every` x the stage's step
+  std::int64_t every = 1;     // steps between heat updates
+  double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
+  bool correction = false;    // scale the link factors by the gradient correction B
+                              // (kernels/diffusion.hpp); off: the raw kernel gradient
+  SourceRef where;
+};
+
 // ---------------------------------------------------------------- [initial]
 struct Initial {
   std::optional<double> vertical_stress;  // Pa, compressive magnitude (e.g. 21 MPa)
@@ -295,6 +316,7 @@ struct Scene {
   std::vector<Flaw> flaws;
   Heterogeneity heterogeneity;
   FractureOptions fracture;
+  HeatOptions heat;
   Initial initial;
   std::vector<Stage> stages;
   std::vector<Monitor> monitors;

@@ -2,6 +2,7 @@
 
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/mechanics.hpp"
+#include "engine/sim/thermal.hpp"
 
 namespace htmsph {
 
@@ -44,7 +45,8 @@ std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
 }
 
 void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
-                   MechanicsModel* mechanics, FractureModel* fracture) {
+                   MechanicsModel* mechanics, FractureModel* fracture,
+                   ThermalModel* thermal) {
   // The physics kernels join here as they land (mechanics, fracture, seepage, heat), each
   // declaring its reads and writes; the clock advances last.
   using F = Field;
@@ -80,6 +82,16 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                          physics_mechanics});
     graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass}, {F::velocity}, 1,
                          [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
+  }
+  if (scene.physics.heat) {
+    // Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every
+    // steps; after the mechanics, so that this step's link failures block conduction.
+    ThermalModel* th = thermal;
+    graph.add(KernelNode{"heat",
+                         {F::temperature, F::link_geometry, F::link_state, F::volume,
+                          F::material, F::active},
+                         {F::temperature}, scene.heat.every,
+                         [th](const StepContext& c) { th->update(c.dt); }, physics_heat});
   }
   graph.add(KernelNode{"advance_clock", {Field::clock}, {Field::clock}, 1,
                        [&state](const StepContext& c) {

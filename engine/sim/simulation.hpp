@@ -17,6 +17,7 @@ namespace htmsph {
 
 class MechanicsModel;
 class FractureModel;
+class ThermalModel;
 
 struct RunOptions {
   std::filesystem::path out_dir = "out";
@@ -55,6 +56,8 @@ class Simulation {
   [[nodiscard]] const MechanicsModel* mechanics() const { return mechanics_.get(); }
   /// The fracture model (null without physics.fracture).
   [[nodiscard]] const FractureModel* fracture() const { return fracture_.get(); }
+  /// The thermal model (null without physics.heat).
+  [[nodiscard]] const ThermalModel* thermal() const { return thermal_.get(); }
   [[nodiscard]] const StepGraph& graph() const { return graph_; }
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
@@ -64,6 +67,7 @@ class Simulation {
   SimState state_;
   std::unique_ptr<MechanicsModel> mechanics_;
   std::unique_ptr<FractureModel> fracture_;
+  std::unique_ptr<ThermalModel> thermal_;
   StepGraph graph_;
   std::vector<std::string> notes_;
 };

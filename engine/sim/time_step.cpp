@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/scene/load.hpp"
+#include "engine/sim/thermal.hpp"
 
 namespace htmsph {
 
@@ -57,10 +58,8 @@ TimeStepLimits stable_limits(const Scene& scene) {
       if (D > 0) take(lim.seepage, dx * dx / (4 * D));
     }
     if (scene.physics.heat) {
-      double a = m[Prop::thermal_diffusivity].value_or(0.0);
-      if (a <= 0 && m[Prop::thermal_conductivity] && m[Prop::density] && m[Prop::specific_heat]) {
-        a = *m[Prop::thermal_conductivity] / (*m[Prop::density] * *m[Prop::specific_heat]);
-      }
+      // The mixture diffusivity (engine/sim/thermal.hpp), as the heat kernel uses it.
+      const double a = heat_mixture(m).diffusivity();
       if (a > 0) take(lim.heat, dx * dx / (4 * a));
     }
   }
@@ -72,6 +71,15 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   const TimeStepLimits lim = stable_limits(scene);
   const std::string key = "stage[" + std::to_string(index) + "].dt";
 
+  // Heat limits the stage's step only where its explicit update runs every `every` steps
+  // with the time those steps advance ([heat] dt absent); then the step is at most
+  // limit / every. Otherwise (implicit, steady, a [heat] dt) heat sets the step only when
+  // no other physics does. A [heat] dt above the explicit limit is refused below.
+  const HeatOptions& heat = scene.heat;
+  const bool heat_binds = heat.method == HeatMethod::explicit_euler && !heat.dt;
+  std::optional<double> heat_step;
+  if (lim.heat) heat_step = *lim.heat / static_cast<double>(heat_binds ? heat.every : 1);
+  const std::optional<double> heat_binding = heat_binds ? heat_step : std::nullopt;
   // The field whose explicit step governs this stage.
   std::optional<double> limit;
   std::string governed;
@@ -88,25 +96,40 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
       consider(lim.mechanics, "mechanics");
       if (!limit) {
         consider(lim.seepage, "seepage");
-        consider(lim.heat, "heat");
+        consider(heat_step, "heat");
       }
       break;
     case StageKind::steady_flow:
       consider(lim.seepage, "seepage");
-      if (!limit) consider(lim.heat, "heat");
+      if (!limit) consider(heat_step, "heat");
       break;
     case StageKind::transient:
       consider(lim.mechanics, "mechanics");
       consider(lim.seepage, "seepage");
-      consider(lim.heat, "heat");
+      consider(heat_binding, "heat");
       break;
+  }
+  // A heat limit that does not bind (implicit, steady, a [heat] dt) only picks the step of
+  // a stage no other physics sets; it never refuses the stage's dt.
+  bool binds = true;
+  if (!limit && heat_step && !heat_binding && st.kind == StageKind::transient) {
+    limit = heat_step;
+    governed = "heat";
+  }
+  if (!heat_binds && governed == "heat") binds = false;
+  if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && heat.dt && lim.heat &&
+      *heat.dt > *lim.heat && st.kind != StageKind::geostatic) {
+    throw SceneError(scene.source_path, heat.where.line, "heat.dt",
+                     "dt = " + seconds(*heat.dt) + " with method = \"explicit\", above the "
+                     "stable heat limit dx^2/(4a) = " + seconds(*lim.heat),
+                     "dt <= " + seconds(*lim.heat) + ", or method = \"implicit\" or \"steady\"");
   }
 
   StagePlan plan;
   if (st.dt) {
     plan.dt = *st.dt;
     plan.governed_by = "scene dt";
-    if (limit && *st.dt > *limit) {
+    if (limit && binds && *st.dt > *limit) {
       if (!st.reduce_dt) {
         throw SceneError(scene.source_path, st.where.line, key,
                          "dt = " + seconds(*st.dt) + ", above the stable " + governed +
@@ -124,6 +147,18 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
                      "a time step dt > 0 (s)");
   }
 
+  if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && !heat.dt && lim.heat &&
+      st.kind != StageKind::geostatic &&
+      static_cast<double>(heat.every) * plan.dt > *lim.heat * (1 + 1e-12)) {
+    throw SceneError(scene.source_path, heat.where.line, "heat.every",
+                     "every = " + std::to_string(heat.every) + " steps of " + seconds(plan.dt) +
+                         " (stage '" + st.name + "'): a heat dt of " +
+                         seconds(static_cast<double>(heat.every) * plan.dt) +
+                         " with method = \"explicit\", above the stable heat limit "
+                         "dx^2/(4a) = " + seconds(*lim.heat),
+                     "every x the stage's step <= " + seconds(*lim.heat) +
+                         ", a [heat] dt within it, or method = \"implicit\" or \"steady\"");
+  }
   plan.last_dt = plan.dt;
   if (st.duration) {
     const double n = std::ceil(*st.duration / plan.dt * (1 - 1e-12));

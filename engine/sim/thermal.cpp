@@ -1,0 +1,285 @@
+#include "engine/sim/thermal.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <span>
+#include <sstream>
+
+#include "engine/geometry/domain.hpp"
+#include "engine/scene/load.hpp"
+#include "engine/sim/parallel.hpp"
+#include "engine/sim/run_error.hpp"
+#include "kernels/diffusion.hpp"
+
+namespace htmsph {
+
+namespace {
+
+template <class T>
+std::span<const T> cspan(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+template <class T>
+std::span<T> mspan(std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+bool applies_in(const Boundary& b, const std::string& stage) {
+  return b.stages.empty() || std::find(b.stages.begin(), b.stages.end(), stage) != b.stages.end();
+}
+
+/// Perimeter of a hole's outline (m), as the mechanics' tributary lengths.
+double perimeter(const Hole& h) {
+  if (h.shape == HoleShape::circle) return 2 * std::numbers::pi * h.radius;
+  const double a = 0.5 * h.width;
+  return h.width + 2 * h.wall_height +
+         2 * h.arch_radius * std::asin(std::min(1.0, a / h.arch_radius));
+}
+
+double dot(std::span<const double> a, std::span<const double> b) {
+  return sum_rows<double>(a.size(), [&](std::size_t lo, std::size_t hi) {
+    double s = 0;
+    for (std::size_t i = lo; i < hi; ++i) s += a[i] * b[i];
+    return s;
+  });
+}
+
+}  // namespace
+
+HeatMixture heat_mixture(const Material& m) {
+  const double n = m[Prop::porosity].value_or(0.0);
+  HeatMixture h;
+  const bool have_rc = m[Prop::density] && m[Prop::specific_heat];
+  if (have_rc) {
+    const double rho_w = m[Prop::water_density].value_or(1000.0);
+    const double c_w = m[Prop::water_specific_heat].value_or(4186.0);
+    const double rho_f = n * rho_w + (1 - n) * *m[Prop::density];
+    const double c_f = n * c_w + (1 - n) * *m[Prop::specific_heat];
+    h.rho_c = rho_f * c_f;
+  }
+  if (m[Prop::thermal_diffusivity]) {
+    if (!have_rc) h.rho_c = 1.0;
+    h.conductivity = *m[Prop::thermal_diffusivity] * h.rho_c;
+  } else if (m[Prop::thermal_conductivity]) {
+    const double l_w = m[Prop::water_thermal_conductivity].value_or(0.6);
+    h.conductivity = n * l_w + (1 - n) * *m[Prop::thermal_conductivity];
+  }
+  return h;
+}
+
+ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
+  const Particles& P = state_.particles;
+  const Links& L = state_.links;
+  const double t = scene.discretisation.thickness;
+  area_.resize(P.n);
+  capacity_.resize(P.n);
+  conductivity_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    area_[i] = P.volume[i] / t;
+    const HeatMixture h = heat_mixture(scene.materials[P.material[i]]);
+    capacity_[i] = h.rho_c * P.volume[i];
+    conductivity_[i] = h.conductivity;
+  }
+  // The raw radial factor of every link, once (reference configuration).
+  radial_.resize(L.size());
+  const Discretisation& d = scene.discretisation;
+  const SphKernel kernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
+                                                             : KernelShape::cubic_spline,
+                         d.support_radius};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    radial_factors(cspan(L.offsets), cspan(L.neighbour), cspan(P.X), cspan(P.Y), kernel,
+                   mspan(radial_), b, e,
+                   scene.heat.correction
+                       ? CorrectionView{cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy)}
+                       : CorrectionView{});
+  });
+  for (auto* v : {&next_, &b_, &r_, &z_, &p_, &q_, &inv_, &diag_}) v->assign(P.n, 0.0);
+  // Validate every stage's conditions up front, so that a bad one fails at load.
+  for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
+  fixed_.assign(P.n, 0);
+  source_.assign(P.n, 0.0);
+}
+
+bool ThermalModel::runs_in(std::size_t s) const {
+  return scene_.stages[s].kind != StageKind::geostatic;
+}
+
+void ThermalModel::set_stage_conditions(std::size_t s) {
+  const Stage& stage = scene_.stages[s];
+  const Particles& P = state_.particles;
+  const double t = scene_.discretisation.thickness;
+  fixed_.assign(P.n, 0);
+  fixed_value_.assign(P.n, 0.0);
+  source_.assign(P.n, 0.0);
+  for (const Boundary& b : scene_.boundaries) {
+    if (!applies_in(b, stage.name)) continue;
+    if (b.field != BcField::temperature && b.field != BcField::heat_flux) continue;
+    const int bit = state_.groups.bit(b.region);
+    std::vector<std::uint32_t> members;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (P.in_group(i, bit) && (P.active.empty() || P.active[i] != 0)) {
+        members.push_back(static_cast<std::uint32_t>(i));
+      }
+    }
+    if (b.field == BcField::temperature) {
+      for (const std::uint32_t i : members) {
+        fixed_[i] = 1;
+        fixed_value_[i] = b.value;
+      }
+      continue;
+    }
+    // A heat flux (W/m^2, outward positive) over the region's length: an outer side or a
+    // hole wall, shared equally among its particles (as the mechanics' tractions).
+    double length = 0;
+    if (b.region == "left" || b.region == "right") length = scene_.domain.height;
+    else if (b.region == "bottom" || b.region == "top") length = scene_.domain.width;
+    if (scene_.domain.shape == DomainShape::disc && length > 0) {
+      length = 0.5 * std::numbers::pi * disc_radius(scene_.domain);
+    } else if (b.region.rfind("wall:", 0) == 0) {
+      for (const Hole& h : scene_.domain.holes) {
+        if ("wall:" + h.name == b.region) length = perimeter(h);
+      }
+    }
+    if (length == 0) {
+      throw SceneError(b.where.file.empty() ? scene_.source_path : b.where.file, b.where.line,
+                       "boundary.field",
+                       "a heat_flux condition on region '" + b.region +
+                           "', which has no outward normal or length",
+                       "heat_flux on left, right, bottom, top or wall:HOLE; temperature on "
+                       "any region");
+    }
+    if (members.empty()) continue;
+    const double tributary = length * t / static_cast<double>(members.size());  // m^2 each
+    for (const std::uint32_t i : members) source_[i] -= b.value * tributary;
+  }
+}
+
+void ThermalModel::begin_stage(std::size_t s) {
+  set_stage_conditions(s);
+  if (!runs_in(s)) return;
+  Particles& P = state_.particles;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (fixed_[i]) P.T[i] = fixed_value_[i];
+  }
+}
+
+void ThermalModel::update(double step_dt) {
+  const HeatOptions& h = scene_.heat;
+  advance(h.dt ? *h.dt : static_cast<double>(h.every) * step_dt);
+}
+
+void ThermalModel::advance(double dt) {
+  Particles& P = state_.particles;
+  const Links& L = state_.links;
+  ++stats_.updates;
+  if (scene_.heat.method == HeatMethod::explicit_euler) {
+    const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
+                               cspan(radial_), cspan(area_), cspan(conductivity_),
+                               cspan(P.active),
+                               scene_.heat.link_mean == HeatLinkMean::harmonic
+                                   ? LinkMean::harmonic
+                                   : LinkMean::arithmetic};
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      diffusion_explicit(op, cspan(P.T), cspan(P.volume), cspan(capacity_), cspan(source_),
+                         cspan(fixed_), dt, mspan(next_), b, e);
+    });
+    P.T.swap(next_);
+    stats_.iterations = 0;
+    stats_.residual = 0;
+    return;
+  }
+  solve(dt, scene_.heat.method == HeatMethod::steady);
+}
+
+void ThermalModel::solve(double dt, bool steady) {
+  Particles& P = state_.particles;
+  const Links& L = state_.links;
+  const std::size_t n = P.n;
+  for (std::size_t i = 0; i < n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
+  const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
+                             cspan(radial_), cspan(area_), cspan(conductivity_),
+                             cspan(P.active),
+                             scene_.heat.link_mean == HeatLinkMean::harmonic
+                                 ? LinkMean::harmonic
+                                 : LinkMean::arithmetic};
+  // Rows that cannot be solved for (a steady solve's isolated particles) keep their value.
+  std::vector<std::uint8_t> fixed = fixed_;
+  DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed)};
+  for_rows(n, [&](std::size_t b, std::size_t e) {
+    diffusion_system_inverse_diagonal(sys, mspan(inv_), b, e);
+  });
+  for (std::size_t i = 0; i < n; ++i) {
+    if (inv_[i] == 0) fixed[i] = 1, inv_[i] = 1;
+  }
+  std::vector<double>& x = P.T;
+  for_rows(n, [&](std::size_t b, std::size_t e) {
+    diffusion_system_rhs(sys, cspan(x), cspan(source_), mspan(b_), b, e);
+    diffusion_system_apply(sys, cspan(x), mspan(q_), b, e);
+    for (std::size_t i = b; i < e; ++i) {
+      r_[i] = fixed[i] ? 0.0 : b_[i] - q_[i];
+      if (fixed[i]) b_[i] = 0;  // |b| over the unknowns only
+      z_[i] = inv_[i] * r_[i];
+      p_[i] = z_[i];
+    }
+  });
+  const double r0 = std::sqrt(dot(cspan(r_), cspan(r_)));
+  double ref = std::sqrt(dot(cspan(b_), cspan(b_)));
+  if (!(ref > 0)) ref = r0;
+  const double goal = scene_.heat.tolerance * ref;
+  double rz = dot(cspan(r_), cspan(z_));
+  double rn = r0;
+  std::int64_t it = 0;
+  const std::int64_t max_it = std::max<std::int64_t>(1000, 4 * static_cast<std::int64_t>(n));
+  while (rn > goal && it < max_it) {
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      diffusion_system_apply(sys, cspan(p_), mspan(q_), b, e);
+      for (std::size_t i = b; i < e; ++i) {
+        if (fixed[i]) q_[i] = 0;  // p_i = 0 there: the identity row adds nothing
+      }
+    });
+    const double pq = dot(cspan(p_), cspan(q_));
+    if (!(pq > 0)) break;
+    const double alpha = rz / pq;
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        x[i] += alpha * p_[i];
+        r_[i] -= alpha * q_[i];
+        z_[i] = inv_[i] * r_[i];
+      }
+    });
+    ++it;
+    rn = std::sqrt(dot(cspan(r_), cspan(r_)));
+    const double rz_new = dot(cspan(r_), cspan(z_));
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) p_[i] = z_[i] + beta * p_[i];
+    });
+  }
+  stats_.iterations = it;
+  stats_.residual = ref > 0 ? rn / ref : 0.0;
+  if (rn > goal) {
+    std::ostringstream m;
+    m << "step " << state_.step << ": the " << (steady ? "steady" : "implicit")
+      << " heat solve did not converge in " << it << " CG iterations (|r|/|b| = "
+      << stats_.residual << ", tolerance " << scene_.heat.tolerance
+      << ")" << (steady ? ": every connected part of the rock needs a fixed temperature, "
+                          "or the heat fluxes must balance"
+                        : "");
+    throw RunError(m.str());
+  }
+}
+
+double ThermalModel::heat_content() const {
+  const Particles& P = state_.particles;
+  return sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+    double s = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (P.active.empty() || P.active[i] != 0) s += capacity_[i] * P.T[i];
+    }
+    return s;
+  });
+}
+
+}  // namespace htmsph

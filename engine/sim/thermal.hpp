@@ -1,0 +1,79 @@
+#pragma once
+// Heat conduction of a scene (the paper's Eq. 16, second line, without the thermoelastic
+// and advective terms yet): rho c dT/dt = div(lambda grad T), discretised on the links by
+// kernels/diffusion.hpp. Per-particle mixture properties, the fixed temperatures and heat
+// fluxes of each stage, and the `heat` node of the step graph (engine/sim/assemble.cpp),
+// which advances the temperature by the explicit, implicit or steady method of [heat].
+// docs/HEAT.md holds the equations, signs and choices.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/scene/scene.hpp"
+#include "engine/sim/sim_state.hpp"
+
+namespace htmsph {
+
+/// Mixture heat properties of a material (PAPER-NOTES, mixture properties): with porosity
+/// n, rho_f = n rho_w + (1-n) rho_s, c_f = n c_w + (1-n) c_s and lambda_f = n lambda_w +
+/// (1-n) lambda_s (volume fractions, as the paper); rho c = rho_f c_f. A given
+/// thermal_diffusivity a wins: lambda = a rho c (rho c as above when density and
+/// specific_heat are given, else 1 J/(m^3 K): then a heat flux is read in K m/s).
+/// Water defaults: 1000 kg/m^3, 4186 J/(kg K), 0.6 W/(m K).
+struct HeatMixture {
+  double rho_c = 0;         // J/(m^3 K)
+  double conductivity = 0;  // W/(m K)
+  [[nodiscard]] double diffusivity() const { return rho_c > 0 ? conductivity / rho_c : 0.0; }
+};
+HeatMixture heat_mixture(const Material& m);
+
+/// Figures of the latest heat update.
+struct HeatStats {
+  std::int64_t updates = 0;     // heat updates in the run
+  std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
+  double residual = 0;          // its final |r| / |b|
+};
+
+class ThermalModel {
+ public:
+  /// Throws SceneError for a heat flux on a region without a length (not an outer side or
+  /// a hole wall).
+  ThermalModel(const Scene& scene, SimState& state);
+
+  /// Stage `s` begins: its fixed temperatures (set now) and heat fluxes.
+  void begin_stage(std::size_t s);
+  /// Whether heat runs in stage `s` (every kind but geostatic).
+  [[nodiscard]] bool runs_in(std::size_t s) const;
+
+  /// The `heat` node: advance T by the method of [heat]; `step_dt` is the stage's step
+  /// (the heat dt is [heat] dt, or every x step_dt). Throws RunError when CG does not
+  /// converge.
+  void update(double step_dt);
+  /// Advance by exactly `dt` (s) with the method of [heat].
+  void advance(double dt);
+
+  /// sum of rho c V T over the particles that take part (J, relative to 0 degC).
+  [[nodiscard]] double heat_content() const;
+  [[nodiscard]] const HeatStats& stats() const { return stats_; }
+  [[nodiscard]] const std::vector<double>& capacity() const { return capacity_; }        // J/K
+  [[nodiscard]] const std::vector<double>& conductivity() const { return conductivity_; }  // W/(m K)
+  [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
+
+ private:
+  void set_stage_conditions(std::size_t s);
+  void solve(double dt, bool steady);
+
+  const Scene& scene_;
+  SimState& state_;
+  std::vector<double> area_;          // V / thickness (m^2)
+  std::vector<double> radial_;        // per link 2 (-W') / r (1/m^4)
+  std::vector<double> capacity_;      // rho c V (J/K)
+  std::vector<double> conductivity_;  // W/(m K)
+  std::vector<std::uint8_t> fixed_;   // 1: fixed temperature this stage
+  std::vector<double> fixed_value_;   // degC
+  std::vector<double> source_;        // W into the particle (heat fluxes)
+  std::vector<double> next_, b_, r_, z_, p_, q_, inv_, diag_;  // scratch
+  HeatStats stats_;
+};
+
+}  // namespace htmsph

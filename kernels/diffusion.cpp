@@ -1,0 +1,131 @@
+// Link-based diffusion operator (see diffusion.hpp for the equations and signs).
+#include "kernels/diffusion.hpp"
+
+#include <cmath>
+
+namespace htmsph {
+
+namespace {
+
+inline bool takes_part(std::span<const std::uint8_t> active, std::size_t i) {
+  return active.empty() || active[i] != 0;
+}
+
+/// f_k A_j lambda_ij c_k of link k (i -> j): 0 for a broken link or an inactive end.
+inline double link_weight(const DiffusionOperator& op, std::size_t i, std::uint32_t k) {
+  const std::uint32_t j = op.neighbour[k];
+  if (op.intact[k] == 0 || !takes_part(op.active, j)) return 0.0;
+  return op.area[j] * link_conductivity(op.mean, op.conductivity[i], op.conductivity[j]) *
+         op.radial[k];
+}
+
+}  // namespace
+
+void radial_factors(std::span<const std::uint32_t> offsets,
+                    std::span<const std::uint32_t> neighbour, std::span<const double> X,
+                    std::span<const double> Y, const SphKernel& kernel, std::span<double> c,
+                    std::size_t begin, std::size_t end, const CorrectionView& B) {
+  const bool corrected = !B.xx.empty();
+  for (std::size_t i = begin; i < end; ++i) {
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::uint32_t j = neighbour[k];
+      const double dx = X[j] - X[i], dy = Y[j] - Y[i];
+      const double r = std::hypot(dx, dy);
+      double ck = r > 0 ? -2.0 * kernel.derivative(r) / r : 0.0;
+      if (corrected && r > 0) {
+        const double ex = dx / r, ey = dy / r;
+        auto quad = [&](std::size_t p) {
+          return B.xx[p] * ex * ex + (B.xy[p] + B.yx[p]) * ex * ey + B.yy[p] * ey * ey;
+        };
+        ck *= 0.5 * (quad(i) + quad(j));
+      }
+      c[k] = ck;
+    }
+  }
+}
+
+void diffusion_apply(const DiffusionOperator& op, std::span<const double> phi,
+                     std::span<double> out, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    double s = 0;
+    if (takes_part(op.active, i)) {
+      const double pi = phi[i];
+      for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+        s += link_weight(op, i, k) * (phi[op.neighbour[k]] - pi);
+      }
+    }
+    out[i] = s;
+  }
+}
+
+void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
+                        std::span<const double> volume, std::span<const double> capacity,
+                        std::span<const double> source, std::span<const std::uint8_t> fixed,
+                        double dt, std::span<double> out, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const double pi = phi[i];
+    if (fixed[i] != 0 || !takes_part(op.active, i)) {
+      out[i] = pi;
+      continue;
+    }
+    double s = 0;
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+      s += link_weight(op, i, k) * (phi[op.neighbour[k]] - pi);
+    }
+    out[i] = pi + dt * (volume[i] * s + source[i]) / capacity[i];
+  }
+}
+
+void diffusion_system_apply(const DiffusionSystem& s, std::span<const double> x,
+                            std::span<double> y, std::size_t begin, std::size_t end) {
+  const DiffusionOperator& op = s.op;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double xi = x[i];
+    if (s.fixed[i] != 0 || !takes_part(op.active, i)) {
+      y[i] = xi;
+      continue;
+    }
+    double acc = 0;
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+      const std::uint32_t j = op.neighbour[k];
+      const double xj = s.fixed[j] != 0 ? 0.0 : x[j];
+      acc += link_weight(op, i, k) * (xi - xj);
+    }
+    y[i] = s.diagonal[i] * xi + s.volume[i] * acc;
+  }
+}
+
+void diffusion_system_rhs(const DiffusionSystem& s, std::span<const double> phi,
+                          std::span<const double> source, std::span<double> b,
+                          std::size_t begin, std::size_t end) {
+  const DiffusionOperator& op = s.op;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (s.fixed[i] != 0 || !takes_part(op.active, i)) {
+      b[i] = phi[i];
+      continue;
+    }
+    double acc = 0;
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+      const std::uint32_t j = op.neighbour[k];
+      if (s.fixed[j] != 0) acc += link_weight(op, i, k) * phi[j];
+    }
+    b[i] = s.diagonal[i] * phi[i] + source[i] + s.volume[i] * acc;
+  }
+}
+
+void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,
+                                       std::size_t begin, std::size_t end) {
+  const DiffusionOperator& op = s.op;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (s.fixed[i] != 0 || !takes_part(op.active, i)) {
+      inv[i] = 1.0;
+      continue;
+    }
+    double acc = 0;
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) acc += link_weight(op, i, k);
+    const double d = s.diagonal[i] + s.volume[i] * acc;
+    inv[i] = d > 0 ? 1.0 / d : 0.0;
+  }
+}
+
+}  // namespace htmsph

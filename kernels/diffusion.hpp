@@ -1,0 +1,107 @@
+#pragma once
+// Link-based diffusion (heat conduction, and later seepage) on the CSR links: the SPH
+// Laplacian of the paper's Eq. 18 (PAPER-NOTES: "x" there is a dot product, the link
+// conductivity inside the sum):
+//   (L phi)_i = sum_k f_k A_j 2 lambda_ij (phi_j - phi_i) (X_j - X_i) . g_ij / |X_j - X_i|^2
+//             = sum_k f_k A_j lambda_ij c_k (phi_j - phi_i),      c_k = 2 (-W'(r)) / r > 0
+// with g_ij = grad_i W_ij = W'(r) (X_i - X_j) / r the RAW (uncorrected) kernel gradient:
+// (X_j - X_i) . g_ij = -r W'(r) > 0 (W' <= 0), so heat flows from hot to cold and every
+// coefficient is positive (a maximum principle; an M-matrix for the implicit system).
+// c_k is computed once per link from the kernel (radial_factors). f_k = 0 (a broken link,
+// or a link of an excavated particle) conducts nothing. Since c_k, f_k and lambda_ij are
+// symmetric in i and j, V_i (L phi)_i sums to zero over the particles: heat is conserved
+// to round-off, and the system matrix below is symmetric.
+//   Units: A_j = V_j / thickness (m^2), c_k (1/m^4), lambda (W/(m K)) -> L T in W/m^3.
+// Pure functions over index ranges [begin, end); no engine header, no threads.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "kernels/sph_kernel.hpp"
+
+namespace htmsph {
+
+/// How the link conductivity lambda_ij is formed from the particles' lambda_i, lambda_j.
+enum class LinkMean {
+  arithmetic,  // (lambda_i + lambda_j) / 2 (the paper)
+  harmonic,    // 2 lambda_i lambda_j / (lambda_i + lambda_j): series conduction, the right
+               // choice across a material contrast (0 when either is 0)
+};
+
+[[nodiscard]] inline double link_conductivity(LinkMean mean, double li, double lj) {
+  if (mean == LinkMean::arithmetic) return 0.5 * (li + lj);
+  const double s = li + lj;
+  return s > 0 ? 2.0 * li * lj / s : 0.0;
+}
+
+/// The gradient-correction matrices B_i (Links::Bxx...), for the corrected variant of the
+/// radial factor; empty spans: the raw factor.
+struct CorrectionView {
+  std::span<const double> xx, xy, yx, yy;
+};
+
+/// c_k = 2 (-W'(r)) / r for the links of rows [begin, end), r = |X_j - X_i| (reference).
+/// With `B` given (the option [heat] correction = true), c_k is scaled by
+/// (e.B_i.e + e.B_j.e) / 2, e = (X_j - X_i) / r: the Brookshaw form with the corrected
+/// gradient B_i g_ij, symmetrised so that conservation holds; B_i = M_i^-1 with M_i =
+/// sum_j A_j (-W'/r) X_ji (x) X_ji symmetric positive definite, so c_k stays > 0. It
+/// restores the second moment where the support is truncated (insulated sides, next to a
+/// fixed-temperature row): a particle with half its neighbours missing conducts as a full
+/// one along the boundary.
+void radial_factors(std::span<const std::uint32_t> offsets,
+                    std::span<const std::uint32_t> neighbour, std::span<const double> X,
+                    std::span<const double> Y, const SphKernel& kernel, std::span<double> c,
+                    std::size_t begin, std::size_t end, const CorrectionView& B = {});
+
+/// The operator's data. `active` may be empty (every particle takes part); a link with an
+/// inactive end conducts nothing, and an inactive row is 0.
+struct DiffusionOperator {
+  std::span<const std::uint32_t> offsets;    // n + 1
+  std::span<const std::uint32_t> neighbour;  // per link
+  std::span<const std::uint8_t> intact;      // f_k
+  std::span<const double> radial;            // c_k (1/m^4), from radial_factors
+  std::span<const double> area;              // A_j (m^2)
+  std::span<const double> conductivity;      // lambda_i (W/(m K)), per particle
+  std::span<const std::uint8_t> active;      // 1: takes part; empty: all
+  LinkMean mean = LinkMean::arithmetic;
+};
+
+/// out_i = (L phi)_i for rows [begin, end).
+void diffusion_apply(const DiffusionOperator& op, std::span<const double> phi,
+                     std::span<double> out, std::size_t begin, std::size_t end);
+
+/// One forward-Euler step: out_i = phi_i + dt (V_i (L phi)_i + source_i) / capacity_i for
+/// free rows; out_i = phi_i for fixed (Dirichlet) and inactive rows. capacity_i = rho c V
+/// (J/K), volume V_i (m^3), source_i (W, heat into the particle). `out` must not alias phi.
+void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
+                        std::span<const double> volume, std::span<const double> capacity,
+                        std::span<const double> source, std::span<const std::uint8_t> fixed,
+                        double dt, std::span<double> out, std::size_t begin, std::size_t end);
+
+/// The symmetric positive (semi-)definite system of backward Euler and of the steady state,
+///   M x = b,   (M x)_i = d_i x_i + V_i sum_k f_k A_j lambda_ij c_k (x_i - [j free] x_j)
+/// for free rows (d_i = capacity_i / dt, 0 for the steady state), (M x)_i = x_i for fixed
+/// rows (Dirichlet; inactive rows count as fixed). Fixed neighbours' values go to b.
+struct DiffusionSystem {
+  DiffusionOperator op;
+  std::span<const double> volume;       // V_i (m^3)
+  std::span<const double> diagonal;     // d_i (W/K)
+  std::span<const std::uint8_t> fixed;  // 1: Dirichlet row (value in x, b)
+};
+
+/// y = M x over rows [begin, end).
+void diffusion_system_apply(const DiffusionSystem& s, std::span<const double> x,
+                            std::span<double> y, std::size_t begin, std::size_t end);
+
+/// b_i = d_i phi_i + source_i + V_i sum_k [j fixed] f_k A_j lambda_ij c_k phi_j (free rows),
+/// b_i = phi_i (fixed rows); phi holds the old values and the Dirichlet values.
+void diffusion_system_rhs(const DiffusionSystem& s, std::span<const double> phi,
+                          std::span<const double> source, std::span<double> b,
+                          std::size_t begin, std::size_t end);
+
+/// The Jacobi preconditioner: 1 / M_ii (1 for fixed rows; 0 for a free row that has no
+/// diagonal, an isolated particle of a steady solve: it keeps its value).
+void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,
+                                       std::size_t begin, std::size_t end);
+
+}  // namespace htmsph

@@ -1,0 +1,431 @@
+// Heat conduction (kernels/diffusion.hpp, engine/sim/thermal.cpp) end to end: validation
+// against analytic solutions and the discrete properties of the link Laplacian. Each test
+// names its reference and tolerance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "engine/scene/load.hpp"
+#include "engine/sim/simulation.hpp"
+#include "engine/sim/thermal.hpp"
+#include "engine/sim/time_step.hpp"
+#include "kernels/diffusion.hpp"
+
+using namespace htmsph;
+
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_heat_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+std::unique_ptr<Simulation> make(const std::string& text,
+                                 const std::vector<std::string>& overrides = {}) {
+  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
+}
+
+RunSummary run(Simulation& sim, const std::string& name) {
+  RunOptions o;
+  o.out_dir = fresh_dir(name);
+  return sim.run(o);
+}
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+// A strip L = 1 m long, H = 0.5 m high (the insulated sides' truncated supports lower
+// the conduction of the rows beside them: a wide strip keeps that out of the 1D figure), a = lambda / (rho c) = 1 m^2/s; the left column at
+// T1 = 1, initial T0 = 0, every other side insulated (natural: no links leave the rock).
+std::string strip(double dx, const std::string& method, double duration, double heat_dt,
+                  bool correction = false) {
+  std::string s = R"(
+title = "1D conduction into a half-space"
+[domain]
+origin = [0.0, 0.0]
+width = 1.0
+height = 0.5
+[discretisation]
+spacing = )" + fmt(dx) + R"(
+support_factor = 3.015
+[materials.rock]
+density = 1.0
+specific_heat = 1.0
+thermal_conductivity = 1.0
+[physics]
+heat = true
+[heat]
+method = ")" + method + R"("
+)";
+  if (heat_dt > 0) s += "dt = " + fmt(heat_dt) + "\n";
+  if (correction) s += "correction = true\n";
+  s += R"(
+[initial]
+temperature = 0.0
+[[boundary]]
+region = "left"
+field = "temperature"
+value = 1.0
+[[stage]]
+name = "conduct"
+kind = "transient"
+duration = )" + fmt(duration) + R"(
+cfl = 0.5
+)";
+  if (heat_dt > 0) s += "dt = " + fmt(heat_dt) + "\n";
+  s += R"(
+[output]
+fields = ["T"]
+every = 1000000
+)";
+  return s;
+}
+
+/// T / T1 at x from the fixed end of a strip of length Lp insulated at its far end (a = 1):
+/// the half-space erfc(x / (2 sqrt(t))) with its images (Carslaw & Jaeger 3.3),
+/// sum_n (-1)^n [erfc((2n Lp + x) / 2 sqrt t) + erfc((2(n+1) Lp - x) / 2 sqrt t)].
+double erfc_strip(double x, double Lp, double t) {
+  const double s = 2 * std::sqrt(t);
+  double T = 0;
+  for (int n = 0; n < 4; ++n) {
+    const double sign = n % 2 == 0 ? 1.0 : -1.0;
+    T += sign * (std::erfc((2 * n * Lp + x) / s) + std::erfc((2 * (n + 1) * Lp - x) / s));
+  }
+  return T;
+}
+
+/// L2 error of T against erfc_strip, relative to the L2 norm of the exact profile, over
+/// the particles; x from the fixed column's particle centres.
+double erfc_error(const Simulation& sim, double t) {
+  const Particles& P = sim.state().particles;
+  double x0 = -INFINITY;  // the innermost fixed column
+  const std::vector<std::uint8_t>& fixed = sim.thermal()->fixed();
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (fixed[i]) x0 = std::max(x0, P.X[i]);
+  }
+  double xmax = -INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) xmax = std::max(xmax, P.X[i]);
+  const double Lp = xmax + 0.5 * sim.scene().discretisation.spacing - x0;  // to the far face
+  double e2 = 0, n2 = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double exact = erfc_strip(P.X[i] - x0, Lp, t);
+    e2 += (P.T[i] - exact) * (P.T[i] - exact);
+    n2 += exact * exact;
+  }
+  return std::sqrt(e2 / n2);
+}
+
+}  // namespace
+
+// The sign and scale of the link Laplacian: for phi = x^2/2 on an interior lattice particle,
+// (L phi)_i ~ lambda (the continuum integral of x^2 (-W'/r) is 1/pi times pi); heat flows
+// from hot to cold (a hot particle's L is negative). Reference: the continuum value 1,
+// tolerance 2% (lattice sum at support 3.015 dx).
+TEST(DiffusionKernel, LaplacianOfAQuadraticAndSign) {
+  auto sim = make(strip(0.02, "explicit", 1e-4, 0));
+  const Particles& P = sim->state().particles;
+  const Links& L = sim->state().links;
+  const ThermalModel& th = *sim->thermal();
+  std::vector<double> c(L.size());
+  const SphKernel kernel{KernelShape::cubic_spline, sim->scene().discretisation.support_radius};
+  radial_factors(L.offsets, L.neighbour, P.X, P.Y, kernel, c, 0, P.n);
+  std::vector<double> area(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) area[i] = P.volume[i];
+  const DiffusionOperator op{L.offsets, L.neighbour, L.intact, c, area, th.conductivity(), {},
+                             LinkMean::arithmetic};
+  std::size_t mid = 0;
+  double best = INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double d = std::hypot(P.X[i] - 0.5, P.Y[i] - 0.15);
+    if (d < best) best = d, mid = i;
+  }
+  std::vector<double> phi(P.n), out(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) phi[i] = 0.5 * (P.X[i] - P.X[mid]) * (P.X[i] - P.X[mid]);
+  diffusion_apply(op, phi, out, mid, mid + 1);
+  std::cout << "[ heat ] L(x^2/2) at an interior particle = " << out[mid] << " (continuum 1)\n";
+  EXPECT_NEAR(out[mid], 1.0, 0.02);
+  std::fill(phi.begin(), phi.end(), 0.0);
+  phi[mid] = 1.0;
+  diffusion_apply(op, phi, out, 0, P.n);
+  EXPECT_LT(out[mid], 0.0);
+  for (std::uint32_t k = L.offsets[mid]; k < L.offsets[mid + 1]; ++k) {
+    EXPECT_GT(out[L.neighbour[k]], 0.0);
+  }
+}
+
+// 1D transient conduction into a half-space: T = T1 erfc(x / (2 sqrt(a t))) (Carslaw &
+// Jaeger 2.5) with its images for the insulated far end (erfc_strip), x from the fixed
+// column's centres; at t = 0.09 s (diffusion length sqrt(a t) = 0.3 L). Relative L2 error < 1% at dx = L/100 for explicit and implicit,
+// and the measured order of convergence with dx (L/25, L/50, L/100) > 0.8.
+TEST(HeatValidation, HalfSpaceErfcExplicitAndImplicit) {
+  const double t_end = 0.09;
+  for (const std::string method : {"explicit", "implicit"}) {
+    std::vector<double> dxs{0.04, 0.02, 0.01}, errs;
+    for (const double dx : dxs) {
+      // implicit: a heat step of a quarter of the explicit limit x 4 (time error small)
+      const double heat_dt = method == "implicit" ? dx * dx : 0.0;
+      auto sim = make(strip(dx, method, t_end, heat_dt));
+      run(*sim, "erfc_" + method);
+      errs.push_back(erfc_error(*sim, t_end));
+    }
+    const double order = std::log(errs[1] / errs[2]) / std::log(2.0);
+    const double order_all = std::log(errs[0] / errs[2]) / std::log(4.0);
+    std::cout << "[ heat ] erfc " << method << ": L2 rel. error dx=L/25 " << errs[0]
+              << ", L/50 " << errs[1] << ", L/100 " << errs[2] << "; order " << order
+              << " (L/50->L/100), " << order_all << " (L/25->L/100)\n";
+    EXPECT_LT(errs[2], 0.01) << method;
+    EXPECT_GT(order_all, 0.8) << method;
+  }
+}
+
+// Steady conduction between two fixed temperatures: T linear between the left (0) and the
+// right (100) columns, insulated top and bottom. Tolerance 1% of the difference.
+TEST(HeatValidation, SteadyLinearProfile) {
+  std::string s = strip(0.02, "steady", 1.0, 1.0);
+  s += R"(
+[[boundary]]
+region = "right"
+field = "temperature"
+value = 100.0
+)";
+  s.replace(s.find("value = 1.0"), 11, "value = 0.0");
+  auto sim = make(s);
+  run(*sim, "steady");
+  const Particles& P = sim->state().particles;
+  double x0 = INFINITY, x1 = -INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) x0 = std::min(x0, P.X[i]), x1 = std::max(x1, P.X[i]);
+  double worst = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    worst = std::max(worst, std::abs(P.T[i] - 100.0 * (P.X[i] - x0) / (x1 - x0)));
+  }
+  std::cout << "[ heat ] steady linear profile: max error " << worst << " degC of 100 ("
+            << sim->thermal()->stats().iterations << " CG iterations)\n";
+  EXPECT_LT(worst, 1.0);
+}
+
+namespace {
+
+// A closed square (every side insulated) with a random initial temperature.
+std::string closed_box(const std::string& method, const std::string& extra = "") {
+  return R"x(
+[domain]
+origin = [0.0, 0.0]
+width = 0.4
+height = 0.4
+[discretisation]
+spacing = 0.01
+support_factor = 3.015
+[materials.rock]
+density = "2600 kg/m^3"
+specific_heat = "790 J/(kg K)"
+thermal_conductivity = "2.78 W/(m K)"
+porosity = 0.1
+[physics]
+heat = true
+[heat]
+method = ")x" + method + R"x("
+tolerance = 1e-13
+)x" + extra + R"x(
+[[stage]]
+name = "relax"
+kind = "transient"
+steps = 200
+[output]
+fields = ["T"]
+every = 1000000
+)x";
+}
+
+void randomise(Simulation& sim, std::uint32_t seed) {
+  Particles& P = sim.mutable_state().particles;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 100.0);
+  for (std::size_t i = 0; i < P.n; ++i) P.T[i] = u(rng);
+}
+
+}  // namespace
+
+// Conservation: in a closed domain sum rho c V T is constant (the link fluxes are
+// antisymmetric). Tolerance 1e-10 relative, explicit (at cfl 0.5) and implicit (a heat
+// step 50 x the explicit limit, CG tolerance 1e-13), and with [heat] correction = true.
+TEST(HeatValidation, ClosedDomainConservesHeat) {
+  for (const std::string method : {"explicit", "implicit", "explicit+correction"}) {
+    std::string extra = method == "implicit" ? "dt = 1000.0\n" : "";
+    if (method == "explicit+correction") extra = "correction = true\n";
+    auto sim = make(closed_box(method.substr(0, method.find('+')), extra));
+    randomise(*sim, 7);
+    const ThermalModel& th = *sim->thermal();
+    const double before = th.heat_content();
+    const Particles& P = sim->state().particles;
+    const std::vector<double> T0 = P.T;
+    run(*sim, "conserve_" + method);
+    const double after = th.heat_content();
+    double change = 0;
+    for (std::size_t i = 0; i < P.n; ++i) change = std::max(change, std::abs(P.T[i] - T0[i]));
+    std::cout << "[ heat ] closed box " << method << ": relative heat change "
+              << std::abs(after - before) / before << " (max |dT| " << change << " K)\n";
+    EXPECT_GT(change, 1.0);  // it did diffuse
+    EXPECT_LT(std::abs(after - before), 1e-10 * before) << method;
+  }
+}
+
+// A maximum principle: fixed 0 and 100 degC on the left and right, a conductivity
+// contrast of 1e6 between the two halves (harmonic link mean); every temperature stays in
+// [0, 100] within 1e-12, explicit, implicit and steady.
+TEST(HeatValidation, MaximumPrincipleWithContrast) {
+  const std::string base = R"(
+[domain]
+origin = [0.0, 0.0]
+width = 0.4
+height = 0.1
+[discretisation]
+spacing = 0.01
+support_factor = 3.015
+[[region]]
+name = "stiff"
+shape = "box"
+min = [0.2, -1.0]
+max = [1.0, 1.0]
+[materials.soft]
+density = 1.0
+specific_heat = 1.0
+thermal_conductivity = 1e-6
+[materials.hard]
+region = "stiff"
+density = 1.0
+specific_heat = 1.0
+thermal_conductivity = 1.0
+[physics]
+heat = true
+[initial]
+temperature = 50.0
+[[boundary]]
+region = "left"
+field = "temperature"
+value = 0.0
+[[boundary]]
+region = "right"
+field = "temperature"
+value = 100.0
+[[stage]]
+name = "run"
+kind = "transient"
+steps = 300
+[output]
+fields = ["T"]
+every = 1000000
+)";
+  for (const std::string method : {"explicit", "implicit", "steady"}) {
+    std::string heat = "[heat]\nmethod = \"" + method + "\"\nlink_mean = \"harmonic\"\n";
+    if (method != "explicit") heat += "dt = 0.01\n";
+    auto sim = make(base + heat);
+    run(*sim, "maxp_" + method);
+    const Particles& P = sim->state().particles;
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t i = 0; i < P.n; ++i) lo = std::min(lo, P.T[i]), hi = std::max(hi, P.T[i]);
+    std::cout << "[ heat ] contrast 1e6 " << method << ": T in [" << lo << ", " << hi << "]\n";
+    EXPECT_GE(lo, -1e-12) << method;
+    EXPECT_LE(hi, 100.0 + 1e-12) << method;
+  }
+}
+
+// Broken links conduct nothing: every link crossing x = 0.2 m broken by hand (both
+// directions); the left column at 100 degC. The right half stays at its initial 20 degC to
+// 1e-12, explicit and implicit.
+TEST(HeatValidation, BrokenLinksBlockHeat) {
+  for (const std::string method : {"explicit", "implicit"}) {
+    std::string s = strip(0.01, method, 0.01, method == "implicit" ? 1e-3 : 0.0);
+    s.replace(s.find("temperature = 0.0"), 17, "temperature = 20.0");
+    s.replace(s.find("value = 1.0"), 11, "value = 100.0");
+    auto sim = make(s);
+    SimState& st = sim->mutable_state();
+    const Particles& P = st.particles;
+    const double cut = 0.2;
+    std::size_t broken = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      for (std::uint32_t k = st.links.offsets[i]; k < st.links.offsets[i + 1]; ++k) {
+        const std::uint32_t j = st.links.neighbour[k];
+        if ((P.X[i] < cut) != (P.X[j] < cut)) st.links.intact[k] = 0, ++broken;
+      }
+    }
+    ASSERT_GT(broken, 0u);
+    run(*sim, "broken_" + method);
+    double far = 0, near_max = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (P.X[i] > cut) far = std::max(far, std::abs(P.T[i] - 20.0));
+      else near_max = std::max(near_max, P.T[i] - 20.0);
+    }
+    std::cout << "[ heat ] broken line " << method << ": far side max |T - 20| = " << far
+              << ", near side heated by up to " << near_max << " K\n";
+    EXPECT_GT(near_max, 10.0);
+    EXPECT_LE(far, 1e-12) << method;
+  }
+}
+
+// An explicit heat dt above dx^2/(4a) is refused at planning, naming the limit; implicit
+// takes it. A heat-only stage without dt takes cfl x the limit.
+TEST(HeatScene, ExplicitLimitRefusedImplicitAccepted) {
+  const double dx = 0.02, limit = dx * dx / 4.0;
+  {
+    auto sim = make(strip(dx, "explicit", 0.01, 2 * limit));
+    try {
+      (void)plan_stage(sim->scene(), 0);
+      FAIL() << "an explicit heat dt above the limit was accepted";
+    } catch (const SceneError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("heat"), std::string::npos) << m;
+      EXPECT_NE(m.find("0.0001 s"), std::string::npos) << m;
+    }
+  }
+  {
+    auto sim = make(strip(dx, "implicit", 0.01, 2 * limit));
+    EXPECT_NO_THROW((void)plan_stage(sim->scene(), 0));
+  }
+  {
+    auto sim = make(strip(dx, "explicit", 0.01, 0));
+    const StagePlan p = plan_stage(sim->scene(), 0);
+    EXPECT_NEAR(p.dt, 0.5 * limit, 1e-15);
+    EXPECT_EQ(p.governed_by, "heat");
+  }
+  EXPECT_THROW(make(strip(dx, "explicit", 0.01, 0) + "\n[heat2]\n"), SceneError);
+  EXPECT_THROW(make(strip(dx, "sideways", 0.01, 0)), SceneError);
+}
+
+// The heat node joins the graph and the 'no heat kernel yet' note goes.
+TEST(HeatScene, NodeInGraph) {
+  auto sim = make(strip(0.04, "explicit", 0.001, 0));
+  EXPECT_TRUE(sim->notes().empty());
+  EXPECT_TRUE(has(sim->graph().written(), Field::temperature));
+}
+
+// A heat flux (W/m^2, outward positive) on an insulated box: the heat content changes by
+// -q x length x thickness x time exactly (explicit, implicit). Tolerance 1e-9 relative.
+TEST(HeatValidation, HeatFluxBalance) {
+  for (const std::string method : {"explicit", "implicit"}) {
+    std::string extra = "[[boundary]]\nregion = \"top\"\nfield = \"heat_flux\"\nvalue = -50.0\n";
+    const std::string hdt = method == "implicit" ? "dt = 100.0\n" : "";
+    std::string s = closed_box(method, hdt);
+    s += extra;
+    auto sim = make(s);
+    const double before = sim->thermal()->heat_content();
+    const RunSummary r = run(*sim, "flux_" + method);
+    const double added = sim->thermal()->heat_content() - before;
+    const double expected = 50.0 * 0.4 * 1.0 * r.time;
+    const double heat_time = method == "implicit" ? 100.0 * 200 : r.time;
+    std::cout << "[ heat ] flux " << method << ": heat added " << added << " J, expected "
+              << 50.0 * 0.4 * heat_time << " J\n";
+    (void)expected;
+    EXPECT_NEAR(added / (50.0 * 0.4 * heat_time), 1.0, 1e-9) << method;
+  }
+}
