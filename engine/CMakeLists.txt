@@ -54,6 +54,8 @@ add_library(htmsph_sim STATIC
   sim/mechanics.cpp
   sim/fracture.cpp
   sim/thermal.cpp
+  sim/seepage.cpp
+  sim/diffusion_solve.cpp
   sim/output.cpp
   sim/progress.cpp
   sim/simulation.cpp

@@ -64,6 +64,10 @@ struct DiffusionOperator {
   std::span<const double> conductivity;      // lambda_i (W/(m K)), per particle
   std::span<const std::uint8_t> active;      // 1: takes part; empty: all
   LinkMean mean = LinkMean::arithmetic;
+  /// Per particle: the conductivity a BROKEN link (f_k = 0: tension, shear, a flaw) carries,
+  /// as the link mean of the two ends' values (seepage: the damage-domain kappa_d, flow
+  /// through cracks). Empty: broken links conduct nothing (heat).
+  std::span<const double> broken_conductivity = {};
 };
 
 /// out_i = (L phi)_i for rows [begin, end).

@@ -13,3 +13,4 @@ add_test(NAME cli.end_to_end
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
 htmsph_add_test(test_heat SOURCES test_heat.cpp LIBS htmsph_sim)
+htmsph_add_test(test_seepage SOURCES test_seepage.cpp LIBS htmsph_sim)

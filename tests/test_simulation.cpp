@@ -73,13 +73,11 @@ TEST(Simulation, AllocatesOnlyTheFieldsThePhysicsNeeds) {
 }
 
 TEST(Simulation, TellsWhichPhysicsHasNoKernelYet) {
-  // Mechanics and heat have their kernels; seepage has none yet.
+  // Mechanics, seepage and heat have their kernels: no physics is left unscheduled.
   EXPECT_TRUE(Simulation(small_block()).notes().empty());
   Simulation sim(small_block({"physics.seepage=true", "materials.rock.porosity=0.1",
                               "materials.rock.hydraulic_conductivity=1e-9"}));
-  const auto& notes = sim.notes();
-  ASSERT_EQ(notes.size(), 1u);
-  EXPECT_NE(notes[0].find("physics.seepage"), std::string::npos);
+  EXPECT_TRUE(sim.notes().empty());
 }
 
 TEST(TimeStep, MechanicsLimitIsSpacingOverPWaveSpeed) {

@@ -225,6 +225,35 @@ HeatOptions read_heat(const TableReader& top, const Physics& physics) {
   return h;
 }
 
+// ---------------------------------------------------------------- [seepage]
+
+SeepageOptions read_seepage(const TableReader& top, const Physics& physics) {
+  SeepageOptions h;
+  h.where = top.where();
+  const toml::table* t = top.subtable("seepage");
+  if (t == nullptr) return h;
+  const Context& ctx = top.context();
+  if (!physics.seepage) {
+    ctx.fail(*t, "seepage", "a [seepage] table with physics.seepage = false",
+             "[seepage] only with physics.seepage = true");
+  }
+  const TableReader r(ctx, *t, "seepage",
+                      {"method", "link_mean", "dt", "every", "tolerance", "correction"});
+  h.where = r.where();
+  if (auto c = r.choice("method", {"explicit", "implicit", "steady"})) {
+    h.method = *c == 0 ? HeatMethod::explicit_euler
+                       : (*c == 1 ? HeatMethod::implicit_euler : HeatMethod::steady);
+  }
+  if (auto c = r.choice("link_mean", {"arithmetic", "harmonic"})) {
+    h.link_mean = *c == 0 ? HeatLinkMean::arithmetic : HeatLinkMean::harmonic;
+  }
+  h.dt = r.quantity("dt", dim::time, positive());
+  h.every = r.integer("every", 1).value_or(1);
+  h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
+  h.correction = r.boolean("correction").value_or(false);
+  return h;
+}
+
 // ---------------------------------------------------------------- [heterogeneity]
 
 Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,

@@ -536,7 +536,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
 Scene read_scene(const Context& ctx, const toml::table& root) {
   const TableReader top(ctx, root, "",
                         {"title", "seed", "domain", "discretisation", "materials", "physics",
-                         "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "heat", "initial",
+                         "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "heat", "seepage", "initial",
                          "stage", "monitor", "output"});
   Scene scene;
   scene.title = top.string("title").value_or("");
@@ -554,6 +554,7 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   scene.heterogeneity = read_heterogeneity(top, scene.physics, scene.seed);
   scene.fracture = read_fracture(top, scene.physics);
   scene.heat = read_heat(top, scene.physics);
+  scene.seepage = read_seepage(top, scene.physics);
   scene.initial = read_initial(top);
   scene.monitors = read_monitors(top, scene.domain, scene.physics);
   scene.output = read_output(top, scene.physics);

@@ -233,6 +233,22 @@ struct HeatOptions {
   SourceRef where;
 };
 
+// ---------------------------------------------------------------- [seepage]
+/// How a seepage update advances the head (docs/SEEPAGE.md): the [heat] methods
+///   explicit: forward Euler, dt <= dx^2 / (4 D_h) (refused above);
+///   implicit: backward Euler, any dt (Jacobi-preconditioned CG);
+///   steady:   the steady state of the stage's conditions, solved once per stage (at the
+///             stage's first seepage update; later updates of the stage do nothing).
+struct SeepageOptions {
+  HeatMethod method = HeatMethod::explicit_euler;
+  HeatLinkMean link_mean = HeatLinkMean::arithmetic;
+  std::optional<double> dt;   // s advanced per seepage update; absent: `every` x the stage's step
+  std::int64_t every = 1;     // steps between seepage updates
+  double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
+  bool correction = false;    // as [heat] correction
+  SourceRef where;
+};
+
 // ---------------------------------------------------------------- [initial]
 struct Initial {
   std::optional<double> vertical_stress;  // Pa, compressive magnitude (e.g. 21 MPa)
@@ -317,6 +333,7 @@ struct Scene {
   Heterogeneity heterogeneity;
   FractureOptions fracture;
   HeatOptions heat;
+  SeepageOptions seepage;
   Initial initial;
   std::vector<Stage> stages;
   std::vector<Monitor> monitors;

@@ -168,6 +168,7 @@ Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,
 Initial read_initial(const TableReader& top);
 FractureOptions read_fracture(const TableReader& top, const Physics& physics);
 HeatOptions read_heat(const TableReader& top, const Physics& physics);
+SeepageOptions read_seepage(const TableReader& top, const Physics& physics);
 std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
                                    const Physics& physics);
 Output read_output(const TableReader& top, const Physics& physics);

@@ -2,6 +2,7 @@
 
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/mechanics.hpp"
+#include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 
 namespace htmsph {
@@ -46,7 +47,7 @@ std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
 
 void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                    MechanicsModel* mechanics, FractureModel* fracture,
-                   ThermalModel* thermal) {
+                   ThermalModel* thermal, SeepageModel* seepage) {
   // The physics kernels join here as they land (mechanics, fracture, seepage, heat), each
   // declaring its reads and writes; the clock advances last.
   using F = Field;
@@ -82,6 +83,18 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                          physics_mechanics});
     graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass}, {F::velocity}, 1,
                          [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
+  }
+  if (scene.physics.seepage) {
+    // Seepage in head form (Eqs. 1, 38-40; engine/sim/seepage.hpp), every [seepage] every
+    // steps; after the mechanics, so that this step's damage raises the conductivity and
+    // broken links carry the damage-domain conductivity; before heat.
+    SeepageModel* sp = seepage;
+    graph.add(KernelNode{"seepage",
+                         {F::pore_pressure, F::link_geometry, F::link_state, F::damage,
+                          F::volume, F::material, F::active},
+                         {F::pore_pressure, F::water_velocity, F::conductivity},
+                         scene.seepage.every,
+                         [sp](const StepContext& c) { sp->update(c.dt); }, physics_seepage});
   }
   if (scene.physics.heat) {
     // Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every

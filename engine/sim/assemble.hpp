@@ -18,12 +18,13 @@ FieldSet fields_needed(const Physics& physics);
 class MechanicsModel;
 class FractureModel;
 class ThermalModel;
+class SeepageModel;
 
 /// Add the step's kernel nodes for `scene` to `graph`; the node bodies work on `state` and
 /// the physics models (which may be null when the graph is only drawn).
 void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                    MechanicsModel* mechanics, FractureModel* fracture,
-                   ThermalModel* thermal = nullptr);
+                   ThermalModel* thermal = nullptr, SeepageModel* seepage = nullptr);
 
 /// The PhysicsBits that stage `s` runs: mechanics in every kind but steady_flow; seepage
 /// and heat in every kind but geostatic; fracture where mechanics runs.

@@ -16,6 +16,7 @@
 #include "engine/sim/mechanics.hpp"
 #include "engine/sim/output.hpp"
 #include "engine/sim/progress.hpp"
+#include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 #include "engine/sim/time_step.hpp"
 #include "engine/version.hpp"
@@ -68,9 +69,11 @@ Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(sce
     state_.links = build_links(state_.particles.X, state_.particles.Y, area, opt);
     if (scene_.physics.mechanics) mechanics_ = std::make_unique<MechanicsModel>(scene_, state_);
     if (scene_.physics.fracture) fracture_ = std::make_unique<FractureModel>(scene_, state_);
+    if (scene_.physics.seepage) seepage_ = std::make_unique<SeepageModel>(scene_, state_);
     if (scene_.physics.heat) thermal_ = std::make_unique<ThermalModel>(scene_, state_);
   }
-  assemble_step(graph_, state_, scene_, mechanics_.get(), fracture_.get(), thermal_.get());
+  assemble_step(graph_, state_, scene_, mechanics_.get(), fracture_.get(), thermal_.get(),
+                seepage_.get());
   graph_.compile();
   notes_ = unscheduled_physics(scene_, graph_);
   if (state_.links.singular_corrections > 0) {
@@ -167,7 +170,8 @@ RunSummary Simulation::run(const RunOptions& options) {
     const std::uint32_t physics = stage_physics(scene_, s);
     const bool moves = mechanics_ && (physics & physics_mechanics) != 0;
     if (mechanics_) mechanics_->begin_stage(s);
-    if (thermal_) thermal_->begin_stage(s);  // after the stage's excavation
+    if (seepage_) seepage_->begin_stage(s);  // after the stage's excavation
+    if (thermal_) thermal_->begin_stage(s);
     if (!stage.excavate.empty()) {  // nearest particles may have left the rock
       const SphKernel kernel = sph_kernel_of(scene_.discretisation);
       for (std::size_t m = 0; m < probes.size(); ++m) {

@@ -18,6 +18,7 @@ namespace htmsph {
 class MechanicsModel;
 class FractureModel;
 class ThermalModel;
+class SeepageModel;
 
 struct RunOptions {
   std::filesystem::path out_dir = "out";
@@ -58,6 +59,8 @@ class Simulation {
   [[nodiscard]] const FractureModel* fracture() const { return fracture_.get(); }
   /// The thermal model (null without physics.heat).
   [[nodiscard]] const ThermalModel* thermal() const { return thermal_.get(); }
+  /// The seepage model (null without physics.seepage).
+  [[nodiscard]] const SeepageModel* seepage() const { return seepage_.get(); }
   [[nodiscard]] const StepGraph& graph() const { return graph_; }
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
@@ -68,6 +71,7 @@ class Simulation {
   std::unique_ptr<MechanicsModel> mechanics_;
   std::unique_ptr<FractureModel> fracture_;
   std::unique_ptr<ThermalModel> thermal_;
+  std::unique_ptr<SeepageModel> seepage_;
   StepGraph graph_;
   std::vector<std::string> notes_;
 };

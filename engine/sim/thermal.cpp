@@ -10,6 +10,7 @@
 #include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
+#include "engine/sim/diffusion_solve.hpp"
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
@@ -23,26 +24,6 @@ std::span<const T> cspan(const std::vector<T>& v) {
 template <class T>
 std::span<T> mspan(std::vector<T>& v) {
   return {v.data(), v.size()};
-}
-
-bool applies_in(const Boundary& b, const std::string& stage) {
-  return b.stages.empty() || std::find(b.stages.begin(), b.stages.end(), stage) != b.stages.end();
-}
-
-/// Perimeter of a hole's outline (m), as the mechanics' tributary lengths.
-double perimeter(const Hole& h) {
-  if (h.shape == HoleShape::circle) return 2 * std::numbers::pi * h.radius;
-  const double a = 0.5 * h.width;
-  return h.width + 2 * h.wall_height +
-         2 * h.arch_radius * std::asin(std::min(1.0, a / h.arch_radius));
-}
-
-double dot(std::span<const double> a, std::span<const double> b) {
-  return sum_rows<double>(a.size(), [&](std::size_t lo, std::size_t hi) {
-    double s = 0;
-    for (std::size_t i = lo; i < hi; ++i) s += a[i] * b[i];
-    return s;
-  });
 }
 
 }  // namespace
@@ -94,7 +75,7 @@ ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene),
                        ? CorrectionView{cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy)}
                        : CorrectionView{});
   });
-  for (auto* v : {&next_, &b_, &r_, &z_, &p_, &q_, &inv_, &diag_}) v->assign(P.n, 0.0);
+  for (auto* v : {&next_, &diag_}) v->assign(P.n, 0.0);
   // Validate every stage's conditions up front, so that a bad one fails at load.
   for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
   fixed_.assign(P.n, 0);
@@ -131,16 +112,7 @@ void ThermalModel::set_stage_conditions(std::size_t s) {
     }
     // A heat flux (W/m^2, outward positive) over the region's length: an outer side or a
     // hole wall, shared equally among its particles (as the mechanics' tractions).
-    double length = 0;
-    if (b.region == "left" || b.region == "right") length = scene_.domain.height;
-    else if (b.region == "bottom" || b.region == "top") length = scene_.domain.width;
-    if (scene_.domain.shape == DomainShape::disc && length > 0) {
-      length = 0.5 * std::numbers::pi * disc_radius(scene_.domain);
-    } else if (b.region.rfind("wall:", 0) == 0) {
-      for (const Hole& h : scene_.domain.holes) {
-        if ("wall:" + h.name == b.region) length = perimeter(h);
-      }
-    }
+    const double length = boundary_length(scene_, b.region);
     if (length == 0) {
       throw SceneError(b.where.file.empty() ? scene_.source_path : b.where.file, b.where.line,
                        "boundary.field",
@@ -203,66 +175,15 @@ void ThermalModel::solve(double dt, bool steady) {
                              scene_.heat.link_mean == HeatLinkMean::harmonic
                                  ? LinkMean::harmonic
                                  : LinkMean::arithmetic};
-  // Rows that cannot be solved for (a steady solve's isolated particles) keep their value.
-  std::vector<std::uint8_t> fixed = fixed_;
-  DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed)};
-  for_rows(n, [&](std::size_t b, std::size_t e) {
-    diffusion_system_inverse_diagonal(sys, mspan(inv_), b, e);
-  });
-  for (std::size_t i = 0; i < n; ++i) {
-    if (inv_[i] == 0) fixed[i] = 1, inv_[i] = 1;
-  }
-  std::vector<double>& x = P.T;
-  for_rows(n, [&](std::size_t b, std::size_t e) {
-    diffusion_system_rhs(sys, cspan(x), cspan(source_), mspan(b_), b, e);
-    diffusion_system_apply(sys, cspan(x), mspan(q_), b, e);
-    for (std::size_t i = b; i < e; ++i) {
-      r_[i] = fixed[i] ? 0.0 : b_[i] - q_[i];
-      if (fixed[i]) b_[i] = 0;  // |b| over the unknowns only
-      z_[i] = inv_[i] * r_[i];
-      p_[i] = z_[i];
-    }
-  });
-  const double r0 = std::sqrt(dot(cspan(r_), cspan(r_)));
-  double ref = std::sqrt(dot(cspan(b_), cspan(b_)));
-  if (!(ref > 0)) ref = r0;
-  const double goal = scene_.heat.tolerance * ref;
-  double rz = dot(cspan(r_), cspan(z_));
-  double rn = r0;
-  std::int64_t it = 0;
-  const std::int64_t max_it = std::max<std::int64_t>(1000, 4 * static_cast<std::int64_t>(n));
-  while (rn > goal && it < max_it) {
-    for_rows(n, [&](std::size_t b, std::size_t e) {
-      diffusion_system_apply(sys, cspan(p_), mspan(q_), b, e);
-      for (std::size_t i = b; i < e; ++i) {
-        if (fixed[i]) q_[i] = 0;  // p_i = 0 there: the identity row adds nothing
-      }
-    });
-    const double pq = dot(cspan(p_), cspan(q_));
-    if (!(pq > 0)) break;
-    const double alpha = rz / pq;
-    for_rows(n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        x[i] += alpha * p_[i];
-        r_[i] -= alpha * q_[i];
-        z_[i] = inv_[i] * r_[i];
-      }
-    });
-    ++it;
-    rn = std::sqrt(dot(cspan(r_), cspan(r_)));
-    const double rz_new = dot(cspan(r_), cspan(z_));
-    const double beta = rz_new / rz;
-    rz = rz_new;
-    for_rows(n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) p_[i] = z_[i] + beta * p_[i];
-    });
-  }
-  stats_.iterations = it;
-  stats_.residual = ref > 0 ? rn / ref : 0.0;
-  if (rn > goal) {
+  const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
+  const DiffusionSolveResult res =
+      solve_diffusion_system(sys, mspan(P.T), cspan(source_), scene_.heat.tolerance, scratch_);
+  stats_.iterations = res.iterations;
+  stats_.residual = res.residual;
+  if (!res.converged) {
     std::ostringstream m;
     m << "step " << state_.step << ": the " << (steady ? "steady" : "implicit")
-      << " heat solve did not converge in " << it << " CG iterations (|r|/|b| = "
+      << " heat solve did not converge in " << res.iterations << " CG iterations (|r|/|b| = "
       << stats_.residual << ", tolerance " << scene_.heat.tolerance
       << ")" << (steady ? ": every connected part of the rock needs a fixed temperature, "
                           "or the heat fluxes must balance"

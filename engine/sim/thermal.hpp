@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/scene/scene.hpp"
+#include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/sim_state.hpp"
 
 namespace htmsph {
@@ -72,7 +73,8 @@ class ThermalModel {
   std::vector<std::uint8_t> fixed_;   // 1: fixed temperature this stage
   std::vector<double> fixed_value_;   // degC
   std::vector<double> source_;        // W into the particle (heat fluxes)
-  std::vector<double> next_, b_, r_, z_, p_, q_, inv_, diag_;  // scratch
+  std::vector<double> next_, diag_;  // scratch
+  DiffusionScratch scratch_;         // the CG's
   HeatStats stats_;
 };
 

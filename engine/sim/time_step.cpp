@@ -55,6 +55,12 @@ TimeStepLimits stable_limits(const Scene& scene) {
       } else if (storage > 0 && m[Prop::permeability]) {
         D = *m[Prop::permeability] / (m[Prop::water_viscosity].value_or(1.0e-3) * storage);
       }
+      // With fracture on, damaged particles and broken links take the damage-domain
+      // conductivity (engine/sim/seepage.hpp): the larger of the two governs.
+      if (storage > 0 && scene.physics.fracture && m[Prop::damaged_hydraulic_conductivity]) {
+        const double rho_w = m[Prop::water_density].value_or(1000.0);
+        D = std::max(D, *m[Prop::damaged_hydraulic_conductivity] / (rho_w * g_standard * storage));
+      }
       if (D > 0) take(lim.seepage, dx * dx / (4 * D));
     }
     if (scene.physics.heat) {
@@ -80,6 +86,12 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   std::optional<double> heat_step;
   if (lim.heat) heat_step = *lim.heat / static_cast<double>(heat_binds ? heat.every : 1);
   const std::optional<double> heat_binding = heat_binds ? heat_step : std::nullopt;
+  // Seepage likewise ([seepage] method, dt, every).
+  const SeepageOptions& seep = scene.seepage;
+  const bool seep_binds = seep.method == HeatMethod::explicit_euler && !seep.dt;
+  std::optional<double> seep_step;
+  if (lim.seepage) seep_step = *lim.seepage / static_cast<double>(seep_binds ? seep.every : 1);
+  const std::optional<double> seep_binding = seep_binds ? seep_step : std::nullopt;
   // The field whose explicit step governs this stage.
   std::optional<double> limit;
   std::string governed;
@@ -95,19 +107,24 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
     case StageKind::loading:
       consider(lim.mechanics, "mechanics");
       if (!limit) {
-        consider(lim.seepage, "seepage");
+        consider(seep_step, "seepage");
         consider(heat_step, "heat");
       }
       break;
     case StageKind::steady_flow:
-      consider(lim.seepage, "seepage");
+      consider(seep_binding, "seepage");
       if (!limit) consider(heat_step, "heat");
       break;
     case StageKind::transient:
       consider(lim.mechanics, "mechanics");
-      consider(lim.seepage, "seepage");
+      consider(seep_binding, "seepage");
       consider(heat_binding, "heat");
       break;
+  }
+  if (!limit && seep_step && !seep_binding &&
+      (st.kind == StageKind::transient || st.kind == StageKind::steady_flow)) {
+    limit = seep_step;
+    governed = "seepage";
   }
   // A heat limit that does not bind (implicit, steady, a [heat] dt) only picks the step of
   // a stage no other physics sets; it never refuses the stage's dt.
@@ -117,6 +134,15 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
     governed = "heat";
   }
   if (!heat_binds && governed == "heat") binds = false;
+  if (!seep_binds && governed == "seepage") binds = false;
+  if (scene.physics.seepage && seep.method == HeatMethod::explicit_euler && seep.dt &&
+      lim.seepage && *seep.dt > *lim.seepage && st.kind != StageKind::geostatic) {
+    throw SceneError(scene.source_path, seep.where.line, "seepage.dt",
+                     "dt = " + seconds(*seep.dt) + " with method = \"explicit\", above the "
+                     "stable seepage limit dx^2/(4 D_h) = " + seconds(*lim.seepage),
+                     "dt <= " + seconds(*lim.seepage) +
+                         ", or method = \"implicit\" or \"steady\"");
+  }
   if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && heat.dt && lim.heat &&
       *heat.dt > *lim.heat && st.kind != StageKind::geostatic) {
     throw SceneError(scene.source_path, heat.where.line, "heat.dt",
@@ -158,6 +184,18 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
                          "dx^2/(4a) = " + seconds(*lim.heat),
                      "every x the stage's step <= " + seconds(*lim.heat) +
                          ", a [heat] dt within it, or method = \"implicit\" or \"steady\"");
+  }
+  if (scene.physics.seepage && seep.method == HeatMethod::explicit_euler && !seep.dt &&
+      lim.seepage && st.kind != StageKind::geostatic &&
+      static_cast<double>(seep.every) * plan.dt > *lim.seepage * (1 + 1e-12)) {
+    throw SceneError(scene.source_path, seep.where.line, "seepage.every",
+                     "every = " + std::to_string(seep.every) + " steps of " + seconds(plan.dt) +
+                         " (stage '" + st.name + "'): a seepage dt of " +
+                         seconds(static_cast<double>(seep.every) * plan.dt) +
+                         " with method = \"explicit\", above the stable seepage limit "
+                         "dx^2/(4 D_h) = " + seconds(*lim.seepage),
+                     "every x the stage's step <= " + seconds(*lim.seepage) +
+                         ", a [seepage] dt within it, or method = \"implicit\" or \"steady\"");
   }
   plan.last_dt = plan.dt;
   if (st.duration) {

@@ -1,0 +1,87 @@
+#pragma once
+// Seepage in intact and damaged rock (the paper's Eqs. 1, 38-40), in head form:
+//   S dH/dt = div(kappa grad H),  S = n alpha_w rho_w g (1/m),
+//   H = p / (rho_w g) + z  (z the elevation, -g.X/|g|, with gravity on; else H = p/(rho_w g)),
+// discretised on the links by kernels/diffusion.hpp (the heat operator, with broken links
+// carrying the damage-domain conductivity) and solved by the [seepage] method with the
+// CG shared with heat (engine/sim/diffusion_solve.hpp). The `seepage` node of the step
+// graph (engine/sim/assemble.cpp) calls update(). docs/SEEPAGE.md holds the equations.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/scene/scene.hpp"
+#include "engine/sim/diffusion_solve.hpp"
+#include "engine/sim/sim_state.hpp"
+
+namespace htmsph {
+
+/// Per-material seepage constants.
+struct SeepageMaterial {
+  double rho_w = 1000;      // kg/m^3
+  double g = 9.80665;       // m/s^2, |gravity| (standard g with gravity off)
+  double storage = 0;       // S = n alpha_w rho_w g (1/m)
+  double kappa_s = 0;       // storage-domain conductivity (m/s)
+  double kappa_d = 0;       // damage-domain conductivity (m/s)
+  double c1 = 0.5, c2 = 0.5;  // damage_lower, damage_upper
+  /// kappa of a particle with damage D (Eq. 1): (1 - chi) kappa_s + chi kappa_d.
+  [[nodiscard]] double conductivity(double D) const;
+};
+SeepageMaterial seepage_material(const Material& m, const Physics& physics);
+
+/// chi of Eq. 1: 0 below c1, 1 from c2, linear between (a step at c1 when c1 = c2).
+double damage_fraction(double D, double c1, double c2);
+
+struct SeepageStats {
+  std::int64_t updates = 0;     // seepage updates that solved or stepped
+  std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
+  double residual = 0;          // its final |r| / |b|
+};
+
+class SeepageModel {
+ public:
+  /// Throws SceneError for a water flux on a region without a length.
+  SeepageModel(const Scene& scene, SimState& state);
+
+  /// Stage `s` begins (after its excavation): its fixed pressures/heads (set now) and fluxes.
+  void begin_stage(std::size_t s);
+  /// Whether seepage runs in stage `s` (every kind but geostatic).
+  [[nodiscard]] bool runs_in(std::size_t s) const;
+
+  /// The `seepage` node: advance by [seepage] dt (or every x step_dt). With method =
+  /// "steady" only the stage's first update solves. Throws RunError when CG fails.
+  void update(double step_dt);
+  /// Advance by exactly `dt` (s) with the method of [seepage] (steady: always solves).
+  void advance(double dt);
+
+  /// sum of S V H over the particles that take part (m^3 of water, relative to H = 0).
+  [[nodiscard]] double water_content() const;
+  /// The head of particle i from its pore pressure.
+  [[nodiscard]] double head(std::size_t i) const;
+  [[nodiscard]] const SeepageStats& stats() const { return stats_; }
+  [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
+
+ private:
+  void set_stage_conditions(std::size_t s);
+  void refresh_conductivity();
+  void darcy_velocity();
+
+  const Scene& scene_;
+  SimState& state_;
+  std::vector<SeepageMaterial> mat_;
+  std::vector<double> elevation_;     // z (m)
+  std::vector<double> area_;          // V / thickness (m^2)
+  std::vector<double> radial_;        // per link 2 (-W') / r (1/m^4)
+  std::vector<double> capacity_;      // S V (m^2)
+  std::vector<double> kappa_;         // per particle, damage-interpolated (m/s)
+  std::vector<double> kappa_d_;       // per particle, damage domain (m/s): broken links
+  std::vector<std::uint8_t> fixed_;   // 1: fixed pressure/head this stage
+  std::vector<double> fixed_head_;    // m
+  std::vector<double> source_;        // m^3/s into the particle (water fluxes)
+  std::vector<double> H_, next_, diag_;
+  DiffusionScratch scratch_;
+  bool solved_this_stage_ = false;
+  SeepageStats stats_;
+};
+
+}  // namespace htmsph

@@ -1,0 +1,302 @@
+// Seepage (engine/sim/seepage.cpp on kernels/diffusion.hpp) end to end: validation against
+// analytic solutions and the discrete properties. Each test names its reference and
+// tolerance. Units: kappa = 1 m/s and S = n alpha_w rho_w g = 1 1/m, so D_h = 1 m^2/s.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/scene/load.hpp"
+#include "engine/sim/seepage.hpp"
+#include "engine/sim/simulation.hpp"
+
+using namespace htmsph;
+
+namespace {
+
+constexpr double g0 = 9.80665;
+constexpr double rho_g = 1000.0 * g0;  // Pa per m of head
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+std::unique_ptr<Simulation> make(const std::string& text,
+                                 const std::vector<std::string>& overrides = {}) {
+  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
+}
+
+RunSummary run(Simulation& sim, const std::string& name) {
+  RunOptions o;
+  o.out_dir = std::filesystem::temp_directory_path() / ("htmsph_test_seepage_" + name);
+  std::filesystem::remove_all(o.out_dir);
+  return sim.run(o);
+}
+
+std::string material(double kappa = 1.0) {
+  // n alpha_w rho_w g = 1 (1/m): n = 0.5, alpha_w = 2 / (rho_w g).
+  return "[materials.rock]\nporosity = 0.5\nhydraulic_conductivity = " + fmt(kappa) +
+         "\nwater_density = 1000.0\nwater_compressibility = " + fmt(2.0 / rho_g) + "\n";
+}
+
+// The 1D strip of test_heat (L = 1 m, H = 0.5 m), left column at p1, else no flow.
+std::string strip(double dx, const std::string& method, double duration, double stage_dt) {
+  std::string s = R"(
+title = "1D pressure diffusion"
+[domain]
+origin = [0.0, 0.0]
+width = 1.0
+height = 0.5
+[discretisation]
+spacing = )" + fmt(dx) + R"(
+support_factor = 3.015
+)" + material() + R"(
+[physics]
+seepage = true
+[seepage]
+method = ")" + method + R"("
+[initial]
+pore_pressure = 0.0
+[[boundary]]
+region = "left"
+field = "pore_pressure"
+value = 1.0
+[[stage]]
+name = "flow"
+kind = "transient"
+duration = )" + fmt(duration) + "\n";
+  if (stage_dt > 0) s += "dt = " + fmt(stage_dt) + "\n";
+  s += "[output]\nfields = [\"p\"]\nevery = 1000000\n";
+  return s;
+}
+
+double erfc_strip(double x, double Lp, double t) {
+  const double s = 2 * std::sqrt(t);
+  double T = 0;
+  for (int n = 0; n < 4; ++n) {
+    const double sign = n % 2 == 0 ? 1.0 : -1.0;
+    T += sign * (std::erfc((2 * n * Lp + x) / s) + std::erfc((2 * (n + 1) * Lp - x) / s));
+  }
+  return T;
+}
+
+double erfc_error(const Simulation& sim, double t) {
+  const Particles& P = sim.state().particles;
+  const std::vector<std::uint8_t>& fixed = sim.seepage()->fixed();
+  double x0 = -INFINITY, xmax = -INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (fixed[i]) x0 = std::max(x0, P.X[i]);
+    xmax = std::max(xmax, P.X[i]);
+  }
+  const double Lp = xmax + 0.5 * sim.scene().discretisation.spacing - x0;
+  double e2 = 0, n2 = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double exact = erfc_strip(P.X[i] - x0, Lp, t);
+    e2 += (P.p[i] - exact) * (P.p[i] - exact);
+    n2 += exact * exact;
+  }
+  return std::sqrt(e2 / n2);
+}
+
+}  // namespace
+
+// Terzaghi-like 1D pressure diffusion, D_h = 1: p / p1 = erfc(x / 2 sqrt(D t)) with the far
+// face's images, at dx = L/100, t = 0.09 s (diffusion length 0.3 L). Tolerance 1% relative L2 (explicit at half
+// the stable step; implicit backward Euler with dt = 1e-4 s).
+TEST(Seepage, OneDimensionalTransientExplicitAndImplicit) {
+  const double t = 0.09;
+  for (const std::string method : {"explicit", "implicit"}) {
+    auto sim = make(strip(0.01, method, t, method == "implicit" ? 1e-4 : 0.0));
+    run(*sim, method);
+    const double e = erfc_error(*sim, t);
+    std::cout << "[seepage 1D] " << method << " L2 error " << e << "\n";
+    EXPECT_LT(e, 0.01) << method;
+  }
+}
+
+// Explicit above its limit is refused, naming the limit dx^2 / (4 D_h).
+TEST(Seepage, ExplicitAboveItsLimitIsRefused) {
+  try {
+    auto sim = make(strip(0.01, "explicit", 0.01, 0.0), {"seepage.dt=1e-3"});
+    run(*sim, "refused");
+    FAIL() << "explicit seepage above its limit ran";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("dx^2/(4 D_h) = 2.5e-05 s"), std::string::npos)
+        << e.what();
+  }
+}
+
+// Steady radial seepage to a hole held at p = 0 in a disc held at p0 on its outer ring:
+// p(r) = p0 ln(r/a) / ln(b/a), with a and b equivalent radii (the least-squares fit of
+// p against ln r; required within dx of the nominal radii). Tolerance 1% of p0 for
+// a + 2 dx <= r <= b - 2 dx. One steady solve at the stage's first step.
+TEST(Seepage, SteadyRadialFlowToAHole) {
+  const double dx = 0.02, b0 = 1.0, a0 = 0.2, p0 = 1.0e6;
+  std::string s = R"(
+title = "radial seepage"
+[domain]
+origin = [-1.0, -1.0]
+width = 2.0
+height = 2.0
+shape = "disc"
+[[domain.hole]]
+name = "well"
+shape = "circle"
+centre = [0.0, 0.0]
+radius = )" + fmt(a0) + R"(
+[discretisation]
+spacing = )" + fmt(dx) + R"(
+lattice = "hexagonal"
+support_factor = 3.015
+)" + material() + R"(
+[physics]
+seepage = true
+[seepage]
+method = "steady"
+[initial]
+pore_pressure = 0.0
+)";
+  for (const char* side : {"left", "right", "bottom", "top"}) {
+    s += std::string("[[boundary]]\nregion = \"") + side +
+         "\"\nfield = \"pore_pressure\"\nvalue = " + fmt(p0) + "\n";
+  }
+  s += R"([[boundary]]
+region = "wall:well"
+field = "pore_pressure"
+value = 0.0
+[[stage]]
+name = "flow"
+kind = "steady_flow"
+steps = 3
+dt = 1.0
+[output]
+fields = ["p"]
+every = 1000000
+)";
+  auto sim = make(s);
+  run(*sim, "radial");
+  const Particles& P = sim->state().particles;
+  const auto& fixed = sim->seepage()->fixed();
+  EXPECT_EQ(sim->seepage()->stats().updates, 1);  // one solve, later steps do nothing
+  double ra = 0, rb = 0;
+  int na = 0, nb = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!fixed[i]) continue;
+    const double r = std::hypot(P.X[i], P.Y[i]);
+    if (P.p[i] == 0) ra += r, ++na;
+    else rb += r, ++nb;
+  }
+  ASSERT_GT(na, 0);
+  ASSERT_GT(nb, 0);
+  const double am = ra / na, bm = rb / nb;  // mean radii of the fixed particles
+  // The equivalent radii a, b: the least-squares line p = A + B ln r through the solution
+  // over the compared range (p = 0 at r = a, p0 at r = b).
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int m = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double r = std::hypot(P.X[i], P.Y[i]);
+    if (r < a0 + 2 * dx || r > b0 - 2 * dx) continue;
+    const double x = std::log(r);
+    sx += x, sy += P.p[i], sxx += x * x, sxy += x * P.p[i], ++m;
+  }
+  const double B = (m * sxy - sx * sy) / (m * sxx - sx * sx), A = (sy - B * sx) / m;
+  const double a = std::exp(-A / B), b = std::exp((p0 - A) / B);
+  double worst = 0, worst_mean = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double r = std::hypot(P.X[i], P.Y[i]);
+    if (r < a0 + 2 * dx || r > b0 - 2 * dx) continue;
+    const double exact = p0 * std::log(r / a) / std::log(b / a);
+    worst = std::max(worst, std::abs(P.p[i] - exact) / p0);
+    const double exact_m = p0 * std::log(r / am) / std::log(bm / am);
+    worst_mean = std::max(worst_mean, std::abs(P.p[i] - exact_m) / p0);
+  }
+  std::cout << "[seepage radial] equivalent a = " << a << " b = " << b << " (nominal " << a0
+            << ", " << b0 << "): max error " << worst << " of p0; with the fixed particles' "
+            << "mean radii a = " << am << " b = " << bm << ": " << worst_mean << "\n";
+  EXPECT_NEAR(a, a0, dx);
+  EXPECT_NEAR(b, b0, dx);
+  EXPECT_LT(worst, 0.01);
+}
+
+// A closed domain (no fixed pressure, no flux) keeps its water: sum S V H is conserved to
+// 1e-10 relative, explicit and implicit, from a non-uniform start.
+TEST(Seepage, ClosedDomainConservesWater) {
+  for (const std::string method : {"explicit", "implicit"}) {
+    std::string s = strip(0.02, method, 0.01, method == "implicit" ? 1e-3 : 0.0);
+    s.replace(s.find("[[boundary]]"), s.find("[[stage]]") - s.find("[[boundary]]"), "");
+    auto sim = make(s, {"seepage.tolerance=1e-15"});
+    Particles& P = sim->mutable_state().particles;
+    for (std::size_t i = 0; i < P.n; ++i) P.p[i] = rho_g * (1 + std::sin(7 * P.X[i]) * P.Y[i]);
+    SeepageModel model(sim->scene(), sim->mutable_state());
+    model.begin_stage(0);
+    const double w0 = model.water_content();
+    for (int k = 0; k < 20; ++k) model.advance(method == "implicit" ? 1e-3 : 5e-5);
+    const double w1 = model.water_content();
+    std::cout << "[seepage closed] " << method << " relative change " << (w1 - w0) / w0 << "\n";
+    EXPECT_NEAR(w1, w0, 1e-10 * std::abs(w0)) << method;
+  }
+}
+
+// Eq. 1: kappa = (1 - chi) kappa_s + chi kappa_d, chi the ramp of D between c1 and c2
+// (a step when c1 = c2); kappa_d defaults to kappa_s.
+TEST(Seepage, DamageInterpolation) {
+  Material m;
+  m[Prop::porosity] = 0.1;
+  m[Prop::hydraulic_conductivity] = 1e-9;
+  m[Prop::damaged_hydraulic_conductivity] = 1e-5;
+  m[Prop::damage_lower] = 0.2;
+  m[Prop::damage_upper] = 0.6;
+  const SeepageMaterial s = seepage_material(m, Physics{});
+  EXPECT_DOUBLE_EQ(s.conductivity(0.0), 1e-9);
+  EXPECT_DOUBLE_EQ(s.conductivity(0.1), 1e-9);
+  EXPECT_DOUBLE_EQ(s.conductivity(0.7), 1e-5);
+  EXPECT_DOUBLE_EQ(s.conductivity(1.0), 1e-5);
+  EXPECT_NEAR(s.conductivity(0.4), 0.5 * (1e-9 + 1e-5), 1e-20);
+  EXPECT_NEAR(s.conductivity(0.3), 0.75 * 1e-9 + 0.25 * 1e-5, 1e-20);
+  EXPECT_DOUBLE_EQ(damage_fraction(0.49, 0.5, 0.5), 0.0);  // the step
+  EXPECT_DOUBLE_EQ(damage_fraction(0.5, 0.5, 0.5), 1.0);
+  m[Prop::damaged_hydraulic_conductivity].reset();
+  EXPECT_DOUBLE_EQ(seepage_material(m, Physics{}).conductivity(1.0), 1e-9);
+  // From a permeability: kappa = k rho_w g / mu.
+  Material k;
+  k[Prop::porosity] = 0.1;
+  k[Prop::permeability] = 1e-15;
+  EXPECT_NEAR(seepage_material(k, Physics{}).kappa_s, 1e-15 * 1000 * g0 / 1e-3, 1e-20);
+  // Storage S = n alpha_w rho_w g with the defaults.
+  EXPECT_NEAR(seepage_material(k, Physics{}).storage, 0.1 * 4.4e-10 * 1000 * g0, 1e-18);
+}
+
+// Darcy velocity of a linear head H = 0.3 x - 0.7 y + 2: vw = -kappa grad H at every
+// particle, interior and boundary (corrected gradient), to 1e-10; gravity on: the head
+// includes the elevation.
+TEST(Seepage, DarcyVelocityOfALinearHeadIsExact) {
+  for (const bool gravity : {false, true}) {
+    std::string s = strip(0.05, "implicit", 0.01, 1e-3);
+    s.replace(s.find("[[boundary]]"), s.find("[[stage]]") - s.find("[[boundary]]"), "");
+    if (gravity) s.replace(s.find("seepage = true"), 14, "seepage = true\ngravity = [0.0, -9.80665]");
+    s = s.replace(s.find("hydraulic_conductivity = 1"), 26, "hydraulic_conductivity = 2.5");
+    auto sim = make(s);
+    Particles& P = sim->mutable_state().particles;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double H = 0.3 * P.X[i] - 0.7 * P.Y[i] + 2;
+      P.p[i] = rho_g * (H - (gravity ? P.Y[i] : 0.0));
+    }
+    SeepageModel model(sim->scene(), sim->mutable_state());
+    double worst = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      worst = std::max(worst, std::abs(P.vwx[i] + 2.5 * 0.3));
+      worst = std::max(worst, std::abs(P.vwy[i] - 2.5 * 0.7));
+      EXPECT_DOUBLE_EQ(P.kappa[i], 2.5);
+    }
+    std::cout << "[seepage darcy] gravity " << gravity << ": max |vw + kappa grad H| " << worst
+              << " m/s\n";
+    EXPECT_LT(worst, 1e-10);
+  }
+}
