@@ -6,7 +6,9 @@
 
 #include "engine/geometry/domain.hpp"
 
+#include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
+#include "engine/sim/spans.hpp"
 
 namespace htmsph {
 
@@ -20,14 +22,6 @@ double dot(std::span<const double> a, std::span<const double> b) {
   });
 }
 
-template <class T>
-std::span<T> mspan(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 
 }  // namespace
 
@@ -121,6 +115,24 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   res.residual = ref > 0 ? rn / ref : 0.0;
   res.converged = !(rn > goal);
   return res;
+}
+
+void add_boundary_flux(const Scene& scene, const Boundary& b,
+                       const std::vector<std::uint32_t>& members, const std::string& field,
+                       const std::string& fixed, std::vector<double>& source) {
+  const double length = boundary_length(scene, b.region);
+  if (length == 0) {
+    throw SceneError(b.where.file.empty() ? scene.source_path : b.where.file, b.where.line,
+                     "boundary.field",
+                     "a " + field + " condition on region '" + b.region +
+                         "', which has no outward normal or length",
+                     field + " on left, right, bottom, top or wall:HOLE; " + fixed +
+                         " on any region");
+  }
+  if (members.empty()) return;
+  const double tributary = length * scene.discretisation.thickness /
+                           static_cast<double>(members.size());  // m^2 each
+  for (const std::uint32_t i : members) source[i] -= b.value * tributary;
 }
 
 }  // namespace htmsph

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "engine/sim/parallel.hpp"
+#include "engine/sim/spans.hpp"
 #include "kernels/link_failure.hpp"
 #include "kernels/weibull.hpp"
 
@@ -12,14 +13,6 @@ namespace htmsph {
 
 namespace {
 
-template <class T>
-std::span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<T> mspan(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 
 // Weibull streams: independent fields for the two strengths from one seed.
 constexpr std::uint64_t kCohesionStream = 1;

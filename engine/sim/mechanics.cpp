@@ -11,6 +11,7 @@
 #include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
+#include "engine/sim/spans.hpp"
 #include "kernels/deformation_gradient.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/momentum.hpp"
@@ -19,14 +20,6 @@ namespace htmsph {
 
 namespace {
 
-template <class T>
-std::span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<T> mspan(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 
 LinkView link_view(const Links& l) {
   return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),

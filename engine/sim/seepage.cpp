@@ -8,6 +8,7 @@
 #include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
+#include "engine/sim/spans.hpp"
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
@@ -16,14 +17,6 @@ namespace {
 
 constexpr double g_standard = 9.80665;  // m/s^2
 
-template <class T>
-std::span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<T> mspan(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 
 double gravity_magnitude(const Physics& p) { return std::hypot(p.gravity[0], p.gravity[1]); }
 
@@ -113,7 +106,6 @@ double SeepageModel::head(std::size_t i) const {
 void SeepageModel::set_stage_conditions(std::size_t s) {
   const Stage& stage = scene_.stages[s];
   const Particles& P = state_.particles;
-  const double t = scene_.discretisation.thickness;
   fixed_.assign(P.n, 0);
   fixed_head_.assign(P.n, 0.0);
   source_.assign(P.n, 0.0);
@@ -139,19 +131,8 @@ void SeepageModel::set_stage_conditions(std::size_t s) {
       }
       continue;
     }
-    // A water flux (m/s, outward positive) over the region's length, shared equally.
-    const double length = boundary_length(scene_, b.region);
-    if (length == 0) {
-      throw SceneError(b.where.file.empty() ? scene_.source_path : b.where.file, b.where.line,
-                       "boundary.field",
-                       "a water_flux condition on region '" + b.region +
-                           "', which has no outward normal or length",
-                       "water_flux on left, right, bottom, top or wall:HOLE; pore_pressure or "
-                       "head on any region");
-    }
-    if (members.empty()) continue;
-    const double tributary = length * t / static_cast<double>(members.size());  // m^2 each
-    for (const std::uint32_t i : members) source_[i] -= b.value * tributary;
+    // A flux over the region's length, shared equally (outward positive: a loss).
+    add_boundary_flux(scene_, b, members, "water_flux", "pore_pressure or head", source_);
   }
 }
 

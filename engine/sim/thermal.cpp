@@ -11,22 +11,11 @@
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/diffusion_solve.hpp"
+#include "engine/sim/spans.hpp"
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
 
-namespace {
-
-template <class T>
-std::span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<T> mspan(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-
-}  // namespace
 
 HeatMixture heat_mixture(const Material& m) {
   const double n = m[Prop::porosity].value_or(0.0);
@@ -89,7 +78,6 @@ bool ThermalModel::runs_in(std::size_t s) const {
 void ThermalModel::set_stage_conditions(std::size_t s) {
   const Stage& stage = scene_.stages[s];
   const Particles& P = state_.particles;
-  const double t = scene_.discretisation.thickness;
   fixed_.assign(P.n, 0);
   fixed_value_.assign(P.n, 0.0);
   source_.assign(P.n, 0.0);
@@ -110,20 +98,8 @@ void ThermalModel::set_stage_conditions(std::size_t s) {
       }
       continue;
     }
-    // A heat flux (W/m^2, outward positive) over the region's length: an outer side or a
-    // hole wall, shared equally among its particles (as the mechanics' tractions).
-    const double length = boundary_length(scene_, b.region);
-    if (length == 0) {
-      throw SceneError(b.where.file.empty() ? scene_.source_path : b.where.file, b.where.line,
-                       "boundary.field",
-                       "a heat_flux condition on region '" + b.region +
-                           "', which has no outward normal or length",
-                       "heat_flux on left, right, bottom, top or wall:HOLE; temperature on "
-                       "any region");
-    }
-    if (members.empty()) continue;
-    const double tributary = length * t / static_cast<double>(members.size());  // m^2 each
-    for (const std::uint32_t i : members) source_[i] -= b.value * tributary;
+    // A flux over the region's length, shared equally (outward positive: a loss).
+    add_boundary_flux(scene_, b, members, "heat_flux", "temperature", source_);
   }
 }
 
