@@ -18,32 +18,16 @@
 #include <vector>
 
 #include "engine/scene/load.hpp"
+#include "tests/sim_test_support.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/simulation.hpp"
 #include "kernels/link_failure.hpp"
 #include "kernels/weibull.hpp"
 
 using namespace htmsph;
+using namespace htmsph::test;
 
 namespace {
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_frac_" + name);
-  std::filesystem::remove_all(d);
-  return d;
-}
-
-std::unique_ptr<Simulation> make(const std::string& text,
-                                 const std::vector<std::string>& overrides = {}) {
-  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
-}
-
-RunSummary run(Simulation& sim, const std::string& name, int threads = 0) {
-  RunOptions o;
-  o.out_dir = fresh_dir(name);
-  o.threads = threads;
-  return sim.run(o);
-}
 
 /// A block under a uniform prestress, balanced, for the criteria.
 const char* kBlock = R"(
@@ -359,16 +343,6 @@ stop = { residual = 1e-4 }
 fields = ["u", "sigma"]
 every = 100000
 )";
-
-std::size_t nearest(const Particles& p, double x, double y) {
-  std::size_t best = 0;
-  double d = INFINITY;
-  for (std::size_t i = 0; i < p.n; ++i) {
-    const double e = std::hypot(p.X[i] - x, p.Y[i] - y);
-    if (e < d) d = e, best = i;
-  }
-  return best;
-}
 
 }  // namespace
 

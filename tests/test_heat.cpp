@@ -12,38 +12,16 @@
 #include <vector>
 
 #include "engine/scene/load.hpp"
+#include "tests/sim_test_support.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/thermal.hpp"
 #include "engine/sim/time_step.hpp"
 #include "kernels/diffusion.hpp"
 
 using namespace htmsph;
+using namespace htmsph::test;
 
 namespace {
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_heat_" + name);
-  std::filesystem::remove_all(d);
-  return d;
-}
-
-std::unique_ptr<Simulation> make(const std::string& text,
-                                 const std::vector<std::string>& overrides = {}) {
-  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
-}
-
-RunSummary run(Simulation& sim, const std::string& name) {
-  RunOptions o;
-  o.out_dir = fresh_dir(name);
-  return sim.run(o);
-}
-
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
 
 // A strip L = 1 m long, H = 0.5 m high (the insulated sides' truncated supports lower
 // the conduction of the rows beside them: a wide strip keeps that out of the 1D figure), a = lambda / (rho c) = 1 m^2/s; the left column at
@@ -92,38 +70,11 @@ every = 1000000
   return s;
 }
 
-/// T / T1 at x from the fixed end of a strip of length Lp insulated at its far end (a = 1):
-/// the half-space erfc(x / (2 sqrt(t))) with its images (Carslaw & Jaeger 3.3),
-/// sum_n (-1)^n [erfc((2n Lp + x) / 2 sqrt t) + erfc((2(n+1) Lp - x) / 2 sqrt t)].
-double erfc_strip(double x, double Lp, double t) {
-  const double s = 2 * std::sqrt(t);
-  double T = 0;
-  for (int n = 0; n < 4; ++n) {
-    const double sign = n % 2 == 0 ? 1.0 : -1.0;
-    T += sign * (std::erfc((2 * n * Lp + x) / s) + std::erfc((2 * (n + 1) * Lp - x) / s));
-  }
-  return T;
-}
-
 /// L2 error of T against erfc_strip, relative to the L2 norm of the exact profile, over
 /// the particles; x from the fixed column's particle centres.
 double erfc_error(const Simulation& sim, double t) {
   const Particles& P = sim.state().particles;
-  double x0 = -INFINITY;  // the innermost fixed column
-  const std::vector<std::uint8_t>& fixed = sim.thermal()->fixed();
-  for (std::size_t i = 0; i < P.n; ++i) {
-    if (fixed[i]) x0 = std::max(x0, P.X[i]);
-  }
-  double xmax = -INFINITY;
-  for (std::size_t i = 0; i < P.n; ++i) xmax = std::max(xmax, P.X[i]);
-  const double Lp = xmax + 0.5 * sim.scene().discretisation.spacing - x0;  // to the far face
-  double e2 = 0, n2 = 0;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const double exact = erfc_strip(P.X[i] - x0, Lp, t);
-    e2 += (P.T[i] - exact) * (P.T[i] - exact);
-    n2 += exact * exact;
-  }
-  return std::sqrt(e2 / n2);
+  return erfc_strip_error(P, P.T, sim.thermal()->fixed(), sim.scene().discretisation.spacing, t);
 }
 
 }  // namespace

@@ -18,60 +18,15 @@
 #include <vector>
 
 #include "engine/scene/load.hpp"
+#include "tests/sim_test_support.hpp"
 #include "engine/sim/mechanics.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/simulation.hpp"
 
 using namespace htmsph;
+using namespace htmsph::test;
 
 namespace {
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_mech_" + name);
-  std::filesystem::remove_all(d);
-  return d;
-}
-
-std::unique_ptr<Simulation> make(const std::string& text,
-                                 const std::vector<std::string>& overrides = {}) {
-  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
-}
-
-RunSummary run(Simulation& sim, const std::string& name) {
-  RunOptions o;
-  o.out_dir = fresh_dir(name);
-  return sim.run(o);
-}
-
-/// A monitor CSV as columns by name.
-struct Csv {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> rows;
-  [[nodiscard]] std::vector<double> column(const std::string& n) const {
-    std::size_t c = 0;
-    while (c < names.size() && names[c] != n) ++c;
-    std::vector<double> out;
-    if (c == names.size()) return out;
-    for (const auto& r : rows) out.push_back(r[c]);
-    return out;
-  }
-};
-
-Csv read_csv(const std::filesystem::path& p) {
-  Csv csv;
-  std::ifstream f(p);
-  std::string line;
-  std::getline(f, line);
-  std::stringstream h(line);
-  for (std::string cell; std::getline(h, cell, ',');) csv.names.push_back(cell);
-  while (std::getline(f, line)) {
-    std::stringstream s(line);
-    std::vector<double> row;
-    for (std::string cell; std::getline(s, cell, ',');) row.push_back(std::strtod(cell.c_str(), nullptr));  // subnormals too
-    csv.rows.push_back(row);
-  }
-  return csv;
-}
 
 /// The first time at which `v` crosses `level` upwards, linearly interpolated.
 double first_crossing(const std::vector<double>& t, const std::vector<double>& v, double level) {
@@ -81,16 +36,6 @@ double first_crossing(const std::vector<double>& t, const std::vector<double>& v
     }
   }
   return NAN;
-}
-
-std::size_t nearest(const Particles& p, double x, double y) {
-  std::size_t best = 0;
-  double d = INFINITY;
-  for (std::size_t i = 0; i < p.n; ++i) {
-    const double e = std::hypot(p.X[i] - x, p.Y[i] - y);
-    if (e < d) d = e, best = i;
-  }
-  return best;
 }
 
 const char* kBar = R"(
@@ -621,8 +566,10 @@ TEST(MechanicsStability, InvertedParticleStopsTheRunNamingIt) {
   Particles& p = sim->mutable_state().particles;
   const std::size_t i = nearest(p, 1.05, 1.05);
   p.vx[i] = 5e4;  // m/s: crosses its neighbours within a few steps
+  RunOptions o;
+  o.out_dir = fresh_dir("inverted");
   try {
-    run(*sim, "inverted");
+    sim->run(o);
     FAIL() << "the run went on";
   } catch (const RunError& e) {
     const std::string m = e.what();
@@ -632,7 +579,7 @@ TEST(MechanicsStability, InvertedParticleStopsTheRunNamingIt) {
     std::cout << m << "\n";
   }
   // The frames written before the failure are kept.
-  EXPECT_TRUE(std::filesystem::exists(fresh_dir("x").parent_path() / "htmsph_test_mech_inverted/run.h5"));
+  EXPECT_TRUE(std::filesystem::exists(o.out_dir / "run.h5"));
 }
 
 // Monitors: principal stresses and the maximum shear from sxx, syy, sxy, and kernel

@@ -11,34 +11,17 @@
 #include <vector>
 
 #include "engine/scene/load.hpp"
+#include "tests/sim_test_support.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/simulation.hpp"
 
 using namespace htmsph;
+using namespace htmsph::test;
 
 namespace {
 
 constexpr double g0 = 9.80665;
 constexpr double rho_g = 1000.0 * g0;  // Pa per m of head
-
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
-
-std::unique_ptr<Simulation> make(const std::string& text,
-                                 const std::vector<std::string>& overrides = {}) {
-  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
-}
-
-RunSummary run(Simulation& sim, const std::string& name) {
-  RunOptions o;
-  o.out_dir = std::filesystem::temp_directory_path() / ("htmsph_test_seepage_" + name);
-  std::filesystem::remove_all(o.out_dir);
-  return sim.run(o);
-}
 
 std::string material(double kappa = 1.0) {
   // n alpha_w rho_w g = 1 (1/m): n = 0.5, alpha_w = 2 / (rho_w g).
@@ -77,32 +60,9 @@ duration = )" + fmt(duration) + "\n";
   return s;
 }
 
-double erfc_strip(double x, double Lp, double t) {
-  const double s = 2 * std::sqrt(t);
-  double T = 0;
-  for (int n = 0; n < 4; ++n) {
-    const double sign = n % 2 == 0 ? 1.0 : -1.0;
-    T += sign * (std::erfc((2 * n * Lp + x) / s) + std::erfc((2 * (n + 1) * Lp - x) / s));
-  }
-  return T;
-}
-
 double erfc_error(const Simulation& sim, double t) {
   const Particles& P = sim.state().particles;
-  const std::vector<std::uint8_t>& fixed = sim.seepage()->fixed();
-  double x0 = -INFINITY, xmax = -INFINITY;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    if (fixed[i]) x0 = std::max(x0, P.X[i]);
-    xmax = std::max(xmax, P.X[i]);
-  }
-  const double Lp = xmax + 0.5 * sim.scene().discretisation.spacing - x0;
-  double e2 = 0, n2 = 0;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const double exact = erfc_strip(P.X[i] - x0, Lp, t);
-    e2 += (P.p[i] - exact) * (P.p[i] - exact);
-    n2 += exact * exact;
-  }
-  return std::sqrt(e2 / n2);
+  return erfc_strip_error(P, P.p, sim.seepage()->fixed(), sim.scene().discretisation.spacing, t);
 }
 
 }  // namespace

@@ -1,0 +1,131 @@
+#pragma once
+// Helpers shared by the engine's end-to-end test suites: scenes from text, runs into a
+// fresh directory named after the running test, monitor CSVs, nearest particles, and the
+// 1D diffusion reference of the heat and seepage validations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <span>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/scene/load.hpp"
+#include "engine/sim/simulation.hpp"
+
+namespace htmsph::test {
+
+/// An empty directory for `name` under the temporary directory, unique to the running test
+/// (suite and test name), so that suites running concurrently never share one.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string tag = info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
+  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_" + tag + "_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+/// A simulation of the scene `text` (reported as test.toml) with --set overrides.
+inline std::unique_ptr<Simulation> make(const std::string& text,
+                                        const std::vector<std::string>& overrides = {}) {
+  return std::make_unique<Simulation>(parse_scene(text, "test.toml", overrides));
+}
+
+/// Run into fresh_dir(name) on `threads` threads (0: all cores).
+inline RunSummary run(Simulation& sim, const std::string& name, int threads = 0) {
+  RunOptions o;
+  o.out_dir = fresh_dir(name);
+  o.threads = threads;
+  return sim.run(o);
+}
+
+/// A number as TOML text that reads back exactly.
+inline std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+/// The particle nearest to (x, y) in the reference configuration (first by index).
+inline std::size_t nearest(const Particles& p, double x, double y) {
+  std::size_t best = 0;
+  double d = INFINITY;
+  for (std::size_t i = 0; i < p.n; ++i) {
+    const double e = std::hypot(p.X[i] - x, p.Y[i] - y);
+    if (e < d) d = e, best = i;
+  }
+  return best;
+}
+
+/// A monitor CSV as columns by name.
+struct Csv {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  [[nodiscard]] std::vector<double> column(const std::string& n) const {
+    std::size_t c = 0;
+    while (c < names.size() && names[c] != n) ++c;
+    std::vector<double> out;
+    if (c == names.size()) return out;
+    for (const auto& r : rows) out.push_back(r[c]);
+    return out;
+  }
+};
+
+inline Csv read_csv(const std::filesystem::path& p) {
+  Csv csv;
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);
+  std::stringstream h(line);
+  for (std::string cell; std::getline(h, cell, ',');) csv.names.push_back(cell);
+  while (std::getline(f, line)) {
+    std::stringstream s(line);
+    std::vector<double> row;
+    for (std::string cell; std::getline(s, cell, ',');) {
+      row.push_back(std::strtod(cell.c_str(), nullptr));  // subnormals too
+    }
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+/// phi / phi1 at x from the fixed end of a strip of length Lp insulated at its far end, for
+/// a unit diffusivity: the half-space erfc(x / (2 sqrt(t))) with its images (Carslaw &
+/// Jaeger 3.3), sum_n (-1)^n [erfc((2n Lp + x) / 2 sqrt t) + erfc((2(n+1) Lp - x) / 2 sqrt t)].
+inline double erfc_strip(double x, double Lp, double t) {
+  const double s = 2 * std::sqrt(t);
+  double T = 0;
+  for (int n = 0; n < 4; ++n) {
+    const double sign = n % 2 == 0 ? 1.0 : -1.0;
+    T += sign * (std::erfc((2 * n * Lp + x) / s) + std::erfc((2 * (n + 1) * Lp - x) / s));
+  }
+  return T;
+}
+
+/// L2 error of `value` against erfc_strip, relative to the L2 norm of the exact profile,
+/// over the particles; x from the innermost `fixed` column, the strip to the far face.
+inline double erfc_strip_error(const Particles& P, std::span<const double> value,
+                               const std::vector<std::uint8_t>& fixed, double spacing,
+                               double t) {
+  double x0 = -INFINITY, xmax = -INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (fixed[i]) x0 = std::max(x0, P.X[i]);
+    xmax = std::max(xmax, P.X[i]);
+  }
+  const double Lp = xmax + 0.5 * spacing - x0;
+  double e2 = 0, n2 = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double exact = erfc_strip(P.X[i] - x0, Lp, t);
+    e2 += (value[i] - exact) * (value[i] - exact);
+    n2 += exact * exact;
+  }
+  return std::sqrt(e2 / n2);
+}
+
+}  // namespace htmsph::test
