@@ -51,6 +51,7 @@ target_link_libraries(htmsph_io PUBLIC htmsph_state PRIVATE HDF5::HDF5)
 # sim: stages, the time loop, frames and monitors; what the command line and embedders call.
 add_library(htmsph_sim STATIC
   sim/assemble.cpp
+  sim/boundary.cpp
   sim/mechanics.cpp
   sim/fracture.cpp
   sim/thermal.cpp

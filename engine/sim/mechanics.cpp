@@ -9,6 +9,7 @@
 
 #include "engine/geometry/domain.hpp"
 #include "engine/scene/load.hpp"
+#include "engine/sim/boundary.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/spans.hpp"
@@ -24,17 +25,6 @@ namespace {
 LinkView link_view(const Links& l) {
   return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),
           cspan(l.W),       cspan(l.dWx),       cspan(l.dWy)};
-}
-
-bool applies_in(const Boundary& b, const std::string& stage) {
-  return b.stages.empty() || std::find(b.stages.begin(), b.stages.end(), stage) != b.stages.end();
-}
-
-/// Perimeter of a hole's outline (m).
-double perimeter(const Hole& h) {
-  if (h.shape == HoleShape::circle) return 2 * std::numbers::pi * h.radius;
-  const double a = 0.5 * h.width;
-  return h.width + 2 * h.wall_height + 2 * h.arch_radius * std::asin(std::min(1.0, a / h.arch_radius));
 }
 
 /// The outward normal of the rock at a hole-wall point p (pointing into the hole): minus
@@ -146,23 +136,17 @@ void MechanicsModel::set_stage_conditions(std::size_t s, bool opened_walls_only)
     // The region's normal and length: an outer side or a hole wall.
     const Hole* hole = nullptr;
     std::array<double, 2> side{0, 0};
-    double length = 0;
-    const bool disc = scene_.domain.shape == DomainShape::disc;
-    bool radial = false;  // a quarter-arc of a disc: the normal is radial at each particle
-    if (b.region == "left") side = {-1, 0}, length = scene_.domain.height;
-    else if (b.region == "right") side = {1, 0}, length = scene_.domain.height;
-    else if (b.region == "bottom") side = {0, -1}, length = scene_.domain.width;
-    else if (b.region == "top") side = {0, 1}, length = scene_.domain.width;
-    if (disc && length > 0) {
-      radial = true;
-      length = 0.5 * std::numbers::pi * disc_radius(scene_.domain);
+    if (b.region == "left") side = {-1, 0};
+    else if (b.region == "right") side = {1, 0};
+    else if (b.region == "bottom") side = {0, -1};
+    else if (b.region == "top") side = {0, 1};
+    // a quarter-arc of a disc: the normal is radial at each particle
+    const bool radial =
+        scene_.domain.shape == DomainShape::disc && (side[0] != 0 || side[1] != 0);
+    for (const Hole& h : scene_.domain.holes) {
+      if ("wall:" + h.name == b.region) hole = &h;
     }
-    else if (b.region.rfind("wall:", 0) == 0) {
-      for (const Hole& h : scene_.domain.holes) {
-        if ("wall:" + h.name == b.region) hole = &h;
-      }
-      if (hole) length = perimeter(*hole);
-    }
+    const double length = boundary_length(scene_, b.region);
     if ((normal || load) && length == 0) {
       throw SceneError(where_of(scene_, b.where), b.where.line, "boundary.field",
                        std::string(normal ? "a normal" : "a traction") + " condition on region '" +
