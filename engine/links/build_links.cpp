@@ -380,4 +380,10 @@ std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<co
   return singular.load();
 }
 
+SphKernel sph_kernel_of(const Discretisation& d) {
+  return SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
+                                                       : KernelShape::cubic_spline,
+                   d.support_radius};
+}
+
 }  // namespace htmsph

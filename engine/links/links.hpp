@@ -45,6 +45,9 @@ struct LinkOptions {
 /// LinkFailureMode of a link across a pre-existing flaw (kernels/link_failure.hpp).
 inline constexpr std::uint8_t kFlawMode = 4;
 
+/// The SPH kernel a scene's discretisation asks for (shape and support radius).
+SphKernel sph_kernel_of(const Discretisation& d);
+
 /// Cell-list neighbour search (O(n)), CSR by count, exclusive scan and fill, neighbours of
 /// each particle in ascending index order; twins; reference kernel values and gradients;
 /// the correction matrices. Links join the pairs with 0 < |X_j - X_i| < delta (strict;

@@ -110,9 +110,7 @@ void FractureModel::fail(std::int64_t step) {
   stats_.broken += tension + shear;
   if (scene_.fracture.recorrect) {
     const Discretisation& d = scene_.discretisation;
-    const LinkOptions opt{SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
-                                                                        : KernelShape::cubic_spline,
-                                    d.support_radius},
+    const LinkOptions opt{sph_kernel_of(d),
                           d.gradient_correction,
                           {},
                           false};

@@ -221,9 +221,7 @@ void MechanicsModel::excavate(const std::string& hole) {
     if (touched[i] && P.active[i]) rows.push_back(static_cast<std::uint32_t>(i));
   }
   const Discretisation& d = scene_.discretisation;
-  const LinkOptions opt{SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
-                                                                      : KernelShape::cubic_spline,
-                                  d.support_radius},
+  const LinkOptions opt{sph_kernel_of(d),
                         d.gradient_correction,
                         {},
                         false};

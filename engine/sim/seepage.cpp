@@ -75,9 +75,7 @@ SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene),
   }
   radial_.resize(L.size());
   const Discretisation& d = scene.discretisation;
-  const SphKernel kernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
-                                                             : KernelShape::cubic_spline,
-                         d.support_radius};
+  const SphKernel kernel = sph_kernel_of(d);
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     radial_factors(cspan(L.offsets), cspan(L.neighbour), cspan(P.X), cspan(P.Y), kernel,
                    mspan(radial_), b, e,

@@ -25,12 +25,6 @@ namespace htmsph {
 
 namespace {
 
-SphKernel sph_kernel_of(const Discretisation& d) {
-  return SphKernel{d.kernel == KernelKind::wendland_c2 ? KernelShape::wendland_c2
-                                                       : KernelShape::cubic_spline,
-                   d.support_radius};
-}
-
 /// Initial values of the fields the scene holds.
 void set_initial_fields(const Scene& scene, Particles& p) {
   if (!p.T.empty()) p.T.assign(p.n, scene.initial.temperature);
