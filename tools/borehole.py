@@ -1,0 +1,254 @@
+#!/usr/bin/python3
+"""Borehole cold shock (scenarios/borehole_cold_shock.toml) against the analytic solution.
+
+usage: borehole.py RUN.h5 OUT.png [--report OUT.md] [--times 1,10,100,1000]
+
+Reference (docs/CASES.md): radial conduction from a wall held at T_w into an infinite medium
+at T_0, with the Laplace-domain solution
+
+    dT(r, s) = (T_w - T_0) K0(q r) / (s K0(q a)),   q = sqrt(s / a_T)
+
+inverted by the Gaver-Stehfest formula (N = 14), and the quasi-static plane-strain
+thermoelastic stresses it induces around a traction-free hole in an unloaded infinite plate
+
+    sigma_rr = -E beta / (1 - nu) * I(r) / r^2
+    sigma_tt =  E beta / (1 - nu) * (I(r) / r^2 - dT(r)),   I(r) = int_a^r dT(r') r' dr'
+
+(tension positive; I(r) has the Laplace transform (T_w - T_0)(a K1(q a) - r K1(q r)) /
+(q s K0(q a)) and is inverted with the same formula). The computed profiles are the
+particles along the +x axis of the frame closest after each time t whose clock
+is within 1% of t (the end of the equilibrium stage that follows each cooling stage); the row on the axis, or
+the first above it, with the stresses rotated to polar components.
+
+The report gives, per field and time, the error of the wall row against the wall values
+(T_w; sigma_rr = 0; sigma_tt = E beta |T_w - T_0| / (1 - nu)) and the maximum error over
+a + dx <= r <= 4a (the wall row is held at T_w and stands for the wall) relative to the
+field's analytic scale (|T_w - T_0| for T; the wall hoop stress
+E beta |T_w - T_0| / (1 - nu) for the stresses), and sets the paper's t = 100 s figures
+beside ours. Uses Debian's python3-h5py, numpy, scipy and matplotlib.
+"""
+import argparse
+import math
+import sys
+import tomllib
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.special import k0, k1  # noqa: E402
+
+STEHFEST_N = 14
+
+
+def stehfest_weights(n=STEHFEST_N):
+    half = n // 2
+    v = np.zeros(n)
+    for i in range(1, n + 1):
+        s = 0.0
+        for k in range((i + 1) // 2, min(i, half) + 1):
+            s += (k ** half * math.factorial(2 * k)
+                  / (math.factorial(half - k) * math.factorial(k) * math.factorial(k - 1)
+                     * math.factorial(i - k) * math.factorial(2 * k - i)))
+        v[i - 1] = (-1) ** (i + half) * s
+    return v
+
+
+def stehfest(fbar, t):
+    """f(t) from its Laplace transform fbar(s) (vectorised over the other arguments)."""
+    w = stehfest_weights()
+    ln2 = math.log(2.0)
+    total = 0.0
+    for i in range(1, STEHFEST_N + 1):
+        total = total + w[i - 1] * fbar(i * ln2 / t)
+    return total * ln2 / t
+
+
+class Analytic:
+    def __init__(self, a, diffusivity, d_t, youngs, nu, beta):
+        self.a, self.kappa, self.d_t = a, diffusivity, d_t
+        self.scale = youngs * beta / (1 - nu)
+
+    def temperature_change(self, r, t):
+        a, kappa, d_t = self.a, self.kappa, self.d_t
+
+        def fbar(s):
+            q = math.sqrt(s / kappa)
+            return d_t * k0(q * r) / (s * k0(q * a))
+        return stehfest(fbar, t)
+
+    def integral(self, r, t):
+        a, kappa, d_t = self.a, self.kappa, self.d_t
+
+        def fbar(s):
+            q = math.sqrt(s / kappa)
+            return d_t * (a * k1(q * a) - r * k1(q * r)) / (q * s * k0(q * a))
+        return stehfest(fbar, t)
+
+    def stresses(self, r, t):
+        i_r = self.integral(r, t) / r ** 2
+        return -self.scale * i_r, self.scale * (i_r - self.temperature_change(r, t))
+
+
+LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}
+
+
+def number(v, unit_scale=None):
+    if isinstance(v, (int, float)):
+        return float(v)
+    text = str(v).strip().split(" ")
+    value = float(text[0])
+    unit = text[1] if len(text) > 1 else ""
+    if unit_scale:
+        value *= unit_scale.get(unit, 1.0)
+    elif unit.startswith("GPa"):
+        value *= 1e9
+    elif unit.startswith("MPa"):
+        value *= 1e6
+    return value
+
+
+def scene_parameters(scene):
+    hole = scene["domain"]["hole"][0]
+    mat = next(iter(scene["materials"].values()))
+    wall = next(b for b in scene["boundary"] if b.get("field") == "temperature")
+    return {
+        "a": number(hole["radius"], LENGTH),
+        "centre": [number(c, LENGTH) for c in hole["centre"]],
+        "dx": number(scene["discretisation"]["spacing"], LENGTH),
+        "E": number(mat["youngs_modulus"]),
+        "nu": float(mat["poisson_ratio"]),
+        "beta": number(mat["thermal_expansion"]),
+        "kappa": number(mat["thermal_diffusivity"]),
+        "T0": number(scene["initial"]["temperature"]),
+        "Tw": number(wall["value"]),
+    }
+
+
+def frames_at(f, times):
+    frames = [(float(g.attrs["time"]), name) for name, g in f["frames"].items()]
+    out = {}
+    for t in times:
+        near = [(ft, name) for ft, name in frames if t <= ft <= 1.01 * t]
+        if near:
+            out[t] = max(near)[1]
+    return out
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run")
+    ap.add_argument("png")
+    ap.add_argument("--report")
+    ap.add_argument("--times", default="1,10,100,1000")
+    args = ap.parse_args(argv)
+    times = [float(x) for x in args.times.split(",")]
+
+    with h5py.File(args.run, "r") as f:
+        scene = tomllib.loads(f["meta"].attrs["resolved_scene"].decode()
+                              if isinstance(f["meta"].attrs["resolved_scene"], bytes)
+                              else f["meta"].attrs["resolved_scene"])
+        par = scene_parameters(scene)
+        X = f["particles/X"][...]
+        cx, cy = par["centre"]
+        # The particle row nearest the +x axis (on it, or the first row above it).
+        dy = X[:, 1] - cy
+        row = np.min(dy[dy >= -1e-9 * par["dx"]])
+        on_axis = (np.abs(dy - row) < 1e-6 * par["dx"]) & (X[:, 0] > cx)
+        idx = np.where(on_axis)[0]
+        idx = idx[np.argsort(X[idx, 0])]
+        r = np.hypot(X[idx, 0] - cx, X[idx, 1] - cy)
+        c, s = (X[idx, 0] - cx) / r, (X[idx, 1] - cy) / r
+        picked = frames_at(f, times)
+        computed = {}
+        for t, name in picked.items():
+            g = f["frames"][name]
+            sig = g["sigma"][...][idx]
+            computed[t] = {"T": g["T"][...][idx] - par["T0"],
+                           "srr": c * c * sig[:, 0] + s * s * sig[:, 1] + 2 * c * s * sig[:, 2],
+                           "stt": s * s * sig[:, 0] + c * c * sig[:, 1] - 2 * c * s * sig[:, 2]}
+
+    missing = [t for t in times if t not in computed]
+    if missing:
+        sys.exit(f"{args.run}: no frame within 1% after t = {missing} s")
+    ref = Analytic(par["a"], par["kappa"], par["Tw"] - par["T0"], par["E"], par["nu"], par["beta"])
+    d_t = abs(par["Tw"] - par["T0"])
+    s_scale = ref.scale * d_t
+
+    fine = np.linspace(par["a"], 4 * par["a"], 200)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    rows = []
+    held = r < par["a"] + par["dx"]  # the wall row: held at T_w, it stands for the wall r = a
+    near = (~held) & (r <= 4 * par["a"])
+    wall_T, (wall_srr, wall_stt) = ref.d_t, (0.0, ref.scale * abs(ref.d_t))
+    for t in times:
+        exact_T = np.array([ref.temperature_change(x, t) for x in r])
+        exact_s = np.array([ref.stresses(x, t) for x in r])
+        c = computed[t]
+        for key, ex, wall, scale, label in (("T", exact_T, wall_T, d_t, "T"),
+                                            ("srr", exact_s[:, 0], wall_srr, s_scale, "sigma_rr"),
+                                            ("stt", exact_s[:, 1], wall_stt, s_scale, "sigma_tt")):
+            err = np.abs(c[key] - ex)[near] / scale
+            k = int(np.argmax(err))
+            rows.append((t, label, c[key][0], wall, (c[key][0] - wall) / scale, err.max(),
+                         r[near][k]))
+        ft = np.array([ref.temperature_change(x, t) for x in fine])
+        fs = np.array([ref.stresses(x, t) for x in fine])
+        line, = axes[0].plot(fine, ft + par["T0"], label=f"t = {t:g} s")
+        show = r <= 4 * par["a"]
+        axes[0].plot(r[show], c["T"][show] + par["T0"], "o", ms=3, color=line.get_color())
+        axes[1].plot(fine, fs[:, 0] / 1e6, color=line.get_color())
+        axes[1].plot(r[show], c["srr"][show] / 1e6, "o", ms=3, color=line.get_color())
+        axes[2].plot(fine, fs[:, 1] / 1e6, color=line.get_color())
+        axes[2].plot(r[show], c["stt"][show] / 1e6, "o", ms=3, color=line.get_color())
+    for ax, title, unit in ((axes[0], "temperature", "degC"),
+                            (axes[1], "radial stress (tension +)", "MPa"),
+                            (axes[2], "hoop stress (tension +)", "MPa")):
+        ax.set_title(title)
+        ax.set_xlabel("r (m)")
+        ax.set_ylabel(unit)
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    fig.suptitle("borehole cold shock: lines analytic, dots htmsph")
+    fig.tight_layout()
+    fig.savefig(args.png, dpi=120)
+
+    lines = [f"Wall row: the particles within dx of the wall (r = {r[0]:.4f} m on the axis), held "
+             "at T_w, compared with the analytic wall values (r = a). Interior: every other "
+             "particle on the axis up to r = 4a, compared at its own radius. Errors relative to "
+             f"|T_w - T_0| = {d_t:g} K (T) and E beta |T_w - T_0| / (1 - nu) = "
+             f"{s_scale / 1e6:.1f} MPa (stresses).", "",
+             "| t (s) | field | wall row | analytic wall | wall error | interior max error | at r (m) |",
+             "|---|---|---|---|---|---|---|"]
+    for t, label, cw, ew, e0, emax, at in rows:
+        unit, div = ("K", 1.0) if label == "T" else ("MPa", 1e6)
+        lines.append(f"| {t:g} | {label}{' - T_0' if label == 'T' else ''} | {cw / div:.2f} {unit} | "
+                     f"{ew / div:.2f} {unit} | {100 * e0:+.1f}% | {100 * emax:.1f}% | {at:.3f} |")
+    t100 = computed.get(100.0)
+    if t100 is not None:
+        k = int(np.argmax(t100["srr"]))
+        sign_change = np.where(t100["stt"] < 0)[0]
+        lines += ["", "At t = 100 s beside the paper (Sect. 3.1):", "",
+                  "| quantity | paper | htmsph | analytic |", "|---|---|---|---|",
+                  f"| hoop stress at the wall | 45.8 MPa | {t100['stt'][0] / 1e6:.1f} MPa (wall row, "
+                  f"r = {r[0]:.3f} m) | {ref.scale * d_t / 1e6:.1f} MPa (r = a) |",
+                  f"| peak radial stress | 5.58 MPa | {t100['srr'][k] / 1e6:.2f} MPa at r = {r[k]:.3f} m | "
+                  f"{max(ref.stresses(x, 100.0)[0] for x in fine) / 1e6:.2f} MPa |",
+                  f"| hoop stress compressive from | r = 0.15 m | r = "
+                  f"{r[sign_change[0]]:.3f} m |" if len(sign_change) else "| hoop stress compressive from | r = 0.15 m | none |"]
+        if len(sign_change):
+            exact_stt = np.array([ref.stresses(x, 100.0)[1] for x in fine])
+            lines[-1] += f" r = {fine[np.where(exact_stt < 0)[0][0]]:.3f} m |"
+        else:
+            lines[-1] += " |"
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.report:
+        with open(args.report, "w") as out:
+            out.write(text)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
