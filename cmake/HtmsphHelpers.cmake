@@ -37,3 +37,13 @@ function(htmsph_add_bench name)
     COMMAND ${name} --benchmark_min_time=0.01 --benchmark_filter=/smoke)
   set_tests_properties(smoke.${name} PROPERTIES LABELS bench TIMEOUT 120)
 endfunction()
+
+# htmsph_add_fuzzer(NAME SOURCES... [LIBS ...])
+# One libFuzzer executable (HTMSPH_FUZZ builds, clang): the sources define
+# LLVMFuzzerTestOneInput; libFuzzer supplies main.
+function(htmsph_add_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${F_SOURCES})
+  target_link_libraries(${name} PRIVATE ${F_LIBS} htmsph_warnings)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
