@@ -1,0 +1,127 @@
+#!/usr/bin/python3
+"""Daqiang roadway hydro-thermal case (scenarios/daqiang_hydro_thermal.toml): figures and report.
+
+usage: daqiang.py RUN.h5 OUTDIR [--line-y 10]
+
+Writes OUTDIR/daqiang_T.png (temperature at 278, 1111, 5000, 10,000, 30,000 and 50,000 h,
+the paper's Fig. 21 / 25), OUTDIR/daqiang_p.png (pore pressure at 0.28, 1.11, 5, 10, 15 and
+25 h, Fig. 23), OUTDIR/daqiang_line.png (T at 50,000 h and p at 10 h along the monitoring
+line 6 m below the top, Figs. 28 and 30) and OUTDIR/daqiang.md (the figures of the line:
+the temperature trough's position and value, the left-right asymmetry about the roadway's
+centre line, the pore pressure 2 m in front of the roadway). Frames are taken at the
+paper's times (the stage ends; within 0.1%). Several runs (a sweep over the left boundary's
+water pressure) can be compared with --compare RUN2.h5 ... Uses Debian's python3-h5py,
+numpy and matplotlib.
+"""
+import argparse
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+HOUR = 3600.0
+T_TIMES = [278, 1111, 5000, 10000, 30000, 50000]
+P_TIMES = [0.28, 1.11, 5, 10, 15, 25]
+
+
+def frame_at(f, hours):
+    t = hours * HOUR
+    best = None
+    for name, g in f["frames"].items():
+        ft = float(g.attrs["time"])
+        if abs(ft - t) <= 1e-3 * t and (best is None or abs(ft - t) < best[0]):
+            best = (abs(ft - t), name)
+    if best is None:
+        sys.exit(f"no frame at t = {hours:g} h")
+    return f["frames"][best[1]]
+
+
+def field_panels(f, X, name, times, unit, scale, path, title):
+    fig, axes = plt.subplots(2, 3, figsize=(15, 7.5))
+    for ax, t in zip(axes.flat, times):
+        v = frame_at(f, t)[name][...] / scale
+        sc = ax.scatter(X[:, 0], X[:, 1], c=v, s=1.5, cmap="coolwarm" if name == "T" else "viridis",
+                        linewidths=0)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {t:g} h")
+        fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def line_profile(X, values, y, dx):
+    """The particle row nearest y (the first at or above it), sorted by x."""
+    dy = X[:, 1] - y
+    row = np.min(dy[dy >= -1e-9])
+    sel = np.where(np.abs(dy - row) < 1e-6 * dx + 1e-9)[0]
+    sel = sel[np.argsort(X[sel, 0])]
+    return X[sel, 0], values[sel]
+
+
+def summary(path, line_y):
+    with h5py.File(path, "r") as f:
+        X = f["particles/X"][...]
+        dx = np.min(np.diff(np.unique(np.round(X[:, 0], 9))))
+        xs, T = line_profile(X, frame_at(f, 50000)["T"][...], line_y, dx)
+        _, p = line_profile(X, frame_at(f, 10)["p"][...], line_y, dx)
+    k = int(np.argmin(T))
+    centre = 12.0
+    left = np.interp(centre - 4, xs, T)
+    right = np.interp(centre + 4, xs, T)
+    return {"x": xs, "T": T, "p": p, "trough_x": xs[k], "trough_T": T[k],
+            "T_left4": left, "T_right4": right, "p_front2": np.interp(centre - 1.9 - 2, xs, p)}
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run")
+    ap.add_argument("outdir")
+    ap.add_argument("--line-y", type=float, default=10.0)
+    ap.add_argument("--compare", nargs="*", default=[])
+    args = ap.parse_args(argv)
+    os.makedirs(args.outdir, exist_ok=True)
+    with h5py.File(args.run, "r") as f:
+        X = f["particles/X"][...]
+        field_panels(f, X, "T", T_TIMES, "degC", 1.0, os.path.join(args.outdir, "daqiang_T.png"),
+                     "temperature (Fig. 21 / 25)")
+        field_panels(f, X, "p", P_TIMES, "MPa", 1e6, os.path.join(args.outdir, "daqiang_p.png"),
+                     "pore pressure (Fig. 23)")
+    runs = [args.run] + args.compare
+    rows = [(r, summary(r, args.line_y)) for r in runs]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.5))
+    for r, s in rows:
+        label = os.path.basename(os.path.dirname(os.path.abspath(r))) or r
+        a.plot(s["x"], s["T"], label=label)
+        b.plot(s["x"], s["p"] / 1e6, label=label)
+    a.set_title(f"T at 50,000 h, y = {args.line_y:g} m (Fig. 28)")
+    a.set_xlabel("x (m)")
+    a.set_ylabel("degC")
+    b.set_title(f"p at 10 h, y = {args.line_y:g} m (Fig. 30)")
+    b.set_xlabel("x (m)")
+    b.set_ylabel("MPa")
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.outdir, "daqiang_line.png"), dpi=110)
+    lines = [f"Monitoring line y = {args.line_y:g} m (6 m below the top).", "",
+             "| run | T trough x (m) | T trough (degC) | T at x = 8 m | T at x = 16 m | p at 10 h, 2 m in front of the left wall (MPa) |",
+             "|---|---|---|---|---|---|"]
+    for r, s in rows:
+        lines.append(f"| {r} | {s['trough_x']:.2f} | {s['trough_T']:.2f} | {s['T_left4']:.2f} | "
+                     f"{s['T_right4']:.2f} | {s['p_front2'] / 1e6:.3f} |")
+    text = "\n".join(lines) + "\n"
+    with open(os.path.join(args.outdir, "daqiang.md"), "w") as out:
+        out.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
