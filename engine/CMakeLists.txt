@@ -29,6 +29,7 @@ add_library(htmsph_scene STATIC
   scene/parse.cpp
   scene/parse_sections.cpp
   scene/parse_conditions.cpp
+  scene/parse_run_control.cpp
   geometry/domain.cpp
 )
 target_link_libraries(htmsph_scene PUBLIC htmsph_state PRIVATE tomlplusplus::tomlplusplus)
@@ -45,6 +46,8 @@ target_link_libraries(htmsph_core INTERFACE htmsph_state htmsph_links htmsph_sce
 add_library(htmsph_io STATIC
   io/result_writer.cpp
   io/result_reader.cpp
+  io/resume_source.cpp
+  io/checkpoint_file.cpp
 )
 target_link_libraries(htmsph_io PUBLIC htmsph_state PRIVATE HDF5::HDF5)
 
@@ -56,10 +59,23 @@ add_library(htmsph_sim STATIC
   sim/fracture.cpp
   sim/thermal.cpp
   sim/seepage.cpp
+  sim/coupling.cpp
   sim/diffusion_solve.cpp
   sim/output.cpp
   sim/progress.cpp
   sim/simulation.cpp
+  sim/checkpointing.cpp
+  sim/guards.cpp
+  sim/stop_signal.cpp
   sim/time_step.cpp
 )
-target_link_libraries(htmsph_sim PUBLIC htmsph_core htmsph_io)
+target_link_libraries(htmsph_sim PUBLIC htmsph_core htmsph_io PRIVATE Eigen3::Eigen)
+
+# sweep: sweep files, their cases, the runner (one child process per case) and the summary.
+add_library(htmsph_sweep STATIC
+  sweep/sweep_file.cpp
+  sweep/sweep_run.cpp
+  sweep/summary.cpp
+  sweep/files.cpp
+)
+target_link_libraries(htmsph_sweep PUBLIC htmsph_sim PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 Threads::Threads)

@@ -8,6 +8,8 @@ add_library(htmsph_kernels STATIC
   integrate.cpp
   link_failure.cpp
   diffusion.cpp
+  coupling.cpp
+  rock_laws.cpp
   weibull.cpp
 )
 target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)

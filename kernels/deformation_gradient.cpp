@@ -2,11 +2,55 @@
 
 namespace htmsph {
 
+namespace {
+
+/// One row with the quadratic correction (see the header).
+void quadratic_row(const VectorGradientInput& in, std::size_t i, double g[4]) {
+  const LinkView& L = in.links;
+  const QuadraticView& q = in.quad;
+  const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
+  const double mxx = in.Byy[i] / bdet, mxy = -in.Bxy[i] / bdet;
+  const double myx = -in.Byx[i] / bdet, myy = in.Bxx[i] / bdet;
+  const double axi = in.ax[i], ayi = in.ay[i];
+  double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
+  for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+    if (!L.intact[k]) continue;
+    const std::uint32_t j = L.neighbour[k];
+    const double dX = q.X[j] - q.X[i], dY = q.Y[j] - q.Y[i];
+    const RawLink r = raw_link(mxx, mxy, myx, myy, L.dWx[k], L.dWy[k], dX, dY, q.inv_length);
+    const double gx = q.Axx[i] * r.rx + q.Axy[i] * r.ry +
+                      r.w * (q.Cx0[i] * r.q0 + q.Cx1[i] * r.q1 + q.Cx2[i] * r.q2);
+    const double gy = q.Ayx[i] * r.rx + q.Ayy[i] * r.ry +
+                      r.w * (q.Cy0[i] * r.q0 + q.Cy1[i] * r.q1 + q.Cy2[i] * r.q2);
+    const double dax = in.area[j] * (in.ax[j] - axi), day = in.area[j] * (in.ay[j] - ayi);
+    gxx += dax * gx;
+    gxy += dax * gy;
+    gyx += day * gx;
+    gyy += day * gy;
+  }
+  g[0] = gxx;
+  g[1] = gxy;
+  g[2] = gyx;
+  g[3] = gyy;
+}
+
+}  // namespace
+
 void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
                      std::size_t begin, std::size_t end) {
   const LinkView& L = in.links;
   const double id = add_identity ? 1.0 : 0.0;
+  const bool quad = !in.quad.on.empty();
   for (std::size_t i = begin; i < end; ++i) {
+    if (quad && in.quad.on[i]) {
+      double g[4];
+      quadratic_row(in, i, g);
+      out.xx[i] = id + g[0];
+      out.xy[i] = g[1];
+      out.yx[i] = g[2];
+      out.yy[i] = id + g[3];
+      continue;
+    }
     const double axi = in.ax[i], ayi = in.ay[i];
     double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {

@@ -120,6 +120,25 @@ void diffusion_system_rhs(const DiffusionSystem& s, std::span<const double> phi,
   }
 }
 
+void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
+                              std::span<double> offdiag, std::size_t begin, std::size_t end) {
+  const DiffusionOperator& op = s.op;
+  for (std::size_t i = begin; i < end; ++i) {
+    const bool free_row = s.fixed[i] == 0 && takes_part(op.active, i);
+    double acc = 0;
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+      if (!free_row) {
+        offdiag[k] = 0;
+        continue;
+      }
+      const double w = link_weight(op, i, k);
+      acc += w;
+      offdiag[k] = s.fixed[op.neighbour[k]] != 0 ? 0.0 : -s.volume[i] * w;
+    }
+    diag[i] = free_row ? s.diagonal[i] + s.volume[i] * acc : 1.0;
+  }
+}
+
 void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,
                                        std::size_t begin, std::size_t end) {
   const DiffusionOperator& op = s.op;

@@ -103,6 +103,13 @@ void diffusion_system_rhs(const DiffusionSystem& s, std::span<const double> phi,
                           std::span<const double> source, std::span<double> b,
                           std::size_t begin, std::size_t end);
 
+/// The entries of M for rows [begin, end), for a direct solver: diag_i = M_ii (1 for fixed
+/// and inactive rows) and, per link k of row i, offdiag_k = M_ij = -V_i f_k A_j lambda_ij c_k
+/// for a free row i and a free neighbour j, 0 otherwise (fixed neighbours go to b). A free
+/// row with no diagonal (an isolated particle of a steady solve) gets diag_i = 0.
+void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
+                              std::span<double> offdiag, std::size_t begin, std::size_t end);
+
 /// The Jacobi preconditioner: 1 / M_ii (1 for fixed rows; 0 for a free row that has no
 /// diagonal, an isolated particle of a steady solve: it keeps its value).
 void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,

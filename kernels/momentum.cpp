@@ -44,12 +44,15 @@ inline void contact_force(const MomentumInput& in, std::size_t i, std::uint32_t 
   }
 }
 
-template <bool Viscous, bool Hourglass>
-void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
-                   std::span<double> fy, std::size_t begin, std::size_t end) {
+/// Row i. Surface: the row or a neighbour has the quadratic correction, so a link's
+/// gradients are g_ij = A_i r + w C_i q and -g_ji = A_j r - w C_j q (gradient_correction.hpp);
+/// otherwise g_ij = B_i r and -g_ji = B_j r, read as the stored gradient and Q_j r.
+template <bool Viscous, bool Hourglass, bool Surface>
+inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                         std::span<double> fy, std::size_t i) {
   const LinkView& L = in.links;
   const double h = o.h, eps_h2 = 0.01 * o.h * o.h;
-  for (std::size_t i = begin; i < end; ++i) {
+  {
     const double pxx = in.Pxx[i], pxy = in.Pxy[i], pyx = in.Pyx[i], pyy = in.Pyy[i];
     // M = B_i^-1 turns a corrected gradient back into the raw one
     const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
@@ -62,6 +65,7 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
     [[maybe_unused]] const ElasticConstants& ci = in.constants[in.material[i]];
     [[maybe_unused]] const double xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
     [[maybe_unused]] const double rho_i = in.density[i];
+    [[maybe_unused]] const bool quad_i = Surface && in.quad.on[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       if (!L.intact[k]) {
         if (o.contact) contact_force(in, i, k, cx, cy);
@@ -71,8 +75,26 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
       const double Aj = in.area[j];
       const double gx = L.dWx[k], gy = L.dWy[k];
       const double rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;  // raw gradient
-      ax += Aj * ((pxx * gx + pxy * gy) + (in.Qxx[j] * rx + in.Qxy[j] * ry));
-      ay += Aj * ((pyx * gx + pyy * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
+      if constexpr (Surface) {
+        const QuadraticView& q = in.quad;
+        const double dX = in.X[j] - in.X[i], dY = in.Y[j] - in.Y[i];
+        const RawLink r = raw_link(mxx, mxy, myx, myy, gx, gy, dX, dY, q.inv_length);
+        double sx = gx, sy = gy;  // g_ij
+        if (quad_i) {
+          sx = q.Axx[i] * rx + q.Axy[i] * ry +
+               r.w * (q.Cx0[i] * r.q0 + q.Cx1[i] * r.q1 + q.Cx2[i] * r.q2);
+          sy = q.Ayx[i] * rx + q.Ayy[i] * ry +
+               r.w * (q.Cy0[i] * r.q0 + q.Cy1[i] * r.q1 + q.Cy2[i] * r.q2);
+        }
+        // -P_j g_ji = Q_j r - w R_j q, R_j = P_j C_j (0 where j has no quadratic correction)
+        const double tx = in.Rx0[j] * r.q0 + in.Rx1[j] * r.q1 + in.Rx2[j] * r.q2;
+        const double ty = in.Ry0[j] * r.q0 + in.Ry1[j] * r.q1 + in.Ry2[j] * r.q2;
+        ax += Aj * ((pxx * sx + pxy * sy) + (in.Qxx[j] * rx + in.Qxy[j] * ry) - r.w * tx);
+        ay += Aj * ((pyx * sx + pyy * sy) + (in.Qyx[j] * rx + in.Qyy[j] * ry) - r.w * ty);
+      } else {
+        ax += Aj * ((pxx * gx + pxy * gy) + (in.Qxx[j] * rx + in.Qxy[j] * ry));
+        ay += Aj * ((pyx * gx + pyy * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
+      }
       if constexpr (Viscous || Hourglass) {
         const double xjx = in.X[j] + in.ux[j], xjy = in.Y[j] + in.uy[j];
         const double dx = xjx - xi, dy = xjy - yi;  // x_j - x_i
@@ -122,6 +144,19 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
   }
 }
 
+template <bool Viscous, bool Hourglass>
+void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                   std::span<double> fy, std::size_t begin, std::size_t end) {
+  if (in.surface.empty()) {
+    for (std::size_t i = begin; i < end; ++i) momentum_row<Viscous, Hourglass, false>(in, o, fx, fy, i);
+    return;
+  }
+  for (std::size_t i = begin; i < end; ++i) {
+    if (in.surface[i]) momentum_row<Viscous, Hourglass, true>(in, o, fx, fy, i);
+    else momentum_row<Viscous, Hourglass, false>(in, o, fx, fy, i);
+  }
+}
+
 }  // namespace
 
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
@@ -145,6 +180,48 @@ void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
     Qxy[i] = Pxx[i] * Bxy[i] + Pxy[i] * Byy[i];
     Qyx[i] = Pyx[i] * Bxx[i] + Pyy[i] * Byx[i];
     Qyy[i] = Pyx[i] * Bxy[i] + Pyy[i] * Byy[i];
+  }
+}
+
+void consistency_force(const ConsistencyInput& in, std::span<double> fx, std::span<double> fy,
+                       std::size_t begin, std::size_t end) {
+  const LinkView& L = in.links;
+  for (std::size_t r = begin; r < end; ++r) {
+    const std::uint32_t i = in.rows[r];
+    double v = in.volume[i];
+    double pxx = v * in.Pxx[i], pxy = v * in.Pxy[i], pyx = v * in.Pyx[i], pyy = v * in.Pyy[i];
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (!L.intact[k]) continue;
+      const std::uint32_t j = L.neighbour[k];
+      const double vj = in.volume[j];
+      v += vj;
+      pxx += vj * in.Pxx[j];
+      pxy += vj * in.Pxy[j];
+      pyx += vj * in.Pyx[j];
+      pyy += vj * in.Pyy[j];
+    }
+    const double cx = in.cx[r] / v, cy = in.cy[r] / v;
+    fx[i] -= pxx * cx + pxy * cy;
+    fy[i] -= pyx * cx + pyy * cy;
+  }
+}
+
+void surface_piola(std::span<const double> Pxx, std::span<const double> Pxy,
+                   std::span<const double> Pyx, std::span<const double> Pyy,
+                   const QuadraticView& q, const SurfacePiola& out, std::size_t begin,
+                   std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    if (!q.on[i]) continue;
+    out.Qxx[i] = Pxx[i] * q.Axx[i] + Pxy[i] * q.Ayx[i];
+    out.Qxy[i] = Pxx[i] * q.Axy[i] + Pxy[i] * q.Ayy[i];
+    out.Qyx[i] = Pyx[i] * q.Axx[i] + Pyy[i] * q.Ayx[i];
+    out.Qyy[i] = Pyx[i] * q.Axy[i] + Pyy[i] * q.Ayy[i];
+    out.Rx0[i] = Pxx[i] * q.Cx0[i] + Pxy[i] * q.Cy0[i];
+    out.Rx1[i] = Pxx[i] * q.Cx1[i] + Pxy[i] * q.Cy1[i];
+    out.Rx2[i] = Pxx[i] * q.Cx2[i] + Pxy[i] * q.Cy2[i];
+    out.Ry0[i] = Pyx[i] * q.Cx0[i] + Pyy[i] * q.Cy0[i];
+    out.Ry1[i] = Pyx[i] * q.Cx1[i] + Pyy[i] * q.Cy1[i];
+    out.Ry2[i] = Pyx[i] * q.Cx2[i] + Pyy[i] * q.Cy2[i];
   }
 }
 

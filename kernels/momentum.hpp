@@ -23,11 +23,19 @@
 //                as the rock), with Coulomb friction against the sliding velocity,
 //                regularised at critical damping of the contact spring and capped at
 //                tan(phi) times the normal force. Off, broken links carry nothing (Eq. 32).
+//   surface:     rows with the quadratic surface correction ([mechanics] surface =
+//                "consistent", kernels/gradient_correction.hpp) have g_ij = A_i r + w C_i q,
+//                so -P_j g_ji = (P_j A_j) r - w (P_j C_j) q for such a j: the rows flagged in
+//                `surface` (the row or a neighbour has the correction) add the C terms, read
+//                Q_j = P_j A_j and R_j = P_j C_j (surface_piola), and stay equal and opposite
+//                pair by pair. Viscosity keeps the first-order gradients (antisymmetric too).
+//                Other rows run the plain loop.
 // Pure function over spans and a particle range.
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
+#include "kernels/gradient_correction.hpp"
 #include "kernels/link_view.hpp"
 #include "kernels/stress.hpp"
 
@@ -53,6 +61,10 @@ struct MomentumInput {
   std::span<const double> Bxx, Bxy, Byx, Byy;  // per particle gradient correction B_i
   std::span<const double> Qxx, Qxy, Qyx, Qyy;  // per particle P_i B_i (correct_piola)
   std::span<const double> density;             // per particle m / V (kg/m^3)
+  // quadratic surface correction (all empty: none)
+  QuadraticView quad{};
+  std::span<const std::uint8_t> surface{};       // per row: 1 when i or a neighbour has it
+  std::span<const double> Rx0{}, Rx1{}, Rx2{}, Ry0{}, Ry1{}, Ry2{};  // P_j C_j (Pa), 0 where off
 };
 
 /// Q = P B over [begin, end), for the momentum kernel.
@@ -62,6 +74,42 @@ void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
                    std::span<const double> Byx, std::span<const double> Byy,
                    std::span<double> Qxx, std::span<double> Qxy, std::span<double> Qyx,
                    std::span<double> Qyy, std::size_t begin, std::size_t end);
+
+/// Where surface_piola writes: Q = P A and R = P C of the rows with the quadratic correction.
+struct SurfacePiola {
+  std::span<double> Qxx, Qxy, Qyx, Qyy;
+  std::span<double> Rx0, Rx1, Rx2, Ry0, Ry1, Ry2;
+};
+
+/// Over the rows of [begin, end) that have the quadratic correction (q.on): Q = P A (over
+/// the P B of correct_piola) and R = P C. Other rows are left as they are (R stays 0).
+void surface_piola(std::span<const double> Pxx, std::span<const double> Pxy,
+                   std::span<const double> Pyx, std::span<const double> Pyy,
+                   const QuadraticView& q, const SurfacePiola& out, std::size_t begin,
+                   std::size_t end);
+
+/// The surface-consistency force ([mechanics] surface = "consistent"): with
+///   e_i = V_i sum_k f_k A_j (g_ij - g_ji)
+/// a uniform P gives f_i = P e_i, which the tractions balance only in sum over the
+/// boundary rows (the discrete divergence theorem fails there). With c_i = e_i + n_i l_i t
+/// (n_i l_i t: the outward normal times the tributary area of a surface particle, 0 for the
+/// rows beneath) the force
+///   f_i -= Pbar_i c_i,   Pbar_i = (V_i P_i + sum_k f_k V_j P_j) / (V_i + sum_k f_k V_j)
+/// makes every uniform stress an exact equilibrium of its tractions, row by row
+/// (variationally consistent integration: Chen, Hillman and Rueter 2013, Int. J. Numer.
+/// Meth. Eng. 95, 387-418, with the constant test-gradient correction). Zero wherever
+/// c_i = 0: in the interior e_i = 0 and the row is not listed.
+struct ConsistencyInput {
+  LinkView links;
+  std::span<const double> volume;              // V (m^3)
+  std::span<const double> Pxx, Pxy, Pyx, Pyy;  // Pa
+  std::span<const std::uint32_t> rows;         // the rows with c_i != 0
+  std::span<const double> cx, cy;              // c_i per listed row (m^2), same order
+};
+
+/// Adds -Pbar_i c_i to (fx, fy) for rows[begin, end) of the list.
+void consistency_force(const ConsistencyInput& in, std::span<double> fx, std::span<double> fy,
+                       std::size_t begin, std::size_t end);
 
 struct MomentumOptions {
   double viscosity_alpha = 0;  // Eq. 27 linear coefficient

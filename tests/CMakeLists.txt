@@ -14,3 +14,10 @@ add_test(NAME cli.end_to_end
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
 htmsph_add_test(test_heat SOURCES test_heat.cpp LIBS htmsph_sim)
 htmsph_add_test(test_seepage SOURCES test_seepage.cpp LIBS htmsph_sim)
+htmsph_add_test(test_rock_laws SOURCES test_rock_laws.cpp LIBS htmsph_sim)
+htmsph_add_test(test_coupling SOURCES test_coupling.cpp LIBS htmsph_sim)
+# Sweeps run their cases with the htmsph binary.
+htmsph_add_test(test_sweep SOURCES test_sweep.cpp LIBS htmsph_sweep)
+add_dependencies(test_sweep htmsph)
+htmsph_add_test(test_checkpoint SOURCES test_checkpoint.cpp LIBS htmsph_sim HDF5::HDF5)
+htmsph_add_test(test_diffusion_solve SOURCES test_diffusion_solve.cpp LIBS htmsph_sim)

@@ -97,5 +97,174 @@ else
   echo "skip   plot_cracks (no python3 h5py / matplotlib)"
 fi
 
+# A sweep: 2 x 2 cases, two at a time, into one folder per case and a summary table; a
+# rerun skips the finished cases; a sweep killed midway goes on where it stopped.
+expect "sweep --help" 0 "--jobs N" -- "$HTMSPH" sweep --help
+cp "$scene" sweep_base.toml
+cat >tiny_sweep.toml <<'END'
+scene = "sweep_base.toml"
+set = ["stage[0].steps=40", "output.every=20"]
+[[axis]]
+key = "materials.rock.poisson_ratio"
+values = [0.2, 0.3]
+[[axis]]
+key = "initial.temperature"
+range = { start = "100 degC", stop = "200 degC", count = 2 }
+[[summary]]
+name = "T_centre"
+monitor = "centre"
+column = "T"
+END
+expect "sweep runs 4 cases, 2 at a time" 0 "4 cases, 4 done, 0 failed \(0 finished before, 4 run now" -- "$HTMSPH" sweep tiny_sweep.toml --out sw --jobs 2
+rows=$(grep -c ',done,' sw/sweep.csv)
+if [ "$rows" -eq 4 ] && head -1 sw/sweep.csv | grep -q '^case,status,materials.rock.poisson_ratio,initial.temperature \[degC\],wall_s,T_centre,error$'; then
+  ok "sweep.csv: header and a done row per case"
+else
+  bad "sweep.csv: header and a done row per case" "$(cat sw/sweep.csv)"
+fi
+for f in sw/sweep.h5 sw/cases/0003/run.h5 sw/cases/0003/scene.toml sw/cases/0003/case.toml sw/cases/0003/monitors/centre.csv; do
+  if [ -s "$f" ]; then ok "sweep writes $f"; else bad "sweep writes $f" "missing or empty"; fi
+done
+before=$(stat -c %Y.%s sw/cases/0000/run.h5)
+expect "sweep rerun skips the finished cases" 0 "4 finished before, 0 run now" -- "$HTMSPH" sweep tiny_sweep.toml --out sw --jobs 2
+if [ "$(stat -c %Y.%s sw/cases/0000/run.h5)" = "$before" ]; then ok "rerun leaves finished cases alone"; else bad "rerun leaves finished cases alone" "run.h5 rewritten"; fi
+
+"$HTMSPH" sweep tiny_sweep.toml --out swk --jobs 1 --set "stage[0].steps=600" --quiet &
+sweep_pid=$!
+for _ in $(seq 600); do [ -e swk/cases/0000/case.toml ] && [ -e swk/cases/0001.partial/log.txt ] && break; sleep 0.05; done
+{ kill -KILL "$sweep_pid" && wait "$sweep_pid"; } 2>/dev/null
+sleep 0.3
+if pgrep -f -- "--out swk/cases/" >/dev/null; then
+  bad "a killed sweep takes its running case with it" "$(pgrep -af -- '--out swk/cases/')"
+else
+  ok "a killed sweep takes its running case with it"
+fi
+if [ -d swk/cases/0001.partial ]; then ok "a killed sweep leaves its running case as .partial"; else bad "a killed sweep leaves its running case as .partial" "$(ls swk/cases)"; fi
+expect "a killed sweep goes on where it stopped" 0 "[1-3] finished before" -- "$HTMSPH" sweep tiny_sweep.toml --out swk --jobs 2 --set "stage[0].steps=600"
+rows=$(grep -c ',done,' swk/sweep.csv)
+if [ "$rows" -eq 4 ] && ! ls -d swk/cases/*.partial >/dev/null 2>&1; then
+  ok "the restarted sweep finishes every case"
+else
+  bad "the restarted sweep finishes every case" "$(cat swk/sweep.csv)"
+fi
+
+sed 's/poisson_ratio/poisson_ratoi/' tiny_sweep.toml >bad_sweep.toml
+expect "sweep over an unknown key exits 2 naming the sweep file, line and key" 2 "bad_sweep.toml:3: key 'materials.rock.poisson_ratoi': found an unknown key" -- "$HTMSPH" sweep bad_sweep.toml --out swbad
+if [ ! -e swbad ]; then ok "a refused sweep writes nothing"; else bad "a refused sweep writes nothing" "swbad exists"; fi
+expect "sweep beyond the cores exits 2" 2 "allowed --jobs from 1 to" -- "$HTMSPH" sweep tiny_sweep.toml --out sw --jobs "$(($(nproc) + 1))"
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+  expect "plot_sweep draws a summary against two axes" 0 "wrote sw/T.png" -- /usr/bin/python3 "$SRC/tools/plot_sweep.py" sw/sweep.csv sw/T.png --y T_centre --x initial.temperature --by materials.rock.poisson_ratio
+fi
+
+# Checkpoints and resume (docs/CHECKPOINT.md): a run killed with SIGKILL midway and resumed
+# gives bitwise the frames, monitors and links of an uninterrupted run; SIGTERM stops a run
+# with a checkpoint and exit 3; bad resumes exit 2 naming the file.
+roadway="$SRC/scenarios/roadway_excavation.toml"
+ck_sets=(--set "stage[0].steps=20" --set "stage[2].steps=200" --set "stage[2].relief_steps=80"
+         --set output.every=25 --set "discretisation.spacing=0.4 m" --set "monitor[0].every=5")
+same_results() {  # NAME DIR_A DIR_B
+  local g diffs=""
+  for g in /frames /monitors /links /particles; do
+    h5diff "$2/run.h5" "$3/run.h5" "$g" "$g" >/dev/null 2>&1 || diffs="$diffs $g"
+  done
+  for f in "$2"/monitors/*.csv; do
+    cmp -s "$f" "$3/monitors/$(basename "$f")" || diffs="$diffs $(basename "$f")"
+  done
+  if [ -z "$diffs" ]; then ok "$1"; else bad "$1" "differs:$diffs"; fi
+}
+# wait_for_checkpoint DIR STEP PID: until DIR holds a checkpoint of at least STEP (or PID ends)
+wait_for_checkpoint() {
+  local i f
+  for i in $(seq 1 600); do
+    for f in "$1"/checkpoints/ckpt_*.h5; do
+      [ -e "$f" ] || continue
+      f=${f##*/ckpt_}; f=${f%.h5}
+      [ "$((10#$f))" -ge "$2" ] && return 0
+    done
+    kill -0 "$3" 2>/dev/null || return 1
+    sleep 0.05
+  done
+  return 1
+}
+if command -v h5diff >/dev/null; then
+  expect "uninterrupted reference run" 0 "wrote ck_ref/run.h5" -- "$HTMSPH" run "$roadway" --out ck_ref --threads 2 "${ck_sets[@]}"
+
+  "$HTMSPH" run "$roadway" --out ck_kill --threads 1 --quiet "${ck_sets[@]}" --set checkpoint.every_steps=10 --set checkpoint.keep=2 &
+  pid=$!
+  if wait_for_checkpoint ck_kill 90 "$pid"; then
+    kill -KILL "$pid"
+    wait "$pid" 2>/dev/null
+    killed_at=$(ls ck_kill/checkpoints | tail -1)
+    expect "resume after SIGKILL ($killed_at)" 0 "resuming from ck_kill/checkpoints/ckpt_" -- "$HTMSPH" run --resume ck_kill --threads 2
+    same_results "SIGKILL + resume gives the uninterrupted frames, monitors and links bitwise" ck_ref ck_kill
+  else
+    wait "$pid" 2>/dev/null
+    bad "SIGKILL + resume" "the run ended before its checkpoint at step 90"
+  fi
+
+  "$HTMSPH" run "$roadway" --out ck_term --threads 2 --quiet "${ck_sets[@]}" --set checkpoint.every_steps=50 2>term.log &
+  pid=$!
+  if wait_for_checkpoint ck_term 50 "$pid"; then
+    kill -TERM "$pid"
+    wait "$pid"
+    rc=$?
+    if [ "$rc" -eq 3 ] && grep -q "stopped by signal 15 at step [0-9]*; wrote ck_term/checkpoints/ckpt_[0-9]*\.h5.*continue with: htmsph run --resume ck_term" term.log; then
+      ok "SIGTERM exits 3 and says how to continue"
+    else
+      bad "SIGTERM exits 3 and says how to continue" "exit code $rc" "$(cat term.log)"
+    fi
+    newest=$(ls ck_term/checkpoints | tail -1)  # the signal came after step 50's checkpoint
+    if [ "$newest" \> "ckpt_000000000050.h5" ]; then
+      ok "SIGTERM wrote a checkpoint ($newest)"
+    else
+      bad "SIGTERM wrote a checkpoint" "newest is $newest"
+    fi
+    expect "resume after SIGTERM" 0 "wrote ck_term/run.h5" -- "$HTMSPH" run "$roadway" --resume ck_term --threads 1 "${ck_sets[@]}"
+    same_results "SIGTERM + resume gives the uninterrupted results bitwise" ck_ref ck_term
+  else
+    wait "$pid" 2>/dev/null
+    bad "SIGTERM" "no checkpoint at step 50"
+  fi
+
+  # SIGINT (Ctrl-C) does the same. A shell starts background jobs ignoring SIGINT, which
+  # htmsph keeps; python3 starts it with the default action instead.
+  /usr/bin/python3 -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execv(sys.argv[1], sys.argv[1:])' \
+    "$HTMSPH" run "$roadway" --out ck_int --threads 2 --quiet "${ck_sets[@]}" --set checkpoint.every_steps=20 2>int.log &
+  pid=$!
+  if wait_for_checkpoint ck_int 20 "$pid"; then
+    kill -INT "$pid"
+    wait "$pid"
+    rc=$?
+    newest=$(ls ck_int/checkpoints | tail -1)
+    if [ "$rc" -eq 3 ] && [ "$newest" \> "ckpt_000000000020.h5" ] && grep -q "stopped by signal 2" int.log; then
+      ok "SIGINT writes a checkpoint ($newest) and exits 3"
+    else
+      bad "SIGINT writes a checkpoint and exits 3" "exit code $rc, newest $newest" "$(cat int.log)"
+    fi
+  else
+    wait "$pid" 2>/dev/null
+    bad "SIGINT" "no checkpoint at step 20"
+  fi
+
+  # A damaged newest checkpoint falls back to the one before, with a warning.
+  cp -r ck_term ck_dmg
+  ls ck_dmg/checkpoints | sort | tail -1 | while read -r f; do
+    printf 'garbage%.0s' $(seq 1 2000) | dd of="ck_dmg/checkpoints/$f" bs=1 seek=20000 conv=notrunc 2>/dev/null
+  done
+  expect "damaged newest checkpoint: warning and fallback" 0 "warning: .*ckpt_[0-9]+\.h5: damaged checkpoint.*skipped" -- "$HTMSPH" run --resume ck_dmg --threads 2
+  same_results "fallback resume gives the uninterrupted results bitwise" ck_ref ck_dmg
+
+  # Bad resumes: exit 2, the file named, nothing written.
+  expect "resume a changed scene exits 2" 2 "ckpt_[0-9]+\.h5: the scene differs from the one this checkpoint was written with" -- "$HTMSPH" run "$roadway" --resume ck_term "${ck_sets[@]}" --set "stage[2].steps=201"
+  expect "resume may change [checkpoint]" 0 "wrote ck_term/run.h5" -- "$HTMSPH" run --resume ck_term --set checkpoint.keep=5
+  expect "resume a directory without checkpoints exits 2" 2 "run1/checkpoints: no checkpoint to resume from" -- "$HTMSPH" run --resume run1
+  mkdir -p ck_foreign/checkpoints && cp run1/run.h5 ck_foreign/checkpoints/ckpt_000000000010.h5
+  expect "resume a foreign HDF5 file exits 2" 2 "ckpt_000000000010.h5: not an htmsph checkpoint" -- "$HTMSPH" run --resume ck_foreign
+  expect "resume a missing directory exits 2" 2 "nowhere: no such run directory" -- "$HTMSPH" run --resume nowhere
+  expect "--resume with --out exits 2" 2 "--out cannot be given with it" -- "$HTMSPH" run --resume ck_term --out x
+else
+  echo "skip   checkpoint tests (no h5diff)"
+fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

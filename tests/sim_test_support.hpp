@@ -3,6 +3,7 @@
 // fresh directory named after the running test, monitor CSVs, nearest particles, and the
 // 1D diffusion reference of the heat and seepage validations.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -21,11 +22,13 @@
 namespace htmsph::test {
 
 /// An empty directory for `name` under the temporary directory, unique to the running test
-/// (suite and test name), so that suites running concurrently never share one.
+/// (suite and test name) and process, so that suites running concurrently, and the same
+/// suite of two build trees, never share one.
 inline std::filesystem::path fresh_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string tag = info ? std::string(info->test_suite_name()) + "." + info->name() : "none";
-  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_" + tag + "_" + name);
+  auto d = std::filesystem::temp_directory_path() /
+           ("htmsph_test_" + tag + "_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(d);
   return d;
 }

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/sim_test_support.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/fracture.hpp"
@@ -29,11 +30,7 @@ std::filesystem::path scene_file(const std::string& name) {
   return std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios" / name;
 }
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_fracture_scenes_" + name);
-  std::filesystem::remove_all(d);
-  return d;
-}
+std::filesystem::path fresh_dir(const std::string& name) { return test::fresh_dir(name); }
 
 RunSummary run(Simulation& sim, const std::string& name) {
   RunOptions o;

@@ -9,9 +9,11 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/scene/load.hpp"
+#include "tests/laplace_inversion.hpp"
 #include "tests/sim_test_support.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/thermal.hpp"
@@ -379,4 +381,184 @@ TEST(HeatValidation, HeatFluxBalance) {
     (void)expected;
     EXPECT_NEAR(added / (50.0 * 0.4 * heat_time), 1.0, 1e-9) << method;
   }
+}
+
+namespace {
+
+// A square of half width `half` (m) with a central circular hole of radius rb (m), a = 1
+// m^2/s, initial 0 degC; the wall layer (`wall:bore`) held at `wall` from t = 0 and, when
+// `outer` is given, the four sides held at it.
+std::string borehole(double half, double rb, double dx, const std::string& heat,
+                     const std::string& stage, double wall, const std::string& outer = "",
+                     bool disc = false) {
+  std::string s = R"(
+[domain]
+origin = [)" + fmt(-half) + ", " + fmt(-half) + R"(]
+width = )" + fmt(2 * half) + R"(
+height = )" + fmt(2 * half) + "\n";
+  if (disc) s += "shape = \"disc\"\n";
+  s += R"([[domain.hole]]
+name = "bore"
+shape = "circle"
+centre = [0.0, 0.0]
+radius = )" + fmt(rb) + R"(
+[discretisation]
+spacing = )" + fmt(dx) + R"(
+lattice = "hexagonal"
+support_factor = 3.015
+[materials.rock]
+density = 1.0
+specific_heat = 1.0
+thermal_conductivity = 1.0
+[physics]
+heat = true
+[heat]
+)" + heat + R"(
+[initial]
+temperature = 0.0
+[[boundary]]
+region = "wall:bore"
+field = "temperature"
+value = )" + fmt(wall) + "\n";
+  if (!outer.empty()) {
+    for (const char* side : {"left", "right", "bottom", "top"}) {
+      s += std::string("[[boundary]]\nregion = \"") + side +
+           "\"\nfield = \"temperature\"\nvalue = " + outer + "\n";
+    }
+  }
+  s += stage + "[output]\nfields = [\"T\"]\nevery = 1000000\n";
+  return s;
+}
+
+}  // namespace
+
+// The Stehfest inversion itself (tests/laplace_inversion.hpp), N = 14: 1/(s+1) -> exp(-t)
+// to 2e-4 relative (measured 7.5e-5 at t = 2: a decaying exponential is Stehfest's hard
+// case) and 1/s^2 -> t to 1e-5, at t = 0.5, 1, 2.
+TEST(AnalyticReference, StehfestInversion) {
+  for (const double t : {0.5, 1.0, 2.0}) {
+    EXPECT_NEAR(stehfest_invert([](double s) { return 1 / (s + 1); }, t), std::exp(-t),
+                2e-4 * std::exp(-t));
+    EXPECT_NEAR(stehfest_invert([](double s) { return 1 / (s * s); }, t), t, 1e-5 * t);
+  }
+  // The borehole step against tools/plot_profiles.py (an independent K0, by quadrature, and
+  // scipy's k0e agree): 0.4878275 at r = 2 rb, a = 1 m^2/s, t = 0.025 s. 1 at the wall,
+  // falling with r, and rising with t.
+  EXPECT_NEAR(borehole_wall_step(0.2, 0.1, 1.0, 0.025), 0.4878275, 2e-6);
+  EXPECT_NEAR(borehole_wall_step(0.1, 0.1, 1.0, 0.01), 1.0, 1e-4);
+  EXPECT_LT(borehole_wall_step(0.3, 0.1, 1.0, 0.01), borehole_wall_step(0.2, 0.1, 1.0, 0.01));
+  EXPECT_LT(borehole_wall_step(0.3, 0.1, 1.0, 0.01), borehole_wall_step(0.3, 0.1, 1.0, 0.02));
+}
+
+namespace {
+
+// The equivalent radii (a, b) of a steady radial profile T = Ta at r = a, Tb at r = b: the
+// least-squares line T = A + B ln r through the particles with a0 + 2 dx <= r <= b0 - 2 dx.
+std::pair<double, double> equivalent_radii(const Particles& P, double a0, double b0, double dx,
+                                           double Ta, double Tb) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int m = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double r = std::hypot(P.X[i], P.Y[i]);
+    if (r < a0 + 2 * dx || r > b0 - 2 * dx) continue;
+    const double x = std::log(r);
+    sx += x, sy += P.T[i], sxx += x * x, sxy += x * P.T[i], ++m;
+  }
+  const double B = (m * sxy - sx * sy) / (m * sxx - sx * sx), A = (sy - B * sx) / m;
+  return {std::exp((Ta - A) / B), std::exp((Tb - A) / B)};
+}
+
+}  // namespace
+
+// Radial cooling of a borehole wall in an infinite medium (Carslaw & Jaeger 13.5): the
+// wall layer held at dT = -100 K from t = 0 (the far field at 0); T(r, t) / dT is the
+// Stehfest inverse of K0(r q) / (s K0(r_w q)), q = sqrt(s / a). rb = 0.1 m, dx = rb / 10
+// (hexagonal), a = 1 m^2/s, square of half width 0.8 m, t = 0.04 s: diffusion length
+// sqrt(a t) = 0.2 m, the outer sides 3.5 lengths beyond the wall (reference change there
+// 0.5% of dT, and no more than that inside r <= 4 rb). r_w is the discrete wall's equivalent radius, measured independently:
+// the log fit of the steady solution between this wall and the outer ring of a disc on the
+// same lattice (as SteadyRadialConduction; the fixed layer acts about 0.2 dx inside its
+// particles' mean radius, the first-order boundary offset of docs/VALIDATION.md). Tolerance:
+// 2% of |dT| at every free particle with r <= 4 rb, explicit (cfl 0.5) and implicit (heat
+// dt 2.5e-4 s = 10x the explicit limit).
+TEST(HeatValidation, BoreholeWallCoolingStehfest) {
+  const double rb = 0.1, dx = 0.01, t = 0.04, dT = -100.0, half = 0.8;
+  double rw = 0, rw_mean = 0;
+  {
+    auto steady = make(borehole(half, rb, dx, "method = \"steady\"\n",
+                                "[[stage]]\nname = \"s\"\nkind = \"transient\"\nsteps = 1\n"
+                                "dt = 1.0\n",
+                                100.0, "0.0", true));
+    run(*steady, "borehole_steady");
+    rw = equivalent_radii(steady->state().particles, rb, half, dx, 100.0, 0.0).first;
+  }
+  for (const std::string method : {"explicit", "implicit"}) {
+    const std::string heat = "method = \"" + method + "\"\n" +
+                             (method == "implicit" ? "dt = 2.5e-4\n" : "");
+    std::string stage = "[[stage]]\nname = \"cool\"\nkind = \"transient\"\nduration = " + fmt(t) +
+                        "\ncfl = 0.5\n";
+    if (method == "implicit") stage += "dt = 2.5e-4\n";
+    auto sim = make(borehole(half, rb, dx, heat, stage, dT));
+    const RunSummary r = run(*sim, "borehole_" + method);
+    const Particles& P = sim->state().particles;
+    const auto& fixed = sim->thermal()->fixed();
+    int nw = 0;
+    rw_mean = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (fixed[i]) rw_mean += std::hypot(P.X[i], P.Y[i]), ++nw;
+    }
+    ASSERT_GT(nw, 0);
+    rw_mean /= nw;
+    double worst = 0, worst_r = 0, worst_mean = 0, at_4 = 0;
+    int compared = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double ri = std::hypot(P.X[i], P.Y[i]);
+      if (fixed[i] || ri > 4 * rb) continue;
+      const double exact = dT * borehole_wall_step(std::max(ri, rw), rw, 1.0, r.time);
+      const double e = std::abs(P.T[i] - exact) / std::abs(dT);
+      if (e > worst) worst = e, worst_r = ri;
+      const double exact_m = dT * borehole_wall_step(std::max(ri, rw_mean), rw_mean, 1.0, r.time);
+      worst_mean = std::max(worst_mean, std::abs(P.T[i] - exact_m) / std::abs(dT));
+      if (std::abs(ri - 4 * rb) < dx) at_4 = exact;
+      ++compared;
+    }
+    std::cout << "[ heat ] borehole cooling " << method << " at t = " << r.time
+              << " s: equivalent wall radius " << rw << " m (fixed particles' mean " << rw_mean
+              << " m, " << nw << " of them); max |T - T_ref| = " << worst << " of |dT| at r = "
+              << worst_r << " m over " << compared << " particles (with the mean radius: "
+              << worst_mean << "); T_ref(4 rb) = " << at_4 << " degC\n";
+    EXPECT_NEAR(r.time, t, 1e-12);
+    EXPECT_NEAR(rw, rb, dx);
+    EXPECT_LT(at_4, 0.05 * dT);  // the front has passed 4 rb: the comparison means something
+    EXPECT_LT(worst, 0.02) << method;
+  }
+}
+
+// Steady radial conduction between a hole wall at 100 degC and the outer ring of a disc at
+// 0 degC: T(r) = 100 ln(b/r) / ln(b/a), a and b the equivalent radii (least-squares fit of
+// T against ln r over the compared range; required within dx of the nominal 0.2 and 1 m).
+// Tolerance 1% of the difference for a + 2 dx <= r <= b - 2 dx.
+TEST(HeatValidation, SteadyRadialConduction) {
+  const double dx = 0.02, a0 = 0.2, b0 = 1.0;
+  auto sim = make(borehole(b0, a0, dx, "method = \"steady\"\n",
+                           "[[stage]]\nname = \"steady\"\nkind = \"transient\"\nsteps = 1\n"
+                           "dt = 1.0\n",
+                           100.0, "0.0", true));
+  run(*sim, "radial");
+  const Particles& P = sim->state().particles;
+  const auto [a, b] = equivalent_radii(P, a0, b0, dx, 100.0, 0.0);
+  double worst = 0;
+  int m = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double r = std::hypot(P.X[i], P.Y[i]);
+    if (r < a0 + 2 * dx || r > b0 - 2 * dx) continue;
+    worst = std::max(worst, std::abs(P.T[i] - 100.0 * std::log(b / r) / std::log(b / a)));
+    ++m;
+  }
+  std::cout << "[ heat ] steady radial: equivalent a = " << a << " b = " << b
+            << " m, max error " << worst << " degC of 100 over " << m << " particles ("
+            << sim->thermal()->stats().iterations << " CG iterations)\n";
+  EXPECT_NEAR(a, a0, dx);
+  EXPECT_NEAR(b, b0, dx);
+  EXPECT_LT(worst, 1.0);
 }

@@ -14,14 +14,19 @@
 // the analytic value at its own (r, theta): the particle rows nearest the axes lie dx / 2 off
 // them, and the wall particles 0 to dx outside r = a (those nearest the axes at 1.051 a).
 //
-// Measured (docs/VALIDATION.md, "Kirsch"): hoop stress of the wall row -5.0% (x axis) and
-// -5.4% (y axis); from the second row (r = 1.15 a) to r = 4 a within 1.5% on both axes; wall
-// radial displacement +3.8% (theta = 0) and +3.5% (theta = 90 deg). Of these, the finite plate
+// The scene treats the hole wall with [mechanics] surface = "consistent" (the quadratic
+// gradient correction at one-sided neighbourhoods and the surface-consistency force,
+// docs/MECHANICS.md, "Free surfaces"). Measured here (the means below): hoop stress of the
+// wall row +2.60% (x axis) and +2.15% (y axis), against -5.0% / -5.4% with surface = "none";
+// from the second row (r = 1.15 a) to r = 4 a within 2.1% on both axes; wall radial
+// displacement +1.7% (theta = 0) and +1.2% (theta = 90 deg). Of these, the finite plate
 // accounts for (plane-strain finite elements of the same square plate) +0.2% / +0.9% on the
 // wall hoop stress, up to +0.9% along the axes, and +1.4% / +0.3% on the wall displacement.
+// The wall-row error falls with the spacing (docs/VALIDATION.md, "Kirsch": +1.7% / +1.9% at
+// a / dx = 20, where surface = "none" stays at -5.6%).
 //
-// Run time, Release, 2 threads (923 steps of 57600 particles): 22-29 s on a 2-core machine,
-// 50 s while other builds shared it.
+// Run time, Release, 2 threads (1061 steps of 57600 particles): 42 s on a 2-core machine
+// that other builds shared (load 9).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -79,6 +84,7 @@ TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
   const double dx = scene.discretisation.spacing;
   ASSERT_GE(hole.radius / dx, 10.0 - 1e-9);  // a / dx >= 10
   ASSERT_TRUE(scene.initial.vertical_stress.has_value());
+  ASSERT_EQ(scene.mechanics.surface, SurfaceTreatment::consistent);
   const double E = *scene.materials[0][Prop::youngs_modulus];
   const double nu = *scene.materials[0][Prop::poisson_ratio];
   Kirsch K;
@@ -173,20 +179,16 @@ TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
   for (int ax = 0; ax < 2; ++ax) {
     SCOPED_TRACE(axis_name[ax]);
     // Hoop stress of the wall row (the particles nearest the hole on the rows beside the
-    // axis), at the particles' radius: 7%, not the 5% of the rest. The wall row's stress
-    // comes from a one-sided, first-order corrected gradient of the displacement, which is
-    // biased where the field curves: fed the exact Kirsch displacement, the engine's gradient
-    // gives a wall-row hoop stress 3.6% (x axis) and 5.0% (y axis) below Kirsch at a / dx =
-    // 10, before any error of the solution itself (1.7% / 2.6% at a / dx = 20). Measured
-    // here: -5.0% and -5.4%. The second row on is within 5%.
-    EXPECT_LT(std::abs(wall_hoop[ax].error()), 0.07);
-    // Hoop stress along the axes from the second row (r = a + 1.5 dx) out to r = 4a: 5% of the
-    // local analytic value.
-    EXPECT_LT(std::abs(second_hoop[ax].error()), 0.05);
-    EXPECT_LT(max_err[ax], 0.05);
-    // Excavation-induced radial displacement of the wall particles near each axis: 5%
-    // (1.4% / 0.3% of it is the finite plate).
-    EXPECT_LT(std::abs(wall_ur[ax].error()), 0.05);
+    // axis), at the particles' radius: 3.5% (measured +2.60% / +2.15%; with surface =
+    // "none" -5.0% / -5.4%, which this tolerance rejects).
+    EXPECT_LT(std::abs(wall_hoop[ax].error()), 0.035);
+    // Hoop stress along the axes from the second row (r = a + 1.5 dx) out to r = 4a: 3% of the
+    // local analytic value (measured up to 2.1%, up to 0.9% of it the finite plate).
+    EXPECT_LT(std::abs(second_hoop[ax].error()), 0.03);
+    EXPECT_LT(max_err[ax], 0.03);
+    // Excavation-induced radial displacement of the wall particles near each axis: 3%
+    // (measured +1.7% / +1.2%; 1.4% / 0.3% of it is the finite plate).
+    EXPECT_LT(std::abs(wall_ur[ax].error()), 0.03);
     // The wall moves into the hole.
     EXPECT_LT(wall_ur[ax].computed, 0.0);
   }

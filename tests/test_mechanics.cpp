@@ -410,6 +410,39 @@ TEST(Mechanics, GeostaticStageZeroesDisplacementAndKeepsStress) {
   EXPECT_NE(p.s0yy[mid], -21e6);  // the damping did move it
 }
 
+// surface = "consistent" (docs/MECHANICS.md, "Free surfaces"): the surface-consistency force
+// makes the uniform prestress with its tractions (the pressure on the top, the rollers'
+// reactions) an exact discrete equilibrium without the balance force, where the plain
+// scheme's damping moves the interior stress by 2-3% (the test above). The geostatic stage
+// meets its stop rule at once and keeps the prestress to 1e-9.
+TEST(Mechanics, ConsistentSurfaceKeepsTheUniformPrestressWithoutBalance) {
+  auto sim = make(kGeostatic, {"initial.balance = false", "mechanics.surface = \"consistent\"",
+                               "stage[1].steps = 1"});
+  const RunSummary s = run(*sim, "geostatic_consistent");
+  ASSERT_EQ(s.stage_steps.size(), 2u);
+  EXPECT_LE(s.stage_steps[0], 3);
+  const Particles& p = sim->state().particles;
+  for (const double x : {-3.9, -2.1, 0.1, 3.9}) {
+    for (const double y : {-3.9, 2.1, 3.9}) {
+      const std::size_t i = nearest(p, x, y);
+      EXPECT_NEAR(p.s0yy[i], -21e6, 1e-9 * 21e6) << x << ", " << y;
+      EXPECT_NEAR(p.s0xx[i], -25.2e6, 1e-9 * 25.2e6) << x << ", " << y;
+    }
+  }
+}
+
+// surface = "consistent" builds on the gradient correction and is refused without it (and
+// with [physics] fracture), naming the key.
+TEST(Mechanics, ConsistentSurfaceIsRefusedWithoutGradientCorrection) {
+  try {
+    auto sim = make(kGeostatic, {"mechanics.surface = \"consistent\"",
+                                 "discretisation.gradient_correction = false"});
+    FAIL() << "surface = consistent was accepted without the gradient correction";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key(), "mechanics.surface") << e.what();
+  }
+}
+
 // Excavation removes the hole's particles together with their links: they are inactive,
 // carry no stress, and no intact link reaches them; the wall unloads radially (sigma_rr
 // falls towards zero at the wall) and the rock moves into the opening.

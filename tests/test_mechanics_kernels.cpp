@@ -3,6 +3,7 @@
 // the closed-form constitutive law, conservation of linear momentum.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -360,4 +361,204 @@ TEST(Principal, StressesAndMaximumShear) {
   EXPECT_NEAR(p.s1, -6 + 5, 1e-12);
   EXPECT_NEAR(p.s2, -6 - 5, 1e-12);
   EXPECT_NEAR(p.tau_max, 5, 1e-12);
+}
+
+// ---- surface = "consistent": the quadratic correction and the surface-consistency force
+
+namespace {
+
+/// The quadratic correction of a block's rows (kernels/gradient_correction.hpp).
+struct Quadratic {
+  std::vector<std::uint8_t> on;
+  std::vector<double> Axx, Axy, Ayx, Ayy, Cx0, Cx1, Cx2, Cy0, Cy1, Cy2;
+  std::size_t count = 0;
+  const Block* b = nullptr;
+
+  explicit Quadratic(const Block& block)
+      : on(block.n), Axx(block.n), Axy(block.n), Ayx(block.n), Ayy(block.n), Cx0(block.n),
+        Cx1(block.n), Cx2(block.n), Cy0(block.n), Cy1(block.n), Cy2(block.n), b(&block) {
+    const Links& L = block.links;
+    const QuadraticCorrectionInput in{L.offsets, L.neighbour, block.X, block.Y, block.area,
+                                      L.dWx,     L.dWy,       L.Bxx,   L.Bxy,   L.Byx,
+                                      L.Byy,     L.intact,    block.dx};
+    count = quadratic_correction(in, {on, Axx, Axy, Ayx, Ayy, Cx0, Cx1, Cx2, Cy0, Cy1, Cy2}, 0,
+                                 block.n);
+  }
+  [[nodiscard]] QuadraticView view() const {
+    return {on, b->X, b->Y, Axx, Axy, Ayx, Ayy, Cx0, Cx1, Cx2, Cy0, Cy1, Cy2, 1.0 / b->dx};
+  }
+};
+
+/// A quadratic displacement field (m) and its gradient.
+void quadratic_field(double X, double Y, double& ux, double& uy, double g[4]) {
+  ux = 1e-3 * X * X - 2e-3 * X * Y + 0.5e-3 * Y * Y + 1e-4 * X;
+  uy = -0.7e-3 * X * X + 1.5e-3 * X * Y + 2e-3 * Y * Y;
+  g[0] = 2e-3 * X - 2e-3 * Y + 1e-4;
+  g[1] = -2e-3 * X + 1e-3 * Y;
+  g[2] = -1.4e-3 * X + 1.5e-3 * Y;
+  g[3] = 1.5e-3 * X + 4e-3 * Y;
+}
+
+}  // namespace
+
+// The quadratic correction: the rows of a free surface (within a support radius of an edge)
+// get it, the interior rows (point-symmetric neighbourhoods) do not and keep A = B; with it
+// a quadratic displacement gives its exact gradient at every particle, corners included
+// (reference: the moment conditions of kernels/gradient_correction.hpp; tolerance 1e-9 of
+// the largest gradient), where the first-order correction is off by more than 1e-3 of it at
+// the edges (so the test can tell the two apart).
+TEST(GradientCorrection, QuadraticSurfaceRowsAreExactForQuadraticFields) {
+  const Block b(20, 16, 0.1);
+  const Quadratic q(b);
+  const double delta = 3.015 * b.dx;
+  std::size_t edge = 0;
+  for (std::size_t i = 0; i < b.n; ++i) {
+    const double d = std::min({b.X[i], b.Y[i], 2.0 - b.X[i], 1.6 - b.Y[i]});
+    if (d < delta - 0.5 * b.dx) ++edge;
+    if (d > delta + 0.5 * b.dx) {
+      EXPECT_EQ(q.on[i], 0) << i;
+      EXPECT_EQ(q.Axx[i], b.links.Bxx[i]) << i;
+      EXPECT_EQ(q.Cx0[i], 0.0) << i;
+    } else if (d < delta - 0.5 * b.dx) {
+      EXPECT_EQ(q.on[i], 1) << i;
+    }
+  }
+  EXPECT_GE(q.count, edge);
+  std::vector<double> ux(b.n), uy(b.n);
+  std::vector<std::array<double, 4>> exact(b.n);
+  double gmax = 0;
+  for (std::size_t i = 0; i < b.n; ++i) {
+    quadratic_field(b.X[i], b.Y[i], ux[i], uy[i], exact[i].data());
+    for (const double v : exact[i]) gmax = std::max(gmax, std::abs(v));
+  }
+  const Links& L = b.links;
+  Tensor F1(b.n), F2(b.n);
+  vector_gradient({b.view(), b.area, ux, uy}, F1.out(), false, 0, b.n);
+  vector_gradient({b.view(), b.area, ux, uy, q.view(), L.Bxx, L.Bxy, L.Byx, L.Byy}, F2.out(), false,
+                  0, b.n);
+  double err1 = 0;
+  for (std::size_t i = 0; i < b.n; ++i) {
+    const double got[4] = {F2.xx[i], F2.xy[i], F2.yx[i], F2.yy[i]};
+    const double first[4] = {F1.xx[i], F1.xy[i], F1.yx[i], F1.yy[i]};
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_NEAR(got[c], exact[i][c], 1e-9 * gmax) << "particle " << i << " component " << c;
+      err1 = std::max(err1, std::abs(first[c] - exact[i][c]));
+    }
+  }
+  EXPECT_GT(err1, 1e-3 * gmax);
+}
+
+// With the quadratic correction the pair terms stay equal and opposite (kernels/momentum.hpp,
+// "surface"): sum_i f_i = 0 to 1e-9 of the largest force with viscosity and hourglass control
+// on. And the surface path is exact for first-order rows too: with every row flagged but no
+// row corrected it gives the plain kernel's forces (1e-12 of the largest).
+TEST(Momentum, QuadraticSurfaceConservesLinearMomentum) {
+  MomentumCase c(0.01);
+  const Quadratic q(c.b);
+  ASSERT_GT(q.count, 0u);
+  const Links& L = c.b.links;
+  const std::size_t n = c.b.n;
+  vector_gradient({c.b.view(), c.b.area, c.ux, c.uy, q.view(), L.Bxx, L.Bxy, L.Byx, L.Byy},
+                  c.F.out(), true, 0, n);
+  const std::vector<double> z(n, 0.0);
+  const StressInput sin{c.F.xx, c.F.xy, c.F.yx, c.F.yy, z, z, z, z, c.b.material, c.mat, {}, {}, 0, 0, {}};
+  stress(sin, {c.sxx, c.syy, c.sxy, c.szz, c.P.xx, c.P.xy, c.P.yx, c.P.yy},
+         StrainKind::euler_almansi, 0, n);
+  MomentumInput in = c.input();
+  std::vector<double> R[6];
+  for (auto& r : R) r.assign(n, 0.0);
+  surface_piola(c.P.xx, c.P.xy, c.P.yx, c.P.yy, q.view(),
+                {c.Q.xx, c.Q.xy, c.Q.yx, c.Q.yy, R[0], R[1], R[2], R[3], R[4], R[5]}, 0, n);
+  const std::vector<std::uint8_t> all(n, 1);
+  in.quad = q.view();
+  in.surface = all;
+  in.Rx0 = R[0], in.Rx1 = R[1], in.Rx2 = R[2], in.Ry0 = R[3], in.Ry1 = R[4], in.Ry2 = R[5];
+  std::vector<double> fx(n), fy(n);
+  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0};
+  momentum(in, opt, fx, fy, 0, n);
+  double sx = 0, sy = 0, fmax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sx += fx[i];
+    sy += fy[i];
+    fmax = std::max({fmax, std::abs(fx[i]), std::abs(fy[i])});
+  }
+  ASSERT_GT(fmax, 0);
+  EXPECT_LT(std::abs(sx), 1e-9 * fmax);
+  EXPECT_LT(std::abs(sy), 1e-9 * fmax);
+
+  // First-order rows through the surface path.
+  MomentumCase p(0.01);
+  MomentumInput plain = p.input();
+  std::vector<double> f0x(n), f0y(n), f1x(n), f1y(n);
+  momentum(plain, opt, f0x, f0y, 0, n);
+  const std::vector<std::uint8_t> off(n, 0);
+  QuadraticView none = q.view();
+  none.on = off;
+  plain.quad = none;
+  plain.surface = all;
+  plain.Rx0 = plain.Rx1 = plain.Rx2 = plain.Ry0 = plain.Ry1 = plain.Ry2 = z;
+  momentum(plain, opt, f1x, f1y, 0, n);
+  double f0max = 0;
+  for (std::size_t i = 0; i < n; ++i) f0max = std::max({f0max, std::abs(f0x[i]), std::abs(f0y[i])});
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(f1x[i], f0x[i], 1e-12 * f0max) << i;
+    EXPECT_NEAR(f1y[i], f0y[i], 1e-12 * f0max) << i;
+  }
+}
+
+// The surface-consistency force: with c_i = e_i + n_i l_i t (e_i the force of P = I, n_i l_i t
+// the outward normal times dx on the outermost particles of each side, both at a corner), a
+// uniform stress with the tractions sigma n l t on the outermost particles is an equilibrium
+// at every particle (reference: kernels/momentum.hpp, ConsistencyInput; tolerance 1e-9 of
+// sigma dx), where without the force the rows beneath the surface carry more than 1% of it.
+TEST(Momentum, ConsistencyForceMakesUniformStressAnEquilibriumOfItsTractions) {
+  MomentumCase c(0.0);
+  const Quadratic q(c.b);
+  const std::size_t n = c.b.n;
+  const double dx = c.b.dx, W = 2.2, H = 1.8;  // the block is 22 x 18 particles
+  std::vector<double> R[6];
+  const std::vector<std::uint8_t> surface(n, 1);
+  auto run = [&](double pxx, double pxy, double pyy, std::vector<double>& fx, std::vector<double>& fy) {
+    std::fill(c.P.xx.begin(), c.P.xx.end(), pxx);
+    std::fill(c.P.xy.begin(), c.P.xy.end(), pxy);
+    std::fill(c.P.yx.begin(), c.P.yx.end(), pxy);
+    std::fill(c.P.yy.begin(), c.P.yy.end(), pyy);
+    MomentumInput in = c.input();
+    for (auto& r : R) r.assign(n, 0.0);
+    surface_piola(c.P.xx, c.P.xy, c.P.yx, c.P.yy, q.view(),
+                  {c.Q.xx, c.Q.xy, c.Q.yx, c.Q.yy, R[0], R[1], R[2], R[3], R[4], R[5]}, 0, n);
+    in.quad = q.view();
+    in.surface = surface;
+    in.Rx0 = R[0], in.Rx1 = R[1], in.Rx2 = R[2], in.Ry0 = R[3], in.Ry1 = R[4], in.Ry2 = R[5];
+    momentum(in, {}, fx, fy, 0, n);
+  };
+  std::vector<double> ex(n), ey(n), fx(n), fy(n);
+  run(1, 0, 1, ex, ey);
+  std::vector<double> nx(n, 0.0), ny(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (c.b.X[i] < dx) nx[i] -= dx;
+    if (c.b.X[i] > W - dx) nx[i] += dx;
+    if (c.b.Y[i] < dx) ny[i] -= dx;
+    if (c.b.Y[i] > H - dx) ny[i] += dx;
+  }
+  std::vector<std::uint32_t> rows;
+  std::vector<double> cx, cy;
+  for (std::size_t i = 0; i < n; ++i) {
+    rows.push_back(static_cast<std::uint32_t>(i));
+    cx.push_back(ex[i] + nx[i]);
+    cy.push_back(ey[i] + ny[i]);
+  }
+  const double sxx = -5e6, sxy = 1e6, syy = -2e6;
+  run(sxx, sxy, syy, fx, fy);
+  const std::vector<double> f0x(fx), f0y(fy);
+  const ConsistencyInput ci{c.b.view(), c.b.volume, c.P.xx, c.P.xy, c.P.yx, c.P.yy, rows, cx, cy};
+  consistency_force(ci, fx, fy, 0, rows.size());
+  const double scale = 5e6 * dx;
+  double beneath = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double tx = sxx * nx[i] + sxy * ny[i], ty = sxy * nx[i] + syy * ny[i];
+    EXPECT_LT(std::hypot(fx[i] + tx, fy[i] + ty), 1e-9 * scale) << i;
+    if (nx[i] == 0 && ny[i] == 0) beneath = std::max(beneath, std::hypot(f0x[i], f0y[i]));
+  }
+  EXPECT_GT(beneath, 1e-2 * scale);
 }

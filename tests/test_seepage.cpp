@@ -260,3 +260,166 @@ TEST(Seepage, DarcyVelocityOfALinearHeadIsExact) {
     EXPECT_LT(worst, 1e-10);
   }
 }
+
+// A maximum principle with a conductivity contrast of 1e6 (the heat suite's
+// MaximumPrincipleWithContrast for water): p fixed at 0 and 1 MPa on the left and right,
+// kappa = 1e-6 m/s on the left half and 1 m/s on the right (harmonic link mean), start at
+// 0.5 MPa; every p stays in [0, 1 MPa] within 1e-6 Pa (1e-12 relative: the p -> H -> p
+// round trip), explicit, implicit and steady.
+TEST(Seepage, MaximumPrincipleWithContrast) {
+  const double p1 = 1.0e6;
+  std::string base = R"(
+[domain]
+origin = [0.0, 0.0]
+width = 0.4
+height = 0.1
+[discretisation]
+spacing = 0.01
+support_factor = 3.015
+[[region]]
+name = "open"
+shape = "box"
+min = [0.2, -1.0]
+max = [1.0, 1.0]
+)" + material(1e-6) + R"(
+[materials.fast]
+region = "open"
+hydraulic_conductivity = 1.0
+[physics]
+seepage = true
+[initial]
+pore_pressure = 5.0e5
+[[boundary]]
+region = "left"
+field = "pore_pressure"
+value = 0.0
+[[boundary]]
+region = "right"
+field = "pore_pressure"
+value = )" + fmt(p1) + R"(
+[[stage]]
+name = "run"
+kind = "transient"
+steps = 300
+[output]
+fields = ["p"]
+every = 1000000
+)";
+  for (const std::string method : {"explicit", "implicit", "steady"}) {
+    std::string seep = "[seepage]\nmethod = \"" + method + "\"\nlink_mean = \"harmonic\"\n";
+    if (method != "explicit") seep += "dt = 0.01\n";
+    auto sim = make(base + seep);
+    run(*sim, "maxp_" + method);
+    const Particles& P = sim->state().particles;
+    const auto& fixed = sim->seepage()->fixed();
+    double lo = INFINITY, hi = -INFINITY, moved = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      lo = std::min(lo, P.p[i]), hi = std::max(hi, P.p[i]);
+      if (!fixed[i]) moved = std::max(moved, std::abs(P.p[i] - 5.0e5));
+    }
+    std::cout << "[seepage] contrast 1e6 " << method << ": p in [" << lo << ", " << hi
+              << "] Pa; free particles moved up to " << moved << " Pa\n";
+    EXPECT_GE(lo, -1e-6) << method;
+    EXPECT_LE(hi, p1 + 1e-6) << method;
+    EXPECT_GT(moved, 1e4) << method;  // it did flow
+  }
+}
+
+namespace {
+
+// A strip with mechanics and fracture (so that D and the link state exist), steady seepage
+// between p = 1 MPa on the left and 0 on the right; kappa_d = 100 kappa_s.
+std::string damage_strip(const std::string& resolve) {
+  return R"x(
+[domain]
+origin = [0.0, 0.0]
+width = 0.4
+height = 0.1
+[discretisation]
+spacing = 0.01
+support_factor = 3.015
+)x" + material(1.0) + R"x(damaged_hydraulic_conductivity = 100.0
+density = "2600 kg/m^3"
+youngs_modulus = "37.5 GPa"
+poisson_ratio = 0.25
+tensile_strength = "5 MPa"
+cohesion = "10 MPa"
+friction_angle = "30 deg"
+[physics]
+mechanics = true
+fracture = true
+seepage = true
+[seepage]
+method = "steady"
+resolve = ")x" + resolve + R"x("
+[initial]
+pore_pressure = 0.0
+[[boundary]]
+region = "left"
+field = "pore_pressure"
+value = 1.0e6
+[[boundary]]
+region = "right"
+field = "pore_pressure"
+value = 0.0
+[[stage]]
+name = "flow"
+kind = "steady_flow"
+steps = 1
+dt = 1.0
+[output]
+fields = ["p"]
+every = 1000000
+)x";
+}
+
+}  // namespace
+
+// [seepage] resolve = "on_damage": a steady stage solves again when the conductivity field
+// has changed since its latest solve, here damage D = 1 given to the particles with
+// 0.1 < x < 0.2 m (kappa 1 -> 100 m/s), then one link broken by hand; updates without a
+// change do not solve. The re-solved p equals a fresh steady solve of the damaged state to
+// 1e-6 of p1 (the CG tolerance, 1e-10, on each), and differs from the undamaged solution
+// by more than 10% of p1 somewhere. With resolve = "once" the field stays as first solved.
+TEST(Seepage, SteadyResolvesOnDamage) {
+  for (const std::string resolve : {"on_damage", "once"}) {
+    auto sim = make(damage_strip(resolve));
+    SimState& st = sim->mutable_state();
+    Particles& P = st.particles;
+    SeepageModel model(sim->scene(), st);
+    model.begin_stage(0);
+    model.update(1.0);
+    model.update(1.0);  // nothing changed: no solve
+    EXPECT_EQ(model.stats().updates, 1) << resolve;
+    const std::vector<double> intact_p = P.p;
+    for (std::size_t i = 0; i < P.n; ++i) P.D[i] = P.X[i] > 0.1 && P.X[i] < 0.2 ? 1.0 : 0.0;
+    model.update(1.0);
+    const bool again = resolve == "on_damage";
+    EXPECT_EQ(model.stats().updates, again ? 2 : 1) << resolve;
+    double moved = 0;
+    for (std::size_t i = 0; i < P.n; ++i) moved = std::max(moved, std::abs(P.p[i] - intact_p[i]));
+    // A fresh model solving the damaged state from scratch.
+    const std::vector<double> resolved = P.p;
+    P.p.assign(P.n, 0.0);
+    SeepageModel fresh(sim->scene(), st);
+    fresh.begin_stage(0);
+    fresh.update(1.0);
+    double diff = 0;
+    for (std::size_t i = 0; i < P.n; ++i) diff = std::max(diff, std::abs(resolved[i] - P.p[i]));
+    std::cout << "[seepage] resolve " << resolve << ": after damage max |p - p_intact| = "
+              << moved << " Pa, max |p - p_fresh| = " << diff << " Pa\n";
+    if (again) {
+      EXPECT_GT(moved, 1e5);
+      EXPECT_LT(diff, 1.0);
+      // A broken link alone changes the field too (it carries kappa_d); then nothing.
+      st.links.intact[st.links.offsets[P.n / 2]] = 0;
+      model.update(1.0);
+      EXPECT_EQ(model.stats().updates, 3);
+      model.update(1.0);
+      EXPECT_EQ(model.stats().updates, 3);
+    } else {
+      EXPECT_EQ(moved, 0.0);
+      EXPECT_GT(diff, 1e5);
+    }
+  }
+}

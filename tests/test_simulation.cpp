@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/sim_test_support.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/assemble.hpp"
@@ -30,11 +31,7 @@ Scene small_block(const std::vector<std::string>& overrides = {}) {
                     overrides);
 }
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("htmsph_test_sim_" + name);
-  std::filesystem::remove_all(d);
-  return d;
-}
+std::filesystem::path fresh_dir(const std::string& name) { return test::fresh_dir(name); }
 
 }  // namespace
 

@@ -39,6 +39,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/state/particles.hpp"
@@ -92,6 +93,13 @@ struct FrameScalar {
   double value = 0;
 };
 
+/// Where a resumed run takes up its result files: the frames and monitor rows that its
+/// checkpoint counted (docs/CHECKPOINT.md).
+struct ResumePoint {
+  std::int64_t frames = 0;
+  std::vector<std::pair<std::string, std::int64_t>> monitor_rows;  // per monitor: rows kept
+};
+
 /// Writes one run's result files. One writer per directory; calls on one writer must not
 /// overlap (writers in different threads are fine: the HDF5 library is thread-safe).
 /// Every failure throws ResultFileError naming the file and the object.
@@ -102,8 +110,13 @@ class ResultWriter {
   /// previous run's DIR/monitors/*.csv, but refuses a run.h5 that another process holds open
   /// (a live run, an HDF5 reader that locks). An empty meta.version or meta.git_revision is filled
   /// in from this build. The Particles arrays X, Y, volume, groups, material must hold n values.
+  ///
+  /// With `resume`, DIR/run.h5 must hold at least resume->frames frames: they are copied
+  /// (datasets and attributes, exactly) into a new DIR/run.h5.resume, and add_monitor copies
+  /// the first resume->monitor_rows rows of its table. finish_resume() then puts the new
+  /// file and CSVs in place of the old ones by renames; until then these stay as they were.
   ResultWriter(const std::filesystem::path& dir, const RunMeta& meta, const Particles& particles,
-               const GroupTable& groups);
+               const GroupTable& groups, const ResumePoint* resume = nullptr);
   ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
@@ -130,12 +143,23 @@ class ResultWriter {
   void append_monitor(const std::string& name, double time, std::int64_t step,
                       std::span<const double> values);
 
+  /// Replace DIR/run.h5, run.xdmf and the monitor CSVs with the resumed files (after every
+  /// monitor of the ResumePoint was declared). Does nothing for a writer that does not resume.
+  void finish_resume();
+  /// Flush run.h5 to the operating system, so that a kill keeps every row appended so far.
+  void flush();
+  /// Rows appended to a monitor's table so far.
+  [[nodiscard]] std::int64_t monitor_rows(const std::string& name) const;
+
   [[nodiscard]] std::int64_t frames() const;
   /// Flush and close; called by the destructor too (which swallows errors). Idempotent; the
   /// writer refuses further writes.
   void close();
 
  private:
+  void copy_frames(std::int64_t frames);
+  void append_frame(std::int64_t step, double time, std::span<const FrameColumns> fields,
+                    std::span<const FrameScalar> scalars, bool publish);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -26,6 +26,14 @@
 //   too. It is written whole under /links.new, then swapped in for the previous /links and
 //   flushed, so that a failed call keeps the previous table and a later call replaces it.
 //
+// - A resumed run (a ResumePoint, docs/CHECKPOINT.md) writes DIR/run.h5.resume: the frames
+//   its checkpoint counts are read back from the old run.h5 (engine/io/resume_source.cpp) and
+//   written again through the same path as any frame (so datasets, attributes and the XDMF
+//   grids are those of the original), and add_monitor copies the counted rows of each table
+//   into the new table and a *.csv.resume (the CSV text is the shortest round-trip form of
+//   the same doubles, hence the same bytes). finish_resume renames the new files over the
+//   old ones; a writer closed before that removes them and leaves the old files alone.
+//
 // XDMF layout (XDMF 3, for ParaView's XDMF readers): one Temporal collection of Uniform
 // grids, one per frame, each with
 //   Time      the frame's time
@@ -59,6 +67,7 @@
 
 #include "engine/io/h5_handle.hpp"
 #include "engine/io/result_file.hpp"
+#include "engine/io/resume_source.hpp"
 #include "engine/version.hpp"
 
 namespace htmsph {
@@ -168,11 +177,16 @@ struct ResultWriter::Impl {
     h5::Handle dataset;
     hsize_t rows = 0;
     fs::path csv_path;
+    fs::path final_csv;  // resuming: the CSV that csv_path replaces at finish_resume
     CFile csv;
   };
   std::vector<Monitor> monitors;
   std::string line;  // CSV line staging
   bool closed = false;
+  // resuming: the old run.h5, the rows to keep per monitor, and the file h5_path replaces
+  std::unique_ptr<h5::ResumeSource> resume;
+  std::vector<std::pair<std::string, std::int64_t>> resume_rows;
+  fs::path final_h5;
 
   // --- HDF5 helpers naming this file and the object in their errors ---------------------
 
@@ -405,12 +419,12 @@ struct ResultWriter::Impl {
 };
 
 ResultWriter::ResultWriter(const fs::path& dir, const RunMeta& meta, const Particles& particles,
-                           const GroupTable& groups)
+                           const GroupTable& groups, const ResumePoint* resume)
     : impl_(std::make_unique<Impl>()) {
   h5::silence_errors();
   Impl& s = *impl_;
   s.dir = dir;
-  s.h5_path = dir / "run.h5";
+  s.h5_path = dir / (resume != nullptr ? "run.h5.resume" : "run.h5");
   s.xdmf_path = dir / "run.xdmf";
   s.file = s.h5_path.string();
   s.n = particles.n;
@@ -420,7 +434,18 @@ ResultWriter::ResultWriter(const fs::path& dir, const RunMeta& meta, const Parti
   fs::create_directories(monitor_dir, ec);
   if (ec)
     throw ResultFileError(monitor_dir.string() + ": cannot create directory: " + ec.message());
-  refuse_if_in_use(s.h5_path, s.file);
+  refuse_if_in_use(dir / "run.h5", (dir / "run.h5").string());
+  if (resume != nullptr) {
+    s.final_h5 = dir / "run.h5";
+    s.resume = std::make_unique<h5::ResumeSource>(s.final_h5);
+    s.resume_rows = resume->monitor_rows;
+    const std::int64_t held = s.resume->frames();
+    if (held < resume->frames) {
+      throw ResultFileError(s.resume->file() + ": holds " + std::to_string(held) +
+                            " frames, the checkpoint counts " + std::to_string(resume->frames) +
+                            " (the result file is older than the checkpoint)");
+    }
+  }
   h5::Handle fcpl = h5::plist(h5::check(H5Pcreate(H5P_FILE_CREATE), s.file, "cannot create"));
   h5::check(H5Pset_obj_track_times(fcpl.get(), 0), s.file, "cannot create");
   h5::Handle fapl = h5::plist(h5::check(H5Pcreate(H5P_FILE_ACCESS), s.file, "cannot create"));
@@ -429,8 +454,10 @@ ResultWriter::ResultWriter(const fs::path& dir, const RunMeta& meta, const Parti
   s.h5file = h5::file(h5::check(H5Fcreate(s.file.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()),
                                 s.file, "cannot create"));
   // The previous run's monitor tables go with its run.h5 (only now that it is replaced: a
-  // live run's directory was refused above and keeps its tables).
-  for (fs::directory_iterator it(monitor_dir, ec), end; !ec && it != end; it.increment(ec)) {
+  // live run's directory was refused above and keeps its tables). A resumed run replaces
+  // them at finish_resume.
+  for (fs::directory_iterator it(monitor_dir, ec), end; !resume && !ec && it != end;
+       it.increment(ec)) {
     std::error_code ignored;
     if (it->is_regular_file(ignored) && it->path().extension() == ".csv") {
       fs::remove(it->path(), ignored);
@@ -458,7 +485,83 @@ ResultWriter::ResultWriter(const fs::path& dir, const RunMeta& meta, const Parti
   s.monitors_group = s.make_group(s.h5file.get(), "/monitors", "monitors");
   h5::check(H5Fflush(s.h5file.get(), H5F_SCOPE_GLOBAL), s.file, "cannot flush");
   s.xdmf_text = Impl::xdmf_header;
+  if (!resume) {
+    s.write_xdmf();
+    return;
+  }
+  // The frames the checkpoint counts, exactly as stored (run.xdmf follows at finish_resume).
+  try {
+    copy_frames(resume->frames);
+  } catch (...) {
+    close();  // drops run.h5.resume
+    throw;
+  }
+}
+
+void ResultWriter::copy_frames(std::int64_t frames) {
+  Impl& s = *impl_;
+  for (std::int64_t k = 0; k < frames; ++k) {
+    const h5::StoredFrame f = s.resume->frame(k, s.n);
+    std::vector<std::vector<double>> cols;
+    std::vector<FrameColumns> fields;
+    for (std::size_t d = 0; d < f.names.size(); ++d) {
+      const std::size_t c = f.columns[d];
+      FrameColumns fc{f.names[d], {}};
+      for (std::size_t j = 0; j < c; ++j) {
+        std::vector<double>& col = cols.emplace_back(s.n);
+        for (std::size_t i = 0; i < s.n; ++i) col[i] = f.data[d][i * c + j];
+      }
+      fields.push_back(std::move(fc));
+    }
+    std::size_t at = 0;
+    for (std::size_t d = 0; d < fields.size(); ++d) {
+      for (std::size_t j = 0; j < f.columns[d]; ++j) {
+        fields[d].columns.emplace_back(cols[at].data(), cols[at].size());
+        ++at;
+      }
+    }
+    append_frame(f.step, f.time, fields, f.scalars, /*publish=*/false);
+  }
+}
+
+void ResultWriter::finish_resume() {
+  h5::silence_errors();
+  Impl& s = *impl_;
+  s.require_open();
+  if (!s.resume) return;
+  for (const auto& [name, rows] : s.resume_rows) {
+    bool declared = false;
+    for (const auto& m : s.monitors) declared = declared || m.name == name;
+    if (!declared) {
+      throw ResultFileError(s.file + ": the checkpoint counts rows of monitor " + name +
+                            ", which this run does not declare");
+    }
+  }
+  s.resume.reset();
+  h5::check(H5Fflush(s.h5file.get(), H5F_SCOPE_GLOBAL), s.file, "cannot flush");
+  std::error_code ec;
+  for (Impl::Monitor& m : s.monitors) {
+    if (std::fflush(m.csv.get()) != 0) throw ResultFileError(m.csv_path.string() + ": cannot write");
+    fs::rename(m.csv_path, m.final_csv, ec);
+    if (ec) throw ResultFileError(m.final_csv.string() + ": cannot replace: " + ec.message());
+    m.csv_path = m.final_csv;
+  }
+  fs::rename(s.h5_path, s.final_h5, ec);
+  if (ec) throw ResultFileError(s.final_h5.string() + ": cannot replace: " + ec.message());
+  s.h5_path = s.final_h5;
+  s.file = s.h5_path.string();
   s.write_xdmf();
+}
+
+void ResultWriter::flush() {
+  h5::silence_errors();
+  Impl& s = *impl_;
+  s.require_open();
+  h5::check(H5Fflush(s.h5file.get(), H5F_SCOPE_GLOBAL), s.file, "cannot flush");
+}
+
+std::int64_t ResultWriter::monitor_rows(const std::string& name) const {
+  return static_cast<std::int64_t>(impl_->monitor(name).rows);
 }
 
 ResultWriter::~ResultWriter() {
@@ -470,6 +573,12 @@ ResultWriter::~ResultWriter() {
 
 void ResultWriter::write_frame(std::int64_t step, double time, std::span<const FrameColumns> fields,
                                std::span<const FrameScalar> scalars) {
+  append_frame(step, time, fields, scalars, /*publish=*/true);
+}
+
+void ResultWriter::append_frame(std::int64_t step, double time,
+                                std::span<const FrameColumns> fields,
+                                std::span<const FrameScalar> scalars, bool publish) {
   h5::silence_errors();
   Impl& s = *impl_;
   s.require_open();
@@ -543,10 +652,12 @@ void ResultWriter::write_frame(std::int64_t step, double time, std::span<const F
     H5Eclear2(H5E_DEFAULT);
     throw;
   }
-  h5::check(H5Fflush(s.h5file.get(), H5F_SCOPE_GLOBAL), s.file, "cannot flush after " + base);
+  if (publish) {
+    h5::check(H5Fflush(s.h5file.get(), H5F_SCOPE_GLOBAL), s.file, "cannot flush after " + base);
+  }
   ++s.frame_count;
   s.xdmf_text += s.xdmf_grid(name, time, shapes);
-  s.write_xdmf();
+  if (publish) s.write_xdmf();
 }
 
 void ResultWriter::write_links(const LinkTable& links) {
@@ -658,12 +769,29 @@ void ResultWriter::add_monitor(const std::string& name, const std::vector<std::s
   s.string_attr(m.dataset.get(), path, "columns", header);
 
   m.csv_path = s.dir / "monitors" / (name + ".csv");
+  m.final_csv = m.csv_path;
+  if (s.resume) m.csv_path += ".resume";
   m.csv.reset(std::fopen(m.csv_path.c_str(), "w"));
   if (!m.csv) throw ResultFileError(m.csv_path.string() + ": cannot create");
   if (std::fputs((header + "\n").c_str(), m.csv.get()) < 0 || std::fflush(m.csv.get()) != 0) {
     throw ResultFileError(m.csv_path.string() + ": cannot write");
   }
+  const std::size_t width = m.columns;
   s.monitors.push_back(std::move(m));
+  if (!s.resume) return;
+  // Resuming: the rows the checkpoint counts, as stored (CSV text from the same numbers).
+  std::int64_t keep = -1;
+  for (const auto& [monitor, rows] : s.resume_rows) {
+    if (monitor == name) keep = rows;
+  }
+  if (keep < 0) {
+    throw ResultFileError(s.file + ": monitor " + path + " is not in the checkpoint");
+  }
+  const std::vector<double> rows = s.resume->monitor_rows(name, keep, width, header);
+  for (std::int64_t r = 0; r < keep; ++r) {
+    const double* row = rows.data() + static_cast<std::size_t>(r) * width;
+    append_monitor(name, row[0], static_cast<std::int64_t>(row[1]), {row + 2, width - 2});
+  }
 }
 
 void ResultWriter::append_monitor(const std::string& name, double time, std::int64_t step,
@@ -718,7 +846,23 @@ std::int64_t ResultWriter::frames() const { return impl_->frame_count; }
 void ResultWriter::close() {
   if (!impl_) return;
   h5::silence_errors();
-  impl_->close_all();
+  Impl& s = *impl_;
+  if (s.resume && !s.closed) {
+    // A resume that never finished: its staged files go, the old ones stay as they were.
+    s.resume.reset();
+    std::vector<fs::path> staged{s.h5_path};
+    for (const Impl::Monitor& m : s.monitors) staged.push_back(m.csv_path);
+    try {
+      s.close_all();
+    } catch (const ResultFileError&) {  // NOLINT(bugprone-empty-catch): the files are dropped
+    }
+    for (const fs::path& p : staged) {
+      std::error_code ignored;
+      fs::remove(p, ignored);
+    }
+    return;
+  }
+  s.close_all();
 }
 
 }  // namespace htmsph

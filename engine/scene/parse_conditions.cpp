@@ -209,7 +209,8 @@ HeatOptions read_heat(const TableReader& top, const Physics& physics) {
     ctx.fail(*t, "heat", "a [heat] table with physics.heat = false",
              "[heat] only with physics.heat = true");
   }
-  const TableReader r(ctx, *t, "heat", {"method", "link_mean", "dt", "every", "tolerance", "correction"});
+  const TableReader r(ctx, *t, "heat",
+                      {"method", "link_mean", "dt", "every", "tolerance", "correction", "solver"});
   h.where = r.where();
   if (auto c = r.choice("method", {"explicit", "implicit", "steady"})) {
     h.method = *c == 0 ? HeatMethod::explicit_euler
@@ -222,23 +223,108 @@ HeatOptions read_heat(const TableReader& top, const Physics& physics) {
   h.every = r.integer("every", 1).value_or(1);
   h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
   h.correction = r.boolean("correction").value_or(false);
+  if (auto c = r.choice("solver", {"cg", "direct"})) {
+    h.solver = *c == 0 ? DiffusionSolver::cg : DiffusionSolver::direct;
+  }
   return h;
 }
 
 // ---------------------------------------------------------------- [seepage]
 
-SeepageOptions read_seepage(const TableReader& top, const Physics& physics) {
+namespace {
+
+// The material keys of the stress_temperature law (docs/SEEPAGE.md, "Permeability laws").
+bool aperture_form_storage(const Material& m) {
+  return m[Prop::fracture_aperture] && m[Prop::fracture_density];
+}
+
+// The law's requirements per material, and the law-only keys refused with the constant law.
+// `at` is the [seepage] table (or the root when there is none); failures name
+// seepage.permeability_law and the material.
+void check_permeability_law(const Context& ctx, const toml::node& at, const SeepageOptions& h,
+                            const std::vector<Material>& materials, const Physics& physics) {
+  const std::string key = "seepage.permeability_law";
+  const bool law = h.permeability_law == PermeabilityLawKind::stress_temperature;
+  for (const Material& m : materials) {
+    const std::string who = "material '" + m.name + "'";
+    if (!law) {
+      for (const auto& [p, name] :
+           {std::pair{Prop::reference_temperature, "reference_temperature"},
+            std::pair{Prop::fracture_aperture, "fracture_aperture"},
+            std::pair{Prop::fracture_density, "fracture_density"},
+            std::pair{Prop::permeability_stress_coupling, "permeability_stress_coupling"}}) {
+        if (m[p]) {
+          ctx.fail(at, key,
+                   "permeability_law = \"constant\" (the default) with " + std::string(name) +
+                       " in " + who,
+                   std::string(name) +
+                       " only with [seepage] permeability_law = \"stress_temperature\"");
+        }
+      }
+      continue;
+    }
+    const bool given = m[Prop::hydraulic_conductivity] || m[Prop::permeability];
+    if (!given && !aperture_form_storage(m)) {
+      ctx.fail(at, key,
+               "permeability_law = \"stress_temperature\" and " + who +
+                   " has neither hydraulic_conductivity / permeability nor fracture_aperture "
+                   "with fracture_density",
+               "each material with hydraulic_conductivity or permeability (at "
+               "reference_temperature), or fracture_aperture and fracture_density (Eq. 4)");
+    }
+    const bool reference_values =
+        (given && !aperture_form_storage(m)) ||
+        (m[Prop::damaged_hydraulic_conductivity] && !m[Prop::fracture_aperture]);
+    if (reference_values && !m[Prop::reference_temperature]) {
+      ctx.fail(at, key,
+               "permeability_law = \"stress_temperature\" and " + who +
+                   " gives a conductivity without reference_temperature",
+               "reference_temperature (degC, in [0, 100]) in " + who +
+                   ": the temperature at which its hydraulic_conductivity, permeability or "
+                   "damaged_hydraulic_conductivity hold (Eq. 6)");
+    }
+    if (m[Prop::permeability_stress_coupling].value_or(0.0) > 0) {
+      if (!physics.mechanics) {
+        ctx.fail(at, key,
+                 "permeability_stress_coupling > 0 in " + who + " with physics.mechanics = false",
+                 "permeability_stress_coupling > 0 only with physics.mechanics = true (the "
+                 "stress of Eq. 4 comes from the mechanics)");
+      }
+      if (!m[Prop::youngs_modulus] || !m[Prop::poisson_ratio]) {
+        ctx.fail(at, key,
+                 "permeability_stress_coupling > 0 in " + who +
+                     " without youngs_modulus and poisson_ratio",
+                 "youngs_modulus and poisson_ratio in " + who +
+                     " (H' = E / (3 (1 - 2 nu)) of Eq. 4)");
+      }
+    }
+  }
+  if (law && h.method == HeatMethod::explicit_euler) {
+    ctx.fail(at, key, "permeability_law = \"stress_temperature\" with method = \"explicit\"",
+             "method = \"implicit\" or \"steady\" with the stress_temperature law (the "
+             "conductivity changes during the run, so no explicit step limit holds)");
+  }
+}
+
+}  // namespace
+
+SeepageOptions read_seepage(const TableReader& top, const Physics& physics,
+                            const std::vector<Material>& materials) {
   SeepageOptions h;
   h.where = top.where();
   const toml::table* t = top.subtable("seepage");
-  if (t == nullptr) return h;
   const Context& ctx = top.context();
+  if (t == nullptr) {
+    if (physics.seepage) check_permeability_law(ctx, top.table(), h, materials, physics);
+    return h;
+  }
   if (!physics.seepage) {
     ctx.fail(*t, "seepage", "a [seepage] table with physics.seepage = false",
              "[seepage] only with physics.seepage = true");
   }
   const TableReader r(ctx, *t, "seepage",
-                      {"method", "link_mean", "dt", "every", "tolerance", "correction"});
+                      {"method", "link_mean", "dt", "every", "tolerance", "correction",
+                       "solver", "permeability_law", "resolve"});
   h.where = r.where();
   if (auto c = r.choice("method", {"explicit", "implicit", "steady"})) {
     h.method = *c == 0 ? HeatMethod::explicit_euler
@@ -251,6 +337,24 @@ SeepageOptions read_seepage(const TableReader& top, const Physics& physics) {
   h.every = r.integer("every", 1).value_or(1);
   h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
   h.correction = r.boolean("correction").value_or(false);
+  if (auto c = r.choice("solver", {"cg", "direct"})) {
+    h.solver = *c == 0 ? DiffusionSolver::cg : DiffusionSolver::direct;
+  }
+  if (auto c = r.choice("permeability_law", {"constant", "stress_temperature"})) {
+    h.permeability_law =
+        *c == 0 ? PermeabilityLawKind::constant : PermeabilityLawKind::stress_temperature;
+  }
+  if (auto c = r.choice("resolve", {"once", "on_damage"})) {
+    h.resolve = *c == 0 ? SteadyResolve::once : SteadyResolve::on_damage;
+    if (h.resolve == SteadyResolve::on_damage && h.method != HeatMethod::steady) {
+      r.fail("resolve", "resolve = \"on_damage\" with a method other than \"steady\"",
+             "resolve = \"on_damage\" only with method = \"steady\" (the other methods "
+             "follow the conductivity at every update)");
+    }
+  }
+  const toml::node* law_at = r.get("permeability_law");
+  check_permeability_law(ctx, law_at != nullptr ? *law_at : static_cast<const toml::node&>(*t), h,
+                         materials, physics);
   return h;
 }
 

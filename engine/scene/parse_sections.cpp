@@ -159,7 +159,7 @@ Physics read_physics(const TableReader& top) {
   const toml::table* t = top.subtable("physics");
   if (t == nullptr) return p;
   const TableReader r(top.context(), *t, "physics",
-                      {"mechanics", "fracture", "seepage", "heat", "gravity"});
+                      {"mechanics", "fracture", "seepage", "heat", "gravity", "coupling"});
   p.where = r.where();
   p.mechanics = r.boolean("mechanics").value_or(false);
   p.fracture = r.boolean("fracture").value_or(false);
@@ -173,6 +173,38 @@ Physics read_physics(const TableReader& top) {
   return p;
 }
 
+// ---------------------------------------------------------------- [coupling]
+
+// `[physics] coupling` (the shorthand), then the [coupling] table's single terms.
+Coupling read_coupling(const TableReader& top) {
+  Coupling c;
+  c.where = top.where();
+  if (const toml::table* t = top.subtable("physics")) {
+    const TableReader r(top.context(), *t, "physics",
+                        {"mechanics", "fracture", "seepage", "heat", "gravity", "coupling"});
+    if (auto k = r.choice("coupling", {"none", "HM", "TM", "HT", "HTM"})) {
+      c.where = r.where();
+      const bool hm = *k == 1 || *k == 4, tm = *k == 2 || *k == 4, ht = *k == 3 || *k == 4;
+      c.biot_stress = c.strain_storage = hm;
+      c.thermal_stress = c.thermoelastic = tm;
+      c.thermal_pressure = c.advection = ht;
+    }
+  }
+  const toml::table* t = top.subtable("coupling");
+  if (t == nullptr) return c;
+  const TableReader r(top.context(), *t, "coupling",
+                      {"biot_stress", "thermal_stress", "strain_storage", "thermal_pressure",
+                       "advection", "thermoelastic"});
+  c.where = r.where();
+  c.biot_stress = r.boolean("biot_stress").value_or(c.biot_stress);
+  c.thermal_stress = r.boolean("thermal_stress").value_or(c.thermal_stress);
+  c.strain_storage = r.boolean("strain_storage").value_or(c.strain_storage);
+  c.thermal_pressure = r.boolean("thermal_pressure").value_or(c.thermal_pressure);
+  c.advection = r.boolean("advection").value_or(c.advection);
+  c.thermoelastic = r.boolean("thermoelastic").value_or(c.thermoelastic);
+  return c;
+}
+
 // ---------------------------------------------------------------- [mechanics]
 
 MechanicsOptions read_mechanics(const TableReader& top) {
@@ -181,10 +213,13 @@ MechanicsOptions read_mechanics(const TableReader& top) {
   const toml::table* t = top.subtable("mechanics");
   if (t == nullptr) return m;
   const TableReader r(top.context(), *t, "mechanics",
-                      {"strain", "viscosity_alpha", "viscosity_beta", "hourglass"});
+                      {"strain", "viscosity_alpha", "viscosity_beta", "hourglass", "surface"});
   m.where = r.where();
   if (auto c = r.choice("strain", {"euler_almansi", "green_lagrange"})) {
     m.strain = *c == 0 ? StrainMeasure::euler_almansi : StrainMeasure::green_lagrange;
+  }
+  if (auto c = r.choice("surface", {"none", "consistent"})) {
+    m.surface = *c == 0 ? SurfaceTreatment::none : SurfaceTreatment::consistent;
   }
   m.viscosity_alpha = r.quantity_or("viscosity_alpha", dim::none, non_negative(), 1.0);
   m.viscosity_beta = r.quantity_or("viscosity_beta", dim::none, non_negative(), 0.0);
@@ -292,6 +327,14 @@ const std::array<PropSpec, prop_count>& prop_specs() {
       {Prop::water_specific_heat, "water_specific_heat", dim::specific_heat, positive()},
       {Prop::damage_lower, "damage_lower", dim::none, interval(0, 1, false, false)},
       {Prop::damage_upper, "damage_upper", dim::none, interval(0, 1, false, false)},
+      {Prop::reference_temperature, "reference_temperature", dim::temperature,
+       interval(0, 100, false, false)},
+      {Prop::fracture_aperture, "fracture_aperture", dim::length, positive()},
+      {Prop::fracture_density, "fracture_density", dim::inverse_length, positive()},
+      {Prop::permeability_stress_coupling, "permeability_stress_coupling", dim::none,
+       non_negative()},
+      {Prop::damaged_thermal_conductivity, "damaged_thermal_conductivity", dim::conductivity,
+       non_negative()},
   }};
   return specs;
 }
@@ -360,10 +403,12 @@ void check_requirements(const Context& ctx, const MaterialEntry& base, const Phy
   }
   if (physics.seepage) {
     need(Prop::porosity, "seepage");
-    if (!m[Prop::hydraulic_conductivity] && !m[Prop::permeability]) {
+    if (!m[Prop::hydraulic_conductivity] && !m[Prop::permeability] &&
+        !(m[Prop::fracture_aperture] && m[Prop::fracture_density])) {
       missing_property(ctx, base, Prop::hydraulic_conductivity,
                        "neither hydraulic_conductivity nor permeability (physics.seepage = true "
-                       "needs one of them)");
+                       "needs one of them, or fracture_aperture with fracture_density under "
+                       "[seepage] permeability_law = \"stress_temperature\")");
     }
   }
   if (physics.heat && !m[Prop::thermal_diffusivity]) {
@@ -536,14 +581,15 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
 Scene read_scene(const Context& ctx, const toml::table& root) {
   const TableReader top(ctx, root, "",
                         {"title", "seed", "domain", "discretisation", "materials", "physics",
-                         "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "heat", "seepage", "initial",
-                         "stage", "monitor", "output"});
+                         "coupling", "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "heat", "seepage", "initial",
+                         "stage", "monitor", "output", "checkpoint", "guards"});
   Scene scene;
   scene.title = top.string("title").value_or("");
   scene.seed = static_cast<std::uint64_t>(top.integer("seed", 0).value_or(0));
   scene.domain = read_domain(top);
   scene.discretisation = read_discretisation(top);
   scene.physics = read_physics(top);
+  scene.coupling = read_coupling(top);
   scene.mechanics = read_mechanics(top);
   scene.regions = read_regions(top);
   const std::vector<std::string> regions = known_regions(scene.domain, scene.regions);
@@ -554,10 +600,12 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   scene.heterogeneity = read_heterogeneity(top, scene.physics, scene.seed);
   scene.fracture = read_fracture(top, scene.physics);
   scene.heat = read_heat(top, scene.physics);
-  scene.seepage = read_seepage(top, scene.physics);
+  scene.seepage = read_seepage(top, scene.physics, scene.materials);
   scene.initial = read_initial(top);
   scene.monitors = read_monitors(top, scene.domain, scene.physics);
   scene.output = read_output(top, scene.physics);
+  scene.checkpoint = read_checkpoint_options(top);
+  scene.guards = read_guards(top);
 
   if (count_lattice_points(scene.domain, scene.discretisation) == 0) {
     std::size_t open = 0;

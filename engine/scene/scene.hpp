@@ -91,6 +91,12 @@ enum class Prop : int {
   water_specific_heat,       // J/(kg K)
   damage_lower,              // c1 of Eq. 1, -
   damage_upper,              // c2 of Eq. 1, -
+  reference_temperature,     // degC: Theta0 at which hydraulic_conductivity, permeability and
+                             // damaged_hydraulic_conductivity hold (Eq. 6)
+  fracture_aperture,         // m: b0 of Eqs. 4, 7
+  fracture_density,          // 1/m: lambda of Eqs. 4, 7 (storage domain)
+  permeability_stress_coupling,  // -: a of Eqs. 4, 7
+  damaged_thermal_conductivity,  // W/(m K): lambda_d of Eq. 8 (default 0, Eq. 9)
   count
 };
 inline constexpr int prop_count = static_cast<int>(Prop::count);
@@ -117,6 +123,22 @@ struct Physics {
   SourceRef where;
 };
 
+// ---------------------------------------------------------------- [coupling]
+/// Which coupling terms between the fields are on (docs/SCENE_FORMAT.md, [coupling]; the
+/// equations in docs/SEEPAGE.md and docs/HEAT.md). A term acts only where the physics of
+/// both its fields runs. `[physics] coupling` gives all at once: "none", "HM" (biot_stress,
+/// strain_storage), "TM" (thermal_stress, thermoelastic), "HT" (thermal_pressure,
+/// advection), "HTM" (all: the default); a [coupling] table then sets single terms.
+struct Coupling {
+  bool biot_stress = true;       // -alpha (p - p0) I in the stress (Eq. 22)
+  bool thermal_stress = true;    // -3 K beta (T - T0) I in the stress (Eq. 22)
+  bool strain_storage = true;    // alpha d(eps_kk)/dt in the pore-pressure equation (Eq. 16)
+  bool thermal_pressure = true;  // -n beta_w dT/dt in the pore-pressure equation (Eq. 16)
+  bool advection = true;         // rho_w c_w v_w . grad T in the heat equation (Eq. 16)
+  bool thermoelastic = true;     // (1-n) Theta0 3 K beta_s d(eps_kk)/dt in the heat equation
+  SourceRef where;
+};
+
 // ---------------------------------------------------------------- [mechanics]
 /// Strain measure of the constitutive law (Eq. 22):
 ///   euler_almansi:  e = (I - F^-T F^-1) / 2, sigma = C:e + ... (the paper, Eq. 23)
@@ -124,8 +146,16 @@ struct Physics {
 ///                   (St Venant-Kirchhoff: hyperelastic, conserves energy exactly)
 enum class StrainMeasure { euler_almansi, green_lagrange };
 
+/// Free surfaces (docs/MECHANICS.md, "Free surfaces"):
+///   none:       the first-order corrected gradient everywhere, the pair force as it is
+///   consistent: rows with a one-sided neighbourhood get the quadratic gradient correction
+///               (kernels/gradient_correction.hpp), and the rows near the outer sides and
+///               open hole walls the surface-consistency force (kernels/momentum.hpp)
+enum class SurfaceTreatment { none, consistent };
+
 struct MechanicsOptions {
   StrainMeasure strain = StrainMeasure::euler_almansi;
+  SurfaceTreatment surface = SurfaceTreatment::none;
   double viscosity_alpha = 1.0;   // Monaghan-Gingold linear coefficient (Eq. 27), >= 0
   double viscosity_beta = 0.0;    // quadratic coefficient, >= 0
   double hourglass = 0.0;         // zero-energy mode control gamma, >= 0 (0: off)
@@ -222,6 +252,12 @@ enum class HeatMethod { explicit_euler, implicit_euler, steady };
 /// harmonic mean (series conduction, for material contrasts).
 enum class HeatLinkMean { arithmetic, harmonic };
 
+/// The linear solver of the implicit and steady methods (engine/sim/diffusion_solve.hpp):
+///   cg:     Jacobi-preconditioned conjugate gradients to `tolerance` (little memory);
+///   direct: a sparse LDL^T factorisation, kept and reused while the matrix is unchanged
+///           (fast for many solves with one matrix: fixed dt and conductivities).
+enum class DiffusionSolver { cg, direct };
+
 struct HeatOptions {
   HeatMethod method = HeatMethod::explicit_euler;
   HeatLinkMean link_mean = HeatLinkMean::arithmetic;
@@ -230,6 +266,7 @@ struct HeatOptions {
   double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
   bool correction = false;    // scale the link factors by the gradient correction B
                               // (kernels/diffusion.hpp); off: the raw kernel gradient
+  DiffusionSolver solver = DiffusionSolver::cg;  // implicit and steady solves
   SourceRef where;
 };
 
@@ -237,15 +274,28 @@ struct HeatOptions {
 /// How a seepage update advances the head (docs/SEEPAGE.md): the [heat] methods
 ///   explicit: forward Euler, dt <= dx^2 / (4 D_h) (refused above);
 ///   implicit: backward Euler, any dt (Jacobi-preconditioned CG);
-///   steady:   the steady state of the stage's conditions, solved once per stage (at the
-///             stage's first seepage update; later updates of the stage do nothing).
+///   steady:   the steady state of the stage's conditions, solved at the stage's first
+///             seepage update, and again on damage with resolve = "on_damage".
+/// The per-particle conductivity (docs/SEEPAGE.md, "Permeability laws"):
+///   constant:           kappa_s, kappa_d of the material, interpolated by damage (Eq. 1);
+///   stress_temperature: Eqs. 2, 4, 6, 7 from the stress, pore pressure and temperature.
+enum class PermeabilityLawKind { constant, stress_temperature };
+/// When method = "steady" solves again within a stage:
+///   once:      the stage's first update only;
+///   on_damage: also every update at which the conductivity field (the particles' kappa or
+///              the links' intact state) differs from that of the latest solve.
+enum class SteadyResolve { once, on_damage };
+
 struct SeepageOptions {
+  PermeabilityLawKind permeability_law = PermeabilityLawKind::constant;
+  SteadyResolve resolve = SteadyResolve::once;
   HeatMethod method = HeatMethod::explicit_euler;
   HeatLinkMean link_mean = HeatLinkMean::arithmetic;
   std::optional<double> dt;   // s advanced per seepage update; absent: `every` x the stage's step
   std::int64_t every = 1;     // steps between seepage updates
   double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
   bool correction = false;    // as [heat] correction
+  DiffusionSolver solver = DiffusionSolver::cg;  // as [heat] solver
   SourceRef where;
 };
 
@@ -318,6 +368,29 @@ struct Output {
   SourceRef where;
 };
 
+// ---------------------------------------------------------------- checkpoints
+// [checkpoint]: when the run writes its state to DIR/checkpoints (docs/CHECKPOINT.md). A
+// resumed run may change this table; any other difference in the scene refuses the resume.
+struct CheckpointOptions {
+  std::int64_t every_steps = 0;      // steps between checkpoints (0: not by steps)
+  std::optional<double> every_wall;  // wall-clock seconds between checkpoints
+  std::int64_t keep = 2;             // newest checkpoints kept, >= 1
+  SourceRef where;
+};
+
+// ---------------------------------------------------------------- stability guards
+// [guards]: the checks that stop a diverging run (docs/CHECKPOINT.md, "Stability guards").
+// Every step: finite displacement, velocity, pore pressure and temperature (det F > 0 and a
+// finite stress are checked by the stress node). Every `every` steps: the field bounds and,
+// with mechanics, the energy balance.
+struct GuardOptions {
+  std::int64_t every = 100;                            // steps between the interval checks
+  std::optional<std::array<double, 2>> temperature;    // allowed T (degC); absolute zero always
+  std::optional<std::array<double, 2>> pore_pressure;  // allowed p (Pa)
+  double energy_factor = 10;  // kinetic energy above this times the energy put in stops the run
+  SourceRef where;
+};
+
 // ---------------------------------------------------------------- the scene
 struct Scene {
   std::string title;
@@ -326,6 +399,7 @@ struct Scene {
   Discretisation discretisation;
   std::vector<Material> materials;
   Physics physics;
+  Coupling coupling;
   MechanicsOptions mechanics;
   std::vector<Region> regions;
   std::vector<Boundary> boundaries;
@@ -338,6 +412,8 @@ struct Scene {
   std::vector<Stage> stages;
   std::vector<Monitor> monitors;
   Output output;
+  CheckpointOptions checkpoint;
+  GuardOptions guards;
 
   std::string source_path;              // the scene file as given
   std::string source_text;              // its text, verbatim

@@ -1,8 +1,8 @@
 #pragma once
-// Private to the scene parser (parse.cpp, parse_sections.cpp, parse_conditions.cpp): typed, checked reads from a
-// toml++ tree, each failure a SceneError naming file, line, key and what is allowed.
-// This is the only header that includes toml++; nothing outside engine/scene/parse*.cpp
-// may include it.
+// Private to the scene parser (parse.cpp, parse_sections.cpp, parse_conditions.cpp) and the
+// sweep-file reader (engine/sweep/sweep_file.cpp, which shares the checked reads and the
+// error form): typed, checked reads from a toml++ tree, each failure a SceneError naming
+// file, line, key and what is allowed. Nothing else may include it.
 #include <toml++/toml.h>
 
 #include <cstddef>
@@ -168,9 +168,13 @@ Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,
 Initial read_initial(const TableReader& top);
 FractureOptions read_fracture(const TableReader& top, const Physics& physics);
 HeatOptions read_heat(const TableReader& top, const Physics& physics);
-SeepageOptions read_seepage(const TableReader& top, const Physics& physics);
+SeepageOptions read_seepage(const TableReader& top, const Physics& physics,
+                            const std::vector<Material>& materials);
 std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
                                    const Physics& physics);
 Output read_output(const TableReader& top, const Physics& physics);
+// [checkpoint] and [guards], read in parse_run_control.cpp.
+CheckpointOptions read_checkpoint_options(const TableReader& top);
+GuardOptions read_guards(const TableReader& top);
 
 }  // namespace htmsph::scene_detail

@@ -32,6 +32,9 @@ FieldSet fields_needed(const Physics& physics) {
     s |= Field::conductivity;
   }
   if (physics.heat) s |= Field::temperature;
+  // The increments of the staggered coupling terms (engine/sim/coupling.hpp).
+  if (physics.seepage && (physics.mechanics || physics.heat)) s |= Field::seepage_history;
+  if (physics.heat && physics.mechanics) s |= Field::heat_history;
   return s;
 }
 
@@ -87,23 +90,30 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
   if (scene.physics.seepage) {
     // Seepage in head form (Eqs. 1, 38-40; engine/sim/seepage.hpp), every [seepage] every
     // steps; after the mechanics, so that this step's damage raises the conductivity and
-    // broken links carry the damage-domain conductivity; before heat.
+    // broken links carry the damage-domain conductivity and this step's volumetric strain
+    // enters the storage term (Eqs. 16-17); before heat, whose temperature it takes from
+    // the previous heat update (the staggered scheme, Sect. 2.4).
     SeepageModel* sp = seepage;
     graph.add(KernelNode{"seepage",
                          {F::pore_pressure, F::link_geometry, F::link_state, F::damage,
-                          F::volume, F::material, F::active},
-                         {F::pore_pressure, F::water_velocity, F::conductivity},
+                          F::volume, F::material, F::active, F::stress, F::temperature,
+                          F::deformation, F::seepage_history},
+                         {F::pore_pressure, F::water_velocity, F::conductivity,
+                          F::seepage_history},
                          scene.seepage.every,
                          [sp](const StepContext& c) { sp->update(c.dt); }, physics_seepage});
   }
   if (scene.physics.heat) {
     // Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every
-    // steps; after the mechanics, so that this step's link failures block conduction.
+    // steps; after the mechanics, so that this step's link failures block conduction and
+    // its volumetric strain enters the thermoelastic term; after seepage, whose Darcy
+    // velocity advects heat (kernels/coupling.hpp).
     ThermalModel* th = thermal;
     graph.add(KernelNode{"heat",
-                         {F::temperature, F::link_geometry, F::link_state, F::volume,
-                          F::material, F::active},
-                         {F::temperature}, scene.heat.every,
+                         {F::temperature, F::link_geometry, F::link_state, F::damage,
+                          F::volume, F::material, F::active, F::water_velocity,
+                          F::deformation, F::heat_history},
+                         {F::temperature, F::heat_history}, scene.heat.every,
                          [th](const StepContext& c) { th->update(c.dt); }, physics_heat});
   }
   graph.add(KernelNode{"advance_clock", {Field::clock}, {Field::clock}, 1,

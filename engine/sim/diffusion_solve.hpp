@@ -1,8 +1,11 @@
 #pragma once
 // The solver shared by the heat and seepage models (engine/sim/thermal.cpp,
-// engine/sim/seepage.cpp): Jacobi-preconditioned conjugate gradients on the symmetric
-// system of kernels/diffusion.hpp (backward Euler or steady state), threaded over rows.
+// engine/sim/seepage.cpp) for the symmetric system of kernels/diffusion.hpp (backward Euler
+// or steady state): Jacobi-preconditioned conjugate gradients threaded over rows, or a
+// sparse LDL^T factorisation (Eigen's SimplicialLDLT, AMD ordering) kept between solves
+// and reused while the matrix is unchanged (docs/HEAT.md, "Solvers").
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -14,22 +17,33 @@
 
 namespace htmsph {
 
-/// Scratch vectors of the solve, sized on first use and kept between solves.
+/// The factorisation of the direct solver and the matrix it belongs to (diffusion_solve.cpp).
+struct DirectFactor;
+
+/// Scratch of the solve, sized on first use and kept between solves; `direct` selects the
+/// sparse factorisation instead of CG (the scene's [heat] / [seepage] solver = "direct").
 struct DiffusionScratch {
   std::vector<double> b, r, z, p, q, inv;
   std::vector<std::uint8_t> fixed;
+  bool direct = false;
+  std::shared_ptr<DirectFactor> factor;
 };
 
 struct DiffusionSolveResult {
-  std::int64_t iterations = 0;
-  double residual = 0;  // final |r| / |b| (|b| over the unknowns)
+  std::int64_t iterations = 0;  // CG iterations; direct: 0
+  double residual = 0;          // final |r| / |b| (|b| over the unknowns)
   bool converged = true;
+  bool factorised = false;      // direct: the matrix changed and was factorised anew
 };
 
 /// Solve M x = b for the system `sys` (its `fixed` rows keep the values in x), b from
 /// diffusion_system_rhs with the old/Dirichlet values in x and `source`; x is updated in
 /// place. Free rows with no diagonal (isolated particles of a steady solve) keep their
-/// value. Stops at |r| <= tolerance |b| or 4 n (at least 1000) iterations.
+/// value. CG stops at |r| <= tolerance |b| or 4 n (at least 1000) iterations. The direct
+/// solver factorises when the matrix differs from the last one it factorised (its pattern:
+/// ordering and factorisation; only values: factorisation), otherwise reuses the factor;
+/// its residual is measured, and a solve above `tolerance` (a singular system) is not
+/// converged.
 DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys, std::span<double> x,
                                             std::span<const double> source, double tolerance,
                                             DiffusionScratch& scratch);

@@ -161,4 +161,19 @@ LinkTable FractureModel::link_table() const {
   return t;
 }
 
+void FractureModel::save(StateRecord& out) const {
+  out.put("tensile", tensile_);
+  out.put("cohesion", cohesion_);
+  out.put("stats", std::vector<std::int64_t>{stats_.broken, stats_.tension, stats_.shear,
+                                             stats_.last_step_broken});
+}
+
+void FractureModel::load(const StateRecord& in) {
+  in.get_into("tensile", tensile_);
+  in.get_into("cohesion", cohesion_);
+  const auto& st = in.get<std::int64_t>("stats");
+  if (st.size() != 4) throw CheckpointError("checkpoint section fracture: stats of another length", true);
+  stats_ = FractureStats{st[0], st[1], st[2], st[3]};
+}
+
 }  // namespace htmsph

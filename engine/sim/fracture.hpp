@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/io/checkpoint_file.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/scene/scene.hpp"
 #include "engine/sim/sim_state.hpp"
@@ -37,6 +38,11 @@ class FractureModel {
 
   /// The /links table: pairs, broken steps, modes, crack segments and summary.
   [[nodiscard]] LinkTable link_table() const;
+
+  /// Checkpoints (docs/CHECKPOINT.md): the strengths (drawn once from the seed, saved so
+  /// that a resumed run uses exactly them) and the counts. Link state lives in Links.
+  void save(StateRecord& out) const;
+  void load(const StateRecord& in);
 
  private:
   const Scene& scene_;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "engine/geometry/domain.hpp"
+#include "engine/io/checkpoint_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/boundary.hpp"
 #include "engine/sim/parallel.hpp"
@@ -95,6 +96,30 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
   // particles. Validate every stage's conditions up front, so that a bad one fails at load.
   for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
   balance_pending_ = ini.balance && (ini.vertical_stress || ini.stress);
+  if (scene.mechanics.surface == SurfaceTreatment::consistent) {
+    // The surface terms are built once from the reference links (and again at each
+    // excavation); links that break during a run would leave them stale.
+    const char* why = !scene.discretisation.gradient_correction
+                          ? "it builds on the gradient correction, which is off"
+                      : scene.physics.fracture ? "links that break in a run would leave its surface terms stale"
+                                               : nullptr;
+    if (why) {
+      throw SceneError(where_of(scene, scene.mechanics.where), scene.mechanics.where.line,
+                       "mechanics.surface", std::string("surface = \"consistent\": ") + why,
+                       "surface = \"none\" with [physics] fracture or gradient_correction = false");
+    }
+    quadratic_ = consistent_ = true;
+  }
+  if (quadratic_) {
+    quad_on_.assign(P.n, 0);
+    surface_rows_.assign(P.n, 0);
+    for (auto* v : {&qaxx_, &qaxy_, &qayx_, &qayy_, &qcx0_, &qcx1_, &qcx2_, &qcy0_, &qcy1_,
+                    &qcy2_, &rx0_, &rx1_, &rx2_, &ry0_, &ry1_, &ry2_}) {
+      v->assign(P.n, 0.0);
+    }
+    correct_surface({});
+    if (consistent_) surface_consistency();
+  }
   constraints_.clear();
   load_particle_.clear();
   load_x_.clear();
@@ -226,6 +251,137 @@ void MechanicsModel::excavate(const std::string& hole) {
                         {},
                         false};
   recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows);
+  if (quadratic_) correct_surface(rows);
+  if (consistent_) surface_consistency();
+}
+
+void MechanicsModel::surface_consistency() {
+  const Particles& P = state_.particles;
+  const Links& L = state_.links;
+  const double t = scene_.discretisation.thickness;
+  const double dx = scene_.discretisation.spacing;
+  // n_i l_i t of the particles of the open surfaces: the outer sides and the walls of the
+  // holes open now, their length shared equally among their particles (as the loads are).
+  std::vector<double> nx(P.n, 0.0), ny(P.n, 0.0);
+  std::vector<std::uint8_t> on_surface(P.n, 0);
+  std::vector<std::pair<std::string, const Hole*>> surfaces{
+      {"left", nullptr}, {"right", nullptr}, {"bottom", nullptr}, {"top", nullptr}};
+  for (const Hole& h : scene_.domain.holes) {
+    const bool open = h.excavate_at.empty() ||
+                      std::find(opened_.begin(), opened_.end(), h.name) != opened_.end();
+    if (open) surfaces.emplace_back("wall:" + h.name, &h);
+  }
+  for (const auto& [region, hole] : surfaces) {
+    const int bit = state_.groups.bit(region);
+    if (bit < 0) continue;
+    std::vector<std::uint32_t> members;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (P.active[i] && P.in_group(i, bit)) members.push_back(static_cast<std::uint32_t>(i));
+    }
+    if (members.empty()) continue;
+    const double share = boundary_length(scene_, region) * t / static_cast<double>(members.size());
+    std::array<double, 2> side{0, 0};
+    if (region == "left") side = {-1, 0};
+    else if (region == "right") side = {1, 0};
+    else if (region == "bottom") side = {0, -1};
+    else if (region == "top") side = {0, 1};
+    const bool radial = scene_.domain.shape == DomainShape::disc && hole == nullptr;
+    for (const std::uint32_t i : members) {
+      std::array<double, 2> n = side;
+      if (hole) n = wall_normal(*hole, {P.X[i], P.Y[i]}, dx);
+      if (radial) {
+        const Vec2 c = disc_centre(scene_.domain);
+        const double rx = P.X[i] - c[0], ry = P.Y[i] - c[1], r = std::hypot(rx, ry);
+        if (r > 0) n = {rx / r, ry / r};
+      }
+      nx[i] += n[0] * share;
+      ny[i] += n[1] * share;
+      on_surface[i] = 1;
+    }
+  }
+  // e_i = V_i sum_k f_k A_j (g_ij - g_ji) is the momentum kernel's force of the uniform
+  // stress P = I (the same link gradients, quadratic rows included).
+  const std::size_t n = P.n;
+  const std::vector<double> one(n, 1.0), zero(n, 0.0);
+  std::vector<double> Ixx(L.Bxx), Ixy(L.Bxy), Iyx(L.Byx), Iyy(L.Byy);  // Q = I B
+  std::vector<double> R0(n, 0.0), R1(n, 0.0), R2(n, 0.0), R3(n, 0.0), R4(n, 0.0), R5(n, 0.0);
+  const QuadraticView quad = quadratic_view();
+  const SurfacePiola sp{mspan(Ixx), mspan(Ixy), mspan(Iyx), mspan(Iyy), mspan(R0),
+                        mspan(R1),  mspan(R2),  mspan(R3),  mspan(R4),  mspan(R5)};
+  surface_piola(cspan(one), cspan(zero), cspan(zero), cspan(one), quad, sp, 0, n);
+  const MomentumInput in{link_view(L), cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy),
+                         cspan(P.vx), cspan(P.vy), cspan(one), cspan(zero), cspan(zero),
+                         cspan(one), cspan(one), cspan(zero), cspan(zero), cspan(one),
+                         cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
+                         cspan(constants_), cspan(L.mode), cspan(tan_phi_),
+                         cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
+                         cspan(Ixx), cspan(Ixy), cspan(Iyx), cspan(Iyy), cspan(density_),
+                         quad, cspan(surface_rows_),
+                         cspan(R0), cspan(R1), cspan(R2), cspan(R3), cspan(R4), cspan(R5)};
+  std::vector<double> ex(n, 0.0), ey(n, 0.0);
+  for_rows(n, [&](std::size_t b, std::size_t e) {
+    momentum(in, MomentumOptions{0, 0, h_, 0, false}, mspan(ex), mspan(ey), b, e);
+  });
+  // c_i = e_i + n_i l_i t over the rows within two links of a surface particle (e_i is not 0
+  // where a neighbour's neighbourhood is truncated); not near flaws or cracks elsewhere.
+  std::vector<std::uint8_t> near(on_surface);
+  for (int hop = 0; hop < 2; ++hop) {
+    std::vector<std::uint8_t> next(near);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1] && !next[i]; ++k) {
+        next[i] = L.intact[k] && near[L.neighbour[k]];
+      }
+    }
+    near.swap(next);
+  }
+  cons_rows_.clear();
+  cons_cx_.clear();
+  cons_cy_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!P.active[i] || !near[i]) continue;
+    const double cx = ex[i] + nx[i], cy = ey[i] + ny[i];
+    if (cx == 0 && cy == 0) continue;
+    cons_rows_.push_back(static_cast<std::uint32_t>(i));
+    cons_cx_.push_back(cx);
+    cons_cy_.push_back(cy);
+  }
+}
+
+void MechanicsModel::correct_surface(std::span<const std::uint32_t> rows) {
+  const Particles& P = state_.particles;
+  const Links& L = state_.links;
+  const QuadraticCorrectionInput in{cspan(L.offsets), cspan(L.neighbour), cspan(P.X), cspan(P.Y),
+                                    cspan(area_),     cspan(L.dWx),       cspan(L.dWy),
+                                    cspan(L.Bxx),     cspan(L.Bxy),       cspan(L.Byx),
+                                    cspan(L.Byy),     cspan(L.intact),    scene_.discretisation.spacing};
+  const QuadraticCorrectionOutput out{mspan(quad_on_), mspan(qaxx_), mspan(qaxy_), mspan(qayx_),
+                                      mspan(qayy_),    mspan(qcx0_), mspan(qcx1_), mspan(qcx2_),
+                                      mspan(qcy0_),    mspan(qcy1_), mspan(qcy2_)};
+  if (rows.empty()) {
+    for_rows(P.n, [&](std::size_t b, std::size_t e) { quadratic_correction(in, out, b, e); });
+  } else {
+    for (const std::uint32_t i : rows) quadratic_correction(in, out, i, i + 1);
+  }
+  // R = P C is 0 wherever the correction is off (surface_piola writes only rows with it).
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!quad_on_[i]) rx0_[i] = rx1_[i] = rx2_[i] = ry0_[i] = ry1_[i] = ry2_[i] = 0;
+  }
+  // A surface row is one with the correction or with a neighbour that has it (any link:
+  // the surface path is exact for every row, only slower).
+  for (std::size_t i = 0; i < P.n; ++i) {
+    std::uint8_t s = quad_on_[i];
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1] && !s; ++k) s = quad_on_[L.neighbour[k]];
+    surface_rows_[i] = s;
+  }
+}
+
+QuadraticView MechanicsModel::quadratic_view() const {
+  if (!quadratic_) return {};
+  const Particles& P = state_.particles;
+  return QuadraticView{cspan(quad_on_), cspan(P.X),    cspan(P.Y),    cspan(qaxx_),
+                       cspan(qaxy_),    cspan(qayx_),  cspan(qayy_),  cspan(qcx0_),
+                       cspan(qcx1_),    cspan(qcx2_),  cspan(qcy0_),  cspan(qcy1_),
+                       cspan(qcy2_),    1.0 / scene_.discretisation.spacing};
 }
 
 void MechanicsModel::begin_stage(std::size_t s) {
@@ -365,7 +521,10 @@ void MechanicsModel::kick_drift(double dt) {
 
 void MechanicsModel::deformation() {
   Particles& P = state_.particles;
-  const VectorGradientInput in{link_view(state_.links), cspan(area_), cspan(P.ux), cspan(P.uy)};
+  const Links& L = state_.links;
+  const VectorGradientInput in{link_view(L),      cspan(area_), cspan(P.ux),  cspan(P.uy),
+                               quadratic_view(),  cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx),
+                               cspan(L.Byy)};
   const TensorOutput out{mspan(P.Fxx), mspan(P.Fxy), mspan(P.Fyx), mspan(P.Fyy)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
 }
@@ -427,6 +586,14 @@ void MechanicsModel::undamped_forces() {
                   cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy), mspan(qxx_), mspan(qxy_),
                   mspan(qyx_), mspan(qyy_), b, e);
   });
+  const QuadraticView quad = quadratic_view();
+  if (quadratic_) {
+    const SurfacePiola sp{mspan(qxx_), mspan(qxy_), mspan(qyx_), mspan(qyy_), mspan(rx0_),
+                          mspan(rx1_), mspan(rx2_), mspan(ry0_), mspan(ry1_), mspan(ry2_)};
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      surface_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), quad, sp, b, e);
+    });
+  }
   const MomentumInput in{link_view(state_.links),
                          cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
                          cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
@@ -434,13 +601,23 @@ void MechanicsModel::undamped_forces() {
                          cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
                          cspan(constants_), cspan(state_.links.mode), cspan(tan_phi_),
                          cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
-                         cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_)};
+                         cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_),
+                         quad, cspan(surface_rows_),
+                         cspan(rx0_), cspan(rx1_), cspan(rx2_), cspan(ry0_), cspan(ry1_), cspan(ry2_)};
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
                             scene_.mechanics.hourglass,
                             scene_.physics.fracture && scene_.fracture.contact};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
   });
+  if (consistent_ && !cons_rows_.empty()) {
+    const ConsistencyInput ci{link_view(L),    cspan(P.volume), cspan(P.Pxx),    cspan(P.Pxy),
+                              cspan(P.Pyx),    cspan(P.Pyy),    cspan(cons_rows_), cspan(cons_cx_),
+                              cspan(cons_cy_)};
+    for_rows(cons_rows_.size(), [&](std::size_t b, std::size_t e) {
+      consistency_force(ci, mspan(P.fx), mspan(P.fy), b, e);
+    });
+  }
   for (std::size_t k = 0; k < load_particle_.size(); ++k) {
     P.fx[load_particle_[k]] += load_x_[k];
     P.fy[load_particle_[k]] += load_y_[k];
@@ -510,6 +687,103 @@ void MechanicsModel::kick(double dt) {
   rising_ = ke > previous_kinetic_;
   previous_kinetic_ = ke;
   stats_.kinetic_energy = ke;
+}
+
+void MechanicsModel::save(StateRecord& out) const {
+  for (const auto& [key, v] :
+       {std::pair{"qxx", &qxx_}, {"qxy", &qxy_}, {"qyx", &qyx_}, {"qyy", &qyy_},
+        {"qaxx", &qaxx_}, {"qaxy", &qaxy_}, {"qayx", &qayx_}, {"qayy", &qayy_},
+        {"qcx0", &qcx0_}, {"qcx1", &qcx1_}, {"qcx2", &qcx2_}, {"qcy0", &qcy0_},
+        {"qcy1", &qcy1_}, {"qcy2", &qcy2_}, {"rx0", &rx0_}, {"rx1", &rx1_}, {"rx2", &rx2_},
+        {"ry0", &ry0_}, {"ry1", &ry1_}, {"ry2", &ry2_}, {"cons_cx", &cons_cx_},
+        {"cons_cy", &cons_cy_},
+        {"load_x", &load_x_}, {"load_y", &load_y_}, {"balance_x", &balance_x_},
+        {"balance_y", &balance_y_}, {"relief_x", &relief_x_}, {"relief_y", &relief_y_}}) {
+    out.put(key, *v);
+  }
+  out.put("quad_on", quad_on_);
+  out.put("surface_rows", surface_rows_);
+  out.put("cons_rows", cons_rows_);
+  out.put("load_particle", load_particle_);
+  out.put("free", free_);
+  std::vector<std::uint32_t> cp;
+  std::vector<double> cnx, cny, cval;
+  std::vector<std::uint8_t> cvel;
+  for (const Constraint& c : constraints_) {
+    cp.push_back(c.particle);
+    cnx.push_back(c.nx);
+    cny.push_back(c.ny);
+    cval.push_back(c.value);
+    cvel.push_back(c.velocity ? 1 : 0);
+  }
+  out.put("constraint_particle", cp);
+  out.put("constraint_nx", cnx);
+  out.put("constraint_ny", cny);
+  out.put("constraint_value", cval);
+  out.put("constraint_velocity", cvel);
+  out.put("balance_pending", balance_pending_);
+  std::string opened;
+  for (const std::string& h : opened_) opened += h + "\n";
+  out.put_text("opened", opened);
+  out.put("relief_steps", relief_steps_);
+  out.put("stage", static_cast<std::int64_t>(stage_));
+  out.put("stats", std::vector<double>{stats_.kinetic_energy, stats_.peak_kinetic,
+                                       stats_.last_peak, stats_.residual});
+  out.put("stats_counts", std::vector<std::int64_t>{stats_.peaks, stats_.steps});
+  out.put("previous_kinetic", previous_kinetic_);
+  out.put("rising", rising_);
+}
+
+void MechanicsModel::load(const StateRecord& in) {
+  for (const auto& [key, v] :
+       {std::pair{"qxx", &qxx_}, {"qxy", &qxy_}, {"qyx", &qyx_}, {"qyy", &qyy_},
+        {"qaxx", &qaxx_}, {"qaxy", &qaxy_}, {"qayx", &qayx_}, {"qayy", &qayy_},
+        {"qcx0", &qcx0_}, {"qcx1", &qcx1_}, {"qcx2", &qcx2_}, {"qcy0", &qcy0_},
+        {"qcy1", &qcy1_}, {"qcy2", &qcy2_}, {"rx0", &rx0_}, {"rx1", &rx1_}, {"rx2", &rx2_},
+        {"ry0", &ry0_}, {"ry1", &ry1_}, {"ry2", &ry2_}}) {
+    in.get_into(key, *v);  // sized by the constructor: the sizes must agree
+  }
+  cons_cx_ = in.get<double>("cons_cx");
+  cons_cy_ = in.get<double>("cons_cy");
+  load_x_ = in.get<double>("load_x");
+  load_y_ = in.get<double>("load_y");
+  balance_x_ = in.get<double>("balance_x");
+  balance_y_ = in.get<double>("balance_y");
+  relief_x_ = in.get<double>("relief_x");
+  relief_y_ = in.get<double>("relief_y");
+  in.get_into("quad_on", quad_on_);
+  in.get_into("surface_rows", surface_rows_);
+  cons_rows_ = in.get<std::uint32_t>("cons_rows");
+  load_particle_ = in.get<std::uint32_t>("load_particle");
+  free_ = in.get<std::uint8_t>("free");
+  const auto& cp = in.get<std::uint32_t>("constraint_particle");
+  const auto& cnx = in.get<double>("constraint_nx");
+  const auto& cny = in.get<double>("constraint_ny");
+  const auto& cval = in.get<double>("constraint_value");
+  const auto& cvel = in.get<std::uint8_t>("constraint_velocity");
+  if (cnx.size() != cp.size() || cny.size() != cp.size() || cval.size() != cp.size() ||
+      cvel.size() != cp.size()) {
+    throw CheckpointError("checkpoint section mechanics: constraint arrays of unequal length",
+                          true);
+  }
+  constraints_.clear();
+  for (std::size_t k = 0; k < cp.size(); ++k) {
+    constraints_.push_back({cp[k], cnx[k], cny[k], cval[k], cvel[k] != 0});
+  }
+  balance_pending_ = in.get_bool("balance_pending");
+  opened_.clear();
+  std::istringstream opened(in.get_text("opened"));
+  for (std::string h; std::getline(opened, h);) opened_.push_back(h);
+  relief_steps_ = in.get_int("relief_steps");
+  stage_ = static_cast<std::size_t>(in.get_int("stage"));
+  const auto& st = in.get<double>("stats");
+  const auto& sc = in.get<std::int64_t>("stats_counts");
+  if (st.size() != 4 || sc.size() != 2) {
+    throw CheckpointError("checkpoint section mechanics: stats of another length", true);
+  }
+  stats_ = MechanicsStats{st[0], st[1], st[2], sc[0], st[3], sc[1]};
+  previous_kinetic_ = in.get_double("previous_kinetic");
+  rising_ = in.get_bool("rising");
 }
 
 }  // namespace htmsph

@@ -6,14 +6,18 @@
 //   kick_drift -> deformation -> stress -> forces -> kick
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "engine/scene/scene.hpp"
 #include "engine/sim/sim_state.hpp"
+#include "kernels/gradient_correction.hpp"
 #include "kernels/stress.hpp"
 
 namespace htmsph {
+
+class StateRecord;
 
 /// A kinematic constraint on one particle: the component of u (or v) along n is held.
 struct Constraint {
@@ -64,6 +68,12 @@ class MechanicsModel {
   [[nodiscard]] const std::vector<ElasticConstants>& constants() const { return constants_; }
   [[nodiscard]] const std::vector<Constraint>& constraints() const { return constraints_; }
 
+  /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes. A new
+  /// such member is saved and loaded here too (tests/test_checkpoint.cpp resumes runs and
+  /// compares them bit for bit with uninterrupted ones).
+  void save(StateRecord& out) const;
+  void load(const StateRecord& in);
+
  private:
   /// Constraints and loads of stage `s`; with `opened_walls_only` loads on the walls of
   /// holes not yet excavated are left out (for the balance).
@@ -74,6 +84,12 @@ class MechanicsModel {
   void undamped_forces();
   void apply_displacement_constraints(double dt);
   void apply_velocity_constraints();
+  /// [mechanics] surface = "consistent": the quadratic correction of `rows` (all when
+  /// empty) over their intact links, then the rows the momentum kernel treats as surface rows.
+  void correct_surface(std::span<const std::uint32_t> rows);
+  [[nodiscard]] QuadraticView quadratic_view() const;
+  /// surface = "consistent": c_i of the rows near the open surfaces (kernels/momentum.hpp).
+  void surface_consistency();
 
   const Scene& scene_;
   SimState& state_;
@@ -82,6 +98,17 @@ class MechanicsModel {
   std::vector<double> tan_phi_;              // per material, crack friction (contact)
   std::vector<double> density_;              // m / V per particle (kg/m^3)
   std::vector<double> qxx_, qxy_, qyx_, qyy_;  // P B per particle, for the momentum kernel
+  // surface = "consistent" (empty when off): the quadratic correction per particle (see
+  // kernels/gradient_correction.hpp) and the surface-consistency force (kernels/momentum.hpp)
+  bool quadratic_ = false;
+  std::vector<std::uint8_t> quad_on_;          // 1: the row has A_i, C_i
+  std::vector<std::uint8_t> surface_rows_;     // 1: the row or a neighbour has them
+  std::vector<double> qaxx_, qaxy_, qayx_, qayy_;
+  std::vector<double> qcx0_, qcx1_, qcx2_, qcy0_, qcy1_, qcy2_;
+  std::vector<double> rx0_, rx1_, rx2_, ry0_, ry1_, ry2_;  // P C (Pa)
+  bool consistent_ = false;                    // the surface-consistency force
+  std::vector<std::uint32_t> cons_rows_;       // rows with c_i != 0
+  std::vector<double> cons_cx_, cons_cy_;      // c_i per listed row (m^2)
   StrainKind strain_ = StrainKind::euler_almansi;
   double h_ = 0;                             // smoothing length (m)
   std::vector<Constraint> constraints_;

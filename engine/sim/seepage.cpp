@@ -5,10 +5,13 @@
 #include <span>
 #include <sstream>
 
+#include "engine/io/checkpoint_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/spans.hpp"
+#include "engine/sim/coupling.hpp"
+#include "kernels/coupling.hpp"
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
@@ -22,11 +25,7 @@ double gravity_magnitude(const Physics& p) { return std::hypot(p.gravity[0], p.g
 
 }  // namespace
 
-double damage_fraction(double D, double c1, double c2) {
-  if (D < c1) return 0.0;
-  if (D >= c2 || c2 <= c1) return 1.0;
-  return (D - c1) / (c2 - c1);
-}
+double damage_fraction(double D, double c1, double c2) { return rock::damage_weight(D, c1, c2); }
 
 double SeepageMaterial::conductivity(double D) const {
   const double chi = damage_fraction(D, c1, c2);
@@ -52,12 +51,46 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics) {
   return s;
 }
 
+SeepageMaterial seepage_material(const Material& m, const Physics& physics,
+                                 const SeepageOptions& options) {
+  SeepageMaterial s = seepage_material(m, physics);
+  if (options.permeability_law != PermeabilityLawKind::stress_temperature) return s;
+  // Eqs. 4, 6, 7 (docs/SEEPAGE.md, "Permeability laws"): the two domains at Theta0 and zero
+  // effective stress, from the aperture form (u = u(Theta0) of Eq. 5) or the given values.
+  rock::PermeabilityLaw& law = s.law;
+  law.theta0 = m[Prop::reference_temperature].value_or(0.0);
+  const double u0 = rock::water_kinematic_viscosity(law.theta0);
+  const auto b0 = m[Prop::fracture_aperture];
+  if (b0 && m[Prop::fracture_density]) {
+    s.kappa_s = rock::storage_conductivity(s.g, *m[Prop::fracture_density], *b0, u0);
+  }
+  if (b0) {
+    s.kappa_d = rock::damage_conductivity(s.g, *b0, u0);
+  } else {
+    s.kappa_d = m[Prop::damaged_hydraulic_conductivity].value_or(s.kappa_s);
+  }
+  law.kappa_s0 = s.kappa_s;
+  law.kappa_d0 = s.kappa_d;
+  law.a = m[Prop::permeability_stress_coupling].value_or(0.0);
+  if (law.a > 0) {
+    law.H_prime = rock::bulk_modulus(*m[Prop::youngs_modulus], *m[Prop::poisson_ratio]);
+  }
+  law.alpha = 1.0;  // Eq. 4: alpha = E / [3 (1 - 2 nu) H'] = 1
+  law.c1 = s.c1;
+  law.c2 = s.c2;
+  s.stress_temperature = true;
+  return s;
+}
+
 SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
+  scratch_.direct = scene.seepage.solver == DiffusionSolver::direct;
   const Particles& P = state_.particles;
   const Links& L = state_.links;
   const double t = scene.discretisation.thickness;
   mat_.reserve(scene.materials.size());
-  for (const Material& m : scene.materials) mat_.push_back(seepage_material(m, scene.physics));
+  for (const Material& m : scene.materials) {
+    mat_.push_back(seepage_material(m, scene.physics, scene.seepage));
+  }
   const double gm = gravity_magnitude(scene.physics);
   area_.resize(P.n);
   capacity_.resize(P.n);
@@ -89,6 +122,7 @@ SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene),
   source_.assign(P.n, 0.0);
   refresh_conductivity();
   darcy_velocity();
+  init_coupling();
 }
 
 bool SeepageModel::runs_in(std::size_t s) const {
@@ -147,16 +181,45 @@ void SeepageModel::begin_stage(std::size_t s) {
   }
   refresh_conductivity();
   darcy_velocity();
+  // The increments of the coupling terms start from the stage's state (a zero_displacement
+  // at the end of the previous stage resets F without a strain rate).
+  remember_coupling_state();
 }
 
 void SeepageModel::refresh_conductivity() {
   Particles& P = state_.particles;
   const bool damaged = scene_.physics.fracture && !P.D.empty();
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const SeepageMaterial& m = mat_[P.material[i]];
-    kappa_[i] = damaged ? m.conductivity(P.D[i]) : m.kappa_s;
-  }
+  const bool stressed = P.sxx.size() == P.n && P.syy.size() == P.n && P.szz.size() == P.n;
+  const bool heated = P.T.size() == P.n;
+  const double T0 = scene_.initial.temperature;  // degC, without heat
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const SeepageMaterial& m = mat_[P.material[i]];
+      const double D = damaged ? P.D[i] : 0.0;
+      if (!m.stress_temperature) {
+        kappa_[i] = damaged ? m.conductivity(D) : m.kappa_s;
+        continue;
+      }
+      // Eqs. 2, 7 from the current stress, p and T (the previous updates' values).
+      const double sxx = stressed ? P.sxx[i] : 0.0, syy = stressed ? P.syy[i] : 0.0;
+      const double szz = stressed ? P.szz[i] : 0.0;
+      const double T = heated ? P.T[i] : T0;
+      kappa_[i] = m.law.conductivity(D, sxx, syy, szz, P.p[i], T);
+      kappa_d_[i] = m.law.damage_domain(sxx, syy, szz, P.p[i], T);
+    }
+  });
   if (P.kappa.size() == P.n) P.kappa = kappa_;
+}
+
+bool SeepageModel::conductivity_changed() const {
+  const Links& L = state_.links;
+  return kappa_ != solved_kappa_ || kappa_d_ != solved_kappa_d_ || L.intact != solved_intact_;
+}
+
+void SeepageModel::remember_solved_conductivity() {
+  solved_kappa_ = kappa_;
+  solved_kappa_d_ = kappa_d_;
+  solved_intact_ = state_.links.intact;
 }
 
 void SeepageModel::darcy_velocity() {
@@ -185,7 +248,11 @@ void SeepageModel::darcy_velocity() {
 
 void SeepageModel::update(double step_dt) {
   const SeepageOptions& o = scene_.seepage;
-  if (o.method == HeatMethod::steady && solved_this_stage_) return;
+  if (o.method == HeatMethod::steady && solved_this_stage_) {
+    if (o.resolve != SteadyResolve::on_damage) return;
+    refresh_conductivity();
+    if (!conductivity_changed()) return;  // the field the latest solve had
+  }
   advance(o.dt ? *o.dt : static_cast<double>(o.every) * step_dt);
 }
 
@@ -202,9 +269,10 @@ void SeepageModel::advance(double dt) {
                              o.link_mean == HeatLinkMean::harmonic ? LinkMean::harmonic
                                                                    : LinkMean::arithmetic,
                              cspan(kappa_d_)};
+  const std::vector<double>& source = update_source(dt);
   if (o.method == HeatMethod::explicit_euler) {
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      diffusion_explicit(op, cspan(H_), cspan(P.volume), cspan(capacity_), cspan(source_),
+      diffusion_explicit(op, cspan(H_), cspan(P.volume), cspan(capacity_), cspan(source),
                          cspan(fixed_), dt, mspan(next_), b, e);
     });
     H_.swap(next_);
@@ -215,7 +283,7 @@ void SeepageModel::advance(double dt) {
     for (std::size_t i = 0; i < P.n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
     const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
     const DiffusionSolveResult res =
-        solve_diffusion_system(sys, mspan(H_), cspan(source_), o.tolerance, scratch_);
+        solve_diffusion_system(sys, mspan(H_), cspan(source), o.tolerance, scratch_);
     stats_.iterations = res.iterations;
     stats_.residual = res.residual;
     if (!res.converged) {
@@ -228,7 +296,10 @@ void SeepageModel::advance(double dt) {
                    : "");
       throw RunError(m.str());
     }
-    if (steady) solved_this_stage_ = true;
+    if (steady) {
+      solved_this_stage_ = true;
+      remember_solved_conductivity();
+    }
   }
   for (std::size_t i = 0; i < P.n; ++i) {
     if (!P.active.empty() && P.active[i] == 0) continue;
@@ -236,6 +307,7 @@ void SeepageModel::advance(double dt) {
     P.p[i] = m.rho_w * m.g * (H_[i] - elevation_[i]);
   }
   darcy_velocity();
+  remember_coupling_state();
 }
 
 double SeepageModel::water_content() const {
@@ -247,6 +319,103 @@ double SeepageModel::water_content() const {
     }
     return s;
   });
+}
+
+void SeepageModel::init_coupling() {
+  const Particles& P = state_.particles;
+  const ActiveCoupling c = active_coupling(scene_);
+  coupling_T_.clear();
+  coupling_e_.clear();
+  const bool thermal = c.thermal_pressure && P.T.size() == P.n && P.seep_T.size() == P.n;
+  const bool strain = c.strain_storage && P.Fxx.size() == P.n && P.seep_ekk.size() == P.n;
+  if (thermal) coupling_T_.resize(P.n);
+  if (strain) coupling_e_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const Material& m = scene_.materials[P.material[i]];
+    const double n = m[Prop::porosity].value_or(0.0);
+    if (thermal) coupling_T_[i] = n * m[Prop::water_thermal_expansion].value_or(0.0) * P.volume[i];
+    if (strain) coupling_e_[i] = -m[Prop::biot_coefficient].value_or(1.0) * P.volume[i];
+  }
+  strain_.assign(strain ? P.n : 0, 0.0);
+  coupling_rate_.assign(P.n, 0.0);
+  update_source_.assign(P.n, 0.0);
+  remember_coupling_state();
+}
+
+void SeepageModel::remember_coupling_state() {
+  Particles& P = state_.particles;
+  if (!coupling_e_.empty()) {
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
+                        mspan(P.seep_ekk), b, e);
+    });
+  }
+  if (!coupling_T_.empty()) P.seep_T = P.T;
+}
+
+const std::vector<double>& SeepageModel::update_source(double dt) {
+  const Particles& P = state_.particles;
+  if (scene_.seepage.method == HeatMethod::steady ||
+      (coupling_T_.empty() && coupling_e_.empty())) {
+    return source_;  // a steady state has no rates
+  }
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    if (!coupling_e_.empty()) {
+      volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), mspan(strain_),
+                        b, e);
+    }
+    const IncrementSource in{cspan(coupling_T_), cspan(P.T),       cspan(P.seep_T),
+                             cspan(coupling_e_), cspan(strain_),   cspan(P.seep_ekk)};
+    increment_source(in, dt, mspan(coupling_rate_), b, e);
+    for (std::size_t i = b; i < e; ++i) {
+      const bool free = fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0);
+      if (!free) coupling_rate_[i] = 0;
+      update_source_[i] = source_[i] + coupling_rate_[i];
+    }
+  });
+  stats_.coupling_volume += dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+    double s = 0;
+    for (std::size_t i = b; i < e; ++i) s += coupling_rate_[i];
+    return s;
+  });
+  return update_source_;
+}
+
+void SeepageModel::save(StateRecord& out) const {
+  for (const auto& [key, v] :
+       {std::pair{"fixed_head", &fixed_head_}, {"source", &source_}, {"H", &H_},
+        {"kappa", &kappa_}, {"kappa_d", &kappa_d_}, {"solved_kappa", &solved_kappa_},
+        {"solved_kappa_d", &solved_kappa_d_}, {"strain", &strain_},
+        {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_}}) {
+    out.put(key, *v);
+  }
+  out.put("fixed", fixed_);
+  out.put("solved_intact", solved_intact_);
+  out.put("solved_this_stage", solved_this_stage_);
+  out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations});
+  out.put("stats", std::vector<double>{stats_.residual, stats_.coupling_volume});
+}
+
+void SeepageModel::load(const StateRecord& in) {
+  for (const auto& [key, v] :
+       {std::pair{"fixed_head", &fixed_head_}, {"source", &source_}, {"H", &H_},
+        {"kappa", &kappa_}, {"kappa_d", &kappa_d_}, {"solved_kappa", &solved_kappa_},
+        {"solved_kappa_d", &solved_kappa_d_}, {"strain", &strain_},
+        {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_}}) {
+    *v = in.get<double>(key);
+  }
+  fixed_ = in.get<std::uint8_t>("fixed");
+  solved_intact_ = in.get<std::uint8_t>("solved_intact");
+  solved_this_stage_ = in.get_bool("solved_this_stage");
+  const auto& c = in.get<std::int64_t>("stats_counts");
+  const auto& d = in.get<double>("stats");
+  if (c.size() != 2 || d.size() != 2) {
+    throw CheckpointError("checkpoint section seepage: stats of another length", true);
+  }
+  stats_.updates = c[0];
+  stats_.iterations = c[1];
+  stats_.residual = d[0];
+  stats_.coupling_volume = d[1];
 }
 
 }  // namespace htmsph

@@ -13,8 +13,11 @@
 #include "engine/scene/scene.hpp"
 #include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/sim_state.hpp"
+#include "kernels/rock_laws.hpp"
 
 namespace htmsph {
+
+class StateRecord;
 
 /// Per-material seepage constants.
 struct SeepageMaterial {
@@ -24,10 +27,19 @@ struct SeepageMaterial {
   double kappa_s = 0;       // storage-domain conductivity (m/s)
   double kappa_d = 0;       // damage-domain conductivity (m/s)
   double c1 = 0.5, c2 = 0.5;  // damage_lower, damage_upper
+  /// With [seepage] permeability_law = "stress_temperature": Eqs. 2, 4, 6, 7 per particle
+  /// (kappa_s, kappa_d above are then its values at the reference temperature and zero
+  /// effective stress).
+  bool stress_temperature = false;
+  rock::PermeabilityLaw law;
   /// kappa of a particle with damage D (Eq. 1): (1 - chi) kappa_s + chi kappa_d.
   [[nodiscard]] double conductivity(double D) const;
 };
 SeepageMaterial seepage_material(const Material& m, const Physics& physics);
+/// The same with the [seepage] options: with permeability_law = "stress_temperature" also
+/// the law of Eqs. 2, 4, 6, 7 (kernels/rock_laws.hpp) from the material's keys.
+SeepageMaterial seepage_material(const Material& m, const Physics& physics,
+                                 const SeepageOptions& options);
 
 /// chi of Eq. 1: 0 below c1, 1 from c2, linear between (a step at c1 when c1 = c2).
 double damage_fraction(double D, double c1, double c2);
@@ -36,6 +48,9 @@ struct SeepageStats {
   std::int64_t updates = 0;     // seepage updates that solved or stepped
   std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
   double residual = 0;          // its final |r| / |b|
+  /// Water the coupling terms added over the run (m^3 of water, as sum S V H counts it):
+  /// sum over the updates of dt sum_i q_i over the free rows (kernels/coupling.hpp).
+  double coupling_volume = 0;
 };
 
 class SeepageModel {
@@ -49,7 +64,9 @@ class SeepageModel {
   [[nodiscard]] bool runs_in(std::size_t s) const;
 
   /// The `seepage` node: advance by [seepage] dt (or every x step_dt). With method =
-  /// "steady" only the stage's first update solves. Throws RunError when CG fails.
+  /// "steady" the stage's first update solves, later ones only with resolve = "on_damage"
+  /// and a conductivity field changed since the latest solve. Throws RunError when CG
+  /// fails.
   void update(double step_dt);
   /// Advance by exactly `dt` (s) with the method of [seepage] (steady: always solves).
   void advance(double dt);
@@ -61,10 +78,27 @@ class SeepageModel {
   [[nodiscard]] const SeepageStats& stats() const { return stats_; }
   [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
 
+  /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes. A new
+  /// such member is saved and loaded here too (tests/test_checkpoint.cpp resumes runs and
+  /// compares them bit for bit with uninterrupted ones).
+  void save(StateRecord& out) const;
+  void load(const StateRecord& in);
+
  private:
   void set_stage_conditions(std::size_t s);
   void refresh_conductivity();
+  /// Whether the conductivity field (kappa, kappa_d per particle, the links' intact state)
+  /// differs from the one of the latest steady solve (resolve = "on_damage").
+  [[nodiscard]] bool conductivity_changed() const;
+  void remember_solved_conductivity();
   void darcy_velocity();
+  /// The coupling coefficients per particle (engine/sim/coupling.hpp: which terms act).
+  void init_coupling();
+  /// The right-hand-side rates of an update of `dt`: the water fluxes plus, for the
+  /// explicit and implicit methods, the coupling terms' increments over dt (Eqs. 16-17).
+  const std::vector<double>& update_source(double dt);
+  /// eps_kk and T now, as the next update's previous values (Particles::seep_ekk, seep_T).
+  void remember_coupling_state();
 
   const Scene& scene_;
   SimState& state_;
@@ -81,7 +115,15 @@ class SeepageModel {
   std::vector<double> H_, next_, diag_;
   DiffusionScratch scratch_;
   bool solved_this_stage_ = false;
+  std::vector<double> solved_kappa_, solved_kappa_d_;  // at the latest steady solve (m/s)
+  std::vector<std::uint8_t> solved_intact_;            // f_k at the latest steady solve
   SeepageStats stats_;
+  // coupling (kernels/coupling.hpp): q_i = [a_i (T_i - T'_i) + b_i (e_i - e'_i)] / dt
+  std::vector<double> coupling_T_;     // a_i = n beta_w V_i (m^3/K), thermal pressure term
+  std::vector<double> coupling_e_;     // b_i = -alpha V_i (m^3), strain storage term
+  std::vector<double> strain_;         // e_i = det F - 1 now (-)
+  std::vector<double> coupling_rate_;  // q_i (m^3/s)
+  std::vector<double> update_source_;  // source_ + q (m^3/s)
 };
 
 }  // namespace htmsph

@@ -5,17 +5,23 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <sstream>
+#include <system_error>
 
 #include "engine/geometry/domain.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/sim/assemble.hpp"
+#include "engine/sim/checkpointing.hpp"
+#include "engine/sim/coupling.hpp"
 #include "engine/sim/fracture.hpp"
+#include "engine/sim/guards.hpp"
 #include "engine/sim/mechanics.hpp"
 #include "engine/sim/output.hpp"
 #include "engine/sim/progress.hpp"
+#include "engine/sim/run_error.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 #include "engine/sim/time_step.hpp"
@@ -61,7 +67,10 @@ Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(sce
                     {scene_.flaws.data(), scene_.flaws.size()},
                     scene_.physics.fracture && scene_.fracture.contact};
     state_.links = build_links(state_.particles.X, state_.particles.Y, area, opt);
-    if (scene_.physics.mechanics) mechanics_ = std::make_unique<MechanicsModel>(scene_, state_);
+    if (scene_.physics.mechanics) {
+      mechanics_scene_ = mechanics_view(scene_);
+      mechanics_ = std::make_unique<MechanicsModel>(mechanics_scene_, state_);
+    }
     if (scene_.physics.fracture) fracture_ = std::make_unique<FractureModel>(scene_, state_);
     if (scene_.physics.seepage) seepage_ = std::make_unique<SeepageModel>(scene_, state_);
     if (scene_.physics.heat) thermal_ = std::make_unique<ThermalModel>(scene_, state_);
@@ -94,6 +103,17 @@ RunSummary Simulation::run(const RunOptions& options) {
     total_steps += plans.back().steps;
   }
 
+  // A resume restores the whole state before anything is written.
+  RunPosition pos;
+  const bool resuming = options.resume != nullptr;
+  if (resuming) {
+    require_same_scene(scene_, *options.resume, options.out_dir / "checkpoints");
+    pos = restore(*options.resume);
+  }
+  StabilityGuard guard(scene_, state_,
+                       mechanics_ ? mechanics_->constants() : std::vector<ElasticConstants>{});
+  if (resuming) guard.load(pos.guard);
+
   std::ostringstream null_stream;
   std::ostream& log = options.log ? *options.log : null_stream;
   Progress progress(log, options.terminal && options.log != nullptr, total_steps);
@@ -106,13 +126,30 @@ RunSummary Simulation::run(const RunOptions& options) {
     for (const auto& n : notes_) progress.note("note: " + n);
   }
 
-  ResultWriter writer(options.out_dir, meta_of(scene_, threads), state_.particles, state_.groups);
+  std::unique_ptr<ResultWriter> result;
   std::vector<MonitorProbe> probes;
-  for (const Monitor& m : scene_.monitors) {
-    const SphKernel kernel = sph_kernel_of(scene_.discretisation);
-    probes.push_back(resolve_monitor(m, state_.particles, &kernel));
-    writer.add_monitor(probes.back().name, probes.back().columns);
+  const SphKernel probe_kernel = sph_kernel_of(scene_.discretisation);
+  try {
+    result = std::make_unique<ResultWriter>(options.out_dir, meta_of(scene_, threads),
+                                            state_.particles, state_.groups,
+                                            resuming ? &pos.result : nullptr);
+    for (const Monitor& m : scene_.monitors) {
+      probes.push_back(resolve_monitor(m, state_.particles, &probe_kernel));
+      result->add_monitor(probes.back().name, probes.back().columns);
+    }
+    result->finish_resume();
+    // A new run into a directory replaces the previous run: its checkpoints go with its
+    // run.h5, so that a later resume cannot take them up.
+    if (!resuming) remove_checkpoints(options.out_dir);
+  } catch (const ResultFileError& e) {
+    if (!resuming) throw;
+    // The result file a checkpoint continues is missing, damaged or older than it: the
+    // directory given to resume is the bad input. Its files stay as they were.
+    throw CheckpointError(std::string(e.what()) + " (the run directory's result file does not "
+                                                  "hold what its checkpoint counts)",
+                          false);
   }
+  ResultWriter& writer = *result;
   // An excavating scene writes `active` in every frame, so that readers can hide the
   // particles removed by then.
   std::vector<std::string> frame_fields = scene_.output.fields;
@@ -123,8 +160,7 @@ RunSummary Simulation::run(const RunOptions& options) {
     frame_fields.push_back("active");
   }
   std::vector<double> frame_scratch;
-  auto write_frame = [&] {
-    const auto cols = frame_columns(state_.particles, frame_fields, &frame_scratch);
+  auto frame_scalars = [&] {
     std::vector<FrameScalar> scalars;
     if (fracture_) {
       const FractureStats& f = fracture_->stats();
@@ -132,9 +168,55 @@ RunSummary Simulation::run(const RunOptions& options) {
                  {"broken_tension", static_cast<double>(f.tension)},
                  {"broken_shear", static_cast<double>(f.shear)}};
     }
-    writer.write_frame(state_.step, state_.time, cols, scalars);
+    return scalars;
   };
-  std::vector<std::int64_t> last_sampled(probes.size(), -1);
+  std::int64_t last_frame_step = resuming ? pos.last_frame_step : state_.step;
+  auto write_frame = [&] {
+    const auto cols = frame_columns(state_.particles, frame_fields, &frame_scratch);
+    writer.write_frame(state_.step, state_.time, cols, frame_scalars());
+    last_frame_step = state_.step;
+  };
+  // The last state that passed the interval guards, as a frame: written when a later step
+  // diverges and no frame newer than it was written.
+  struct GoodFrame {
+    std::int64_t step = -1;
+    double time = 0;
+    std::vector<std::vector<double>> data;
+    std::vector<std::string> names;
+    std::vector<std::size_t> columns;
+    std::vector<FrameScalar> scalars;
+  } good;
+  auto keep_good_frame = [&] {
+    const auto cols = frame_columns(state_.particles, frame_fields, &frame_scratch);
+    good.step = state_.step;
+    good.time = state_.time;
+    good.scalars = frame_scalars();
+    good.data.clear();
+    good.names.clear();
+    good.columns.clear();
+    for (const FrameColumns& c : cols) {
+      good.names.push_back(c.name);
+      good.columns.push_back(c.columns.size());
+      for (const auto& col : c.columns) good.data.emplace_back(col.begin(), col.end());
+    }
+  };
+  auto write_good_frame = [&] {
+    if (good.step <= last_frame_step) return;
+    std::vector<FrameColumns> cols;
+    std::size_t at = 0;
+    for (std::size_t f = 0; f < good.names.size(); ++f) {
+      FrameColumns c{good.names[f], {}};
+      for (std::size_t j = 0; j < good.columns[f]; ++j, ++at) {
+        c.columns.emplace_back(good.data[at].data(), good.data[at].size());
+      }
+      cols.push_back(std::move(c));
+    }
+    writer.write_frame(good.step, good.time, cols, good.scalars);
+    last_frame_step = good.step;
+  };
+
+  std::vector<std::int64_t> last_sampled =
+      resuming ? pos.last_sampled : std::vector<std::int64_t>(probes.size(), -1);
   // Sample the probes due at this step (or all not yet sampled at it, when `force`).
   auto sample_monitors = [&](bool force) {
     for (std::size_t m = 0; m < probes.size(); ++m) {
@@ -145,77 +227,179 @@ RunSummary Simulation::run(const RunOptions& options) {
       last_sampled[m] = state_.step;
     }
   };
+  std::vector<std::int64_t> summary_steps = resuming ? pos.stage_steps : std::vector<std::int64_t>{};
 
-  write_frame();
-  sample_monitors(true);
-  std::int64_t last_frame_step = state_.step;
-  std::vector<std::int64_t> summary_steps;
-
-  for (std::size_t s = 0; s < scene_.stages.size(); ++s) {
-    const Stage& stage = scene_.stages[s];
-    const StagePlan& plan = plans[s];
-    {
-      std::ostringstream o;
-      o << "stage " << s + 1 << "/" << scene_.stages.size() << " '" << stage.name << "': "
-        << plan.steps << " steps of " << plan.dt << " s (" << plan.governed_by << ")";
-      progress.note(o.str());
-    }
-    const std::int64_t frame_every = stage.output_every.value_or(scene_.output.every);
-    const std::uint32_t physics = stage_physics(scene_, s);
-    const bool moves = mechanics_ && (physics & physics_mechanics) != 0;
-    if (mechanics_) mechanics_->begin_stage(s);
-    if (seepage_) seepage_->begin_stage(s);  // after the stage's excavation
-    if (thermal_) thermal_->begin_stage(s);
-    if (!stage.excavate.empty()) {  // nearest particles may have left the rock
-      const SphKernel kernel = sph_kernel_of(scene_.discretisation);
-      for (std::size_t m = 0; m < probes.size(); ++m) {
-        probes[m] = resolve_monitor(scene_.monitors[m], state_.particles, &kernel);
-      }
-    }
-    std::int64_t taken = 0;
-    for (std::int64_t k = 0; k < plan.steps; ++k) {
-      const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
-      graph_.run(StepContext{state_.step, state_.time, dt, physics});
-      ++taken;
-      const bool done = moves && mechanics_->converged();
-      if ((k + 1) % frame_every == 0 && !done) {
-        write_frame();
-        last_frame_step = state_.step;
-      }
-      sample_monitors(false);
-      progress.update(stage.name, state_.step, state_.time);
-      if (done) {
-        std::ostringstream o;
-        o << "stage '" << stage.name << "' met its stop rule after " << taken << " steps (residual "
-          << mechanics_->stats().residual << ", kinetic energy " << mechanics_->stats().kinetic_energy
-          << " J)";
-        progress.note(o.str());
-        break;
-      }
-    }
-    if (moves && !mechanics_->converged() && (stage.stop.residual || stage.stop.kinetic_energy)) {
-      std::ostringstream o;
-      o << "stage '" << stage.name << "' ran its " << taken
-        << " steps without meeting its stop rule (residual " << mechanics_->stats().residual
-        << ")";
-      progress.note("note: " + o.str());
-    }
-    summary_steps.push_back(taken);
-    if (last_frame_step != state_.step) {  // every stage ends with a frame
-      write_frame();
-      last_frame_step = state_.step;
-    }
-    if (mechanics_) mechanics_->end_stage(s);
-  }
-  sample_monitors(true);
-  if (fracture_) writer.write_links(fracture_->link_table());
-  progress.finish(state_.step, state_.time);
-
+  // Checkpoints: due every [checkpoint] every_steps steps or every_wall seconds, written at
+  // the next step boundary that is not a stage's last step (or before the next stage).
+  const CheckpointOptions& cko = scene_.checkpoint;
+  auto last_checkpoint_wall = std::chrono::steady_clock::now();
+  bool checkpoint_due = false;
   RunSummary summary;
+  auto stop_requested = [&] {
+    return options.stop != nullptr && options.stop->load(std::memory_order_relaxed) != 0;
+  };
+  auto write_checkpoint_at = [&](std::size_t stage, std::int64_t stage_step) {
+    RunPosition at;
+    at.stage = stage;
+    at.stage_step = stage_step;
+    at.last_frame_step = last_frame_step;
+    at.last_sampled = last_sampled;
+    at.stage_steps = summary_steps;
+    at.result.frames = writer.frames();
+    for (const MonitorProbe& p : probes) {
+      at.result.monitor_rows.emplace_back(p.name, writer.monitor_rows(p.name));
+    }
+    at.guard = guard.save();
+    writer.flush();  // the result file on disk holds all the checkpoint counts
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_dir / "checkpoints", ec);
+    const std::filesystem::path file = checkpoint_path(options.out_dir, state_.step);
+    write_checkpoint(file, capture(at));
+    prune_checkpoints(options.out_dir, cko.keep);
+    ++summary.checkpoints;
+    summary.checkpoint = file;
+    checkpoint_due = false;
+    last_checkpoint_wall = std::chrono::steady_clock::now();
+  };
+  auto note_due = [&] {
+    if (cko.every_steps > 0 && state_.step % cko.every_steps == 0) checkpoint_due = true;
+    if (cko.every_wall &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_wall)
+                .count() >= *cko.every_wall) {
+      checkpoint_due = true;
+    }
+  };
+  // Stopped by a signal: checkpoint, the current state as a frame, the monitors, the links.
+  auto stop_here = [&](std::size_t stage, std::int64_t stage_step) {
+    write_checkpoint_at(stage, stage_step);
+    if (last_frame_step != state_.step) write_frame();
+    sample_monitors(true);
+    if (fracture_) writer.write_links(fracture_->link_table());
+    std::ostringstream o;
+    o << "stopped at step " << state_.step << " on request; resume with --resume "
+      << options.out_dir.string() << " (" << summary.checkpoint.filename().string() << ")";
+    progress.note(o.str());
+    summary.stopped = true;
+  };
+  double guard_seconds = 0;
+
+  if (resuming) {
+    std::ostringstream o;
+    o << "resumed at step " << state_.step << " (t = " << state_.time << " s), stage "
+      << pos.stage + 1 << " step " << pos.stage_step << "; " << pos.result.frames
+      << " frames kept";
+    progress.note(o.str());
+  } else {
+    write_frame();
+    sample_monitors(true);
+  }
+
+  try {
+    for (std::size_t s = resuming ? pos.stage : 0; s < scene_.stages.size() && !summary.stopped;
+         ++s) {
+      const Stage& stage = scene_.stages[s];
+      const StagePlan& plan = plans[s];
+      const bool mid_stage = resuming && s == pos.stage && pos.stage_step > 0;
+      {
+        std::ostringstream o;
+        o << "stage " << s + 1 << "/" << scene_.stages.size() << " '" << stage.name << "': "
+          << plan.steps << " steps of " << plan.dt << " s (" << plan.governed_by << ")";
+        progress.note(o.str());
+      }
+      const std::int64_t frame_every = stage.output_every.value_or(scene_.output.every);
+      const std::uint32_t physics = stage_physics(scene_, s);
+      const bool moves = mechanics_ && (physics & physics_mechanics) != 0;
+      if (!mid_stage) {  // a resumed stage has begun: its state is the checkpoint's
+        if (mechanics_) mechanics_->begin_stage(s);
+        if (seepage_) seepage_->begin_stage(s);  // after the stage's excavation
+        if (thermal_) thermal_->begin_stage(s);
+        guard.begin_stage(s);
+        if (!stage.excavate.empty()) {  // nearest particles may have left the rock
+          for (std::size_t m = 0; m < probes.size(); ++m) {
+            probes[m] = resolve_monitor(scene_.monitors[m], state_.particles, &probe_kernel);
+          }
+        }
+      }
+      std::int64_t taken = mid_stage ? pos.stage_step : 0;
+      for (std::int64_t k = taken; k < plan.steps; ++k) {
+        const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
+        graph_.run(StepContext{state_.step, state_.time, dt, physics});
+        ++taken;
+        {
+          const auto g0 = std::chrono::steady_clock::now();
+          guard.check_step(state_.step);
+          if (guard.interval_due(state_.step)) {
+            guard.check_interval(state_.step, moves,
+                                 moves ? mechanics_->stats().kinetic_energy : 0.0);
+            keep_good_frame();
+          }
+          guard_seconds +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - g0).count();
+        }
+        const bool done = moves && mechanics_->converged();
+        if ((k + 1) % frame_every == 0 && !done) write_frame();
+        sample_monitors(false);
+        progress.update(stage.name, state_.step, state_.time);
+        note_due();
+        if (done) {
+          std::ostringstream o;
+          o << "stage '" << stage.name << "' met its stop rule after " << taken
+            << " steps (residual " << mechanics_->stats().residual << ", kinetic energy "
+            << mechanics_->stats().kinetic_energy << " J)";
+          progress.note(o.str());
+          break;
+        }
+        if (k + 1 < plan.steps) {  // a step boundary inside the stage
+          if (stop_requested()) {
+            stop_here(s, taken);
+            break;
+          }
+          if (checkpoint_due) write_checkpoint_at(s, taken);
+        }
+      }
+      if (summary.stopped) break;
+      if (moves && !mechanics_->converged() &&
+          (stage.stop.residual || stage.stop.kinetic_energy)) {
+        std::ostringstream o;
+        o << "stage '" << stage.name << "' ran its " << taken
+          << " steps without meeting its stop rule (residual " << mechanics_->stats().residual
+          << ")";
+        progress.note("note: " + o.str());
+      }
+      summary_steps.push_back(taken);
+      if (last_frame_step != state_.step) write_frame();  // every stage ends with a frame
+      if (mechanics_) mechanics_->end_stage(s);
+      if (s + 1 < scene_.stages.size()) {  // before the next stage begins
+        if (stop_requested()) {
+          stop_here(s + 1, 0);
+          break;
+        }
+        if (checkpoint_due) write_checkpoint_at(s + 1, 0);
+      }
+    }
+  } catch (const RunError&) {
+    write_good_frame();  // the last state that passed the guards, if no frame holds it
+    throw;
+  }
+  if (!summary.stopped) {
+    sample_monitors(true);
+    if (fracture_) writer.write_links(fracture_->link_table());
+    progress.finish(state_.step, state_.time);
+  }
+  {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    std::ostringstream o;
+    o << "stability guards: " << guard_seconds * 1e3 << " ms ("
+      << (wall > 0 ? 100 * guard_seconds / wall : 0.0) << "% of the run)";
+    progress.note(o.str());
+  }
+
   summary.steps = state_.step;
   summary.time = state_.time;
   summary.frames = writer.frames();
   summary.stage_steps = summary_steps;
+  summary.guard_seconds = guard_seconds;
   writer.close();
   summary.result = options.out_dir / "run.h5";
   summary.wall_seconds =

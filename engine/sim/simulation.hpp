@@ -2,6 +2,7 @@
 // A simulation built from a scene: particles, links and the step graph, run stage by stage
 // with frames and monitors written to a result directory. What the command line and
 // embedding programs call.
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -19,12 +20,21 @@ class MechanicsModel;
 class FractureModel;
 class ThermalModel;
 class SeepageModel;
+struct CheckpointData;
+struct RunPosition;
 
 struct RunOptions {
   std::filesystem::path out_dir = "out";
   int threads = 0;               // 0: all cores
   std::ostream* log = nullptr;   // progress and notes; nullptr: silent
   bool terminal = false;         // progress line rewritten in place
+  /// Continue from this checkpoint (find_checkpoint) instead of starting: out_dir is the run
+  /// directory it came from. The checkpoint's scene must be this simulation's.
+  const CheckpointData* resume = nullptr;
+  /// Non-zero asks the run to stop (a signal handler sets it): at the next step boundary it
+  /// writes a checkpoint, a frame of the current state and the monitors, and returns with
+  /// RunSummary::stopped.
+  const std::atomic<int>* stop = nullptr;
 };
 
 struct RunSummary {
@@ -34,6 +44,10 @@ struct RunSummary {
   double wall_seconds = 0;
   std::vector<std::int64_t> stage_steps;  // steps each stage took (a stop rule may end it early)
   std::filesystem::path result;  // DIR/run.h5
+  bool stopped = false;          // ended early by RunOptions::stop; resumable
+  std::int64_t checkpoints = 0;  // checkpoints written by this run
+  std::filesystem::path checkpoint;  // the latest of them
+  double guard_seconds = 0;      // wall time of the stability guards' checks
 };
 
 class Simulation {
@@ -45,7 +59,10 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  /// Run every stage; write DIR/run.h5, DIR/run.xdmf, DIR/monitors/*.csv.
+  /// Run every stage; write DIR/run.h5, DIR/run.xdmf, DIR/monitors/*.csv and the scene's
+  /// checkpoints under DIR/checkpoints. Throws RunError when the run diverges (the frames
+  /// written so far and the last good state's frame stay in the file), CheckpointError for
+  /// a checkpoint that cannot be resumed, ResultFileError for files that cannot be written.
   RunSummary run(const RunOptions& options);
 
   [[nodiscard]] const Scene& scene() const { return scene_; }
@@ -67,6 +84,7 @@ class Simulation {
 
  private:
   Scene scene_;
+  Scene mechanics_scene_;  // scene_ with the stress coupling switches applied (coupling.hpp)
   SimState state_;
   std::unique_ptr<MechanicsModel> mechanics_;
   std::unique_ptr<FractureModel> fracture_;
@@ -74,6 +92,10 @@ class Simulation {
   std::unique_ptr<SeepageModel> seepage_;
   StepGraph graph_;
   std::vector<std::string> notes_;
+
+  // engine/sim/checkpointing.cpp
+  [[nodiscard]] CheckpointData capture(const RunPosition& position);
+  RunPosition restore(const CheckpointData& data);
 };
 
 }  // namespace htmsph

@@ -7,12 +7,16 @@
 #include <sstream>
 
 #include "engine/geometry/domain.hpp"
+#include "engine/io/checkpoint_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/spans.hpp"
+#include "engine/sim/coupling.hpp"
+#include "kernels/coupling.hpp"
 #include "kernels/diffusion.hpp"
+#include "kernels/rock_laws.hpp"
 
 namespace htmsph {
 
@@ -39,6 +43,7 @@ HeatMixture heat_mixture(const Material& m) {
 }
 
 ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
+  scratch_.direct = scene.heat.solver == DiffusionSolver::direct;
   const Particles& P = state_.particles;
   const Links& L = state_.links;
   const double t = scene.discretisation.thickness;
@@ -51,6 +56,13 @@ ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene),
     capacity_[i] = h.rho_c * P.volume[i];
     conductivity_[i] = h.conductivity;
   }
+  intact_conductivity_ = conductivity_;
+  for (const Material& m : scene.materials) {
+    damaged_conductivity_.push_back(m[Prop::damaged_thermal_conductivity].value_or(0.0));
+    damage_c1_.push_back(m[Prop::damage_lower].value_or(0.5));
+    damage_c2_.push_back(m[Prop::damage_upper].value_or(std::max(0.5, damage_c1_.back())));
+  }
+  refresh_conductivity();
   // The raw radial factor of every link, once (reference configuration).
   radial_.resize(L.size());
   const Discretisation& d = scene.discretisation;
@@ -67,6 +79,7 @@ ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene),
   for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
   fixed_.assign(P.n, 0);
   source_.assign(P.n, 0.0);
+  init_coupling();
 }
 
 bool ThermalModel::runs_in(std::size_t s) const {
@@ -108,6 +121,9 @@ void ThermalModel::begin_stage(std::size_t s) {
   for (std::size_t i = 0; i < P.n; ++i) {
     if (fixed_[i]) P.T[i] = fixed_value_[i];
   }
+  // The thermoelastic increment starts from the stage's state (a zero_displacement at the
+  // end of the previous stage resets F without a strain rate).
+  remember_coupling_state();
 }
 
 void ThermalModel::update(double step_dt) {
@@ -115,10 +131,28 @@ void ThermalModel::update(double step_dt) {
   advance(h.dt ? *h.dt : static_cast<double>(h.every) * step_dt);
 }
 
+void ThermalModel::refresh_conductivity() {
+  const Particles& P = state_.particles;
+  if (!scene_.physics.fracture || P.D.size() != P.n) return;
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const std::uint16_t m = P.material[i];
+      conductivity_[i] = rock::damaged_thermal_conductivity(
+          intact_conductivity_[i], damaged_conductivity_[m], P.D[i], damage_c1_[m], damage_c2_[m]);
+    }
+  });
+}
+
 void ThermalModel::advance(double dt) {
   Particles& P = state_.particles;
   const Links& L = state_.links;
   ++stats_.updates;
+  refresh_conductivity();
+  // Staggered coupling (Sect. 2.4): advection by the latest Darcy velocity, then the
+  // conduction with the thermoelastic source of the strain increment since the last update.
+  advect(dt);
+  rhs_ = &update_source(dt);
+  remember_coupling_state();
   if (scene_.heat.method == HeatMethod::explicit_euler) {
     const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
                                cspan(radial_), cspan(area_), cspan(conductivity_),
@@ -127,7 +161,7 @@ void ThermalModel::advance(double dt) {
                                    ? LinkMean::harmonic
                                    : LinkMean::arithmetic};
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      diffusion_explicit(op, cspan(P.T), cspan(P.volume), cspan(capacity_), cspan(source_),
+      diffusion_explicit(op, cspan(P.T), cspan(P.volume), cspan(capacity_), cspan(*rhs_),
                          cspan(fixed_), dt, mspan(next_), b, e);
     });
     P.T.swap(next_);
@@ -151,7 +185,7 @@ void ThermalModel::solve(double dt, bool steady) {
                                  : LinkMean::arithmetic};
   const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
   const DiffusionSolveResult res =
-      solve_diffusion_system(sys, mspan(P.T), cspan(source_), scene_.heat.tolerance, scratch_);
+      solve_diffusion_system(sys, mspan(P.T), cspan(*rhs_), scene_.heat.tolerance, scratch_);
   stats_.iterations = res.iterations;
   stats_.residual = res.residual;
   if (!res.converged) {
@@ -175,6 +209,154 @@ double ThermalModel::heat_content() const {
     }
     return s;
   });
+}
+
+void ThermalModel::init_coupling() {
+  const Particles& P = state_.particles;
+  const ActiveCoupling c = active_coupling(scene_);
+  const bool thermoelastic = c.thermoelastic && P.Fxx.size() == P.n && P.heat_ekk.size() == P.n;
+  const bool advection = c.advection && P.vwx.size() == P.n && P.vwy.size() == P.n;
+  coupling_e_.assign(thermoelastic ? P.n : 0, 0.0);
+  water_capacity_.assign(advection ? P.n : 0, 0.0);
+  const double theta0 = kelvin(scene_.initial.temperature);  // K (PAPER-NOTES, "Heat")
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const Material& m = scene_.materials[P.material[i]];
+    const double n = m[Prop::porosity].value_or(0.0);
+    if (thermoelastic) {
+      // 3 K beta_s = (3 lambda + 2 G) beta_s = E beta_s / (1 - 2 nu)
+      const double E = m[Prop::youngs_modulus].value_or(0.0);
+      const double nu = m[Prop::poisson_ratio].value_or(0.0);
+      const double three_k_beta = E * m[Prop::thermal_expansion].value_or(0.0) / (1 - 2 * nu);
+      coupling_e_[i] = -(1 - n) * theta0 * three_k_beta * P.volume[i];
+    }
+    if (advection) {
+      water_capacity_[i] = m[Prop::water_density].value_or(1000.0) *
+                           m[Prop::water_specific_heat].value_or(4186.0) * P.volume[i];
+    }
+  }
+  strain_.assign(thermoelastic ? P.n : 0, 0.0);
+  coupling_rate_.assign(P.n, 0.0);
+  update_source_.assign(P.n, 0.0);
+  adv_rate_.assign(advection ? P.n : 0, 0.0);
+  adv_diag_.assign(advection ? P.n : 0, 0.0);
+  remember_coupling_state();
+}
+
+void ThermalModel::remember_coupling_state() {
+  Particles& P = state_.particles;
+  if (coupling_e_.empty()) return;
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), mspan(P.heat_ekk),
+                      b, e);
+  });
+}
+
+const std::vector<double>& ThermalModel::update_source(double dt) {
+  const Particles& P = state_.particles;
+  if (scene_.heat.method == HeatMethod::steady || coupling_e_.empty()) return source_;
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), mspan(strain_), b,
+                      e);
+    const IncrementSource in{{}, {}, {}, cspan(coupling_e_), cspan(strain_), cspan(P.heat_ekk)};
+    increment_source(in, dt, mspan(coupling_rate_), b, e);
+    for (std::size_t i = b; i < e; ++i) {
+      const bool free = fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0);
+      if (!free) coupling_rate_[i] = 0;
+      update_source_[i] = source_[i] + coupling_rate_[i];
+    }
+  });
+  stats_.thermoelastic_heat += dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+    double s = 0;
+    for (std::size_t i = b; i < e; ++i) s += coupling_rate_[i];
+    return s;
+  });
+  return update_source_;
+}
+
+void ThermalModel::advect(double dt) {
+  Particles& P = state_.particles;
+  const Links& L = state_.links;
+  stats_.advection_substeps = 0;
+  stats_.advection_courant = 0;
+  if (water_capacity_.empty() || scene_.heat.method == HeatMethod::steady) return;
+  const AdvectionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
+                             cspan(radial_),   cspan(area_),      cspan(P.X),
+                             cspan(P.Y),       cspan(P.vwx),      cspan(P.vwy),
+                             cspan(water_capacity_), cspan(P.active)};
+  auto free_row = [&](std::size_t i) {
+    return fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0) && capacity_[i] > 0;
+  };
+  // The stable step: dt sum_up b_ij rho_w c_w V_i <= rho c V_i on every free row. The
+  // velocity is that of the latest seepage update, held over the heat step.
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    advection_rate(op, cspan(P.T), mspan(adv_rate_), mspan(adv_diag_), b, e);
+  });
+  double courant = 0;  // max over the rows of dt diag / capacity, in row order
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (free_row(i)) courant = std::max(courant, dt * adv_diag_[i] / capacity_[i]);
+  }
+  stats_.advection_courant = courant;
+  if (!(courant > 0)) return;
+  const auto substeps = static_cast<std::int64_t>(std::ceil(courant));
+  const double h = dt / static_cast<double>(substeps);
+  for (std::int64_t s = 0; s < substeps; ++s) {
+    if (s > 0) {
+      for_rows(P.n, [&](std::size_t b, std::size_t e) {
+        advection_rate(op, cspan(P.T), mspan(adv_rate_), {}, b, e);
+      });
+    }
+    stats_.advected_heat += h * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+      double sum = 0;
+      for (std::size_t i = b; i < e; ++i) {
+        if (free_row(i)) sum += adv_rate_[i];
+      }
+      return sum;
+    });
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        if (free_row(i)) P.T[i] += h * adv_rate_[i] / capacity_[i];
+      }
+    });
+  }
+  stats_.advection_substeps = substeps;
+}
+
+void ThermalModel::save(StateRecord& out) const {
+  for (const auto& [key, v] :
+       {std::pair{"fixed_value", &fixed_value_}, {"source", &source_},
+        {"conductivity", &conductivity_}, {"strain", &strain_},
+        {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_},
+        {"adv_rate", &adv_rate_}, {"adv_diag", &adv_diag_}}) {
+    out.put(key, *v);
+  }
+  out.put("fixed", fixed_);
+  out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations,
+                                                    stats_.advection_substeps});
+  out.put("stats", std::vector<double>{stats_.residual, stats_.thermoelastic_heat,
+                                       stats_.advected_heat, stats_.advection_courant});
+}
+
+void ThermalModel::load(const StateRecord& in) {
+  for (const auto& [key, v] :
+       {std::pair{"fixed_value", &fixed_value_}, {"source", &source_},
+        {"conductivity", &conductivity_}, {"strain", &strain_},
+        {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_},
+        {"adv_rate", &adv_rate_}, {"adv_diag", &adv_diag_}}) {
+    *v = in.get<double>(key);
+  }
+  fixed_ = in.get<std::uint8_t>("fixed");
+  const auto& c = in.get<std::int64_t>("stats_counts");
+  const auto& d = in.get<double>("stats");
+  if (c.size() != 3 || d.size() != 4) {
+    throw CheckpointError("checkpoint section heat: stats of another length", true);
+  }
+  stats_.updates = c[0];
+  stats_.iterations = c[1];
+  stats_.advection_substeps = c[2];
+  stats_.residual = d[0];
+  stats_.thermoelastic_heat = d[1];
+  stats_.advected_heat = d[2];
+  stats_.advection_courant = d[3];
 }
 
 }  // namespace htmsph

@@ -15,6 +15,8 @@
 
 namespace htmsph {
 
+class StateRecord;
+
 /// Mixture heat properties of a material (PAPER-NOTES, mixture properties): with porosity
 /// n, rho_f = n rho_w + (1-n) rho_s, c_f = n c_w + (1-n) c_s and lambda_f = n lambda_w +
 /// (1-n) lambda_s (volume fractions, as the paper); rho c = rho_f c_f. A given
@@ -33,6 +35,12 @@ struct HeatStats {
   std::int64_t updates = 0;     // heat updates in the run
   std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
   double residual = 0;          // its final |r| / |b|
+  // coupling terms (kernels/coupling.hpp), over the run, J into the rock:
+  double thermoelastic_heat = 0;  // the thermoelastic source
+  double advected_heat = 0;       // the upwind advection (not conservative: an inflow)
+  // the advection of the latest update, explicit in the staggered loop:
+  std::int64_t advection_substeps = 0;  // substeps that kept its Courant number <= 1
+  double advection_courant = 0;         // heat dt / the advection's stable step (max over rows)
 };
 
 class ThermalModel {
@@ -60,22 +68,51 @@ class ThermalModel {
   [[nodiscard]] const std::vector<double>& conductivity() const { return conductivity_; }  // W/(m K)
   [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
 
+  /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes. A new
+  /// such member is saved and loaded here too (tests/test_checkpoint.cpp resumes runs and
+  /// compares them bit for bit with uninterrupted ones).
+  void save(StateRecord& out) const;
+  void load(const StateRecord& in);
+
  private:
   void set_stage_conditions(std::size_t s);
   void solve(double dt, bool steady);
+  /// The coupling coefficients per particle (engine/sim/coupling.hpp: which terms act).
+  void init_coupling();
+  /// Advect T by the Darcy velocity over dt, explicit upwind, in substeps of Courant
+  /// number <= 1 (a maximum principle); before the conduction (Lie splitting).
+  void advect(double dt);
+  /// The right-hand side of an update of dt: the heat fluxes plus the thermoelastic source
+  /// from the strain increment since the previous heat update (explicit, implicit).
+  const std::vector<double>& update_source(double dt);
+  /// eps_kk now, as the next update's previous value (Particles::heat_ekk).
+  void remember_coupling_state();
+  /// With fracture on: lambda_i from the damage D_i (Eqs. 8-9), before each heat update.
+  void refresh_conductivity();
 
   const Scene& scene_;
   SimState& state_;
   std::vector<double> area_;          // V / thickness (m^2)
   std::vector<double> radial_;        // per link 2 (-W') / r (1/m^4)
   std::vector<double> capacity_;      // rho c V (J/K)
-  std::vector<double> conductivity_;  // W/(m K)
+  std::vector<double> conductivity_;  // W/(m K), the current (damage-dependent) value
+  std::vector<double> intact_conductivity_;   // W/(m K), lambda_s: the mixture value
+  std::vector<double> damaged_conductivity_;  // W/(m K), lambda_d (Eq. 8; 0 by default, Eq. 9)
+  std::vector<double> damage_c1_, damage_c2_;  // per material, Eq. 1 limits
   std::vector<std::uint8_t> fixed_;   // 1: fixed temperature this stage
   std::vector<double> fixed_value_;   // degC
   std::vector<double> source_;        // W into the particle (heat fluxes)
   std::vector<double> next_, diag_;  // scratch
   DiffusionScratch scratch_;         // the CG's
   HeatStats stats_;
+  // coupling (kernels/coupling.hpp)
+  std::vector<double> coupling_e_;     // -(1-n) Theta0 3 K beta_s V_i (J), thermoelastic
+  std::vector<double> water_capacity_; // rho_w c_w V_i (J/K), advection (empty: off)
+  std::vector<double> strain_;         // e_i = det F - 1 now (-)
+  std::vector<double> coupling_rate_;  // W
+  std::vector<double> update_source_;  // source_ + thermoelastic (W)
+  std::vector<double> adv_rate_, adv_diag_;  // W, W/K
+  const std::vector<double>* rhs_ = &source_;  // the right-hand side of this update
 };
 
 }  // namespace htmsph

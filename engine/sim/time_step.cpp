@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/scene/load.hpp"
+#include "engine/sim/coupling.hpp"
 #include "engine/sim/thermal.hpp"
 
 namespace htmsph {
@@ -38,8 +39,19 @@ TimeStepLimits stable_limits(const Scene& scene) {
       // about gamma E / 4 (its pair spring is 3/16 of the contact calibration in
       // kernels/momentum.hpp; 1/4 matches where runs went unstable: Kirsch at gamma = 15,
       // cfl 0.5 inverted, gamma = 10 did not).
-      const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) +
-                       0.25 * scene.mechanics.hourglass * E;
+      double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) +
+                 0.25 * scene.mechanics.hourglass * E;
+      // With both Biot terms on and a transient seepage update every step, the pore
+      // pressure answers the strain at once: the undrained modulus M + alpha^2 M_B
+      // (1/M_B = n alpha_w, docs/SEEPAGE.md) governs the waves.
+      const ActiveCoupling cp = active_coupling(scene);
+      const double storage = m[Prop::porosity].value_or(0.0) *
+                             m[Prop::water_compressibility].value_or(4.4e-10);
+      if (cp.biot_stress && cp.strain_storage && scene.seepage.method != HeatMethod::steady &&
+          storage > 0) {
+        const double alpha = m[Prop::biot_coefficient].value_or(1.0);
+        M += alpha * alpha / storage;
+      }
       const double c = std::sqrt(M / *m[Prop::density]);
       lim.wave_speed = std::max(lim.wave_speed, c);
       take(lim.mechanics, dx / c);
@@ -65,7 +77,12 @@ TimeStepLimits stable_limits(const Scene& scene) {
     }
     if (scene.physics.heat) {
       // The mixture diffusivity (engine/sim/thermal.hpp), as the heat kernel uses it.
-      const double a = heat_mixture(m).diffusivity();
+      const HeatMixture h = heat_mixture(m);
+      double a = h.diffusivity();
+      // With fracture on, damaged particles conduct damaged_thermal_conductivity (Eq. 8).
+      if (scene.physics.fracture && h.rho_c > 0 && m[Prop::damaged_thermal_conductivity]) {
+        a = std::max(a, *m[Prop::damaged_thermal_conductivity] / h.rho_c);
+      }
       if (a > 0) take(lim.heat, dx * dx / (4 * a));
     }
   }

@@ -27,6 +27,8 @@ enum class Field : std::uint8_t {
   damage,          // D (-)
   water_velocity,  // vwx, vwy Darcy velocity (m/s)
   conductivity,    // kappa hydraulic conductivity (m/s)
+  seepage_history, // seep_ekk, seep_T: eps_kk (-) and T (degC) at the latest seepage update
+  heat_history,    // heat_ekk: eps_kk (-) at the latest heat update
   // link fields (CSR, indexed by link id)
   link_geometry,   // reference kernel values and (corrected) gradients
   link_state,      // f_k (Eq. 29)
@@ -46,7 +48,7 @@ constexpr std::string_view field_name(Field f) {
       "position", "volume",   "mass",          "group",        "material",
       "displacement", "velocity", "force",     "deformation",  "piola",
       "stress",   "prestress", "active", "pore_pressure", "temperature", "damage",    "water_velocity",
-      "conductivity", "link_geometry", "link_state", "clock"};
+      "conductivity", "seepage_history", "heat_history", "link_geometry", "link_state", "clock"};
   static_assert(std::size(names) == field_count);
   return names[static_cast<int>(f)];
 }

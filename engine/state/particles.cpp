@@ -35,6 +35,8 @@ void Particles::allocate(const FieldSet& fields) {
   if (has(fields, Field::temperature)) zeros(T);
   if (has(fields, Field::water_velocity)) { zeros(vwx); zeros(vwy); }
   if (has(fields, Field::conductivity)) zeros(kappa);
+  if (has(fields, Field::seepage_history)) { zeros(seep_ekk); zeros(seep_T); }
+  if (has(fields, Field::heat_history)) zeros(heat_ekk);
   if (has(fields, Field::damage)) zeros(D);
   present |= fields;
 }
@@ -44,10 +46,32 @@ std::size_t Particles::bytes() const {
                       material.size() * sizeof(std::uint16_t) + active.size();
   for (const auto* v : {&X, &Y, &volume, &mass, &ux, &uy, &vx, &vy, &fx, &fy, &Fxx, &Fxy, &Fyx,
                         &Fyy, &Pxx, &Pxy, &Pyx, &Pyy, &sxx, &syy, &sxy, &szz, &s0xx, &s0yy, &s0xy, &s0zz, &p, &T, &vwx, &vwy,
-                        &kappa, &D}) {
+                        &kappa, &seep_ekk, &seep_T, &heat_ekk, &D}) {
     total += v->size() * sizeof(double);
   }
   return total;
+}
+
+// Every member of Particles but n and present is a std::vector, all of one size.
+static_assert(sizeof(Particles) ==
+                  sizeof(std::size_t) + sizeof(FieldSet) + 38 * sizeof(std::vector<double>),
+              "a Particles array was added or removed: list it in particle_arrays() and "
+              "update the count here (checkpoints save every array listed there)");
+
+std::vector<ParticleArray> particle_arrays(Particles& p) {
+  return {{"X", &p.X},         {"Y", &p.Y},         {"volume", &p.volume},
+          {"mass", &p.mass},   {"groups", &p.groups}, {"material", &p.material},
+          {"ux", &p.ux},       {"uy", &p.uy},       {"vx", &p.vx},
+          {"vy", &p.vy},       {"fx", &p.fx},       {"fy", &p.fy},
+          {"Fxx", &p.Fxx},     {"Fxy", &p.Fxy},     {"Fyx", &p.Fyx},
+          {"Fyy", &p.Fyy},     {"Pxx", &p.Pxx},     {"Pxy", &p.Pxy},
+          {"Pyx", &p.Pyx},     {"Pyy", &p.Pyy},     {"sxx", &p.sxx},
+          {"syy", &p.syy},     {"sxy", &p.sxy},     {"szz", &p.szz},
+          {"s0xx", &p.s0xx},   {"s0yy", &p.s0yy},   {"s0xy", &p.s0xy},
+          {"s0zz", &p.s0zz},   {"active", &p.active}, {"p", &p.p},
+          {"T", &p.T},         {"vwx", &p.vwx},     {"vwy", &p.vwy},
+          {"kappa", &p.kappa}, {"seep_ekk", &p.seep_ekk}, {"seep_T", &p.seep_T},
+          {"heat_ekk", &p.heat_ekk}, {"D", &p.D}};
 }
 
 }  // namespace htmsph

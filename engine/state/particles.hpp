@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "engine/state/fields.hpp"
@@ -41,6 +42,9 @@ struct Particles {
   std::vector<std::uint8_t> active;            // 1 in the rock, 0 once excavated
   // seepage and heat
   std::vector<double> p, T, vwx, vwy, kappa;
+  // coupling history (the staggered scheme's increments, docs/SEEPAGE.md, docs/HEAT.md):
+  // eps_kk = det F - 1 and T at the latest seepage update, eps_kk at the latest heat update
+  std::vector<double> seep_ekk, seep_T, heat_ekk;
   // fracture
   std::vector<double> D;
 
@@ -52,5 +56,17 @@ struct Particles {
   /// Bytes held by all allocated arrays.
   [[nodiscard]] std::size_t bytes() const;
 };
+
+/// One array of Particles and its name, for code that handles every array alike (checkpoints
+/// save each allocated one). Names exist for I/O only.
+struct ParticleArray {
+  std::string_view name;
+  std::variant<std::vector<double>*, std::vector<std::uint64_t>*, std::vector<std::uint16_t>*,
+               std::vector<std::uint8_t>*>
+      array;
+};
+/// Every array of `p`, allocated or not. A new array of Particles goes into this list too
+/// (a static_assert in particles.cpp counts the arrays and stops the build until it does).
+std::vector<ParticleArray> particle_arrays(Particles& p);
 
 }  // namespace htmsph

@@ -3,5 +3,5 @@ add_executable(htmsph
   main.cpp
   cli_args.cpp
 )
-target_link_libraries(htmsph PRIVATE htmsph_sim)
+target_link_libraries(htmsph PRIVATE htmsph_sim htmsph_sweep)
 set_target_properties(htmsph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

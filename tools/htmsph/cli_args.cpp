@@ -7,7 +7,7 @@ namespace htmsph::cli {
 namespace {
 
 const std::vector<std::string>& verbs() {
-  static const std::vector<std::string> v{"run", "graph", "info"};
+  static const std::vector<std::string> v{"run", "sweep", "graph", "info"};
   return v;
 }
 
@@ -18,15 +18,17 @@ bool is_verb(const std::string& s) {
   return false;
 }
 
-int parse_threads(const std::string& text) {
+int parse_count(const std::string& option, const std::string& text) {
   int value = 0;
   const auto* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
   if (ec != std::errc() || ptr != end || value < 1 || value > 1024) {
-    throw UsageError("--threads: found '" + text + "'; allowed: an integer from 1 to 1024");
+    throw UsageError(option + ": found '" + text + "'; allowed: an integer from 1 to 1024");
   }
   return value;
 }
+
+int parse_threads(const std::string& text) { return parse_count("--threads", text); }
 
 }  // namespace
 
@@ -53,6 +55,16 @@ Args parse_args(int argc, const char* const* argv) {
       a.threads = parse_threads(value_of(arg));
     } else if (arg.rfind("--threads=", 0) == 0) {
       a.threads = parse_threads(arg.substr(10));
+    } else if (arg == "--jobs") {
+      a.jobs = parse_count("--jobs", value_of(arg));
+    } else if (arg.rfind("--jobs=", 0) == 0) {
+      a.jobs = parse_count("--jobs", arg.substr(7));
+    } else if (arg == "--retry-failed") {
+      a.retry_failed = true;
+    } else if (arg == "--resume") {
+      a.resume = value_of(arg);
+    } else if (arg.rfind("--resume=", 0) == 0) {
+      a.resume = arg.substr(9);
     } else if (arg == "--set") {
       const std::string kv = value_of(arg);
       if (kv.find('=') == std::string::npos || kv.front() == '=') {
@@ -61,10 +73,11 @@ Args parse_args(int argc, const char* const* argv) {
       a.sets.push_back(kv);
     } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
       throw UsageError("unknown option '" + arg +
-                       "'; allowed: --out, --threads, --set, --quiet, --help, --version");
+                       "'; allowed: --out, --threads, --jobs, --retry-failed, --resume, --set, --quiet, --help, "
+                       "--version");
     } else if (a.verb.empty()) {
       if (!is_verb(arg)) {
-        throw UsageError("unknown command '" + arg + "'; allowed: run, graph, info");
+        throw UsageError("unknown command '" + arg + "'; allowed: run, sweep, graph, info");
       }
       a.verb = arg;
     } else {
@@ -72,11 +85,19 @@ Args parse_args(int argc, const char* const* argv) {
     }
   }
   if (a.help || a.version) return a;
-  if (a.verb.empty()) throw UsageError("no command given; allowed: run, graph, info");
-  if (a.positional.size() != 1) {
-    const char* what = a.verb == "info" ? "RUN.h5" : "SCENE.toml";
+  if (a.verb.empty()) throw UsageError("no command given; allowed: run, sweep, graph, info");
+  if (a.resume && a.verb != "run") throw UsageError(a.verb + ": --resume is an option of run");
+  if (a.resume && a.out) {
+    throw UsageError("run: --resume DIR continues in DIR; --out cannot be given with it");
+  }
+  const bool resume_alone = a.resume && a.positional.empty();  // the checkpoint's own scene
+  if (a.positional.size() != 1 && !resume_alone) {
+    const char* what = a.verb == "info" ? "RUN.h5" : a.verb == "sweep" ? "SWEEP.toml" : "SCENE.toml";
     throw UsageError(a.verb + ": expected one " + what + ", found " +
                      std::to_string(a.positional.size()) + " arguments");
+  }
+  if (a.verb != "sweep" && (a.jobs != 0 || a.retry_failed)) {
+    throw UsageError(a.verb + ": --jobs and --retry-failed are options of sweep");
   }
   if (a.verb == "info" && (!a.sets.empty() || a.threads != 0 || a.out)) {
     throw UsageError("info: takes only RUN.h5 (no --set, --threads or --out)");
@@ -87,6 +108,7 @@ Args parse_args(int argc, const char* const* argv) {
 std::string usage(const std::string& verb) {
   if (verb == "run") {
     return "usage: htmsph run SCENE.toml [--out DIR] [--threads N] [--set key=value ...] [--quiet]\n"
+           "       htmsph run [SCENE.toml] --resume DIR [--threads N] [--set key=value ...]\n"
            "\n"
            "Run a scene stage by stage and write DIR/run.h5 (frames, monitors, the scene),\n"
            "DIR/run.xdmf (open it in ParaView) and DIR/monitors/*.csv.\n"
@@ -97,8 +119,38 @@ std::string usage(const std::string& verb) {
            "  --set key=value  override a scene key, e.g. --set discretisation.spacing=\"0.1 m\"\n"
            "                   --set stage[0].steps=100 (repeatable; value in TOML syntax)\n"
            "  --quiet          no progress output\n"
+           "  --resume DIR     continue the run in DIR from its newest whole checkpoint\n"
+           "                   (DIR/checkpoints; a damaged one falls back to the one before);\n"
+           "                   frames and monitor rows after it are replaced, so the results\n"
+           "                   equal an uninterrupted run's. Without SCENE.toml the checkpoint's\n"
+           "                   scene is used; a scene given must be the same (only [checkpoint]\n"
+           "                   may differ)\n"
            "\n"
-           "Exit codes: 0 done, 2 bad input (scene, option), 1 the run failed.\n";
+           "SIGINT or SIGTERM stops the run at the next step: it writes a checkpoint, a frame and\n"
+           "the monitors, and exits 3 (a second signal ends it at once). docs/CHECKPOINT.md.\n"
+           "\n"
+           "Exit codes: 0 done, 2 bad input (scene, option, checkpoint), 1 the run failed,\n"
+           "3 stopped by a signal (resumable with --resume).\n";
+  }
+  if (verb == "sweep") {
+    return "usage: htmsph sweep SWEEP.toml [--out DIR] [--jobs N] [--threads N] [--retry-failed]\n"
+           "                   [--set key=value ...] [--quiet]\n"
+           "\n"
+           "Run every case of a sweep file (docs/SWEEP.md): a base scene and axes over its keys.\n"
+           "Each case runs as its own htmsph process into DIR/cases/ID (run.h5, monitors, scene.toml,\n"
+           "log.txt, case.toml); DIR/sweep.csv and DIR/sweep.h5 hold one row per case. Run again\n"
+           "with the same DIR to go on: finished cases are skipped, unfinished ones rerun.\n"
+           "\n"
+           "  --out DIR        result directory (default: out/SWEEP, the sweep file's name)\n"
+           "  --jobs N         cases at a time (default: the cores / threads)\n"
+           "  --threads N      threads per case (default: the cores / jobs); jobs x threads\n"
+           "                   may not exceed the cores; results are the same for every N\n"
+           "  --retry-failed   rerun the cases recorded as failed, crashed or timed out\n"
+           "  --set key=value  override a scene key in every case (before the axes)\n"
+           "  --quiet          no line per case\n"
+           "\n"
+           "Exit codes: 0 every case recorded (failed cases too: see the status column),\n"
+           "2 bad input (sweep file, a case's scene, an option), 1 the sweep could not go on.\n";
   }
   if (verb == "graph") {
     return "usage: htmsph graph SCENE.toml [--set key=value ...] [--out FILE]\n"
@@ -120,6 +172,7 @@ std::string usage(const std::string& verb) {
          "\n"
          "commands:\n"
          "  run SCENE.toml     run a scene, write results (htmsph run --help)\n"
+         "  sweep SWEEP.toml   run the cases of a parameter sweep (htmsph sweep --help)\n"
          "  graph SCENE.toml   print the step's kernel graph as DOT\n"
          "  info RUN.h5        describe a result file\n"
          "\n"

@@ -14,10 +14,13 @@ class UsageError : public std::runtime_error {
 };
 
 struct Args {
-  std::string verb;                     // run, graph, info; empty with --help / --version
-  std::vector<std::string> positional;  // SCENE.toml or RUN.h5
+  std::string verb;                     // run, sweep, graph, info; empty with --help / --version
+  std::vector<std::string> positional;  // SCENE.toml, SWEEP.toml or RUN.h5
   std::optional<std::string> out;       // --out DIR (run) or FILE (graph)
-  int threads = 0;                      // --threads N (0: all cores)
+  int threads = 0;                      // --threads N (0: all cores; sweep: per case)
+  int jobs = 0;                         // sweep --jobs N: concurrent cases (0: from the cores)
+  bool retry_failed = false;            // sweep --retry-failed
+  std::optional<std::string> resume;    // run --resume DIR: continue from DIR's checkpoint
   std::vector<std::string> sets;        // --set key=value, in order
   bool help = false;
   bool version = false;

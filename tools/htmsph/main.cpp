@@ -1,4 +1,5 @@
-// htmsph: the command line. Exit codes: 0 ok, 2 bad input, 1 run failure.
+// htmsph: the command line. Exit codes: 0 ok, 2 bad input, 1 run failure, 3 stopped by a
+// signal (a checkpoint was written; run --resume continues).
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,7 +11,11 @@
 #include "engine/sim/run_error.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
+#include "engine/sim/checkpointing.hpp"
 #include "engine/sim/simulation.hpp"
+#include "engine/sim/stop_signal.hpp"
+#include "engine/sweep/files.hpp"
+#include "engine/sweep/sweep_run.hpp"
 #include "engine/version.hpp"
 #include "tools/htmsph/cli_args.hpp"
 
@@ -19,18 +24,68 @@ namespace {
 constexpr int exit_ok = 0;
 constexpr int exit_failure = 1;
 constexpr int exit_bad_input = 2;
+constexpr int exit_stopped = 3;
 
 int cmd_run(const htmsph::cli::Args& a) {
-  htmsph::Scene scene = htmsph::load_scene(a.positional[0], a.sets);
-  htmsph::Simulation sim(std::move(scene));
+  const htmsph::StopOnSignals signals;
   htmsph::RunOptions opt;
-  opt.out_dir = a.out.value_or("out");
+  htmsph::Scene scene;
+  htmsph::FoundCheckpoint found;
+  if (a.resume) {
+    found = htmsph::find_checkpoint(*a.resume);
+    for (const auto& w : found.warnings) std::cerr << "htmsph run: warning: " << w << "\n";
+    if (a.positional.empty()) {
+      scene = htmsph::checkpoint_scene(found.data, a.sets);
+    } else {
+      scene = htmsph::load_scene(a.positional[0], a.sets);
+    }
+    htmsph::require_same_scene(scene, found.data, found.file);
+    opt.out_dir = *a.resume;
+    opt.resume = &found.data;
+    if (!a.quiet) std::cerr << "resuming from " << found.file.string() << "\n";
+  } else {
+    scene = htmsph::load_scene(a.positional[0], a.sets);
+    opt.out_dir = a.out.value_or("out");
+  }
+  htmsph::Simulation sim(std::move(scene));
   opt.threads = a.threads;
   opt.log = a.quiet ? nullptr : &std::cerr;
   opt.terminal = isatty(fileno(stderr)) != 0;
+  opt.stop = signals.flag();
   const htmsph::RunSummary s = sim.run(opt);
+  if (s.stopped) {
+    std::cerr << "htmsph run: stopped by signal " << signals.signal() << " at step " << s.steps
+              << "; wrote " << s.checkpoint.string() << " and " << s.result.string() << " ("
+              << s.frames << " frames); continue with: htmsph run --resume "
+              << opt.out_dir.string() << "\n";
+    return exit_stopped;
+  }
   if (!a.quiet) {
     std::cerr << "wrote " << s.result.string() << " (" << s.frames << " frames)\n";
+  }
+  return exit_ok;
+}
+
+int cmd_sweep(const htmsph::cli::Args& a, const char* argv0) {
+  namespace sw = htmsph::sweep;
+  sw::SweepSpec spec = sw::load_sweep(a.positional[0]);
+  std::vector<sw::Case> cases = sw::expand_cases(spec, a.sets);
+  sw::resolve_cases(spec, cases);  // every case's scene, before any case runs
+  sw::SweepOptions opt;
+  opt.out_dir = a.out ? std::filesystem::path(*a.out)
+                      : std::filesystem::path("out") / std::filesystem::path(a.positional[0]).stem();
+  opt.jobs = a.jobs;
+  opt.threads = a.threads;
+  opt.retry_failed = a.retry_failed;
+  std::error_code ec;
+  opt.executable = std::filesystem::read_symlink("/proc/self/exe", ec);  // this binary runs the cases
+  if (ec) opt.executable = std::filesystem::absolute(argv0);
+  opt.log = a.quiet ? nullptr : &std::cerr;
+  const sw::SweepReport r = sw::run_sweep(spec, cases, opt);
+  if (!a.quiet) {
+    std::cerr << "wrote " << (opt.out_dir / "sweep.csv").string() << ": " << r.cases << " cases, " << r.done
+              << " done, " << r.failed << " failed (" << r.skipped << " finished before, " << r.ran
+              << " run now, " << r.wall_seconds << " s)\n";
   }
   return exit_ok;
 }
@@ -81,14 +136,21 @@ int main(int argc, char** argv) {
   }
   try {
     if (args.verb == "run") return cmd_run(args);
+    if (args.verb == "sweep") return cmd_sweep(args, argv[0]);
     if (args.verb == "graph") return cmd_graph(args);
     return cmd_info(args);
   } catch (const htmsph::SceneError& e) {
     std::cerr << "htmsph: " << e.what() << "\n";
     return exit_bad_input;
+  } catch (const htmsph::CheckpointError& e) {  // a checkpoint given to --resume
+    std::cerr << "htmsph " << args.verb << ": cannot resume: " << e.what() << "\n";
+    return exit_bad_input;
   } catch (const htmsph::ResultFileError& e) {
     std::cerr << "htmsph: " << e.what() << "\n";
     return exit_failure;
+  } catch (const htmsph::sweep::SweepError& e) {
+    std::cerr << "htmsph sweep: " << e.what() << "\n";
+    return e.bad_input() ? exit_bad_input : exit_failure;
   } catch (const htmsph::RunError& e) {
     std::cerr << "htmsph " << args.verb << ": stopped at " << e.what()
               << "\n(the frames written so far are kept)\n";

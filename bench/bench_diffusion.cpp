@@ -1,0 +1,219 @@
+// The diffusion operator shared by heat and seepage (kernels/diffusion.hpp, the link
+// Laplacian of the paper's Eq. 18) and the CG of engine/sim/diffusion_solve.hpp, on a square
+// lattice: dx = 0.01 m, support radius delta = 3.015 dx (about 28 links per interior
+// particle), cubic spline, raw kernel gradient (the heat default), lambda = 1 W/(m K),
+// rho c = 1 J/(m^3 K) (a = 1 m^2/s), thickness 1 m; the left column held at 1, the right
+// column at 0 (Dirichlet rows), every other side insulated; a smooth start field. Three
+// operations, each over the engine's for_rows under a tbb::global_control thread limit:
+//   explicit_step    one forward-Euler step at the stable limit dx^2 / (4 a)
+//   implicit_solve   one backward-Euler solve, dt = 100 x the explicit limit, from the start
+//                    field, CG to 1e-10 (the [heat] tolerance default)
+//   steady_solve     the steady state from the start field, CG to 1e-10
+// Counters (rates over wall time, all benchmarks UseRealTime):
+//   unknowns            particles (Dirichlet rows included)
+//   time/unknown        seconds per unknown per call (the console prints ns, us)
+//   cg_iterations       CG iterations per solve
+//   time/unknown/iter   seconds per unknown per CG iteration: the cost of one matrix-free
+//                       apply plus the vector updates and three dot products
+//   time/link           seconds per link per call (explicit step) or per iteration (solves)
+#include <benchmark/benchmark.h>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "engine/links/links.hpp"
+#include "engine/sim/diffusion_solve.hpp"
+#include "engine/sim/parallel.hpp"
+#include "kernels/diffusion.hpp"
+
+namespace htmsph {
+namespace {
+
+constexpr double kDx = 0.01;              // m
+constexpr double kSupport = 3.015 * kDx;  // m
+constexpr double kThickness = 1.0;        // m
+constexpr double kTolerance = 1e-10;      // CG: |r| <= tolerance |b|
+
+template <class T>
+std::span<const T> cs(const std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+template <class T>
+std::span<T> ms(std::vector<T>& v) {
+  return {v.data(), v.size()};
+}
+
+struct Problem {
+  std::size_t n = 0;
+  std::vector<double> X, Y, area, volume, capacity, conductivity, radial, source, start;
+  std::vector<std::uint8_t> fixed;
+  Links links;
+  double dt_explicit = 0;  // s, dx^2 / (4 a)
+
+  [[nodiscard]] DiffusionOperator op() const {
+    return {cs(links.offsets), cs(links.neighbour), cs(links.intact), cs(radial), cs(area),
+            cs(conductivity), {}, LinkMean::arithmetic};
+  }
+};
+
+std::unique_ptr<Problem> make_problem(long side) {
+  auto p = std::make_unique<Problem>();
+  const auto n = static_cast<std::size_t>(side * side);
+  p->n = n;
+  for (long b = 0; b < side; ++b)
+    for (long a = 0; a < side; ++a) {
+      p->X.push_back(static_cast<double>(a) * kDx);
+      p->Y.push_back(static_cast<double>(b) * kDx);
+    }
+  p->area.assign(n, kDx * kDx);
+  p->volume.assign(n, kDx * kDx * kThickness);
+  p->capacity.assign(n, kDx * kDx * kThickness);  // rho c V, rho c = 1
+  p->conductivity.assign(n, 1.0);
+  p->source.assign(n, 0.0);
+  p->fixed.assign(n, 0);
+  p->start.resize(n);
+  const double L = static_cast<double>(side - 1) * kDx;
+  for (std::size_t i = 0; i < n; ++i) {
+    const long col = static_cast<long>(i) % side;
+    if (col == 0 || col == side - 1) p->fixed[i] = 1;
+    p->start[i] = col == 0 ? 1.0 : (col == side - 1 ? 0.0 : 0.5 + 0.3 * std::sin(7 * p->Y[i] / L));
+  }
+  LinkOptions options;
+  options.kernel = SphKernel{KernelShape::cubic_spline, kSupport};
+  options.gradient_correction = false;
+  p->links = build_links(p->X, p->Y, p->area, options);
+  p->radial.resize(p->links.size());
+  radial_factors(cs(p->links.offsets), cs(p->links.neighbour), cs(p->X), cs(p->Y),
+                 options.kernel, ms(p->radial), 0, n);
+  p->dt_explicit = kDx * kDx / 4.0;
+  return p;
+}
+
+Problem& problem(long side) {
+  static std::map<long, std::unique_ptr<Problem>> cache;
+  auto& slot = cache[side];
+  if (!slot) slot = make_problem(side);
+  return *slot;
+}
+
+std::unique_ptr<tbb::global_control> limit_threads(long threads) {
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               static_cast<std::size_t>(threads));
+}
+
+void set_counters(benchmark::State& state, const Problem& p, double iterations) {
+  using benchmark::Counter;
+  const auto n = static_cast<double>(p.n);
+  const auto L = static_cast<double>(p.links.size());
+  const double per = std::max(1.0, iterations);
+  state.counters["unknowns"] = n;
+  state.counters["links"] = L;
+  state.counters["time/unknown"] =
+      Counter(n, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  if (iterations > 0) {
+    state.counters["cg_iterations"] = iterations;
+    state.counters["time/unknown/iter"] =
+        Counter(n * per, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  }
+  state.counters["time/link"] =
+      Counter(L * per, Counter::kIsIterationInvariantRate | Counter::kInvert);
+}
+
+// range(0): lattice side; range(1): threads.
+void explicit_step_bench(benchmark::State& state) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const DiffusionOperator op = p.op();
+  std::vector<double> phi = p.start, next(p.n, 0.0);
+  for (auto _ : state) {
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      diffusion_explicit(op, cs(phi), cs(p.volume), cs(p.capacity), cs(p.source), cs(p.fixed),
+                         p.dt_explicit, ms(next), b, e);
+    });
+    phi.swap(next);
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, p, 0);
+}
+
+// One solve per benchmark iteration from the start field (the copy is outside the timing).
+void solve_bench(benchmark::State& state, bool steady) {
+  Problem& p = problem(state.range(0));
+  const auto threads = limit_threads(state.range(1));
+  const DiffusionOperator op = p.op();
+  const double dt = 100 * p.dt_explicit;
+  std::vector<double> diag(p.n, 0.0);
+  if (!steady) {
+    for (std::size_t i = 0; i < p.n; ++i) diag[i] = p.capacity[i] / dt;
+  }
+  const DiffusionSystem sys{op, cs(p.volume), cs(diag), cs(p.fixed)};
+  DiffusionScratch scratch;
+  std::vector<double> x;
+  std::int64_t iterations = 0;
+  bool converged = true;
+  for (auto _ : state) {
+    state.PauseTiming();
+    x = p.start;
+    state.ResumeTiming();
+    const DiffusionSolveResult r = solve_diffusion_system(sys, ms(x), cs(p.source), kTolerance,
+                                                          scratch);
+    iterations = r.iterations;
+    converged = converged && r.converged;
+    benchmark::ClobberMemory();
+  }
+  if (!converged) state.SkipWithError("CG did not converge");
+  set_counters(state, p, static_cast<double>(iterations));
+}
+void implicit_solve_bench(benchmark::State& state) { solve_bench(state, false); }
+void steady_solve_bench(benchmark::State& state) { solve_bench(state, true); }
+
+constexpr long k10k = 100, k40k = 200, k160k = 400, kSmoke = 30;
+
+double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+void size_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"side", "threads"})
+      ->Args({k10k, 1})->Args({k10k, 2})->Args({k40k, 1})->Args({k40k, 2})
+      ->Args({k160k, 1})->Args({k160k, 2})
+      ->UseRealTime()->ComputeStatistics("min", fastest);
+}
+void smoke_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"side", "threads"})->Args({kSmoke, 2})->Unit(benchmark::kMicrosecond)
+      ->UseRealTime();
+}
+
+BENCHMARK(explicit_step_bench)->Name("explicit_step")->Apply(size_args)
+    ->MinTime(0.3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(implicit_solve_bench)->Name("implicit_solve")->Apply(size_args)
+    ->MinTime(0.3)->Unit(benchmark::kMillisecond);
+// The steady solve at 160k takes seconds (CG iterations grow with the side): few iterations.
+BENCHMARK(steady_solve_bench)->Name("steady_solve")->Apply(size_args)
+    ->Iterations(2)->Unit(benchmark::kMillisecond);
+
+BENCHMARK(explicit_step_bench)->Name("explicit_step/smoke")->Apply(smoke_args);
+BENCHMARK(implicit_solve_bench)->Name("implicit_solve/smoke")->Apply(smoke_args);
+BENCHMARK(steady_solve_bench)->Name("steady_solve/smoke")->Apply(smoke_args);
+
+}  // namespace
+}  // namespace htmsph
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::AddCustomContext(
+      "lattice", "square, dx 0.01 m, support 3.015 dx, cubic spline, raw kernel gradient");
+  benchmark::AddCustomContext("problem",
+                              "a = 1 m^2/s, left column 1, right column 0, insulated top and "
+                              "bottom; implicit dt = 100 x dx^2/(4a); CG tolerance 1e-10");
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,632 @@
+// Checkpoints and resume (docs/CHECKPOINT.md): a run resumed from any of its checkpoints
+// gives bitwise the results of the uninterrupted run (frames, monitors, links), for any
+// thread count; damaged, foreign and missing checkpoints; a changed scene; the stop request
+// of SIGINT/SIGTERM. Stability guards: each one provoked. The SIGKILL and signal tests of
+// the command line are in cli_test.sh.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/io/checkpoint_file.hpp"
+#include "engine/io/result_file.hpp"
+#include "engine/sim/checkpointing.hpp"
+#include "engine/sim/run_error.hpp"
+#include "sim_test_support.hpp"
+
+namespace htmsph {
+namespace {
+namespace fs = std::filesystem;
+/// Removes the test directories when the tests are done (checkpoints are large).
+class RemoveDirs : public ::testing::Environment {
+ public:
+  static std::vector<fs::path>& dirs() {
+    static std::vector<fs::path> d;
+    return d;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    for (const fs::path& d : dirs()) fs::remove_all(d, ec);
+  }
+};
+[[maybe_unused]] const auto* const kRemoveDirs =
+    ::testing::AddGlobalTestEnvironment(new RemoveDirs);  // gtest owns it
+
+/// A fresh directory unique to the running test and this process (test::fresh_dir), removed
+/// after the tests.
+fs::path fresh_dir(const std::string& name) {
+  fs::path d = test::fresh_dir(name);
+  RemoveDirs::dirs().push_back(d);
+  return d;
+}
+
+// ---------------------------------------------------------------- comparing result files
+
+/// Every dataset and attribute under `root` of an HDF5 file, as raw bytes by path.
+std::map<std::string, std::vector<unsigned char>> objects(const fs::path& file,
+                                                          const std::string& root) {
+  std::map<std::string, std::vector<unsigned char>> out;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_file_locking(fapl, 0, 1);
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl);
+  H5Pclose(fapl);
+  if (f < 0) {
+    ADD_FAILURE() << "cannot open " << file;
+    return out;
+  }
+  if (H5Lexists(f, root.c_str(), H5P_DEFAULT) <= 0) {
+    H5Fclose(f);
+    return out;
+  }
+  struct Ctx {
+    std::map<std::string, std::vector<unsigned char>>* out;
+    std::string root;
+  } ctx{&out, root};
+  auto attrs = [](hid_t obj, const std::string& path, Ctx& c) {
+    H5O_info_t info{};
+    H5Oget_info2(obj, &info, H5O_INFO_NUM_ATTRS);
+    for (hsize_t a = 0; a < info.num_attrs; ++a) {
+      const hid_t at = H5Aopen_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, a, H5P_DEFAULT,
+                                      H5P_DEFAULT);
+      char name[256] = {};
+      H5Aget_name(at, sizeof name, name);
+      const hid_t t = H5Aget_type(at);
+      const hid_t sp = H5Aget_space(at);
+      std::vector<unsigned char> bytes(H5Tget_size(t) *
+                                       static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+      H5Aread(at, t, bytes.data());
+      (*c.out)[path + "@" + name] = bytes;
+      H5Sclose(sp);
+      H5Tclose(t);
+      H5Aclose(at);
+    }
+  };
+  const hid_t g = H5Oopen(f, root.c_str(), H5P_DEFAULT);
+  attrs(g, root, ctx);
+  auto visit = [](hid_t group, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    auto& c = *static_cast<Ctx*>(data);
+    const std::string path = c.root + "/" + name;
+    const hid_t obj = H5Oopen(group, name, H5P_DEFAULT);
+    if (info->type == H5O_TYPE_DATASET) {
+      const hid_t t = H5Dget_type(obj);
+      const hid_t sp = H5Dget_space(obj);
+      std::vector<unsigned char> bytes(H5Tget_size(t) *
+                                       static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+      if (!bytes.empty()) H5Dread(obj, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data());
+      (*c.out)[path] = bytes;
+      H5Sclose(sp);
+      H5Tclose(t);
+    }
+    H5O_info_t ai{};
+    H5Oget_info2(obj, &ai, H5O_INFO_NUM_ATTRS);
+    for (hsize_t a = 0; a < ai.num_attrs; ++a) {
+      const hid_t at = H5Aopen_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, a, H5P_DEFAULT,
+                                      H5P_DEFAULT);
+      char an[256] = {};
+      H5Aget_name(at, sizeof an, an);
+      const hid_t t = H5Aget_type(at);
+      const hid_t sp = H5Aget_space(at);
+      std::vector<unsigned char> bytes(H5Tget_size(t) *
+                                       static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+      H5Aread(at, t, bytes.data());
+      (*c.out)[path + "@" + an] = bytes;
+      H5Sclose(sp);
+      H5Tclose(t);
+      H5Aclose(at);
+    }
+    H5Oclose(obj);
+    return 0;
+  };
+  H5Ovisit2(g, H5_INDEX_NAME, H5_ITER_INC, visit, &ctx, H5O_INFO_BASIC);
+  H5Oclose(g);
+  H5Fclose(f);
+  return out;
+}
+
+/// The frames, monitors, links and particles of two runs agree bit for bit (and the CSVs).
+void expect_same_results(const fs::path& a, const fs::path& b) {
+  for (const char* root : {"/frames", "/monitors", "/links", "/particles"}) {
+    const auto x = objects(a / "run.h5", root);
+    const auto y = objects(b / "run.h5", root);
+    EXPECT_EQ(x.size(), y.size()) << root << " of " << a << " and " << b;
+    for (const auto& [path, bytes] : x) {
+      const auto it = y.find(path);
+      if (it == y.end()) {
+        ADD_FAILURE() << path << " missing in " << b;
+        continue;
+      }
+      EXPECT_TRUE(it->second == bytes) << path << " differs between " << a << " and " << b;
+    }
+  }
+  for (const auto& e : fs::directory_iterator(a / "monitors")) {
+    std::ifstream fa(e.path()), fb(b / "monitors" / e.path().filename());
+    const std::string ta((std::istreambuf_iterator<char>(fa)), {});
+    const std::string tb((std::istreambuf_iterator<char>(fb)), {});
+    EXPECT_EQ(ta, tb) << e.path().filename();
+  }
+  std::ifstream xa(a / "run.xdmf"), xb(b / "run.xdmf");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(xa)), {}),
+            std::string((std::istreambuf_iterator<char>(xb)), {}));
+}
+
+/// Copy run directory `from` to `to`, keeping only the checkpoints up to `step`.
+void copy_up_to(const fs::path& from, const fs::path& to, std::int64_t step) {
+  fs::remove_all(to);
+  fs::copy(from, to, fs::copy_options::recursive);
+  for (const fs::path& c : list_checkpoints(to)) {
+    if (c.filename().string() > checkpoint_path(to, step).filename().string()) fs::remove(c);
+  }
+}
+
+// ---------------------------------------------------------------- scenes
+
+/// The roadway scene, coarse and short: geostatic stage ended by its stop rule, a steady
+/// flow, excavation with stress relief, Weibull strengths, cracks, heat and seepage.
+std::vector<std::string> roadway_overrides(std::vector<std::string> more = {}) {
+  std::vector<std::string> o{"stage[0].steps=20",       "stage[2].steps=40",
+                             "stage[2].relief_steps=20", "output.every=7",
+                             "discretisation.spacing=\"0.8 m\"", "monitor[0].every=1"};
+  o.insert(o.end(), more.begin(), more.end());
+  return o;
+}
+
+Scene roadway(const std::vector<std::string>& more = {}) {
+  return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_excavation.toml",
+                    roadway_overrides(more));
+}
+
+RunSummary run_into(Scene scene, const fs::path& dir, int threads,
+                    const CheckpointData* resume = nullptr,
+                    const std::atomic<int>* stop = nullptr) {
+  Simulation sim(std::move(scene));
+  RunOptions o;
+  o.out_dir = dir;
+  o.threads = threads;
+  o.resume = resume;
+  o.stop = stop;
+  return sim.run(o);
+}
+
+RunSummary resume_into(const fs::path& dir, int threads, FoundCheckpoint* found_out = nullptr) {
+  FoundCheckpoint found = find_checkpoint(dir);
+  Scene scene = checkpoint_scene(found.data);
+  const RunSummary s = run_into(std::move(scene), dir, threads, &found.data);
+  if (found_out != nullptr) *found_out = std::move(found);
+  return s;
+}
+
+// ---------------------------------------------------------------- resume
+
+TEST(Checkpoint, ResumeFromAnyCheckpointGivesTheUninterruptedResultsBitwise) {
+  const fs::path plain = fresh_dir("plain"), ckpt = fresh_dir("ckpt"), resumed = fresh_dir("resumed");
+  const RunSummary a = run_into(roadway(), plain, 2);
+  const RunSummary b =
+      run_into(roadway({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
+  ASSERT_EQ(a.steps, b.steps);
+  ASSERT_GT(a.steps, 30);
+  // Checkpoints after a stop rule (stage boundary), a one-step stage, the excavation's
+  // first step, the relief, and late in the last stage.
+  for (const std::int64_t step : std::vector<std::int64_t>{1, 2, 3, 4, 12, 27, a.steps - 2}) {
+    SCOPED_TRACE("resumed from step " + std::to_string(step));
+    ASSERT_TRUE(fs::exists(checkpoint_path(ckpt, step)));
+    copy_up_to(ckpt, resumed, step);
+    FoundCheckpoint found;
+    const RunSummary r = resume_into(resumed, step % 2 == 0 ? 2 : 1, &found);
+    EXPECT_EQ(found.file.filename(), checkpoint_path(ckpt, step).filename());
+    EXPECT_TRUE(found.warnings.empty());
+    EXPECT_EQ(r.steps, a.steps);
+    EXPECT_EQ(r.frames, a.frames);
+    EXPECT_EQ(r.stage_steps, a.stage_steps);
+    expect_same_results(plain, resumed);
+  }
+}
+
+TEST(Checkpoint, KeepsTheNewestK) {
+  const fs::path dir = fresh_dir("keep");
+  const RunSummary s = run_into(roadway({"checkpoint.every_steps=5", "checkpoint.keep=3"}), dir, 2);
+  const auto files = list_checkpoints(dir);
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(files[0], s.checkpoint);
+  std::int64_t newest = s.steps - s.steps % 5;
+  if (newest == s.steps) newest -= 5;  // the last step writes no checkpoint
+  EXPECT_EQ(files[0].filename(), checkpoint_path(dir, newest).filename());
+  for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
+    EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+  }
+}
+
+TEST(Checkpoint, FileHoldsEveryAllocatedArray) {
+  const fs::path dir = fresh_dir("arrays");
+  run_into(roadway({"checkpoint.every_steps=10"}), dir, 2);
+  const CheckpointData d = read_checkpoint(list_checkpoints(dir).front());
+  Simulation sim(roadway());
+  for (const ParticleArray& a : particle_arrays(sim.mutable_state().particles)) {
+    bool allocated = false;
+    std::visit([&](auto* v) { allocated = !v->empty(); }, a.array);
+    EXPECT_EQ(d.section("particles").has(a.name), allocated) << a.name;
+  }
+  for (const char* s : {"scene", "run", "links", "mechanics", "fracture", "seepage", "heat"}) {
+    EXPECT_TRUE(d.has(s)) << s;
+  }
+  EXPECT_TRUE(d.section("links").has("broken_step"));
+  EXPECT_TRUE(d.section("fracture").has("cohesion"));
+}
+
+// ---------------------------------------------------------------- bad checkpoints
+
+/// Overwrite `count` bytes in the middle of `file`.
+void damage(const fs::path& file, std::size_t count = 4096) {
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(static_cast<std::streamoff>(fs::file_size(file) / 2));
+  const std::string junk(count, '\x5a');
+  f.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+}
+
+class BadCheckpoints : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    plain_ = fresh_dir("plain");
+    dir_ = fresh_dir("ckpt");
+    run_into(roadway(), plain_, 2);
+    run_into(roadway({"checkpoint.every_steps=10", "checkpoint.keep=3"}), dir_, 2);
+    files_ = list_checkpoints(dir_);
+    ASSERT_EQ(files_.size(), 3u);
+  }
+  fs::path plain_, dir_;
+  std::vector<fs::path> files_;
+};
+
+TEST_F(BadCheckpoints, DamagedNewestFallsBackToTheOneBefore) {
+  damage(files_[0]);
+  EXPECT_THROW(read_checkpoint(files_[0]), CheckpointError);
+  FoundCheckpoint found;
+  resume_into(dir_, 2, &found);
+  EXPECT_EQ(found.file, files_[1]);
+  ASSERT_EQ(found.warnings.size(), 1u);
+  EXPECT_NE(found.warnings[0].find(files_[0].string()), std::string::npos) << found.warnings[0];
+  EXPECT_NE(found.warnings[0].find("damaged checkpoint"), std::string::npos) << found.warnings[0];
+  expect_same_results(plain_, dir_);
+}
+
+TEST_F(BadCheckpoints, TruncatedNewestFallsBack) {
+  fs::resize_file(files_[0], fs::file_size(files_[0]) / 3);
+  FoundCheckpoint found;
+  resume_into(dir_, 1, &found);
+  EXPECT_EQ(found.file, files_[1]);
+  EXPECT_EQ(found.warnings.size(), 1u);
+  expect_same_results(plain_, dir_);
+}
+
+TEST_F(BadCheckpoints, ForeignHdf5FileIsSkipped) {
+  fs::copy_file(plain_ / "run.h5", checkpoint_path(dir_, 999999), fs::copy_options::overwrite_existing);
+  FoundCheckpoint found;
+  resume_into(dir_, 2, &found);
+  EXPECT_EQ(found.file, files_[0]);
+  ASSERT_EQ(found.warnings.size(), 1u);
+  EXPECT_NE(found.warnings[0].find("not an htmsph checkpoint"), std::string::npos);
+  expect_same_results(plain_, dir_);
+}
+
+TEST_F(BadCheckpoints, AllDamagedIsAnErrorNamingEachFile) {
+  for (const fs::path& f : files_) damage(f, 100000);
+  try {
+    find_checkpoint(dir_);
+    FAIL() << "no error";
+  } catch (const CheckpointError& e) {
+    EXPECT_FALSE(e.damaged());
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no checkpoint reads back whole"), std::string::npos) << m;
+    for (const fs::path& f : files_) EXPECT_NE(m.find(f.string()), std::string::npos) << m;
+  }
+}
+
+TEST_F(BadCheckpoints, ChangedSceneIsRefusedAndCheckpointTableMayChange) {
+  const FoundCheckpoint found = find_checkpoint(dir_);
+  try {
+    require_same_scene(roadway({"checkpoint.every_steps=10", "checkpoint.keep=3",
+                                "stage[2].steps=41"}),
+                       found.data, found.file);
+    FAIL() << "no error";
+  } catch (const CheckpointError& e) {
+    const std::string m = e.what();
+    EXPECT_FALSE(e.damaged());
+    EXPECT_NE(m.find("the scene differs"), std::string::npos) << m;
+    EXPECT_NE(m.find("steps = 41"), std::string::npos) << m;
+    EXPECT_NE(m.find(found.file.string()), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(require_same_scene(roadway({"checkpoint.every_steps=7"}), found.data, found.file));
+  // run() itself refuses it too, and writes nothing.
+  const auto before = fs::last_write_time(dir_ / "run.h5");
+  EXPECT_THROW(run_into(roadway({"stage[2].steps=41"}), dir_, 1, &found.data), CheckpointError);
+  EXPECT_EQ(fs::last_write_time(dir_ / "run.h5"), before);
+}
+
+TEST_F(BadCheckpoints, ResultFileOlderThanTheCheckpointIsRefused) {
+  // The run.h5 of a run stopped at its first step holds 2 frames; the checkpoint counts more.
+  const fs::path stopped = fresh_dir("stopped");
+  const std::atomic<int> stop{2};
+  run_into(roadway(), stopped, 1, nullptr, &stop);
+  fs::copy_file(stopped / "run.h5", dir_ / "run.h5", fs::copy_options::overwrite_existing);
+  const auto size = fs::file_size(dir_ / "run.h5");
+  const FoundCheckpoint found = find_checkpoint(dir_);
+  try {
+    run_into(checkpoint_scene(found.data), dir_, 1, &found.data);
+    FAIL() << "no error";
+  } catch (const CheckpointError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find((dir_ / "run.h5").string() + ": holds 2 frames"), std::string::npos) << m;
+  }
+  EXPECT_EQ(fs::file_size(dir_ / "run.h5"), size);  // left as it was
+  EXPECT_FALSE(fs::exists(dir_ / "run.h5.resume"));
+}
+
+TEST(Checkpoint, NewRunRemovesThePreviousRunsCheckpoints) {
+  const fs::path dir = fresh_dir("again");
+  run_into(roadway({"checkpoint.every_steps=10"}), dir, 2);
+  ASSERT_FALSE(list_checkpoints(dir).empty());
+  run_into(roadway(), dir, 2);
+  EXPECT_TRUE(list_checkpoints(dir).empty());
+}
+
+TEST(CheckpointErrors, DirectoryWithoutCheckpoints) {
+  const fs::path dir = fresh_dir("none");
+  run_into(roadway(), dir, 2);
+  try {
+    find_checkpoint(dir);
+    FAIL() << "no error";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("no checkpoint to resume from"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(find_checkpoint(dir / "missing"), CheckpointError);
+}
+
+TEST(CheckpointErrors, ChecksumCatchesAFlippedByte) {
+  const fs::path dir = fresh_dir("flip");
+  fs::create_directories(dir);
+  CheckpointData d;
+  d.add("s").put("x", std::vector<double>(1000, 1.5));
+  write_checkpoint(dir / "c.h5", d);
+  EXPECT_EQ(read_checkpoint(dir / "c.h5").section("s").get<double>("x").size(), 1000u);
+  // Flip one byte of the data (the doubles 1.5 are 00 00 00 00 00 00 F8 3F).
+  std::string bytes;
+  {
+    std::ifstream f(dir / "c.h5", std::ios::binary);
+    bytes.assign((std::istreambuf_iterator<char>(f)), {});
+  }
+  const std::string pattern("\x00\x00\x00\x00\x00\x00\xf8\x3f", 8);
+  const auto at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 6] = '\xf0';
+  {
+    std::ofstream f(dir / "c.h5", std::ios::binary | std::ios::trunc);
+    f << bytes;
+  }
+  try {
+    (void)read_checkpoint(dir / "c.h5");
+    FAIL() << "no error";
+  } catch (const CheckpointError& e) {
+    EXPECT_TRUE(e.damaged());
+    EXPECT_NE(std::string(e.what()).find("checksum of /s/x does not match"), std::string::npos)
+        << e.what();
+  }
+}
+
+// ---------------------------------------------------------------- stop request
+
+TEST(Checkpoint, StopRequestWritesCheckpointAndFrameThenResumesBitwise) {
+  const fs::path plain = fresh_dir("plain"), dir = fresh_dir("stopped");
+  const RunSummary a = run_into(roadway(), plain, 2);
+  const std::atomic<int> stop{15};  // as if SIGTERM arrived before the first step
+  const RunSummary s = run_into(roadway(), dir, 2, nullptr, &stop);
+  EXPECT_TRUE(s.stopped);
+  EXPECT_EQ(s.steps, 1);
+  EXPECT_EQ(s.checkpoints, 1);
+  EXPECT_TRUE(fs::exists(checkpoint_path(dir, 1)));
+  // frame 0 and the state where it stopped
+  EXPECT_EQ(s.frames, 2);
+  const std::string info = describe_result(dir / "run.h5");
+  EXPECT_NE(info.find("000001  step 1 "), std::string::npos) << info;
+  const RunSummary r = resume_into(dir, 1);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(r.steps, a.steps);
+  expect_same_results(plain, dir);
+}
+
+// ---------------------------------------------------------------- stability guards
+
+RunSummary run_into_dir(Simulation& sim, const std::string& name) {
+  RunOptions o;
+  o.out_dir = fresh_dir(name);
+  return sim.run(o);
+}
+
+const char* kBlock = R"toml(
+title = "guard block"
+[domain]
+origin = [0.0, 0.0]
+width = "1 m"
+height = "0.5 m"
+[discretisation]
+spacing = "0.05 m"
+support_factor = 3.015
+[materials.rock]
+density = "2600 kg/m^3"
+youngs_modulus = "3.6 GPa"
+poisson_ratio = 0.3
+thermal_conductivity = "2.78 W/(m K)"
+specific_heat = "840 J/(kg K)"
+[physics]
+mechanics = true
+heat = true
+[[boundary]]
+region = "bottom"
+field = "normal_displacement"
+value = 0
+[[boundary]]
+region = "top"
+field = "normal_pressure"
+value = "1 MPa"
+[[boundary]]
+region = "left"
+field = "temperature"
+value = "80 degC"
+[initial]
+temperature = "20 degC"
+[[stage]]
+name = "load"
+kind = "loading"
+steps = 200
+[output]
+fields = ["u", "v", "T"]
+every = 50
+)toml";
+
+TEST(Guards, StableRunPassesAndTheirCostIsSmall) {
+  auto sim = test::make(kBlock, {"guards.every=1"});
+  RunOptions o;
+  o.out_dir = fresh_dir("stable");
+  const RunSummary s = sim->run(o);
+  EXPECT_EQ(s.steps, 200);
+  EXPECT_GE(s.guard_seconds, 0.0);
+  EXPECT_LT(s.guard_seconds, 0.5 * s.wall_seconds);
+  std::cout << "[guards] every step: " << s.guard_seconds * 1e3 << " ms of " << s.wall_seconds * 1e3
+            << " ms over " << s.steps << " steps, " << sim->state().particles.n << " particles\n";
+}
+
+TEST(Guards, EnergyGrowthOfAnUnstableStepStopsTheRun) {
+  // A hundredth of the mass: the stage's step is ten times the stable limit.
+  auto sim = test::make(kBlock, {"guards.every=1"});
+  for (double& m : sim->mutable_state().particles.mass) m *= 0.01;
+  try {
+    run_into_dir(*sim, "energy");
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    std::cout << "[guard message] " << m << "\n";
+    EXPECT_NE(m.find("mechanical energy"), std::string::npos) << m;
+    EXPECT_NE(m.find("time step above the stable limit"), std::string::npos) << m;
+    EXPECT_NE(m.find("particle "), std::string::npos) << m;
+    EXPECT_EQ(m.rfind("step ", 0), 0u) << m;
+  }
+}
+
+TEST(Guards, NonFiniteTemperatureNamesParticleFieldAndStep) {
+  // Heat only (with mechanics the stress node meets the NaN first and names it).
+  const std::string heat_only = R"toml(
+[domain]
+origin = [0.0, 0.0]
+width = "1 m"
+height = "0.5 m"
+[discretisation]
+spacing = "0.05 m"
+support_factor = 3.015
+[materials.rock]
+density = "2600 kg/m^3"
+thermal_conductivity = "2.78 W/(m K)"
+specific_heat = "840 J/(kg K)"
+[physics]
+heat = true
+[[boundary]]
+region = "left"
+field = "temperature"
+value = "80 degC"
+[[stage]]
+name = "heat"
+kind = "transient"
+steps = 20
+[output]
+fields = ["T"]
+)toml";
+  auto sim = test::make(heat_only);
+  Particles& P = sim->mutable_state().particles;
+  const std::size_t i = test::nearest(P, 0.5, 0.25);
+  P.T[i] = NAN;
+  try {
+    run_into_dir(*sim, "nan");
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    std::cout << "[guard message] " << m << "\n";
+    EXPECT_EQ(m.rfind("step 1: particle ", 0), 0u) << m;
+    EXPECT_NE(m.find("T = nan"), std::string::npos) << m;
+    EXPECT_NE(m.find("diffusion diverged"), std::string::npos) << m;
+  }
+}
+
+TEST(Guards, TemperatureBoundsWriteTheLastGoodFrame) {
+  // The left side is held at 80 degC: T rises past the bound near it within steps.
+  auto sim = test::make(kBlock, {"guards.every=1", "guards.temperature=[\"0 degC\", \"20.5 degC\"]",
+                                 "heat.every=1"});
+  const fs::path dir = fresh_dir("bounds");
+  RunOptions o;
+  o.out_dir = dir;
+  std::string message;
+  try {
+    sim->run(o);
+  } catch (const RunError& e) {
+    message = e.what();
+  }
+  ASSERT_FALSE(message.empty()) << "no error";
+  EXPECT_NE(message.find("[guards] temperature"), std::string::npos) << message;
+  const std::int64_t failed = std::stoll(message.substr(5));
+  // The last frame is the state of the step before, which passed.
+  const std::string info = describe_result(dir / "run.h5");
+  EXPECT_NE(info.find("step " + std::to_string(failed - 1) + " "), std::string::npos) << info;
+}
+
+TEST(Guards, PorePressureBounds) {
+  // 10 MPa held on the left side, 5 MPa allowed: the first interval check stops the run.
+  const std::string scene = R"toml(
+title = "guard seepage"
+[domain]
+origin = [0.0, 0.0]
+width = 1.0
+height = 0.5
+[discretisation]
+spacing = 0.05
+support_factor = 3.015
+[materials.rock]
+porosity = 0.5
+hydraulic_conductivity = 1e-6
+[physics]
+seepage = true
+[[boundary]]
+region = "left"
+field = "pore_pressure"
+value = "10 MPa"
+[[stage]]
+name = "flow"
+kind = "transient"
+steps = 20
+[guards]
+every = 5
+pore_pressure = ["0 MPa", "5 MPa"]
+[output]
+fields = ["p"]
+)toml";
+  auto sim = test::make(scene);
+  try {
+    run_into_dir(*sim, "pressure");
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    std::cout << "[guard message] " << m << "\n";
+    EXPECT_EQ(m.rfind("step 5: particle ", 0), 0u) << m;
+    EXPECT_NE(m.find("p = 1e+07"), std::string::npos) << m;
+    EXPECT_NE(m.find("[guards] pore_pressure"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace htmsph

@@ -1,0 +1,246 @@
+// The linear solvers of the implicit and steady diffusion methods (engine/sim/
+// diffusion_solve.hpp): the sparse LDL^T factorisation against CG and against an exact
+// tridiagonal solve, the reuse of the factor, and the scene's `solver` choice end to end.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "engine/scene/load.hpp"
+#include "engine/sim/diffusion_solve.hpp"
+#include "engine/sim/spans.hpp"
+#include "kernels/diffusion.hpp"
+#include "tests/sim_test_support.hpp"
+
+using namespace htmsph;
+using namespace htmsph::test;
+
+namespace {
+
+// A chain of n particles, each linked to its two neighbours (CSR, both directions), unit
+// areas, volumes and link factors, random conductivities: M = d I + tridiagonal.
+struct Chain {
+  std::size_t n;
+  std::vector<std::uint32_t> offsets, neighbour;
+  std::vector<std::uint8_t> intact, fixed;
+  std::vector<double> radial, area, lambda, volume, diagonal;
+
+  explicit Chain(std::size_t count, double d, std::uint32_t seed = 7) : n(count) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.5, 2.0);
+    offsets.push_back(0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) neighbour.push_back(static_cast<std::uint32_t>(i - 1));
+      if (i + 1 < n) neighbour.push_back(static_cast<std::uint32_t>(i + 1));
+      offsets.push_back(static_cast<std::uint32_t>(neighbour.size()));
+      lambda.push_back(u(rng));
+    }
+    intact.assign(neighbour.size(), 1);
+    radial.assign(neighbour.size(), 1.0);
+    area.assign(n, 1.0);
+    volume.assign(n, 1.0);
+    diagonal.assign(n, d);
+    fixed.assign(n, 0);
+  }
+
+  [[nodiscard]] DiffusionSystem system() const {
+    DiffusionSystem s;
+    s.op.offsets = cspan(offsets);
+    s.op.neighbour = cspan(neighbour);
+    s.op.intact = cspan(intact);
+    s.op.radial = cspan(radial);
+    s.op.area = cspan(area);
+    s.op.conductivity = cspan(lambda);
+    s.volume = cspan(volume);
+    s.diagonal = cspan(diagonal);
+    s.fixed = cspan(fixed);
+    return s;
+  }
+
+  // The exact solution of M x = b by the Thomas algorithm (fixed rows: identity).
+  [[nodiscard]] std::vector<double> thomas(const std::vector<double>& b) const {
+    std::vector<double> lo(n, 0), di(n, 0), up(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (fixed[i] != 0) {
+        di[i] = 1;
+        continue;
+      }
+      di[i] = diagonal[i];
+      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+        const std::uint32_t j = neighbour[k];
+        const double w = 0.5 * (lambda[i] + lambda[j]);
+        di[i] += w;
+        if (fixed[j] == 0) (j < i ? lo[i] : up[i]) = -w;
+      }
+    }
+    std::vector<double> c(n), d(n), x(n);
+    c[0] = up[0] / di[0];
+    d[0] = b[0] / di[0];
+    for (std::size_t i = 1; i < n; ++i) {
+      const double m = di[i] - lo[i] * c[i - 1];
+      c[i] = up[i] / m;
+      d[i] = (b[i] - lo[i] * d[i - 1]) / m;
+    }
+    x[n - 1] = d[n - 1];
+    for (std::size_t i = n - 1; i-- > 0;) x[i] = d[i] - c[i] * x[i + 1];
+    return x;
+  }
+};
+
+}  // namespace
+
+// Reference: the Thomas algorithm on the same tridiagonal system. Tolerance: 1e-12 relative
+// for the factorisation (a direct method), 1e-9 for CG at tolerance 1e-12.
+TEST(DiffusionSolve, DirectAndCgMatchTheExactTridiagonalSolve) {
+  Chain chain(400, 0.01);
+  chain.fixed[0] = 1;  // a Dirichlet end
+  std::vector<double> old(chain.n), source(chain.n, 0.0);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double& v : old) v = u(rng);
+  const DiffusionSystem sys = chain.system();
+
+  std::vector<double> b(chain.n);
+  diffusion_system_rhs(sys, old, source, b, 0, chain.n);
+  const std::vector<double> exact = chain.thomas(b);
+
+  std::vector<double> direct = old, cg = old;
+  DiffusionScratch ws_direct, ws_cg;
+  ws_direct.direct = true;
+  const DiffusionSolveResult rd = solve_diffusion_system(sys, direct, source, 1e-12, ws_direct);
+  const DiffusionSolveResult rc = solve_diffusion_system(sys, cg, source, 1e-12, ws_cg);
+  EXPECT_TRUE(rd.converged);
+  EXPECT_TRUE(rd.factorised);
+  EXPECT_EQ(rd.iterations, 0);
+  EXPECT_LT(rd.residual, 1e-13);
+  EXPECT_TRUE(rc.converged);
+  double scale = 0, ed = 0, ec = 0;
+  for (std::size_t i = 0; i < chain.n; ++i) {
+    scale = std::max(scale, std::abs(exact[i]));
+    ed = std::max(ed, std::abs(direct[i] - exact[i]));
+    ec = std::max(ec, std::abs(cg[i] - exact[i]));
+  }
+  EXPECT_EQ(direct[0], old[0]);  // the fixed row keeps its value
+  EXPECT_LT(ed / scale, 1e-12);
+  EXPECT_LT(ec / scale, 1e-9);
+}
+
+// The factor is kept while the matrix is unchanged (a new right-hand side only), and made
+// anew when a value changes (dt, however little) or the pattern changes (a row becomes
+// fixed).
+TEST(DiffusionSolve, DirectReusesItsFactorWhileTheMatrixIsUnchanged) {
+  Chain chain(50, 0.1);
+  std::vector<double> x(chain.n, 1.0), source(chain.n, 0.0);
+  source[10] = 1.0;
+  DiffusionScratch ws;
+  ws.direct = true;
+  EXPECT_TRUE(solve_diffusion_system(chain.system(), x, source, 1e-10, ws).factorised);
+  EXPECT_FALSE(solve_diffusion_system(chain.system(), x, source, 1e-10, ws).factorised);
+  chain.diagonal.assign(chain.n, 0.2);  // another dt
+  EXPECT_TRUE(solve_diffusion_system(chain.system(), x, source, 1e-10, ws).factorised);
+  EXPECT_FALSE(solve_diffusion_system(chain.system(), x, source, 1e-10, ws).factorised);
+  // A small change of the values (a dt 0.1% longer) is factorised anew too, so that the
+  // numbers depend on the matrix alone (a resumed run factorises afresh).
+  chain.diagonal.assign(chain.n, 0.2002);
+  std::vector<double> b(chain.n);
+  const std::vector<double> before = x;
+  diffusion_system_rhs(chain.system(), before, source, b, 0, chain.n);
+  const std::vector<double> exact = chain.thomas(b);
+  const DiffusionSolveResult changed = solve_diffusion_system(chain.system(), x, source, 1e-12, ws);
+  EXPECT_TRUE(changed.factorised);
+  EXPECT_TRUE(changed.converged);
+  for (std::size_t i = 0; i < chain.n; ++i) EXPECT_NEAR(x[i], exact[i], 1e-12 * std::abs(exact[i]) + 1e-14);
+  chain.fixed[25] = 1;  // another pattern
+  const double held = x[25];
+  const DiffusionSolveResult r = solve_diffusion_system(chain.system(), x, source, 1e-10, ws);
+  EXPECT_TRUE(r.factorised);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(x[25], held);
+}
+
+// A steady solve (no capacity) of a chain with no fixed row is singular: the factorisation
+// reports it as not converged instead of returning garbage as a solution.
+TEST(DiffusionSolve, DirectReportsASingularSteadySystem) {
+  Chain chain(20, 0.0);
+  std::vector<double> x(chain.n, 0.0), source(chain.n, 0.0);
+  source[3] = 1.0;  // heat in, none out: no steady state
+  DiffusionScratch ws;
+  ws.direct = true;
+  const DiffusionSolveResult r = solve_diffusion_system(chain.system(), x, source, 1e-10, ws);
+  EXPECT_FALSE(r.converged);
+}
+
+namespace {
+
+std::string block(const std::string& solver) {
+  return R"(
+title = "implicit conduction with a source and a sink"
+[domain]
+origin = [0.0, 0.0]
+width = 1.0
+height = 0.6
+[discretisation]
+spacing = 0.05
+[materials.rock]
+density = 2600.0
+specific_heat = 840.0
+thermal_conductivity = 2.5
+[physics]
+heat = true
+[heat]
+method = "implicit"
+solver = ")" + solver + R"("
+tolerance = 1e-13
+[initial]
+temperature = 20.0
+[[boundary]]
+region = "left"
+field = "temperature"
+value = 80.0
+[[boundary]]
+region = "right"
+field = "heat_flux"
+value = 40.0
+[[stage]]
+name = "heat"
+kind = "transient"
+dt = 3600.0
+steps = 30
+)";
+}
+
+}  // namespace
+
+// End to end: the two solvers give the same temperature field (tolerance 1e-9 K after 30
+// implicit steps of one hour; CG at |r| <= 1e-13 |b|).
+TEST(DiffusionSolve, SceneSolverChoiceGivesTheSameField) {
+  auto cg = make(block("cg"));
+  auto direct = make(block("direct"));
+  run(*cg, "cg", 2);
+  run(*direct, "direct", 2);
+  const Particles& a = cg->state().particles;
+  const Particles& b = direct->state().particles;
+  ASSERT_EQ(a.n, b.n);
+  double worst = 0, span = 0;
+  for (std::size_t i = 0; i < a.n; ++i) {
+    worst = std::max(worst, std::abs(a.T[i] - b.T[i]));
+    span = std::max(span, std::abs(a.T[i] - 20.0));
+  }
+  EXPECT_GT(span, 1.0);  // the field moved
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(DiffusionSolve, UnknownSolverIsRefusedWithItsChoices) {
+  try {
+    (void)parse_scene(block("gauss"), "test.toml");
+    FAIL() << "accepted solver = \"gauss\"";
+  } catch (const SceneError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.key(), "heat.solver") << what;
+    EXPECT_NE(what.find("cg"), std::string::npos) << what;
+    EXPECT_NE(what.find("direct"), std::string::npos) << what;
+  }
+}
