@@ -129,6 +129,26 @@ pore_pressure = 0.0
 
 }  // namespace
 
+// The surface-consistent boundary treatment is refused with the two-way Biot coupling: in
+// this column (hourglass 0, 1 or 10) it diverged within 200 to 1300 steps, while the same
+// column without seepage is stable (docs/MECHANICS.md, "Free surfaces").
+TEST(Coupling, SurfaceConsistentIsRefusedWithTwoWayBiotCoupling) {
+  Terzaghi c;
+  std::string text = terzaghi_scene(c, "implicit", 1e-3, 10, 1);
+  const std::string key = "hourglass = 1.0\n";
+  text.replace(text.find(key), key.size(), key + "surface = \"consistent\"\n");
+  try {
+    auto sim = make(text);
+    FAIL() << "accepted surface = consistent with HM coupling";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key(), "mechanics.surface") << e.what();
+    EXPECT_NE(std::string(e.what()).find("Biot"), std::string::npos) << e.what();
+  }
+  // With the strain-rate term off the coupling is one-way, and the option is accepted.
+  auto one_way = make(text, {"coupling.strain_storage=false"});
+  EXPECT_NE(one_way, nullptr);
+}
+
 // Terzaghi 1D consolidation (Terzaghi 1925; Verruijt, "Theory and problems of poroelasticity",
 // Ch. 2): after the sudden load the pore pressure jumps to the undrained
 // p0 = alpha M_B q / (M_c + alpha^2 M_B) (0.5 MPa here) and dissipates as

@@ -99,14 +99,26 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
   if (scene.mechanics.surface == SurfaceTreatment::consistent) {
     // The surface terms are built once from the reference links (and again at each
     // excavation); links that break during a run would leave them stale.
+    // With the seepage's two-way Biot coupling (the strain rate in the pore-pressure
+    // equation and the pore pressure in the stress) the Terzaghi column of
+    // tests/test_coupling.cpp diverged within 200 to 1300 steps for hourglass 0, 1 and 10,
+    // while the same column without seepage is stable: refused until that is understood.
+    const bool biot_two_way = scene.physics.seepage && scene.coupling.strain_storage &&
+                              scene.coupling.biot_stress;
     const char* why = !scene.discretisation.gradient_correction
                           ? "it builds on the gradient correction, which is off"
-                      : scene.physics.fracture ? "links that break in a run would leave its surface terms stale"
-                                               : nullptr;
+                      : scene.physics.fracture
+                          ? "links that break in a run would leave its surface terms stale"
+                      : biot_two_way
+                          ? "with the two-way Biot coupling of seepage it is not stable (the "
+                            "Terzaghi column diverges)"
+                          : nullptr;
     if (why) {
       throw SceneError(where_of(scene, scene.mechanics.where), scene.mechanics.where.line,
                        "mechanics.surface", std::string("surface = \"consistent\": ") + why,
-                       "surface = \"none\" with [physics] fracture or gradient_correction = false");
+                       "surface = \"none\" with [physics] fracture, with seepage coupled both "
+                       "ways to the mechanics ([coupling] strain_storage and biot_stress), or "
+                       "with gradient_correction = false");
     }
     quadratic_ = consistent_ = true;
   }
