@@ -34,6 +34,8 @@ inline constexpr Dimension conductivity{1, 1, -3, -1};    // W/(m K)
 inline constexpr Dimension inverse_length{-1, 0, 0, 0};   // 1/m
 inline constexpr Dimension inverse_time{0, 0, -1, 0};     // 1/s (a rate)
 inline constexpr Dimension heat_flux{0, 1, -3, 0};        // W/m^2
+inline constexpr Dimension thermo_osmosis{2, 0, -1, -1};  // m^2/(s K): water flux per
+                                                          // temperature gradient
 inline constexpr Dimension angle = none;                  // rad
 }  // namespace dim
 

@@ -423,3 +423,117 @@ TEST(Seepage, SteadyResolvesOnDamage) {
     }
   }
 }
+
+// ---------------------------------------------------------------- thermo-osmosis (Soret)
+namespace {
+
+// A strip 1 m x 0.3 m, T held at 0 (left) and 100 degC (right), the head held at 0 on both
+// ends; D_Theta = d_left on the left half and d_right on the right. Stage 1 solves the
+// steady temperature, stage 2 the steady head with that temperature.
+std::string soret_strip(const std::string& d_left, const std::string& d_right) {
+  return R"(
+title = "thermo-osmosis in a strip"
+[domain]
+origin = [0.0, 0.0]
+width = 1.0
+height = 0.3
+[discretisation]
+spacing = 0.02
+[[region]]
+name = "left_half"
+shape = "box"
+min = [0.0, 0.0]
+max = [0.5, 0.3]
+[materials.rock]
+density = 1000.0
+specific_heat = 1.0
+thermal_conductivity = 1.0
+porosity = 0.1
+hydraulic_conductivity = 1e-6
+soret_coefficient = )" + d_right + R"(
+[materials.osmotic]
+region = "left_half"
+soret_coefficient = )" + d_left + R"(
+[physics]
+seepage = true
+heat = true
+[heat]
+method = "steady"
+correction = true
+[seepage]
+method = "steady"
+correction = true
+[[boundary]]
+region = "left"
+field = "temperature"
+value = 0.0
+[[boundary]]
+region = "right"
+field = "temperature"
+value = 100.0
+[[boundary]]
+region = "left"
+field = "head"
+value = 0.0
+[[boundary]]
+region = "right"
+field = "head"
+value = 0.0
+[[stage]]
+name = "temperature"
+kind = "steady_flow"
+dt = 1.0
+steps = 1
+[[stage]]
+name = "flow"
+kind = "steady_flow"
+dt = 1.0
+steps = 1
+)";
+}
+
+}  // namespace
+
+// Reference: with a uniform D_Theta and a linear temperature the thermo-osmotic flux is
+// divergence-free, so the head stays 0 and the Darcy velocity is v = -D_Theta dT/dx
+// (Eq. 11 in head form). Tolerance: 1e-6 m on the head (against the 0.5 m of the two-
+// material case below) and 0.5% on the velocity away from the held columns.
+TEST(Seepage, ThermoOsmosisOfALinearTemperatureIsUniform) {
+  auto sim = make(soret_strip("\"2e-8 m^2/(s K)\"", "\"2e-8 m^2/(s K)\""));
+  run(*sim, "soret_uniform", 2);
+  const Particles& P = sim->state().particles;
+  double worst_h = 0, worst_v = 0;
+  int checked = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    worst_h = std::max(worst_h, std::abs(P.p[i]) / (1000.0 * 9.80665));
+    if (P.X[i] < 0.2 || P.X[i] > 0.8) continue;
+    // The velocity against -D_Theta times the central difference of the computed T along
+    // the row (the discrete steady T is linear only to about 1%, near the held columns).
+    const std::size_t a = nearest(P, P.X[i] - 0.02, P.Y[i]);
+    const std::size_t b = nearest(P, P.X[i] + 0.02, P.Y[i]);
+    const double v_ref = -2e-8 * (P.T[b] - P.T[a]) / (P.X[b] - P.X[a]);
+    worst_v = std::max(worst_v, std::abs(P.vwx[i] / v_ref - 1.0));
+    ++checked;
+  }
+  EXPECT_GT(checked, 200);
+  EXPECT_LT(worst_h, 1e-6);
+  EXPECT_LT(worst_v, 5e-3);
+}
+
+// Reference: 1D steady flow with a step in D_Theta at x = L/2 and the head held at 0 at both
+// ends: the water flux q = -kappa H' - D T' is uniform, so H is a tent with its apex at the
+// step, H(L/2) = -(dT/dx)(D_left - D_right) L / (4 kappa) = -0.5 m here. Tolerance 5% (the
+// kernel smooths the step over a support radius).
+TEST(Seepage, ThermoOsmosisAcrossAStepInTheCoefficient) {
+  auto sim = make(soret_strip("2e-8", "0.0"));
+  run(*sim, "soret_step", 2);
+  const Particles& P = sim->state().particles;
+  const std::size_t mid = nearest(P, 0.5, 0.15);
+  const double h_mid = P.p[mid] / (1000.0 * 9.80665);
+  EXPECT_NEAR(h_mid, -0.5, 0.025) << "x = " << P.X[mid];
+  // The osmotic flux drains the left half towards the left end, and the right half's head
+  // follows: the head is below the held 0 everywhere inside.
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.X[i] > 0.05 && P.X[i] < 0.95) EXPECT_LT(P.p[i], 0.0) << "x = " << P.X[i];
+  }
+}

@@ -335,6 +335,7 @@ const std::array<PropSpec, prop_count>& prop_specs() {
        non_negative()},
       {Prop::damaged_thermal_conductivity, "damaged_thermal_conductivity", dim::conductivity,
        non_negative()},
+      {Prop::soret_coefficient, "soret_coefficient", dim::thermo_osmosis, non_negative()},
   }};
   return specs;
 }

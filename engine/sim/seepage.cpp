@@ -229,7 +229,8 @@ void SeepageModel::darcy_velocity() {
   for (std::size_t i = 0; i < P.n; ++i) H_[i] = head(i);
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      double gx = 0, gy = 0;
+      double gx = 0, gy = 0, tx = 0, ty = 0;
+      const bool soret = !soret_.empty() && soret_[i] > 0;
       if (P.active.empty() || P.active[i] != 0) {
         const double hi = H_[i];
         for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
@@ -238,10 +239,17 @@ void SeepageModel::darcy_velocity() {
           const double w = area_[j] * (H_[j] - hi);
           gx += w * L.dWx[k];
           gy += w * L.dWy[k];
+          if (soret) {
+            const double wt = area_[j] * (P.T[j] - P.T[i]);
+            tx += wt * L.dWx[k];
+            ty += wt * L.dWy[k];
+          }
         }
       }
-      P.vwx[i] = -kappa_[i] * gx;
-      P.vwy[i] = -kappa_[i] * gy;
+      // v_w = -kappa grad H - D_Theta grad T (Eq. 11 with the head, PAPER-NOTES).
+      const double d = soret ? soret_[i] : 0.0;
+      P.vwx[i] = -kappa_[i] * gx - d * tx;
+      P.vwy[i] = -kappa_[i] * gy - d * ty;
     }
   });
 }
@@ -339,6 +347,20 @@ void SeepageModel::init_coupling() {
   strain_.assign(strain ? P.n : 0, 0.0);
   coupling_rate_.assign(P.n, 0.0);
   update_source_.assign(P.n, 0.0);
+  // Thermo-osmosis needs a temperature field (heat on) and a non-zero D_Theta somewhere.
+  soret_.clear();
+  soret_flux_.clear();
+  bool any_soret = false;
+  for (const Material& m : scene_.materials) {
+    any_soret = any_soret || m[Prop::soret_coefficient].value_or(0.0) > 0;
+  }
+  if (any_soret && P.T.size() == P.n) {
+    soret_.resize(P.n);
+    soret_flux_.assign(P.n, 0.0);
+    for (std::size_t i = 0; i < P.n; ++i) {
+      soret_[i] = scene_.materials[P.material[i]][Prop::soret_coefficient].value_or(0.0);
+    }
+  }
   remember_coupling_state();
 }
 
@@ -355,30 +377,53 @@ void SeepageModel::remember_coupling_state() {
 
 const std::vector<double>& SeepageModel::update_source(double dt) {
   const Particles& P = state_.particles;
-  if (scene_.seepage.method == HeatMethod::steady ||
-      (coupling_T_.empty() && coupling_e_.empty())) {
-    return source_;  // a steady state has no rates
-  }
+  const bool rates = scene_.seepage.method != HeatMethod::steady &&
+                     !(coupling_T_.empty() && coupling_e_.empty());  // a steady state has none
+  if (!rates && soret_.empty()) return source_;
+  if (!soret_.empty()) soret_source();
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    if (!coupling_e_.empty()) {
-      volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), mspan(strain_),
-                        b, e);
+    if (rates) {
+      if (!coupling_e_.empty()) {
+        volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
+                          mspan(strain_), b, e);
+      }
+      const IncrementSource in{cspan(coupling_T_), cspan(P.T),     cspan(P.seep_T),
+                               cspan(coupling_e_), cspan(strain_), cspan(P.seep_ekk)};
+      increment_source(in, dt, mspan(coupling_rate_), b, e);
     }
-    const IncrementSource in{cspan(coupling_T_), cspan(P.T),       cspan(P.seep_T),
-                             cspan(coupling_e_), cspan(strain_),   cspan(P.seep_ekk)};
-    increment_source(in, dt, mspan(coupling_rate_), b, e);
     for (std::size_t i = b; i < e; ++i) {
       const bool free = fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0);
-      if (!free) coupling_rate_[i] = 0;
-      update_source_[i] = source_[i] + coupling_rate_[i];
+      if (!free || !rates) coupling_rate_[i] = 0;
+      update_source_[i] = source_[i] + coupling_rate_[i] + (soret_.empty() ? 0.0 : soret_flux_[i]);
     }
   });
-  stats_.coupling_volume += dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
-    double s = 0;
-    for (std::size_t i = b; i < e; ++i) s += coupling_rate_[i];
-    return s;
-  });
+  if (rates) {
+    stats_.coupling_volume += dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+      double s = 0;
+      for (std::size_t i = b; i < e; ++i) s += coupling_rate_[i];
+      return s;
+    });
+  }
   return update_source_;
+}
+
+void SeepageModel::soret_source() {
+  // s_Theta,i = V_i sum_k f_k A_j D_ij c_k (T_j - T_i): the link Laplacian of the heat and
+  // seepage operators with D_Theta as the conductivity (its link mean as [seepage]
+  // link_mean), over intact links only (a crack carries water by its head, not by
+  // thermo-osmosis). Conservative: the s_Theta sum to zero over the rock.
+  Particles& P = state_.particles;
+  const Links& L = state_.links;
+  const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
+                             cspan(radial_),   cspan(area_),      cspan(soret_),
+                             cspan(P.active),
+                             scene_.seepage.link_mean == HeatLinkMean::harmonic
+                                 ? LinkMean::harmonic
+                                 : LinkMean::arithmetic};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    diffusion_apply(op, cspan(P.T), mspan(soret_flux_), b, e);
+    for (std::size_t i = b; i < e; ++i) soret_flux_[i] *= P.volume[i];
+  });
 }
 
 void SeepageModel::save(StateRecord& out) const {

@@ -94,8 +94,9 @@ class SeepageModel {
   void darcy_velocity();
   /// The coupling coefficients per particle (engine/sim/coupling.hpp: which terms act).
   void init_coupling();
-  /// The right-hand-side rates of an update of `dt`: the water fluxes plus, for the
-  /// explicit and implicit methods, the coupling terms' increments over dt (Eqs. 16-17).
+  /// The right-hand-side rates of an update of `dt`: the water fluxes, the thermo-osmotic
+  /// flux (every method) and, for the explicit and implicit methods, the coupling terms'
+  /// increments over dt (Eqs. 16-17).
   const std::vector<double>& update_source(double dt);
   /// eps_kk and T now, as the next update's previous values (Particles::seep_ekk, seep_T).
   void remember_coupling_state();
@@ -123,7 +124,12 @@ class SeepageModel {
   std::vector<double> coupling_e_;     // b_i = -alpha V_i (m^3), strain storage term
   std::vector<double> strain_;         // e_i = det F - 1 now (-)
   std::vector<double> coupling_rate_;  // q_i (m^3/s)
-  std::vector<double> update_source_;  // source_ + q (m^3/s)
+  std::vector<double> update_source_;  // source_ + q + s_Theta (m^3/s)
+  // thermo-osmosis (Eqs. 11, 38): water driven by the temperature gradient, D_Theta grad T
+  std::vector<double> soret_;          // D_Theta per particle (m^2/(s K)); empty: none
+  std::vector<double> soret_flux_;     // s_Theta,i = V_i div(D_Theta grad T)_i (m^3/s)
+  /// s_Theta from the current temperatures (soret_ non-empty).
+  void soret_source();
 };
 
 }  // namespace htmsph
