@@ -534,6 +534,8 @@ TEST(Seepage, ThermoOsmosisAcrossAStepInTheCoefficient) {
   // The osmotic flux drains the left half towards the left end, and the right half's head
   // follows: the head is below the held 0 everywhere inside.
   for (std::size_t i = 0; i < P.n; ++i) {
-    if (P.X[i] > 0.05 && P.X[i] < 0.95) EXPECT_LT(P.p[i], 0.0) << "x = " << P.X[i];
+    if (P.X[i] > 0.05 && P.X[i] < 0.95) {
+      EXPECT_LT(P.p[i], 0.0) << "x = " << P.X[i];
+    }
   }
 }
