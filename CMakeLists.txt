@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code, so that the installed static libraries link into shared objects
+# (the Python module, an embedding program's plug-in).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -57,3 +60,6 @@ if(HTMSPH_BUILD_BENCH)
   endif()
   add_subdirectory(bench)
 endif()
+# After enable_testing(), so that the module's test is registered.
+add_subdirectory(python)   # the Python module, where pybind11 is found
+include(HtmsphInstall)     # cmake --install: headers, libraries, the htmsph package

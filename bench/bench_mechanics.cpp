@@ -5,6 +5,9 @@
 // step (kick + drift, F, stress, momentum, kick) run over row ranges with the engine's
 // for_rows (engine/sim/parallel.hpp), under a tbb::global_control thread limit.
 //
+// momentum_* run the kernel's SIMD path, momentum_*_scalar its scalar reference
+// (momentum_reference) on the same problem.
+//
 // Counters (rates over wall time, all benchmarks UseRealTime):
 //   link-updates/s    links x iterations / time (for the per-particle kernels too, so that
 //                     the parts of a step compare on one scale)
@@ -292,14 +295,16 @@ void stress_bench(benchmark::State& state) {
                stress_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size())));
 }
 
-void momentum_bench(benchmark::State& state, bool hourglass) {
+// reference: the scalar loop (momentum_reference) instead of the SIMD path.
+void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false) {
   Problem& p = problem(state.range(0));
   const auto threads = limit_threads(state.range(1));
   const MomentumInput in = p.momentum_input();
   const MomentumOptions opt = p.momentum_options(hourglass);
   for (auto _ : state) {
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
-      momentum(in, opt, mspan(p.f.fx), mspan(p.f.fy), b, e);
+      if (reference) momentum_reference(in, opt, mspan(p.f.fx), mspan(p.f.fy), b, e);
+      else momentum(in, opt, mspan(p.f.fx), mspan(p.f.fy), b, e);
     });
     benchmark::ClobberMemory();
   }
@@ -309,6 +314,10 @@ void momentum_bench(benchmark::State& state, bool hourglass) {
 }
 void momentum_viscous_bench(benchmark::State& state) { momentum_bench(state, false); }
 void momentum_hourglass_bench(benchmark::State& state) { momentum_bench(state, true); }
+void momentum_viscous_reference_bench(benchmark::State& state) { momentum_bench(state, false, true); }
+void momentum_hourglass_reference_bench(benchmark::State& state) {
+  momentum_bench(state, true, true);
+}
 
 /// The engine's kick_drift node: v += dt/2 f/m, then u += dt v (no constraints here).
 void kick_drift_bench(benchmark::State& state) {
@@ -413,6 +422,9 @@ BENCHMARK(vector_gradient_bench)->Name("vector_gradient")->Apply(kernel_args);
 BENCHMARK(stress_bench)->Name("stress_euler_almansi")->Apply(kernel_args);
 BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous")->Apply(kernel_args);
 BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass")->Apply(kernel_args);
+BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar")->Apply(kernel_args);
+BENCHMARK(momentum_hourglass_reference_bench)
+    ->Name("momentum_viscous_hourglass_scalar")->Apply(kernel_args);
 BENCHMARK(kick_drift_bench)->Name("kick_drift")->Apply(kernel_args);
 BENCHMARK(mechanics_step_bench)->Name("mechanics_step")
     ->ArgNames({"side", "threads", "hourglass"})
@@ -426,6 +438,7 @@ BENCHMARK(vector_gradient_bench)->Name("vector_gradient/smoke")->Apply(smoke_arg
 BENCHMARK(stress_bench)->Name("stress_euler_almansi/smoke")->Apply(smoke_args);
 BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous/smoke")->Apply(smoke_args);
 BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass/smoke")->Apply(smoke_args);
+BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar/smoke")->Apply(smoke_args);
 BENCHMARK(kick_drift_bench)->Name("kick_drift/smoke")->Apply(smoke_args);
 BENCHMARK(mechanics_step_bench)->Name("mechanics_step/smoke")
     ->ArgNames({"side", "threads", "hourglass"})->Args({kSmoke, 2, 0})->Args({kSmoke, 2, 1})

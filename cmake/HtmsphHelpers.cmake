@@ -2,15 +2,18 @@
 
 # Interface target carrying the project's warning flags and include root.
 add_library(htmsph_warnings INTERFACE)
-target_compile_options(htmsph_warnings INTERFACE
+# Both apply to htmsph's own build only: an installed package passes on neither its warnings
+# nor its source tree (cmake/HtmsphInstall.cmake adds the installed include root).
+set(HTMSPH_WARNING_FLAGS
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
   $<$<BOOL:${HTMSPH_WERROR}>:-Werror>)
-target_include_directories(htmsph_warnings INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_options(htmsph_warnings INTERFACE "$<BUILD_INTERFACE:$<$<COMPILE_LANGUAGE:CXX>:${HTMSPH_WARNING_FLAGS}>>")
+target_include_directories(htmsph_warnings INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 
 add_library(htmsph_arch INTERFACE)
 if(HTMSPH_NATIVE)
-  target_compile_options(htmsph_arch INTERFACE -march=native)
+  target_compile_options(htmsph_arch INTERFACE $<BUILD_INTERFACE:-march=native>)
 endif()
 
 # htmsph_add_test(NAME SOURCES... [LIBS ...] [ARGS ...])

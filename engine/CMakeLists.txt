@@ -79,3 +79,20 @@ add_library(htmsph_sweep STATIC
   sweep/files.cpp
 )
 target_link_libraries(htmsph_sweep PUBLIC htmsph_sim PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 Threads::Threads)
+
+# validate: the analytic validation cases (htmsph validate) and their references, which the
+# test suites share; the cases' scenes compiled in (validate/scenes.cmake).
+include(validate/scenes.cmake)
+add_library(htmsph_validate STATIC
+  validate/validate.cpp
+  validate/cases.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/validation_scenes.cpp
+)
+target_link_libraries(htmsph_validate PUBLIC htmsph_sim)
+
+# capi: the C API (capi/htmsph.h) and the embedded run it and the Python module drive.
+add_library(htmsph_capi STATIC
+  capi/embedded.cpp
+  capi/htmsph_capi.cpp
+)
+target_link_libraries(htmsph_capi PUBLIC htmsph_sim Threads::Threads)

@@ -120,7 +120,15 @@ struct MomentumOptions {
 };
 
 /// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.
+/// Rows without the surface correction run a batch of links at a time (xsimd; momentum.cpp
+/// says how); they agree with momentum_reference to round-off (tests/test_mechanics_kernels:
+/// within 1e-12 of the largest force component), and for any split of the rows.
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
               std::span<double> fy, std::size_t begin, std::size_t end);
+
+/// The same forces, one link at a time: the scalar reference of momentum.
+void momentum_reference(const MomentumInput& in, const MomentumOptions& options,
+                        std::span<double> fx, std::span<double> fy, std::size_t begin,
+                        std::size_t end);
 
 }  // namespace htmsph

@@ -21,3 +21,21 @@ htmsph_add_test(test_sweep SOURCES test_sweep.cpp LIBS htmsph_sweep)
 add_dependencies(test_sweep htmsph)
 htmsph_add_test(test_checkpoint SOURCES test_checkpoint.cpp LIBS htmsph_sim HDF5::HDF5)
 htmsph_add_test(test_diffusion_solve SOURCES test_diffusion_solve.cpp LIBS htmsph_sim)
+# Embedding (docs/EMBEDDING.md): the C API from C, and the installed package from an outside
+# project (installed into a temporary prefix, configured, built and run).
+add_subdirectory(capi)
+add_test(NAME embedding.external_project
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/external -DSCENE=${PROJECT_SOURCE_DIR}/tests/data/small_block.toml
+          -DCXX=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+          "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/external/run.cmake)
+set_tests_properties(embedding.external_project PROPERTIES TIMEOUT 600)
+htmsph_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS htmsph_io htmsph_scene HDF5::HDF5)
+# htmsph validate (docs/VALIDATION.md): the framework and references, then every case at
+# its quick size through the command line (exit code 1 when a case fails its tolerance).
+htmsph_add_test(test_validate SOURCES test_validate.cpp LIBS htmsph_validate)
+add_test(NAME validate.quick COMMAND $<TARGET_FILE:htmsph> validate --quick --threads 2)
+set_tests_properties(validate.quick PROPERTIES TIMEOUT 300)
+# The paper's cases, reduced: the Daqiang roadway's temperature symmetry and trough (docs/CASES.md).
+htmsph_add_test(test_cases_roadway SOURCES test_cases_roadway.cpp LIBS htmsph_sim)

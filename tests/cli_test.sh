@@ -266,5 +266,51 @@ else
   echo "skip   checkpoint tests (no h5diff)"
 fi
 
+# validate: one quick case passes (0), a tolerance it cannot meet fails (1), bad options (2).
+expect "validate --help" 0 "--case NAME" -- "$HTMSPH" validate --help
+expect "validate a quick case exits 0" 0 "conduction_erfc +T .* pass" -- "$HTMSPH" validate --quick --case conduction_erfc --csv val.csv --quiet
+if head -1 val.csv | grep -q '^case,field,size,l2_rel,max_rel,norm,tolerance,pass,wall_s,particles$' &&
+   [ "$(wc -l <val.csv)" -eq 2 ]; then
+  ok "validate --csv writes the table"
+else
+  bad "validate --csv writes the table" "$(cat val.csv)"
+fi
+expect "validate a failing tolerance exits 1" 1 "FAIL" -- "$HTMSPH" validate --quick --case conduction_erfc --tolerance-factor 0.01 --quiet
+expect "validate an unknown case exits 2" 2 "--case: found 'kirsh'; allowed: conduction_erfc, .*kirsch" -- "$HTMSPH" validate --quick --case kirsh
+expect "validate with a file argument exits 2" 2 "validate: takes no file argument" -- "$HTMSPH" validate "$scene"
+expect "validate bad --tolerance-factor exits 2" 2 "allowed: a number in" -- "$HTMSPH" validate --tolerance-factor -1
+expect "--quick outside validate exits 2" 2 "options of validate" -- "$HTMSPH" run "$scene" --quick
+
+# Bad input catalogue (docs/ROBUSTNESS.md): output that cannot be written, a full disk,
+# truncated files given to --resume.
+expect "roadway outside the domain exits 2" 2 "key 'domain\.hole\[0\]\.centre': found a hole reaching x in \[-3, 3\], y in \[30, 35\]" -- "$HTMSPH" run "$SRC/scenarios/roadway_excavation.toml" --set "domain.hole[0].centre=[0.0, 30.0]" --out rw_out
+touch not_a_dir
+expect "--out a regular file exits 1 naming the directory" 1 "not_a_dir/monitors: cannot create directory: Not a directory" -- "$HTMSPH" run "$scene" --out not_a_dir --quiet
+# A full disk mid-run: a 1 MiB tmpfs where this runs as root and may mount, else a file-size
+# limit (ulimit -f, SIGXFSZ ignored: writes past it fail with EFBIG as a full disk's with
+# ENOSPC). The run exits 1 naming the file and the reason; the frames so far stay readable.
+if [ "$(id -u)" -eq 0 ] && mkdir -p tiny && mount -t tmpfs -o size=1m tmpfs tiny 2>/dev/null; then
+  expect "a full disk mid-run exits 1 naming the file and the reason" 1 "tiny/run/run\.(h5|xdmf\.tmp): cannot write.*No space left on device" -- "$HTMSPH" run "$scene" --out tiny/run --quiet --set output.every=1
+  full=tiny/run
+else
+  expect "a write failure mid-run (ulimit -f) exits 1 naming the file and the reason" 1 "fsz/run\.h5: cannot write /frames/[0-9]+: File too large" -- bash -c 'trap "" XFSZ; ulimit -f 1024; exec "$@"' sh "$HTMSPH" run "$scene" --out fsz --quiet --set output.every=1
+  full=fsz
+fi
+expect "the frames written before the disk filled stay readable" 0 "frames: +[1-9][0-9]" -- "$HTMSPH" info "$full/run.h5"
+if h5dump -d /frames/000000/T "$full/run.h5" >/dev/null 2>&1 && [ ! -e "$full/run.xdmf.tmp" ]; then
+  ok "first frame reads back after the disk filled, no temporary left"
+else
+  bad "first frame reads back after the disk filled, no temporary left" "$(ls "$full")"
+fi
+mountpoint -q tiny 2>/dev/null && umount tiny
+if [ -d ck_term ]; then
+  cp -r ck_term ck_cut
+  for f in ck_cut/checkpoints/ckpt_*.h5; do truncate -s 3000 "$f"; done
+  expect "resume with every checkpoint truncated exits 2 naming each" 2 "ck_cut/checkpoints/ckpt_[0-9]+\.h5: damaged checkpoint: cannot open it \(truncated file" -- "$HTMSPH" run --resume ck_cut
+  cp -r ck_term ck_h5cut
+  truncate -s 5000 ck_h5cut/run.h5
+  expect "resume with a truncated run.h5 exits 2 naming it" 2 "ck_h5cut/run\.h5: " -- "$HTMSPH" run --resume ck_h5cut
+fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -18,6 +18,7 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/simulation.hpp"
+#include "engine/validate/references.hpp"
 
 namespace htmsph::test {
 
@@ -98,18 +99,9 @@ inline Csv read_csv(const std::filesystem::path& p) {
   return csv;
 }
 
-/// phi / phi1 at x from the fixed end of a strip of length Lp insulated at its far end, for
-/// a unit diffusivity: the half-space erfc(x / (2 sqrt(t))) with its images (Carslaw &
-/// Jaeger 3.3), sum_n (-1)^n [erfc((2n Lp + x) / 2 sqrt t) + erfc((2(n+1) Lp - x) / 2 sqrt t)].
-inline double erfc_strip(double x, double Lp, double t) {
-  const double s = 2 * std::sqrt(t);
-  double T = 0;
-  for (int n = 0; n < 4; ++n) {
-    const double sign = n % 2 == 0 ? 1.0 : -1.0;
-    T += sign * (std::erfc((2 * n * Lp + x) / s) + std::erfc((2 * (n + 1) * Lp - x) / s));
-  }
-  return T;
-}
+/// The 1D diffusion reference (a strip insulated at its far end, unit diffusivity), shared
+/// with `htmsph validate`: engine/validate/references.hpp.
+using htmsph::reference::erfc_strip;
 
 /// L2 error of `value` against erfc_strip, relative to the L2 norm of the exact profile,
 /// over the particles; x from the innermost `fixed` column, the strip to the far face.

@@ -18,6 +18,7 @@
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/thermal.hpp"
+#include "engine/validate/references.hpp"
 #include "kernels/coupling.hpp"
 #include "kernels/diffusion.hpp"
 #include "tests/sim_test_support.hpp"
@@ -227,11 +228,7 @@ namespace {
 // C / C0 at x >= 0 of the half-line held at C0 at x = 0 from t = 0, uniform velocity u and
 // diffusivity D (Ogata & Banks 1961):
 //   1/2 [erfc((x - u t) / (2 sqrt(D t))) + exp(u x / D) erfc((x + u t) / (2 sqrt(D t)))]
-double ogata_banks(double x, double t, double u, double D) {
-  const double s = 2 * std::sqrt(D * t);
-  const double second = u * x / D < 700 ? std::exp(u * x / D) * std::erfc((x + u * t) / s) : 0.0;
-  return 0.5 * (std::erfc((x - u * t) / s) + second);
-}
+using htmsph::reference::ogata_banks;  // shared with `htmsph validate`
 
 // A strip L x Hs, head H1 on the left column and 0 on the right (steady seepage: a uniform
 // Darcy velocity v = kappa H1 / (L - dx)), temperature 1 on the left column, 0 initially.

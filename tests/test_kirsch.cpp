@@ -41,26 +41,14 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/simulation.hpp"
+#include "engine/validate/references.hpp"
 
 using namespace htmsph;
 
 namespace {
 
-struct Kirsch {
-  double a = 0, Sx = 0, Sy = 0, G = 0, kappa = 0;
-
-  [[nodiscard]] double hoop(double r, double th) const {
-    const double m = 0.5 * (Sx + Sy), d = 0.5 * (Sx - Sy);
-    const double q2 = a * a / (r * r);
-    return m * (1 + q2) - d * (1 + 3 * q2 * q2) * std::cos(2 * th);
-  }
-  /// Excavation-induced radial displacement (m), negative: into the hole.
-  [[nodiscard]] double induced_ur(double r, double th) const {
-    const double m = 0.5 * (Sx + Sy), d = 0.5 * (Sx - Sy);
-    return (2 * m * a * a + 2 * d * ((kappa + 1) * a * a - a * a * a * a / (r * r)) * std::cos(2 * th)) /
-           (4 * G * r);
-  }
-};
+// The reference, shared with `htmsph validate`.
+using Kirsch = htmsph::reference::KirschHole;
 
 /// Mean computed and analytic values over a set of particles.
 struct Pair {

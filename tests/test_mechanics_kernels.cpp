@@ -335,6 +335,66 @@ TEST(Momentum, ViscosityOnlyOnApproachingPairs) {
   EXPECT_LT(work, 0);
 }
 
+// The SIMD path of momentum (a batch of links at a time, masked lanes, one division in the
+// viscous term) against the scalar reference momentum_reference, on a field with random
+// displacement and velocity, two materials of different density, wave speed and stiffness,
+// a tenth of the pairs broken (as tension cracks, so that contact has work to do), every
+// combination of viscosity (alpha and beta), hourglass control and contact. Reference: the
+// scalar loop; tolerance 1e-12 of the largest force component (the sums run in another
+// order). The rows split into ranges of 7 give bitwise the forces of one range (any
+// thread count gives the same result).
+TEST(Momentum, SimdAgreesWithScalarReference) {
+  MomentumCase c(0.01, 5);
+  c.mat.push_back(ElasticConstants::from(20e9, 0.25, 2900, 1, 0));
+  for (std::size_t i = 0; i < c.b.n; ++i) {
+    if (c.b.X[i] > 1.1) {
+      c.b.material[i] = 1;
+      c.density[i] = 2900;
+    }
+  }
+  c.update();
+  Links& L = c.b.links;
+  std::vector<std::uint8_t> mode(L.size(), 0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> d(0, 1);
+  for (std::size_t i = 0; i < c.b.n; ++i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (L.neighbour[k] > i && d(rng) < 0.1) {
+        L.intact[k] = L.intact[L.twin[k]] = 0;
+        mode[k] = mode[L.twin[k]] = 1;
+      }
+    }
+  }
+  const std::vector<double> tan_phi{0.6, 0.5};
+  const std::size_t n = c.b.n;
+  int compared = 0;
+  for (const double alpha : {0.0, 1.0}) {
+    for (const double hourglass : {0.0, 5.0}) {
+      for (const bool contact : {false, true}) {
+        MomentumInput in = c.input();
+        in.mode = mode;
+        in.tan_phi = tan_phi;
+        const MomentumOptions opt{alpha, 2.0 * alpha, 0.15, hourglass, contact};
+        std::vector<double> rx(n), ry(n), sx(n), sy(n), px(n), py(n);
+        momentum_reference(in, opt, rx, ry, 0, n);
+        momentum(in, opt, sx, sy, 0, n);
+        for (std::size_t b = 0; b < n; b += 7) momentum(in, opt, px, py, b, std::min(n, b + 7));
+        double fmax = 0;
+        for (std::size_t i = 0; i < n; ++i) fmax = std::max({fmax, std::abs(rx[i]), std::abs(ry[i])});
+        ASSERT_GT(fmax, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+          EXPECT_NEAR(sx[i], rx[i], 1e-12 * fmax) << i << " alpha " << alpha << " hg " << hourglass;
+          EXPECT_NEAR(sy[i], ry[i], 1e-12 * fmax) << i << " alpha " << alpha << " hg " << hourglass;
+          EXPECT_EQ(px[i], sx[i]) << i;
+          EXPECT_EQ(py[i], sy[i]) << i;
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 8);
+}
+
 TEST(Integrate, KickDriftAndDamping) {
   std::vector<double> f{2, -4}, fy{0, 1}, m{2, 1}, vx{0, 1}, vy{0, 0}, ux{0, 0}, uy{0, 0};
   kick({f, fy, m, {}}, 0.5, vx, vy, 0, 2);

@@ -539,3 +539,46 @@ TEST(Seepage, ThermoOsmosisAcrossAStepInTheCoefficient) {
     }
   }
 }
+
+// ---------------------------------------------------------------- grain compressibility
+// The storage 1/M = n alpha_w + (alpha - n) / K_s (docs/SEEPAGE.md). Here n alpha_w rho_w g
+// = 1 1/m and K_s is chosen so that the grains' term equals the water's: the storage doubles
+// and the hydraulic diffusivity halves, D_h = 0.5 m^2/s.
+TEST(Seepage, GrainCompressibilityAddsToTheStorage) {
+  Material m;
+  m[Prop::porosity] = 0.1;
+  m[Prop::water_compressibility] = 4.4e-10;
+  m[Prop::biot_coefficient] = 0.8;
+  EXPECT_DOUBLE_EQ(storage_coefficient(m), 0.1 * 4.4e-10);  // rigid grains
+  m[Prop::grain_bulk_modulus] = 40e9;
+  EXPECT_NEAR(storage_coefficient(m), 0.1 * 4.4e-10 + 0.7 / 40e9, 1e-24);
+
+  const double n_aw = 0.5 * 2.0 / rho_g;  // 1/Pa, the strip's water term
+  const std::string ks = "materials.rock.grain_bulk_modulus=" + fmt(0.5 / n_aw);
+  // Reference: erfc diffusion with D_h = 0.5, i.e. the D_h = 1 profile of t / 2. Tolerance
+  // 2.5% relative L2 at dx = L/50 (measured 1.85%; rigid grains' storage would put the
+  // front at sqrt(2) times the distance, tens of per cent off).
+  auto sim = make(strip(0.02, "explicit", 0.18, 0.0), {"materials.rock.biot_coefficient=1.0", ks});
+  run(*sim, "grains");
+  const double e = erfc_error(*sim, 0.09);
+  std::cout << "[seepage grains] L2 error against D_h = 0.5: " << e << "\n";
+  EXPECT_LT(e, 0.025);
+  // The explicit limit doubles with the storage: 4e-5 s is refused with rigid grains
+  // (limit 2.5e-5 s) and accepted with these (5e-5 s).
+  auto rigid = make(strip(0.01, "explicit", 1e-4, 0.0), {"seepage.dt=4e-5"});
+  EXPECT_THROW(run(*rigid, "rigid"), SceneError);
+  auto soft = make(strip(0.01, "explicit", 1e-4, 0.0),
+                   {"seepage.dt=4e-5", "materials.rock.biot_coefficient=1.0", ks});
+  EXPECT_NO_THROW(run(*soft, "soft"));
+}
+
+TEST(Seepage, GrainStorageBelowPorosityIsRefused) {
+  try {
+    (void)make(strip(0.01, "explicit", 0.01, 0.0),
+               {"materials.rock.biot_coefficient=0.3", "materials.rock.grain_bulk_modulus=40e9"});
+    FAIL() << "accepted biot_coefficient below porosity with grain_bulk_modulus";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key(), "materials.rock.grain_bulk_modulus") << e.what();
+    EXPECT_NE(std::string(e.what()).find("below porosity"), std::string::npos) << e.what();
+  }
+}

@@ -165,7 +165,11 @@ void write_checkpoint(const fs::path& file, const CheckpointData& data) {
         h5::Handle g = h5::group(h5::check(
             H5Gcreate2(f.get(), s.name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), name,
             "cannot create group " + gpath));
-        for (const auto& [key, array] : s.arrays) {
+        for (const auto& entry : s.arrays) {
+          // Named, not a structured binding: the lambda below uses it (clang before 16
+          // refuses captured bindings, and the fuzz preset builds this file with clang).
+          const std::string& key = entry.first;
+          const StateRecord::Array& array = entry.second;
           const std::string path = gpath + "/" + key;
           const TypePair t = types_of(array.index());
           std::visit(
@@ -292,6 +296,12 @@ CheckpointData read_checkpoint(const fs::path& file) {
       if (alt < 0) throw damaged("dataset " + path + " has a type no checkpoint holds");
       hsize_t size = 0;
       H5Sget_simple_extent_dims(sp.get(), &size, nullptr);
+      // write_checkpoint stores every value; a declared size beyond the data stored is
+      // damage, refused before anything is allocated for it.
+      if (size > H5Dget_storage_size(d.get()) / H5Tget_size(t.get())) {
+        throw damaged("dataset " + path + " declares " + std::to_string(size) +
+                      " values but stores fewer");
+      }
       StateRecord::Array array = make_array(static_cast<std::size_t>(alt), size);
       const TypePair tp = types_of(static_cast<std::size_t>(alt));
       std::uint64_t stored = 0;

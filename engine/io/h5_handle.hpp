@@ -58,7 +58,17 @@ inline Handle plist(hid_t id) { return {id, H5Pclose}; }
 
 /// Turn off HDF5's printing of error stacks. In the thread-safe library the default error
 /// stack is per thread, so every entry point of engine/io calls this on its own thread.
-inline void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+///
+/// The first call also tells the library not to install its exit handler (H5dont_atexit,
+/// effective before the library's first use, which every reader and writer makes through
+/// here): HDF5 1.10 keeps a file whose H5Fclose failed (a full disk) in its table of open
+/// objects after freeing it, and the exit handler would close it again and crash. Every
+/// writer closes its own files; the process's memory goes back to the system at exit.
+inline void silence_errors() {
+  static const bool no_exit_handler = H5dont_atexit() >= 0;
+  (void)no_exit_handler;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 /// The most specific message on this thread's HDF5 error stack ("" when empty), shortened
 /// to the system's message where HDF5 quotes one ("Permission denied").

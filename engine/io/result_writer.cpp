@@ -55,6 +55,7 @@
 #include <fcntl.h>
 #include <hdf5.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -62,6 +63,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <cstring>
 #include <string_view>
 #include <system_error>
 
@@ -371,20 +373,77 @@ struct ResultWriter::Impl {
     fs::path tmp = xdmf_path;
     tmp += ".tmp";
     CFile out(std::fopen(tmp.c_str(), "wb"));
-    if (!out) throw ResultFileError(tmp.string() + ": cannot create the XDMF file");
-    const bool written =
+    if (!out) {
+      throw ResultFileError(tmp.string() + ": cannot create the XDMF file: " + std::strerror(errno));
+    }
+    bool written =
         std::fwrite(xdmf_text.data(), 1, xdmf_text.size(), out.get()) == xdmf_text.size() &&
         std::fwrite(xdmf_footer.data(), 1, xdmf_footer.size(), out.get()) == xdmf_footer.size();
-    if (!written || std::fclose(out.release()) != 0) {
-      throw ResultFileError(tmp.string() + ": cannot write the XDMF file");
+    int err = written ? 0 : errno;
+    if (std::fclose(out.release()) != 0 && written) {
+      written = false;
+      err = errno;
     }
     std::error_code ec;
+    if (!written) {
+      fs::remove(tmp, ec);  // the previous run.xdmf stays
+      throw ResultFileError(tmp.string() + ": cannot write the XDMF file: " + std::strerror(err));
+    }
     fs::rename(tmp, xdmf_path, ec);
     if (ec) throw ResultFileError(xdmf_path.string() + ": cannot replace: " + ec.message());
   }
 
   void require_open() const {
     if (closed) throw ResultFileError(file + ": the result file is closed");
+  }
+
+  // --- room on the disk ------------------------------------------------------------------
+  // A full disk inside an HDF5 flush leaves the file's metadata half updated: the frames
+  // already written become unreadable. So the room a frame needs is claimed first
+  // (posix_fallocate past the end HDF5 knows), and a disk that cannot give it stops the
+  // write before HDF5 touches the file. After each flush the file is cut back to HDF5's end
+  // plus `close_reserve()`, allocated room that the monitor rows appended until the next
+  // flush and the final flush at close write into.
+
+  /// The run.h5 descriptor and the end of the file as HDF5 knows it (its allocated end or
+  /// the end of its writes); false where the driver gives neither.
+  bool file_end(int& fd, hsize_t& end) const {
+    void* handle = nullptr;
+    if (!h5file || H5Fget_vfd_handle(h5file.get(), H5P_DEFAULT, &handle) < 0 || handle == nullptr ||
+        H5Fget_filesize(h5file.get(), &end) < 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+    fd = *static_cast<int*>(handle);
+    return true;
+  }
+
+  [[nodiscard]] hsize_t close_reserve() const { return hsize_t{65536} * (1 + monitors.size()); }
+
+  /// Claim `bytes` (plus the close reserve) past HDF5's end of run.h5; throws
+  /// ResultFileError naming `what` and the system's reason when the disk refuses.
+  void claim_room(hsize_t bytes, const std::string& what) {
+    int fd = -1;
+    hsize_t end = 0;
+    if (!file_end(fd, end)) return;
+    const hsize_t want = bytes + close_reserve();
+    const int rc = ::posix_fallocate(fd, static_cast<off_t>(end), static_cast<off_t>(want));
+    if (rc == 0 || rc == EINVAL || rc == EOPNOTSUPP) return;  // claimed, or no such call here
+    trim_room();
+    throw ResultFileError(file + ": cannot write " + what + ": " + std::strerror(rc) + " (" +
+                          std::to_string(want) + " bytes wanted); the file keeps the " +
+                          std::to_string(frame_count) + " frame(s) written before");
+  }
+
+  /// Cut run.h5 back to HDF5's end plus `keep` bytes of the room claimed.
+  void trim_room(hsize_t keep = 0) const {
+    int fd = -1;
+    hsize_t end = 0;
+    if (!file_end(fd, end)) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && static_cast<hsize_t>(st.st_size) > end + keep) {
+      (void)::ftruncate(fd, static_cast<off_t>(end + keep));
+    }
   }
 
   Monitor& monitor(const std::string& name) {
@@ -409,6 +468,7 @@ struct ResultWriter::Impl {
     if (h5file && H5Fflush(h5file.get(), H5F_SCOPE_GLOBAL) < 0 && failure.empty()) {
       failure = h5::error(file, "cannot flush").what();
     }
+    if (failure.empty()) trim_room();
     frames_group.reset();
     monitors_group.reset();
     gcpl.reset();
@@ -624,6 +684,11 @@ void ResultWriter::append_frame(std::int64_t step, double time,
     }
   }
 
+  if (publish) {
+    hsize_t bytes = 65536;
+    for (const FieldShape& f : shapes) bytes += 8 * s.n * f.columns + 4096;
+    s.claim_room(bytes, base);
+  }
   try {
     h5::Handle g = s.make_group(s.frames_group.get(), base, name);
     s.number_attr(g.get(), base, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step);
@@ -654,6 +719,7 @@ void ResultWriter::append_frame(std::int64_t step, double time,
   }
   if (publish) {
     h5::check(H5Fflush(s.h5file.get(), H5F_SCOPE_GLOBAL), s.file, "cannot flush after " + base);
+    s.trim_room(s.close_reserve());
   }
   ++s.frame_count;
   s.xdmf_text += s.xdmf_grid(name, time, shapes);

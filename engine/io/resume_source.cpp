@@ -1,6 +1,7 @@
 // ResumeSource: the frames and monitor rows of a result file that a resumed run keeps.
 #include "engine/io/resume_source.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 
@@ -87,6 +88,14 @@ StoredFrame ResumeSource::frame(std::int64_t k, std::size_t n) const {
       throw ResultFileError(file_ + ": " + path + " has " + std::to_string(dims[0]) +
                             " rows, the run has " + std::to_string(n) + " particles");
     }
+    // A frame the writer wrote holds all its values; a declared size beyond the data
+    // stored (a damaged or foreign file) is refused before anything is allocated for it.
+    const hsize_t stored = H5Dget_storage_size(d.get()) / sizeof(double);
+    if (dims[1] == 0 || dims[1] > stored / std::max<hsize_t>(n, 1)) {
+      throw ResultFileError(file_ + ": " + path + " declares " + std::to_string(dims[0]) + " x " +
+                            std::to_string(dims[1]) +
+                            " values but stores fewer (damaged or not written by htmsph)");
+    }
     std::vector<double> values(dims[0] * dims[1]);
     if (!values.empty()) {
       check(H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
@@ -121,6 +130,9 @@ std::vector<double> ResumeSource::monitor_rows(const std::string& name, std::int
   }
   Handle sp = space(check(H5Dget_space(d.get()), file_, what));
   std::array<hsize_t, 2> dims{0, 0};
+  if (check(H5Sget_simple_extent_ndims(sp.get()), file_, what) != 2) {
+    throw ResultFileError(file_ + ": " + path + " is not a table of rows (rows x columns)");
+  }
   check(H5Sget_simple_extent_dims(sp.get(), dims.data(), nullptr), file_, what);
   if (dims[1] != columns || dims[0] < static_cast<hsize_t>(rows)) {
     throw ResultFileError(file_ + ": " + path + " holds " + std::to_string(dims[0]) +

@@ -517,7 +517,11 @@ std::string step_text(const std::vector<PathStep>& steps, std::size_t upto) {
   for (std::size_t i = 0; i <= upto; ++i) {
     if (i > 0) out += '.';
     out += steps[i].key;
-    if (steps[i].index) out += "[" + std::to_string(*steps[i].index) + "]";
+    if (steps[i].index) {  // appended piecewise: GCC 12 at -O3 -fPIC warns (-Wrestrict) on "[" + s
+      out += '[';
+      out += std::to_string(*steps[i].index);
+      out += ']';
+    }
   }
   return out;
 }

@@ -77,6 +77,37 @@ Hole read_hole(const Context& ctx, const toml::table& t, const std::string& path
   return hole;
 }
 
+/// The bounding box of a hole: x0, x1, y0, y1.
+std::array<double, 4> hole_box(const Hole& h) {
+  if (h.shape == HoleShape::circle) {
+    return {h.centre[0] - h.radius, h.centre[0] + h.radius, h.centre[1] - h.radius,
+            h.centre[1] + h.radius};
+  }
+  const double half = h.width / 2;
+  const double rise = h.arch_radius - std::sqrt(h.arch_radius * h.arch_radius - half * half);
+  return {h.centre[0] - half, h.centre[0] + half, h.centre[1], h.centre[1] + h.wall_height + rise};
+}
+
+/// True when two holes share interior: exact for two circles, otherwise a point of a
+/// 128 x 128 grid over the common part of their bounding boxes inside both.
+bool holes_overlap(const Hole& a, const Hole& b) {
+  if (a.shape == HoleShape::circle && b.shape == HoleShape::circle) {
+    return std::hypot(a.centre[0] - b.centre[0], a.centre[1] - b.centre[1]) < a.radius + b.radius;
+  }
+  const auto ba = hole_box(a), bb = hole_box(b);
+  const double x0 = std::max(ba[0], bb[0]), x1 = std::min(ba[1], bb[1]);
+  const double y0 = std::max(ba[2], bb[2]), y1 = std::min(ba[3], bb[3]);
+  if (!(x0 < x1 && y0 < y1)) return false;
+  constexpr int samples = 128;
+  for (int i = 0; i < samples; ++i) {
+    for (int j = 0; j < samples; ++j) {
+      const Vec2 p{x0 + (x1 - x0) * (i + 0.5) / samples, y0 + (y1 - y0) * (j + 0.5) / samples};
+      if (inside_hole(a, p) && inside_hole(b, p)) return true;
+    }
+  }
+  return false;
+}
+
 Domain read_domain(const TableReader& top) {
   const Context& ctx = top.context();
   const toml::table* t = top.subtable("domain");
@@ -107,6 +138,12 @@ Domain read_domain(const TableReader& top) {
         ctx.fail(*holes[i]->get("name"), path + ".name",
                  quote(hole.name) + ", the name of an earlier hole too",
                  "a name unique among the holes");
+      }
+      if (holes_overlap(other, hole)) {
+        ctx.fail(*holes[i]->get("centre"), path + ".centre",
+                 "a hole overlapping hole " + quote(other.name),
+                 "holes that do not overlap (one outline per opening: a hole may not cut into "
+                 "another)");
       }
     }
     d.holes.push_back(std::move(hole));
@@ -142,6 +179,17 @@ Discretisation read_discretisation(const TableReader& top) {
       r.quantity("support_radius", dim::length, at_least(d.spacing),
                  "a length (m, mm, cm, km) >= spacing = " + format_number(d.spacing) + " m");
   d.support_radius = radius ? *radius : factor.value_or(3.015) * d.spacing;
+  if (!(d.support_radius > d.spacing * (1 + 1e-9))) {
+    // The kernel vanishes at its radius and the nearest lattice neighbour is one spacing
+    // away: no particle would have a neighbour, hence no link, force, flow or heat.
+    const char* key = radius ? "support_radius" : "support_factor";
+    r.fail(key,
+           (radius ? format_number(*radius) + " m" : format_number(*factor)) +
+               " (a support radius equal to the spacing, " + format_number(d.spacing) +
+               " m: no particle has a neighbour inside it)",
+           "a support radius above the spacing: support_factor > 1 (3.015 by default) or "
+           "support_radius > spacing");
+  }
   d.gradient_correction = r.boolean("gradient_correction").value_or(true);
   if (auto c = r.choice("precision", {"double", "float"})) {
     d.precision = *c == 0 ? Precision::float64 : Precision::float32;
@@ -336,6 +384,7 @@ const std::array<PropSpec, prop_count>& prop_specs() {
       {Prop::damaged_thermal_conductivity, "damaged_thermal_conductivity", dim::conductivity,
        non_negative()},
       {Prop::soret_coefficient, "soret_coefficient", dim::thermo_osmosis, non_negative()},
+      {Prop::grain_bulk_modulus, "grain_bulk_modulus", dim::pressure, positive()},
   }};
   return specs;
 }
@@ -496,6 +545,19 @@ std::vector<Material> read_materials(const TableReader& top, const std::vector<s
                    format_number(*m[Prop::damage_upper]),
                "damage_lower <= damage_upper, both in [0, 1]");
     }
+    // The grains' storage (alpha - n) / K_s: alpha = 1 - K / K_s >= n for any skeleton.
+    if (m[Prop::grain_bulk_modulus] &&
+        m[Prop::biot_coefficient].value_or(1.0) < m[Prop::porosity].value_or(0.0)) {
+      const toml::node* at = e.table->get("grain_bulk_modulus");
+      if (at == nullptr) at = e.table->get("biot_coefficient");
+      if (at == nullptr) at = e.table;
+      ctx.fail(*at, "materials." + m.name + ".grain_bulk_modulus",
+               "grain_bulk_modulus with biot_coefficient = " +
+                   format_number(m[Prop::biot_coefficient].value_or(1.0)) + " below porosity = " +
+                   format_number(m[Prop::porosity].value_or(0.0)),
+               "biot_coefficient >= porosity with grain_bulk_modulus (the storage (alpha - n) / "
+               "K_s is not negative)");
+    }
     out.push_back(std::move(m));
   }
   return out;
@@ -621,6 +683,31 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
                  format_number(scene.discretisation.spacing) + " m, minus " + std::to_string(open) +
                  " hole(s) open from the start)",
              "a domain with at least one lattice point in the rock");
+  }
+  // A [[region]] that holds no particle (outside the domain, in a hole open from the start,
+  // or a box between lattice points) is a mistake: whatever names it would act on nothing.
+  if (!scene.regions.empty()) {
+    const std::vector<Vec2> points = lattice_points(scene.domain, scene.discretisation);
+    const toml::array* tables = root.get("region")->as_array();
+    for (std::size_t i = 0; i < scene.regions.size(); ++i) {
+      const Region& g = scene.regions[i];
+      const bool any = std::any_of(points.begin(), points.end(), [&](const Vec2& p) {
+        if (g.shape == RegionShape::circle) {
+          const double ex = p[0] - g.centre[0], ey = p[1] - g.centre[1];
+          return ex * ex + ey * ey <= g.radius * g.radius;
+        }
+        return g.min[0] <= p[0] && p[0] <= g.max[0] && g.min[1] <= p[1] && p[1] <= g.max[1];
+      });
+      if (!any) {
+        const toml::node* t = tables != nullptr ? tables->get(i) : nullptr;
+        const toml::node* at = t != nullptr && t->as_table() != nullptr ? t->as_table()->get("name") : t;
+        ctx.fail(at != nullptr ? *at : *root.get("region"), index_path("region", i),
+                 "region " + quote(g.name) + ", which holds no particle at spacing " +
+                     format_number(scene.discretisation.spacing) + " m",
+                 "a region holding at least one particle of the rock (inside the domain, "
+                 "outside the holes open from the start)");
+      }
+    }
   }
   return scene;
 }

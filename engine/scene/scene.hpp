@@ -98,6 +98,7 @@ enum class Prop : int {
   permeability_stress_coupling,  // -: a of Eqs. 4, 7
   damaged_thermal_conductivity,  // W/(m K): lambda_d of Eq. 8 (default 0, Eq. 9)
   soret_coefficient,         // m^2/(s K): D_Theta of Eqs. 11, 38 (thermo-osmosis; default 0)
+  grain_bulk_modulus,        // Pa: K_s of the storage (alpha - n) / K_s (absent: rigid grains)
   count
 };
 inline constexpr int prop_count = static_cast<int>(Prop::count);

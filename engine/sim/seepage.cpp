@@ -32,14 +32,22 @@ double SeepageMaterial::conductivity(double D) const {
   return (1 - chi) * kappa_s + chi * kappa_d;
 }
 
+double storage_coefficient(const Material& m) {
+  const double n = m[Prop::porosity].value_or(0.0);
+  const double aw = m[Prop::water_compressibility].value_or(4.4e-10);
+  double s = n * aw;
+  if (m[Prop::grain_bulk_modulus]) {
+    s += (m[Prop::biot_coefficient].value_or(1.0) - n) / *m[Prop::grain_bulk_modulus];
+  }
+  return s;
+}
+
 SeepageMaterial seepage_material(const Material& m, const Physics& physics) {
   SeepageMaterial s;
   const double gm = gravity_magnitude(physics);
   s.g = gm > 0 ? gm : g_standard;
   s.rho_w = m[Prop::water_density].value_or(1000.0);
-  const double n = m[Prop::porosity].value_or(0.0);
-  const double aw = m[Prop::water_compressibility].value_or(4.4e-10);
-  s.storage = n * aw * s.rho_w * s.g;
+  s.storage = storage_coefficient(m) * s.rho_w * s.g;
   if (m[Prop::hydraulic_conductivity]) {
     s.kappa_s = *m[Prop::hydraulic_conductivity];
   } else if (m[Prop::permeability]) {

@@ -36,6 +36,11 @@ struct SeepageMaterial {
   [[nodiscard]] double conductivity(double D) const;
 };
 SeepageMaterial seepage_material(const Material& m, const Physics& physics);
+
+/// 1/M of the pore-pressure equation (1/Pa): n alpha_w + (alpha - n) / K_s, the water's
+/// compressibility in the pores and the grains' (K_s = grain_bulk_modulus; absent: rigid
+/// grains, the second term 0). docs/SEEPAGE.md.
+double storage_coefficient(const Material& m);
 /// The same with the [seepage] options: with permeability_law = "stress_temperature" also
 /// the law of Eqs. 2, 4, 6, 7 (kernels/rock_laws.hpp) from the material's keys.
 SeepageMaterial seepage_material(const Material& m, const Physics& physics,

@@ -341,6 +341,7 @@ RunSummary Simulation::run(const RunOptions& options) {
         sample_monitors(false);
         progress.update(stage.name, state_.step, state_.time);
         note_due();
+        if (options.after_step) options.after_step();
         if (done) {
           std::ostringstream o;
           o << "stage '" << stage.name << "' met its stop rule after " << taken

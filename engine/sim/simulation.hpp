@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -35,6 +36,9 @@ struct RunOptions {
   /// writes a checkpoint, a frame of the current state and the monitors, and returns with
   /// RunSummary::stopped.
   const std::atomic<int>* stop = nullptr;
+  /// Called after every step, once its frame and monitor samples are written: an embedding
+  /// program (engine/capi) pauses the run here, reads and writes fields, or sets `stop`.
+  std::function<void()> after_step = nullptr;
 };
 
 struct RunSummary {

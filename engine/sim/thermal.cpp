@@ -296,6 +296,18 @@ void ThermalModel::advect(double dt) {
     if (free_row(i)) courant = std::max(courant, dt * adv_diag_[i] / capacity_[i]);
   }
   stats_.advection_courant = courant;
+  // A Courant number in the hundreds of thousands (a Darcy velocity through broken links of
+  // the damage-domain conductivity over a long heat step) would take as many explicit
+  // substeps per heat update, a run that seems to hang: stop it with the figures instead.
+  constexpr double kMaxSubsteps = 1e5;
+  if (!std::isfinite(courant) || courant > kMaxSubsteps) {
+    std::ostringstream m;
+    m << "step " << state_.step << ": heat advection needs a Courant number of " << courant
+      << " over the heat dt of " << dt << " s (at most " << kMaxSubsteps
+      << " explicit substeps are taken): the pore-water velocity is too large for this heat "
+         "step; lower [heat] dt or every, or set [coupling] advection = false";
+    throw RunError(m.str());
+  }
   if (!(courant > 0)) return;
   const auto substeps = static_cast<std::int64_t>(std::ceil(courant));
   const double h = dt / static_cast<double>(substeps);

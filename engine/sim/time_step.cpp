@@ -6,6 +6,7 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/coupling.hpp"
+#include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 
 namespace htmsph {
@@ -43,10 +44,9 @@ TimeStepLimits stable_limits(const Scene& scene) {
                  0.25 * scene.mechanics.hourglass * E;
       // With both Biot terms on and a transient seepage update every step, the pore
       // pressure answers the strain at once: the undrained modulus M + alpha^2 M_B
-      // (1/M_B = n alpha_w, docs/SEEPAGE.md) governs the waves.
+      // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves.
       const ActiveCoupling cp = active_coupling(scene);
-      const double storage = m[Prop::porosity].value_or(0.0) *
-                             m[Prop::water_compressibility].value_or(4.4e-10);
+      const double storage = storage_coefficient(m);
       if (cp.biot_stress && cp.strain_storage && scene.seepage.method != HeatMethod::steady &&
           storage > 0) {
         const double alpha = m[Prop::biot_coefficient].value_or(1.0);
@@ -57,9 +57,7 @@ TimeStepLimits stable_limits(const Scene& scene) {
       take(lim.mechanics, dx / c);
     }
     if (scene.physics.seepage) {
-      const double n = m[Prop::porosity].value_or(0.0);
-      const double aw = m[Prop::water_compressibility].value_or(4.4e-10);
-      const double storage = n * aw;  // 1/Pa
+      const double storage = storage_coefficient(m);  // 1/Pa
       double D = 0;
       if (storage > 0 && m[Prop::hydraulic_conductivity]) {
         const double rho_w = m[Prop::water_density].value_or(1000.0);

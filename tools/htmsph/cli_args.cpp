@@ -7,7 +7,7 @@ namespace htmsph::cli {
 namespace {
 
 const std::vector<std::string>& verbs() {
-  static const std::vector<std::string> v{"run", "sweep", "graph", "info"};
+  static const std::vector<std::string> v{"run", "sweep", "graph", "info", "validate"};
   return v;
 }
 
@@ -29,6 +29,16 @@ int parse_count(const std::string& option, const std::string& text) {
 }
 
 int parse_threads(const std::string& text) { return parse_count("--threads", text); }
+
+double parse_factor(const std::string& text) {
+  double value = 0;
+  const auto* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !(value > 0) || value > 1e6) {
+    throw UsageError("--tolerance-factor: found '" + text + "'; allowed: a number in (0, 1e6]");
+  }
+  return value;
+}
 
 }  // namespace
 
@@ -65,6 +75,20 @@ Args parse_args(int argc, const char* const* argv) {
       a.resume = value_of(arg);
     } else if (arg.rfind("--resume=", 0) == 0) {
       a.resume = arg.substr(9);
+    } else if (arg == "--quick") {
+      a.quick = true;
+    } else if (arg == "--case") {
+      a.cases.push_back(value_of(arg));
+      // --case A B ...: the names that follow, up to the next option
+      while (!a.verb.empty() && i + 1 < argc && argv[i + 1][0] != '-') a.cases.push_back(argv[++i]);
+    } else if (arg.rfind("--case=", 0) == 0) {
+      a.cases.push_back(arg.substr(7));
+    } else if (arg == "--tolerance-factor") {
+      a.tolerance_factor = parse_factor(value_of(arg));
+    } else if (arg == "--csv") {
+      a.csv = value_of(arg);
+    } else if (arg.rfind("--csv=", 0) == 0) {
+      a.csv = arg.substr(6);
     } else if (arg == "--set") {
       const std::string kv = value_of(arg);
       if (kv.find('=') == std::string::npos || kv.front() == '=') {
@@ -73,11 +97,11 @@ Args parse_args(int argc, const char* const* argv) {
       a.sets.push_back(kv);
     } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
       throw UsageError("unknown option '" + arg +
-                       "'; allowed: --out, --threads, --jobs, --retry-failed, --resume, --set, --quiet, --help, "
-                       "--version");
+                       "'; allowed: --out, --threads, --jobs, --retry-failed, --resume, --set, --quick, --case, "
+                       "--csv, --tolerance-factor, --quiet, --help, --version");
     } else if (a.verb.empty()) {
       if (!is_verb(arg)) {
-        throw UsageError("unknown command '" + arg + "'; allowed: run, sweep, graph, info");
+        throw UsageError("unknown command '" + arg + "'; allowed: run, sweep, graph, info, validate");
       }
       a.verb = arg;
     } else {
@@ -85,7 +109,22 @@ Args parse_args(int argc, const char* const* argv) {
     }
   }
   if (a.help || a.version) return a;
-  if (a.verb.empty()) throw UsageError("no command given; allowed: run, sweep, graph, info");
+  if (a.verb.empty()) throw UsageError("no command given; allowed: run, sweep, graph, info, validate");
+  if (a.verb != "validate" && (a.quick || !a.cases.empty() || a.csv || a.tolerance_factor != 1)) {
+    throw UsageError(a.verb + ": --quick, --case, --csv and --tolerance-factor are options of validate");
+  }
+  if (a.verb == "validate") {
+    if (!a.positional.empty()) {
+      throw UsageError("validate: takes no file argument, found '" + a.positional[0] +
+                       "'; name cases with --case NAME");
+    }
+    if (!a.sets.empty() || a.out || a.resume || a.jobs != 0 || a.retry_failed) {
+      throw UsageError(
+          "validate: allowed options: --quick, --case NAME..., --csv FILE, --tolerance-factor F, "
+          "--threads N, --quiet");
+    }
+    return a;
+  }
   if (a.resume && a.verb != "run") throw UsageError(a.verb + ": --resume is an option of run");
   if (a.resume && a.out) {
     throw UsageError("run: --resume DIR continues in DIR; --out cannot be given with it");
@@ -152,6 +191,23 @@ std::string usage(const std::string& verb) {
            "Exit codes: 0 every case recorded (failed cases too: see the status column),\n"
            "2 bad input (sweep file, a case's scene, an option), 1 the sweep could not go on.\n";
   }
+  if (verb == "validate") {
+    return "usage: htmsph validate [--quick] [--case NAME ...] [--csv FILE] [--tolerance-factor F]\n"
+           "                      [--threads N] [--quiet]\n"
+           "\n"
+           "Run the analytic validation cases in-process and print the error table: case, field,\n"
+           "size, relative L2 and max error against the analytic reference, the tolerance and\n"
+           "the norm it holds, pass or FAIL, wall time and particles (docs/VALIDATION.md).\n"
+           "\n"
+           "  --quick          the small size of every case (under a minute on 2 cores)\n"
+           "  --case NAME ...  only these cases (repeatable); an unknown name lists the known ones\n"
+           "  --csv FILE       also write the table as CSV\n"
+           "  --tolerance-factor F  every tolerance times F, in (0, 1e6] (F < 1: a stricter check)\n"
+           "  --threads N      worker threads, 1 to 1024 (default: all cores)\n"
+           "  --quiet          no line per case as it starts\n"
+           "\n"
+           "Exit codes: 0 every case within its tolerance, 1 a case failed, 2 bad options.\n";
+  }
   if (verb == "graph") {
     return "usage: htmsph graph SCENE.toml [--set key=value ...] [--out FILE]\n"
            "\n"
@@ -175,6 +231,7 @@ std::string usage(const std::string& verb) {
          "  sweep SWEEP.toml   run the cases of a parameter sweep (htmsph sweep --help)\n"
          "  graph SCENE.toml   print the step's kernel graph as DOT\n"
          "  info RUN.h5        describe a result file\n"
+         "  validate           run the analytic validation cases (htmsph validate --help)\n"
          "\n"
          "  --help             this text, or a command's help: htmsph run --help\n"
          "  --version          engine version and git revision\n";

@@ -14,7 +14,7 @@ class UsageError : public std::runtime_error {
 };
 
 struct Args {
-  std::string verb;                     // run, sweep, graph, info; empty with --help / --version
+  std::string verb;                     // run, sweep, graph, info, validate; empty with --help / --version
   std::vector<std::string> positional;  // SCENE.toml, SWEEP.toml or RUN.h5
   std::optional<std::string> out;       // --out DIR (run) or FILE (graph)
   int threads = 0;                      // --threads N (0: all cores; sweep: per case)
@@ -25,6 +25,10 @@ struct Args {
   bool help = false;
   bool version = false;
   bool quiet = false;
+  bool quick = false;                   // validate --quick: the small sizes
+  std::vector<std::string> cases;       // validate --case NAME ...: those cases only
+  std::optional<std::string> csv;       // validate --csv FILE: the table as CSV
+  double tolerance_factor = 1;          // validate --tolerance-factor F: every tolerance x F
 };
 
 /// Parse argv. Throws UsageError naming the argument, what was found and what is allowed.

@@ -18,6 +18,7 @@
 #include "engine/sweep/sweep_run.hpp"
 #include "engine/version.hpp"
 #include "tools/htmsph/cli_args.hpp"
+#include "tools/htmsph/cmd_validate.hpp"
 
 namespace {
 
@@ -138,6 +139,7 @@ int main(int argc, char** argv) {
     if (args.verb == "run") return cmd_run(args);
     if (args.verb == "sweep") return cmd_sweep(args, argv[0]);
     if (args.verb == "graph") return cmd_graph(args);
+    if (args.verb == "validate") return htmsph::cli::cmd_validate(args);
     return cmd_info(args);
   } catch (const htmsph::SceneError& e) {
     std::cerr << "htmsph: " << e.what() << "\n";

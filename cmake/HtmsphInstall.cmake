@@ -1,0 +1,36 @@
+# Installation: headers, the static libraries, the command line and a CMake package, so that
+# another project writes find_package(htmsph) and links htmsph::htmsph (docs/EMBEDDING.md).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# htmsph::htmsph: everything an embedding program links (the engine, sweeps, the C API).
+add_library(htmsph_library INTERFACE)
+target_link_libraries(htmsph_library INTERFACE htmsph_sim htmsph_sweep htmsph_capi)
+set_target_properties(htmsph_library PROPERTIES EXPORT_NAME htmsph)
+add_library(htmsph::htmsph ALIAS htmsph_library)
+
+set(HTMSPH_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/htmsph)
+set(HTMSPH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/htmsph)
+target_include_directories(htmsph_warnings INTERFACE
+  $<INSTALL_INTERFACE:${HTMSPH_INSTALL_INCLUDEDIR}>)
+
+install(TARGETS htmsph_warnings htmsph_arch htmsph_kernels htmsph_state htmsph_links
+                htmsph_scene htmsph_graph htmsph_core htmsph_io htmsph_sim htmsph_sweep
+                htmsph_capi htmsph_library
+  EXPORT htmsphTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS htmsph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Public headers keep their paths ("engine/sim/simulation.hpp"); the two that wrap toml++ and
+# HDF5 are private to their libraries.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/kernels
+  DESTINATION ${HTMSPH_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h"
+  PATTERN "toml_reader.hpp" EXCLUDE PATTERN "h5_handle.hpp" EXCLUDE)
+install(EXPORT htmsphTargets NAMESPACE htmsph:: DESTINATION ${HTMSPH_INSTALL_CMAKEDIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/htmsphConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/htmsphConfig.cmake INSTALL_DESTINATION ${HTMSPH_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/htmsphConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/htmsphConfig.cmake ${PROJECT_BINARY_DIR}/htmsphConfigVersion.cmake
+  DESTINATION ${HTMSPH_INSTALL_CMAKEDIR})

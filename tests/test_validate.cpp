@@ -1,0 +1,159 @@
+// `htmsph validate` (engine/validate): the shared analytic references at known values, the
+// error rows' pass / fail rule, the embedded scenes against their files, an unknown case
+// name, and one quick case end to end. The whole quick table runs as the CTest test
+// validate.quick.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/scene/load.hpp"
+#include "engine/validate/references.hpp"
+#include "engine/validate/validate.hpp"
+
+using namespace htmsph;
+namespace ref = htmsph::reference;
+
+namespace {
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+// Kirsch (1898) at the wall: sigma_tt = 3 Sy - Sx on the x axis and 3 Sx - Sy on the y axis;
+// far away the mean of the far field minus d cos 2theta. The induced wall displacement at
+// theta = 0 is a [(Sx + Sy) + kappa (Sx - Sy)] / (4 G). Round-off tolerance.
+TEST(ValidateReferences, KirschAtTheWallAndFarAway) {
+  ref::KirschHole K{1.0, -12e6, -10e6, 4e9, 2.0};
+  EXPECT_NEAR(K.hoop(1.0, 0.0), 3 * K.Sy - K.Sx, 1e-6);
+  EXPECT_NEAR(K.hoop(1.0, 0.5 * std::numbers::pi), 3 * K.Sx - K.Sy, 1e-6);
+  EXPECT_NEAR(K.hoop(1e4, 0.0), K.Sy, 1.0);  // a^2/r^2 = 1e-8 of the mean: 0.11 Pa
+  EXPECT_NEAR(K.induced_ur(1.0, 0.0), ((K.Sx + K.Sy) + K.kappa * (K.Sx - K.Sy)) / (4 * K.G), 1e-15);
+}
+
+// erfc_strip: 1 at the fixed end (less the image from the far end), the half-space erfc
+// while the far end is far (t small), and insulated at the far end (zero slope).
+TEST(ValidateReferences, ErfcStripAndOgataBanksLimits) {
+  EXPECT_NEAR(ref::erfc_strip(0.0, 1.0, 1e-3), 1.0, 1e-12);
+  EXPECT_NEAR(ref::erfc_strip(0.1, 1.0, 1e-3), std::erfc(0.1 / (2 * std::sqrt(1e-3))), 1e-12);
+  const double h = 1e-6;
+  EXPECT_NEAR((ref::erfc_strip(1.0 + h, 1.0, 0.2) - ref::erfc_strip(1.0 - h, 1.0, 0.2)) / (2 * h), 0.0, 1e-6);
+  // No velocity: Ogata-Banks is the half-space erfc.
+  EXPECT_NEAR(ref::ogata_banks(0.2, 30.0, 0.0, 1e-3), std::erfc(0.2 / (2 * std::sqrt(0.03))), 1e-12);
+  // Nearly no diffusion: a sharp front at x = v t = 0.3 m.
+  EXPECT_NEAR(ref::ogata_banks(0.25, 30.0, 0.01, 1e-7), 1.0, 1e-12);
+  EXPECT_NEAR(ref::ogata_banks(0.35, 30.0, 0.01, 1e-7), 0.0, 1e-12);
+  // At the front, 1/2 plus the upstream image: 1/2 + 1/2 e^3 erfc(sqrt 3) = 0.643671 (hand value).
+  EXPECT_NEAR(ref::ogata_banks(0.3, 30.0, 0.01, 1e-3), 0.643671, 1e-6);
+}
+
+// The borehole reference by Stehfest against the value tools/plot_profiles.py computes with an
+// independent K0 (quadrature): 0.4878275 at r = 2 rb, a = 1 m^2/s, t = 0.025 s (2e-6); and the
+// log fit recovers a line in ln r exactly.
+TEST(ValidateReferences, BoreholeStepAndLogFit) {
+  EXPECT_NEAR(ref::borehole_wall_step(0.2, 0.1, 1.0, 0.025), 0.4878275, 2e-6);
+  std::vector<double> r{0.3, 0.5, 0.7, 0.9}, f;
+  for (const double x : r) f.push_back(3.0 - 2.0 * std::log(x));
+  const ref::LogLine line = ref::log_fit(r, f);
+  EXPECT_NEAR(line.A, 3.0, 1e-12);
+  EXPECT_NEAR(line.B, -2.0, 1e-12);
+  EXPECT_NEAR(line.radius_at(3.0), 1.0, 1e-12);
+}
+
+// A row passes when its checked norm is within the tolerance, and only then; L2 is relative
+// to the reference's norm, max to the case's scale.
+TEST(ValidateRows, PassFailByTheCheckedNorm) {
+  validate::ErrorSum e;
+  e.add(1.1, 1.0);   // e = 0.1
+  e.add(1.8, 2.0);   // e = -0.2
+  const double l2 = std::sqrt((0.01 + 0.04) / 5.0);  // 0.1
+  const auto a = validate::make_row("T", "dx", e, 4.0, validate::Norm::l2, 0.101);
+  EXPECT_NEAR(a.l2, l2, 1e-12);
+  EXPECT_NEAR(a.max, 0.05, 1e-12);
+  EXPECT_TRUE(a.pass);
+  EXPECT_FALSE(validate::make_row("T", "dx", e, 4.0, validate::Norm::l2, 0.099).pass);
+  // max_scale 0: relative to each point's own value (0.1 / 1 and 0.2 / 2).
+  EXPECT_NEAR(validate::make_row("T", "dx", e, 0.0, validate::Norm::max, 1.0).max, 0.1, 1e-12);
+  EXPECT_TRUE(validate::make_row("T", "dx", e, 4.0, validate::Norm::max, 0.05 + 1e-12).pass);
+  EXPECT_FALSE(validate::make_row("T", "dx", e, 4.0, validate::Norm::max, 0.049).pass);
+  // Nothing compared: not a pass.
+  EXPECT_FALSE(validate::make_row("T", "dx", validate::ErrorSum{}, 1.0, validate::Norm::l2, 1.0).pass);
+
+  validate::Report rep;
+  rep.rows.push_back(a);
+  rep.rows.push_back(validate::make_row("p", "dx", e, 4.0, validate::Norm::max, 0.01));
+  rep.rows[0].case_name = rep.rows[1].case_name = "demo";
+  EXPECT_FALSE(rep.passed());
+  const std::string table = validate::format_table(rep);
+  EXPECT_NE(table.find("pass"), std::string::npos);
+  EXPECT_NE(table.find("FAIL"), std::string::npos);
+  EXPECT_NE(table.find("2 rows, 1 failed"), std::string::npos);
+  const std::string csv = validate::format_csv(rep);
+  EXPECT_EQ(csv.rfind("case,field,size,l2_rel,max_rel,norm,tolerance,pass,wall_s,particles\n", 0), 0u);
+  EXPECT_NE(csv.find("demo,\"p\",\"dx\","), std::string::npos);
+}
+
+// Each embedded scene is its file in the source tree as it is now, and parses.
+TEST(ValidateScenes, EmbeddedScenesAreTheFilesAndParse) {
+  const std::filesystem::path src = HTMSPH_SOURCE_DIR;
+  const std::vector<std::pair<std::string, std::string>> scenes{
+      {"conduction_erfc", "scenarios/validation/conduction_erfc.toml"},
+      {"seepage_radial", "scenarios/validation/seepage_radial.toml"},
+      {"borehole_steady", "scenarios/validation/borehole_steady.toml"},
+      {"borehole_cooling", "scenarios/validation/borehole_cooling.toml"},
+      {"ogata_banks", "scenarios/validation/ogata_banks.toml"},
+      {"kirsch_hole", "scenarios/kirsch_hole.toml"}};
+  for (const auto& [name, file] : scenes) {
+    SCOPED_TRACE(name);
+    const std::string_view text = validate::embedded_scene(name);
+    ASSERT_FALSE(text.empty());
+    EXPECT_EQ(std::string(text), read_file(src / file));
+    EXPECT_NO_THROW(parse_scene(text, file));
+  }
+  EXPECT_TRUE(validate::embedded_scene("no_such_scene").empty());
+}
+
+// An unknown case name is refused before anything runs, naming it and listing the known ones.
+TEST(ValidateOptions, UnknownCaseListsTheKnownOnes) {
+  validate::Options o;
+  o.only = {"conduction_erfc", "kirsh"};
+  try {
+    (void)validate::run_validation(o);
+    FAIL() << "no error";
+  } catch (const validate::ValidateError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("'kirsh'"), std::string::npos) << m;
+    for (const auto& c : validate::cases()) EXPECT_NE(m.find(c.name), std::string::npos) << m;
+  }
+  EXPECT_GE(validate::cases().size(), 5u);
+}
+
+// One quick case end to end: the erfc strip at dx = L/25 (25 x 13 particles), within its
+// quick tolerance of 5% L2 and above 2% (measured 3.7%: first order, docs/VALIDATION.md),
+// with the particle count and a wall time recorded.
+TEST(ValidateRun, QuickConductionCase) {
+  validate::Options o;
+  o.quick = true;
+  o.threads = 2;
+  o.only = {"conduction_erfc"};
+  const validate::Report rep = validate::run_validation(o);
+  ASSERT_EQ(rep.rows.size(), 1u);
+  const auto& r = rep.rows[0];
+  EXPECT_EQ(r.case_name, "conduction_erfc");
+  EXPECT_TRUE(r.pass);
+  EXPECT_GT(r.l2, 0.02);
+  EXPECT_LT(r.l2, 0.05);
+  EXPECT_EQ(r.particles, 25u * 13u);
+  EXPECT_GT(r.wall_seconds, 0.0);
+  EXPECT_TRUE(rep.passed());
+}

@@ -1,0 +1,306 @@
+#!/usr/bin/python3
+"""Deep roadway under four coupling conditions (scenarios/roadway_htm.toml, the paper's
+Sect. 3.2): figures and a report beside the paper's numbers.
+
+usage: roadway.py RUN [RUN ...] OUTDIR
+
+Each RUN is a run.h5 or a folder: a sweep's folder (its cases/*/run.h5, as
+`htmsph sweep scenarios/roadway_coupling.toml` writes them) or a run's folder. A run's
+coupling condition is read from its resolved scene (`physics.coupling`).
+
+The figure steps are the ends of the excavation stage and the stages after it: the paper's
+steps 1000, 11,000, 24,000 and 34,600 counted from the excavation (a reduced run's stage ends
+stand for them, labelled with both counts). Writes, per coupling condition C:
+OUTDIR/roadway_C_fields.png (damage, maximum shear stress, horizontal and vertical
+displacement at the four steps: Figs. 12-13, 16), OUTDIR/roadway_C_flow.png (pore pressure,
+temperature and vertical seepage velocity at the four steps: Figs. 14-15); for all runs
+OUTDIR/roadway_seepage.png (the pre-excavation steady pore pressure and vertical seepage
+velocity, Fig. 11), OUTDIR/roadway_monitors.png (1#: minimum principal stress and vertical
+displacement, Fig. 17; 2#, 3#: horizontal and vertical seepage velocity, Fig. 18) and
+OUTDIR/roadway.md, the report. Uses Debian's python3-h5py, numpy and matplotlib.
+"""
+import glob
+import os
+import sys
+import tomllib
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+PAPER_STEPS = [1000, 11000, 24000, 34600]
+ORDER = ["none", "TM", "HM", "HTM"]
+MONITORS = {"1#": "m1", "2#": "m2", "3#": "m3"}
+
+
+def text_attr(obj, name):
+    v = obj.attrs[name]
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def run_files(args):
+    out = []
+    for a in args:
+        if os.path.isdir(a):
+            found = sorted(glob.glob(os.path.join(a, "cases", "*", "run.h5")))
+            if not found and os.path.exists(os.path.join(a, "run.h5")):
+                found = [os.path.join(a, "run.h5")]
+            if not found:
+                sys.exit(f"{a}: no run.h5 and no cases/*/run.h5")
+            out += found
+        else:
+            out.append(a)
+    return out
+
+
+class Run:
+    """One result file: frames at the figure steps, monitors, links, the scene."""
+
+    def __init__(self, path):
+        self.path = path
+        self.f = h5py.File(path, "r")
+        self.scene = tomllib.loads(text_attr(self.f["meta"], "resolved_scene"))
+        self.coupling = self.scene.get("physics", {}).get("coupling", "HTM")
+        self.X = self.f["particles/X"][...]
+        self.dx = float(np.hypot(*(self.X[1:] - self.X[0]).T).min())
+        frames = sorted(self.f["frames"].items(), key=lambda kv: int(kv[1].attrs["step"]))
+        self.frames = [(int(g.attrs["step"]), float(g.attrs["time"]), g) for _, g in frames]
+        stages = self.scene["stage"]
+        k = next(i for i, s in enumerate(stages) if s["kind"] == "excavation")
+        # The steady_flow stage before the excavation is one step of its duration: the frame
+        # that ends it is the pre-excavation seepage state, and its step is the excavation's 0.
+        # (hours, where the mechanical steps before it add well under a second).
+        self.pre = next(g for s, t, g in self.frames if t > 3600.0)
+        self.step0 = int(self.pre.attrs["step"])
+        ends = np.cumsum([s["steps"] for s in stages[k:]])
+        self.steps = [int(e) for e in ends[:len(PAPER_STEPS)]]
+        self.figure = [self.frame_at(self.step0 + s) for s in self.steps]
+
+    def frame_at(self, step):
+        for s, _, g in self.frames:
+            if s == step:
+                return g
+        sys.exit(f"{self.path}: no frame at step {step}")
+
+    def active(self, g):
+        """Particles in the rock: not in the excavated roadway (region hole:NAME)."""
+        names = text_attr(self.f["particles/group"], "group_names").split("\n")
+        group = self.f["particles/group"][...]
+        hole = np.zeros(len(self.X), dtype=bool)
+        for bit, name in enumerate(names):
+            if name.startswith("hole:"):
+                hole |= (group >> np.uint64(bit)) & np.uint64(1) == 1
+        return ~hole
+
+    def monitor(self, name):
+        d = self.f["monitors"][name]
+        cols = text_attr(d, "columns").split(",")
+        return {c: d[:, i] for i, c in enumerate(cols)}
+
+    def damage_ratio(self):
+        mode = self.f["links/mode"][...]
+        broken = np.count_nonzero((mode == 1) | (mode == 2))
+        return broken / max(np.count_nonzero(mode != 3), 1)
+
+    def nearest(self, point):
+        return int(np.argmin(np.hypot(self.X[:, 0] - point[0], self.X[:, 1] - point[1])))
+
+
+def tau_max(s):
+    return np.hypot(0.5 * (s[:, 0] - s[:, 1]), s[:, 2])
+
+
+def panels(run, rows, path, title):
+    fig, axes = plt.subplots(len(rows), 4, figsize=(16, 3.8 * len(rows)), squeeze=False)
+    keep = run.active(None)
+    for r, (label, fn, unit, cmap) in enumerate(rows):
+        for c, (g, s, ps) in enumerate(zip(run.figure, run.steps, PAPER_STEPS)):
+            ax = axes[r][c]
+            v = fn(g)
+            m = keep
+            sc = ax.scatter(run.X[m, 0], run.X[m, 1], c=v[m], s=max(0.3, 40 * run.dx ** 2), cmap=cmap,
+                            linewidths=0, marker="s")
+            ax.set_xlim(-12, 12)
+            ax.set_ylim(-12, 12)
+            ax.set_aspect("equal")
+            tag = f"step {s}" + ("" if s == ps else f" (paper {ps})")
+            ax.set_title(f"{label}, {tag}", fontsize=9)
+            fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def field_figures(run, outdir):
+    c = run.coupling
+    panels(run, [
+        ("D", lambda g: g["D"][...], "-", "inferno"),
+        ("max shear stress", lambda g: tau_max(g["sigma"][...]) / 1e6, "MPa", "viridis"),
+        ("u_x", lambda g: g["u"][:, 0] * 1e3, "mm", "RdBu_r"),
+        ("u_y", lambda g: g["u"][:, 1] * 1e3, "mm", "RdBu_r"),
+    ], os.path.join(outdir, f"roadway_{c}_fields.png"),
+        f"{c}: damage, maximum shear stress, displacements (Figs. 12, 13, 16)")
+    rows = []
+    if "p" in run.figure[0]:
+        rows.append(("p", lambda g: g["p"][...] / 1e6, "MPa", "viridis"))
+    if "T" in run.figure[0]:
+        rows.append(("T", lambda g: g["T"][...], "degC", "coolwarm"))
+    if "vw" in run.figure[0]:
+        rows.append(("v_w,y", lambda g: g["vw"][:, 1] * 1e7, "1e-7 m/s", "RdBu_r"))
+    if rows:
+        panels(run, rows, os.path.join(outdir, f"roadway_{c}_flow.png"),
+               f"{c}: pore pressure, temperature, vertical seepage velocity (Figs. 14, 15)")
+
+
+def measures(run):
+    """The report's numbers of one run."""
+    keep = run.active(None)
+    u1 = run.figure[0]["u"][...]
+    uend = run.figure[-1]["u"][...]
+    crown = run.monitor("crown")
+    wall = run.monitor("left_wall")
+    d_end = run.figure[-1]["D"][...]
+    pre_v = run.pre["vw"][:, 1] if "vw" in run.pre else np.zeros(len(run.X))
+    k = int(np.argmax(np.abs(pre_v)))
+    left = keep & (run.X[:, 0] < 0)
+    orient = run.f["links/orientation"][...]
+    peak = (np.argmax(orient) + 0.5) * 180.0 / len(orient) if orient.sum() > 0 else float("nan")
+    return {
+        "max_u_1000": float(np.max(np.hypot(u1[keep, 0], u1[keep, 1]))),
+        "crown_uy": float(crown["uy"][-1]),
+        "max_settle": float(-np.min(uend[keep, 1])),
+        "left_ux": float(wall["ux"][-1]),
+        "max_left_ux": float(np.max(uend[left, 0])),
+        "damage_ratio": run.damage_ratio(),
+        "mean_D": float(np.mean(d_end[keep])),
+        "pre_vy": float(np.abs(pre_v[k])),
+        "pre_vy_at": run.X[k],
+        "face_peak": peak,
+    }
+
+
+def monitor_figure(runs, path):
+    fig, axes = plt.subplots(2, 3, figsize=(16, 8))
+    for run in runs:
+        m1 = run.monitor("m1")
+        n = m1["step"] - run.step0
+        sel = n >= 0
+        axes[0][0].plot(n[sel], m1["s2"][sel] / 1e6, label=run.coupling)
+        axes[0][1].plot(n[sel], m1["uy"][sel] * 1e3, label=run.coupling)
+        for j, name in enumerate(["2#", "3#"]):
+            pt = run.scene["monitor"][[m["name"] for m in run.scene["monitor"]].index(MONITORS[name])]["point"]
+            i = run.nearest(pt)
+            st, vx, vy = [], [], []
+            for s, _, g in run.frames:
+                if s > run.step0 and "vw" in g:
+                    st.append(s - run.step0)
+                    vx.append(g["vw"][i, 0])
+                    vy.append(g["vw"][i, 1])
+            ax = axes[1][j]
+            ax.plot(st, np.array(vx) * 1e7, label=f"{run.coupling} x")
+            ax.plot(st, np.array(vy) * 1e7, "--", label=f"{run.coupling} y")
+        m3 = run.monitor("m3")
+        n3 = m3["step"] - run.step0
+        axes[0][2].plot(n3[n3 >= 0], m3["s2"][n3 >= 0] / 1e6, label=run.coupling)
+    titles = [["1#: minimum principal stress (MPa, Fig. 17a)", "1#: vertical displacement (mm, Fig. 17b)",
+               "3#: minimum principal stress (MPa)"],
+              ["2#: seepage velocity (1e-7 m/s, Fig. 18a-b)", "3#: seepage velocity (1e-7 m/s, Fig. 18c-d)", ""]]
+    for r in range(2):
+        for c in range(3):
+            ax = axes[r][c]
+            if not titles[r][c]:
+                ax.axis("off")
+                continue
+            ax.set_title(titles[r][c], fontsize=9)
+            ax.set_xlabel("steps after excavation")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def seepage_figure(run, path):
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    for ax, (v, unit, title) in zip(axes, [
+            (run.pre["p"][...] / 1e6, "MPa", "pore pressure before excavation"),
+            (run.pre["vw"][:, 1] * 1e7, "1e-7 m/s", "vertical seepage velocity before excavation")]):
+        sc = ax.scatter(run.X[:, 0], run.X[:, 1], c=v, s=max(0.3, 12 * run.dx ** 2), cmap="viridis",
+                        linewidths=0, marker="s")
+        ax.set_aspect("equal")
+        ax.set_title(f"{title} ({run.coupling}, Fig. 11)", fontsize=9)
+        fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def ordering(values):
+    """'A > B > C > D' by value, largest first."""
+    return " > ".join(k for k, _ in sorted(values.items(), key=lambda kv: -kv[1]))
+
+
+def report(runs, ms):
+    by = {r.coupling: m for r, m in zip(runs, ms)}
+    r0 = runs[0]
+    lines = [f"# Deep roadway, {len(runs)} coupling conditions", "",
+             f"Spacing {r0.dx:g} m ({len(r0.X)} particles); figure steps after the excavation: "
+             f"{', '.join(str(s) for s in r0.steps)} (the paper's {', '.join(str(s) for s in PAPER_STEPS)}).",
+             "Runs: " + ", ".join(f"{r.coupling} ({r.path})" for r in runs), "",
+             "| claim (paper) | paper | " + " | ".join(by) + " |",
+             "|---|---|" + "---|" * len(by)]
+
+    def row(label, paper, key, fmt):
+        lines.append(f"| {label} | {paper} | " + " | ".join(fmt(by[c][key]) for c in by) + " |")
+
+    mm = lambda v: f"{v * 1e3:.1f} mm"  # noqa: E731
+    row(f"max displacement at step {r0.steps[0]} (Fig. 13a-b)", "25 mm", "max_u_1000", mm)
+    row("top-arch settlement at the end, crown (Fig. 13h)", "174 mm", "crown_uy", lambda v: mm(-v))
+    row("largest settlement at the end, any particle", "174 mm", "max_settle", mm)
+    row("left-wall horizontal displacement at the end, mid-height", "75 mm", "left_ux", mm)
+    row("largest left-side horizontal displacement at the end", "75 mm", "max_left_ux", mm)
+    row("broken pairs / pairs at the end", "-", "damage_ratio", lambda v: f"{v:.4f}")
+    row("mean damage D of the rock at the end", "-", "mean_D", lambda v: f"{v:.4f}")
+    row("peak of the crack-face orientation histogram", "shear bands ~45 deg at the feet", "face_peak",
+        lambda v: f"{v:.0f} deg")
+    row("pre-excavation max vertical seepage velocity (steady, 42 h)", "6.7e-8 m/s", "pre_vy",
+        lambda v: f"{v:.2e} m/s")
+    lines += ["", "Orderings (largest first); the paper: HTM > HM > TM > none for both.", ""]
+    lines.append(f"- damage (broken pairs): {ordering({c: by[c]['damage_ratio'] for c in by})}")
+    lines.append(f"- mean damage: {ordering({c: by[c]['mean_D'] for c in by})}")
+    lines.append(f"- crown settlement: {ordering({c: -by[c]['crown_uy'] for c in by})}")
+    lines.append(f"- largest settlement: {ordering({c: by[c]['max_settle'] for c in by})}")
+    lines.append("")
+    lines.append("The pre-excavation seepage is the steady field (the paper's 42 h state); the paper's "
+                 "1.2e-6 m/s at 0.04 h is a transient state this scene does not compute.")
+    for c in by:
+        x, y = by[c]["pre_vy_at"]
+        lines.append(f"- {c}: the largest pre-excavation vertical velocity at ({x:.2f}, {y:.2f}) m")
+        break
+    return "\n".join(lines) + "\n"
+
+
+def main(argv):
+    if len(argv) < 2:
+        sys.exit(__doc__)
+    outdir = argv[-1]
+    os.makedirs(outdir, exist_ok=True)
+    runs = [Run(p) for p in run_files(argv[:-1])]
+    runs.sort(key=lambda r: ORDER.index(r.coupling) if r.coupling in ORDER else len(ORDER))
+    for r in runs:
+        field_figures(r, outdir)
+    monitor_figure(runs, os.path.join(outdir, "roadway_monitors.png"))
+    if "vw" in runs[-1].pre:
+        seepage_figure(runs[-1], os.path.join(outdir, "roadway_seepage.png"))
+    text = report(runs, [measures(r) for r in runs])
+    with open(os.path.join(outdir, "roadway.md"), "w") as out:
+        out.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
