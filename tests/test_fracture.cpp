@@ -407,27 +407,31 @@ TEST(Fracture, DamageNeverDecreasesAndBrokenLinksCarryNoForce) {
   EXPECT_EQ(sim->state().particles.ux[i], 0.0);
 }
 
-// Determinism: the same scene and seed give bitwise the same fields and link states for 1
-// and 2 threads, with Weibull strengths, failure spreading, recorrection and contact.
+// Determinism: the same scene and seed give bitwise the same fields and link states for 1,
+// 2 and 4 threads (4 on fewer cores too: the rows are cut in the same fixed chunks), with
+// Weibull strengths, failure spreading, recorrection and contact.
 TEST(Fracture, SameResultsForAnyThreadCount) {
   std::string text = kTensionBar;
   text += "\n[heterogeneity]\nmodulus = 6\ngiven = \"mean\"\ntensile_strength = true\nseed = 5\n";
   text += "\n[fracture]\ncontact = true\n";
   std::vector<std::unique_ptr<Simulation>> sims;
-  for (const int threads : {1, 2}) {
+  for (const int threads : {1, 2, 4}) {
     sims.push_back(make(text, {"discretisation.spacing = 0.01", "stage[0].duration = \"0.02 s\""}));
     run(*sims.back(), "threads" + std::to_string(threads), threads);
   }
-  const Particles& a = sims[0]->state().particles;
-  const Particles& b = sims[1]->state().particles;
   ASSERT_GT(sims[0]->fracture()->stats().broken, 0);
-  EXPECT_EQ(a.ux, b.ux);
-  EXPECT_EQ(a.uy, b.uy);
-  EXPECT_EQ(a.vx, b.vx);
-  EXPECT_EQ(a.sxx, b.sxx);
-  EXPECT_EQ(a.sxy, b.sxy);
-  EXPECT_EQ(a.D, b.D);
-  EXPECT_EQ(sims[0]->state().links.mode, sims[1]->state().links.mode);
-  EXPECT_EQ(sims[0]->state().links.broken_step, sims[1]->state().links.broken_step);
-  EXPECT_EQ(sims[0]->state().links.dWx, sims[1]->state().links.dWx);
+  const Particles& a = sims[0]->state().particles;
+  for (std::size_t k = 1; k < sims.size(); ++k) {
+    const Particles& b = sims[k]->state().particles;
+    SCOPED_TRACE("run " + std::to_string(k));
+    EXPECT_EQ(a.ux, b.ux);
+    EXPECT_EQ(a.uy, b.uy);
+    EXPECT_EQ(a.vx, b.vx);
+    EXPECT_EQ(a.sxx, b.sxx);
+    EXPECT_EQ(a.sxy, b.sxy);
+    EXPECT_EQ(a.D, b.D);
+    EXPECT_EQ(sims[0]->state().links.mode, sims[k]->state().links.mode);
+    EXPECT_EQ(sims[0]->state().links.broken_step, sims[k]->state().links.broken_step);
+    EXPECT_EQ(sims[0]->state().links.dWx, sims[k]->state().links.dWx);
+  }
 }
