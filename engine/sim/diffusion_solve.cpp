@@ -29,6 +29,22 @@ double dot(std::span<const double> a, std::span<const double> b) {
 
 }  // namespace
 
+std::vector<double> link_radial_factors(const SimState& state, const Discretisation& d,
+                                        bool correction) {
+  const Particles& P = state.particles;
+  const Links& L = state.links;
+  std::vector<double> radial(L.size());
+  const SphKernel kernel = sph_kernel_of(d);
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    radial_factors(cspan(L.offsets), cspan(L.neighbour), cspan(P.X), cspan(P.Y), kernel,
+                   mspan(radial), b, e,
+                   correction
+                       ? CorrectionView{cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy)}
+                       : CorrectionView{});
+  });
+  return radial;
+}
+
 /// The lower triangle of M over the free rows (compressed column, free rows renumbered in
 /// particle order) and its LDL^T factor. `column`, `row` and `value` are the matrix last
 /// factorised: a solve whose matrix is equal bitwise reuses the factor.

@@ -12,10 +12,17 @@
 
 #include "engine/scene/scene.hpp"
 #include "engine/sim/boundary.hpp"
+#include "engine/sim/sim_state.hpp"
 
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
+
+/// c_k = 2 (-W') / r of every link (kernels/diffusion.hpp radial_factors) in the reference
+/// configuration, scaled by the gradient correction when `correction` ([heat] / [seepage]
+/// correction): the link factors of the heat and seepage operators.
+std::vector<double> link_radial_factors(const SimState& state, const Discretisation& d,
+                                        bool correction);
 
 /// The factorisation of the direct solver and the matrix it belongs to (diffusion_solve.cpp).
 struct DirectFactor;

@@ -93,7 +93,6 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics,
 SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
   scratch_.direct = scene.seepage.solver == DiffusionSolver::direct;
   const Particles& P = state_.particles;
-  const Links& L = state_.links;
   const double t = scene.discretisation.thickness;
   mat_.reserve(scene.materials.size());
   for (const Material& m : scene.materials) {
@@ -114,16 +113,7 @@ SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene),
       elevation_[i] = -(scene.physics.gravity[0] * P.X[i] + scene.physics.gravity[1] * P.Y[i]) / gm;
     }
   }
-  radial_.resize(L.size());
-  const Discretisation& d = scene.discretisation;
-  const SphKernel kernel = sph_kernel_of(d);
-  for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    radial_factors(cspan(L.offsets), cspan(L.neighbour), cspan(P.X), cspan(P.Y), kernel,
-                   mspan(radial_), b, e,
-                   scene.seepage.correction
-                       ? CorrectionView{cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy)}
-                       : CorrectionView{});
-  });
+  radial_ = link_radial_factors(state_, scene.discretisation, scene.seepage.correction);
   for (auto* v : {&H_, &next_, &diag_}) v->assign(P.n, 0.0);
   for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
   fixed_.assign(P.n, 0);

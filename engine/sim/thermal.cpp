@@ -45,7 +45,6 @@ HeatMixture heat_mixture(const Material& m) {
 ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
   scratch_.direct = scene.heat.solver == DiffusionSolver::direct;
   const Particles& P = state_.particles;
-  const Links& L = state_.links;
   const double t = scene.discretisation.thickness;
   area_.resize(P.n);
   capacity_.resize(P.n);
@@ -64,16 +63,7 @@ ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene),
   }
   refresh_conductivity();
   // The raw radial factor of every link, once (reference configuration).
-  radial_.resize(L.size());
-  const Discretisation& d = scene.discretisation;
-  const SphKernel kernel = sph_kernel_of(d);
-  for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    radial_factors(cspan(L.offsets), cspan(L.neighbour), cspan(P.X), cspan(P.Y), kernel,
-                   mspan(radial_), b, e,
-                   scene.heat.correction
-                       ? CorrectionView{cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy)}
-                       : CorrectionView{});
-  });
+  radial_ = link_radial_factors(state_, scene.discretisation, scene.heat.correction);
   for (auto* v : {&next_, &diag_}) v->assign(P.n, 0.0);
   // Validate every stage's conditions up front, so that a bad one fails at load.
   for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
