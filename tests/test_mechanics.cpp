@@ -472,6 +472,58 @@ TEST(Mechanics, ExcavationRemovesParticlesAndLinks) {
   EXPECT_EQ(s.frames, 3);
 }
 
+// A monitor inside a hole that a later stage excavates samples the rock until then and is
+// NaN from the excavation on, with either sampling (docs/SCENE_FORMAT.md [[monitor]]): the
+// point is in the opening. A kernel monitor just outside the wall keeps averaging the
+// particles left within its support.
+TEST(Mechanics, MonitorInAnExcavatedHoleTurnsNaN) {
+  const std::string text = std::string(kGeostatic) + R"(
+[[monitor]]
+name = "centre"
+point = [0.1, 0.1]
+quantities = ["syy"]
+[[monitor]]
+name = "centre_kernel"
+point = [0.1, 0.1]
+quantities = ["syy"]
+sampling = "kernel"
+[[monitor]]
+name = "wall_kernel"
+point = [0.0, 1.02]
+quantities = ["syy"]
+sampling = "kernel"
+)";
+  auto sim = make(text, {"stage[1].steps = 20"});
+  RunOptions o;
+  o.out_dir = fresh_dir("monitor_gone");
+  const RunSummary s = sim->run(o);
+  ASSERT_EQ(s.stage_steps.size(), 2u);
+  const std::filesystem::path mon = o.out_dir / "monitors";
+  for (const char* name : {"centre", "centre_kernel", "wall_kernel"}) {
+    const Csv csv = read_csv(mon / (std::string(name) + ".csv"));
+    const std::vector<double> step = csv.column("step"), syy = csv.column("syy");
+    ASSERT_FALSE(syy.empty()) << name;
+    std::size_t before = 0, after = 0;
+    for (std::size_t k = 0; k < syy.size(); ++k) {
+      const bool excavated = step[k] > static_cast<double>(s.stage_steps[0]);
+      if (!excavated) {
+        ++before;
+        EXPECT_TRUE(std::isfinite(syy[k])) << name << " step " << step[k];
+        EXPECT_LT(syy[k], -1e6) << name << " carries the prestress before the excavation";
+        continue;
+      }
+      ++after;
+      if (std::string(name) == "wall_kernel") {
+        EXPECT_TRUE(std::isfinite(syy[k])) << name << " step " << step[k];
+      } else {
+        EXPECT_TRUE(std::isnan(syy[k])) << name << " step " << step[k] << ": " << syy[k];
+      }
+    }
+    EXPECT_GT(before, 0u) << name;
+    EXPECT_GT(after, 0u) << name;
+  }
+}
+
 // Prescribed velocity: the boundary moves with it, u = v t.
 TEST(Mechanics, PrescribedVelocityMovesTheBoundary) {
   auto sim = make(kBar, {"stage[0].duration = 0.1 ms"});

@@ -90,19 +90,24 @@ MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles,
     }
   }
   for (const Vec2& pt : points) {
-    std::size_t best = 0;
-    double best_d2 = std::numeric_limits<double>::infinity();
+    std::size_t best = 0, best_any = 0;  // nearest in the rock, nearest of all
+    double best_d2 = std::numeric_limits<double>::infinity(), any_d2 = best_d2;
     const bool has_active = particles.active.size() == particles.n;
     for (std::size_t i = 0; i < particles.n; ++i) {
-      if (has_active && particles.active[i] == 0) continue;
       const double dx = particles.X[i] - pt[0], dy = particles.Y[i] - pt[1];
       const double d2 = dx * dx + dy * dy;
-      if (d2 < best_d2) {  // first nearest by index: deterministic
+      if (d2 < any_d2) {  // first nearest by index: deterministic
+        any_d2 = d2;
+        best_any = i;
+      }
+      if (has_active && particles.active[i] == 0) continue;
+      if (d2 < best_d2) {
         best_d2 = d2;
         best = i;
       }
     }
     probe.particle.push_back(best);
+    probe.opened.push_back(has_active && particles.active[best_any] == 0 ? 1 : 0);
     if (kernel != nullptr && monitor.sampling == MonitorSampling::kernel) {
       std::vector<std::size_t> nb;
       std::vector<double> w;
@@ -145,13 +150,22 @@ std::vector<double> sample(const MonitorProbe& probe, const Particles& particles
       auto at = [&](std::size_t i) {
         return a ? (*a)[i] : derived_value(particles, q, i);
       };
+      const bool has_active = particles.active.size() == particles.n;
+      if (probe.opened[s] != 0) {  // the point is in an opening: no rock to sample
+        values.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
       if (!kernel) {
-        values.push_back(at(probe.particle[s]));
+        // A particle excavated since the probe was resolved is no longer rock: NaN until the
+        // probe is resolved again, never the removed particle's frozen values.
+        const std::size_t i = probe.particle[s];
+        values.push_back(has_active && particles.active[i] == 0
+                             ? std::numeric_limits<double>::quiet_NaN()
+                             : at(i));
         continue;
       }
       // In index order (deterministic); particles excavated since the probe was resolved
-      // are left out and the weights renormalised.
-      const bool has_active = particles.active.size() == particles.n;
+      // are left out and the weights renormalised (NaN once all are gone).
       double v = 0, w = 0;
       for (std::size_t k = 0; k < probe.neighbours[s].size(); ++k) {
         const std::size_t i = probe.neighbours[s][k];

@@ -1,6 +1,7 @@
 #pragma once
 // From particle state to the result file: frame columns and monitor samples.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,9 @@ std::vector<FrameColumns> frame_columns(const Particles& particles,
 /// kernel sampling the particles within the support radius with their Shepard weights.
 struct MonitorProbe {
   std::string name;
-  std::vector<std::size_t> particle;   // one per sample point: the nearest
+  std::vector<std::size_t> particle;   // one per sample point: the nearest in the rock
+  std::vector<std::uint8_t> opened;    // per sample point: 1 where an excavation removed the
+                                       // particle nearest to it (the point is in the opening)
   std::vector<std::vector<std::size_t>> neighbours;  // kernel sampling: per sample point
   std::vector<std::vector<double>> weights;          // matching, summing to 1
   std::vector<std::string> quantities;
@@ -31,7 +34,8 @@ struct MonitorProbe {
 };
 
 /// `kernel` is needed for MonitorSampling::kernel (nullptr: nearest particle). Excavated
-/// particles (active = 0) are skipped where the particles hold `active`.
+/// particles (active = 0) are skipped where the particles hold `active`; a sample point whose
+/// nearest particle of all is excavated lies in the opening and samples NaN.
 MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles,
                              const SphKernel* kernel = nullptr);
 
