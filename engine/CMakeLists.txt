@@ -77,8 +77,22 @@ add_library(htmsph_sweep STATIC
   sweep/sweep_run.cpp
   sweep/summary.cpp
   sweep/files.cpp
+  sweep/link_cache.cpp
 )
 target_link_libraries(htmsph_sweep PUBLIC htmsph_sim PRIVATE tomlplusplus::tomlplusplus HDF5::HDF5 Threads::Threads)
+# sweep_mpi: htmsph sweep under mpirun (sweep/sweep_mpi.cpp, the only source that includes
+# mpi.h). Optional: without MPI the engine builds and `htmsph sweep` refuses to run under an
+# mpirun of more than one rank. Linked by the htmsph binary only, so that the installed
+# package needs no MPI.
+find_package(MPI COMPONENTS C QUIET)
+include(CMakeDependentOption)
+cmake_dependent_option(HTMSPH_MPI "Build htmsph sweep for mpirun (needs MPI)" ON "MPI_C_FOUND" OFF)
+if(HTMSPH_MPI)
+  add_library(htmsph_sweep_mpi STATIC sweep/sweep_mpi.cpp)
+  target_link_libraries(htmsph_sweep_mpi PUBLIC htmsph_sweep PRIVATE MPI::MPI_C Threads::Threads)
+  # the C API only: not the C++ bindings mpi.h pulls in for C++ (libmpi_cxx)
+  target_compile_definitions(htmsph_sweep_mpi PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+endif()
 
 # validate: the analytic validation cases (htmsph validate) and their references, which the
 # test suites share; the cases' scenes compiled in (validate/scenes.cmake).

@@ -19,6 +19,7 @@
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sweep/files.hpp"
+#include "engine/sweep/link_cache.hpp"
 #include "engine/sweep/summary.hpp"
 #include "engine/sweep/sweep_file.hpp"
 #include "engine/sweep/sweep_run.hpp"
@@ -543,4 +544,123 @@ TEST(SweepFiles, AtomicWritesLeaveNoTemporaryBehind) {
   EXPECT_EQ(read(d / "a.txt"), "second");
   EXPECT_FALSE(fs::exists(d / "a.txt.tmp"));
   EXPECT_THROW(write_file_atomic(d / "no/such/folder/a.txt", "x"), SweepError);
+}
+
+// ---------------------------------------------------------------- link reuse
+
+namespace {
+
+void expect_same_links(const Links& a, const Links& b) {
+  EXPECT_EQ(a.offsets, b.offsets);
+  EXPECT_EQ(a.neighbour, b.neighbour);
+  EXPECT_EQ(a.twin, b.twin);
+  EXPECT_EQ(a.W, b.W);
+  EXPECT_EQ(a.dWx, b.dWx);
+  EXPECT_EQ(a.dWy, b.dWy);
+  EXPECT_EQ(a.intact, b.intact);
+  EXPECT_EQ(a.mode, b.mode);
+  EXPECT_EQ(a.broken_step, b.broken_step);
+  EXPECT_EQ(a.Bxx, b.Bxx);
+  EXPECT_EQ(a.Bxy, b.Bxy);
+  EXPECT_EQ(a.Byx, b.Byx);
+  EXPECT_EQ(a.Byy, b.Byy);
+  EXPECT_EQ(a.singular_corrections, b.singular_corrections);
+}
+
+}  // namespace
+
+TEST(SweepLinks, TheCacheGivesWhatBuildLinksGivesAndRebuildsADamagedFile) {
+  const fs::path d = fresh("cache");
+  // a 12 x 10 square lattice with a flaw across it, links kept across the flaw (contact)
+  std::vector<double> X, Y, area;
+  for (int j = 0; j < 10; ++j) {
+    for (int i = 0; i < 12; ++i) {
+      X.push_back(0.1 * i + 0.01 * (j % 2));
+      Y.push_back(0.1 * j);
+      area.push_back(0.01);
+    }
+  }
+  const std::vector<Flaw> flaws{Flaw{{0.35, 0.2}, {0.75, 0.6}, {}}};
+  LinkOptions o{SphKernel{KernelShape::cubic_spline, 0.3}, true, {flaws.data(), flaws.size()}, true};
+  const Links reference = build_links(X, Y, area, o);
+  ASSERT_GT(reference.size(), 0u);
+
+  LinkCacheUse use;
+  expect_same_links(cached_links(d, X, Y, area, o, &use), reference);
+  EXPECT_TRUE(use.built);
+  EXPECT_TRUE(fs::exists(use.file));
+  const fs::path file = use.file;
+  expect_same_links(cached_links(d, X, Y, area, o, &use), reference);
+  EXPECT_FALSE(use.built);
+  EXPECT_EQ(use.file, file);
+  EXPECT_EQ(use.note, "");
+
+  // other inputs, another key: another support, a moved particle, no flaw links
+  LinkOptions wider = o;
+  wider.kernel.support = 0.31;
+  EXPECT_NE(link_key(X, Y, area, wider), link_key(X, Y, area, o));
+  std::vector<double> moved = X;
+  moved[5] = std::nextafter(moved[5], 1.0);
+  EXPECT_NE(link_key(moved, Y, area, o), link_key(X, Y, area, o));
+  LinkOptions no_flaw_links = o;
+  no_flaw_links.keep_flaw_links = false;
+  expect_same_links(cached_links(d, X, Y, area, no_flaw_links, &use), build_links(X, Y, area, no_flaw_links));
+  EXPECT_TRUE(use.built);
+  EXPECT_NE(use.file, file);
+  const fs::path other = use.file;
+
+  // a damaged file (one byte changed) is rebuilt and replaced
+  {
+    std::string bytes = read(file);
+    bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+    write(file, bytes);
+  }
+  expect_same_links(cached_links(d, X, Y, area, o, &use), reference);
+  EXPECT_TRUE(use.built);
+  EXPECT_NE(use.note.find("checksum"), std::string::npos) << use.note;
+  expect_same_links(cached_links(d, X, Y, area, o, &use), reference);
+  EXPECT_FALSE(use.built);
+  // a whole file of other inputs under this key (a hash collision) is not taken
+  fs::copy_file(other, file, fs::copy_options::overwrite_existing);
+  expect_same_links(cached_links(d, X, Y, area, o, &use), reference);
+  EXPECT_TRUE(use.built);
+  EXPECT_NE(use.note.find("other particles"), std::string::npos) << use.note;
+}
+
+TEST(SweepLinks, CasesSharingADiscretisationReadItsLinksWithBitwiseTheSameResults) {
+  const fs::path d = fresh("reuse");
+  // three materials on one discretisation, and one case at another spacing
+  SweepSpec s = spec_of(d, "[[axis]]\nkey = \"materials.rock.poisson_ratio\"\nvalues = [0.2, 0.3, 0.25]\n"
+                           "[[axis]]\nkey = \"discretisation.spacing\"\nvalues = [\"0.05 m\", \"0.04 m\"]\n");
+  auto cases = expand_cases(s);
+  resolve_cases(s, cases);
+  ASSERT_EQ(cases.size(), 6u);
+  SweepOptions with = options_for(d / "with", 1, 1);
+  SweepOptions without = options_for(d / "without", 2, 1);
+  without.link_reuse = false;
+  ASSERT_EQ(run_sweep(s, cases, with).done, 6u);
+  ASSERT_EQ(run_sweep(s, cases, without).done, 6u);
+  // one cache file per discretisation; the first case of each builds, the others read
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(d / "with/links")) files += e.path().extension() == ".links";
+  EXPECT_EQ(files, 2u);
+  EXPECT_FALSE(fs::exists(d / "without/links"));
+  EXPECT_NE(read(d / "with/cases/0000/log.txt").find("links: built"), std::string::npos);
+  EXPECT_NE(read(d / "with/cases/0001/log.txt").find("links: built"), std::string::npos);
+  for (const char* id : {"0002", "0003", "0004", "0005"}) {
+    EXPECT_NE(read(d / "with/cases" / id / "log.txt").find("links: read from"), std::string::npos) << id;
+  }
+  // bitwise the same: every frame's fields and the monitor table
+  for (const Case& c : cases) {
+    const fs::path a = d / "with/cases" / c.id, b = d / "without/cases" / c.id;
+    for (const char* frame : {"000000", "000001", "000002"}) {
+      for (const char* field : {"u", "v", "sigma"}) {
+        const std::string path = std::string("/frames/") + frame + "/" + field;
+        const std::vector<double> va = read_dataset(a / "run.h5", path);
+        EXPECT_FALSE(va.empty()) << c.id << path;
+        EXPECT_EQ(va, read_dataset(b / "run.h5", path)) << c.id << path;
+      }
+    }
+    EXPECT_EQ(read(a / "monitors/top.csv"), read(b / "monitors/top.csv")) << c.id;
+  }
 }

@@ -53,7 +53,8 @@ RunMeta meta_of(const Scene& scene, int threads) {
 
 }  // namespace
 
-Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(scene)) {
+Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& links)
+    : scene_(std::move(scene)) {
   if (build_particles) {
     state_.particles = discretise(scene_, state_.groups);
     state_.particles.allocate(fields_needed(scene_.physics));
@@ -66,7 +67,8 @@ Simulation::Simulation(Scene scene, bool build_particles) : scene_(std::move(sce
                     scene_.discretisation.gradient_correction,
                     {scene_.flaws.data(), scene_.flaws.size()},
                     scene_.physics.fracture && scene_.fracture.contact};
-    state_.links = build_links(state_.particles.X, state_.particles.Y, area, opt);
+    state_.links = links ? links(state_.particles.X, state_.particles.Y, area, opt)
+                         : build_links(state_.particles.X, state_.particles.Y, area, opt);
     if (scene_.physics.mechanics) {
       mechanics_scene_ = mechanics_view(scene_);
       mechanics_ = std::make_unique<MechanicsModel>(mechanics_scene_, state_);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -52,13 +53,24 @@ struct RunSummary {
   std::int64_t checkpoints = 0;  // checkpoints written by this run
   std::filesystem::path checkpoint;  // the latest of them
   double guard_seconds = 0;      // wall time of the stability guards' checks
+  // The energy balance of the interval checks (docs/CHECKPOINT.md): (energy growth - work
+  // done) / the energies' scale, the largest and the latest seen (0 without checks).
+  double energy_excess_max = 0;
+  double energy_excess_last = 0;
 };
+
+/// Builds a simulation's links from the particles' reference positions and areas: by
+/// default build_links; a sweep's cases pass a cache of them (engine/sweep/link_cache.hpp),
+/// which must return what build_links returns for the same inputs.
+using LinkBuilder = std::function<Links(std::span<const double> X, std::span<const double> Y,
+                                        std::span<const double> area, const LinkOptions& options)>;
 
 class Simulation {
  public:
   /// Discretise the scene, build the links and the step graph. With `build_particles`
-  /// false only the graph is assembled (for `htmsph graph`).
-  explicit Simulation(Scene scene, bool build_particles = true);
+  /// false only the graph is assembled (for `htmsph graph`). `links`, when given, builds
+  /// the links instead of build_links.
+  explicit Simulation(Scene scene, bool build_particles = true, const LinkBuilder& links = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;

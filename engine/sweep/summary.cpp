@@ -321,6 +321,7 @@ void write_h5(const std::filesystem::path& path, const SweepSpec& spec, const st
     write_int_attribute(m.get(), "cases", static_cast<std::int64_t>(cases));
     write_int_attribute(m.get(), "jobs", meta.jobs);
     write_int_attribute(m.get(), "threads", meta.threads);
+    write_int_attribute(m.get(), "ranks", meta.ranks);
     std::string names;
     for (const Column& c : cols) {
       if (!names.empty()) names += '\n';

@@ -5,7 +5,8 @@
 //   carry a unit), wall_s, one column per summary, error
 // sweep.h5:
 //   /meta     attributes sweep_path, sweep_text, scene_path, title, version, git_revision
-//             (strings), cases, jobs, threads (int64), columns (newline-joined)
+//             (strings), cases, jobs, threads (per rank), ranks (int64), columns
+//             (newline-joined)
 //   /table/<column>  one dataset per column, in CSV order, one value per case: float64 (NaN
 //             where there is none) or variable-length UTF-8 strings; attributes kind
 //             ("case", "parameter", "summary"), unit (parameters with a unit) and source
@@ -34,7 +35,8 @@ std::vector<double> case_figures(const std::vector<Summary>& summaries,
                                  const std::filesystem::path& run_dir, std::string& problems);
 
 struct SummaryMeta {
-  int jobs = 1, threads = 1;
+  int jobs = 1, threads = 1;  // per rank
+  int ranks = 1;              // MPI ranks that ran cases (1: one machine, no MPI)
 };
 
 /// The text of sweep.csv.

@@ -15,6 +15,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <mutex>
@@ -23,6 +24,8 @@
 #include <thread>
 
 #include "engine/sweep/files.hpp"
+#include "engine/sweep/sweep_mpi.hpp"
+#include "engine/sweep/sweep_parts.hpp"
 
 namespace htmsph::sweep {
 
@@ -37,42 +40,16 @@ bool finished_ok(const std::string& status) { return status == "done"; }
 /// `htmsph run`'s exit code for a run stopped by SIGINT or SIGTERM (after its checkpoint).
 constexpr int stopped_by_signal = 3;
 
-/// The lock that keeps two sweeps out of one DIR; released when the process ends, however.
-class DirLock {
- public:
-  explicit DirLock(const fs::path& dir) {
-    const fs::path path = dir / ".lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw SweepError(path.string() + ": cannot create the lock file: " + std::strerror(errno), false);
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      std::string holder;
-      read_text(path, holder);
-      ::close(fd_);
-      throw SweepError(dir.string() + ": in use by another htmsph sweep (process " +
-                           (holder.empty() ? std::string("?") : holder.substr(0, holder.find('\n'))) +
-                           "); allowed: one sweep per --out folder at a time",
-                       true);
-    }
-    const std::string pid = std::to_string(::getpid()) + "\n";
-    if (::ftruncate(fd_, 0) == 0) {
-      [[maybe_unused]] const ssize_t n = ::pwrite(fd_, pid.data(), pid.size(), 0);
-    }
-  }
-  ~DirLock() { ::close(fd_); }
-  DirLock(const DirLock&) = delete;
-  DirLock& operator=(const DirLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
-std::string record_text(const CaseRecord& r, int exit_code, int signal, int threads) {
+std::string record_text(const CaseRecord& r, int exit_code, int signal, int threads, int rank,
+                        const std::string& host) {
   toml::table t;
   t.insert("status", r.status);
   t.insert("exit_code", exit_code);
   t.insert("signal", signal);
   t.insert("wall_s", r.wall_s);
   t.insert("threads", threads);
+  t.insert("rank", rank);
+  t.insert("host", host);
   t.insert("error", r.error);
   std::ostringstream os;
   os << "# htmsph sweep: how this case ended; the folder is renamed into place only after this\n"
@@ -123,13 +100,17 @@ std::string seconds_text(double s) {
 }
 
 /// Run one case's child process into `partial`, wait for it (or its timeout).
-CaseRecord run_child(const SweepSpec& spec, const Case& c, const SweepOptions& opt, int threads,
-                     const fs::path& partial, int& exit_code, int& signal) {
+CaseRecord run_child(const detail::CaseJob& c, const SweepOptions& opt, int threads, const fs::path& partial,
+                     int& exit_code, int& signal) {
   CaseRecord r;
   fs::create_directories(partial);
   write_file_atomic(partial / "scene.toml", c.resolved_scene);
-  std::vector<std::string> args{opt.executable.string(), "run", spec.scene.string(), "--out", partial.string(),
+  std::vector<std::string> args{opt.executable.string(), "run", c.scene.string(), "--out", partial.string(),
                                 "--threads", std::to_string(threads)};
+  if (opt.link_reuse) {
+    args.emplace_back("--link-cache");
+    args.push_back((opt.out_dir / "links").string());
+  }
   for (const auto& o : c.overrides) {
     args.emplace_back("--set");
     args.push_back(o);
@@ -165,12 +146,12 @@ CaseRecord run_child(const SweepSpec& spec, const Case& c, const SweepOptions& o
   int st = 0;
   bool timed_out = false;
   for (;;) {
-    const pid_t w = ::waitpid(pid, &st, spec.timeout ? WNOHANG : 0);
+    const pid_t w = ::waitpid(pid, &st, c.timeout ? WNOHANG : 0);
     if (w == pid) break;
     if (w < 0 && errno != EINTR) throw SweepError(std::string("waiting for case ") + c.id + ": " + std::strerror(errno), false);
     if (w == 0) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      if (!timed_out && elapsed > *spec.timeout) {
+      if (!timed_out && elapsed > *c.timeout) {
         ::kill(pid, SIGKILL);
         timed_out = true;
       }
@@ -182,7 +163,7 @@ CaseRecord run_child(const SweepSpec& spec, const Case& c, const SweepOptions& o
   signal = WIFSIGNALED(st) ? WTERMSIG(st) : 0;
   if (timed_out) {
     r.status = "timeout";
-    r.error = "stopped after the sweep's timeout of " + seconds_text(*spec.timeout) + " s";
+    r.error = "stopped after the sweep's timeout of " + seconds_text(*c.timeout) + " s";
   } else if (exit_code == 0) {
     r.status = "done";
   } else if (signal != 0) {
@@ -197,9 +178,8 @@ CaseRecord run_child(const SweepSpec& spec, const Case& c, const SweepOptions& o
 }
 
 /// Commit a finished case: case.toml into the partial folder, then one rename into place.
-void commit(const fs::path& partial, const fs::path& dir, const CaseRecord& r, int exit_code, int signal,
-            int threads) {
-  write_file_atomic(partial / "case.toml", record_text(r, exit_code, signal, threads));
+void commit(const fs::path& partial, const fs::path& dir, const detail::CaseOutcome& o) {
+  write_file_atomic(partial / "case.toml", record_text(o.record, o.exit_code, o.signal, o.threads, o.rank, o.host));
   fs::path old = dir;
   old += ".old";
   std::error_code ec;
@@ -259,19 +239,68 @@ WorkerPlan plan_workers(int jobs, int threads, int cores, std::size_t pending) {
   return p;
 }
 
-SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, const SweepOptions& opt) {
-  const auto start = Clock::now();
-  if (::access(opt.executable.c_str(), X_OK) != 0) {
-    throw SweepError(opt.executable.string() + ": cannot run the cases with it (not an executable file)", false);
+namespace detail {
+
+DirLock::DirLock(const fs::path& dir) {
+  const fs::path path = dir / ".lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw SweepError(path.string() + ": cannot create the lock file: " + std::strerror(errno), false);
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    std::string holder;
+    read_text(path, holder);
+    ::close(fd_);
+    throw SweepError(dir.string() + ": in use by another htmsph sweep (process " +
+                         (holder.empty() ? std::string("?") : holder.substr(0, holder.find('\n'))) +
+                         "); allowed: one sweep per --out folder at a time",
+                     true);
   }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) == 0) {
+    [[maybe_unused]] const ssize_t n = ::pwrite(fd_, pid.data(), pid.size(), 0);
+  }
+}
+
+DirLock::~DirLock() { ::close(fd_); }
+
+CaseJob job_of(const SweepSpec& spec, const Case& c) {
+  return CaseJob{c.index, c.id, spec.scene, c.overrides, c.resolved_scene, spec.timeout};
+}
+
+std::string host_name() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) return "?";
+  return host;
+}
+
+CaseOutcome run_case(const CaseJob& job, const SweepOptions& opt, int threads, int rank) {
+  const fs::path dir = opt.out_dir / "cases" / job.id;
+  fs::path partial = dir;
+  partial += ".partial";
+  CaseOutcome o;
+  o.index = job.index;
+  o.threads = threads;
+  o.rank = rank;
+  o.host = host_name();
+  o.record = run_child(job, opt, threads, partial, o.exit_code, o.signal);
+  if (o.exit_code == stopped_by_signal) {  // someone stopped it (SIGINT, SIGTERM): not a result
+    o.interrupted = true;
+    return o;
+  }
+  commit(partial, dir, o);
+  return o;
+}
+
+std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Case>& cases, const SweepOptions& opt,
+                                    SweepReport& report) {
   const fs::path cases_dir = opt.out_dir / "cases";
   std::error_code ec;
-  fs::create_directories(cases_dir, ec);
-  if (ec) throw SweepError(cases_dir.string() + ": cannot create: " + ec.message(), false);
-  const DirLock lock(opt.out_dir);
   write_file_atomic(opt.out_dir / "sweep.toml", spec.text);
-
-  SweepReport report;
+  // temporaries of link cache files whose writer was killed
+  if (fs::is_directory(opt.out_dir / "links", ec)) {
+    for (const auto& e : fs::directory_iterator(opt.out_dir / "links", ec)) {
+      if (e.path().filename().string().find(".links.tmp.") != std::string::npos) fs::remove(e.path(), ec);
+    }
+  }
   report.cases = cases.size();
   report.records.assign(cases.size(), CaseRecord{});
   std::vector<std::size_t> pending;
@@ -309,83 +338,153 @@ SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, con
     r.figures.assign(spec.summaries.size(), std::numeric_limits<double>::quiet_NaN());
     pending.push_back(c.index);
   }
+  return pending;
+}
+
+Ledger::Ledger(const SweepSpec& spec, const std::vector<Case>& cases, const SweepOptions& options,
+               SweepReport& report, std::vector<std::size_t> pending, const SummaryMeta& meta, bool name_ranks)
+    : spec_(spec),
+      cases_(cases),
+      options_(options),
+      report_(report),
+      pending_(std::move(pending)),
+      meta_(meta),
+      name_ranks_(name_ranks) {
+  write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+}
+
+std::optional<std::size_t> Ledger::next() {
+  const std::lock_guard<std::mutex> hold(mutex_);
+  if (stop_ || next_ >= pending_.size()) return std::nullopt;
+  return pending_[next_++];
+}
+
+void Ledger::ended(const CaseOutcome& o) {
+  const std::lock_guard<std::mutex> hold(mutex_);
+  const Case& c = cases_[o.index];
+  if (o.interrupted) {
+    if (interrupted_.empty()) interrupted_ = c.id;
+    stop_ = true;
+    return;
+  }
+  CaseRecord r = o.record;
+  r.figures.assign(spec_.summaries.size(), std::numeric_limits<double>::quiet_NaN());
+  if (finished_ok(r.status)) {
+    std::string problems;
+    r.figures = case_figures(spec_.summaries, options_.out_dir / "cases" / c.id, problems);
+    r.error = problems;
+  }
+  report_.records[c.index] = r;
+  ++ended_;
+  write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+  if (options_.log) {
+    *options_.log << "case " << c.id << " " << r.status << " in " << seconds_text(r.wall_s) << " s"
+                  << (name_ranks_ ? " on rank " + std::to_string(o.rank) + " (" + o.host + ")" : std::string())
+                  << " [" << ended_ << "/" << pending_.size() << "]" << (r.error.empty() ? "" : ": " + r.error)
+                  << "\n";
+    options_.log->flush();
+  }
+}
+
+void Ledger::failed(std::exception_ptr error) {
+  const std::lock_guard<std::mutex> hold(mutex_);
+  if (!failure_) failure_ = std::move(error);
+  stop_ = true;
+}
+
+void Ledger::finish() {
+  if (failure_) std::rethrow_exception(failure_);
+  if (!interrupted_.empty()) {
+    write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+    throw SweepError("case " + interrupted_ + " was stopped by a signal (exit code 3); the sweep stopped with it. "
+                         "Its folder stays unfinished: run the sweep again with the same --out to go on",
+                     false);
+  }
+  report_.ran = ended_;
+  report_.done = report_.failed = 0;
+  for (const CaseRecord& r : report_.records) {
+    if (finished_ok(r.status)) {
+      ++report_.done;
+    } else if (!r.status.empty()) {
+      ++report_.failed;
+    }
+  }
+  write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+}
+
+}  // namespace detail
+
+SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, const SweepOptions& opt) {
+  const auto start = Clock::now();
+  if (::access(opt.executable.c_str(), X_OK) != 0) {
+    throw SweepError(opt.executable.string() + ": cannot run the cases with it (not an executable file)", false);
+  }
+  std::error_code ec;
+  fs::create_directories(opt.out_dir / "cases", ec);
+  if (ec) throw SweepError((opt.out_dir / "cases").string() + ": cannot create: " + ec.message(), false);
+  const detail::DirLock lock(opt.out_dir);
+  SweepReport report;
+  std::vector<std::size_t> pending = detail::scan_cases(spec, cases, opt, report);
   report.workers = plan_workers(opt.jobs, opt.threads, opt.cores > 0 ? opt.cores : available_cores(), pending.size());
-  const SummaryMeta meta{report.workers.jobs, report.workers.threads};
   if (opt.log) {
     *opt.log << "sweep " << spec.file.string() << ": " << cases.size() << " cases, " << report.skipped
              << " finished before, " << pending.size() << " to run: " << report.workers.jobs << " at a time, "
              << report.workers.threads << " thread" << (report.workers.threads == 1 ? "" : "s") << " each\n";
   }
-  write_summary(spec, cases, report.records, opt.out_dir, meta);
-
-  std::mutex mutex;  // records, the summary files, HDF5 and the log
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr failure;
-  std::string interrupted;  // a case stopped by a signal: left unfinished, the sweep stops
-  std::size_t ended = 0;
+  const SummaryMeta meta{report.workers.jobs, report.workers.threads, 1};
+  detail::Ledger ledger(spec, cases, opt, report, std::move(pending), meta, false);
   auto worker = [&] {
-    while (!stop) {
-      const std::size_t k = next++;
-      if (k >= pending.size()) return;
-      const Case& c = cases[pending[k]];
-      const fs::path dir = cases_dir / c.id;
-      fs::path partial = dir;
-      partial += ".partial";
+    while (const auto k = ledger.next()) {
       try {
-        int exit_code = 0, signal = 0;
-        CaseRecord r = run_child(spec, c, opt, report.workers.threads, partial, exit_code, signal);
-        if (exit_code == stopped_by_signal) {  // someone stopped it (SIGINT, SIGTERM): not a result
-          const std::lock_guard<std::mutex> hold(mutex);
-          if (interrupted.empty()) interrupted = c.id;
-          stop = true;
-          continue;
-        }
-        commit(partial, dir, r, exit_code, signal, report.workers.threads);
-        const std::lock_guard<std::mutex> hold(mutex);
-        r.figures.assign(spec.summaries.size(), std::numeric_limits<double>::quiet_NaN());
-        if (finished_ok(r.status)) {
-          std::string problems;
-          r.figures = case_figures(spec.summaries, dir, problems);
-          r.error = problems;
-        }
-        report.records[c.index] = r;
-        ++ended;
-        write_summary(spec, cases, report.records, opt.out_dir, meta);
-        if (opt.log) {
-          *opt.log << "case " << c.id << " " << r.status << " in " << seconds_text(r.wall_s) << " s [" << ended << "/"
-                   << pending.size() << "]" << (r.error.empty() ? "" : ": " + r.error) << "\n";
-          opt.log->flush();
-        }
+        ledger.ended(detail::run_case(detail::job_of(spec, cases[*k]), opt, report.workers.threads, 0));
       } catch (...) {
-        const std::lock_guard<std::mutex> hold(mutex);
-        if (!failure) failure = std::current_exception();
-        stop = true;
+        ledger.failed(std::current_exception());
       }
     }
   };
   std::vector<std::thread> pool;
-  for (int j = 0; j < report.workers.jobs && static_cast<std::size_t>(j) < pending.size(); ++j) pool.emplace_back(worker);
+  for (int j = 0; j < report.workers.jobs && static_cast<std::size_t>(j) < ledger.pending(); ++j) {
+    pool.emplace_back(worker);
+  }
   for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
-  if (!interrupted.empty()) {
-    write_summary(spec, cases, report.records, opt.out_dir, meta);
-    throw SweepError("case " + interrupted + " was stopped by a signal (exit code 3); the sweep stopped with it. "
-                         "Its folder stays unfinished: run the sweep again with the same --out to go on",
-                     false);
-  }
-
-  report.ran = ended;
-  for (const CaseRecord& r : report.records) {
-    if (finished_ok(r.status)) {
-      ++report.done;
-    } else if (!r.status.empty()) {
-      ++report.failed;
-    }
-  }
-  write_summary(spec, cases, report.records, opt.out_dir, meta);
+  ledger.finish();
   report.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return report;
+}
+
+}  // namespace htmsph::sweep
+
+namespace htmsph::sweep {
+
+namespace {
+
+/// A positive integer from the environment variable `name`, or -1.
+long env_count(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return -1;
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(v, &end, 10);
+  if (errno != 0 || *end != '\0' || n < 0) return -1;
+  return n;
+}
+
+}  // namespace
+
+int launched_ranks() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const long n = env_count(name);
+    if (n >= 1 && n <= 1 << 24) return static_cast<int>(n);
+  }
+  return 1;
+}
+
+int launched_rank() {
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK"}) {
+    const long n = env_count(name);
+    if (n >= 0 && n < 1 << 24) return static_cast<int>(n);
+  }
+  return 0;
 }
 
 }  // namespace htmsph::sweep

@@ -8,8 +8,9 @@
 // Why child processes: a case that crashes hard (a signal, an abort, memory exhausted) or
 // hangs (the sweep's timeout) takes only itself down and is recorded as such; each case has
 // its own oneTBB thread limit (Simulation::run caps threads process-wide); the case's
-// progress and messages go to its own log. The cost is that cases sharing a discretisation
-// rebuild particles and links each (docs/SWEEP.md, "What is not shared").
+// progress and messages go to its own log. Cases that share a discretisation share its
+// links through a cache in DIR/links (engine/sweep/link_cache.hpp). Under mpirun the same
+// cases are spread over ranks (engine/sweep/sweep_mpi.hpp).
 #include <cstddef>
 #include <filesystem>
 #include <iosfwd>
@@ -27,6 +28,7 @@ struct SweepOptions {
   int cores = 0;                       // 0: the cores this process may use
   std::filesystem::path executable;    // the htmsph binary that runs one case
   bool retry_failed = false;           // rerun recorded failures too (not only unfinished cases)
+  bool link_reuse = true;              // cases read / write their links in DIR/links
   std::ostream* log = nullptr;         // a line per case; nullptr: silent
 };
 

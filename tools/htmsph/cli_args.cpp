@@ -71,12 +71,22 @@ Args parse_args(int argc, const char* const* argv) {
       a.jobs = parse_count("--jobs", arg.substr(7));
     } else if (arg == "--retry-failed") {
       a.retry_failed = true;
+    } else if (arg == "--no-link-reuse") {
+      a.no_link_reuse = true;
+    } else if (arg == "--link-cache") {
+      a.link_cache = value_of(arg);
+    } else if (arg.rfind("--link-cache=", 0) == 0) {
+      a.link_cache = arg.substr(13);
     } else if (arg == "--resume") {
       a.resume = value_of(arg);
     } else if (arg.rfind("--resume=", 0) == 0) {
       a.resume = arg.substr(9);
     } else if (arg == "--quick") {
       a.quick = true;
+    } else if (arg == "--convergence") {
+      a.convergence = true;
+    } else if (arg == "--stability") {
+      a.stability = true;
     } else if (arg == "--case") {
       a.cases.push_back(value_of(arg));
       // --case A B ...: the names that follow, up to the next option
@@ -97,8 +107,9 @@ Args parse_args(int argc, const char* const* argv) {
       a.sets.push_back(kv);
     } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
       throw UsageError("unknown option '" + arg +
-                       "'; allowed: --out, --threads, --jobs, --retry-failed, --resume, --set, --quick, --case, "
-                       "--csv, --tolerance-factor, --quiet, --help, --version");
+                       "'; allowed: --out, --threads, --jobs, --retry-failed, --no-link-reuse, --resume, "
+                       "--link-cache, --set, --quick, --convergence, --stability, --case, --csv, --tolerance-factor, --quiet, --help, "
+                       "--version");
     } else if (a.verb.empty()) {
       if (!is_verb(arg)) {
         throw UsageError("unknown command '" + arg + "'; allowed: run, sweep, graph, info, validate");
@@ -110,19 +121,34 @@ Args parse_args(int argc, const char* const* argv) {
   }
   if (a.help || a.version) return a;
   if (a.verb.empty()) throw UsageError("no command given; allowed: run, sweep, graph, info, validate");
-  if (a.verb != "validate" && (a.quick || !a.cases.empty() || a.csv || a.tolerance_factor != 1)) {
-    throw UsageError(a.verb + ": --quick, --case, --csv and --tolerance-factor are options of validate");
+  if (a.verb != "validate" &&
+      (a.quick || a.convergence || a.stability || !a.cases.empty() || a.csv || a.tolerance_factor != 1)) {
+    throw UsageError(a.verb +
+                     ": --quick, --convergence, --stability, --case, --csv and --tolerance-factor are options of "
+                     "validate");
   }
   if (a.verb == "validate") {
     if (!a.positional.empty()) {
       throw UsageError("validate: takes no file argument, found '" + a.positional[0] +
                        "'; name cases with --case NAME");
     }
-    if (!a.sets.empty() || a.out || a.resume || a.jobs != 0 || a.retry_failed) {
+    if (!a.sets.empty() || (a.out && !a.convergence && !a.stability) || a.resume || a.jobs != 0 || a.retry_failed ||
+        a.no_link_reuse || a.link_cache) {
       throw UsageError(
           "validate: allowed options: --quick, --case NAME..., --csv FILE, --tolerance-factor F, "
-          "--threads N, --quiet");
+          "--threads N, --quiet; with --convergence: --out DIR, --case NAME..., --quick, --threads N, --quiet; "
+          "with --stability: --out DIR, --case METHOD..., --threads N, --quiet");
     }
+    if (a.convergence && a.stability) {
+      throw UsageError("validate: --convergence and --stability are separate studies; give one");
+    }
+    if ((a.convergence || a.stability) && (a.csv || a.tolerance_factor != 1)) {
+      throw UsageError(std::string("validate ") + (a.convergence ? "--convergence" : "--stability") +
+                       ": writes its CSV files into --out DIR; "
+                       "--csv and --tolerance-factor are options of the table run");
+    }
+    if (a.stability && a.quick) throw UsageError("validate --stability: has no --quick size");
+    if (a.out && a.out->empty()) throw UsageError("--out: found ''; allowed: a directory path");
     return a;
   }
   if (a.resume && a.verb != "run") throw UsageError(a.verb + ": --resume is an option of run");
@@ -135,9 +161,10 @@ Args parse_args(int argc, const char* const* argv) {
     throw UsageError(a.verb + ": expected one " + what + ", found " +
                      std::to_string(a.positional.size()) + " arguments");
   }
-  if (a.verb != "sweep" && (a.jobs != 0 || a.retry_failed)) {
-    throw UsageError(a.verb + ": --jobs and --retry-failed are options of sweep");
+  if (a.verb != "sweep" && (a.jobs != 0 || a.retry_failed || a.no_link_reuse)) {
+    throw UsageError(a.verb + ": --jobs, --retry-failed and --no-link-reuse are options of sweep");
   }
+  if (a.verb != "run" && a.link_cache) throw UsageError(a.verb + ": --link-cache is an option of run");
   if (a.verb == "info" && (!a.sets.empty() || a.threads != 0 || a.out)) {
     throw UsageError("info: takes only RUN.h5 (no --set, --threads or --out)");
   }
@@ -158,6 +185,9 @@ std::string usage(const std::string& verb) {
            "  --set key=value  override a scene key, e.g. --set discretisation.spacing=\"0.1 m\"\n"
            "                   --set stage[0].steps=100 (repeatable; value in TOML syntax)\n"
            "  --quiet          no progress output\n"
+           "  --link-cache DIR read the links from DIR when it holds those of this discretisation,\n"
+           "                   else build them and write them there (what sweep cases do;\n"
+           "                   docs/SWEEP.md); the results are the same as without\n"
            "  --resume DIR     continue the run in DIR from its newest whole checkpoint\n"
            "                   (DIR/checkpoints; a damaged one falls back to the one before);\n"
            "                   frames and monitor rows after it are replaced, so the results\n"
@@ -173,18 +203,24 @@ std::string usage(const std::string& verb) {
   }
   if (verb == "sweep") {
     return "usage: htmsph sweep SWEEP.toml [--out DIR] [--jobs N] [--threads N] [--retry-failed]\n"
-           "                   [--set key=value ...] [--quiet]\n"
+           "                   [--no-link-reuse] [--set key=value ...] [--quiet]\n"
+           "       mpirun -np R htmsph sweep SWEEP.toml ...   (cases spread over R ranks)\n"
            "\n"
            "Run every case of a sweep file (docs/SWEEP.md): a base scene and axes over its keys.\n"
            "Each case runs as its own htmsph process into DIR/cases/ID (run.h5, monitors, scene.toml,\n"
            "log.txt, case.toml); DIR/sweep.csv and DIR/sweep.h5 hold one row per case. Run again\n"
            "with the same DIR to go on: finished cases are skipped, unfinished ones rerun.\n"
+           "Under mpirun (more than one rank) rank 0 hands cases out one at a time to whichever\n"
+           "rank has a free slot (its own included) and writes the summary; --jobs and --threads\n"
+           "then apply per rank; DIR must be a folder every rank sees.\n"
            "\n"
            "  --out DIR        result directory (default: out/SWEEP, the sweep file's name)\n"
            "  --jobs N         cases at a time (default: the cores / threads)\n"
            "  --threads N      threads per case (default: the cores / jobs); jobs x threads\n"
            "                   may not exceed the cores; results are the same for every N\n"
            "  --retry-failed   rerun the cases recorded as failed, crashed or timed out\n"
+           "  --no-link-reuse  every case builds its particles' links (default: cases sharing a\n"
+           "                   discretisation read them from DIR/links; the results are the same)\n"
            "  --set key=value  override a scene key in every case (before the axes)\n"
            "  --quiet          no line per case\n"
            "\n"
@@ -194,6 +230,8 @@ std::string usage(const std::string& verb) {
   if (verb == "validate") {
     return "usage: htmsph validate [--quick] [--case NAME ...] [--csv FILE] [--tolerance-factor F]\n"
            "                      [--threads N] [--quiet]\n"
+           "       htmsph validate --convergence [--out DIR] [--case NAME ...] [--quick] [--threads N]\n"
+           "       htmsph validate --stability [--out DIR] [--case METHOD ...] [--threads N]\n"
            "\n"
            "Run the analytic validation cases in-process and print the error table: case, field,\n"
            "size, relative L2 and max error against the analytic reference, the tolerance and\n"
@@ -206,7 +244,22 @@ std::string usage(const std::string& verb) {
            "  --threads N      worker threads, 1 to 1024 (default: all cores)\n"
            "  --quiet          no line per case as it starts\n"
            "\n"
-           "Exit codes: 0 every case within its tolerance, 1 a case failed, 2 bad options.\n";
+           "--convergence runs each case at 3-5 resolutions with each of its method choices\n"
+           "(kernel, support radius, gradient correction, precision, integrator and step, ...),\n"
+           "writes DIR/convergence.csv (case,method,dx,particles,field,l2,max,wall_s) and\n"
+           "DIR/orders.csv, and prints the fitted convergence orders (least squares in log-log).\n"
+           "  --out DIR        where the CSV files go (default: out/convergence; created)\n"
+           "  --quick          the two coarsest levels, the default method only\n"
+           "Charts: python3 tools/plot_convergence.py DIR.\n"
+           "\n"
+           "--stability measures the largest stable step of the explicit mechanics integrator\n"
+           "against the engine's predicted limit dx / c_p, per method choice (Poisson's ratio,\n"
+           "kernel, support radius, hourglass control, ...), by bisection, and writes\n"
+           "DIR/stability.csv (default DIR: out/stability); --case METHOD ... picks methods.\n"
+           "Chart: python3 tools/plot_convergence.py DIR --stability.\n"
+           "\n"
+           "Exit codes: 0 every case within its tolerance (--convergence: every run finished),\n"
+           "1 a case failed (a run failed), 2 bad options.\n";
   }
   if (verb == "graph") {
     return "usage: htmsph graph SCENE.toml [--set key=value ...] [--out FILE]\n"

@@ -20,6 +20,8 @@ struct Args {
   int threads = 0;                      // --threads N (0: all cores; sweep: per case)
   int jobs = 0;                         // sweep --jobs N: concurrent cases (0: from the cores)
   bool retry_failed = false;            // sweep --retry-failed
+  bool no_link_reuse = false;           // sweep --no-link-reuse: every case builds its links
+  std::optional<std::string> link_cache;  // run --link-cache DIR: read / write the links there
   std::optional<std::string> resume;    // run --resume DIR: continue from DIR's checkpoint
   std::vector<std::string> sets;        // --set key=value, in order
   bool help = false;
@@ -29,6 +31,8 @@ struct Args {
   std::vector<std::string> cases;       // validate --case NAME ...: those cases only
   std::optional<std::string> csv;       // validate --csv FILE: the table as CSV
   double tolerance_factor = 1;          // validate --tolerance-factor F: every tolerance x F
+  bool convergence = false;             // validate --convergence: the convergence study into --out DIR
+  bool stability = false;               // validate --stability: the explicit step's stability map
 };
 
 /// Parse argv. Throws UsageError naming the argument, what was found and what is allowed.

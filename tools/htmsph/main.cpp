@@ -4,8 +4,11 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <span>
 
 #include "engine/graph/step_graph.hpp"
 #include "engine/sim/run_error.hpp"
@@ -15,6 +18,8 @@
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/stop_signal.hpp"
 #include "engine/sweep/files.hpp"
+#include "engine/sweep/link_cache.hpp"
+#include "engine/sweep/sweep_mpi.hpp"
 #include "engine/sweep/sweep_run.hpp"
 #include "engine/version.hpp"
 #include "tools/htmsph/cli_args.hpp"
@@ -48,7 +53,22 @@ int cmd_run(const htmsph::cli::Args& a) {
     scene = htmsph::load_scene(a.positional[0], a.sets);
     opt.out_dir = a.out.value_or("out");
   }
-  htmsph::Simulation sim(std::move(scene));
+  htmsph::LinkBuilder links;
+  if (a.link_cache) {  // a sweep's case: links shared with the cases of its discretisation
+    links = [dir = std::filesystem::path(*a.link_cache), quiet = a.quiet](
+                std::span<const double> X, std::span<const double> Y, std::span<const double> area,
+                const htmsph::LinkOptions& o) {
+      htmsph::sweep::LinkCacheUse use;
+      htmsph::Links l = htmsph::sweep::cached_links(dir, X, Y, area, o, &use);
+      if (!quiet) {
+        std::cerr << "links: " << (use.built ? "built and written to " : "read from ") << use.file.string()
+                  << " in " << use.seconds << " s" << (use.note.empty() ? "" : " (the file found: " + use.note + ")")
+                  << "\n";
+      }
+      return l;
+    };
+  }
+  htmsph::Simulation sim(std::move(scene), true, links);
   opt.threads = a.threads;
   opt.log = a.quiet ? nullptr : &std::cerr;
   opt.terminal = isatty(fileno(stderr)) != 0;
@@ -69,20 +89,43 @@ int cmd_run(const htmsph::cli::Args& a) {
 
 int cmd_sweep(const htmsph::cli::Args& a, const char* argv0) {
   namespace sw = htmsph::sweep;
-  sw::SweepSpec spec = sw::load_sweep(a.positional[0]);
-  std::vector<sw::Case> cases = sw::expand_cases(spec, a.sets);
-  sw::resolve_cases(spec, cases);  // every case's scene, before any case runs
+  auto prepare = [&a] {
+    sw::PreparedSweep p{sw::load_sweep(a.positional[0]), {}};
+    p.cases = sw::expand_cases(p.spec, a.sets);
+    sw::resolve_cases(p.spec, p.cases);  // every case's scene, before any case runs
+    return p;
+  };
   sw::SweepOptions opt;
   opt.out_dir = a.out ? std::filesystem::path(*a.out)
                       : std::filesystem::path("out") / std::filesystem::path(a.positional[0]).stem();
   opt.jobs = a.jobs;
   opt.threads = a.threads;
   opt.retry_failed = a.retry_failed;
+  opt.link_reuse = !a.no_link_reuse;
   std::error_code ec;
   opt.executable = std::filesystem::read_symlink("/proc/self/exe", ec);  // this binary runs the cases
   if (ec) opt.executable = std::filesystem::absolute(argv0);
   opt.log = a.quiet ? nullptr : &std::cerr;
-  const sw::SweepReport r = sw::run_sweep(spec, cases, opt);
+  sw::SweepReport r;
+  if (sw::launched_ranks() > 1) {  // under mpirun: the cases spread over the ranks
+#if HTMSPH_MPI
+    int code = exit_ok;
+    const std::optional<sw::SweepReport> report = sw::run_sweep_mpi(prepare, opt, code);
+    if (!report) return code;  // not rank 0: it reports for every rank
+    r = *report;
+#else
+    if (sw::launched_rank() == 0) {
+      std::cerr << "htmsph sweep: started by mpirun with " << sw::launched_ranks()
+                << " ranks, but this htmsph was built without MPI (HTMSPH_MPI off, or CMake found no MPI); "
+                   "every rank would run the whole sweep. Allowed: run it without mpirun (--jobs N on one "
+                   "machine), or rebuild with MPI (libopenmpi-dev, tools/setup)\n";
+    }
+    return exit_bad_input;
+#endif
+  } else {
+    const sw::PreparedSweep p = prepare();
+    r = sw::run_sweep(p.spec, p.cases, opt);
+  }
   if (!a.quiet) {
     std::cerr << "wrote " << (opt.out_dir / "sweep.csv").string() << ": " << r.cases << " cases, " << r.done
               << " done, " << r.failed << " failed (" << r.skipped << " finished before, " << r.ran
