@@ -505,8 +505,9 @@ TEST(Guards, StableRunPassesAndTheirCostIsSmall) {
 }
 
 TEST(Guards, EnergyGrowthOfAnUnstableStepStopsTheRun) {
-  // A hundredth of the mass: the stage's step is ten times the stable limit.
-  auto sim = test::make(kBlock, {"guards.every=1"});
+  // A hundredth of the mass: the stage's step is ten times the stable limit. The balance
+  // (which trips first, the test below) is out of the way.
+  auto sim = test::make(kBlock, {"guards.every=1", "guards.energy_balance=1e300"});
   for (double& m : sim->mutable_state().particles.mass) m *= 0.01;
   try {
     run_into_dir(*sim, "energy");
@@ -518,6 +519,83 @@ TEST(Guards, EnergyGrowthOfAnUnstableStepStopsTheRun) {
     EXPECT_NE(m.find("time step above the stable limit"), std::string::npos) << m;
     EXPECT_NE(m.find("particle "), std::string::npos) << m;
     EXPECT_EQ(m.rfind("step ", 0), 0u) << m;
+  }
+}
+
+// The step of a guard's message ("step N: ...").
+std::int64_t message_step(const std::string& m) { return std::stoll(m.substr(5)); }
+
+// The energy balance (docs/CHECKPOINT.md): with the step ten times the stable limit the
+// energy exceeds the work of the load at once; the balance stops the run at an earlier
+// step than the growth bound does (the same run with the balance out of the way).
+TEST(Guards, EnergyBalanceOfAnUnstableStepStopsTheRunFirst) {
+  auto unstable = [](const std::vector<std::string>& sets) {
+    auto sim = test::make(kBlock, sets);
+    for (double& m : sim->mutable_state().particles.mass) m *= 0.01;
+    try {
+      run_into_dir(*sim, "balance");
+    } catch (const RunError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string balance = unstable({"guards.every=1", "guards.energy_factor=1e300"});
+  const std::string growth = unstable({"guards.every=1", "guards.energy_balance=1e300"});
+  std::cout << "[balance] " << balance << "\n[growth] " << growth << "\n";
+  ASSERT_EQ(balance.rfind("step ", 0), 0u) << balance;
+  ASSERT_EQ(growth.rfind("step ", 0), 0u) << growth;
+  EXPECT_NE(balance.find("energy balance fails"), std::string::npos) << balance;
+  EXPECT_NE(balance.find("work done on the rock"), std::string::npos) << balance;
+  EXPECT_NE(balance.find("time step above the stable limit"), std::string::npos) << balance;
+  EXPECT_LT(message_step(balance), message_step(growth));
+}
+
+// A stable run obeys the balance closely in both directions. The block under a suddenly
+// applied top pressure, or under gravity, without artificial viscosity: the energy equals
+// the work of the load and of gravity (measured -0.19% and -0.002% of the energies'
+// scale; held to 2%). With a thermal expansion, the left side held at 80 degC and heat
+// updates of 10 s a step, the temperature changes work on the strain (-3.3 J of ~50 J):
+// the balance closes within the staggered coupling's time error (measured 3.3% at cfl 0.1,
+// 10% at cfl 0.5; held to 6% at cfl 0.1). Local damping only takes energy out (the excess
+// goes negative: -0.50).
+TEST(Guards, EnergyBalanceClosesForLoadsGravityAndTemperature) {
+  struct Variant {
+    const char* name;
+    std::vector<std::string> sets;
+    double lo, hi;  // the latest excess lies in [lo, hi]
+  };
+  const std::vector<Variant> variants{
+      {"load", {"mechanics.viscosity_alpha=0", "mechanics.viscosity_beta=0"}, -0.02, 0.02},
+      {"gravity",
+       {"mechanics.viscosity_alpha=0", "mechanics.viscosity_beta=0", "physics.gravity=[0.0, -9.81]",
+        "boundary[1].value=0.0"},
+       -0.02, 0.02},
+      {"thermal",
+       {"mechanics.viscosity_alpha=0", "mechanics.viscosity_beta=0",
+        "materials.rock.thermal_expansion=\"1e-5 1/K\"", "physics.coupling=\"TM\"",
+        "heat.method=\"implicit\"", "heat.dt=\"10 s\"", "boundary[1].value=0.0", "stage[0].cfl=0.1"},
+       -0.06, 0.06},
+      {"damped", {"stage[0].local_damping=0.5"}, -1.0, 0.0},
+  };
+  for (const Variant& v : variants) {
+    std::vector<std::string> sets = v.sets;
+    sets.push_back("guards.every=10");
+    sets.push_back("guards.energy_balance=0.05");
+    sets.push_back("stage[0].steps=400");
+    auto sim = test::make(kBlock, sets);
+    RunSummary s;
+    try {
+      s = run_into_dir(*sim, std::string("balance_") + v.name);
+    } catch (const RunError& e) {
+      ADD_FAILURE() << v.name << ": " << e.what();
+      continue;
+    }
+    std::cout << "[balance] " << v.name << ": latest excess " << s.energy_excess_last
+              << ", largest " << s.energy_excess_max << "\n";
+    EXPECT_EQ(s.steps, 400) << v.name;
+    EXPECT_GE(s.energy_excess_last, v.lo) << v.name;
+    EXPECT_LE(s.energy_excess_last, v.hi) << v.name;
+    EXPECT_LE(s.energy_excess_max, 0.05) << v.name;
   }
 }
 

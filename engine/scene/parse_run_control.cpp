@@ -40,12 +40,13 @@ GuardOptions read_guards(const TableReader& top) {
   const toml::table* t = top.subtable("guards");
   if (t == nullptr) return g;
   const TableReader r(top.context(), *t, "guards",
-                      {"every", "temperature", "pore_pressure", "energy_factor"});
+                      {"every", "temperature", "pore_pressure", "energy_factor", "energy_balance"});
   g.where = r.where();
   g.every = r.integer("every", 1).value_or(100);
   g.temperature = read_range(r, "temperature", dim::temperature);
   g.pore_pressure = read_range(r, "pore_pressure", dim::pressure);
   g.energy_factor = r.quantity_or("energy_factor", dim::none, Range{1.0, std::nullopt, true, false}, 10);
+  g.energy_balance = r.quantity_or("energy_balance", dim::none, Range{0.0, std::nullopt, true, false}, 0.25);
   return g;
 }
 

@@ -390,6 +390,8 @@ struct GuardOptions {
   std::optional<std::array<double, 2>> temperature;    // allowed T (degC); absolute zero always
   std::optional<std::array<double, 2>> pore_pressure;  // allowed p (Pa)
   double energy_factor = 10;  // kinetic energy above this times the energy put in stops the run
+  double energy_balance = 0.25;  // energy above the work done by more than this times the
+                                // energies' scale stops the run
   SourceRef where;
 };
 

@@ -25,8 +25,9 @@ struct FirstBad {
 }  // namespace
 
 StabilityGuard::StabilityGuard(const Scene& scene, const SimState& state,
-                               std::vector<ElasticConstants> constants)
-    : scene_(scene), state_(state), constants_(std::move(constants)) {
+                               std::vector<ElasticConstants> constants,
+                               const std::vector<double>* coupling_stress)
+    : scene_(scene), state_(state), constants_(std::move(constants)), b_(coupling_stress) {
   const Particles& P = state_.particles;
   if (!constants_.empty()) {
     double scale = 0;
@@ -35,10 +36,14 @@ StabilityGuard::StabilityGuard(const Scene& scene, const SimState& state,
   }
 }
 
-void StabilityGuard::begin_stage(std::size_t stage) {
+void StabilityGuard::begin_stage(std::size_t stage, double work, double coupling_work) {
   stage_ = stage;
   energy_max_ = 0;
   checks_ = 0;
+  work0_ = work;
+  coupling_work0_ = coupling_work;
+  if (constants_.empty()) return;
+  energy0_ = kinetic_energy() + stored_energy();
 }
 
 void StabilityGuard::fail(std::int64_t step, std::size_t i, const char* field, double value,
@@ -101,7 +106,46 @@ double StabilityGuard::strain_energy() const {
   });
 }
 
-void StabilityGuard::check_interval(std::int64_t step, bool moves, double kinetic_energy) {
+double StabilityGuard::stored_energy() const {
+  const Particles& P = state_.particles;
+  if (constants_.empty() || P.Fxx.size() != P.n || P.s0xx.size() != P.n) return 0;
+  const bool has_active = P.active.size() == P.n;
+  const bool use_b = b_ != nullptr && b_->size() == P.n;
+  return sum_rows<double>(P.n, [&](std::size_t lo, std::size_t hi) {
+    double s = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (has_active && P.active[i] == 0) continue;
+      const ElasticConstants& c = constants_[P.material[i]];
+      const double fxx = P.Fxx[i], fxy = P.Fxy[i], fyx = P.Fyx[i], fyy = P.Fyy[i];
+      const double Exx = 0.5 * (fxx * fxx + fyx * fyx - 1);
+      const double Eyy = 0.5 * (fxy * fxy + fyy * fyy - 1);
+      const double Exy = 0.5 * (fxx * fxy + fyx * fyy);
+      const double tr = Exx + Eyy;
+      const double pre = P.s0xx[i] * Exx + P.s0yy[i] * Eyy + 2 * P.s0xy[i] * Exy;
+      const double elastic =
+          0.5 * c.lambda * tr * tr + c.shear * (Exx * Exx + Eyy * Eyy + 2 * Exy * Exy);
+      s += P.volume[i] * (pre + elastic - (use_b ? (*b_)[i] * tr : 0.0));
+    }
+    return s;
+  });
+}
+
+double StabilityGuard::kinetic_energy() const {
+  const Particles& P = state_.particles;
+  if (P.vx.size() != P.n) return 0;
+  const bool has_active = P.active.size() == P.n;
+  return sum_rows<double>(P.n, [&](std::size_t lo, std::size_t hi) {
+    double s = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (has_active && P.active[i] == 0) continue;
+      s += 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]);
+    }
+    return s;
+  });
+}
+
+void StabilityGuard::check_interval(std::int64_t step, bool moves, double kinetic,
+                                    double work_total, double coupling_total) {
   const Particles& P = state_.particles;
   const GuardOptions& g = scene_.guards;
   const bool has_active = P.active.size() == P.n;
@@ -129,7 +173,7 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
     bounds(P.p, (*g.pore_pressure)[0], (*g.pore_pressure)[1], "p", pc.str());
   }
   if (!moves || constants_.empty()) return;
-  const double energy = kinetic_energy + std::abs(strain_energy());
+  const double energy = kinetic + std::abs(strain_energy());
   if (!std::isfinite(energy) ||
       (checks_ > 0 && energy > energy_floor_ && energy > g.energy_factor * energy_max_)) {
     // The particle with the largest kinetic energy is where it grows.
@@ -150,17 +194,66 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
   }
   energy_max_ = std::max(energy_max_, energy);
   checks_ += 1;
+  // The balance: the energy cannot grow by more than the work done on the rock (what the
+  // damping, the artificial viscosity and the fracture take out makes it smaller).
+  const double stored = stored_energy();
+  const double now = kinetic + stored;
+  const double work = work_total - work0_, coupling_work = coupling_total - coupling_work0_;
+  const double input = work + coupling_work;
+  const double excess = (now - energy0_) - input;
+  // Kinetic and stored energy may nearly cancel (a thermal expansion turns negative stored
+  // energy into motion): the scale is their magnitudes, not their sum.
+  const double scale = std::max({std::abs(energy0_), kinetic + std::abs(stored),
+                                 std::abs(work) + std::abs(coupling_work)});
+  const double relative = excess / std::max(scale, energy_floor_);
+  excess_last_ = relative;
+  excess_max_ = std::max(excess_max_, relative);
+  ++balance_checks_;
+  if (!(excess <= g.energy_balance * scale + energy_floor_)) {
+    std::size_t worst = 0;
+    double e_max = -1;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (has_active && P.active[i] == 0) continue;
+      const double e = P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]);
+      if (e > e_max) e_max = e, worst = i;
+    }
+    std::ostringstream c;
+    c << "the energy balance fails: kinetic + stored energy grew by " << now - energy0_
+      << " J since the stage began (to " << now << " J: kinetic " << kinetic
+      << ", stored " << stored << ") while the work done on the rock is " << input
+      << " J (loads, gravity and boundaries " << work << ", pore pressure and temperature "
+      << coupling_work << "); the excess " << excess << " J is more than "
+      << g.energy_balance << " x the energies' scale " << scale
+      << " J ([guards] energy_balance): the integration makes energy; likely a time step "
+         "above the stable limit (lower the stage's cfl) or zero-energy modes ([mechanics] "
+         "hourglass between 1 and 10); this particle moves fastest";
+    fail(step, worst, "v", std::hypot(P.vx[worst], P.vy[worst]), c.str());
+  }
 }
 
 std::vector<double> StabilityGuard::save() const {
-  return {static_cast<double>(stage_), energy_max_, checks_};
+  return {static_cast<double>(stage_), energy_max_, checks_, energy0_, work0_, coupling_work0_};
 }
 
-void StabilityGuard::load(const std::vector<double>& v) {
-  if (v.size() != 3) throw CheckpointError("checkpoint run/guard holds " + std::to_string(v.size()) + " values, not 3", true);
+void StabilityGuard::load(const std::vector<double>& v, double work, double coupling_work) {
+  // 3 values: a checkpoint from before the energy balance, which then starts from the energy
+  // and the work counters at the resume.
+  if (v.size() != 3 && v.size() != 6) {
+    throw CheckpointError("checkpoint run/guard holds " + std::to_string(v.size()) +
+                              " values, not 6 (or 3)", true);
+  }
   stage_ = static_cast<std::size_t>(v[0]);
   energy_max_ = v[1];
   checks_ = v[2];
+  if (v.size() == 6) {
+    energy0_ = v[3];
+    work0_ = v[4];
+    coupling_work0_ = v[5];
+  } else {
+    energy0_ = kinetic_energy() + stored_energy();
+    work0_ = work;
+    coupling_work0_ = coupling_work;
+  }
 }
 
 }  // namespace htmsph

@@ -66,6 +66,24 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
   strain_ = scene.mechanics.strain == StrainMeasure::green_lagrange ? StrainKind::green_lagrange
                                                                     : StrainKind::euler_almansi;
   h_ = 0.5 * scene.discretisation.support_radius;
+  {
+    // The coupling stress the energy balance follows (account_coupling), from the state's
+    // pore pressure and temperature as they start.
+    bool coupled = false;
+    for (const ElasticConstants& c : constants_) {
+      coupled = coupled || (c.biot != 0 && P.p.size() == P.n) || (c.thermal != 0 && P.T.size() == P.n);
+    }
+    if (coupled) {
+      const bool has_p = P.p.size() == P.n, has_T = P.T.size() == P.n;
+      b_used_.resize(P.n);
+      trE_used_.assign(P.n, 0.0);  // F = I
+      for (std::size_t i = 0; i < P.n; ++i) {
+        const ElasticConstants& c = constants_[P.material[i]];
+        b_used_[i] = (has_p ? c.biot * (P.p[i] - scene.initial.pore_pressure) : 0.0) +
+                     (has_T ? c.thermal * (P.T[i] - scene.initial.temperature) : 0.0);
+      }
+    }
+  }
 
   // Prestress: a given tensor, or vertical stress with K0 (plus the overburden below the
   // top when gravity points down); sigma_zz = K0 sigma_v, or nu (sxx + syy) for a tensor.
@@ -525,10 +543,42 @@ void MechanicsModel::kick_drift(double dt) {
     htmsph::kick(kin, 0.5 * dt, mspan(P.vx), mspan(P.vy), b, e);
   });
   apply_velocity_constraints();
+  stats_.work += dt * external_power();
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     drift(cspan(P.vx), cspan(P.vy), dt, cspan(P.active), mspan(P.ux), mspan(P.uy), b, e);
   });
   apply_displacement_constraints(dt);
+}
+
+double MechanicsModel::external_power() const {
+  // The drift moves every particle by v dt with the forces of the latest force evaluation
+  // (f_n): the constant loads (gravity, pressure and traction loads, the balance) do exactly
+  // f . du over it, the relief its weight at f_n times du. A prescribed velocity's reaction
+  // is what cancels the rest of the force along the constraint: -(f_n . n) (v . n).
+  const Particles& P = state_.particles;
+  const double gx = scene_.physics.gravity[0], gy = scene_.physics.gravity[1];
+  const bool balance = !balance_x_.empty(), relief = !relief_x_.empty() && relief_w_ != 0;
+  double power = sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+    double s = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (!P.active[i]) continue;
+      double fx = P.mass[i] * gx, fy = P.mass[i] * gy;
+      if (balance) fx += balance_x_[i], fy += balance_y_[i];
+      if (relief) fx += relief_w_ * relief_x_[i], fy += relief_w_ * relief_y_[i];
+      s += fx * P.vx[i] + fy * P.vy[i];
+    }
+    return s;
+  });
+  for (std::size_t k = 0; k < load_particle_.size(); ++k) {
+    const std::uint32_t i = load_particle_[k];
+    power += load_x_[k] * P.vx[i] + load_y_[k] * P.vy[i];
+  }
+  for (const Constraint& c : constraints_) {
+    if (!c.velocity) continue;  // a held component does not move
+    const std::uint32_t i = c.particle;
+    power -= (P.fx[i] * c.nx + P.fy[i] * c.ny) * (P.vx[i] * c.nx + P.vy[i] * c.ny);
+  }
+  return power;
 }
 
 void MechanicsModel::deformation() {
@@ -558,7 +608,10 @@ void MechanicsModel::stress(std::int64_t step) {
     }
   });
   const std::size_t i = bad.load();
-  if (i == StressStatus::none) return;
+  if (i == StressStatus::none) {
+    if (!b_used_.empty()) account_coupling();
+    return;
+  }
   const double J = P.Fxx[i] * P.Fyy[i] - P.Fxy[i] * P.Fyx[i];
   std::ostringstream m;
   m << "step " << step << ": particle " << i << " at (" << P.X[i] << ", " << P.Y[i] << ") m: ";
@@ -576,6 +629,33 @@ void MechanicsModel::stress(std::int64_t step) {
       << "): check the material constants, pore pressure and temperature of this particle";
   }
   throw RunError(m.str());
+}
+
+void MechanicsModel::account_coupling() {
+  // The stored energy's coupling part is -b tr E (engine/sim/guards.hpp): a change of b at
+  // fixed F changes it by -tr E db, which is work done on the rock by the pore water or the
+  // heat (the energy balance of the stability guard).
+  Particles& P = state_.particles;
+  const bool has_p = P.p.size() == P.n, has_T = P.T.size() == P.n;
+  const double p0 = scene_.initial.pore_pressure, T0 = scene_.initial.temperature;
+  // The leapfrog's internal work over a step is the trapezoid of the forces of its two ends,
+  // so the change of b between them acts at the mean of their tr E.
+  stats_.coupling_work += sum_rows<double>(P.n, [&](std::size_t lo, std::size_t hi) {
+    double w = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (!P.active[i]) continue;
+      const double trE = 0.5 * (P.Fxx[i] * P.Fxx[i] + P.Fyx[i] * P.Fyx[i] - 1) +
+                         0.5 * (P.Fxy[i] * P.Fxy[i] + P.Fyy[i] * P.Fyy[i] - 1);
+      const ElasticConstants& c = constants_[P.material[i]];
+      const double b =
+          (has_p ? c.biot * (P.p[i] - p0) : 0.0) + (has_T ? c.thermal * (P.T[i] - T0) : 0.0);
+      const double db = b - b_used_[i];
+      b_used_[i] = b;
+      w -= P.volume[i] * 0.5 * (trE + trE_used_[i]) * db;
+      trE_used_[i] = trE;
+    }
+    return w;
+  });
 }
 
 void MechanicsModel::forces() {
@@ -644,8 +724,10 @@ void MechanicsModel::undamped_forces() {
       }
     });
   }
+  relief_w_ = 0;
   if (!relief_x_.empty() && stats_.steps < relief_steps_) {
     const double w = 1.0 - static_cast<double>(stats_.steps) / static_cast<double>(relief_steps_);
+    relief_w_ = w;
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         P.fx[i] += w * relief_x_[i];
@@ -740,9 +822,12 @@ void MechanicsModel::save(StateRecord& out) const {
   out.put("relief_steps", relief_steps_);
   out.put("stage", static_cast<std::int64_t>(stage_));
   out.put("stats", std::vector<double>{stats_.kinetic_energy, stats_.peak_kinetic,
-                                       stats_.last_peak, stats_.residual});
+                                       stats_.last_peak, stats_.residual, stats_.work,
+                                       stats_.coupling_work, relief_w_});
   out.put("stats_counts", std::vector<std::int64_t>{stats_.peaks, stats_.steps});
   out.put("previous_kinetic", previous_kinetic_);
+  out.put("b_used", b_used_);
+  out.put("trE_used", trE_used_);
   out.put("rising", rising_);
 }
 
@@ -790,10 +875,30 @@ void MechanicsModel::load(const StateRecord& in) {
   stage_ = static_cast<std::size_t>(in.get_int("stage"));
   const auto& st = in.get<double>("stats");
   const auto& sc = in.get<std::int64_t>("stats_counts");
-  if (st.size() != 4 || sc.size() != 2) {
+  // 4 values: a checkpoint written before the work was kept (it counts from the resume).
+  if ((st.size() != 4 && st.size() != 7) || sc.size() != 2) {
     throw CheckpointError("checkpoint section mechanics: stats of another length", true);
   }
   stats_ = MechanicsStats{st[0], st[1], st[2], sc[0], st[3], sc[1]};
+  if (st.size() == 7) {
+    stats_.work = st[4];
+    stats_.coupling_work = st[5];
+    relief_w_ = st[6];
+  }
+  if (in.has("b_used")) {
+    const auto& b = in.get<double>("b_used");
+    if (b.size() != b_used_.size()) {
+      throw CheckpointError("checkpoint section mechanics: b_used holds " +
+                                std::to_string(b.size()) + " values, not " +
+                                std::to_string(b_used_.size()), true);
+    }
+    b_used_ = b;
+    const auto& t = in.get<double>("trE_used");
+    if (t.size() != b_used_.size()) {
+      throw CheckpointError("checkpoint section mechanics: trE_used of another length", true);
+    }
+    trE_used_ = t;
+  }
   previous_kinetic_ = in.get_double("previous_kinetic");
   rising_ = in.get_bool("rising");
 }

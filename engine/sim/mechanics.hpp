@@ -35,6 +35,10 @@ struct MechanicsStats {
   std::int64_t peaks = 0;     // kinetic-energy peaks seen in the stage
   double residual = 0;        // |f_unbalanced| / |f_internal scale|
   std::int64_t steps = 0;     // steps taken in the stage
+  double work = 0;            // J, done on the rock in the stage by the loads, gravity, the
+                              // balance and relief forces and the prescribed velocities
+  double coupling_work = 0;   // J, done on the strain in the stage by the changes of the
+                              // coupling stress b: -sum V tr E db, as the stress takes them
 };
 
 class MechanicsModel {
@@ -57,6 +61,7 @@ class MechanicsModel {
 
   // ---- the step's nodes
   void kick_drift(double dt);  // v += dt/2 f/m; u += dt v; displacement constraints
+                               // (and the work the external forces do over the drift)
   void deformation();          // F from u
   void stress(std::int64_t step);  // sigma, P; throws RunError naming a bad particle
   void forces();               // internal + loads + damping
@@ -67,6 +72,9 @@ class MechanicsModel {
 
   [[nodiscard]] const std::vector<ElasticConstants>& constants() const { return constants_; }
   [[nodiscard]] const std::vector<Constraint>& constraints() const { return constraints_; }
+  /// The coupling stress b = alpha (p - p0) + 3 K beta (T - T0) per particle (Pa) that the
+  /// latest stress evaluation used; empty when no pore pressure or temperature acts on it.
+  [[nodiscard]] const std::vector<double>& coupling_stress() const { return b_used_; }
 
   /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes. A new
   /// such member is saved and loaded here too (tests/test_checkpoint.cpp resumes runs and
@@ -111,6 +119,9 @@ class MechanicsModel {
   std::vector<double> cons_cx_, cons_cy_;      // c_i per listed row (m^2)
   StrainKind strain_ = StrainKind::euler_almansi;
   double h_ = 0;                             // smoothing length (m)
+  /// The power of the external forces and the prescribed velocities' reactions (W) at the
+  /// current velocities with the latest forces.
+  [[nodiscard]] double external_power() const;
   std::vector<Constraint> constraints_;
   std::vector<std::uint32_t> load_particle_;  // external loads of the stage
   std::vector<double> load_x_, load_y_;       // N
@@ -120,6 +131,12 @@ class MechanicsModel {
   std::vector<std::string> opened_;           // holes excavated so far
   std::vector<double> relief_x_, relief_y_;   // N: the removed rock's support, relaxed
   std::int64_t relief_steps_ = 0;             // over this many steps of the stage
+  double relief_w_ = 0;                       // the relief weight of the latest forces
+  std::vector<double> b_used_;                // N: b of the latest stress (coupled only)
+  std::vector<double> trE_used_;              // N: tr E (Green-Lagrange) of it
+  /// After a stress evaluation: the work of the change of b since the one before (at the
+  /// new F) into stats_.coupling_work, and b_used_ to this one's.
+  void account_coupling();
   std::size_t stage_ = 0;
   MechanicsStats stats_;
   double previous_kinetic_ = 0;

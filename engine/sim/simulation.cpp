@@ -113,8 +113,12 @@ RunSummary Simulation::run(const RunOptions& options) {
     pos = restore(*options.resume);
   }
   StabilityGuard guard(scene_, state_,
-                       mechanics_ ? mechanics_->constants() : std::vector<ElasticConstants>{});
-  if (resuming) guard.load(pos.guard);
+                       mechanics_ ? mechanics_->constants() : std::vector<ElasticConstants>{},
+                       mechanics_ ? &mechanics_->coupling_stress() : nullptr);
+  if (resuming) {
+    guard.load(pos.guard, mechanics_ ? mechanics_->stats().work : 0.0,
+               mechanics_ ? mechanics_->stats().coupling_work : 0.0);
+  }
 
   std::ostringstream null_stream;
   std::ostream& log = options.log ? *options.log : null_stream;
@@ -315,7 +319,8 @@ RunSummary Simulation::run(const RunOptions& options) {
         if (mechanics_) mechanics_->begin_stage(s);
         if (seepage_) seepage_->begin_stage(s);  // after the stage's excavation
         if (thermal_) thermal_->begin_stage(s);
-        guard.begin_stage(s);
+        guard.begin_stage(s, mechanics_ ? mechanics_->stats().work : 0.0,
+                          mechanics_ ? mechanics_->stats().coupling_work : 0.0);
         if (!stage.excavate.empty()) {  // nearest particles may have left the rock
           for (std::size_t m = 0; m < probes.size(); ++m) {
             probes[m] = resolve_monitor(scene_.monitors[m], state_.particles, &probe_kernel);
@@ -331,8 +336,9 @@ RunSummary Simulation::run(const RunOptions& options) {
           const auto g0 = std::chrono::steady_clock::now();
           guard.check_step(state_.step);
           if (guard.interval_due(state_.step)) {
-            guard.check_interval(state_.step, moves,
-                                 moves ? mechanics_->stats().kinetic_energy : 0.0);
+            const MechanicsStats* ms = moves ? &mechanics_->stats() : nullptr;
+            guard.check_interval(state_.step, moves, ms ? ms->kinetic_energy : 0.0,
+                                 ms ? ms->work : 0.0, ms ? ms->coupling_work : 0.0);
             keep_good_frame();
           }
           guard_seconds +=
@@ -395,6 +401,10 @@ RunSummary Simulation::run(const RunOptions& options) {
     std::ostringstream o;
     o << "stability guards: " << guard_seconds * 1e3 << " ms ("
       << (wall > 0 ? 100 * guard_seconds / wall : 0.0) << "% of the run)";
+    if (guard.balance_checks() > 0) {
+      o << "; energy balance: largest excess of energy over work " << guard.excess_max()
+        << " of the energies' scale (below 0: dissipated)";
+    }
     progress.note(o.str());
   }
 
@@ -403,6 +413,8 @@ RunSummary Simulation::run(const RunOptions& options) {
   summary.frames = writer.frames();
   summary.stage_steps = summary_steps;
   summary.guard_seconds = guard_seconds;
+  summary.energy_excess_max = guard.excess_max();
+  summary.energy_excess_last = guard.excess_last();
   writer.close();
   summary.result = options.out_dir / "run.h5";
   summary.wall_seconds =
