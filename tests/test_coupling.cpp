@@ -31,18 +31,24 @@ namespace {
 constexpr double g0 = 9.80665;
 
 // ---------------------------------------------------------------- Terzaghi
-// A column of height Hc on rollers (sides, bottom), loaded suddenly by q on the top, drained
-// at the top row (p = 0), no flow elsewhere. E = 1 GPa, nu = 0.25: the constrained modulus
-// M_c = lambda + 2G = 1.2 GPa; alpha = 1; n alpha_w = 1/M_B with M_B = 1.2 GPa.
+// A layer of thickness 2H drained at both faces (p = 0 on the top and bottom rows) and loaded
+// suddenly by q on both faces, on rollers at the sides, no flow there: by symmetry the
+// mid-plane y = H is fixed and impermeable, so each half is Terzaghi's column of height H on
+// a rigid, impermeable base (Verruijt, Ch. 2). The symmetric layer keeps the roller rows of
+// the mechanics out of the comparison (docs/SEEPAGE.md, "Validation: Terzaghi").
+// E = 1 GPa, nu = 0.25: the constrained modulus M_c = lambda + 2G = 1.2 GPa; alpha = 1;
+// n alpha_w = 1/M_B with M_B = 1.2 GPa.
 struct Terzaghi {
-  double dx = 0.025, Hc = 1.0, width = 0.3;
+  double dx = 0.025, H = 1.0, width = 0.3;
   double q = 1.0e6;                 // Pa
   double Mc = 1.2e9, MB = 1.2e9;    // Pa
   double alpha = 1.0;
   double cv = 1.0;                  // m^2/s, consolidation coefficient
   double rho = 2000;                // kg/m^3
-  // Drainage length: from the fixed top row to the impermeable bottom face y = 0.
-  [[nodiscard]] double Lp() const { return Hc - 0.5 * dx; }
+  [[nodiscard]] double height() const { return 2 * H; }
+  [[nodiscard]] int rows() const { return static_cast<int>(std::lround(height() / dx)); }
+  // Drainage length: from a fixed (drained) row to the impermeable mid-plane.
+  [[nodiscard]] double Lp() const { return H - 0.5 * dx; }
   // Undrained response: (1/M_B) dp + alpha d eps = 0 and M_c eps - alpha p = -q.
   [[nodiscard]] double p0() const { return alpha * MB * q / (Mc + alpha * alpha * MB); }
   // c_v = k' / (1/M_B + alpha^2 / M_c), k' = kappa / (rho_w g)
@@ -57,8 +63,8 @@ struct Terzaghi {
     }
     return p0() * s;
   }
-  // Compression of the column between heights a < b: int_a^b (q - alpha p) / M_c dy
-  // (Simpson, 2000 panels).
+  // Compression of the half column between heights a < b above the mid-plane:
+  // int_a^b (q - alpha p) / M_c dy (Simpson, 2000 panels).
   [[nodiscard]] double settlement(double t, double a, double b) const {
     const int n = 2000;
     const double h = (b - a) / n;
@@ -76,15 +82,18 @@ std::string terzaghi_scene(const Terzaghi& c, const std::string& method, double 
                            std::int64_t steps, std::int64_t every) {
   const double E = 1.0e9, nu = 0.25;
   const double n = 0.5, alpha_w = 1 / (n * c.MB);
-  // Critical viscous damping of the undrained column's first mode, pi c_u / (2 Hc).
+  // Viscous damping 2 zeta omega_1, zeta = 1/4 of the first undrained mode of a half column
+  // (omega_1 = pi c_u / (2 H)): a damping that carries less of the load while the layer
+  // settles (it drags with the settlement rate) than the critical one, and still settles the
+  // sudden load's waves well before T_v = 0.05.
   const double cu = std::sqrt((c.Mc + c.alpha * c.alpha * c.MB) / c.rho);
-  const double damping = 2 * std::numbers::pi * cu / (2 * c.Hc);
+  const double damping = 0.5 * std::numbers::pi * cu / (2 * c.H);
   std::string s = R"(
 title = "Terzaghi consolidation"
 [domain]
 origin = [0.0, 0.0]
 width = )" + fmt(c.width) + R"(
-height = )" + fmt(c.Hc) + R"(
+height = )" + fmt(c.height()) + R"(
 [discretisation]
 spacing = )" + fmt(c.dx) + R"(
 support_factor = 3.015
@@ -109,20 +118,22 @@ dt = )" + fmt(seep_dt) + R"(
 [initial]
 pore_pressure = 0.0
 )";
-  for (const char* side : {"left", "right", "bottom"}) {
+  for (const char* side : {"left", "right"}) {
     s += std::string("[[boundary]]\nregion = \"") + side +
          "\"\nfield = \"normal_displacement\"\nvalue = 0.0\n";
   }
-  s += "[[boundary]]\nregion = \"top\"\nfield = \"normal_pressure\"\nvalue = " + fmt(c.q) +
-       "\n[[boundary]]\nregion = \"top\"\nfield = \"pore_pressure\"\nvalue = 0.0\n";
+  for (const char* side : {"top", "bottom"}) {
+    s += std::string("[[boundary]]\nregion = \"") + side +
+         "\"\nfield = \"normal_pressure\"\nvalue = " + fmt(c.q) + "\n[[boundary]]\nregion = \"" +
+         side + "\"\nfield = \"pore_pressure\"\nvalue = 0.0\n";
+  }
   s += "[[stage]]\nname = \"load\"\nkind = \"loading\"\nsteps = " + std::to_string(steps) +
        "\ncfl = 0.5\nviscous_damping = " + fmt(damping) + "\n";
   // Line monitor along the middle column, one point per row.
-  const int rows = static_cast<int>(std::lround(c.Hc / c.dx));
   const double xc = 0.5 * c.width + 0.5 * c.dx;
   s += "[[monitor]]\nname = \"column\"\nline = { start = [" + fmt(xc) + ", " +
-       fmt(0.5 * c.dx) + "], end = [" + fmt(xc) + ", " + fmt(c.Hc - 0.5 * c.dx) +
-       "], points = " + std::to_string(rows) + " }\nquantities = [\"p\", \"uy\"]\nevery = " +
+       fmt(0.5 * c.dx) + "], end = [" + fmt(xc) + ", " + fmt(c.height() - 0.5 * c.dx) +
+       "], points = " + std::to_string(c.rows()) + " }\nquantities = [\"p\", \"uy\"]\nevery = " +
        std::to_string(every) + "\n";
   s += "[output]\nfields = [\"p\", \"u\"]\nevery = 100000000\n";
   return s;
@@ -131,8 +142,13 @@ pore_pressure = 0.0
 }  // namespace
 
 // The surface-consistent boundary treatment is refused with the two-way Biot coupling: in
-// this column (hourglass 0, 1 or 10) it diverged within 200 to 1300 steps, while the same
-// column without seepage is stable (docs/MECHANICS.md, "Free surfaces").
+// the single-drained Terzaghi column (hourglass 0, 1 or 10) it diverged within 200 to 1300
+// steps at cfl 0.5, while the same column without seepage is stable (docs/MECHANICS.md,
+// "Free surfaces"). In the symmetric layer of terzaghi_scene it is a stable-step limit
+// that the staggered coupling lowers: at 5e-5 s per seepage step it runs at cfl 0.35 and
+// diverges at 0.42 and 0.5 (of the undrained step), at 2e-4 s it runs at 0.5, at 1.25e-5 s
+// it diverges at 0.35; with coupling = "none" it runs at 0.7 and diverges at 0.9
+// (docs/SEEPAGE.md, "Validation: Terzaghi").
 TEST(Coupling, SurfaceConsistentIsRefusedWithTwoWayBiotCoupling) {
   Terzaghi c;
   std::string text = terzaghi_scene(c, "implicit", 1e-3, 10, 1);
@@ -151,25 +167,30 @@ TEST(Coupling, SurfaceConsistentIsRefusedWithTwoWayBiotCoupling) {
 }
 
 // Terzaghi 1D consolidation (Terzaghi 1925; Verruijt, "Theory and problems of poroelasticity",
-// Ch. 2): after the sudden load the pore pressure jumps to the undrained
-// p0 = alpha M_B q / (M_c + alpha^2 M_B) (0.5 MPa here) and dissipates as
-// p = p0 sum_m 2/m sin(m z/L) exp(-m^2 c_v t / L^2), m = pi (2k+1)/2, z from the drained
-// row, L = Hc - dx/2 the drainage length, c_v = k' / (1/M_B + alpha^2/M_c). Compared at
-// T_v = c_v t / L^2 = 0.05, 0.2, 0.4 over the rows of the middle column (the fixed top row
-// left out), and the settlement int (q - alpha p)/M_c dy of the whole column and of an
-// interior gauge. Tolerances: pressure 3% of p0 (5% at T_v = 0.05, where the mechanics'
-// boundary rows lower the undrained response), whole-column settlement 4%, gauge 3%
-// (docs/VALIDATION.md, "Coupling"). The mechanics runs quasi-statically (critical viscous
-// damping of the first undrained mode, hourglass control against the odd-even mode) while the
-// seepage advances 2.5e-5 s per step: about 1900 steps to T_v = 0.05.
+// Ch. 2), in the symmetric layer of terzaghi_scene: after the sudden load the pore pressure
+// jumps to the undrained p0 = alpha M_B q / (M_c + alpha^2 M_B) (0.5 MPa here) and
+// dissipates as p = p0 sum_m 2/m sin(m z/L) exp(-m^2 c_v t / L^2), m = pi (2k+1)/2, z from
+// the nearer drained row, L = H - dx/2 the drainage length (drained row to mid-plane),
+// c_v = k' / (1/M_B + alpha^2/M_c). Compared at T_v = c_v t / L^2 = 0.05, 0.2, 0.4 over the
+// rows of the middle column (the two fixed rows left out), and the settlement
+// int (q - alpha p)/M_c dy between the particles' heights: the whole layer (bottom row to
+// top row, 2 x the half column from the mid-plane to the drained row's centre) and an
+// interior gauge 4 rows in from each face. Tolerances: pressure 2.5% of p0 at T_v = 0.05 and
+// 0.2, 3% at 0.4; settlement 3%; gauge 2%. Measured (dx = H/40, 12 columns): max |p - p_ref|
+// 2.0 / 1.7 / 2.6% of p0; settlement -2.4 / -2.5 / -2.5%; gauge -0.8 / -1.3 / -1.4%
+// (docs/SEEPAGE.md, "Validation: Terzaghi": what each error comes from, and why the layer is
+// symmetric: on rollers at the base the early pressure reads 4% low). The mechanics runs
+// quasi-statically (the damping of terzaghi_scene, hourglass control against the odd-even
+// mode) while the seepage advances 5e-5 s per step: 7800 steps to T_v = 0.4.
 TEST(Coupling, TerzaghiConsolidation) {
   const Terzaghi c;
   const double L = c.Lp();
   const std::vector<double> Tv = {0.05, 0.2, 0.4};
   const double t_end = Tv.back() * L * L / c.cv;
-  const std::int64_t every = 50;
-  const double seep_dt = 2.5e-5;
+  const std::int64_t every = 25;
+  const double seep_dt = 5e-5;
   const auto steps = static_cast<std::int64_t>(std::ceil(t_end / seep_dt / every)) * every;
+  const int rows = c.rows();
   for (const std::string method : {"implicit"}) {
     auto sim = make(terzaghi_scene(c, method, seep_dt, steps, every));
     RunOptions o;
@@ -177,11 +198,10 @@ TEST(Coupling, TerzaghiConsolidation) {
     const RunSummary sum = sim->run(o);
     ASSERT_EQ(sum.steps, steps);
     const Csv csv = read_csv(o.out_dir / "monitors" / "column.csv");
-    ASSERT_GE(csv.names.size(), 2u);
+    ASSERT_EQ(csv.names.size(), 2u + 2u * static_cast<std::size_t>(rows));
     ASSERT_EQ(csv.names[2], "p[0]");
     const auto step_col = csv.column("step");
     ASSERT_FALSE(step_col.empty());
-    const int rows = static_cast<int>(std::lround(c.Hc / c.dx));
     for (const double tv : Tv) {
       const double t = tv * L * L / c.cv;
       // The sample at the seepage time t (step = t / seep_dt, a multiple of `every`).
@@ -191,32 +211,29 @@ TEST(Coupling, TerzaghiConsolidation) {
       ASSERT_LT(r, step_col.size()) << "no sample at step " << want;
       const double ts = want * seep_dt;
       double worst = 0;
-      for (int k = 0; k + 1 < rows; ++k) {  // the top row (k = rows - 1) is fixed
-        const double y = (k + 0.5) * c.dx;
+      for (int k = 1; k + 1 < rows; ++k) {  // the top and bottom rows are fixed
+        const double z = L - std::abs((k + 0.5) * c.dx - c.H);  // from the nearer drained row
         const double p = csv.rows[r][2 + 2 * k];
-        worst = std::max(worst, std::abs(p - c.p(L - y, ts)) / c.p0());
+        worst = std::max(worst, std::abs(p - c.p(z, ts)) / c.p0());
       }
       auto uy = [&](int k) { return csv.rows[r][2 + 2 * k + 1]; };
-      // The whole column (bottom row to top row) and an interior gauge 4 rows from each end.
       const double s_num = uy(0) - uy(rows - 1);
-      const double s_ref = c.settlement(ts, 0.5 * c.dx, c.Hc - 0.5 * c.dx);
+      const double s_ref = 2 * c.settlement(ts, 0.0, L);
       const double s_err = (s_num - s_ref) / s_ref;
       const int k0 = 4, k1 = rows - 5;
       const double g_num = uy(k0) - uy(k1);
-      const double g_ref = c.settlement(ts, (k0 + 0.5) * c.dx, (k1 + 0.5) * c.dx);
+      const double g_ref = 2 * c.settlement(ts, 0.0, L - 4 * c.dx);
       const double g_err = (g_num - g_ref) / g_ref;
+      const double p_mid =
+          0.5 * (csv.rows[r][2 + 2 * (rows / 2 - 1)] + csv.rows[r][2 + 2 * (rows / 2)]);
       std::cout << "[coupling terzaghi] " << method << " T_v = " << tv << ": max |p - p_ref| / p0 "
-                << worst << ", p_bottom / p0 = " << csv.rows[r][2] / c.p0() << " (ref "
+                << worst << ", p_mid / p0 = " << p_mid / c.p0() << " (ref "
                 << c.p(L - 0.5 * c.dx, ts) / c.p0() << "); settlement " << s_num << " m vs "
                 << s_ref << " m (" << 100 * s_err << "%), interior gauge " << 100 * g_err
                 << "%\n";
-      // The rows within the support of the top and bottom carry the load only in the mean
-      // (docs/MECHANICS.md, docs/VALIDATION.md): the whole column is stiffer by a first-order
-      // boundary error (5.5% at Hc/dx = 20, 3.3% at 40), which the undrained pressure
-      // shares at early times.
-      EXPECT_LT(worst, tv < 0.1 ? 0.05 : 0.03) << method << " T_v " << tv;
-      EXPECT_LT(std::abs(s_err), 0.04) << method << " T_v " << tv;
-      EXPECT_LT(std::abs(g_err), 0.03) << method << " T_v " << tv;
+      EXPECT_LT(worst, tv < 0.3 ? 0.025 : 0.03) << method << " T_v " << tv;
+      EXPECT_LT(std::abs(s_err), 0.03) << method << " T_v " << tv;
+      EXPECT_LT(std::abs(g_err), 0.02) << method << " T_v " << tv;
     }
   }
 }

@@ -120,7 +120,9 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
     // With the seepage's two-way Biot coupling (the strain rate in the pore-pressure
     // equation and the pore pressure in the stress) the Terzaghi column of
     // tests/test_coupling.cpp diverged within 200 to 1300 steps for hourglass 0, 1 and 10,
-    // while the same column without seepage is stable: refused until that is understood.
+    // while the same column without seepage is stable: its stable step is lower, by an
+    // amount that depends on the seepage step (docs/MECHANICS.md), and the engine's limit
+    // does not know it yet: refused until it does.
     const bool biot_two_way = scene.physics.seepage && scene.coupling.strain_storage &&
                               scene.coupling.biot_stress;
     const char* why = !scene.discretisation.gradient_correction
@@ -128,8 +130,9 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
                       : scene.physics.fracture
                           ? "links that break in a run would leave its surface terms stale"
                       : biot_two_way
-                          ? "with the two-way Biot coupling of seepage it is not stable (the "
-                            "Terzaghi column diverges)"
+                          ? "with the two-way Biot coupling of seepage its stable step is "
+                            "lower than the engine's limit (the Terzaghi column diverges at "
+                            "cfl 0.42 with 5e-5 s seepage steps)"
                           : nullptr;
     if (why) {
       throw SceneError(where_of(scene, scene.mechanics.where), scene.mechanics.where.line,
