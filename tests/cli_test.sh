@@ -280,6 +280,28 @@ expect "validate an unknown case exits 2" 2 "--case: found 'kirsh'; allowed: con
 expect "validate with a file argument exits 2" 2 "validate: takes no file argument" -- "$HTMSPH" validate "$scene"
 expect "validate bad --tolerance-factor exits 2" 2 "allowed: a number in" -- "$HTMSPH" validate --tolerance-factor -1
 expect "--quick outside validate exits 2" 2 "options of validate" -- "$HTMSPH" run "$scene" --quick
+# validate --convergence: the CSV files of a small study (0), a bad --out or --case (2).
+expect "validate --convergence --quick writes the CSV" 0 "patch_test +default" -- "$HTMSPH" validate --convergence --quick --case patch_test --out conv_out --quiet
+if head -1 conv_out/convergence.csv | grep -q '^case,method,dx,particles,field,l2,max,wall_s$' &&
+   [ "$(wc -l <conv_out/convergence.csv)" -eq 5 ] &&
+   head -1 conv_out/orders.csv | grep -q '^case,method,field,order_l2,order_max,points,finest_l2,wall_s$'; then
+  ok "validate --convergence writes convergence.csv and orders.csv"
+else
+  bad "validate --convergence writes convergence.csv and orders.csv" "$(cat conv_out/convergence.csv)"
+fi
+touch conv_file
+expect "validate --convergence --out a file exits 2" 2 "--out: 'conv_file' is a file; allowed: a directory" -- "$HTMSPH" validate --convergence --out conv_file --case patch_test
+expect "validate --convergence an unknown case exits 2" 2 "--case: found 'patch'; allowed: conduction_erfc, " -- "$HTMSPH" validate --convergence --case patch --out conv_out
+expect "validate --out without --convergence exits 2" 2 "with --convergence: --out DIR" -- "$HTMSPH" validate --out conv_out
+expect "validate --convergence with --csv exits 2" 2 "--csv and --tolerance-factor are options of the table run" -- "$HTMSPH" validate --convergence --csv x.csv
+expect "validate --stability writes stability.csv" 0 "mechanics_explicit +default" -- "$HTMSPH" validate --stability --case default --out stab_out --quiet
+if head -1 stab_out/stability.csv | grep -q '^case,method,predicted_dt,largest_stable_dt,ratio,fails_by,wall_s$'; then
+  ok "validate --stability CSV header"
+else
+  bad "validate --stability CSV header" "$(cat stab_out/stability.csv)"
+fi
+expect "validate --stability an unknown method exits 2" 2 "allowed \(with --stability\): default, nu_0.4" -- "$HTMSPH" validate --stability --case nu_0.6
+expect "validate --stability with --convergence exits 2" 2 "separate studies" -- "$HTMSPH" validate --stability --convergence
 
 # Bad input catalogue (docs/ROBUSTNESS.md): output that cannot be written, a full disk,
 # truncated files given to --resume.

@@ -1,11 +1,13 @@
 // `htmsph validate` (engine/validate): the shared analytic references at known values, the
 // error rows' pass / fail rule, the embedded scenes against their files, an unknown case
-// name, and one quick case end to end. The whole quick table runs as the CTest test
-// validate.quick.
+// name, one quick heat case end to end and each mechanics / coupling / fracture case at its
+// quick size, the convergence order fit on synthetic data, and the stability map's default
+// method. The whole quick table runs as the CTest test validate.quick.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -112,6 +114,14 @@ TEST(ValidateScenes, EmbeddedScenesAreTheFilesAndParse) {
       {"borehole_steady", "scenarios/validation/borehole_steady.toml"},
       {"borehole_cooling", "scenarios/validation/borehole_cooling.toml"},
       {"ogata_banks", "scenarios/validation/ogata_banks.toml"},
+      {"patch_test", "scenarios/validation/patch_test.toml"},
+      {"pwave", "scenarios/validation/pwave.toml"},
+      {"plate_period", "scenarios/validation/plate_period.toml"},
+      {"column_gravity", "scenarios/validation/column_gravity.toml"},
+      {"terzaghi", "scenarios/validation/terzaghi.toml"},
+      {"tension_bar", "scenarios/validation/tension_bar.toml"},
+      {"borehole_thermoelastic", "scenarios/validation/borehole_thermoelastic.toml"},
+      {"stability_block", "scenarios/validation/stability_block.toml"},
       {"kirsch_hole", "scenarios/kirsch_hole.toml"}};
   for (const auto& [name, file] : scenes) {
     SCOPED_TRACE(name);
@@ -135,7 +145,7 @@ TEST(ValidateOptions, UnknownCaseListsTheKnownOnes) {
     EXPECT_NE(m.find("'kirsh'"), std::string::npos) << m;
     for (const auto& c : validate::cases()) EXPECT_NE(m.find(c.name), std::string::npos) << m;
   }
-  EXPECT_GE(validate::cases().size(), 5u);
+  EXPECT_GE(validate::cases().size(), 12u);
 }
 
 // One quick case end to end: the erfc strip at dx = L/25 (25 x 13 particles), within its
@@ -156,4 +166,107 @@ TEST(ValidateRun, QuickConductionCase) {
   EXPECT_EQ(r.particles, 25u * 13u);
   EXPECT_GT(r.wall_seconds, 0.0);
   EXPECT_TRUE(rep.passed());
+}
+
+namespace {
+
+/// Run one case at its quick size on 2 threads; its rows, with the table printed on failure.
+validate::Report quick_case(const std::string& name) {
+  validate::Options o;
+  o.quick = true;
+  o.threads = 2;
+  o.only = {name};
+  return validate::run_validation(o);
+}
+
+}  // namespace
+
+// Each mechanics, coupling and fracture case at its quick size within its tolerances
+// (engine/validate/cases.cpp names each reference and tolerance), with its rows named.
+class ValidateQuickCase : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ValidateQuickCase, PassesAtItsQuickSize) {
+  const validate::Report rep = quick_case(GetParam());
+  ASSERT_FALSE(rep.rows.empty());
+  for (const auto& r : rep.rows) {
+    EXPECT_EQ(r.case_name, GetParam());
+    EXPECT_TRUE(r.pass) << validate::format_table(rep);
+    EXPECT_GT(r.particles, 0u);
+    EXPECT_GT(r.dx, 0.0);
+  }
+  std::cout << validate::format_table(rep);
+}
+
+INSTANTIATE_TEST_SUITE_P(NewCases, ValidateQuickCase,
+                         ::testing::Values("patch_test", "pwave", "plate_period", "column_gravity", "terzaghi",
+                                           "tension_bar", "borehole_thermoelastic"));
+
+// The order fit: the slope of the least-squares line in log-log. Exact for e = C dx^p;
+// points without a finite, positive error are left out; fewer than two distinct dx give NAN.
+TEST(ValidateConvergence, OrderFitOnSyntheticData) {
+  const std::vector<double> dx{0.1, 0.05, 0.025, 0.0125};
+  std::vector<double> e1, e2;
+  for (const double h : dx) e1.push_back(3.0 * h), e2.push_back(0.7 * h * h);
+  int used = 0;
+  EXPECT_NEAR(validate::fit_order(dx, e1, &used), 1.0, 1e-12);
+  EXPECT_EQ(used, 4);
+  EXPECT_NEAR(validate::fit_order(dx, e2), 2.0, 1e-12);
+  // A level that failed (inf, NAN) or hit round-off zero is left out; the rest fit exactly.
+  std::vector<double> e3 = e2;
+  e3[1] = INFINITY;
+  e3[3] = 0.0;
+  EXPECT_NEAR(validate::fit_order(dx, e3, &used), 2.0, 1e-12);
+  EXPECT_EQ(used, 2);
+  // Known least-squares slope of noisy points: log e = {0, -1.1, -1.9} at log dx = {0, -1, -2}:
+  // slope = sum (x - xm)(y - ym) / sum (x - xm)^2 = (1 * 1 + 1 * 0.9) / 2 = 0.95 (hand value).
+  const std::vector<double> dxn{1.0, std::exp(-1.0), std::exp(-2.0)};
+  const std::vector<double> en{1.0, std::exp(-1.1), std::exp(-1.9)};
+  EXPECT_NEAR(validate::fit_order(dxn, en), 0.95, 1e-12);
+  EXPECT_TRUE(std::isnan(validate::fit_order({0.1}, {0.2})));
+  EXPECT_TRUE(std::isnan(validate::fit_order({0.1, 0.1}, {0.2, 0.3})));
+  EXPECT_TRUE(std::isnan(validate::fit_order({0.1, 0.05}, {NAN, 0.3})));
+}
+
+// An unknown case is refused by the study too, before anything runs.
+TEST(ValidateConvergence, UnknownCaseIsRefused) {
+  validate::ConvergenceOptions o;
+  o.only = {"pwave", "p_wave"};
+  EXPECT_THROW((void)validate::run_convergence(o), validate::ValidateError);
+}
+
+// Every case declares at least three convergence levels, coarse to fine, and its quick and
+// full sizes; method names are unique within a case and "default" is not reused.
+TEST(ValidateConvergence, CasesDeclareLevelsAndMethods) {
+  for (const auto& c : validate::cases()) {
+    SCOPED_TRACE(c.name);
+    EXPECT_GE(c.levels.size(), 3u);
+    for (std::size_t k = 1; k < c.levels.size(); ++k) EXPECT_GT(c.levels[k], c.levels[k - 1]);
+    EXPECT_GT(c.quick_n, 0);
+    EXPECT_GE(c.full_n, c.quick_n);
+    EXPECT_GT(c.length, 0.0);
+    for (std::size_t i = 0; i < c.methods.size(); ++i) {
+      EXPECT_NE(c.methods[i].name, "default");
+      for (std::size_t j = 0; j < i; ++j) EXPECT_NE(c.methods[i].name, c.methods[j].name);
+    }
+  }
+}
+
+// The stability map at its default method: the explicit step's predicted limit dx / c_p is
+// conservative, so the largest stable factor found by bisection lies above 1 (measured 1.68,
+// docs/VALIDATION.md "Stability map") and below 2.5 (an unstable run above it, stopped by the
+// inverted-particle guard or by growth). An unknown method is refused.
+TEST(ValidateStability, DefaultMethodIsStableToItsPredictedLimit) {
+  validate::StabilityOptions o;
+  o.threads = 2;
+  const validate::StabilityReport rep = validate::run_stability(o, {"default"});
+  ASSERT_EQ(rep.rows.size(), 1u);
+  const auto& r = rep.rows[0];
+  EXPECT_GT(r.ratio, 1.0) << r.fails_by;
+  EXPECT_LT(r.ratio, 2.5) << r.fails_by;
+  EXPECT_GT(r.predicted_dt, 0.0);
+  EXPECT_NEAR(r.largest_stable_dt, r.ratio * r.predicted_dt, 1e-15);
+  EXPECT_FALSE(r.fails_by.empty());
+  const std::string csv = validate::format_stability_csv(rep);
+  EXPECT_EQ(csv.rfind("case,method,predicted_dt,largest_stable_dt,ratio,fails_by,wall_s\n", 0), 0u);
+  EXPECT_THROW((void)validate::run_stability(o, {"nu_0.6"}), validate::ValidateError);
 }

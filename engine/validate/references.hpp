@@ -8,9 +8,17 @@
 //   KirschHole          hoop stress and excavation-induced radial displacement (Kirsch 1898)
 //   ogata_banks         1D advection-diffusion (Ogata & Banks 1961)
 //   log_fit             least-squares line f = A + B ln r (equivalent radii of radial cases)
+//   euler_almansi_stress plane-strain stress of the constitutive law at a given F (patch test)
+//   p_wave_speed        c_p = sqrt((lambda + 2G) / rho) (uniaxial strain)
+//   plate_first_period  first bending period of a clamped-free plane-strain plate
+//   Column              a column on rollers under its own weight (uniaxial strain)
+//   Terzaghi            1D consolidation: pore pressure series and settlement
+//   BoreholeThermoelastic  plane-strain thermal stresses in an annulus cooled from its bore
 // tools/plot_profiles.py and tools/kirsch.py evaluate the same formulas in Python.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -128,5 +136,121 @@ inline LogLine log_fit(std::span<const double> r, std::span<const double> f) {
   line.A = (sy - line.B * sx) / m;
   return line;
 }
+
+/// Plane-strain Cauchy stress {sxx, syy, sxy} (Pa) of the Euler-Almansi law at F = [[Fxx, Fxy],
+/// [Fyx, Fyy]]: e = (I - F^-T F^-1) / 2, sigma = lambda tr(e) I + 2 G e (docs/MECHANICS.md).
+inline std::array<double, 3> euler_almansi_stress(double Fxx, double Fxy, double Fyx, double Fyy, double E,
+                                                  double nu) {
+  const double det = Fxx * Fyy - Fxy * Fyx;
+  // F^-1 = [[Fyy, -Fxy], [-Fyx, Fxx]] / det; b^-1 = F^-T F^-1.
+  const double ixx = Fyy / det, ixy = -Fxy / det, iyx = -Fyx / det, iyy = Fxx / det;
+  const double bxx = ixx * ixx + iyx * iyx, byy = ixy * ixy + iyy * iyy, bxy = ixx * ixy + iyx * iyy;
+  const double exx = 0.5 * (1 - bxx), eyy = 0.5 * (1 - byy), exy = -0.5 * bxy;
+  const double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), G = E / (2 * (1 + nu));
+  const double tr = exx + eyy;
+  return {lam * tr + 2 * G * exx, lam * tr + 2 * G * eyy, 2 * G * exy};
+}
+
+/// P-wave speed of uniaxial strain, sqrt((lambda + 2G) / rho) (m/s).
+inline double p_wave_speed(double E, double nu, double rho) {
+  return std::sqrt(E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) / rho);
+}
+
+/// First-mode period (s) of a clamped-free plate of length L and thickness H in plane strain,
+/// Euler-Bernoulli: omega^2 = E H^2 k^4 / (12 rho (1 - nu^2)), k L = 1.875104068711961 (the
+/// first root of cos kL cosh kL = -1; Gray, Monaghan & Swift 2001, Eq. 6.2).
+inline double plate_first_period(double L, double H, double E, double nu, double rho) {
+  const double k = 1.875104068711961 / L;
+  return 2 * std::numbers::pi / std::sqrt(E * H * H * std::pow(k, 4) / (12 * rho * (1 - nu * nu)));
+}
+
+/// The first bending mode shape of the clamped-free plate, f(0) = 0 at the clamp.
+inline double plate_mode_shape(double x, double L) {
+  const double k = 1.875104068711961 / L, kL = k * L;
+  return (std::cos(kL) + std::cosh(kL)) * (std::cosh(k * x) - std::cos(k * x)) +
+         (std::sin(kL) - std::sinh(kL)) * (std::sinh(k * x) - std::sin(k * x));
+}
+
+/// A column on rollers under its own weight, uniaxial strain: the top face at y_top, the
+/// fixed bottom row's centres at y0, M = lambda + 2G.
+struct Column {
+  double rho = 0, g = 0, E = 0, nu = 0, y0 = 0, y_top = 0;
+  [[nodiscard]] double M() const { return E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)); }
+  /// sigma_yy = -rho g (y_top - y).
+  [[nodiscard]] double syy(double y) const { return -rho * g * (y_top - y); }
+  /// sigma_xx = nu / (1 - nu) sigma_yy.
+  [[nodiscard]] double sxx(double y) const { return nu / (1 - nu) * syy(y); }
+  /// u_y = -(rho g / M) (H y' - y'^2 / 2), y' = y - y0, H = y_top - y0.
+  [[nodiscard]] double uy(double y) const {
+    const double yp = y - y0, H = y_top - y0;
+    return -(rho * g / M()) * (H * yp - 0.5 * yp * yp);
+  }
+};
+
+/// Terzaghi's consolidation of a column drained at the top (Terzaghi 1925; Verruijt,
+/// "Theory and problems of poroelasticity", Ch. 2): drainage length Lp, load q, constrained
+/// modulus Mc, Biot modulus MB, Biot coefficient alpha, consolidation coefficient cv.
+struct Terzaghi {
+  double Lp = 1, q = 0, Mc = 0, MB = 0, alpha = 1, cv = 1;
+  /// Undrained response: p0 = alpha M_B q / (M_c + alpha^2 M_B).
+  [[nodiscard]] double p0() const { return alpha * MB * q / (Mc + alpha * alpha * MB); }
+  /// p = p0 sum_m 2/m sin(m z/Lp) exp(-m^2 cv t / Lp^2), m = pi (2k+1)/2, z from the drained row.
+  [[nodiscard]] double p(double z, double t) const {
+    const double Tv = cv * t / (Lp * Lp);
+    double s = 0;
+    for (int k = 0; k < 400; ++k) {
+      const double m = std::numbers::pi * (2 * k + 1) / 2;
+      s += 2 / m * std::sin(m * z / Lp) * std::exp(-m * m * Tv);
+    }
+    return p0() * s;
+  }
+  /// Compression between heights a < b above the impermeable base (the drained row at Lp):
+  /// int_a^b (q - alpha p) / Mc dy (Simpson, 2000 panels).
+  [[nodiscard]] double settlement(double t, double a, double b) const {
+    const int n = 2000;
+    const double h = (b - a) / n;
+    double s = 0;
+    for (int k = 0; k <= n; ++k) {
+      const double y = a + k * h;
+      s += (q - alpha * p(Lp - y, t)) / Mc * (k == 0 || k == n ? 1 : (k % 2 == 1 ? 4 : 2));
+    }
+    return s * h / 3;
+  }
+};
+
+/// Quasi-static plane-strain thermoelastic stresses in a traction-free annulus rb <= r <= R
+/// (unloaded; Timoshenko & Goodier, "Theory of elasticity", Sect. 151, the thick cylinder)
+/// whose temperature change is that of a wall at r_w held at dT from t = 0 in an infinite
+/// medium of diffusivity a (dT for r <= r_w), S = E beta / (1 - nu), beta the linear
+/// expansion (tools/borehole.py gives the infinite plate's, R -> infinity):
+///   sigma_rr = S / r^2 [(r^2 - rb^2) / (R^2 - rb^2) I(R) - I(r)],
+///   sigma_tt = S / r^2 [(r^2 + rb^2) / (R^2 - rb^2) I(R) + I(r) - dT(r) r^2],
+/// I(r) = int_rb^r dT(r') r' dr' = dT (r_w^2 - rb^2) / 2 + int_rw^r, the last by the Stehfest
+/// inverse of dT (r_w K1(q r_w) - r K1(q r)) / (q s K0(q r_w)), q = sqrt(s / a) (Pa, tension
+/// positive).
+struct BoreholeThermoelastic {
+  double rb = 0, rw = 0, R = 0, a = 1, dT = 0, S = 0;
+  [[nodiscard]] double temperature_change(double r, double t) const {
+    return r <= rw ? dT : dT * borehole_wall_step(r, rw, a, t);
+  }
+  [[nodiscard]] double integral(double r, double t) const {
+    if (r <= rw) return dT * (r * r - rb * rb) / 2;
+    return dT * (rw * rw - rb * rb) / 2 +
+           dT * stehfest_invert(
+                    [&](double s) {
+                      const double q = std::sqrt(s / a);
+                      return (rw * std::cyl_bessel_k(1.0, q * rw) - r * std::cyl_bessel_k(1.0, q * r)) /
+                             (q * s * std::cyl_bessel_k(0.0, q * rw));
+                    },
+                    t);
+  }
+  [[nodiscard]] double srr(double r, double t) const {
+    return S / (r * r) * ((r * r - rb * rb) / (R * R - rb * rb) * integral(R, t) - integral(r, t));
+  }
+  [[nodiscard]] double stt(double r, double t) const {
+    return S / (r * r) *
+           ((r * r + rb * rb) / (R * R - rb * rb) * integral(R, t) + integral(r, t) - temperature_change(r, t) * r * r);
+  }
+};
 
 }  // namespace htmsph::reference

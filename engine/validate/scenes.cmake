@@ -8,6 +8,14 @@ set(HTMSPH_VALIDATION_SCENES
   ${PROJECT_SOURCE_DIR}/scenarios/validation/borehole_steady.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/borehole_cooling.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/ogata_banks.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/patch_test.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/pwave.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/plate_period.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/column_gravity.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/terzaghi.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/tension_bar.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/stability_block.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/borehole_thermoelastic.toml
   ${PROJECT_SOURCE_DIR}/scenarios/kirsch_hole.toml
 )
 set(_entries "")

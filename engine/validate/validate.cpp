@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <ostream>
 #include <sstream>
@@ -43,24 +44,57 @@ bool Report::passed() const {
   return true;
 }
 
-CaseContext::CaseContext(const Options& options, std::filesystem::path dir, std::string name)
-    : quick_(options.quick), threads_(options.threads), dir_(std::move(dir)), name_(std::move(name)) {}
+CaseContext::CaseContext(bool quick, int threads, std::filesystem::path dir, const CaseInfo& info, int n,
+                         const Method* method)
+    : quick_(quick),
+      threads_(threads),
+      dir_(std::move(dir)),
+      name_(info.name),
+      length_(info.length),
+      n_(n),
+      method_(method) {}
 
-std::unique_ptr<Simulation> CaseContext::run(const std::string& scene,
-                                             const std::vector<std::string>& overrides,
-                                             RunSummary* summary) {
+std::unique_ptr<Simulation> CaseContext::load(const std::string& scene,
+                                              const std::vector<std::string>& overrides, bool with_method) {
   const std::string_view text = embedded_scene(scene);
   if (text.empty()) throw std::logic_error("validate: no embedded scene '" + scene + "'");
   const std::string file = scene == "kirsch_hole" ? "scenarios/kirsch_hole.toml"
                                                   : "scenarios/validation/" + scene + ".toml";
-  auto sim = std::make_unique<Simulation>(parse_scene(text, file, overrides));
-  RunOptions o;
-  o.out_dir = dir_ / (name_ + "_" + std::to_string(runs_++) + "_" + scene);
-  o.threads = threads_;
-  const RunSummary s = sim->run(o);
-  std::filesystem::remove_all(o.out_dir);
-  if (summary) *summary = s;
+  std::vector<std::string> all = overrides;
+  if (method_ && method_->overrides) {
+    for (auto& o : method_->overrides(spacing())) {
+      const bool time_key = o.rfind("heat.method", 0) == 0 || o.rfind("heat.dt", 0) == 0 ||
+                            o.rfind("seepage.method", 0) == 0 || o.rfind("seepage.dt", 0) == 0 ||
+                            o.rfind("stage", 0) == 0;
+      if (with_method || !time_key) all.push_back(std::move(o));
+    }
+  }
+  auto sim = std::make_unique<Simulation>(parse_scene(text, file, all));
   particles_ = std::max(particles_, sim->state().particles.n);
+  return sim;
+}
+
+RunSummary CaseContext::run(Simulation& sim, const std::function<void()>& after_step) {
+  RunOptions o;
+  o.out_dir = dir_ / (name_ + "_" + std::to_string(runs_++));
+  o.threads = threads_;
+  o.after_step = after_step;
+  struct Remove {
+    std::filesystem::path p;
+    ~Remove() {
+      std::error_code ec;
+      std::filesystem::remove_all(p, ec);
+    }
+  } remove{o.out_dir};
+  return sim.run(o);
+}
+
+std::unique_ptr<Simulation> CaseContext::run(const std::string& scene,
+                                             const std::vector<std::string>& overrides, RunSummary* summary,
+                                             bool with_method) {
+  auto sim = load(scene, overrides, with_method);
+  const RunSummary s = run(*sim);
+  if (summary) *summary = s;
   return sim;
 }
 
@@ -78,64 +112,381 @@ Row make_row(const std::string& field, const std::string& size, const ErrorSum& 
   return r;
 }
 
-Report run_validation(const Options& options) {
-  for (const auto& name : options.only) {
+namespace {
+
+void check_names(const std::vector<std::string>& only) {
+  for (const auto& name : only) {
     bool known = false;
     for (const auto& c : cases()) known = known || c.name == name;
     if (!known) {
       throw ValidateError("--case: found '" + name + "'; allowed: " + known_names());
     }
   }
-  const auto t_all = std::chrono::steady_clock::now();
-  std::filesystem::path dir = options.work_dir;
-  const bool own_dir = dir.empty();
-  if (own_dir) {
-    dir = std::filesystem::temp_directory_path() /
-          ("htmsph_validate_" + std::to_string(::getpid()));
+}
+
+bool chosen(const std::vector<std::string>& only, const std::string& name) {
+  return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+}
+
+struct WorkDir {
+  std::filesystem::path dir;
+  bool own = false;
+  explicit WorkDir(const std::filesystem::path& given) : dir(given), own(given.empty()) {
+    if (own) {
+      dir = std::filesystem::temp_directory_path() / ("htmsph_validate_" + std::to_string(::getpid()));
+    }
+    std::filesystem::create_directories(dir);
   }
-  std::filesystem::create_directories(dir);
+  ~WorkDir() {
+    std::error_code ec;
+    if (own) std::filesystem::remove_all(dir, ec);
+  }
+};
+
+/// One run of a case: its rows with the case's name, cost and spacing; a run that throws
+/// (a diverged run, a method the scene format refuses) gives one failed row naming why.
+std::vector<Row> run_case(const CaseInfo& info, const CaseFunction& fn, CaseContext& ctx,
+                          const std::string& method) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Row> rows;
+  try {
+    rows = fn(ctx);
+  } catch (const std::exception& e) {
+    Row r;
+    std::string what = e.what();
+    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
+    r.field = "run failed: " + what;
+    r.size = "n = " + std::to_string(ctx.n());
+    r.l2 = r.max = INFINITY;
+    r.pass = false;
+    rows.push_back(std::move(r));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (auto& r : rows) {
+    r.case_name = info.name;
+    r.wall_seconds = wall;
+    r.particles = ctx.particles();
+    r.dx = ctx.spacing();
+    r.method = method;
+  }
+  return rows;
+}
+
+}  // namespace
+
+Report run_validation(const Options& options) {
+  check_names(options.only);
+  const auto t_all = std::chrono::steady_clock::now();
+  const WorkDir work(options.work_dir);
   Report report;
   for (const auto& [info, fn] : case_table()) {
-    if (!options.only.empty() &&
-        std::find(options.only.begin(), options.only.end(), info.name) == options.only.end()) {
-      continue;
-    }
+    if (!chosen(options.only, info.name)) continue;
     if (options.log) {
       *options.log << "validate: " << info.name << " (" << (options.quick ? info.quick_size : info.full_size)
                    << ") ..." << std::endl;
     }
-    const auto t0 = std::chrono::steady_clock::now();
-    CaseContext ctx(options, dir, info.name);
-    std::vector<Row> rows = fn(ctx);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    for (auto& r : rows) {
+    CaseContext ctx(options.quick, options.threads, work.dir, info, options.quick ? info.quick_n : info.full_n);
+    for (auto& r : run_case(info, fn, ctx, "default")) {
       if (options.tolerance_factor != 1) {
         r.tolerance *= options.tolerance_factor;
         const double v = r.checked == Norm::l2 ? r.l2 : r.max;
         r.pass = std::isfinite(v) && v <= r.tolerance;
       }
-      r.case_name = info.name;
-      r.wall_seconds = wall;
-      r.particles = ctx.particles();
       report.rows.push_back(std::move(r));
     }
   }
-  if (own_dir) std::filesystem::remove_all(dir);
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
   return report;
 }
 
-std::string format_table(const Report& report) {
+double fit_order(const std::vector<double>& dx, const std::vector<double>& error, int* used) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int m = 0;
+  for (std::size_t k = 0; k < dx.size() && k < error.size(); ++k) {
+    if (!(dx[k] > 0) || !(error[k] > 0) || !std::isfinite(error[k]) || !std::isfinite(dx[k])) continue;
+    const double x = std::log(dx[k]), y = std::log(error[k]);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+    ++m;
+  }
+  if (used) *used = m;
+  const double den = m * sxx - sx * sx;
+  if (m < 2 || !(std::abs(den) > 1e-12 * std::max(1.0, m * sxx))) return NAN;
+  return (m * sxy - sx * sy) / den;
+}
+
+ConvergenceReport run_convergence(const ConvergenceOptions& options) {
+  check_names(options.only);
+  const auto t_all = std::chrono::steady_clock::now();
+  const WorkDir work(options.work_dir);
+  ConvergenceReport report;
+  const Method default_method{"default", nullptr};
+  for (const auto& [info, fn] : case_table()) {
+    if (!chosen(options.only, info.name)) continue;
+    std::vector<const Method*> methods{&default_method};
+    if (!options.quick) {
+      for (const auto& m : info.methods) methods.push_back(&m);
+    }
+    std::vector<int> levels = info.levels;
+    if (options.quick && levels.size() > 2) levels.resize(2);
+    for (const Method* m : methods) {
+      std::vector<Row> mine;
+      double method_wall = 0;
+      for (const int n : levels) {
+        if (options.log) {
+          *options.log << "convergence: " << info.name << " [" << m->name << "] n = " << n << " (dx = "
+                       << fmt_e(info.length / n) << " m) ..." << std::flush;
+        }
+        CaseContext ctx(false, options.threads, work.dir, info, n, m->overrides ? m : nullptr);
+        std::vector<Row> rows = run_case(info, fn, ctx, m->name);
+        if (options.log) *options.log << " " << fmt_e(rows.empty() ? 0.0 : rows[0].wall_seconds) << " s" << std::endl;
+        if (!rows.empty()) method_wall += rows[0].wall_seconds;
+        for (auto& r : rows) mine.push_back(r);
+      }
+      // One fit per field, over the levels in order.
+      std::vector<std::string> fields;
+      for (const auto& r : mine) {
+        if (r.field.rfind("run failed", 0) == 0) continue;
+        if (std::find(fields.begin(), fields.end(), r.field) == fields.end()) fields.push_back(r.field);
+      }
+      for (const auto& f : fields) {
+        std::vector<double> dx, l2, mx;
+        OrderFit fit{info.name, m->name, f};
+        for (const auto& r : mine) {
+          if (r.field != f) continue;
+          dx.push_back(r.dx), l2.push_back(r.l2), mx.push_back(r.max);
+          fit.finest_l2 = r.l2;
+        }
+        fit.order = fit_order(dx, l2, &fit.points);
+        fit.order_max = fit_order(dx, mx);
+        fit.wall_seconds = method_wall;
+        report.fits.push_back(fit);
+      }
+      for (auto& r : mine) report.rows.push_back(std::move(r));
+    }
+  }
+  report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
+  return report;
+}
+
+const std::vector<std::pair<std::string, std::vector<std::string>>>& stability_methods() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> m{
+      {"default", {}},
+      {"nu_0.4", {"materials.rock.poisson_ratio=0.4"}},
+      {"nu_0.45", {"materials.rock.poisson_ratio=0.45"}},
+      {"nu_0.49", {"materials.rock.poisson_ratio=0.49"}},
+      {"nu_0.499", {"materials.rock.poisson_ratio=0.499"}},
+      {"wendland_c2", {"discretisation.kernel=\"wendland_c2\""}},
+      {"support_2.0", {"discretisation.support_factor=2.0"}},
+      {"support_2.5", {"discretisation.support_factor=2.5"}},
+      {"no_correction", {"discretisation.gradient_correction=false"}},
+      {"hourglass_1", {"mechanics.hourglass=1.0"}},
+      {"hourglass_10", {"mechanics.hourglass=10.0"}},
+      {"green_lagrange", {"mechanics.strain=\"green_lagrange\""}},
+  };
+  return m;
+}
+
+namespace {
+
+/// One run of the stability block at step factor f: "" when it stays bounded, else how it
+/// ended. `dt` receives the engine's step.
+std::string stability_run(const std::vector<std::string>& overrides, double f, int threads,
+                          const std::filesystem::path& dir, double* dt) {
+  const std::string_view text = embedded_scene("stability_block");
+  Simulation sim(parse_scene(text, "scenarios/validation/stability_block.toml", overrides));
+  Particles& P = sim.mutable_state().particles;
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;  // splitmix64: the same noise on every platform
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53 * 2 - 1;  // [-1, 1)
+  };
+  double v0 = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    P.vx[i] = 1e-3 * next();
+    P.vy[i] = 1e-3 * next();
+    v0 = std::max(v0, std::hypot(P.vx[i], P.vy[i]));
+    P.mass[i] /= f * f;
+  }
+  RunOptions o;
+  o.out_dir = dir / "stability_run";
+  o.threads = threads;
+  std::string how;
+  try {
+    const RunSummary s = sim.run(o);
+    if (dt && s.steps > 0) *dt = s.time / static_cast<double>(s.steps);
+    double vmax = 0;
+    bool finite = true;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double v = std::hypot(P.vx[i], P.vy[i]);
+      finite = finite && std::isfinite(v);
+      vmax = std::max(vmax, v);
+    }
+    if (!finite) {
+      how = "non-finite velocity";
+    } else if (vmax > 10 * v0) {
+      how = "velocity grew " + fmt_e(vmax / v0) + "x";
+    }
+  } catch (const std::exception& e) {
+    how = e.what();
+    for (const char* cut : {"\n", ": likely", " since the stage began"}) {
+      if (const auto k = how.find(cut); k != std::string::npos) how.resize(k);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(o.out_dir, ec);
+  return how;
+}
+
+}  // namespace
+
+StabilityReport run_stability(const StabilityOptions& options, const std::vector<std::string>& only) {
+  std::string known;
+  for (const auto& [name, o] : stability_methods()) known += (known.empty() ? "" : ", ") + name;
+  for (const auto& n : only) {
+    bool ok = false;
+    for (const auto& [name, o] : stability_methods()) ok = ok || name == n;
+    if (!ok) throw ValidateError("--case: found '" + n + "'; allowed (with --stability): " + known);
+  }
+  const auto t_all = std::chrono::steady_clock::now();
+  const WorkDir work(options.work_dir);
+  StabilityReport report;
+  for (const auto& [name, overrides] : stability_methods()) {
+    if (!chosen(only, name)) continue;
+    const auto t0 = std::chrono::steady_clock::now();
+    StabilityRow row;
+    row.method = name;
+    double dt = 0;
+    double lo = 0.25, hi = 4.0;
+    std::string lo_how = stability_run(overrides, lo, options.threads, work.dir, &dt);
+    std::string hi_how = stability_run(overrides, hi, options.threads, work.dir, nullptr);
+    if (!lo_how.empty()) {
+      row.ratio = 0;  // unstable even at a quarter of the limit
+      row.fails_by = lo_how;
+    } else if (hi_how.empty()) {
+      row.ratio = hi;
+      row.fails_by = "stable up to 4x";
+    } else {
+      for (int k = 0; k < options.iterations; ++k) {
+        const double mid = std::sqrt(lo * hi);
+        std::string how = stability_run(overrides, mid, options.threads, work.dir, nullptr);
+        if (how.empty()) {
+          lo = mid;
+        } else {
+          hi = mid, hi_how = how;
+        }
+      }
+      row.ratio = lo;
+      row.fails_by = hi_how;
+    }
+    row.predicted_dt = dt;
+    row.largest_stable_dt = row.ratio * dt;
+    row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (options.log) {
+      *options.log << "stability: " << name << ": largest stable factor " << row.ratio << " (" << row.fails_by
+                   << ")" << std::endl;
+    }
+    report.rows.push_back(row);
+  }
+  report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
+  return report;
+}
+
+std::string format_stability_csv(const StabilityReport& report) {
+  std::ostringstream o;
+  o << "case,method,predicted_dt,largest_stable_dt,ratio,fails_by,wall_s\n";
+  o.precision(6);
+  for (const auto& r : report.rows) {
+    std::string how = r.fails_by;
+    std::replace(how.begin(), how.end(), '"', '\'');
+    o << r.case_name << "," << r.method << "," << r.predicted_dt << "," << r.largest_stable_dt << "," << r.ratio
+      << ",\"" << how << "\"," << r.wall_seconds << "\n";
+  }
+  return o.str();
+}
+
+std::string format_stability_table(const StabilityReport& report) {
   std::ostringstream o;
   char line[512];
-  std::snprintf(line, sizeof line, "%-17s %-30s %-12s %-10s %-10s %-17s %-6s %8s %10s\n", "case", "field",
-                "size", "L2 rel", "max rel", "tolerance", "result", "wall s", "particles");
+  std::snprintf(line, sizeof line, "%-20s %-16s %12s %12s %8s  %s\n", "case", "method", "predicted dt",
+                "largest dt", "ratio", "fails by");
+  o << line;
+  for (const auto& r : report.rows) {
+    std::snprintf(line, sizeof line, "%-20s %-16s %12s %12s %8.3f  %s\n", r.case_name.c_str(), r.method.c_str(),
+                  fmt_e(r.predicted_dt).c_str(), fmt_e(r.largest_stable_dt).c_str(), r.ratio, r.fails_by.c_str());
+    o << line;
+  }
+  std::snprintf(line, sizeof line, "%zu methods, %.1f s\n", report.rows.size(), report.wall_seconds);
+  o << line;
+  return o.str();
+}
+
+std::string format_convergence_csv(const ConvergenceReport& report) {
+  std::ostringstream o;
+  o << "case,method,dx,particles,field,l2,max,wall_s\n";
+  o.precision(6);
+  for (const auto& r : report.rows) {
+    std::string field = r.field;
+    std::replace(field.begin(), field.end(), '"', '\'');
+    o << r.case_name << "," << r.method << "," << r.dx << "," << r.particles << ",\"" << field << "\"," << r.l2
+      << "," << r.max << "," << r.wall_seconds << "\n";
+  }
+  return o.str();
+}
+
+std::string format_orders_csv(const ConvergenceReport& report) {
+  std::ostringstream o;
+  o << "case,method,field,order_l2,order_max,points,finest_l2,wall_s\n";
+  o.precision(6);
+  for (const auto& f : report.fits) {
+    o << f.case_name << "," << f.method << ",\"" << f.field << "\"," << f.order << "," << f.order_max << ","
+      << f.points << "," << f.finest_l2 << "," << f.wall_seconds << "\n";
+  }
+  return o.str();
+}
+
+std::string format_orders_table(const ConvergenceReport& report) {
+  std::ostringstream o;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-17s %-18s %-30s %8s %8s %6s %11s %9s\n", "case", "method", "field",
+                "order L2", "order max", "levels", "finest L2", "wall s");
+  o << line;
+  for (const auto& f : report.fits) {
+    std::snprintf(line, sizeof line, "%-17s %-18s %-30s %8.2f %8.2f %6d %11s %9.1f\n", f.case_name.c_str(),
+                  f.method.c_str(), f.field.c_str(), f.order, f.order_max, f.points, fmt_e(f.finest_l2).c_str(),
+                  f.wall_seconds);
+    o << line;
+  }
+  int failed = 0;
+  for (const auto& r : report.rows) failed += r.field.rfind("run failed", 0) == 0 ? 1 : 0;
+  std::snprintf(line, sizeof line, "%zu runs' rows, %d failed runs, %.1f s\n", report.rows.size(), failed,
+                report.wall_seconds);
+  o << line;
+  return o.str();
+}
+
+std::string format_table(const Report& report) {
+  // Columns as wide as their widest entry, so that long case and field names stay aligned.
+  std::size_t wc = 4, wf = 5, ws = 4;
+  for (const auto& r : report.rows) {
+    wc = std::max(wc, r.case_name.size());
+    wf = std::max(wf, r.field.size());
+    ws = std::max(ws, r.size.size());
+  }
+  auto pad = [](const std::string& t, std::size_t w) { return t + std::string(w > t.size() ? w - t.size() : 0, ' '); };
+  std::ostringstream o;
+  char line[256];
+  o << pad("case", wc) << ' ' << pad("field", wf) << ' ' << pad("size", ws) << ' ';
+  std::snprintf(line, sizeof line, "%-10s %-10s %-17s %-6s %8s %10s\n", "L2 rel", "max rel", "tolerance",
+                "result", "wall s", "particles");
   o << line;
   int failed = 0;
   for (const auto& r : report.rows) {
     const std::string tol = std::string(r.checked == Norm::l2 ? "L2" : "max") + " <= " + fmt_e(r.tolerance);
-    std::snprintf(line, sizeof line, "%-17s %-30s %-12s %-10s %-10s %-17s %-6s %8.2f %10zu\n",
-                  r.case_name.c_str(), r.field.c_str(), r.size.c_str(), fmt_e(r.l2).c_str(),
+    o << pad(r.case_name, wc) << ' ' << pad(r.field, wf) << ' ' << pad(r.size, ws) << ' ';
+    std::snprintf(line, sizeof line, "%-10s %-10s %-17s %-6s %8.2f %10zu\n", fmt_e(r.l2).c_str(),
                   fmt_e(r.max).c_str(), tol.c_str(), r.pass ? "pass" : "FAIL", r.wall_seconds, r.particles);
     o << line;
     failed += r.pass ? 0 : 1;

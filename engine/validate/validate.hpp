@@ -43,6 +43,15 @@ struct Row {
   bool pass = false;
   double wall_seconds = 0;    // the whole case (all its runs)
   std::size_t particles = 0;  // of the case's main run
+  double dx = 0;              // the spacing of the case's main run (m)
+  std::string method = "default";  // the method choice it ran with (--convergence)
+};
+
+/// A method choice of the convergence study: its name and the scene overrides (--set
+/// syntax) it adds to every run of a case, given the run's spacing dx (m).
+struct Method {
+  std::string name;
+  std::function<std::vector<std::string>(double dx)> overrides;
 };
 
 /// What each case is, for the listing and the error of an unknown name.
@@ -51,6 +60,10 @@ struct CaseInfo {
   std::string summary;     // what is compared with what
   std::string quick_size;  // the --quick resolution
   std::string full_size;
+  double length = 1;            // the case's length L: the spacing is L / n
+  int quick_n = 0, full_n = 0;  // n of the quick and the full size
+  std::vector<int> levels;      // n of the convergence study, coarse to fine
+  std::vector<Method> methods;  // its method choices besides "default" (the scene as it is)
 };
 
 /// The known cases, in the order they run.
@@ -64,6 +77,83 @@ struct Options {
   std::filesystem::path work_dir;  // the runs' result files (removed after); empty: a temporary one
   std::ostream* log = nullptr;     // one line per case as it runs
 };
+
+/// The convergence study (--convergence): every chosen case at each of its levels, with the
+/// default method and each of its method choices.
+struct ConvergenceOptions {
+  std::vector<std::string> only;   // case names; empty: every case
+  int threads = 0;
+  bool quick = false;              // only the two coarsest levels and the default method
+  std::filesystem::path work_dir;  // as Options::work_dir
+  std::ostream* log = nullptr;
+};
+
+/// A fitted convergence order: error ~ C dx^order by least squares in log-log over the
+/// levels with a finite, positive error.
+struct OrderFit {
+  std::string case_name, method, field;
+  double order = NAN;     // slope of log(error) against log(dx), L2 norm
+  double order_max = NAN; // the same for the max norm
+  int points = 0;         // levels used by the L2 fit
+  double finest_l2 = NAN; // the L2 error at the finest level
+  double wall_seconds = 0;  // all levels together
+};
+
+struct ConvergenceReport {
+  std::vector<Row> rows;   // one per case, method, level and field
+  std::vector<OrderFit> fits;
+  double wall_seconds = 0;
+};
+
+/// Slope of the least-squares line log(e) = a + order log(dx) over the points with finite
+/// e > 0 and dx > 0 (NAN with fewer than two distinct dx); `used` the points taken.
+double fit_order(const std::vector<double>& dx, const std::vector<double>& error, int* used = nullptr);
+
+/// Check the case names (ValidateError), then run the study.
+ConvergenceReport run_convergence(const ConvergenceOptions& options);
+
+/// The study's rows as CSV: case,method,dx,particles,field,l2,max,wall_s.
+std::string format_convergence_csv(const ConvergenceReport& report);
+/// The fitted orders as CSV: case,method,field,order_l2,order_max,points,finest_l2,wall_s.
+std::string format_orders_csv(const ConvergenceReport& report);
+/// The fitted orders as a table.
+std::string format_orders_table(const ConvergenceReport& report);
+
+/// The stability map of the explicit mechanics integrator (--stability, docs/VALIDATION.md):
+/// for each method choice, the largest step factor f (the step over the engine's predicted
+/// limit) at which the noise-excited block of scenarios/validation/stability_block.toml stays
+/// bounded for its 1000 steps, found by bisection.
+struct StabilityOptions {
+  int threads = 0;
+  int iterations = 8;              // bisection steps between f = 0.25 and f = 4
+  std::filesystem::path work_dir;  // as Options::work_dir
+  std::ostream* log = nullptr;
+};
+
+struct StabilityRow {
+  std::string case_name = "mechanics_explicit";
+  std::string method;
+  double predicted_dt = 0;        // the engine's limit dx / c_p (s)
+  double largest_stable_dt = 0;   // f * predicted_dt (s)
+  double ratio = NAN;             // f: the largest stable factor found (4: stable up to 4)
+  std::string fails_by;           // how the first unstable run above it ended
+  double wall_seconds = 0;
+};
+
+struct StabilityReport {
+  std::vector<StabilityRow> rows;
+  double wall_seconds = 0;
+};
+
+/// The method choices of the stability map (name, overrides of stability_block).
+const std::vector<std::pair<std::string, std::vector<std::string>>>& stability_methods();
+
+/// Run the map; `only` names a subset of stability_methods() (ValidateError when unknown).
+StabilityReport run_stability(const StabilityOptions& options, const std::vector<std::string>& only = {});
+
+/// CSV: case,method,predicted_dt,largest_stable_dt,ratio,fails_by,wall_s.
+std::string format_stability_csv(const StabilityReport& report);
+std::string format_stability_table(const StabilityReport& report);
 
 struct Report {
   std::vector<Row> rows;
@@ -90,11 +180,25 @@ std::string_view embedded_scene(std::string_view name);
 /// What a case is given: its size, and runs of its scenes.
 class CaseContext {
  public:
-  CaseContext(const Options& options, std::filesystem::path dir, std::string name);
+  /// `n`: the resolution (spacing L / n); `method`: overrides added to every run (null: none).
+  CaseContext(bool quick, int threads, std::filesystem::path dir, const CaseInfo& info, int n,
+              const Method* method = nullptr);
   [[nodiscard]] bool quick() const { return quick_; }
-  /// Load the embedded scene `scene` with `overrides` and run it into its own directory.
+  /// The resolution n and the spacing L / n of this run of the case.
+  [[nodiscard]] int n() const { return n_; }
+  [[nodiscard]] double spacing() const { return length_ / n_; }
+  /// Load the embedded scene `scene` with `overrides` and the method's overrides after them;
+  /// without `with_method` (a calibration run of the case: an equivalent radius) only the
+  /// method's discretisation keys, not its time integration ([heat] / [seepage] method and
+  /// dt, the stages' keys).
+  std::unique_ptr<Simulation> load(const std::string& scene, const std::vector<std::string>& overrides,
+                                   bool with_method = true);
+  /// Run a loaded simulation into its own directory (removed after); `after_step` is called
+  /// after every step (to sample the state as a monitor would).
+  RunSummary run(Simulation& sim, const std::function<void()>& after_step = nullptr);
+  /// load, then run.
   std::unique_ptr<Simulation> run(const std::string& scene, const std::vector<std::string>& overrides,
-                                  RunSummary* summary = nullptr);
+                                  RunSummary* summary = nullptr, bool with_method = true);
   /// The particles of the case's main run (the largest so far).
   [[nodiscard]] std::size_t particles() const { return particles_; }
 
@@ -103,6 +207,9 @@ class CaseContext {
   int threads_ = 0;
   std::filesystem::path dir_;
   std::string name_;
+  double length_ = 1;
+  int n_ = 1;
+  const Method* method_ = nullptr;
   int runs_ = 0;
   std::size_t particles_ = 0;
 };
