@@ -1,0 +1,104 @@
+#pragma once
+// Bytes a step of the engine moves, from the data layout (docs/PERFORMANCE.md, "Data
+// layout"): every array element a node reads or writes counted once per call, per-particle
+// arrays at 8 B per double (2 B material, 1 B active, 8 B group bitmask), per-link arrays at
+// their stored width (neighbour, twin 4 B; intact, mode 1 B; W, dWx, dWy, the diffusion
+// factor c_k 8 B). This is what a sweep must move from memory at the least when the gathered
+// neighbour values (j) hit cache: the numerator of the roofline (tools/roofline). Gathers that
+// miss cache, write-allocate reads and the solver vectors of implicit methods are not
+// counted, so the bound it gives is a lower bound on the time.
+//
+// The per-node figures follow the node bodies of engine/sim (mechanics.cpp, fracture.cpp,
+// seepage.cpp, thermal.cpp) for the explicit methods the whole-step benchmarks use.
+namespace htmsph::bench {
+
+struct NodeBytes {
+  double per_link = 0;      // B per link
+  double per_particle = 0;  // B per particle
+  [[nodiscard]] double total(double n, double links) const {
+    return per_link * links + per_particle * n;
+  }
+  NodeBytes& operator+=(const NodeBytes& o) {
+    per_link += o.per_link;
+    per_particle += o.per_particle;
+    return *this;
+  }
+};
+
+/// Which terms a scene's step holds.
+struct StepTerms {
+  bool mechanics = false;
+  bool fracture = false;
+  bool seepage = false;
+  bool heat = false;
+  bool hourglass = false;
+};
+
+// kick_drift: kick (f 16, mass 8, active 1, v read and written 32) then drift (v 16,
+// active 1, u read and written 32).
+inline NodeBytes kick_drift_bytes() { return {0, 57 + 49}; }
+// deformation_gradient: per link neighbour (4), intact (1), dWx, dWy (16) streamed; per
+// particle offsets (4), u_i (16), F written (32).
+inline NodeBytes deformation_gradient_bytes() { return {21, 52}; }
+// stress: F (32), prestress (32), material (2), active (1), sigma and P written (64), the
+// momentum kernel's Q = P B (B 32 read, Q 32 written); p and T (8 each) when coupled.
+inline NodeBytes stress_bytes(const StepTerms& t) {
+  return {0, 131 + 64 + (t.seepage ? 8.0 : 0.0) + (t.heat ? 8.0 : 0.0)};
+}
+// link_failure: per link neighbour, twin (8), intact (1), mode (1); per particle sigma (24),
+// X, Y, u (32), tensile strength and cohesion (16), material (2), active (1). The damage pass
+// runs only in a step that breaks a link (none in the benchmarks).
+inline NodeBytes link_failure_bytes() { return {10, 75}; }
+// momentum: per link intact (1), neighbour (4), twin (4), dWx, dWy (16) and the twin's
+// dWx, dWy (16, each element once per sweep); W (8) with the hourglass control. Per particle
+// offsets (4), Q_i (32), X_i, Y_i, u_i, v_i (48), material (2), mass, volume (16), group
+// bitmask (8), f written (16); F_i (32) with the hourglass control.
+inline NodeBytes momentum_bytes(const StepTerms& t) {
+  return t.hourglass ? NodeBytes{49, 158} : NodeBytes{41, 126};
+}
+// kick: f (16), mass (8), active (1), v read and written (32).
+inline NodeBytes kick_bytes() { return {0, 57}; }
+// seepage, explicit: conductivity from damage (D, material read, kappa written: 18), the
+// storage source from the strain and temperature increments (F 32, T 8, history read and
+// written 32), the explicit link Laplacian (per link neighbour 4, intact 1, c_k 8; per
+// particle H read and written 16, volume, capacity, source, area, kappa, kappa_d 48,
+// active 1), the Darcy velocity (per link neighbour 4, intact 1, dWx, dWy 16; per particle
+// H, kappa 16, v_w written 16).
+inline NodeBytes seepage_bytes(const StepTerms& t) {
+  const double source = (t.mechanics ? 32.0 + 16.0 : 0.0) + (t.heat ? 8.0 + 16.0 : 0.0);
+  return {13 + 21, 18 + source + 65 + 32};
+}
+// heat, explicit: upwind advection by v_w (per link neighbour 4, intact 1, dWx, dWy 16; per
+// particle T read and written 16, v_w 16, capacity 8) when seepage runs, the thermoelastic
+// source (F 32, history read and written 16) with mechanics, the explicit link Laplacian
+// (per link 13; per particle T read and written 16, volume, capacity, source, area,
+// lambda 40, active 1).
+inline NodeBytes heat_bytes(const StepTerms& t) {
+  NodeBytes b{13, 57};
+  if (t.seepage) b += NodeBytes{21, 40};
+  if (t.mechanics) b += NodeBytes{0, 48};
+  return b;
+}
+// The stability guards' finite check after every step: u, v (32), p (8), T (8).
+inline NodeBytes guard_bytes(const StepTerms& t) {
+  return {0, (t.mechanics ? 32.0 : 0.0) + (t.seepage ? 8.0 : 0.0) + (t.heat ? 8.0 : 0.0)};
+}
+
+/// A whole step of the scene's nodes plus the guards.
+inline NodeBytes step_bytes(const StepTerms& t) {
+  NodeBytes b;
+  if (t.mechanics) {
+    b += kick_drift_bytes();
+    b += deformation_gradient_bytes();
+    b += stress_bytes(t);
+    if (t.fracture) b += link_failure_bytes();
+    b += momentum_bytes(t);
+    b += kick_bytes();
+  }
+  if (t.seepage) b += seepage_bytes(t);
+  if (t.heat) b += heat_bytes(t);
+  b += guard_bytes(t);
+  return b;
+}
+
+}  // namespace htmsph::bench

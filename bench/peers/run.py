@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""LAMMPS PERI (peri/pmb, peri/lps) and the htmsph mechanics step on the same plate, side by
+side: same particles, same links (bond family = htmsph links), same timed steps, same
+number of cores (LAMMPS: MPI ranks; htmsph: TBB threads in one process).
+
+  bench/peers/run.py [--build DIR] [--side 200] [--steps 100] [--threads 1,2]
+                     [--styles pmb,lps] [--repeat 3] [--json FILE]
+
+Each measurement runs --repeat times, the codes interleaved (htmsph, pmb, lps, htmsph, ...),
+and the fastest run of each is kept: on a shared machine the least disturbed figure.
+Prints, per thread count, each code's time per step, its link-updates/s and the ratio of
+htmsph's link-update rate to LAMMPS's. Needs `lmp` (Debian: apt-get install lammps) and,
+for more than one rank, `mpirun` (apt-get install openmpi-bin); installs nothing itself.
+The fairness choices are in docs/PERFORMANCE.md ("Peer side by side").
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+SIDES = (100, 200, 400, 1000)  # the sizes bench_steps registers
+
+
+def die(msg):
+    print(f"peers: {msg}", file=sys.stderr)
+    sys.exit(2)
+
+
+def run_lammps(lmp, mpirun, style, side, steps, ranks, tmp):
+    cmd = [lmp, "-in", os.path.join(HERE, "plate.lmp"), "-var", "side", str(side), "-var",
+           "steps", str(steps), "-var", "style", style, "-log", "none", "-nocite"]
+    if ranks > 1:
+        cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp, env=env, check=False)
+    if r.returncode != 0:
+        die(f"LAMMPS failed (exit {r.returncode}): {' '.join(cmd)}\n{r.stdout[-2000:]}"
+            f"{r.stderr[-2000:]}")
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) "
+                       r"atoms", r.stdout)
+    neigh = re.findall(r"Total # of neighbors = (\d+)", r.stdout)
+    if not loops or not neigh:
+        die(f"cannot read LAMMPS's timing from its output:\n{r.stdout[-2000:]}")
+    seconds, procs, nsteps, atoms = loops[-1]
+    # The last run's list is the half list of the pair (newton on): each bond once.
+    links = 2 * int(neigh[-1])
+    sec = float(seconds) / int(nsteps)
+    return {"code": f"lammps peri/{style}", "ranks": int(procs), "particles": int(atoms),
+            "links": links, "steps": int(nsteps), "seconds_per_step": sec,
+            "link_updates_per_s": links / sec}
+
+
+def run_htmsph(build, side, steps, threads, tmp):
+    exe = os.path.join(build, "bench", "bench_steps")
+    out = os.path.join(tmp, f"htmsph-{threads}.json")
+    cmd = [exe, f"--steps={steps}", f"--threads={threads}",
+           f"--benchmark_filter=step/mechanics/side:{side}/threads:{threads}/",
+           f"--benchmark_out={out}", "--benchmark_out_format=json"]
+    r = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if r.returncode != 0:
+        die(f"bench_steps failed (exit {r.returncode}): {r.stderr[-2000:]}")
+    with open(out) as f:
+        b = json.load(f)["benchmarks"][0]
+    if b.get("error_occurred"):
+        die(f"bench_steps: {b.get('error_message')}")
+    scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b.get("time_unit", "ns")]
+    sec = b["real_time"] * scale
+    return {"code": "htmsph mechanics step", "threads": threads,
+            "particles": int(b["particles"]), "links": int(b["links"]),
+            "steps": int(b["iterations"]), "seconds_per_step": sec,
+            "link_updates_per_s": b["links"] / sec}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--build", default=os.environ.get("HTMSPH_BUILD",
+                                                      os.path.join(ROOT, "build", "release")))
+    ap.add_argument("--side", type=int, default=200)
+    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--threads", default=",".join(str(t) for t in sorted({1, os.cpu_count() or 1})))
+    ap.add_argument("--styles", default="pmb,lps")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each, fastest kept")
+    ap.add_argument("--json", help="write the rows to this file")
+    a = ap.parse_args()
+    if a.side not in SIDES:
+        die(f"--side {a.side}: allowed {', '.join(map(str, SIDES))} (the sizes of bench_steps)")
+    if a.repeat < 1:
+        die(f"--repeat {a.repeat}: allowed an integer >= 1")
+    if a.steps < 1:
+        die(f"--steps {a.steps}: allowed an integer >= 1")
+    try:
+        threads = [int(t) for t in a.threads.split(",")]
+        if any(t < 1 for t in threads):
+            raise ValueError
+    except ValueError:
+        die(f"--threads {a.threads}: allowed a comma-separated list of integers >= 1")
+    styles = a.styles.split(",")
+    for s in styles:
+        if s not in ("pmb", "lps"):
+            die(f"--styles: '{s}'; allowed pmb, lps")
+    lmp = shutil.which("lmp")
+    if not lmp:
+        die("LAMMPS's `lmp` is not on PATH: install it (Debian: apt-get install lammps), "
+            "then run this again")
+    mpirun = shutil.which("mpirun")
+    if any(t > 1 for t in threads) and not mpirun:
+        die("`mpirun` is not on PATH, needed for LAMMPS on more than one rank: install it "
+            "(Debian: apt-get install openmpi-bin), or pass --threads 1")
+    if not os.access(os.path.join(a.build, "bench", "bench_steps"), os.X_OK):
+        die(f"{a.build}/bench/bench_steps not found: build it (cmake --build {a.build} "
+            "--target bench_steps) or name the build with --build DIR")
+    def faster(old, new):
+        if old is not None and old["seconds_per_step"] <= new["seconds_per_step"]:
+            old["runs"] += 1
+            return old
+        new["runs"] = (old["runs"] if old else 0) + 1
+        return new
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for t in threads:
+            best = {}
+            for _ in range(a.repeat):
+                best["htmsph"] = faster(best.get("htmsph"),
+                                        run_htmsph(a.build, a.side, a.steps, t, tmp))
+                for s in styles:
+                    best[s] = faster(best.get(s),
+                                     run_lammps(lmp, mpirun, s, a.side, a.steps, t, tmp))
+            ours = best["htmsph"]
+            rows.append(ours)
+            for s in styles:
+                theirs = best[s]
+                if (theirs["particles"], theirs["links"]) != (ours["particles"], ours["links"]):
+                    die(f"the plates differ: LAMMPS {theirs['particles']} particles, "
+                        f"{theirs['links']} links; htmsph {ours['particles']}, {ours['links']}")
+                theirs["ratio"] = ours["link_updates_per_s"] / theirs["link_updates_per_s"]
+                rows.append(theirs)
+    load = open("/proc/loadavg").read().split()[:3] if os.path.exists("/proc/loadavg") else []
+    print(f"plate {a.side} x {a.side}: {rows[0]['particles']} particles, {rows[0]['links']} "
+          f"links, {a.steps} timed steps, fastest of {a.repeat}; load average {' '.join(load)}")
+    print(f"{'code':<24} {'cores':>5} {'ms/step':>9} {'Mlink/s':>9} {'htmsph rate / this':>19}")
+    for r in rows:
+        cores = r.get("threads", r.get("ranks"))
+        ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
+        print(f"{r['code']:<24} {cores:>5} {r['seconds_per_step'] * 1e3:9.3f} "
+              f"{r['link_updates_per_s'] / 1e6:9.1f} {ratio:>19}")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"load": load, "rows": rows}, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
