@@ -248,7 +248,8 @@ RunPosition Simulation::restore(const CheckpointData& data) {
   {
     const StateRecord& p = data.section("particles");
     std::vector<ParticleArray> arrays = particle_arrays(state_.particles);
-    for (const auto& [key, unused] : p.arrays) {
+    for (const auto& entry : p.arrays) {
+      const auto& key = entry.first;  // not a structured binding: clang 14 cannot capture one
       const bool known = std::any_of(arrays.begin(), arrays.end(),
                                      [&](const ParticleArray& a) { return a.name == key; });
       bool allocated = false;
