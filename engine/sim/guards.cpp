@@ -130,6 +130,19 @@ double StabilityGuard::stored_energy() const {
   });
 }
 
+std::size_t StabilityGuard::fastest_particle() const {
+  const Particles& P = state_.particles;
+  const bool has_active = P.active.size() == P.n;
+  std::size_t worst = 0;
+  double e_max = -1;
+  for (std::size_t i = 0; i < P.n; ++i) {  // the first largest by index: deterministic
+    if (has_active && P.active[i] == 0) continue;
+    const double e = P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]);
+    if (e > e_max) e_max = e, worst = i;
+  }
+  return worst;
+}
+
 double StabilityGuard::kinetic_energy() const {
   const Particles& P = state_.particles;
   if (P.vx.size() != P.n) return 0;
@@ -176,14 +189,7 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
   const double energy = kinetic + std::abs(strain_energy());
   if (!std::isfinite(energy) ||
       (checks_ > 0 && energy > energy_floor_ && energy > g.energy_factor * energy_max_)) {
-    // The particle with the largest kinetic energy is where it grows.
-    std::size_t worst = 0;
-    double e_max = -1;
-    for (std::size_t i = 0; i < P.n; ++i) {
-      if (has_active && P.active[i] == 0) continue;
-      const double e = P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]);
-      if (e > e_max) e_max = e, worst = i;
-    }
+    const std::size_t worst = fastest_particle();  // where the energy grows
     std::ostringstream c;
     c << "the mechanical energy (kinetic + strain) is " << energy << " J, more than "
       << g.energy_factor << " x its largest earlier value in the stage (" << energy_max_
@@ -210,13 +216,7 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
   excess_max_ = std::max(excess_max_, relative);
   ++balance_checks_;
   if (!(excess <= g.energy_balance * scale + energy_floor_)) {
-    std::size_t worst = 0;
-    double e_max = -1;
-    for (std::size_t i = 0; i < P.n; ++i) {
-      if (has_active && P.active[i] == 0) continue;
-      const double e = P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i]);
-      if (e > e_max) e_max = e, worst = i;
-    }
+    const std::size_t worst = fastest_particle();
     std::ostringstream c;
     c << "the energy balance fails: kinetic + stored energy grew by " << now - energy0_
       << " J since the stage began (to " << now << " J: kinetic " << kinetic

@@ -71,6 +71,8 @@ class StabilityGuard {
   void load(const std::vector<double>& v, double work = 0, double coupling_work = 0);
 
  private:
+  /// The rock particle of the largest kinetic energy (the one a failed energy check names).
+  [[nodiscard]] std::size_t fastest_particle() const;
   [[noreturn]] void fail(std::int64_t step, std::size_t i, const char* field, double value,
                          const std::string& cause) const;
 
