@@ -69,7 +69,8 @@ every = 30
 fs::path fresh(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const fs::path d = fs::temp_directory_path() /
-                     ("htmsph_test_sweep_" + std::string(info->name()) + "_" + name);
+                     ("htmsph_test_sweep_" + std::string(info->name()) + "_" +
+                      std::to_string(::getpid()) + "_" + name);  // concurrent ctest runs
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -3,6 +3,7 @@
 // on, and a restart skips the finished cases. Built without MPI: mpirun -np 2 is refused
 // with a message, not run twice. Skipped where mpirun is missing.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -74,7 +75,9 @@ stat = "max"
 )";
 
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("htmsph_test_sweep_mpi_" + name);
+  // The process id: concurrent ctest runs of several build trees do not share folders.
+  const fs::path d = fs::temp_directory_path() /
+                     ("htmsph_test_sweep_mpi_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
