@@ -269,6 +269,17 @@ TEST(SceneErrors, MonitorLineEndOutsideTheDomain) {
   expect_error(t, line_of(t, "line = {"), "monitor[0].line.end", {"(1, 11), outside the domain"});
 }
 
+// A spacing far below the domain's size: refused from an O(1) bound before any lattice is
+// counted or stored (the scene fuzzer's finding: 0.2e6 m at 1 mm, 4e9 particles, had the
+// parser allocate the lattice); 1e300 lattice steps must not overflow the count either.
+TEST(SceneErrors, SpacingGivingMoreParticlesThanMemoryHolds) {
+  const std::string t = with("spacing = \"0.5 m\"", "spacing = \"1 mm\"");
+  expect_error(with(t, "width = \"10 m\"", "width = \"0.2E6 m\""), line_of(t, "spacing = \"1 mm\""),
+               "discretisation.spacing", {"particles", "a coarser spacing or a smaller domain"});
+  const std::string tiny = with("spacing = \"0.5 m\"", "spacing = \"1e-300 m\"");
+  expect_error(tiny, line_of(tiny, "spacing = \"1e-300 m\""), "discretisation.spacing", {"particles"});
+}
+
 TEST(SceneErrors, MonitorInAHole) {
   const std::string t = with("point = [1.0, 1.0]", "point = [5.2, 5.0]");
   expect_error(t, line_of(t, "point = [5.2"), "monitor[0].point",

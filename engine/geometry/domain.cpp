@@ -207,6 +207,13 @@ std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& dis
   return points;
 }
 
+double lattice_points_bound(const Domain& domain, const Discretisation& disc) {
+  const double dx = disc.spacing;
+  const double dy = disc.lattice == Lattice::hexagonal ? dx * std::sqrt(3.0) / 2 : dx;
+  if (!(dx > 0)) return INFINITY;
+  return (std::max(domain.width, 0.0) / dx + 2) * (std::max(domain.height, 0.0) / dy + 2);
+}
+
 std::size_t count_lattice_points(const Domain& domain, const Discretisation& disc) {
   std::size_t n = 0;
   for_each_lattice_point(domain, disc, [&n](const Vec2&) { ++n; });

@@ -33,6 +33,12 @@ bool inside_material(const Domain& domain, const Vec2& p);
 std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& disc);
 /// The number of particles lattice_points() would give, without storing them.
 std::size_t count_lattice_points(const Domain& domain, const Discretisation& disc);
+/// An upper bound of the rectangle's lattice points, in O(1) and in floating point (no
+/// overflow: +inf for a spacing far below the extent); check it before counting them.
+double lattice_points_bound(const Domain& domain, const Discretisation& disc);
+/// Most lattice points a scene may have: the engine's state for more would not fit in
+/// memory on any machine it targets (about 1.4 kB a particle with its ~28 links).
+inline constexpr double max_lattice_points = 2e7;
 
 /// Particles of a scene: positions, volumes (lattice cell area x thickness), masses from
 /// the material density, material ids and group bitmasks. Fills `groups` with the

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -651,6 +652,19 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   scene.seed = static_cast<std::uint64_t>(top.integer("seed", 0).value_or(0));
   scene.domain = read_domain(top);
   scene.discretisation = read_discretisation(top);
+  if (const double bound = lattice_points_bound(scene.domain, scene.discretisation);
+      !(bound <= max_lattice_points)) {
+    const toml::node* at = root.at_path("discretisation.spacing").node();
+    std::ostringstream found;
+    found << format_number(scene.discretisation.spacing) << " m on a "
+          << format_number(scene.domain.width) << " m x " << format_number(scene.domain.height)
+          << " m domain: up to " << bound << " particles";
+    ctx.fail(at ? *at : static_cast<const toml::node&>(root), "discretisation.spacing",
+             found.str(),
+             "at most " + format_number(max_lattice_points) +
+                 " particles (about 1.4 kB each with their links): a coarser spacing or a "
+                 "smaller domain");
+  }
   scene.physics = read_physics(top);
   scene.coupling = read_coupling(top);
   scene.mechanics = read_mechanics(top);
