@@ -300,7 +300,7 @@ if head -1 stab_out/stability.csv | grep -q '^case,method,predicted_dt,largest_s
 else
   bad "validate --stability CSV header" "$(cat stab_out/stability.csv)"
 fi
-expect "validate --stability an unknown method exits 2" 2 "allowed \(with --stability\): default, nu_0.4" -- "$HTMSPH" validate --stability --case nu_0.6
+expect "validate --stability an unknown method exits 2" 2 "allowed \(with --stability\): mechanics_explicit, heat_explicit, seepage_explicit .* a method: default, nu_0.4" -- "$HTMSPH" validate --stability --case nu_0.6
 expect "validate --stability with --convergence exits 2" 2 "separate studies" -- "$HTMSPH" validate --stability --convergence
 
 # Bad input catalogue (docs/ROBUSTNESS.md): output that cannot be written, a full disk,

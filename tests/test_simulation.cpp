@@ -95,6 +95,35 @@ TEST(TimeStep, MechanicsLimitIsSpacingOverPWaveSpeed) {
   EXPECT_EQ(plan.steps, 120);
 }
 
+// The explicit diffusion limit counts the links between materials: a link carries the link
+// mean of its two ends' conductivities into each end's capacity, so a permeable, porous band
+// next to tight rock of the same D_h (kappa and storage both 100x lower) bounds the step by
+// mean(kappa_rock, kappa_band) / S_rock = 50.5 D_h, not by either material's own D_h (measured:
+// validate --stability storage_contrast_100 went unstable at 0.21 of the single-material limit).
+// The harmonic mean puts at most 2 kappa_rock there. Uniform materials keep dx^2 / (4 D_h).
+TEST(TimeStep, DiffusionLimitCountsTheLinksBetweenMaterials) {
+  const std::filesystem::path file =
+      std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/validation/stability_seepage.toml";
+  const double dx = 0.05, D = 1.0;  // the scene's D_h of both materials
+  const TimeStepLimits uniform = stable_limits(load_scene(file));
+  ASSERT_TRUE(uniform.seepage.has_value());
+  EXPECT_NEAR(*uniform.seepage, dx * dx / (4 * D), 1e-9 * dx * dx);
+  const std::vector<std::string> contrast{"materials.rock.porosity=0.005",
+                                          "materials.rock.hydraulic_conductivity=0.01"};
+  const TimeStepLimits arith = stable_limits(load_scene(file, contrast));
+  ASSERT_TRUE(arith.seepage.has_value());
+  EXPECT_NEAR(*arith.seepage, dx * dx / (4 * 50.5 * D), 1e-9 * dx * dx);
+  std::vector<std::string> harmonic = contrast;
+  harmonic.push_back("seepage.link_mean=\"harmonic\"");
+  const TimeStepLimits harm = stable_limits(load_scene(file, harmonic));
+  ASSERT_TRUE(harm.seepage.has_value());
+  EXPECT_NEAR(*harm.seepage, dx * dx / (4 * (2 * 0.01 * 1.0 / 1.01 / 0.01) * D), 1e-9 * dx * dx);
+  // A contrast of kappa alone: the band's own D_h = 100 governs (the mean, 50.5, is less).
+  const TimeStepLimits kappa = stable_limits(load_scene(file, {"materials.band.hydraulic_conductivity=100"}));
+  ASSERT_TRUE(kappa.seepage.has_value());
+  EXPECT_NEAR(*kappa.seepage, dx * dx / (4 * 100 * D), 1e-9 * dx * dx);
+}
+
 TEST(TimeStep, StepAboveTheLimitIsRefusedWithTheLimitInTheMessage) {
   const Scene scene = small_block({"stage[0].dt=1.0"});
   try {

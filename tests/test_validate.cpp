@@ -122,6 +122,8 @@ TEST(ValidateScenes, EmbeddedScenesAreTheFilesAndParse) {
       {"tension_bar", "scenarios/validation/tension_bar.toml"},
       {"borehole_thermoelastic", "scenarios/validation/borehole_thermoelastic.toml"},
       {"stability_block", "scenarios/validation/stability_block.toml"},
+      {"stability_heat", "scenarios/validation/stability_heat.toml"},
+      {"stability_seepage", "scenarios/validation/stability_seepage.toml"},
       {"kirsch_hole", "scenarios/kirsch_hole.toml"}};
   for (const auto& [name, file] : scenes) {
     SCOPED_TRACE(name);
@@ -269,4 +271,32 @@ TEST(ValidateStability, DefaultMethodIsStableToItsPredictedLimit) {
   const std::string csv = validate::format_stability_csv(rep);
   EXPECT_EQ(csv.rfind("case,method,predicted_dt,largest_stable_dt,ratio,fails_by,wall_s\n", 0), 0u);
   EXPECT_THROW((void)validate::run_stability(o, {"nu_0.6"}), validate::ValidateError);
+}
+
+// The diffusion cases of the map: the explicit heat limit dx^2 / (4 a) is conservative for the
+// default kernel (measured 3.15, docs/VALIDATION.md), and across a capacity contrast (a
+// porous, permeable band in tight rock of the same diffusivity: the links carry the mean of
+// both conductivities into the tight rock's small capacity) the engine's limit counts the
+// link mean, so it stays safe (measured 10.5; 0.21 before the limit counted it).
+TEST(ValidateStability, DiffusionLimitsAreSafeAcrossCapacityContrasts) {
+  validate::StabilityOptions o;
+  o.threads = 2;
+  o.iterations = 5;
+  const validate::StabilityReport rep =
+      validate::run_stability(o, {"heat_default", "storage_contrast_100"});
+  ASSERT_EQ(rep.rows.size(), 2u);
+  for (const auto& r : rep.rows) {
+    SCOPED_TRACE(r.method);
+    EXPECT_GT(r.ratio, 1.0) << r.fails_by;
+    EXPECT_LT(r.ratio, 16.0) << r.fails_by;
+    EXPECT_GT(r.predicted_dt, 0.0);
+  }
+  EXPECT_EQ(rep.rows[0].case_name, "heat_explicit");
+  EXPECT_EQ(rep.rows[1].case_name, "seepage_explicit");
+  EXPECT_LT(rep.rows[0].ratio, 6.0);
+  // the contrast's step is the pair-aware limit, 50.5x below the uniform block's
+  EXPECT_NEAR(rep.rows[1].predicted_dt, 0.05 * 0.05 / (4 * 50.5), 1e-9);
+  std::size_t heat_methods = 0;
+  for (const auto& m : validate::stability_methods()) heat_methods += m.case_name == "heat_explicit";
+  EXPECT_GE(heat_methods, 6u);
 }

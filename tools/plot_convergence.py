@@ -113,18 +113,22 @@ def plot_case(case, rows, field, norm, out, dpi):
 
 def plot_stability(path, out, dpi):
     rows = read_rows(path)
-    one_case = len({r["case"] for r in rows}) == 1
-    labels = [r["method"] if one_case else f"{r['case']}\n{r['method']}" for r in rows]
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    colours = dict(zip(cases, ["tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown"]))
     ratio = [number(r["ratio"]) for r in rows]
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.7 * len(rows)), 3.6))
-    ax.bar(range(len(rows)), ratio, color=["tab:blue" if 0.9 <= v else "tab:red" for v in ratio])
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.32 * len(rows) + 1.5), 4.0))
+    ax.bar(range(len(rows)), ratio, color=[colours[r["case"]] if 1.0 <= v else "tab:red"
+                                           for r, v in zip(rows, ratio)])
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
+    ax.set_yscale("log")
     ax.set_xticks(range(len(rows)))
-    ax.set_xticklabels(labels, fontsize=7, rotation=45, ha="right")
+    ax.set_xticklabels([r["method"] for r in rows], fontsize=7, rotation=60, ha="right")
     ax.set_ylabel("largest stable dt / predicted limit")
-    ax.set_title("stability of the explicit integrators" + (f" ({rows[0]['case']})" if one_case and rows else ""),
-                 fontsize=9)
-    ax.grid(True, axis="y", lw=0.3)
+    ax.set_title("stability of the explicit integrators (red: below the predicted limit)", fontsize=9)
+    ax.grid(True, axis="y", lw=0.3, which="both")
+    if len(cases) > 1:
+        from matplotlib.patches import Patch
+        ax.legend(handles=[Patch(color=colours[c], label=c) for c in cases], fontsize=7)
     fig.tight_layout()
     fig.savefig(out, dpi=dpi)
     plt.close(fig)

@@ -166,6 +166,10 @@ void SeepageModel::set_stage_conditions(std::size_t s) {
   }
 }
 
+void SeepageModel::scale_capacity(double factor) {
+  for (double& c : capacity_) c /= factor;
+}
+
 void SeepageModel::begin_stage(std::size_t s) {
   set_stage_conditions(s);
   solved_this_stage_ = false;

@@ -82,6 +82,8 @@ class SeepageModel {
   [[nodiscard]] double head(std::size_t i) const;
   [[nodiscard]] const SeepageStats& stats() const { return stats_; }
   [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
+  /// Study hook (Simulation::scale_capacities): divide every S V by `factor` (> 0).
+  void scale_capacity(double factor);
 
   /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes. A new
   /// such member is saved and loaded here too (tests/test_checkpoint.cpp resumes runs and

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 #include <system_error>
 
 #include "engine/geometry/domain.hpp"
@@ -89,6 +91,16 @@ Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& lin
 }
 
 Simulation::~Simulation() = default;
+
+void Simulation::scale_capacities(double heat, double seepage) {
+  for (const double f : {heat, seepage}) {
+    if (!(std::isfinite(f) && f > 0)) {
+      throw std::invalid_argument("Simulation::scale_capacities: a factor must be finite and > 0");
+    }
+  }
+  if (thermal_) thermal_->scale_capacity(heat);
+  if (seepage_) seepage_->scale_capacity(seepage);
+}
 
 RunSummary Simulation::run(const RunOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();

@@ -95,6 +95,13 @@ class Simulation {
   /// The seepage model (null without physics.seepage).
   [[nodiscard]] const SeepageModel* seepage() const { return seepage_.get(); }
   [[nodiscard]] const StepGraph& graph() const { return graph_; }
+  /// A study hook (htmsph validate --stability), before run(): divide every particle's heat
+  /// capacity rho c V by `heat` and its seepage capacity S V by `seepage` (factors > 0; 1
+  /// leaves it). An explicit diffusion update then runs at that factor times the step its
+  /// stable limit allows, exactly as a larger dt would (the scene format refuses one). It
+  /// changes the physics (the diffusivities grow by the factors): for such studies only.
+  /// Throws std::invalid_argument for a factor that is not finite and > 0.
+  void scale_capacities(double heat, double seepage);
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
 

@@ -72,6 +72,10 @@ ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene),
   init_coupling();
 }
 
+void ThermalModel::scale_capacity(double factor) {
+  for (double& c : capacity_) c /= factor;
+}
+
 bool ThermalModel::runs_in(std::size_t s) const {
   return scene_.stages[s].kind != StageKind::geostatic;
 }

@@ -67,6 +67,8 @@ class ThermalModel {
   [[nodiscard]] const std::vector<double>& capacity() const { return capacity_; }        // J/K
   [[nodiscard]] const std::vector<double>& conductivity() const { return conductivity_; }  // W/(m K)
   [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
+  /// Study hook (Simulation::scale_capacities): divide every rho c V by `factor` (> 0).
+  void scale_capacity(double factor);
 
   /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes. A new
   /// such member is saved and loaded here too (tests/test_checkpoint.cpp resumes runs and

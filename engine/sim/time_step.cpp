@@ -28,6 +28,11 @@ TimeStepLimits stable_limits(const Scene& scene) {
   TimeStepLimits lim;
   if (scene.materials.empty()) return lim;
   const double dx = scene.discretisation.spacing;
+  struct Diffusive {
+    double conductivity;  // seepage: k (m^2/(Pa s)); heat: lambda (W/(m K))
+    double capacity;      // seepage: S (1/Pa); heat: rho c (J/(m^3 K))
+  };
+  std::vector<Diffusive> seep, heat;  // per material
   // The most restrictive material governs.
   for (const Material& m : scene.materials) {
     auto take = [](std::optional<double>& slot, double v) {
@@ -58,32 +63,56 @@ TimeStepLimits stable_limits(const Scene& scene) {
     }
     if (scene.physics.seepage) {
       const double storage = storage_coefficient(m);  // 1/Pa
-      double D = 0;
-      if (storage > 0 && m[Prop::hydraulic_conductivity]) {
-        const double rho_w = m[Prop::water_density].value_or(1000.0);
-        D = *m[Prop::hydraulic_conductivity] / (rho_w * g_standard * storage);
-      } else if (storage > 0 && m[Prop::permeability]) {
-        D = *m[Prop::permeability] / (m[Prop::water_viscosity].value_or(1.0e-3) * storage);
+      double k = 0;  // kappa / (rho_w g) or permeability / mu (m^2/(Pa s)): D_h = k / S
+      if (m[Prop::hydraulic_conductivity]) {
+        k = *m[Prop::hydraulic_conductivity] / (m[Prop::water_density].value_or(1000.0) * g_standard);
+      } else if (m[Prop::permeability]) {
+        k = *m[Prop::permeability] / m[Prop::water_viscosity].value_or(1.0e-3);
       }
       // With fracture on, damaged particles and broken links take the damage-domain
       // conductivity (engine/sim/seepage.hpp): the larger of the two governs.
-      if (storage > 0 && scene.physics.fracture && m[Prop::damaged_hydraulic_conductivity]) {
-        const double rho_w = m[Prop::water_density].value_or(1000.0);
-        D = std::max(D, *m[Prop::damaged_hydraulic_conductivity] / (rho_w * g_standard * storage));
+      if (scene.physics.fracture && m[Prop::damaged_hydraulic_conductivity]) {
+        k = std::max(k, *m[Prop::damaged_hydraulic_conductivity] /
+                            (m[Prop::water_density].value_or(1000.0) * g_standard));
       }
-      if (D > 0) take(lim.seepage, dx * dx / (4 * D));
+      seep.push_back({k, storage});
     }
     if (scene.physics.heat) {
-      // The mixture diffusivity (engine/sim/thermal.hpp), as the heat kernel uses it.
+      // The mixture properties (engine/sim/thermal.hpp), as the heat kernel uses them.
       const HeatMixture h = heat_mixture(m);
-      double a = h.diffusivity();
+      double lambda = h.conductivity;
       // With fracture on, damaged particles conduct damaged_thermal_conductivity (Eq. 8).
-      if (scene.physics.fracture && h.rho_c > 0 && m[Prop::damaged_thermal_conductivity]) {
-        a = std::max(a, *m[Prop::damaged_thermal_conductivity] / h.rho_c);
+      if (scene.physics.fracture && m[Prop::damaged_thermal_conductivity]) {
+        lambda = std::max(lambda, *m[Prop::damaged_thermal_conductivity]);
       }
-      if (a > 0) take(lim.heat, dx * dx / (4 * a));
+      heat.push_back({lambda, h.rho_c});
     }
   }
+  // The explicit diffusion limit dx^2 / (4 D). A link between materials a and b carries
+  // the link mean of their conductivities into a's capacity, so D is the largest
+  // mean(k_a, k_b) / c_a over every ordered pair, not only each material's own k_a / c_a:
+  // a permeable, porous layer next to tight rock of the same D_h puts about half the
+  // layer's kappa on the tight rock's small storage (validate --stability,
+  // storage_contrast_*: unstable at 0.21 of the single-material limit before this).
+  // Pairs of materials that never meet make the bound conservative, never unsafe.
+  auto diffusion_limit = [&](const std::vector<Diffusive>& v, HeatLinkMean mean) {
+    std::optional<double> out;
+    double D = 0;
+    for (const Diffusive& a : v) {
+      if (!(a.capacity > 0)) continue;
+      for (const Diffusive& b : v) {
+        const double sum = a.conductivity + b.conductivity;
+        const double k = mean == HeatLinkMean::harmonic
+                             ? (sum > 0 ? 2 * a.conductivity * b.conductivity / sum : 0.0)
+                             : 0.5 * sum;
+        D = std::max(D, k / a.capacity);
+      }
+    }
+    if (std::isfinite(D) && D > 0) out = dx * dx / (4 * D);
+    return out;
+  };
+  lim.seepage = diffusion_limit(seep, scene.seepage.link_mean);
+  lim.heat = diffusion_limit(heat, scene.heat.link_mean);
   return lim;
 }
 

@@ -15,6 +15,8 @@ set(HTMSPH_VALIDATION_SCENES
   ${PROJECT_SOURCE_DIR}/scenarios/validation/terzaghi.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/tension_bar.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/stability_block.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/stability_heat.toml
+  ${PROJECT_SOURCE_DIR}/scenarios/validation/stability_seepage.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/borehole_thermoelastic.toml
   ${PROJECT_SOURCE_DIR}/scenarios/kirsch_hole.toml
 )

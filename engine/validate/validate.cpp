@@ -268,47 +268,104 @@ ConvergenceReport run_convergence(const ConvergenceOptions& options) {
   return report;
 }
 
-const std::vector<std::pair<std::string, std::vector<std::string>>>& stability_methods() {
-  static const std::vector<std::pair<std::string, std::vector<std::string>>> m{
-      {"default", {}},
-      {"nu_0.4", {"materials.rock.poisson_ratio=0.4"}},
-      {"nu_0.45", {"materials.rock.poisson_ratio=0.45"}},
-      {"nu_0.49", {"materials.rock.poisson_ratio=0.49"}},
-      {"nu_0.499", {"materials.rock.poisson_ratio=0.499"}},
-      {"wendland_c2", {"discretisation.kernel=\"wendland_c2\""}},
-      {"support_2.0", {"discretisation.support_factor=2.0"}},
-      {"support_2.5", {"discretisation.support_factor=2.5"}},
-      {"no_correction", {"discretisation.gradient_correction=false"}},
-      {"hourglass_1", {"mechanics.hourglass=1.0"}},
-      {"hourglass_10", {"mechanics.hourglass=10.0"}},
-      {"green_lagrange", {"mechanics.strain=\"green_lagrange\""}},
+const std::vector<StabilityMethod>& stability_methods() {
+  static const std::vector<StabilityMethod> m{
+      {"mechanics_explicit", "default", {}},
+      {"mechanics_explicit", "nu_0.4", {"materials.rock.poisson_ratio=0.4"}},
+      {"mechanics_explicit", "nu_0.45", {"materials.rock.poisson_ratio=0.45"}},
+      {"mechanics_explicit", "nu_0.49", {"materials.rock.poisson_ratio=0.49"}},
+      {"mechanics_explicit", "nu_0.499", {"materials.rock.poisson_ratio=0.499"}},
+      {"mechanics_explicit", "wendland_c2", {"discretisation.kernel=\"wendland_c2\""}},
+      {"mechanics_explicit", "support_2.0", {"discretisation.support_factor=2.0"}},
+      {"mechanics_explicit", "support_2.5", {"discretisation.support_factor=2.5"}},
+      {"mechanics_explicit", "no_correction", {"discretisation.gradient_correction=false"}},
+      {"mechanics_explicit", "hourglass_1", {"mechanics.hourglass=1.0"}},
+      {"mechanics_explicit", "hourglass_10", {"mechanics.hourglass=10.0"}},
+      {"mechanics_explicit", "green_lagrange", {"mechanics.strain=\"green_lagrange\""}},
+      // Heat: a uniform block (scenarios/validation/stability_heat.toml).
+      {"heat_explicit", "heat_default", {}},
+      {"heat_explicit", "heat_wendland_c2", {"discretisation.kernel=\"wendland_c2\""}},
+      {"heat_explicit", "heat_support_2.0", {"discretisation.support_factor=2.0"}},
+      {"heat_explicit", "heat_support_2.5", {"discretisation.support_factor=2.5"}},
+      {"heat_explicit", "heat_correction", {"heat.correction=true"}},
+      {"heat_explicit", "heat_hexagonal", {"discretisation.lattice=\"hexagonal\""}},
+      {"heat_explicit", "heat_contrast_100", {"materials.band.thermal_conductivity=100.0"}},
+      {"heat_explicit", "heat_capacity_contrast_100",
+       {"materials.rock.density=0.01", "materials.rock.thermal_conductivity=0.01"}},
+      {"heat_explicit", "heat_capacity_contrast_100_harmonic",
+       {"materials.rock.density=0.01", "materials.rock.thermal_conductivity=0.01",
+        "heat.link_mean=\"harmonic\""}},
+      // Seepage: a band across the block (scenarios/validation/stability_seepage.toml) with
+      // a contrast of kappa alone (D_h contrast as large), or of kappa and storage together
+      // (a porous, permeable layer in tight rock: the same D_h in both).
+      {"seepage_explicit", "seepage_default", {}},
+      {"seepage_explicit", "seepage_correction", {"seepage.correction=true"}},
+      {"seepage_explicit", "kappa_contrast_10", {"materials.band.hydraulic_conductivity=10.0"}},
+      {"seepage_explicit", "kappa_contrast_100", {"materials.band.hydraulic_conductivity=100.0"}},
+      {"seepage_explicit", "kappa_contrast_1e4", {"materials.band.hydraulic_conductivity=1.0e4"}},
+      {"seepage_explicit", "kappa_contrast_100_harmonic",
+       {"materials.band.hydraulic_conductivity=100.0", "seepage.link_mean=\"harmonic\""}},
+      {"seepage_explicit", "storage_contrast_10",
+       {"materials.rock.porosity=0.05", "materials.rock.hydraulic_conductivity=0.1"}},
+      {"seepage_explicit", "storage_contrast_100",
+       {"materials.rock.porosity=0.005", "materials.rock.hydraulic_conductivity=0.01"}},
+      {"seepage_explicit", "storage_contrast_100_harmonic",
+       {"materials.rock.porosity=0.005", "materials.rock.hydraulic_conductivity=0.01",
+        "seepage.link_mean=\"harmonic\""}},
   };
   return m;
 }
 
 namespace {
 
-/// One run of the stability block at step factor f: "" when it stays bounded, else how it
-/// ended. `dt` receives the engine's step.
-std::string stability_run(const std::vector<std::string>& overrides, double f, int threads,
-                          const std::filesystem::path& dir, double* dt) {
-  const std::string_view text = embedded_scene("stability_block");
-  Simulation sim(parse_scene(text, "scenarios/validation/stability_block.toml", overrides));
-  Particles& P = sim.mutable_state().particles;
-  std::uint64_t state = 0x9E3779B97F4A7C15ull;  // splitmix64: the same noise on every platform
-  auto next = [&state] {
+/// splitmix64 in [-1, 1): the same noise on every platform.
+struct Noise {
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  double operator()() {
     std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-53 * 2 - 1;  // [-1, 1)
-  };
-  double v0 = 0;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    P.vx[i] = 1e-3 * next();
-    P.vy[i] = 1e-3 * next();
-    v0 = std::max(v0, std::hypot(P.vx[i], P.vy[i]));
-    P.mass[i] /= f * f;
+    return static_cast<double>(z >> 11) * 0x1.0p-53 * 2 - 1;
+  }
+};
+
+/// The largest deviation of a field from its mean (the diffusion cases' amplitude).
+double spread(const std::vector<double>& v) {
+  double mean = 0;
+  for (const double x : v) mean += x;
+  mean /= static_cast<double>(std::max<std::size_t>(v.size(), 1));
+  double d = 0;
+  for (const double x : v) d = std::isfinite(x) && std::isfinite(d) ? std::max(d, std::abs(x - mean)) : NAN;
+  return d;
+}
+
+/// One run of a stability case at step factor f: "" when it stays bounded, else how it
+/// ended. `dt` receives the engine's step.
+///   mechanics_explicit: every particle's velocity noise of up to 1 mm/s, masses / f^2;
+///   heat_explicit, seepage_explicit: noise of +-1 K / +-1 MPa on T / p, capacities / f.
+std::string stability_run(const StabilityMethod& method, double f, int threads,
+                          const std::filesystem::path& dir, double* dt) {
+  const bool mech = method.case_name == "mechanics_explicit";
+  const bool heat = method.case_name == "heat_explicit";
+  const std::string scene = mech ? "stability_block" : heat ? "stability_heat" : "stability_seepage";
+  const std::string_view text = embedded_scene(scene);
+  Simulation sim(parse_scene(text, "scenarios/validation/" + scene + ".toml", method.overrides));
+  Particles& P = sim.mutable_state().particles;
+  Noise next;
+  std::vector<double>& field = heat ? P.T : P.p;
+  double a0 = 0;
+  if (mech) {
+    for (std::size_t i = 0; i < P.n; ++i) {
+      P.vx[i] = 1e-3 * next();
+      P.vy[i] = 1e-3 * next();
+      a0 = std::max(a0, std::hypot(P.vx[i], P.vy[i]));
+      P.mass[i] /= f * f;
+    }
+  } else {
+    for (std::size_t i = 0; i < P.n; ++i) field[i] += (heat ? 1.0 : 1.0e6) * next();
+    a0 = spread(field);
+    sim.scale_capacities(heat ? f : 1.0, heat ? 1.0 : f);
   }
   RunOptions o;
   o.out_dir = dir / "stability_run";
@@ -317,17 +374,20 @@ std::string stability_run(const std::vector<std::string>& overrides, double f, i
   try {
     const RunSummary s = sim.run(o);
     if (dt && s.steps > 0) *dt = s.time / static_cast<double>(s.steps);
-    double vmax = 0;
-    bool finite = true;
-    for (std::size_t i = 0; i < P.n; ++i) {
-      const double v = std::hypot(P.vx[i], P.vy[i]);
-      finite = finite && std::isfinite(v);
-      vmax = std::max(vmax, v);
+    double a = 0;
+    if (mech) {
+      for (std::size_t i = 0; i < P.n; ++i) {
+        const double v = std::hypot(P.vx[i], P.vy[i]);
+        a = std::isfinite(v) && std::isfinite(a) ? std::max(a, v) : NAN;
+      }
+    } else {
+      a = spread(field);
     }
-    if (!finite) {
-      how = "non-finite velocity";
-    } else if (vmax > 10 * v0) {
-      how = "velocity grew " + fmt_e(vmax / v0) + "x";
+    if (!std::isfinite(a)) {
+      how = mech ? "non-finite velocity" : heat ? "non-finite temperature" : "non-finite pore pressure";
+    } else if (a > 10 * a0) {
+      how = std::string(mech ? "velocity" : heat ? "temperature spread" : "pressure spread") + " grew " +
+            fmt_e(a / a0) + "x";
     }
   } catch (const std::exception& e) {
     how = e.what();
@@ -344,34 +404,51 @@ std::string stability_run(const std::vector<std::string>& overrides, double f, i
 
 StabilityReport run_stability(const StabilityOptions& options, const std::vector<std::string>& only) {
   std::string known;
-  for (const auto& [name, o] : stability_methods()) known += (known.empty() ? "" : ", ") + name;
+  for (const auto& m : stability_methods()) known += (known.empty() ? "" : ", ") + m.method;
+  auto picked = [&only](const StabilityMethod& m) {
+    return only.empty() || std::find(only.begin(), only.end(), m.method) != only.end() ||
+           std::find(only.begin(), only.end(), m.case_name) != only.end();
+  };
   for (const auto& n : only) {
     bool ok = false;
-    for (const auto& [name, o] : stability_methods()) ok = ok || name == n;
-    if (!ok) throw ValidateError("--case: found '" + n + "'; allowed (with --stability): " + known);
+    for (const auto& m : stability_methods()) ok = ok || m.method == n || m.case_name == n;
+    if (!ok) {
+      throw ValidateError("--case: found '" + n + "'; allowed (with --stability): mechanics_explicit, "
+                          "heat_explicit, seepage_explicit (all of a case's methods) or a method: " + known);
+    }
   }
   const auto t_all = std::chrono::steady_clock::now();
   const WorkDir work(options.work_dir);
   StabilityReport report;
-  for (const auto& [name, overrides] : stability_methods()) {
-    if (!chosen(only, name)) continue;
+  for (const auto& method : stability_methods()) {
+    if (!picked(method)) continue;
     const auto t0 = std::chrono::steady_clock::now();
     StabilityRow row;
-    row.method = name;
+    row.case_name = method.case_name;
+    row.method = method.method;
     double dt = 0;
-    double lo = 0.25, hi = 4.0;
-    std::string lo_how = stability_run(overrides, lo, options.threads, work.dir, &dt);
-    std::string hi_how = stability_run(overrides, hi, options.threads, work.dir, nullptr);
+    auto run = [&](double f, double* out_dt) { return stability_run(method, f, options.threads, work.dir, out_dt); };
+    // Bracket [lo, hi] with lo stable and hi not: from 0.25 and 16, lo halved down to
+    // 1/256 of the limit while it is unstable (a predicted limit that is not safe).
+    double lo = 0.25, hi = 16.0;
+    std::string lo_how = run(lo, &dt);
+    std::string hi_how;
+    while (!lo_how.empty() && lo > 1.0 / 256) {
+      hi = lo, hi_how = lo_how;
+      lo /= 2;
+      lo_how = run(lo, nullptr);
+    }
+    if (hi_how.empty()) hi_how = run(hi, nullptr);
     if (!lo_how.empty()) {
-      row.ratio = 0;  // unstable even at a quarter of the limit
+      row.ratio = 0;  // unstable even at 1/256 of the limit
       row.fails_by = lo_how;
     } else if (hi_how.empty()) {
       row.ratio = hi;
-      row.fails_by = "stable up to 4x";
+      row.fails_by = "stable up to 16x";
     } else {
       for (int k = 0; k < options.iterations; ++k) {
         const double mid = std::sqrt(lo * hi);
-        std::string how = stability_run(overrides, mid, options.threads, work.dir, nullptr);
+        std::string how = run(mid, nullptr);
         if (how.empty()) {
           lo = mid;
         } else {
@@ -385,8 +462,8 @@ StabilityReport run_stability(const StabilityOptions& options, const std::vector
     row.largest_stable_dt = row.ratio * dt;
     row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (options.log) {
-      *options.log << "stability: " << name << ": largest stable factor " << row.ratio << " (" << row.fails_by
-                   << ")" << std::endl;
+      *options.log << "stability: " << row.case_name << " " << row.method << ": largest stable factor "
+                   << row.ratio << " (" << row.fails_by << ")" << std::endl;
     }
     report.rows.push_back(row);
   }
@@ -410,11 +487,11 @@ std::string format_stability_csv(const StabilityReport& report) {
 std::string format_stability_table(const StabilityReport& report) {
   std::ostringstream o;
   char line[512];
-  std::snprintf(line, sizeof line, "%-20s %-16s %12s %12s %8s  %s\n", "case", "method", "predicted dt",
+  std::snprintf(line, sizeof line, "%-18s %-36s %12s %12s %8s  %s\n", "case", "method", "predicted dt",
                 "largest dt", "ratio", "fails by");
   o << line;
   for (const auto& r : report.rows) {
-    std::snprintf(line, sizeof line, "%-20s %-16s %12s %12s %8.3f  %s\n", r.case_name.c_str(), r.method.c_str(),
+    std::snprintf(line, sizeof line, "%-18s %-36s %12s %12s %8.3f  %s\n", r.case_name.c_str(), r.method.c_str(),
                   fmt_e(r.predicted_dt).c_str(), fmt_e(r.largest_stable_dt).c_str(), r.ratio, r.fails_by.c_str());
     o << line;
   }

@@ -119,13 +119,15 @@ std::string format_orders_csv(const ConvergenceReport& report);
 /// The fitted orders as a table.
 std::string format_orders_table(const ConvergenceReport& report);
 
-/// The stability map of the explicit mechanics integrator (--stability, docs/VALIDATION.md):
-/// for each method choice, the largest step factor f (the step over the engine's predicted
-/// limit) at which the noise-excited block of scenarios/validation/stability_block.toml stays
-/// bounded for its 1000 steps, found by bisection.
+/// The stability map of the explicit integrators (--stability, docs/VALIDATION.md): for each
+/// method choice, the largest step factor f (the step over the engine's predicted limit) at
+/// which a noise-excited block stays bounded for its 1000 steps, found by bisection:
+/// mechanics_explicit (scenarios/validation/stability_block.toml, dx / c_p), heat_explicit
+/// (stability_heat.toml, dx^2 / (4 a)) and seepage_explicit (stability_seepage.toml, dx^2 /
+/// (4 D_h), with conductivity and storage contrasts across a band).
 struct StabilityOptions {
   int threads = 0;
-  int iterations = 8;              // bisection steps between f = 0.25 and f = 4
+  int iterations = 8;              // bisection steps once a stable and an unstable f are found
   std::filesystem::path work_dir;  // as Options::work_dir
   std::ostream* log = nullptr;
 };
@@ -135,7 +137,8 @@ struct StabilityRow {
   std::string method;
   double predicted_dt = 0;        // the engine's limit dx / c_p (s)
   double largest_stable_dt = 0;   // f * predicted_dt (s)
-  double ratio = NAN;             // f: the largest stable factor found (4: stable up to 4)
+  double ratio = NAN;             // f: the largest stable factor found (16: stable up to 16;
+                                  // 0: unstable even at 1/256)
   std::string fails_by;           // how the first unstable run above it ended
   double wall_seconds = 0;
 };
@@ -145,10 +148,16 @@ struct StabilityReport {
   double wall_seconds = 0;
 };
 
-/// The method choices of the stability map (name, overrides of stability_block).
-const std::vector<std::pair<std::string, std::vector<std::string>>>& stability_methods();
+/// A method choice of the stability map: its case, name and the overrides of its scene.
+struct StabilityMethod {
+  std::string case_name;  // mechanics_explicit, heat_explicit, seepage_explicit
+  std::string method;     // unique over all cases
+  std::vector<std::string> overrides;
+};
+const std::vector<StabilityMethod>& stability_methods();
 
-/// Run the map; `only` names a subset of stability_methods() (ValidateError when unknown).
+/// Run the map; `only` names methods or whole cases of stability_methods() (ValidateError
+/// when unknown).
 StabilityReport run_stability(const StabilityOptions& options, const std::vector<std::string>& only = {});
 
 /// CSV: case,method,predicted_dt,largest_stable_dt,ratio,fails_by,wall_s.

@@ -137,7 +137,7 @@ Args parse_args(int argc, const char* const* argv) {
       throw UsageError(
           "validate: allowed options: --quick, --case NAME..., --csv FILE, --tolerance-factor F, "
           "--threads N, --quiet; with --convergence: --out DIR, --case NAME..., --quick, --threads N, --quiet; "
-          "with --stability: --out DIR, --case METHOD..., --threads N, --quiet");
+          "with --stability: --out DIR, --case METHOD_OR_CASE..., --threads N, --quiet");
     }
     if (a.convergence && a.stability) {
       throw UsageError("validate: --convergence and --stability are separate studies; give one");
@@ -231,7 +231,7 @@ std::string usage(const std::string& verb) {
     return "usage: htmsph validate [--quick] [--case NAME ...] [--csv FILE] [--tolerance-factor F]\n"
            "                      [--threads N] [--quiet]\n"
            "       htmsph validate --convergence [--out DIR] [--case NAME ...] [--quick] [--threads N]\n"
-           "       htmsph validate --stability [--out DIR] [--case METHOD ...] [--threads N]\n"
+           "       htmsph validate --stability [--out DIR] [--case NAME ...] [--threads N]\n"
            "\n"
            "Run the analytic validation cases in-process and print the error table: case, field,\n"
            "size, relative L2 and max error against the analytic reference, the tolerance and\n"
@@ -252,10 +252,12 @@ std::string usage(const std::string& verb) {
            "  --quick          the two coarsest levels, the default method only\n"
            "Charts: python3 tools/plot_convergence.py DIR.\n"
            "\n"
-           "--stability measures the largest stable step of the explicit mechanics integrator\n"
-           "against the engine's predicted limit dx / c_p, per method choice (Poisson's ratio,\n"
-           "kernel, support radius, hourglass control, ...), by bisection, and writes\n"
-           "DIR/stability.csv (default DIR: out/stability); --case METHOD ... picks methods.\n"
+           "--stability measures the largest stable step of the explicit integrators against\n"
+           "the engine's predicted limit (mechanics dx / c_p; heat and seepage dx^2 / (4 D)),\n"
+           "per method choice (Poisson's ratio, kernel, support radius, hourglass control,\n"
+           "gradient correction, conductivity and storage contrasts, ...), by bisection, and\n"
+           "writes DIR/stability.csv (default DIR: out/stability); --case NAME ... picks\n"
+           "methods or whole cases (mechanics_explicit, heat_explicit, seepage_explicit).\n"
            "Chart: python3 tools/plot_convergence.py DIR --stability.\n"
            "\n"
            "Exit codes: 0 every case within its tolerance (--convergence: every run finished),\n"
