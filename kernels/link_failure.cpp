@@ -5,25 +5,45 @@
 
 namespace htmsph {
 
+void failure_bounds(const LinkFailureInput& in, std::span<double> s1, std::span<double> g,
+                    std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const double centre = 0.5 * (in.sxx[i] + in.syy[i]);
+    const double hd = 0.5 * (in.sxx[i] - in.syy[i]);
+    const double radius = std::sqrt(hd * hd + in.sxy[i] * in.sxy[i]);
+    s1[i] = centre + radius;
+    g[i] = radius + in.sin_phi[in.material[i]] * centre;
+  }
+}
+
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end) {
   std::size_t broken = 0;
   const bool all_active = in.active.empty();
+  const bool bounded = !in.bound_s1.empty() && !in.bound_g.empty();
   for (std::size_t i = begin; i < end; ++i) {
     if (!all_active && in.active[i] == 0) continue;
     const auto ii = static_cast<std::uint32_t>(i);
     for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
       const std::uint32_t j = in.neighbour[k];
       if (j < ii || out.intact[k] == 0) continue;  // the lower end decides; never heals
-      const double sxx = 0.5 * (in.sxx[i] + in.sxx[j]);
-      const double syy = 0.5 * (in.syy[i] + in.syy[j]);
-      const double sxy = 0.5 * (in.sxy[i] + in.sxy[j]);
       const double ft = in.minimum ? std::min(in.tensile[i], in.tensile[j])
                                    : 0.5 * (in.tensile[i] + in.tensile[j]);
       const double c = in.minimum ? std::min(in.cohesion[i], in.cohesion[j])
                                   : 0.5 * (in.cohesion[i] + in.cohesion[j]);
-      const double sp = 0.5 * (in.sin_phi[in.material[i]] + in.sin_phi[in.material[j]]);
       const double cp = 0.5 * (in.cos_phi[in.material[i]] + in.cos_phi[in.material[j]]);
+      if (bounded && in.material[i] == in.material[j]) {
+        // far from both criteria (see the header); the margin covers the rounding of the
+        // full reading, ~1e-16 of the stresses
+        const double s1 = 0.5 * (in.bound_s1[i] + in.bound_s1[j]);
+        const double g = 0.5 * (in.bound_g[i] + in.bound_g[j]);
+        const double margin = 1e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
+        if (s1 < ft - margin && g < c * cp - margin) continue;
+      }
+      const double sxx = 0.5 * (in.sxx[i] + in.sxx[j]);
+      const double syy = 0.5 * (in.syy[i] + in.syy[j]);
+      const double sxy = 0.5 * (in.sxy[i] + in.sxy[j]);
+      const double sp = 0.5 * (in.sin_phi[in.material[i]] + in.sin_phi[in.material[j]]);
       LinkFailureMode m = LinkFailureMode::intact;
       if (!in.link_plane) {
         const double centre = 0.5 * (sxx + syy);

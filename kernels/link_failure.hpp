@@ -32,7 +32,19 @@ struct LinkFailureInput {
   std::span<const std::uint8_t> active;       // empty: all in the rock
   bool link_plane = false;                    // the link reading instead of the principal
   bool minimum = false;                       // link strength: minimum instead of mean
+  // Per particle (both empty: every pair is read in full), from failure_bounds: the
+  // largest principal stress s1 = centre + radius and g = radius + sin(phi) centre of the
+  // particle's own stress. Both are convex in the stress and the link stress is the mean of
+  // its ends', so a pair of one material with (s1_i + s1_j) / 2 < sigma_t and (g_i + g_j) /
+  // 2 < c cos(phi) (less a margin for rounding) cannot fail by either reading (the link
+  // reading's largest normal stress is s1, its largest cos(phi) tau + sin(phi) sigma_n is
+  // g): it is skipped, with exactly the result of reading it.
+  std::span<const double> bound_s1{}, bound_g{};
 };
+
+/// bound_s1 and bound_g of LinkFailureInput for rows [begin, end).
+void failure_bounds(const LinkFailureInput& in, std::span<double> s1, std::span<double> g,
+                    std::size_t begin, std::size_t end);
 
 struct LinkFailureOutput {
   std::span<std::uint8_t> intact;        // f_k, written for both directions of a pair

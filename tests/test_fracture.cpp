@@ -13,6 +13,7 @@
 #include <fstream>
 #include <memory>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -104,6 +105,73 @@ TEST(Fracture, MohrCoulombLimitOnHydrostaticAndShearStates) {
       }
     }
   }
+}
+
+// The bound that skips pairs far from failure (LinkFailureInput::bound_s1, bound_g: the
+// largest principal stress and radius + sin(phi) centre are convex in the stress, and the
+// link stress is the mean of its ends') changes no decision: on random stress fields that
+// break 5-50% of the pairs, with Weibull-like strengths, two materials, both
+// readings and both strength rules, the links, modes and steps with the bound are those
+// of the full reading, and the bound skips some pairs' full reading (the count of pairs
+// whose mean bound is below both limits is > 0). Reference: the full reading itself.
+TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
+  auto sim = make(kBlock);
+  const Links& L0 = sim->state().links;
+  const Particles& P = sim->state().particles;
+  const std::size_t n = P.n;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> sxx(n), syy(n), sxy(n), ft(n), c(n), zero(n, 0.0);
+  std::vector<std::uint16_t> mat(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    // smooth fields plus noise: neighbours alike, so that some pairs are far from failure
+    const double x = P.X[i], y = P.Y[i];
+    sxx[i] = (-10 + 14 * x + 2 * u(rng)) * 1e6;
+    syy[i] = (-12 + 6 * y + 2 * u(rng)) * 1e6;
+    sxy[i] = (4 * (x - y) + u(rng)) * 1e6;
+    ft[i] = (1.5 + u(rng)) * 1e6;
+    c[i] = (4 + 2 * u(rng)) * 1e6;
+    mat[i] = y > 0.7 ? 1 : 0;
+  }
+  const std::vector<double> sin_phi{std::sin(0.5), std::sin(0.7)}, cos_phi{std::cos(0.5), std::cos(0.7)};
+  std::size_t skippable = 0;
+  for (const bool link_plane : {false, true}) {
+    for (const bool minimum : {false, true}) {
+      LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, sxx,     syy,     sxy,
+                          P.X,        P.Y,          zero,    zero,    ft,      c,
+                          mat,        sin_phi,      cos_phi, {},      link_plane, minimum};
+      std::vector<std::uint8_t> intact_a(L0.intact), mode_a(L0.size(), 0);
+      std::vector<std::int32_t> step_a(L0.size(), -1);
+      const std::size_t broken_a = fail_links(in, {intact_a, mode_a, step_a}, 3, 0, n);
+      std::vector<double> s1(n), g(n);
+      failure_bounds(in, s1, g, 0, n);
+      in.bound_s1 = s1;
+      in.bound_g = g;
+      std::vector<std::uint8_t> intact_b(L0.intact), mode_b(L0.size(), 0);
+      std::vector<std::int32_t> step_b(L0.size(), -1);
+      std::size_t broken_b = 0;
+      for (std::size_t b = 0; b < n; b += 13) {
+        broken_b += fail_links(in, {intact_b, mode_b, step_b}, 3, b, std::min(n, b + 13));
+      }
+      const std::size_t pairs = L0.size() / 2;
+      EXPECT_GT(broken_a, pairs / 20) << link_plane << minimum;
+      EXPECT_LT(broken_a, pairs / 2) << link_plane << minimum;
+      EXPECT_EQ(broken_b, broken_a) << link_plane << minimum;
+      EXPECT_EQ(intact_b, intact_a) << link_plane << minimum;
+      EXPECT_EQ(mode_b, mode_a) << link_plane << minimum;
+      EXPECT_EQ(step_b, step_a) << link_plane << minimum;
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::uint32_t k = L0.offsets[i]; k < L0.offsets[i + 1]; ++k) {
+          const std::uint32_t j = L0.neighbour[k];
+          if (j < i || mat[i] != mat[j]) continue;
+          const double t = minimum ? std::min(ft[i], ft[j]) : 0.5 * (ft[i] + ft[j]);
+          const double cc = minimum ? std::min(c[i], c[j]) : 0.5 * (c[i] + c[j]);
+          skippable += 0.5 * (s1[i] + s1[j]) < 0.999 * t && 0.5 * (g[i] + g[j]) < 0.999 * cc * cos_phi[mat[i]];
+        }
+      }
+    }
+  }
+  EXPECT_GT(skippable, 0u);
 }
 
 // Invariants: a link and its twin are broken together with one mode and step; D is in

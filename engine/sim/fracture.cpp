@@ -48,6 +48,8 @@ FractureModel::FractureModel(const Scene& scene, SimState& state) : scene_(scene
   area_.resize(P.n);
   for (std::size_t i = 0; i < P.n; ++i) area_[i] = P.volume[i] / scene.discretisation.thickness;
   changed_.assign(P.n, 0);
+  bound_s1_.assign(P.n, 0.0);
+  bound_g_.assign(P.n, 0.0);
 
   // Pairs crossed per unit length of a straight line, averaged over directions:
   // sum over a row's links of |r| (2 / pi) / (2 A_i) (each pair is in two rows). The
@@ -69,7 +71,7 @@ void FractureModel::fail(std::int64_t step) {
   Particles& P = state_.particles;
   Links& L = state_.links;
   const auto step32 = static_cast<std::int32_t>(std::min<std::int64_t>(step, INT32_MAX));
-  const LinkFailureInput in{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin),
+  LinkFailureInput in{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin),
                             cspan(P.sxx),     cspan(P.syy),       cspan(P.sxy),
                             cspan(P.X),       cspan(P.Y),         cspan(P.ux),
                             cspan(P.uy),      cspan(tensile_),    cspan(cohesion_),
@@ -78,6 +80,11 @@ void FractureModel::fail(std::int64_t step) {
                             scene_.fracture.plane == FailurePlane::link,
                             scene_.heterogeneity.link_rule == LinkStrengthRule::minimum};
   const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    failure_bounds(in, mspan(bound_s1_), mspan(bound_g_), b, e);
+  });
+  in.bound_s1 = cspan(bound_s1_);
+  in.bound_g = cspan(bound_g_);
   const std::size_t broken = sum_rows<std::size_t>(P.n, [&](std::size_t b, std::size_t e) {
     return fail_links(in, out, step32, b, e);
   });

@@ -51,6 +51,7 @@ class FractureModel {
   std::vector<double> sin_phi_, cos_phi_;   // per material
   std::vector<double> area_;                // V / thickness
   std::vector<std::uint8_t> changed_;       // per row, scratch
+  std::vector<double> bound_s1_, bound_g_;  // per particle, scratch: failure_bounds
   double face_length_ = 0;
   FractureStats stats_;
 };
