@@ -139,6 +139,20 @@ void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
   }
 }
 
+double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+                 std::span<const double> diag, std::span<const double> offdiag,
+                 std::span<const double> x, std::span<double> y, std::size_t begin,
+                 std::size_t end) {
+  double xy = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    double acc = diag[i] * x[i];
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) acc += offdiag[k] * x[neighbour[k]];
+    y[i] = acc;
+    xy += x[i] * acc;
+  }
+  return xy;
+}
+
 void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,
                                        std::size_t begin, std::size_t end) {
   const DiffusionOperator& op = s.op;

@@ -110,6 +110,15 @@ void diffusion_system_rhs(const DiffusionSystem& s, std::span<const double> phi,
 void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
                               std::span<double> offdiag, std::size_t begin, std::size_t end);
 
+/// y_i = diag_i x_i + sum_k offdiag_k x_j(k) over rows [begin, end), with the entries of
+/// diffusion_system_entries: M x of the assembled matrix (one streamed value and one gathered
+/// per link, where diffusion_system_apply recomputes each link's weight from five gathered
+/// values and its mean). Returns sum_i x_i y_i over the rows, in row order.
+double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+                 std::span<const double> diag, std::span<const double> offdiag,
+                 std::span<const double> x, std::span<double> y, std::size_t begin,
+                 std::size_t end);
+
 /// The Jacobi preconditioner: 1 / M_ii (1 for fixed rows; 0 for a free row that has no
 /// diagonal, an isolated particle of a steady solve: it keeps its value).
 void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,

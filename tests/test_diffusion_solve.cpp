@@ -3,6 +3,8 @@
 // tridiagonal solve, the reuse of the factor, and the scene's `solver` choice end to end.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -128,6 +130,53 @@ TEST(DiffusionSolve, DirectAndCgMatchTheExactTridiagonalSolve) {
   EXPECT_LT(ec / scale, 1e-9);
 }
 
+// The two-level preconditioner (DiffusionScratch::aggregate: here chain cells of 16
+// particles) against Jacobi alone, on a near-steady system (small capacity, the case where
+// Jacobi-CG needs many iterations: the smooth error decays slowly). Reference: the Thomas
+// algorithm; both within 1e-9 at tolerance 1e-12, the two-level solve in at most half the
+// iterations (measured, 400 particles: 171 against 403), and the CSR product and coarse level
+// give the same result on 1 and 2 threads (bitwise).
+TEST(DiffusionSolve, TwoLevelCgNeedsFewerIterationsThanJacobi) {
+  Chain chain(400, 1e-4);
+  chain.fixed[0] = 1;
+  std::vector<double> old(chain.n), source(chain.n, 0.0);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double& v : old) v = u(rng);
+  source[200] = 1.0;
+  const DiffusionSystem sys = chain.system();
+  std::vector<double> b(chain.n);
+  diffusion_system_rhs(sys, old, source, b, 0, chain.n);
+  const std::vector<double> exact = chain.thomas(b);
+  std::vector<double> jac = old, two = old;
+  DiffusionScratch wj, wt;
+  wt.aggregate.resize(chain.n);
+  for (std::size_t i = 0; i < chain.n; ++i) wt.aggregate[i] = static_cast<std::int32_t>(i / 16);
+  wt.aggregates = static_cast<std::int32_t>((chain.n + 15) / 16);
+  const DiffusionSolveResult rj = solve_diffusion_system(sys, jac, source, 1e-12, wj);
+  const DiffusionSolveResult rt = solve_diffusion_system(sys, two, source, 1e-12, wt);
+  ASSERT_TRUE(rj.converged);
+  ASSERT_TRUE(rt.converged);
+  EXPECT_LE(2 * rt.iterations, rj.iterations) << rt.iterations << " against " << rj.iterations;
+  double scale = 0, ej = 0, et = 0;
+  for (std::size_t i = 0; i < chain.n; ++i) {
+    scale = std::max(scale, std::abs(exact[i]));
+    ej = std::max(ej, std::abs(jac[i] - exact[i]));
+    et = std::max(et, std::abs(two[i] - exact[i]));
+  }
+  EXPECT_LT(ej / scale, 1e-9);
+  EXPECT_LT(et / scale, 1e-9);
+  EXPECT_EQ(two[0], old[0]);
+  std::vector<double> again = old;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    DiffusionScratch w1 = wt;
+    w1.coarse.reset();
+    (void)solve_diffusion_system(sys, again, source, 1e-12, w1);
+  }
+  EXPECT_EQ(again, two);
+}
+
 // The factor is kept while the matrix is unchanged (a new right-hand side only), and made
 // anew when a value changes (dt, however little) or the pattern changes (a row becomes
 // fixed).
@@ -214,23 +263,25 @@ steps = 30
 
 }  // namespace
 
-// End to end: the two solvers give the same temperature field (tolerance 1e-9 K after 30
+// End to end: the three solvers give the same temperature field (tolerance 1e-9 K after 30
 // implicit steps of one hour; CG at |r| <= 1e-13 |b|).
 TEST(DiffusionSolve, SceneSolverChoiceGivesTheSameField) {
-  auto cg = make(block("cg"));
   auto direct = make(block("direct"));
-  run(*cg, "cg", 2);
   run(*direct, "direct", 2);
-  const Particles& a = cg->state().particles;
-  const Particles& b = direct->state().particles;
-  ASSERT_EQ(a.n, b.n);
-  double worst = 0, span = 0;
-  for (std::size_t i = 0; i < a.n; ++i) {
-    worst = std::max(worst, std::abs(a.T[i] - b.T[i]));
-    span = std::max(span, std::abs(a.T[i] - 20.0));
+  for (const std::string solver : {"cg", "cg_jacobi"}) {
+    auto cg = make(block(solver));
+    run(*cg, solver, 2);
+    const Particles& a = cg->state().particles;
+    const Particles& b = direct->state().particles;
+    ASSERT_EQ(a.n, b.n);
+    double worst = 0, span = 0;
+    for (std::size_t i = 0; i < a.n; ++i) {
+      worst = std::max(worst, std::abs(a.T[i] - b.T[i]));
+      span = std::max(span, std::abs(a.T[i] - 20.0));
+    }
+    EXPECT_GT(span, 1.0) << solver;  // the field moved
+    EXPECT_LT(worst, 1e-9) << solver;
   }
-  EXPECT_GT(span, 1.0);  // the field moved
-  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(DiffusionSolve, UnknownSolverIsRefusedWithItsChoices) {
@@ -242,5 +293,6 @@ TEST(DiffusionSolve, UnknownSolverIsRefusedWithItsChoices) {
     EXPECT_EQ(e.key(), "heat.solver") << what;
     EXPECT_NE(what.find("cg"), std::string::npos) << what;
     EXPECT_NE(what.find("direct"), std::string::npos) << what;
+    EXPECT_NE(what.find("cg_jacobi"), std::string::npos) << what;
   }
 }

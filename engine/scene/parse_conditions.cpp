@@ -223,8 +223,8 @@ HeatOptions read_heat(const TableReader& top, const Physics& physics) {
   h.every = r.integer("every", 1).value_or(1);
   h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
   h.correction = r.boolean("correction").value_or(false);
-  if (auto c = r.choice("solver", {"cg", "direct"})) {
-    h.solver = *c == 0 ? DiffusionSolver::cg : DiffusionSolver::direct;
+  if (auto c = r.choice("solver", {"cg", "cg_jacobi", "direct"})) {
+    h.solver = *c == 0 ? DiffusionSolver::cg : (*c == 1 ? DiffusionSolver::cg_jacobi : DiffusionSolver::direct);
   }
   return h;
 }
@@ -337,8 +337,8 @@ SeepageOptions read_seepage(const TableReader& top, const Physics& physics,
   h.every = r.integer("every", 1).value_or(1);
   h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
   h.correction = r.boolean("correction").value_or(false);
-  if (auto c = r.choice("solver", {"cg", "direct"})) {
-    h.solver = *c == 0 ? DiffusionSolver::cg : DiffusionSolver::direct;
+  if (auto c = r.choice("solver", {"cg", "cg_jacobi", "direct"})) {
+    h.solver = *c == 0 ? DiffusionSolver::cg : (*c == 1 ? DiffusionSolver::cg_jacobi : DiffusionSolver::direct);
   }
   if (auto c = r.choice("permeability_law", {"constant", "stress_temperature"})) {
     h.permeability_law =

@@ -247,7 +247,7 @@ struct FractureOptions {
 // ---------------------------------------------------------------- [heat]
 /// How a heat update advances the temperature (docs/HEAT.md):
 ///   explicit: forward Euler, dt <= dx^2 / (4 a) (refused above);
-///   implicit: backward Euler, any dt (Jacobi-preconditioned CG);
+///   implicit: backward Euler, any dt (preconditioned CG, or [heat] solver);
 ///   steady:   the steady state of the stage's conditions at every update.
 enum class HeatMethod { explicit_euler, implicit_euler, steady };
 /// The link conductivity: the arithmetic mean of the two particles' (the paper) or the
@@ -255,10 +255,12 @@ enum class HeatMethod { explicit_euler, implicit_euler, steady };
 enum class HeatLinkMean { arithmetic, harmonic };
 
 /// The linear solver of the implicit and steady methods (engine/sim/diffusion_solve.hpp):
-///   cg:     Jacobi-preconditioned conjugate gradients to `tolerance` (little memory);
-///   direct: a sparse LDL^T factorisation, kept and reused while the matrix is unchanged
-///           (fast for many solves with one matrix: fixed dt and conductivities).
-enum class DiffusionSolver { cg, direct };
+///   cg:        conjugate gradients to `tolerance` with the two-level preconditioner (Jacobi
+///              plus a coarse correction on cells of 4 x 4 spacings);
+///   cg_jacobi: conjugate gradients with the Jacobi preconditioner alone (least memory);
+///   direct:    a sparse LDL^T factorisation, kept and reused while the matrix is unchanged
+///              (fast for many solves with one matrix: fixed dt and conductivities).
+enum class DiffusionSolver { cg, cg_jacobi, direct };
 
 struct HeatOptions {
   HeatMethod method = HeatMethod::explicit_euler;
@@ -275,7 +277,7 @@ struct HeatOptions {
 // ---------------------------------------------------------------- [seepage]
 /// How a seepage update advances the head (docs/SEEPAGE.md): the [heat] methods
 ///   explicit: forward Euler, dt <= dx^2 / (4 D_h) (refused above);
-///   implicit: backward Euler, any dt (Jacobi-preconditioned CG);
+///   implicit: backward Euler, any dt (preconditioned CG, or [heat] solver);
 ///   steady:   the steady state of the stage's conditions, solved at the stage's first
 ///             seepage update, and again on damage with resolve = "on_damage".
 /// The per-particle conductivity (docs/SEEPAGE.md, "Permeability laws"):

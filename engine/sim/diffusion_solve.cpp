@@ -58,7 +58,130 @@ struct DirectFactor {
   bool analysed = false, factorised = false;
 };
 
+/// The coarse level: A_c = P^T M_ff P over the aggregates (M_ff the free rows and columns),
+/// kept in a fixed pattern (every pair of aggregates joined by a link, built once) so that a
+/// solve adds the entries of M into it link by link, then an LL^T factor. An aggregate with
+/// no free row gets the identity.
+struct CoarseLevel {
+  std::size_t links = 0;                 // the pattern's link count (rebuilt when it changes)
+  Eigen::SparseMatrix<double> matrix;    // symmetric, both triangles stored
+  std::vector<std::int64_t> link_slot;   // per link: its entry in matrix.valuePtr()
+  std::vector<std::int64_t> diag_slot;   // per aggregate
+  std::vector<std::uint8_t> has_free;    // per aggregate, this solve
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt;
+  bool analysed = false, ready = false;
+  Eigen::VectorXd rc, ec;
+};
+
+void set_coarse_grid(DiffusionScratch& scratch, const SimState& state, double spacing,
+                     int cells_per_side) {
+  const Particles& P = state.particles;
+  scratch.aggregate.assign(P.n, 0);
+  scratch.aggregates = 0;
+  scratch.coarse.reset();
+  if (P.n == 0 || !(spacing > 0) || cells_per_side < 1) return;
+  double x0 = P.X[0], y0 = P.Y[0], x1 = x0, y1 = y0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    x0 = std::min(x0, P.X[i]), x1 = std::max(x1, P.X[i]);
+    y0 = std::min(y0, P.Y[i]), y1 = std::max(y1, P.Y[i]);
+  }
+  const double h = cells_per_side * spacing;
+  const auto nx = static_cast<std::int64_t>(std::floor((x1 - x0) / h)) + 1;
+  const auto ny = static_cast<std::int64_t>(std::floor((y1 - y0) / h)) + 1;
+  // numbered in the order of first appearance, so that empty cells get no aggregate
+  std::vector<std::int32_t> number(static_cast<std::size_t>(nx * ny), -1);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const auto cx = std::min<std::int64_t>(nx - 1, static_cast<std::int64_t>((P.X[i] - x0) / h));
+    const auto cy = std::min<std::int64_t>(ny - 1, static_cast<std::int64_t>((P.Y[i] - y0) / h));
+    std::int32_t& a = number[static_cast<std::size_t>(cy * nx + cx)];
+    if (a < 0) a = scratch.aggregates++;
+    scratch.aggregate[i] = a;
+  }
+}
+
 namespace {
+
+/// Assemble and factorise the coarse matrix of this solve from M's entries (w.diag, w.off
+/// over the free rows of w.fixed). False when there is no coarse level or its factor fails
+/// (then the solve runs with Jacobi alone).
+bool prepare_coarse(const DiffusionSystem& sys, DiffusionScratch& w) {
+  const std::size_t n = w.diag.size();
+  if (w.aggregates <= 1 || w.aggregate.size() != n) return false;
+  if (!w.coarse) w.coarse = std::make_shared<CoarseLevel>();
+  CoarseLevel& c = *w.coarse;
+  const auto m = static_cast<std::size_t>(w.aggregates);
+  const auto& rows = sys.op.offsets;
+  const auto& nb = sys.op.neighbour;
+  if (c.links != nb.size() || c.link_slot.size() != nb.size()) {
+    // the pattern: every aggregate pair a link joins, and the diagonal
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(m + nb.size() / 8);
+    for (std::size_t a = 0; a < m; ++a) t.emplace_back(static_cast<int>(a), static_cast<int>(a), 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = rows[i]; k < rows[i + 1]; ++k) {
+        const std::int32_t a = w.aggregate[i], b = w.aggregate[nb[k]];
+        if (a != b) t.emplace_back(a, b, 0.0);  // the diagonal is in already
+      }
+    }
+    c.matrix.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+    c.matrix.setFromTriplets(t.begin(), t.end());
+    c.matrix.makeCompressed();
+    auto slot = [&c](std::int32_t a, std::int32_t b) -> std::int64_t {
+      using Index = Eigen::SparseMatrix<double>::StorageIndex;
+      const Index* inner = c.matrix.innerIndexPtr();
+      const Index* outer = c.matrix.outerIndexPtr();
+      const Index* it = std::lower_bound(inner + outer[b], inner + outer[b + 1], static_cast<Index>(a));
+      return it - inner;
+    };
+    c.diag_slot.resize(m);
+    for (std::size_t a = 0; a < m; ++a) {
+      c.diag_slot[a] = slot(static_cast<std::int32_t>(a), static_cast<std::int32_t>(a));
+    }
+    c.link_slot.resize(nb.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t k = rows[i]; k < rows[i + 1]; ++k) {
+        c.link_slot[k] = slot(w.aggregate[i], w.aggregate[nb[k]]);
+      }
+    }
+    c.links = nb.size();
+    c.analysed = false;
+  }
+  double* v = c.matrix.valuePtr();
+  std::fill(v, v + c.matrix.nonZeros(), 0.0);
+  c.has_free.assign(m, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (w.fixed[i]) continue;  // off is 0 on fixed rows and towards fixed columns
+    const auto a = static_cast<std::size_t>(w.aggregate[i]);
+    c.has_free[a] = 1;
+    v[c.diag_slot[a]] += w.diag[i];
+    for (std::uint32_t k = rows[i]; k < rows[i + 1]; ++k) v[c.link_slot[k]] += w.off[k];
+  }
+  for (std::size_t a = 0; a < m; ++a) {
+    if (!c.has_free[a]) v[c.diag_slot[a]] = 1.0;
+  }
+  if (!c.analysed) {
+    c.llt.analyzePattern(c.matrix);
+    c.analysed = true;
+  }
+  c.llt.factorize(c.matrix);
+  c.ready = c.llt.info() == Eigen::Success;
+  c.rc.resize(static_cast<Eigen::Index>(m));
+  return c.ready;
+}
+
+/// z += P A_c^-1 P^T r (the coarse correction; fixed rows: r = 0 and no correction).
+void coarse_correct(DiffusionScratch& w) {
+  CoarseLevel& c = *w.coarse;
+  const std::size_t n = w.r.size();
+  c.rc.setZero();
+  for (std::size_t i = 0; i < n; ++i) c.rc[w.aggregate[i]] += w.r[i];  // in row order
+  c.ec = c.llt.solve(c.rc);
+  for_rows(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      if (!w.fixed[i]) w.z[i] += c.ec[w.aggregate[i]];
+    }
+  });
+}
 
 DiffusionSolveResult solve_direct(const DiffusionSystem& sys, std::span<double> x,
                                   std::span<const double> source, double tolerance,
@@ -183,27 +306,41 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   if (w.direct) return solve_direct(sys_in, x, source, tolerance, w);
   const std::size_t n = x.size();
   for (auto* v : {&w.b, &w.r, &w.z, &w.p, &w.q, &w.inv}) v->assign(n, 0.0);
-  // Rows that cannot be solved for (a steady solve's isolated particles) keep their value.
+  w.off.assign(sys_in.op.neighbour.size(), 0.0);
+  // The matrix, assembled once per solve (diag in w.inv until it is inverted): each CG
+  // product is then a sparse matrix-vector product over the stored entries.
   w.fixed.assign(sys_in.fixed.begin(), sys_in.fixed.end());
   DiffusionSystem sys = sys_in;
   sys.fixed = cspan(w.fixed);
   for_rows(n, [&](std::size_t b, std::size_t e) {
-    diffusion_system_inverse_diagonal(sys, mspan(w.inv), b, e);
+    diffusion_system_entries(sys, mspan(w.inv), mspan(w.off), b, e);
   });
+  // Rows that cannot be solved for (a steady solve's free rows without a diagonal, isolated
+  // particles: every link weight 0, so no entry refers to them) keep their value.
   for (std::size_t i = 0; i < n; ++i) {
-    if (w.inv[i] == 0) w.fixed[i] = 1, w.inv[i] = 1;
+    if (!(w.inv[i] > 0)) w.fixed[i] = 1, w.inv[i] = 1;
   }
+  w.diag.assign(w.inv.begin(), w.inv.end());
+  for (double& d : w.inv) d = 1.0 / d;
+  const bool two_level = prepare_coarse(sys, w);
   const std::vector<std::uint8_t>& fixed = w.fixed;
+  const auto offsets = sys.op.offsets, neighbour = sys.op.neighbour;
+  // y = M v over the rows of [b, e); returns v . y there (fixed rows: diag 1, no entries)
+  auto apply = [&](std::span<const double> v, std::span<double> y, std::size_t b, std::size_t e) {
+    return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off), v, y, b, e);
+  };
   for_rows(n, [&](std::size_t b, std::size_t e) {
     diffusion_system_rhs(sys, x, source, mspan(w.b), b, e);
-    diffusion_system_apply(sys, x, mspan(w.q), b, e);
+    // the fixed rows' x is their value: M x there is x (b = x too), the residual 0
+    (void)apply(std::span<const double>(x.data(), x.size()), mspan(w.q), b, e);
     for (std::size_t i = b; i < e; ++i) {
       w.r[i] = fixed[i] ? 0.0 : w.b[i] - w.q[i];
       if (fixed[i]) w.b[i] = 0;  // |b| over the unknowns only
       w.z[i] = w.inv[i] * w.r[i];
-      w.p[i] = w.z[i];
     }
   });
+  if (two_level) coarse_correct(w);
+  std::copy(w.z.begin(), w.z.end(), w.p.begin());
   const double r0 = std::sqrt(dot(cspan(w.r), cspan(w.r)));
   double ref = std::sqrt(dot(cspan(w.b), cspan(w.b)));
   if (!(ref > 0)) ref = r0;
@@ -212,28 +349,36 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   double rn = r0;
   std::int64_t it = 0;
   const std::int64_t max_it = std::max<std::int64_t>(1000, 4 * static_cast<std::int64_t>(n));
+  struct Dots {
+    double rr = 0, rz = 0;
+    Dots operator+(const Dots& o) const { return {rr + o.rr, rz + o.rz}; }
+  };
   while (rn > goal && it < max_it) {
-    for_rows(n, [&](std::size_t b, std::size_t e) {
-      diffusion_system_apply(sys, cspan(w.p), mspan(w.q), b, e);
-      for (std::size_t i = b; i < e; ++i) {
-        if (fixed[i]) w.q[i] = 0;  // p_i = 0 there: the identity row adds nothing
-      }
+    // q = M p and p . q in one pass (p is 0 on the fixed rows, so is q)
+    const double pq = sum_rows<double>(n, [&](std::size_t b, std::size_t e) {
+      return apply(cspan(w.p), mspan(w.q), b, e);
     });
-    const double pq = dot(cspan(w.p), cspan(w.q));
     if (!(pq > 0)) break;
     const double alpha = rz / pq;
-    for_rows(n, [&](std::size_t b, std::size_t e) {
+    Dots d = sum_rows<Dots>(n, [&](std::size_t b, std::size_t e) {
+      Dots s;
       for (std::size_t i = b; i < e; ++i) {
         x[i] += alpha * w.p[i];
         w.r[i] -= alpha * w.q[i];
         w.z[i] = w.inv[i] * w.r[i];
+        s.rr += w.r[i] * w.r[i];
+        s.rz += w.r[i] * w.z[i];
       }
+      return s;
     });
+    if (two_level) {
+      coarse_correct(w);
+      d.rz = dot(cspan(w.r), cspan(w.z));
+    }
     ++it;
-    rn = std::sqrt(dot(cspan(w.r), cspan(w.r)));
-    const double rz_new = dot(cspan(w.r), cspan(w.z));
-    const double beta = rz_new / rz;
-    rz = rz_new;
+    rn = std::sqrt(d.rr);
+    const double beta = d.rz / rz;
+    rz = d.rz;
     for_rows(n, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) w.p[i] = w.z[i] + beta * w.p[i];
     });

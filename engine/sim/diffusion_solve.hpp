@@ -1,7 +1,8 @@
 #pragma once
 // The solver shared by the heat and seepage models (engine/sim/thermal.cpp,
 // engine/sim/seepage.cpp) for the symmetric system of kernels/diffusion.hpp (backward Euler
-// or steady state): Jacobi-preconditioned conjugate gradients threaded over rows, or a
+// or steady state): conjugate gradients threaded over rows on the assembled matrix, with
+// the two-level preconditioner (Jacobi plus a coarse correction) or Jacobi alone, or a
 // sparse LDL^T factorisation (Eigen's SimplicialLDLT, AMD ordering) kept between solves
 // and reused while the matrix is unchanged (docs/HEAT.md, "Solvers").
 #include <cstdint>
@@ -27,14 +28,31 @@ std::vector<double> link_radial_factors(const SimState& state, const Discretisat
 /// The factorisation of the direct solver and the matrix it belongs to (diffusion_solve.cpp).
 struct DirectFactor;
 
+/// The coarse level of CG's two-level preconditioner (diffusion_solve.cpp): the particles
+/// grouped into aggregates, its Galerkin matrix and factor.
+struct CoarseLevel;
+
 /// Scratch of the solve, sized on first use and kept between solves; `direct` selects the
 /// sparse factorisation instead of CG (the scene's [heat] / [seepage] solver = "direct").
 struct DiffusionScratch {
-  std::vector<double> b, r, z, p, q, inv;
+  std::vector<double> b, r, z, p, q, inv, diag;
+  std::vector<double> off;  // CG: the off-diagonal entries, per link
   std::vector<std::uint8_t> fixed;
   bool direct = false;
   std::shared_ptr<DirectFactor> factor;
+  /// CG's coarse level: aggregate index per particle (set_coarse_grid; empty: Jacobi only).
+  std::vector<std::int32_t> aggregate;
+  std::int32_t aggregates = 0;
+  std::shared_ptr<CoarseLevel> coarse;
 };
+
+/// Group the particles into square cells of `cells_per_side` spacings (by reference
+/// position) as CG's coarse level: the additive two-level preconditioner
+///   z = D^-1 r + P (P^T M P)^-1 P^T r
+/// (P piecewise constant on the cells over the free rows) removes the smooth error that
+/// Jacobi alone leaves for many iterations (docs/HEAT.md, "Solvers").
+void set_coarse_grid(DiffusionScratch& scratch, const SimState& state, double spacing,
+                     int cells_per_side = 4);
 
 struct DiffusionSolveResult {
   std::int64_t iterations = 0;  // CG iterations; direct: 0
