@@ -9,6 +9,8 @@
 //   implicit_solve   one backward-Euler solve, dt = 100 x the explicit limit, from the start
 //                    field, CG to 1e-10 (the [heat] tolerance default)
 //   steady_solve     the steady state from the start field, CG to 1e-10
+//   *_two_level      the same solves with the two-level preconditioner (the engine's
+//                    default solver = "cg"); the plain ones are Jacobi alone ("cg_jacobi")
 // Counters (rates over wall time, all benchmarks UseRealTime):
 //   unknowns            particles (Dirichlet rows included)
 //   time/unknown        seconds per unknown per call (the console prints ns, us)
@@ -145,7 +147,7 @@ void explicit_step_bench(benchmark::State& state) {
 }
 
 // One solve per benchmark iteration from the start field (the copy is outside the timing).
-void solve_bench(benchmark::State& state, bool steady) {
+void solve_bench(benchmark::State& state, bool steady, bool two_level = false) {
   Problem& p = problem(state.range(0));
   const auto threads = limit_threads(state.range(1));
   const DiffusionOperator op = p.op();
@@ -156,6 +158,9 @@ void solve_bench(benchmark::State& state, bool steady) {
   }
   const DiffusionSystem sys{op, cs(p.volume), cs(diag), cs(p.fixed)};
   DiffusionScratch scratch;
+  // the two-level preconditioner of the engine's default solver = "cg" (cells of 4 x 4
+  // spacings); without it Jacobi alone, solver = "cg_jacobi"
+  if (two_level) set_coarse_grid(scratch, cs(p.X), cs(p.Y), kDx);
   std::vector<double> x;
   std::int64_t iterations = 0;
   bool converged = true;
@@ -174,6 +179,8 @@ void solve_bench(benchmark::State& state, bool steady) {
 }
 void implicit_solve_bench(benchmark::State& state) { solve_bench(state, false); }
 void steady_solve_bench(benchmark::State& state) { solve_bench(state, true); }
+void implicit_two_level_bench(benchmark::State& state) { solve_bench(state, false, true); }
+void steady_two_level_bench(benchmark::State& state) { solve_bench(state, true, true); }
 
 constexpr long k10k = 100, k40k = 200, k160k = 400, kSmoke = 30;
 
@@ -197,10 +204,15 @@ BENCHMARK(implicit_solve_bench)->Name("implicit_solve")->Apply(size_args)
 // The steady solve at 160k takes seconds (CG iterations grow with the side): few iterations.
 BENCHMARK(steady_solve_bench)->Name("steady_solve")->Apply(size_args)
     ->Iterations(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(implicit_two_level_bench)->Name("implicit_solve_two_level")->Apply(size_args)
+    ->MinTime(0.3)->Unit(benchmark::kMillisecond);
+BENCHMARK(steady_two_level_bench)->Name("steady_solve_two_level")->Apply(size_args)
+    ->Iterations(2)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(explicit_step_bench)->Name("explicit_step/smoke")->Apply(smoke_args);
 BENCHMARK(implicit_solve_bench)->Name("implicit_solve/smoke")->Apply(smoke_args);
 BENCHMARK(steady_solve_bench)->Name("steady_solve/smoke")->Apply(smoke_args);
+BENCHMARK(steady_two_level_bench)->Name("steady_solve_two_level/smoke")->Apply(smoke_args);
 
 }  // namespace
 }  // namespace htmsph

@@ -65,34 +65,34 @@ struct DirectFactor {
 struct CoarseLevel {
   std::size_t links = 0;                 // the pattern's link count (rebuilt when it changes)
   Eigen::SparseMatrix<double> matrix;    // symmetric, both triangles stored
-  std::vector<std::int64_t> link_slot;   // per link: its entry in matrix.valuePtr()
-  std::vector<std::int64_t> diag_slot;   // per aggregate
+  std::vector<std::int32_t> link_slot;   // per link: its entry in matrix.valuePtr()
+  std::vector<std::int32_t> diag_slot;   // per aggregate
   std::vector<std::uint8_t> has_free;    // per aggregate, this solve
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt;
   bool analysed = false, ready = false;
   Eigen::VectorXd rc, ec;
 };
 
-void set_coarse_grid(DiffusionScratch& scratch, const SimState& state, double spacing,
-                     int cells_per_side) {
-  const Particles& P = state.particles;
-  scratch.aggregate.assign(P.n, 0);
+void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
+                     std::span<const double> Y, double spacing, int cells_per_side) {
+  const std::size_t n = X.size();
+  scratch.aggregate.assign(n, 0);
   scratch.aggregates = 0;
   scratch.coarse.reset();
-  if (P.n == 0 || !(spacing > 0) || cells_per_side < 1) return;
-  double x0 = P.X[0], y0 = P.Y[0], x1 = x0, y1 = y0;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    x0 = std::min(x0, P.X[i]), x1 = std::max(x1, P.X[i]);
-    y0 = std::min(y0, P.Y[i]), y1 = std::max(y1, P.Y[i]);
+  if (n == 0 || !(spacing > 0) || cells_per_side < 1) return;
+  double x0 = X[0], y0 = Y[0], x1 = x0, y1 = y0;
+  for (std::size_t i = 0; i < n; ++i) {
+    x0 = std::min(x0, X[i]), x1 = std::max(x1, X[i]);
+    y0 = std::min(y0, Y[i]), y1 = std::max(y1, Y[i]);
   }
   const double h = cells_per_side * spacing;
   const auto nx = static_cast<std::int64_t>(std::floor((x1 - x0) / h)) + 1;
   const auto ny = static_cast<std::int64_t>(std::floor((y1 - y0) / h)) + 1;
   // numbered in the order of first appearance, so that empty cells get no aggregate
   std::vector<std::int32_t> number(static_cast<std::size_t>(nx * ny), -1);
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const auto cx = std::min<std::int64_t>(nx - 1, static_cast<std::int64_t>((P.X[i] - x0) / h));
-    const auto cy = std::min<std::int64_t>(ny - 1, static_cast<std::int64_t>((P.Y[i] - y0) / h));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cx = std::min<std::int64_t>(nx - 1, static_cast<std::int64_t>((X[i] - x0) / h));
+    const auto cy = std::min<std::int64_t>(ny - 1, static_cast<std::int64_t>((Y[i] - y0) / h));
     std::int32_t& a = number[static_cast<std::size_t>(cy * nx + cx)];
     if (a < 0) a = scratch.aggregates++;
     scratch.aggregate[i] = a;
@@ -126,12 +126,12 @@ bool prepare_coarse(const DiffusionSystem& sys, DiffusionScratch& w) {
     c.matrix.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
     c.matrix.setFromTriplets(t.begin(), t.end());
     c.matrix.makeCompressed();
-    auto slot = [&c](std::int32_t a, std::int32_t b) -> std::int64_t {
+    auto slot = [&c](std::int32_t a, std::int32_t b) -> std::int32_t {
       using Index = Eigen::SparseMatrix<double>::StorageIndex;
       const Index* inner = c.matrix.innerIndexPtr();
       const Index* outer = c.matrix.outerIndexPtr();
       const Index* it = std::lower_bound(inner + outer[b], inner + outer[b + 1], static_cast<Index>(a));
-      return it - inner;
+      return static_cast<std::int32_t>(it - inner);
     };
     c.diag_slot.resize(m);
     for (std::size_t a = 0; a < m; ++a) {

@@ -51,8 +51,8 @@ struct DiffusionScratch {
 ///   z = D^-1 r + P (P^T M P)^-1 P^T r
 /// (P piecewise constant on the cells over the free rows) removes the smooth error that
 /// Jacobi alone leaves for many iterations (docs/HEAT.md, "Solvers").
-void set_coarse_grid(DiffusionScratch& scratch, const SimState& state, double spacing,
-                     int cells_per_side = 4);
+void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
+                     std::span<const double> Y, double spacing, int cells_per_side = 4);
 
 struct DiffusionSolveResult {
   std::int64_t iterations = 0;  // CG iterations; direct: 0

@@ -45,7 +45,8 @@ HeatMixture heat_mixture(const Material& m) {
 ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
   scratch_.direct = scene.heat.solver == DiffusionSolver::direct;
   if (scene.heat.solver == DiffusionSolver::cg && scene.heat.method != HeatMethod::explicit_euler) {
-    set_coarse_grid(scratch_, state, scene.discretisation.spacing);
+    set_coarse_grid(scratch_, cspan(state.particles.X), cspan(state.particles.Y),
+                    scene.discretisation.spacing);
   }
   const Particles& P = state_.particles;
   const double t = scene.discretisation.thickness;
