@@ -92,6 +92,15 @@ struct Chain {
   }
 };
 
+/// n values uniform in [-1, 1) from `seed`: a start field.
+std::vector<double> random_field(std::size_t n, std::uint32_t seed) {
+  std::vector<double> v(n);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double& x : v) x = u(rng);
+  return v;
+}
+
 }  // namespace
 
 // Reference: the Thomas algorithm on the same tridiagonal system. Tolerance: 1e-12 relative
@@ -99,10 +108,8 @@ struct Chain {
 TEST(DiffusionSolve, DirectAndCgMatchTheExactTridiagonalSolve) {
   Chain chain(400, 0.01);
   chain.fixed[0] = 1;  // a Dirichlet end
-  std::vector<double> old(chain.n), source(chain.n, 0.0);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (double& v : old) v = u(rng);
+  const std::vector<double> old = random_field(chain.n, 3);
+  std::vector<double> source(chain.n, 0.0);
   const DiffusionSystem sys = chain.system();
 
   std::vector<double> b(chain.n);
@@ -139,10 +146,8 @@ TEST(DiffusionSolve, DirectAndCgMatchTheExactTridiagonalSolve) {
 TEST(DiffusionSolve, TwoLevelCgNeedsFewerIterationsThanJacobi) {
   Chain chain(400, 1e-4);
   chain.fixed[0] = 1;
-  std::vector<double> old(chain.n), source(chain.n, 0.0);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (double& v : old) v = u(rng);
+  const std::vector<double> old = random_field(chain.n, 5);
+  std::vector<double> source(chain.n, 0.0);
   source[200] = 1.0;
   const DiffusionSystem sys = chain.system();
   std::vector<double> b(chain.n);
