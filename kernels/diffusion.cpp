@@ -153,19 +153,4 @@ double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::ui
   return xy;
 }
 
-void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,
-                                       std::size_t begin, std::size_t end) {
-  const DiffusionOperator& op = s.op;
-  for (std::size_t i = begin; i < end; ++i) {
-    if (s.fixed[i] != 0 || !takes_part(op.active, i)) {
-      inv[i] = 1.0;
-      continue;
-    }
-    double acc = 0;
-    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) acc += link_weight(op, i, k);
-    const double d = s.diagonal[i] + s.volume[i] * acc;
-    inv[i] = d > 0 ? 1.0 / d : 0.0;
-  }
-}
-
 }  // namespace htmsph

@@ -119,9 +119,4 @@ double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::ui
                  std::span<const double> x, std::span<double> y, std::size_t begin,
                  std::size_t end);
 
-/// The Jacobi preconditioner: 1 / M_ii (1 for fixed rows; 0 for a free row that has no
-/// diagonal, an isolated particle of a steady solve: it keeps its value).
-void diffusion_system_inverse_diagonal(const DiffusionSystem& s, std::span<double> inv,
-                                       std::size_t begin, std::size_t end);
-
 }  // namespace htmsph

@@ -367,7 +367,7 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
         w.r[i] -= alpha * w.q[i];
         w.z[i] = w.inv[i] * w.r[i];
         s.rr += w.r[i] * w.r[i];
-        s.rz += w.r[i] * w.z[i];
+        if (!two_level) s.rz += w.r[i] * w.z[i];  // two-level: after the coarse correction
       }
       return s;
     });
