@@ -33,34 +33,31 @@ void increment_source(const IncrementSource& in, double dt, std::span<double> ou
   }
 }
 
-void advection_rate(const AdvectionOperator& op, std::span<const double> T,
-                    std::span<double> rate, std::span<double> diag, std::size_t begin,
-                    std::size_t end) {
+void advection_entries(const AdvectionOperator& op, std::span<double> diag,
+                       std::span<double> offdiag, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
-    double r = 0, d = 0;
+    const std::uint32_t k0 = op.offsets[i], k1 = op.offsets[i + 1];
+    for (std::uint32_t k = k0; k < k1; ++k) offdiag[k] = 0;
+    diag[i] = 0;
     const double speed = std::hypot(op.vx[i], op.vy[i]);
-    if (takes_part(op.active, i) && speed > 0) {
-      const double ex = op.vx[i] / speed, ey = op.vy[i] / speed;
-      // Pass 1: the normalisation sum_up w_ij (-e . d_ij); pass 2: the upwind difference.
-      double norm = 0, sum_w = 0, sum_wT = 0;
-      for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
-        const std::uint32_t j = op.neighbour[k];
-        if (op.intact[k] == 0 || !takes_part(op.active, j)) continue;
-        const double up = -(ex * (op.X[j] - op.X[i]) + ey * (op.Y[j] - op.Y[i]));
-        if (!(up > 0)) continue;  // downstream or across: not upwind
-        const double w = op.area[j] * op.radial[k] * up;
-        norm += w * up;
-        sum_w += w;
-        sum_wT += w * T[j];
-      }
-      if (norm > 0) {
-        const double scale = op.heat_capacity_w[i] * speed / norm;  // W/K per unit w
-        d = scale * sum_w;
-        r = -scale * (sum_w * T[i] - sum_wT);
-      }
+    if (!takes_part(op.active, i) || !(speed > 0)) continue;
+    const double ex = op.vx[i] / speed, ey = op.vy[i] / speed;
+    // Pass 1: w_k and the normalisation sum_up w_ij (-e . d_ij); pass 2: the scale.
+    double norm = 0, sum_w = 0;
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      const std::uint32_t j = op.neighbour[k];
+      if (op.intact[k] == 0 || !takes_part(op.active, j)) continue;
+      const double up = -(ex * (op.X[j] - op.X[i]) + ey * (op.Y[j] - op.Y[i]));
+      if (!(up > 0)) continue;  // downstream or across: not upwind
+      const double w = op.area[j] * op.radial[k] * up;
+      norm += w * up;
+      sum_w += w;
+      offdiag[k] = w;
     }
-    rate[i] = r;
-    if (!diag.empty()) diag[i] = d;
+    if (!(norm > 0)) continue;
+    const double scale = op.heat_capacity_w[i] * speed / norm;  // W/K per unit w
+    for (std::uint32_t k = k0; k < k1; ++k) offdiag[k] *= scale;
+    diag[i] = -scale * sum_w;
   }
 }
 

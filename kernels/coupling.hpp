@@ -60,11 +60,13 @@ struct AdvectionOperator {
   std::span<const std::uint8_t> active;      // empty: all
 };
 
-/// rate_i = -rho_w c_w V_i sum_up b_ij (T_i - T_j) (W) and diag_i = rho_w c_w V_i sum_up
-/// b_ij (W/K) for rows [begin, end); 0 for inactive rows and rows at rest. `diag` may be
-/// empty.
-void advection_rate(const AdvectionOperator& op, std::span<const double> T,
-                    std::span<double> rate, std::span<double> diag, std::size_t begin,
-                    std::size_t end);
+/// The upwind advection as a matrix for rows [begin, end): the rate
+///   rate_i = -rho_w c_w V_i sum_up b_ij (T_i - T_j) (W) = csr_apply(diag, offdiag, T)
+/// (kernels/diffusion.hpp) with diag_i = -rho_w c_w V_i sum_up b_ij (W/K; 0 for inactive
+/// rows and rows at rest) and, per link k of row i, offdiag_k = rho_w c_w V_i b_ij for an
+/// upwind neighbour j, 0 otherwise. Built once per heat update (the velocity is held over
+/// it), it makes each explicit substep one streamed value and one gather per link.
+void advection_entries(const AdvectionOperator& op, std::span<double> diag,
+                       std::span<double> offdiag, std::size_t begin, std::size_t end);
 
 }  // namespace htmsph

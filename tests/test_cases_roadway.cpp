@@ -1,12 +1,14 @@
-// The paper's Daqiang roadway case (Sect. 3.3, Figs. 27-28), reduced: the scene
+// The paper's Daqiang roadway case (Sect. 3.3, Figs. 27-30), reduced: the scene
 // scenarios/daqiang_hydro_thermal.toml at 0.4 m spacing (2,292 particles), its stages to
 // 50,000 h as they are. Qualitative claims of the paper on the temperature along the 6 m
 // monitoring line: symmetric about the roadway's centre line (x = 12 m) without coupling;
 // with the advection of heat by the water from the left boundary, warmer on the left and
-// increasingly so with the boundary pressure, the trough moving right (docs/CASES.md).
+// increasingly so with the boundary pressure, the trough moving right; the coupled pore
+// pressure at 10 h above the uncoupled (Fig. 30; docs/CASES.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,10 +23,12 @@ using test::fresh_dir;
 using test::read_csv;
 
 struct Line {
-  std::vector<double> x, T;
+  std::vector<double> x, T;  // T at 50,000 h
+  std::vector<double> p;     // p at 10 h
 };
 
-/// The temperature at 50,000 h along the 300-point line 6 m below the top.
+/// The temperature at 50,000 h and the pore pressure at 10 h (the monitor's row at the end
+/// of the stage "to_10h") along the 300-point line 6 m below the top.
 Line daqiang_line(const std::string& coupling, const std::string& pressure) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "daqiang_hydro_thermal.toml";
   Simulation sim(load_scene(scene, {"discretisation.spacing=0.4 m", "physics.coupling=" + coupling,
@@ -34,12 +38,19 @@ Line daqiang_line(const std::string& coupling, const std::string& pressure) {
   o.threads = 1;
   sim.run(o);
   const auto csv = read_csv(o.out_dir / "monitors" / "line_6m.csv");
+  const auto time = csv.column("time");
+  const auto at_10h = std::find_if(time.begin(), time.end(),
+                                   [](double t) { return std::abs(t - 36000.0) < 1.0; });
+  EXPECT_NE(at_10h, time.end()) << "no monitor row at 10 h";
+  const auto row = static_cast<std::size_t>(at_10h - time.begin());
   Line l;
   for (int i = 0; i < 300; ++i) {
     const auto col = csv.column("T[" + std::to_string(i) + "]");
+    const auto pc = csv.column("p[" + std::to_string(i) + "]");
     EXPECT_FALSE(col.empty()) << i;
     l.x.push_back(0.04 + 0.08 * i);  // the line's points: from 0.04 to 23.96 m
     l.T.push_back(col.empty() ? 0.0 : col.back());
+    l.p.push_back(row < pc.size() ? pc[row] : 0.0);
   }
   return l;
 }
@@ -81,6 +92,29 @@ TEST(DaqiangCase, TroughMovesRightWithBoundaryPressure) {
   EXPECT_GT(a15, a5 + 0.5);
   EXPECT_GT(trough_x(p5), 12.0);
   EXPECT_GE(trough_x(p15), trough_x(p5));
+}
+
+// The paper's Fig. 30: at 10 h the coupled pore pressure is above the uncoupled one along
+// the line, because the rock at up to 46 degC conducts water better than Table 3's
+// kappa at 25 degC (Eq. 6, the thermal_permeability term: u(25)/u(46) = 1.53); the
+// difference is largest on the left, in front of the roadway, and small right of its
+// centre line. Measured at 0.4 m, 10 MPa: largest difference 0.72 MPa at x = 6.2 m; at
+// x = 16 m 0.15 MPa. Asserted: coupled >= uncoupled at every point (to 1 Pa), the largest
+// difference above 0.3 MPa and left of the roadway's left wall (x = 10.1 m), the
+// difference 4 m right of the centre line below half the largest.
+TEST(DaqiangCase, CoupledPorePressureAboveUncoupled) {
+  const Line none = daqiang_line("none", "10 MPa");
+  const Line htm = daqiang_line("HTM", "10 MPa");
+  double largest = 0, at = 0;
+  for (std::size_t i = 0; i < 300; ++i) {
+    const double d = htm.p[i] - none.p[i];
+    EXPECT_GE(d, -1.0) << "x = " << none.x[i];
+    if (d > largest) largest = d, at = none.x[i];
+  }
+  EXPECT_GT(largest, 0.3e6);
+  EXPECT_LT(at, 10.1);
+  EXPECT_GT(at, 2.0);
+  EXPECT_LT(htm.p[200] - none.p[200], 0.5 * largest);  // x = 16.04 m
 }
 
 }  // namespace

@@ -485,21 +485,28 @@ TEST(Coupling, SwitchesAndTheirErrors) {
     const Scene hm = parse_scene(with("coupling = \"HM\"", ""), "test.toml");
     EXPECT_TRUE(hm.coupling.biot_stress && hm.coupling.strain_storage);
     EXPECT_FALSE(hm.coupling.thermal_stress || hm.coupling.thermoelastic ||
-                 hm.coupling.thermal_pressure || hm.coupling.advection);
-    const Scene tm = parse_scene(with("coupling = \"TM\"", "[coupling]\nadvection = true\n"),
-                                 "test.toml");
-    EXPECT_TRUE(tm.coupling.thermal_stress && tm.coupling.thermoelastic && tm.coupling.advection);
+                 hm.coupling.thermal_pressure || hm.coupling.advection ||
+                 hm.coupling.thermal_permeability);
+    const Scene tm = parse_scene(
+        with("coupling = \"TM\"", "[coupling]\nadvection = true\nthermal_permeability = true\n"),
+        "test.toml");
+    EXPECT_TRUE(tm.coupling.thermal_stress && tm.coupling.thermoelastic && tm.coupling.advection &&
+                tm.coupling.thermal_permeability);
     EXPECT_FALSE(tm.coupling.biot_stress || tm.coupling.strain_storage ||
                  tm.coupling.thermal_pressure);
     const Scene all = parse_scene(with("", ""), "test.toml");  // default: every term
     const ActiveCoupling a = active_coupling(all);
     EXPECT_TRUE(a.biot_stress && a.thermal_stress && a.strain_storage && a.thermal_pressure &&
-                a.advection && a.thermoelastic);
+                a.advection && a.thermoelastic && a.thermal_permeability);
     Scene no_heat = all;
     no_heat.physics.heat = false;
     const ActiveCoupling b = active_coupling(no_heat);
     EXPECT_TRUE(b.biot_stress && b.strain_storage);
-    EXPECT_FALSE(b.thermal_stress || b.thermal_pressure || b.advection || b.thermoelastic);
+    EXPECT_FALSE(b.thermal_stress || b.thermal_pressure || b.advection || b.thermoelastic ||
+                 b.thermal_permeability);
+    const Scene ht = parse_scene(with("coupling = \"HT\"", ""), "test.toml");
+    EXPECT_TRUE(ht.coupling.thermal_pressure && ht.coupling.advection &&
+                ht.coupling.thermal_permeability);
   }
   {
     auto sim = make(with("coupling = \"TM\"", ""));
@@ -532,11 +539,13 @@ TEST(Coupling, SwitchesAndTheirErrors) {
 
 // ---------------------------------------------------------------- the upwind kernel
 
-// kernels/coupling.hpp: for T linear along the flow the upwind rate is exactly -C_w v . grad T
-// at every particle with an upstream link, boundaries included (1e-12 relative; the inflow
-// corner has none and gets 0); for any T it is a combination of
-// upstream differences with non-negative weights: diag_i (min_j T_j - T_i) <= rate_i <=
-// diag_i (max_j T_j - T_i) over the row's neighbours (the maximum principle).
+// kernels/coupling.hpp: the upwind operator's entries (advection_entries; each rate is
+// csr_apply of them). For T linear along the flow the rate is exactly -C_w v . grad T at
+// every particle with an upstream link, boundaries included (1e-12 relative; the inflow
+// corner has none and gets 0); for any T it is a combination of upstream differences with
+// non-negative weights: offdiag_k >= 0, diag_i = -sum_k offdiag_k (1e-14 relative), so
+// -diag_i (min_j T_j - T_i) <= rate_i <= -diag_i (max_j T_j - T_i) over the row's
+// neighbours (the maximum principle).
 TEST(Coupling, UpwindAdvectionIsExactForLinearFieldsAndMonotone) {
   auto sim = make(ogata_scene(0.05, 1.0, 0.6, 1e-3, 0.01, 1.0, "explicit", "HT"));
   const Particles& P = sim->state().particles;
@@ -548,9 +557,18 @@ TEST(Coupling, UpwindAdvectionIsExactForLinearFieldsAndMonotone) {
   const AdvectionOperator op{L.offsets, L.neighbour, L.intact, radial, area, P.X, P.Y,
                              vx, vy, cw, {}};
   const double speed = std::hypot(0.3, -0.2), ex = 0.3 / speed, ey = -0.2 / speed;
-  std::vector<double> T(P.n), rate(P.n), diag(P.n);
+  std::vector<double> T(P.n), rate(P.n), diag(P.n), off(L.size());
+  advection_entries(op, diag, off, 0, P.n);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    double sum = 0;
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      EXPECT_GE(off[k], 0.0);
+      sum += off[k];
+    }
+    EXPECT_NEAR(diag[i], -sum, 1e-14 * sum) << i;
+  }
   for (std::size_t i = 0; i < P.n; ++i) T[i] = 2 + 0.5 * (ex * P.X[i] + ey * P.Y[i]);
-  advection_rate(op, T, rate, diag, 0, P.n);
+  (void)csr_apply(L.offsets, L.neighbour, diag, off, T, rate, 0, P.n);
   double worst = 0;
   std::size_t no_upstream = 0;  // inflow corners: no upstream link, the rate is 0
   for (std::size_t i = 0; i < P.n; ++i) {
@@ -566,15 +584,15 @@ TEST(Coupling, UpwindAdvectionIsExactForLinearFieldsAndMonotone) {
   EXPECT_LT(worst, 1e-12);
   EXPECT_LE(no_upstream, 2u);
   for (std::size_t i = 0; i < P.n; ++i) T[i] = std::sin(37.0 * static_cast<double>(i)) * std::cos(11.0 * P.X[i]);
-  advection_rate(op, T, rate, diag, 0, P.n);
+  (void)csr_apply(L.offsets, L.neighbour, diag, off, T, rate, 0, P.n);
   for (std::size_t i = 0; i < P.n; ++i) {
     double lo = T[i], hi = T[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       lo = std::min(lo, T[L.neighbour[k]]);
       hi = std::max(hi, T[L.neighbour[k]]);
     }
-    EXPECT_GE(diag[i], 0.0);
-    EXPECT_LE(rate[i], diag[i] * (hi - T[i]) + 1e-12) << i;
-    EXPECT_GE(rate[i], diag[i] * (lo - T[i]) - 1e-12) << i;
+    EXPECT_LE(diag[i], 0.0);
+    EXPECT_LE(rate[i], -diag[i] * (hi - T[i]) + 1e-12) << i;
+    EXPECT_GE(rate[i], -diag[i] * (lo - T[i]) - 1e-12) << i;
   }
 }

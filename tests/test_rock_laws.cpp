@@ -225,6 +225,25 @@ TEST(RockLawHooks, ApertureFormWithoutHeat) {
   for (std::size_t i = 0; i < P.n; ++i) expect_rel(P.kappa[i], want);
 }
 
+// The thermal_permeability coupling term off (coupling "none", "HM", "TM"), heat running:
+// the seepage does not see the temperature, kappa is the value at the reference
+// temperature (Table 3's "kappa at 25 degC" for the paper's uncoupled runs, Fig. 30);
+// on, the particle's T as above. Exact to 1e-12 relative.
+TEST(RockLawHooks, TemperatureFactorOnlyWithThermalPermeability) {
+  for (const bool on : {false, true}) {
+    auto sim = make(hook_scene("reference_temperature = 25.0\n",
+                               "permeability_law = \"stress_temperature\"\n" +
+                                   std::string(on ? "" : "[coupling]\nthermal_permeability = false\n")));
+    Particles& P = sim->mutable_state().particles;
+    for (std::size_t i = 0; i < P.n; ++i) P.T[i] = 90;
+    SeepageModel model(sim->scene(), sim->mutable_state());
+    const double poly90 = 1 + 0.033 * 90 + 0.000221 * 90 * 90;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      expect_rel(P.kappa[i], on ? 3.0e-9 * poly90 / 1.963125 : 3.0e-9);
+    }
+  }
+}
+
 // The constant law keeps the material's kappa whatever T and the stress are.
 TEST(RockLawHooks, ConstantLawIgnoresTemperature) {
   auto sim = make(hook_scene("", ""));

@@ -10,7 +10,10 @@ line 6 m below the top, Figs. 28 and 30) and OUTDIR/daqiang.md (the figures of t
 the temperature trough's position and value, the left-right asymmetry about the roadway's
 centre line, the pore pressure 2 m in front of the roadway). Frames are taken at the
 paper's times (the stage ends; within 0.1%). Several runs (a sweep over the left boundary's
-water pressure) can be compared with --compare RUN2.h5 ... Uses Debian's python3-h5py,
+water pressure) can be compared with --compare RUN2.h5 ...; uncoupled runs given with
+--uncoupled U1.h5 ... are the references of Fig. 30b: each run's pore pressure at 10 h is
+set against the uncoupled run with the same left-boundary pressure (the line's first
+point, on the held boundary row), the largest difference and where. Uses Debian's python3-h5py,
 numpy and matplotlib.
 """
 import argparse
@@ -85,6 +88,7 @@ def main(argv):
     ap.add_argument("outdir")
     ap.add_argument("--line-y", type=float, default=10.0)
     ap.add_argument("--compare", nargs="*", default=[])
+    ap.add_argument("--uncoupled", nargs="*", default=[])
     args = ap.parse_args(argv)
     os.makedirs(args.outdir, exist_ok=True)
     with h5py.File(args.run, "r") as f:
@@ -95,28 +99,55 @@ def main(argv):
                      "pore pressure (Fig. 23)")
     runs = [args.run] + args.compare
     rows = [(r, summary(r, args.line_y)) for r in runs]
-    fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.5))
+    refs = [summary(r, args.line_y) for r in args.uncoupled]
+
+    def reference(s):
+        """The uncoupled run at the same left-boundary pressure, or None."""
+        for q in refs:
+            if q is not s and len(q["p"]) == len(s["p"]) and \
+                    abs(q["p"][0] - s["p"][0]) <= 1e-6 * abs(s["p"][0]):
+                return q
+        return None
+
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(19, 4.5))
     for r, s in rows:
         label = os.path.basename(os.path.dirname(os.path.abspath(r))) or r
         a.plot(s["x"], s["T"], label=label)
         b.plot(s["x"], s["p"] / 1e6, label=label)
+        q = reference(s)
+        if q is not None:
+            c.plot(s["x"], np.abs(s["p"] - q["p"]) / 1e6, label=label)
     a.set_title(f"T at 50,000 h, y = {args.line_y:g} m (Fig. 28)")
     a.set_xlabel("x (m)")
     a.set_ylabel("degC")
     b.set_title(f"p at 10 h, y = {args.line_y:g} m (Fig. 30)")
     b.set_xlabel("x (m)")
     b.set_ylabel("MPa")
-    for ax in (a, b):
+    c.set_title("|p - p(uncoupled)| at 10 h (Fig. 30b)")
+    c.set_xlabel("x (m)")
+    c.set_ylabel("MPa")
+    for ax in (a, b, c):
         ax.grid(alpha=0.3)
         ax.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(args.outdir, "daqiang_line.png"), dpi=110)
     lines = [f"Monitoring line y = {args.line_y:g} m (6 m below the top).", "",
-             "| run | T trough x (m) | T trough (degC) | T at x = 8 m | T at x = 16 m | p at 10 h, 2 m in front of the left wall (MPa) |",
-             "|---|---|---|---|---|---|"]
+             "| run | T trough x (m) | T trough (degC) | T at x = 8 m | T at x = 16 m | p at 10 h, 2 m in front of the left wall (MPa) | largest p - p(uncoupled) at 10 h (MPa) | at x (m) |",
+             "|---|---|---|---|---|---|---|---|"]
     for r, s in rows:
+        q = reference(s)
+        diff = "- | -"
+        if q is not None:
+            d = s["p"] - q["p"]
+            k = int(np.argmax(np.abs(d)))
+            diff = f"{d[k] / 1e6:.3f} | {s['x'][k]:.2f}"
         lines.append(f"| {r} | {s['trough_x']:.2f} | {s['trough_T']:.2f} | {s['T_left4']:.2f} | "
-                     f"{s['T_right4']:.2f} | {s['p_front2'] / 1e6:.3f} |")
+                     f"{s['T_right4']:.2f} | {s['p_front2'] / 1e6:.3f} | {diff} |")
+    lines += ["", "The paper (Sect. 3.3): without coupling the temperature is symmetric about the "
+              "roadway (T(8 m) = T(16 m)); with coupling warmer on the left, increasingly with the "
+              "boundary pressure, the trough moving right (Fig. 28); at 10 h the coupled pore "
+              "pressure is above the uncoupled, the difference largest about 2 m in front of the "
+              "roadway (x = 8.1 m) and small right of its centre line x = 12 m (Fig. 30)."]
     text = "\n".join(lines) + "\n"
     with open(os.path.join(args.outdir, "daqiang.md"), "w") as out:
         out.write(text)

@@ -236,14 +236,14 @@ Coupling read_coupling(const TableReader& top) {
       const bool hm = *k == 1 || *k == 4, tm = *k == 2 || *k == 4, ht = *k == 3 || *k == 4;
       c.biot_stress = c.strain_storage = hm;
       c.thermal_stress = c.thermoelastic = tm;
-      c.thermal_pressure = c.advection = ht;
+      c.thermal_pressure = c.advection = c.thermal_permeability = ht;
     }
   }
   const toml::table* t = top.subtable("coupling");
   if (t == nullptr) return c;
   const TableReader r(top.context(), *t, "coupling",
                       {"biot_stress", "thermal_stress", "strain_storage", "thermal_pressure",
-                       "advection", "thermoelastic"});
+                       "advection", "thermoelastic", "thermal_permeability"});
   c.where = r.where();
   c.biot_stress = r.boolean("biot_stress").value_or(c.biot_stress);
   c.thermal_stress = r.boolean("thermal_stress").value_or(c.thermal_stress);
@@ -251,6 +251,7 @@ Coupling read_coupling(const TableReader& top) {
   c.thermal_pressure = r.boolean("thermal_pressure").value_or(c.thermal_pressure);
   c.advection = r.boolean("advection").value_or(c.advection);
   c.thermoelastic = r.boolean("thermoelastic").value_or(c.thermoelastic);
+  c.thermal_permeability = r.boolean("thermal_permeability").value_or(c.thermal_permeability);
   return c;
 }
 

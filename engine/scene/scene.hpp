@@ -130,7 +130,8 @@ struct Physics {
 /// equations in docs/SEEPAGE.md and docs/HEAT.md). A term acts only where the physics of
 /// both its fields runs. `[physics] coupling` gives all at once: "none", "HM" (biot_stress,
 /// strain_storage), "TM" (thermal_stress, thermoelastic), "HT" (thermal_pressure,
-/// advection), "HTM" (all: the default); a [coupling] table then sets single terms.
+/// advection, thermal_permeability), "HTM" (all: the default); a [coupling] table then sets
+/// single terms.
 struct Coupling {
   bool biot_stress = true;       // -alpha (p - p0) I in the stress (Eq. 22)
   bool thermal_stress = true;    // -3 K beta (T - T0) I in the stress (Eq. 22)
@@ -138,6 +139,7 @@ struct Coupling {
   bool thermal_pressure = true;  // -n beta_w dT/dt in the pore-pressure equation (Eq. 16)
   bool advection = true;         // rho_w c_w v_w . grad T in the heat equation (Eq. 16)
   bool thermoelastic = true;     // (1-n) Theta0 3 K beta_s d(eps_kk)/dt in the heat equation
+  bool thermal_permeability = true;  // kappa(Theta) of Eq. 6 from the heat's temperature
   SourceRef where;
 };
 

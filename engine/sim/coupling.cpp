@@ -12,6 +12,7 @@ ActiveCoupling active_coupling(const Scene& scene) {
   a.thermal_pressure = c.thermal_pressure && p.seepage && p.heat;
   a.advection = c.advection && p.seepage && p.heat;
   a.thermoelastic = c.thermoelastic && p.mechanics && p.heat;
+  a.thermal_permeability = c.thermal_permeability && p.seepage && p.heat;
   return a;
 }
 

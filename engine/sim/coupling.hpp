@@ -15,6 +15,7 @@ struct ActiveCoupling {
   bool thermal_pressure = false;  // seepage and heat
   bool advection = false;         // seepage and heat
   bool thermoelastic = false;     // mechanics and heat
+  bool thermal_permeability = false;  // seepage and heat
 };
 ActiveCoupling active_coupling(const Scene& scene);
 

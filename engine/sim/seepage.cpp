@@ -196,7 +196,11 @@ void SeepageModel::refresh_conductivity() {
   Particles& P = state_.particles;
   const bool damaged = scene_.physics.fracture && !P.D.empty();
   const bool stressed = P.sxx.size() == P.n && P.syy.size() == P.n && P.szz.size() == P.n;
+  // The temperature of Eq. 6: the heat's field with the thermal_permeability term; the
+  // scene's initial temperature of the isothermal rock without heat; with heat and the term
+  // off the seepage does not see the temperature: the reference temperature (factor 1).
   const bool heated = P.T.size() == P.n;
+  const bool thermal = heated && active_coupling(scene_).thermal_permeability;
   const double T0 = scene_.initial.temperature;  // degC, without heat
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -209,7 +213,7 @@ void SeepageModel::refresh_conductivity() {
       // Eqs. 2, 7 from the current stress, p and T (the previous updates' values).
       const double sxx = stressed ? P.sxx[i] : 0.0, syy = stressed ? P.syy[i] : 0.0;
       const double szz = stressed ? P.szz[i] : 0.0;
-      const double T = heated ? P.T[i] : T0;
+      const double T = thermal ? P.T[i] : heated ? m.law.theta0 : T0;
       kappa_[i] = m.law.conductivity(D, sxx, syy, szz, P.p[i], T);
       kappa_d_[i] = m.law.damage_domain(sxx, syy, szz, P.p[i], T);
     }

@@ -237,6 +237,7 @@ void ThermalModel::init_coupling() {
   update_source_.assign(P.n, 0.0);
   adv_rate_.assign(advection ? P.n : 0, 0.0);
   adv_diag_.assign(advection ? P.n : 0, 0.0);
+  adv_offdiag_.assign(advection ? state_.links.neighbour.size() : 0, 0.0);
   remember_coupling_state();
 }
 
@@ -285,13 +286,14 @@ void ThermalModel::advect(double dt) {
     return fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0) && capacity_[i] > 0;
   };
   // The stable step: dt sum_up b_ij rho_w c_w V_i <= rho c V_i on every free row. The
-  // velocity is that of the latest seepage update, held over the heat step.
+  // velocity is that of the latest seepage update, held over the heat step: the operator's
+  // entries are built once and each substep is one CSR product.
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    advection_rate(op, cspan(P.T), mspan(adv_rate_), mspan(adv_diag_), b, e);
+    advection_entries(op, mspan(adv_diag_), mspan(adv_offdiag_), b, e);
   });
   double courant = 0;  // max over the rows of dt diag / capacity, in row order
   for (std::size_t i = 0; i < P.n; ++i) {
-    if (free_row(i)) courant = std::max(courant, dt * adv_diag_[i] / capacity_[i]);
+    if (free_row(i)) courant = std::max(courant, -dt * adv_diag_[i] / capacity_[i]);
   }
   stats_.advection_courant = courant;
   // A Courant number in the hundreds of thousands (a Darcy velocity through broken links of
@@ -309,23 +311,21 @@ void ThermalModel::advect(double dt) {
   if (!(courant > 0)) return;
   const auto substeps = static_cast<std::int64_t>(std::ceil(courant));
   const double h = dt / static_cast<double>(substeps);
+  const auto offsets = cspan(L.offsets), neighbour = cspan(L.neighbour);
   for (std::int64_t s = 0; s < substeps; ++s) {
-    if (s > 0) {
-      for_rows(P.n, [&](std::size_t b, std::size_t e) {
-        advection_rate(op, cspan(P.T), mspan(adv_rate_), {}, b, e);
-      });
-    }
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      (void)csr_apply(offsets, neighbour, cspan(adv_diag_), cspan(adv_offdiag_), cspan(P.T),
+                      mspan(adv_rate_), b, e);
+    });
+    // the heat advected (the free rows' rates) and the update, in one pass
     stats_.advected_heat += h * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
       double sum = 0;
       for (std::size_t i = b; i < e; ++i) {
-        if (free_row(i)) sum += adv_rate_[i];
+        if (!free_row(i)) continue;
+        sum += adv_rate_[i];
+        P.T[i] += h * adv_rate_[i] / capacity_[i];
       }
       return sum;
-    });
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        if (free_row(i)) P.T[i] += h * adv_rate_[i] / capacity_[i];
-      }
     });
   }
   stats_.advection_substeps = substeps;

@@ -113,7 +113,8 @@ class ThermalModel {
   std::vector<double> strain_;         // e_i = det F - 1 now (-)
   std::vector<double> coupling_rate_;  // W
   std::vector<double> update_source_;  // source_ + thermoelastic (W)
-  std::vector<double> adv_rate_, adv_diag_;  // W, W/K
+  std::vector<double> adv_rate_, adv_diag_;  // W, W/K (diag: -rho_w c_w V_i sum_up b_ij)
+  std::vector<double> adv_offdiag_;           // W/K per link (kernels/coupling.hpp)
   const std::vector<double>* rhs_ = &source_;  // the right-hand side of this update
 };
 
