@@ -1,11 +1,15 @@
-# Revision stamped into one generated source, so that a new commit rebuilds one file.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  OUTPUT_VARIABLE HTMSPH_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT HTMSPH_GIT_REVISION)
-  set(HTMSPH_GIT_REVISION "unknown")
-endif()
-configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+# Revision stamped into one generated source at every build (cmake/version.cmake: the
+# commit, "-dirty" with uncommitted changes), rewritten only when it changes, so that a new
+# commit rebuilds one file and a result file names the source it came from.
+set(HTMSPH_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+set(HTMSPH_VERSION_COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.cpp.in
+  -DOUT=${HTMSPH_VERSION_CPP} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DPROJECT_VERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake)
+execute_process(COMMAND ${HTMSPH_VERSION_COMMAND})
+add_custom_target(htmsph_version_stamp
+  COMMAND ${HTMSPH_VERSION_COMMAND}
+  BYPRODUCTS ${HTMSPH_VERSION_CPP}
+  COMMENT "" VERBATIM)
 
 # The core is a few small libraries, so that a change rebuilds and relinks little:
 #   state  particle arrays and region table
@@ -17,6 +21,7 @@ add_library(htmsph_state STATIC
   state/particles.cpp
 )
 target_link_libraries(htmsph_state PUBLIC htmsph_warnings)
+add_dependencies(htmsph_state htmsph_version_stamp)
 
 add_library(htmsph_links STATIC
   links/build_links.cpp
