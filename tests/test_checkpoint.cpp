@@ -231,6 +231,31 @@ TEST(Checkpoint, ResumeFromAnyCheckpointGivesTheUninterruptedResultsBitwise) {
   }
 }
 
+// Implicit heat and seepage at every step (the Daqiang scene at 0.8 m, 580 particles, 140
+// steps): each transient CG solve starts from the latest solve's change scaled to its step
+// (engine/sim/diffusion_solve.hpp), so a resumed run must carry that change; resumed
+// within a stage, at a stage's first step and after one, bitwise the uninterrupted results.
+TEST(Checkpoint, ResumedImplicitSolvesStartWhereTheOriginalDid) {
+  auto daqiang = [](std::vector<std::string> o) {
+    o.emplace_back("discretisation.spacing=\"0.8 m\"");
+    return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "daqiang_hydro_thermal.toml", o);
+  };
+  const fs::path plain = fresh_dir("dq_plain"), ckpt = fresh_dir("dq_ckpt"),
+                 resumed = fresh_dir("dq_resumed");
+  const RunSummary a = run_into(daqiang({}), plain, 2);
+  const RunSummary b =
+      run_into(daqiang({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
+  ASSERT_EQ(a.steps, 140);
+  ASSERT_EQ(b.steps, 140);
+  for (const std::int64_t step : std::vector<std::int64_t>{5, 10, 11, 75}) {
+    SCOPED_TRACE("resumed from step " + std::to_string(step));
+    copy_up_to(ckpt, resumed, step);
+    const RunSummary r = resume_into(resumed, 1);
+    EXPECT_EQ(r.steps, a.steps);
+    expect_same_results(plain, resumed);
+  }
+}
+
 TEST(Checkpoint, KeepsTheNewestK) {
   const fs::path dir = fresh_dir("keep");
   const RunSummary s = run_into(roadway({"checkpoint.every_steps=5", "checkpoint.keep=3"}), dir, 2);

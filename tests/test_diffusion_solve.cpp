@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <iostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -180,6 +181,47 @@ TEST(DiffusionSolve, TwoLevelCgNeedsFewerIterationsThanJacobi) {
     (void)solve_diffusion_system(sys, again, source, 1e-12, w1);
   }
   EXPECT_EQ(again, two);
+}
+
+// The start of a transient solve from the latest change (dt > 0): twenty backward-Euler
+// steps of a chain cooling from a held end, with a steady heat source, each solved with and
+// without the extrapolated start. Reference: the Thomas algorithm per step, both within
+// 1e-9 at tolerance 1e-12; from the second step on the extrapolated start needs fewer
+// iterations in total (a field that changes smoothly in time); a steady solve (dt = 0)
+// clears the change, so the next transient solve starts from the old values.
+TEST(DiffusionSolve, TransientSolvesStartFromTheLatestChange) {
+  Chain chain(400, 0.02);
+  chain.fixed[0] = 1;
+  std::vector<double> plain(chain.n, 1.0), guessed(chain.n, 1.0), source(chain.n, 0.0);
+  plain[0] = guessed[0] = 0.0;
+  source[300] = 0.05;
+  const DiffusionSystem sys = chain.system();
+  DiffusionScratch wp, wg;
+  std::int64_t iterations_plain = 0, iterations_guessed = 0;
+  double worst = 0;
+  for (int step = 0; step < 20; ++step) {
+    std::vector<double> b(chain.n);
+    diffusion_system_rhs(sys, plain, source, b, 0, chain.n);
+    const std::vector<double> exact = chain.thomas(b);
+    const DiffusionSolveResult rp = solve_diffusion_system(sys, plain, source, 1e-12, wp);
+    const DiffusionSolveResult rg = solve_diffusion_system(sys, guessed, source, 1e-12, wg, 50.0);
+    ASSERT_TRUE(rp.converged && rg.converged) << step;
+    if (step > 0) iterations_plain += rp.iterations, iterations_guessed += rg.iterations;
+    for (std::size_t i = 0; i < chain.n; ++i) {
+      worst = std::max(worst, std::abs(guessed[i] - exact[i]));
+      worst = std::max(worst, std::abs(plain[i] - exact[i]));
+    }
+    guessed = plain;  // both go on from the same state
+    EXPECT_EQ(wg.last_dt, 50.0);
+    EXPECT_EQ(wg.last_change.size(), chain.n);
+  }
+  std::cout << "[diffusion solve] 19 transient steps: " << iterations_guessed
+            << " CG iterations from the extrapolated start against " << iterations_plain << "\n";
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(iterations_guessed, iterations_plain);
+  EXPECT_EQ(wp.last_dt, 0.0);
+  (void)solve_diffusion_system(sys, guessed, source, 1e-12, wg, 0.0);
+  EXPECT_EQ(wg.last_dt, 0.0);
 }
 
 // The factor is kept while the matrix is unchanged (a new right-hand side only), and made

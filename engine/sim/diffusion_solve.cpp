@@ -9,6 +9,7 @@
 #include <Eigen/SparseCore>
 
 #include "engine/geometry/domain.hpp"
+#include "engine/io/checkpoint_file.hpp"
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/parallel.hpp"
@@ -300,9 +301,27 @@ DiffusionSolveResult solve_direct(const DiffusionSystem& sys, std::span<double> 
 
 }  // namespace
 
+void save_start_guess(StateRecord& out, const DiffusionScratch& scratch) {
+  out.put("cg_last_change", scratch.last_change);
+  out.put("cg_last_dt", scratch.last_dt);
+}
+
+void load_start_guess(const StateRecord& in, DiffusionScratch& scratch) {
+  scratch.last_change.clear();
+  scratch.last_dt = 0;
+  if (!in.has("cg_last_change") || !in.has("cg_last_dt")) return;
+  const auto& dt = in.get<double>("cg_last_dt");
+  if (dt.size() != 1) {
+    throw CheckpointError("checkpoint section " + in.name + ": cg_last_dt of another length",
+                          true);
+  }
+  scratch.last_change = in.get<double>("cg_last_change");
+  scratch.last_dt = dt[0];
+}
+
 DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::span<double> x,
                                             std::span<const double> source, double tolerance,
-                                            DiffusionScratch& w) {
+                                            DiffusionScratch& w, double dt) {
   if (w.direct) return solve_direct(sys_in, x, source, tolerance, w);
   const std::size_t n = x.size();
   for (auto* v : {&w.b, &w.r, &w.z, &w.p, &w.q, &w.inv}) v->assign(n, 0.0);
@@ -329,8 +348,21 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   auto apply = [&](std::span<const double> v, std::span<double> y, std::size_t b, std::size_t e) {
     return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off), v, y, b, e);
   };
+  // The start: b from the old values, then x moved along the latest transient change.
+  const bool extrapolate = dt > 0 && w.last_dt > 0 && w.last_change.size() == n;
+  if (dt > 0) w.start.assign(x.begin(), x.end());
   for_rows(n, [&](std::size_t b, std::size_t e) {
     diffusion_system_rhs(sys, x, source, mspan(w.b), b, e);
+  });
+  if (extrapolate) {
+    const double ratio = dt / w.last_dt;
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        if (!fixed[i]) x[i] += ratio * w.last_change[i];
+      }
+    });
+  }
+  for_rows(n, [&](std::size_t b, std::size_t e) {
     // the fixed rows' x is their value: M x there is x (b = x too), the residual 0
     (void)apply(std::span<const double>(x.data(), x.size()), mspan(w.q), b, e);
     for (std::size_t i = b; i < e; ++i) {
@@ -383,6 +415,13 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
       for (std::size_t i = b; i < e; ++i) w.p[i] = w.z[i] + beta * w.p[i];
     });
   }
+  if (dt > 0) {
+    w.last_change.resize(n);
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) w.last_change[i] = x[i] - w.start[i];
+    });
+  }
+  w.last_dt = dt;
   DiffusionSolveResult res;
   res.iterations = it;
   res.residual = ref > 0 ? rn / ref : 0.0;

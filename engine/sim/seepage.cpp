@@ -301,8 +301,10 @@ void SeepageModel::advance(double dt) {
     for (std::size_t i = 0; i < P.n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
     const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
     const DiffusionSolveResult res =
-        solve_diffusion_system(sys, mspan(H_), cspan(source), o.tolerance, scratch_);
+        solve_diffusion_system(sys, mspan(H_), cspan(source), o.tolerance, scratch_,
+                               steady ? 0.0 : dt);
     stats_.iterations = res.iterations;
+    stats_.total_iterations += res.iterations;
     stats_.residual = res.residual;
     if (!res.converged) {
       std::ostringstream m;
@@ -447,6 +449,8 @@ void SeepageModel::save(StateRecord& out) const {
   out.put("fixed", fixed_);
   out.put("solved_intact", solved_intact_);
   out.put("solved_this_stage", solved_this_stage_);
+  save_start_guess(out, scratch_);
+  out.put("stats_totals", std::vector<std::int64_t>{stats_.total_iterations});
   out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations});
   out.put("stats", std::vector<double>{stats_.residual, stats_.coupling_volume});
 }
@@ -462,6 +466,12 @@ void SeepageModel::load(const StateRecord& in) {
   fixed_ = in.get<std::uint8_t>("fixed");
   solved_intact_ = in.get<std::uint8_t>("solved_intact");
   solved_this_stage_ = in.get_bool("solved_this_stage");
+  load_start_guess(in, scratch_);
+  if (in.has("stats_totals")) {
+    const auto& t = in.get<std::int64_t>("stats_totals");
+    if (t.size() != 1) throw CheckpointError("checkpoint section seepage: stats_totals of another length", true);
+    stats_.total_iterations = t[0];
+  }
   const auto& c = in.get<std::int64_t>("stats_counts");
   const auto& d = in.get<double>("stats");
   if (c.size() != 2 || d.size() != 2) {

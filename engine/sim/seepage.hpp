@@ -53,6 +53,7 @@ struct SeepageStats {
   std::int64_t updates = 0;     // seepage updates that solved or stepped
   std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
   double residual = 0;          // its final |r| / |b|
+  std::int64_t total_iterations = 0;  // CG iterations over the run
   /// Water the coupling terms added over the run (m^3 of water, as sum S V H counts it):
   /// sum over the updates of dt sum_i q_i over the free rows (kernels/coupling.hpp).
   double coupling_volume = 0;

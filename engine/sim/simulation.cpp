@@ -418,6 +418,20 @@ RunSummary Simulation::run(const RunOptions& options) {
         << " of the energies' scale (below 0: dissipated)";
     }
     progress.note(o.str());
+    // The implicit and steady solves' work over the run (docs/HEAT.md, "Solvers").
+    std::ostringstream c;
+    if (thermal_ && thermal_->stats().updates > 0) {
+      c << "heat: " << thermal_->stats().updates << " updates, "
+        << thermal_->stats().total_iterations << " CG iterations";
+      if (thermal_->stats().total_substeps > 0) {
+        c << ", " << thermal_->stats().total_substeps << " advection substeps";
+      }
+    }
+    if (seepage_ && seepage_->stats().updates > 0) {
+      c << (c.tellp() > 0 ? "; " : "") << "seepage: " << seepage_->stats().updates
+        << " updates, " << seepage_->stats().total_iterations << " CG iterations";
+    }
+    if (c.tellp() > 0) progress.note(c.str());
   }
 
   summary.steps = state_.step;

@@ -183,8 +183,10 @@ void ThermalModel::solve(double dt, bool steady) {
                                  : LinkMean::arithmetic};
   const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
   const DiffusionSolveResult res =
-      solve_diffusion_system(sys, mspan(P.T), cspan(*rhs_), scene_.heat.tolerance, scratch_);
+      solve_diffusion_system(sys, mspan(P.T), cspan(*rhs_), scene_.heat.tolerance, scratch_,
+                             steady ? 0.0 : dt);
   stats_.iterations = res.iterations;
+  stats_.total_iterations += res.iterations;
   stats_.residual = res.residual;
   if (!res.converged) {
     std::ostringstream m;
@@ -329,6 +331,7 @@ void ThermalModel::advect(double dt) {
     });
   }
   stats_.advection_substeps = substeps;
+  stats_.total_substeps += substeps;
 }
 
 void ThermalModel::save(StateRecord& out) const {
@@ -340,6 +343,8 @@ void ThermalModel::save(StateRecord& out) const {
     out.put(key, *v);
   }
   out.put("fixed", fixed_);
+  save_start_guess(out, scratch_);
+  out.put("stats_totals", std::vector<std::int64_t>{stats_.total_iterations, stats_.total_substeps});
   out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations,
                                                     stats_.advection_substeps});
   out.put("stats", std::vector<double>{stats_.residual, stats_.thermoelastic_heat,
@@ -355,6 +360,13 @@ void ThermalModel::load(const StateRecord& in) {
     *v = in.get<double>(key);
   }
   fixed_ = in.get<std::uint8_t>("fixed");
+  load_start_guess(in, scratch_);
+  if (in.has("stats_totals")) {
+    const auto& t = in.get<std::int64_t>("stats_totals");
+    if (t.size() != 2) throw CheckpointError("checkpoint section heat: stats_totals of another length", true);
+    stats_.total_iterations = t[0];
+    stats_.total_substeps = t[1];
+  }
   const auto& c = in.get<std::int64_t>("stats_counts");
   const auto& d = in.get<double>("stats");
   if (c.size() != 3 || d.size() != 4) {

@@ -35,6 +35,8 @@ struct HeatStats {
   std::int64_t updates = 0;     // heat updates in the run
   std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
   double residual = 0;          // its final |r| / |b|
+  std::int64_t total_iterations = 0;  // CG iterations over the run
+  std::int64_t total_substeps = 0;    // advection substeps over the run
   // coupling terms (kernels/coupling.hpp), over the run, J into the rock:
   double thermoelastic_heat = 0;  // the thermoelastic source
   double advected_heat = 0;       // the upwind advection (not conservative: an inflow)
