@@ -394,6 +394,45 @@ TEST(Mechanics, BalancedGeostaticStateIsAnEquilibrium) {
   }
 }
 
+// The balance force of a particle that loses links goes (docs/MECHANICS.md, "Balance of the
+// initial state"): it balanced the residual of the particle's neighbourhood at the time, and
+// kept as a constant load on a particle broken loose it drives the fragment off (the
+// roadway case's runaway fragments, docs/CASES.md). Here a particle two rows below the
+// loaded top loses every link: while its damage is what it was at the balance the force on
+// it is its balance force alone (the check of the set-up: nonzero); once its damage has
+// changed the force is exactly 0 (no links, no load on it), and stays 0.
+TEST(Mechanics, BalanceForceGoesWhenAParticleLosesLinks) {
+  auto sim = make(kGeostatic, {"physics.fracture = true", "materials.rock.tensile_strength = \"5 MPa\"",
+                               "materials.rock.cohesion = \"10 MPa\"",
+                               "materials.rock.friction_angle = \"30 deg\""});
+  SimState& st = sim->mutable_state();
+  Particles& P = st.particles;
+  Links& L = st.links;
+  ASSERT_EQ(P.D.size(), P.n);
+  MechanicsModel m(sim->scene(), st);
+  m.begin_stage(0);
+  double top = -1e300;
+  for (std::size_t i = 0; i < P.n; ++i) top = std::max(top, P.Y[i]);
+  const std::size_t i = nearest(P, 0.1, top - 2 * sim->scene().discretisation.spacing);
+  for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+    L.intact[k] = 0;
+    L.intact[L.twin[k]] = 0;
+  }
+  auto force = [&] {
+    m.deformation();
+    m.stress(0);
+    m.forces();
+    return std::hypot(P.fx[i], P.fy[i]);
+  };
+  const double held = force();
+  std::cout << "[mechanics balance] the loose particle's balance force " << held << " N\n";
+  EXPECT_GT(held, 1e3);
+  P.D[i] = 1.0;
+  EXPECT_EQ(force(), 0.0);
+  P.D[i] = 0.0;  // the release is for good
+  EXPECT_EQ(force(), 0.0);
+}
+
 // Without the balance, the paper's procedure: damping finds the discrete equilibrium, the
 // displacements are zeroed and the stress kept as the prestress. The SPH free surfaces
 // shift the interior stress by a few per cent (measured: +2% sigma_yy, +3% sigma_xx at 40

@@ -479,6 +479,7 @@ void MechanicsModel::compute_balance(std::size_t s) {
     balance_x_[i] = P.active[i] ? -P.fx[i] : 0.0;
     balance_y_[i] = P.active[i] ? -P.fy[i] : 0.0;
   }
+  balance_D_.assign(P.D.begin(), P.D.end());
 }
 
 void MechanicsModel::end_stage(std::size_t s) {
@@ -739,8 +740,11 @@ void MechanicsModel::undamped_forces() {
     });
   }
   if (!balance_x_.empty()) {
+    const bool release = balance_D_.size() == P.n && P.D.size() == P.n;
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
+        // a particle that lost a link since the balance: its force goes (for good)
+        if (release && P.D[i] != balance_D_[i]) balance_x_[i] = balance_y_[i] = 0;
         P.fx[i] += balance_x_[i];
         P.fy[i] += balance_y_[i];
       }
@@ -795,7 +799,8 @@ void MechanicsModel::save(StateRecord& out) const {
         {"ry0", &ry0_}, {"ry1", &ry1_}, {"ry2", &ry2_}, {"cons_cx", &cons_cx_},
         {"cons_cy", &cons_cy_},
         {"load_x", &load_x_}, {"load_y", &load_y_}, {"balance_x", &balance_x_},
-        {"balance_y", &balance_y_}, {"relief_x", &relief_x_}, {"relief_y", &relief_y_}}) {
+        {"balance_y", &balance_y_}, {"balance_D", &balance_D_}, {"relief_x", &relief_x_},
+        {"relief_y", &relief_y_}}) {
     out.put(key, *v);
   }
   out.put("quad_on", quad_on_);
@@ -849,6 +854,8 @@ void MechanicsModel::load(const StateRecord& in) {
   load_y_ = in.get<double>("load_y");
   balance_x_ = in.get<double>("balance_x");
   balance_y_ = in.get<double>("balance_y");
+  // (a checkpoint written before balance_D was kept: no release, as the run it came from)
+  balance_D_ = in.has("balance_D") ? in.get<double>("balance_D") : std::vector<double>{};
   relief_x_ = in.get<double>("relief_x");
   relief_y_ = in.get<double>("relief_y");
   in.get_into("quad_on", quad_on_);

@@ -127,6 +127,10 @@ class MechanicsModel {
   std::vector<double> load_x_, load_y_;       // N
   std::vector<std::uint8_t> free_;            // 1: counts in the residual
   std::vector<double> balance_x_, balance_y_; // N, constant (empty: no balance)
+  // Damage of each particle when the balance was computed (empty without fracture): a
+  // particle whose damage has changed since (it lost a link) no longer has the
+  // neighbourhood its balance force balanced, and the force is dropped (docs/MECHANICS.md).
+  std::vector<double> balance_D_;
   bool balance_pending_ = false;
   std::vector<std::string> opened_;           // holes excavated so far
   std::vector<double> relief_x_, relief_y_;   // N: the removed rock's support, relaxed
