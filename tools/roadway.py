@@ -121,15 +121,23 @@ def panels(run, rows, path, title):
             ax = axes[r][c]
             v = fn(g)
             m = keep
-            sc = ax.scatter(run.X[m, 0], run.X[m, 1], c=v[m], s=max(0.3, 40 * run.dx ** 2), cmap=cmap,
+            # The colour scale spans the 0.5-99.5 percentiles of the rock's values: a few loose
+            # fragments (metres) would otherwise flatten a field of millimetres.
+            lo, hi = np.percentile(v[m], [0.5, 99.5])
+            if cmap == "RdBu_r":
+                lo, hi = -max(abs(lo), abs(hi)), max(abs(lo), abs(hi))
+            if not hi > lo:
+                lo, hi = lo - 1e-12, hi + 1e-12
+            sc = ax.scatter(run.X[m, 0], run.X[m, 1], c=np.clip(v[m], lo, hi),
+                            s=max(0.3, 70 * run.dx ** 2), cmap=cmap, vmin=lo, vmax=hi,
                             linewidths=0, marker="s")
             ax.set_xlim(-12, 12)
             ax.set_ylim(-12, 12)
             ax.set_aspect("equal")
             tag = f"step {s}" + ("" if s == ps else f" (paper {ps})")
             ax.set_title(f"{label}, {tag}", fontsize=9)
-            fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
-    fig.suptitle(title)
+            fig.colorbar(sc, ax=ax, label=unit, shrink=0.8, extend="both")
+    fig.suptitle(title + " (colour scales: the 0.5-99.5 percentiles)")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
