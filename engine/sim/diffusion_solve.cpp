@@ -351,18 +351,17 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   // The start: b from the old values, then x moved along the latest transient change.
   const bool extrapolate = dt > 0 && w.last_dt > 0 && w.last_change.size() == n;
   if (dt > 0) w.start.assign(x.begin(), x.end());
-  for_rows(n, [&](std::size_t b, std::size_t e) {
-    diffusion_system_rhs(sys, x, source, mspan(w.b), b, e);
-  });
   if (extrapolate) {
     const double ratio = dt / w.last_dt;
     for_rows(n, [&](std::size_t b, std::size_t e) {
+      diffusion_system_rhs(sys, x, source, mspan(w.b), b, e);
       for (std::size_t i = b; i < e; ++i) {
         if (!fixed[i]) x[i] += ratio * w.last_change[i];
       }
     });
   }
   for_rows(n, [&](std::size_t b, std::size_t e) {
+    if (!extrapolate) diffusion_system_rhs(sys, x, source, mspan(w.b), b, e);
     // the fixed rows' x is their value: M x there is x (b = x too), the residual 0
     (void)apply(std::span<const double>(x.data(), x.size()), mspan(w.q), b, e);
     for (std::size_t i = b; i < e; ++i) {
