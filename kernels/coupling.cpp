@@ -51,7 +51,8 @@ void advection_entries(const AdvectionOperator& op, std::span<double> diag,
       const double up = -(ex * dx + ey * dy);
       // Upstream within the cone: a link nearly across the flow (up -> 0, a rounding sign
       // of a velocity along a lattice line) would divide the row's rate by ~up.
-      if (!(up > kUpwindCosine * std::hypot(dx, dy))) continue;
+      // (up > kUpwindCosine |d|, squared: no hypot per link)
+      if (!(up > 0) || !(up * up > kUpwindCosine * kUpwindCosine * (dx * dx + dy * dy))) continue;
       const double w = op.area[j] * op.radial[k] * up;
       norm += w * up;
       sum_w += w;

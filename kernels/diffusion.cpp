@@ -139,18 +139,50 @@ void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
   }
 }
 
-double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
-                 std::span<const double> diag, std::span<const double> offdiag,
-                 std::span<const double> x, std::span<double> y, std::size_t begin,
-                 std::size_t end) {
+namespace {
+
+template <class Entry>
+double csr_apply_rows(std::span<const std::uint32_t> offsets,
+                      std::span<const std::uint32_t> neighbour, std::span<const double> diag,
+                      std::span<const Entry> offdiag,
+                      std::span<const double> x, std::span<double> y, std::size_t begin,
+                      std::size_t end) {
+  // Four partial sums per row: one running sum makes every link wait for the previous
+  // link's add (the FP latency, about 4 cycles per link); four chains overlap. The order
+  // is fixed by the row alone, so the result does not depend on how rows are split.
   double xy = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    double acc = diag[i] * x[i];
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) acc += offdiag[k] * x[neighbour[k]];
+    const std::uint32_t k1 = offsets[i + 1];
+    std::uint32_t k = offsets[i];
+    double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    for (; k + 4 <= k1; k += 4) {
+      a0 += double(offdiag[k]) * x[neighbour[k]];
+      a1 += double(offdiag[k + 1]) * x[neighbour[k + 1]];
+      a2 += double(offdiag[k + 2]) * x[neighbour[k + 2]];
+      a3 += double(offdiag[k + 3]) * x[neighbour[k + 3]];
+    }
+    for (; k < k1; ++k) a0 += double(offdiag[k]) * x[neighbour[k]];
+    const double acc = diag[i] * x[i] + ((a0 + a1) + (a2 + a3));
     y[i] = acc;
     xy += x[i] * acc;
   }
   return xy;
+}
+
+}  // namespace
+
+double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+                 std::span<const double> diag, std::span<const double> offdiag,
+                 std::span<const double> x, std::span<double> y, std::size_t begin,
+                 std::size_t end) {
+  return csr_apply_rows(offsets, neighbour, diag, offdiag, x, y, begin, end);
+}
+
+double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+                 std::span<const double> diag, std::span<const float> offdiag,
+                 std::span<const double> x, std::span<double> y, std::size_t begin,
+                 std::size_t end) {
+  return csr_apply_rows(offsets, neighbour, diag, offdiag, x, y, begin, end);
 }
 
 }  // namespace htmsph

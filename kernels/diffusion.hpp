@@ -119,4 +119,12 @@ double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::ui
                  std::span<const double> x, std::span<double> y, std::size_t begin,
                  std::size_t end);
 
+/// The same with the off-diagonal entries stored in single precision (8 bytes streamed per
+/// link instead of 12; the products and sums in double): `[discretisation] precision =
+/// "float"` for the implicit solves' matrix (docs/HEAT.md, "Solvers").
+double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
+                 std::span<const double> diag, std::span<const float> offdiag,
+                 std::span<const double> x, std::span<double> y, std::size_t begin,
+                 std::size_t end);
+
 }  // namespace htmsph

@@ -224,6 +224,61 @@ TEST(DiffusionSolve, TransientSolvesStartFromTheLatestChange) {
   EXPECT_EQ(wg.last_dt, 0.0);
 }
 
+// The single-precision matrix (DiffusionScratch::single_matrix, [discretisation] precision =
+// "float"): the off-diagonal entries are rounded to float (relative 6e-8) and the diagonal
+// takes their rounding. References: (1) the Thomas algorithm: the solution within 1e-8
+// relative at tolerance 1e-13 (the float matrix is another matrix by 6e-8 per entry, acting
+// on the field's differences only since the row sums are kept; measured 4e-12); (2) conservation: with no fixed row the operator's row and column sums stay
+// those of the capacity, so sum_i d_i x_i = sum_i b_i to 1e-12 relative, where rounding the
+// entries alone would move it by the sum of their rounding (checked to be above 1e-9, so the
+// test can fail); (3) the CSR product in float within 1e-7 of the sum of its terms' sizes.
+TEST(DiffusionSolve, SingleMatrixKeepsRowSumsAndTheSolution) {
+  Chain chain(400, 0.01, 11);
+  std::vector<double> old = random_field(chain.n, 9), source(chain.n, 0.0);
+  for (double& v : old) v += 300.0;  // an absolute temperature, as the heat solves see it
+  const DiffusionSystem sys = chain.system();
+  std::vector<double> b(chain.n);
+  diffusion_system_rhs(sys, old, source, b, 0, chain.n);
+  const std::vector<double> exact = chain.thomas(b);
+  std::vector<double> x = old;
+  DiffusionScratch ws;
+  ws.single_matrix = true;
+  const DiffusionSolveResult r = solve_diffusion_system(sys, x, source, 1e-13, ws);
+  ASSERT_TRUE(r.converged);
+  ASSERT_EQ(ws.off_single.size(), chain.neighbour.size());
+  double worst = 0, held = 0, given = 0, rounding = 0;
+  for (std::size_t i = 0; i < chain.n; ++i) {
+    worst = std::max(worst, std::abs(x[i] - exact[i]) / std::abs(exact[i]));
+    held += chain.diagonal[i] * x[i];
+    given += b[i];
+    for (std::uint32_t k = chain.offsets[i]; k < chain.offsets[i + 1]; ++k) {
+      rounding += (static_cast<double>(ws.off_single[k]) - ws.off[k]) * x[chain.neighbour[k]];
+    }
+  }
+  std::cout << "[diffusion solve] single-precision matrix: largest relative change " << worst
+            << ", heat balance " << std::abs(held - given) / given << " (entries' rounding "
+            << std::abs(rounding) / given << ")\n";
+  EXPECT_LT(worst, 1e-8);
+  EXPECT_LT(std::abs(held - given), 1e-12 * given);
+  EXPECT_GT(std::abs(rounding), 1e-9 * given);
+  std::vector<double> yd(chain.n), yf(chain.n);
+  const std::vector<double> diag(chain.n, 1.0);
+  const double xyd = csr_apply(cspan(chain.offsets), cspan(chain.neighbour), cspan(diag),
+                               cspan(ws.off), cspan(x), yd, 0, chain.n);
+  const double xyf = csr_apply(cspan(chain.offsets), cspan(chain.neighbour), cspan(diag),
+                               cspan(ws.off_single), cspan(x), yf, 0, chain.n);
+  double xy_size = 0;
+  for (std::size_t i = 0; i < chain.n; ++i) {
+    double size = std::abs(x[i]);
+    for (std::uint32_t k = chain.offsets[i]; k < chain.offsets[i + 1]; ++k) {
+      size += std::abs(ws.off[k] * x[chain.neighbour[k]]);
+    }
+    EXPECT_NEAR(yf[i], yd[i], 1e-7 * size);
+    xy_size += std::abs(x[i]) * size;
+  }
+  EXPECT_NEAR(xyf, xyd, 1e-7 * xy_size);
+}
+
 // The factor is kept while the matrix is unchanged (a new right-hand side only), and made
 // anew when a value changes (dt, however little) or the pattern changes (a row becomes
 // fixed).

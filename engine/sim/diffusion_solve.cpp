@@ -69,6 +69,9 @@ struct CoarseLevel {
   std::vector<std::int32_t> link_slot;   // per link: its entry in matrix.valuePtr()
   std::vector<std::int32_t> diag_slot;   // per aggregate
   std::vector<std::uint8_t> has_free;    // per aggregate, this solve
+  // the rows of each aggregate in row order (CSR): restriction and assembly run per
+  // aggregate, in parallel, adding in the row order a serial pass over the rows would
+  std::vector<std::uint32_t> member_offsets, members;
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> llt;
   bool analysed = false, ready = false;
   Eigen::VectorXd rc, ec;
@@ -144,22 +147,34 @@ bool prepare_coarse(const DiffusionSystem& sys, DiffusionScratch& w) {
         c.link_slot[k] = slot(w.aggregate[i], w.aggregate[nb[k]]);
       }
     }
+    c.member_offsets.assign(m + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++c.member_offsets[static_cast<std::size_t>(w.aggregate[i]) + 1];
+    for (std::size_t a = 0; a < m; ++a) c.member_offsets[a + 1] += c.member_offsets[a];
+    c.members.resize(n);
+    std::vector<std::uint32_t> fill(c.member_offsets.begin(), c.member_offsets.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      c.members[fill[static_cast<std::size_t>(w.aggregate[i])]++] = static_cast<std::uint32_t>(i);
+    }
     c.links = nb.size();
     c.analysed = false;
   }
   double* v = c.matrix.valuePtr();
   std::fill(v, v + c.matrix.nonZeros(), 0.0);
   c.has_free.assign(m, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (w.fixed[i]) continue;  // off is 0 on fixed rows and towards fixed columns
-    const auto a = static_cast<std::size_t>(w.aggregate[i]);
-    c.has_free[a] = 1;
-    v[c.diag_slot[a]] += w.diag[i];
-    for (std::uint32_t k = rows[i]; k < rows[i + 1]; ++k) v[c.link_slot[k]] += w.off[k];
-  }
-  for (std::size_t a = 0; a < m; ++a) {
-    if (!c.has_free[a]) v[c.diag_slot[a]] = 1.0;
-  }
+  // Entry (A, B) takes the links from rows of aggregate A only (and (A, A) their diagonal),
+  // so aggregates are summed concurrently, each over its rows in row order.
+  for_rows(m, [&](std::size_t a0, std::size_t a1) {
+    for (std::size_t a = a0; a < a1; ++a) {
+      for (std::uint32_t q = c.member_offsets[a]; q < c.member_offsets[a + 1]; ++q) {
+        const std::uint32_t i = c.members[q];
+        if (w.fixed[i]) continue;  // off is 0 on fixed rows and towards fixed columns
+        c.has_free[a] = 1;
+        v[c.diag_slot[a]] += w.diag[i];
+        for (std::uint32_t k = rows[i]; k < rows[i + 1]; ++k) v[c.link_slot[k]] += w.off[k];
+      }
+      if (!c.has_free[a]) v[c.diag_slot[a]] = 1.0;
+    }
+  });
   if (!c.analysed) {
     c.llt.analyzePattern(c.matrix);
     c.analysed = true;
@@ -174,8 +189,14 @@ bool prepare_coarse(const DiffusionSystem& sys, DiffusionScratch& w) {
 void coarse_correct(DiffusionScratch& w) {
   CoarseLevel& c = *w.coarse;
   const std::size_t n = w.r.size();
-  c.rc.setZero();
-  for (std::size_t i = 0; i < n; ++i) c.rc[w.aggregate[i]] += w.r[i];  // in row order
+  // P^T r per aggregate, its rows in row order
+  for_rows(c.member_offsets.size() - 1, [&](std::size_t a0, std::size_t a1) {
+    for (std::size_t a = a0; a < a1; ++a) {
+      double s = 0;
+      for (std::uint32_t q = c.member_offsets[a]; q < c.member_offsets[a + 1]; ++q) s += w.r[c.members[q]];
+      c.rc[static_cast<Eigen::Index>(a)] = s;
+    }
+  });
   c.ec = c.llt.solve(c.rc);
   for_rows(n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -334,6 +355,20 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   for_rows(n, [&](std::size_t b, std::size_t e) {
     diffusion_system_entries(sys, mspan(w.inv), mspan(w.off), b, e);
   });
+  if (w.single_matrix) {
+    // the entries rounded to float; the diagonal takes their rounding (row sums kept)
+    w.off_single.resize(w.off.size());
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        double moved = 0;
+        for (std::uint32_t k = sys.op.offsets[i]; k < sys.op.offsets[i + 1]; ++k) {
+          w.off_single[k] = static_cast<float>(w.off[k]);
+          moved += static_cast<double>(w.off_single[k]) - w.off[k];
+        }
+        w.inv[i] -= moved;
+      }
+    });
+  }
   // Rows that cannot be solved for (a steady solve's free rows without a diagonal, isolated
   // particles: every link weight 0, so no entry refers to them) keep their value.
   for (std::size_t i = 0; i < n; ++i) {
@@ -346,6 +381,9 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   const auto offsets = sys.op.offsets, neighbour = sys.op.neighbour;
   // y = M v over the rows of [b, e); returns v . y there (fixed rows: diag 1, no entries)
   auto apply = [&](std::span<const double> v, std::span<double> y, std::size_t b, std::size_t e) {
+    if (w.single_matrix) {
+      return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off_single), v, y, b, e);
+    }
     return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off), v, y, b, e);
   };
   // The start: b from the old values, then x moved along the latest transient change.

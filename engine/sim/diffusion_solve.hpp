@@ -39,6 +39,11 @@ struct CoarseLevel;
 struct DiffusionScratch {
   std::vector<double> b, r, z, p, q, inv, diag;
   std::vector<double> off;  // CG: the off-diagonal entries, per link
+  /// CG: the products read the off-diagonal entries in single precision (`off_single`;
+  /// [discretisation] precision = "float"), the diagonal moved by their rounding so that
+  /// every row's sum, and with it the conservation of the operator, is kept.
+  bool single_matrix = false;
+  std::vector<float> off_single;
   std::vector<std::uint8_t> fixed;
   bool direct = false;
   std::shared_ptr<DirectFactor> factor;
