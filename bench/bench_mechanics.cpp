@@ -295,13 +295,22 @@ void stress_bench(benchmark::State& state) {
                stress_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size())));
 }
 
-// reference: the scalar loop (momentum_reference) instead of the SIMD path.
+// reference: the scalar loop (momentum_reference) instead of the SIMD path. The SIMD path's
+// time includes packing the neighbour records (pack_momentum), as the engine runs it.
 void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false) {
   Problem& p = problem(state.range(0));
   const auto threads = limit_threads(state.range(1));
-  const MomentumInput in = p.momentum_input();
+  MomentumInput in = p.momentum_input();
   const MomentumOptions opt = p.momentum_options(hourglass);
+  std::vector<double> records(p.n * momentum_pack_stride(hourglass));
+  in.packed = records;
+  in.packed_stride = momentum_pack_stride(hourglass);
   for (auto _ : state) {
+    if (!reference) {
+      for_rows(p.n, [&](std::size_t b, std::size_t e) {
+        pack_momentum(in, hourglass, records, b, e);
+      });
+    }
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
       if (reference) momentum_reference(in, opt, mspan(p.f.fx), mspan(p.f.fy), b, e);
       else momentum(in, opt, mspan(p.f.fx), mspan(p.f.fy), b, e);
@@ -360,8 +369,12 @@ void mechanics_step_bench(benchmark::State& state) {
   const TensorOutput gout = p.gradient_output();
   const StressInput s_in = p.stress_input();
   const StressOutput s_out = p.stress_output();
-  const MomentumInput m_in = p.momentum_input();
+  MomentumInput m_in = p.momentum_input();
   const MomentumOptions mopt = p.momentum_options(hourglass);
+  const bool hg = hourglass;
+  std::vector<double> records(p.n * momentum_pack_stride(hg));
+  m_in.packed = records;
+  m_in.packed_stride = momentum_pack_stride(hg);
   const double dt = p.dt;
   std::atomic<std::size_t> bad{StressStatus::none};
   for (auto _ : state) {
@@ -381,6 +394,9 @@ void mechanics_step_bench(benchmark::State& state) {
       }
     });
     for_rows(p.n, [&](std::size_t b, std::size_t e) { p.correct_piola_rows(b, e); });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      pack_momentum(m_in, hg, records, b, e);
+    });
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
       momentum(m_in, mopt, mspan(p.f.fx), mspan(p.f.fy), b, e);
     });

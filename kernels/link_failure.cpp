@@ -5,14 +5,23 @@
 
 namespace htmsph {
 
-void failure_bounds(const LinkFailureInput& in, std::span<double> s1, std::span<double> g,
+void failure_bounds(const LinkFailureInput& in, std::span<double> t, std::span<double> s,
                     std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
     const double centre = 0.5 * (in.sxx[i] + in.syy[i]);
     const double hd = 0.5 * (in.sxx[i] - in.syy[i]);
     const double radius = std::sqrt(hd * hd + in.sxy[i] * in.sxy[i]);
-    s1[i] = centre + radius;
-    g[i] = radius + in.sin_phi[in.material[i]] * centre;
+    const double s1 = centre + radius;
+    const double g = radius + in.sin_phi[in.material[i]] * centre;
+    if (in.minimum) {
+      t[i] = s1;
+      s[i] = g;
+      continue;
+    }
+    const double ft = in.tensile[i], c = in.cohesion[i];
+    const double m = 0.5e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
+    t[i] = 0.5 * (s1 - ft) + m;
+    s[i] = 0.5 * (g - c * in.cos_phi[in.material[i]]) + m;
   }
 }
 
@@ -20,23 +29,30 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end) {
   std::size_t broken = 0;
   const bool all_active = in.active.empty();
-  const bool bounded = !in.bound_s1.empty() && !in.bound_g.empty();
+  const bool bounded = !in.bound_t.empty() && !in.bound_s.empty();
+  const bool slacks = bounded && !in.minimum;
   for (std::size_t i = begin; i < end; ++i) {
     if (!all_active && in.active[i] == 0) continue;
     const auto ii = static_cast<std::uint32_t>(i);
+    const std::uint16_t mi = in.material[i];
+    const double ti = slacks ? in.bound_t[i] : 0.0, si = slacks ? in.bound_s[i] : 0.0;
     for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
       const std::uint32_t j = in.neighbour[k];
       if (j < ii || out.intact[k] == 0) continue;  // the lower end decides; never heals
+      // mean strengths: far from both criteria by the slacks (see the header)
+      if (slacks && ti + in.bound_t[j] < 0 && si + in.bound_s[j] < 0 && in.material[j] == mi) {
+        continue;
+      }
       const double ft = in.minimum ? std::min(in.tensile[i], in.tensile[j])
                                    : 0.5 * (in.tensile[i] + in.tensile[j]);
       const double c = in.minimum ? std::min(in.cohesion[i], in.cohesion[j])
                                   : 0.5 * (in.cohesion[i] + in.cohesion[j]);
       const double cp = 0.5 * (in.cos_phi[in.material[i]] + in.cos_phi[in.material[j]]);
-      if (bounded && in.material[i] == in.material[j]) {
-        // far from both criteria (see the header); the margin covers the rounding of the
-        // full reading, ~1e-16 of the stresses
-        const double s1 = 0.5 * (in.bound_s1[i] + in.bound_s1[j]);
-        const double g = 0.5 * (in.bound_g[i] + in.bound_g[j]);
+      if (bounded && in.minimum && in.material[i] == in.material[j]) {
+        // minimum strengths: far from both criteria (see the header); the margin covers the
+        // rounding of the full reading, ~1e-16 of the stresses
+        const double s1 = 0.5 * (in.bound_t[i] + in.bound_t[j]);
+        const double g = 0.5 * (in.bound_s[i] + in.bound_s[j]);
         const double margin = 1e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
         if (s1 < ft - margin && g < c * cp - margin) continue;
       }

@@ -32,18 +32,25 @@ struct LinkFailureInput {
   std::span<const std::uint8_t> active;       // empty: all in the rock
   bool link_plane = false;                    // the link reading instead of the principal
   bool minimum = false;                       // link strength: minimum instead of mean
-  // Per particle (both empty: every pair is read in full), from failure_bounds: the
-  // largest principal stress s1 = centre + radius and g = radius + sin(phi) centre of the
-  // particle's own stress. Both are convex in the stress and the link stress is the mean of
-  // its ends', so a pair of one material with (s1_i + s1_j) / 2 < sigma_t and (g_i + g_j) /
-  // 2 < c cos(phi) (less a margin for rounding) cannot fail by either reading (the link
-  // reading's largest normal stress is s1, its largest cos(phi) tau + sin(phi) sigma_n is
-  // g): it is skipped, with exactly the result of reading it.
-  std::span<const double> bound_s1{}, bound_g{};
+  // Per particle (both empty: every pair is read in full), from failure_bounds. With s1 =
+  // centre + radius, the largest principal stress, and g = radius + sin(phi) centre of the
+  // particle's own stress: both are convex in the stress and the link stress is the mean of
+  // its ends', so a pair of one material with mean s1 < sigma_t and mean g < c cos(phi), less
+  // a margin for rounding, cannot fail by either reading (the link reading's largest normal
+  // stress is s1, its largest cos(phi) tau + sin(phi) sigma_n is g): it is skipped, with
+  // exactly the result of reading it.
+  //   mean strengths (minimum = false): the per-particle slacks
+  //     bound_t = (s1 - sigma_t) / 2 + m,   bound_s = (g - c cos(phi)) / 2 + m,
+  //     m = 1e-10 (|s1| + |g| + |sigma_t| + |c|) / 2,
+  //   so the pair test is bound_t_i + bound_t_j < 0 and bound_s_i + bound_s_j < 0: two
+  //   values read per link (the pair's margin 1e-10 (|s1| + |g| + |sigma_t| + |c|) of the
+  //   means is at most m_i + m_j);
+  //   minimum strengths: bound_t = s1, bound_s = g, the pair test against the minima.
+  std::span<const double> bound_t{}, bound_s{};
 };
 
-/// bound_s1 and bound_g of LinkFailureInput for rows [begin, end).
-void failure_bounds(const LinkFailureInput& in, std::span<double> s1, std::span<double> g,
+/// bound_t and bound_s of LinkFailureInput (for its strength rule) for rows [begin, end).
+void failure_bounds(const LinkFailureInput& in, std::span<double> t, std::span<double> s,
                     std::size_t begin, std::size_t end);
 
 struct LinkFailureOutput {

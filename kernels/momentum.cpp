@@ -162,142 +162,52 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
 }
 
 // ---------------------------------------------------------------- the SIMD path
-// The rows without the surface correction, a batch of links at a time (xsimd, the widest
-// instruction set the build targets). A batch may run past the end of its row into the next
-// one (the link arrays are contiguous): those lanes, and broken links, are masked out, so a
-// row of 28 links takes 4 batches of 8 and no scalar tail. Only where a batch would run past
-// the end of the link arrays (the last rows) the remaining links go through the scalar
-// loop. The arithmetic is the reference's, but for the viscous term: mu / rho_ij and
-// mu^2 / rho_ij from one division, h v.x / ((r^2 + eps h^2) rho_ij), instead of two. Sums
-// run in another order, so results agree with the reference to round-off, and depend on the
-// row and the link arrays only: the same for any split of rows among threads.
+// The rows without the surface correction, four links at a time (xsimd batches of 4
+// doubles, AVX2). A neighbour's values are not gathered from a dozen arrays (one gather
+// instruction per value and batch, the old path's cost: 15 ns per link on AVX2) but read from
+// its record of pack_momentum: 16 (24 with hourglass control) doubles in one or two cache
+// lines, four contiguous loads per lane and batch, turned into one batch per value by a 4 x 4
+// transpose. A row's last batch masks its lanes past the row end (they read the row's own
+// record) and broken links. The arithmetic is the reference's, but for the viscous term:
+// mu / rho_ij and mu^2 / rho_ij from one division, h v.x / ((r^2 + eps h^2) rho_ij), instead
+// of two. Sums run in another order, so results agree with the reference to round-off, and
+// depend on the row and the link arrays only: the same for any split of rows among threads.
 
-using Batch = xsimd::batch<double>;
-constexpr std::size_t kLanes = Batch::size;
-
-// Gathers by particle index. With AVX-512 straight from the 32-bit indices (xsimd 8 gathers
-// only with 64-bit ones, and GCC 12 warns on its unmasked gather); otherwise xsimd's.
-// With a lane mask, masked-out lanes read nothing and hold 0.
+#if defined(__AVX2__)
+constexpr bool kPackedPath = true;
+using Batch = xsimd::batch<double, xsimd::avx2>;
 using Lanes = Batch::batch_bool_type;
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512VL__)
-static_assert(kLanes == 8, "AVX-512: 8 doubles a batch");
-using Index = __m256i;
-inline Index load_index(const std::uint32_t* p) {
-  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
-}
-inline Batch gather(const double* a, const Index& j) {
-  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, j, a, 8);
-}
-inline Batch gather(const double* a, const Index& j, const Lanes& m) {
-  return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), static_cast<__mmask8>(m), j, a, 8);
-}
-/// The lanes l < count whose link is intact (one 8-byte load and a byte test).
-inline Lanes live_lanes(const std::uint8_t* intact, std::size_t count) {
-  const __m128i b = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(intact));
-  const auto on = static_cast<unsigned>(_mm_test_epi8_mask(b, b)) & ((1u << count) - 1u);
-  return Lanes(static_cast<__mmask8>(on));
-}
-#else
-using Index = xsimd::batch<std::int64_t>;
-static_assert(Index::size == kLanes, "as many 64-bit indices as doubles");
-inline Index load_index(const std::uint32_t* p) {
-  alignas(64) std::int64_t v[kLanes];
-  for (std::size_t l = 0; l < kLanes; ++l) v[l] = p[l];
-  return Index::load_aligned(v);
-}
-inline Batch gather(const double* a, const Index& j) { return Batch::gather(a, j); }
-inline Batch gather(const double* a, const Index& j, const Lanes& m) {
-  return xsimd::select(m, Batch::gather(a, j), Batch(0.0));
-}
-inline Lanes live_lanes(const std::uint8_t* intact, std::size_t count) {
-  alignas(64) double on[kLanes];
-  for (std::size_t l = 0; l < kLanes; ++l) on[l] = (l < count && intact[l]) ? 1.0 : 0.0;
-  return Batch::load_aligned(on) != Batch(0.0);
-}
-#endif
-inline Batch gather(std::span<const double> a, const Index& j, const Lanes& m) {
-  return gather(a.data(), j, m);
-}
-inline Batch gather(std::span<const double> a, const Index& j) { return gather(a.data(), j); }
+static_assert(Batch::size == 4, "AVX2: 4 doubles a batch");
 
-/// The sum of the lanes, in lane order (xsimd::hadd trips GCC 12's uninitialised warning).
+/// The four doubles at offset g of the lanes' records, one batch per value: out[c] holds
+/// record[l][g + c] in lane l.
+inline void load_group(const double* const rec[4], std::size_t g, Batch out[4]) {
+  const __m256d r0 = _mm256_loadu_pd(rec[0] + g), r1 = _mm256_loadu_pd(rec[1] + g);
+  const __m256d r2 = _mm256_loadu_pd(rec[2] + g), r3 = _mm256_loadu_pd(rec[3] + g);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  out[0] = Batch(_mm256_permute2f128_pd(t0, t2, 0x20));
+  out[1] = Batch(_mm256_permute2f128_pd(t1, t3, 0x20));
+  out[2] = Batch(_mm256_permute2f128_pd(t0, t2, 0x31));
+  out[3] = Batch(_mm256_permute2f128_pd(t1, t3, 0x31));
+}
+
+/// The sum of the lanes, in lane order.
 inline double lane_sum(const Batch& b) {
-  alignas(64) double v[kLanes];
+  alignas(32) double v[4];
   b.store_aligned(v);
-  double s = 0;
-  for (const double x : v) s += x;
-  return s;
-}
-
-/// Per-material constants that the link terms gather by j, and what a row needs of them.
-struct MaterialTables {
-  std::vector<double> wave_speed, youngs;
-  bool uniform = true;  // one material: no gather by material
-};
-
-MaterialTables material_tables(const MomentumInput& in) {
-  MaterialTables t;
-  for (const ElasticConstants& c : in.constants) {
-    t.wave_speed.push_back(c.wave_speed);
-    t.youngs.push_back(c.youngs);
-  }
-  t.uniform = in.constants.size() <= 1;
-  return t;
-}
-
-/// One link of row i, scalar, accumulating as momentum_row's plain (not surface) loop does;
-/// the SIMD row's tail at the end of the link arrays.
-template <bool Viscous, bool Hourglass>
-inline void link_scalar(const MomentumInput& in, const MomentumOptions& o, std::size_t i,
-                        std::uint32_t k, const double m[4], double acc[6]) {
-  const LinkView& L = in.links;
-  if (!L.intact[k]) return;
-  const std::uint32_t j = L.neighbour[k];
-  const double Aj = in.area[j];
-  const double gx = L.dWx[k], gy = L.dWy[k];
-  const double rx = m[0] * gx + m[1] * gy, ry = m[2] * gx + m[3] * gy;
-  acc[0] += Aj * ((in.Pxx[i] * gx + in.Pxy[i] * gy) + (in.Qxx[j] * rx + in.Qxy[j] * ry));
-  acc[1] += Aj * ((in.Pyx[i] * gx + in.Pyy[i] * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
-  if constexpr (Viscous || Hourglass) {
-    const double dx = in.X[j] + in.ux[j] - (in.X[i] + in.ux[i]);
-    const double dy = in.Y[j] + in.uy[j] - (in.Y[i] + in.uy[i]);
-    const ElasticConstants& ci = in.constants[in.material[i]];
-    const ElasticConstants& cj = in.constants[in.material[j]];
-    if constexpr (Viscous) {
-      const double vr = (in.vx[j] - in.vx[i]) * dx + (in.vy[j] - in.vy[i]) * dy;
-      if (vr < 0) {
-        const double mu = o.h * vr / (dx * dx + dy * dy + 0.01 * o.h * o.h);
-        const double rho_j = in.density[j];
-        const double rho_ij = 0.5 * (in.density[i] + rho_j);
-        const double c = 0.5 * (ci.wave_speed + cj.wave_speed);
-        const double Pi = (-o.viscosity_alpha * c * mu + o.viscosity_beta * mu * mu) / rho_ij;
-        const double s = 0.5 * rho_j * Aj * Pi;
-        acc[2] -= s * (gx + in.Bxx[j] * rx + in.Bxy[j] * ry);
-        acc[3] -= s * (gy + in.Byx[j] * rx + in.Byy[j] * ry);
-      }
-    }
-    if constexpr (Hourglass) {
-      const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
-      const double R2 = Xx * Xx + Xy * Xy;
-      const double r2 = dx * dx + dy * dy;
-      const double ex = (in.Fxx[i] + in.Fxx[j]) * Xx + (in.Fxy[i] + in.Fxy[j]) * Xy - 2 * dx;
-      const double ey = (in.Fyx[i] + in.Fyx[j]) * Xx + (in.Fyy[i] + in.Fyy[j]) * Xy - 2 * dy;
-      const double E = 0.5 * (ci.youngs + cj.youngs);
-      const double s = E * Aj * L.W[k] * (ex * dx + ey * dy) / (R2 * r2);
-      acc[4] -= s * dx;
-      acc[5] -= s * dy;
-    }
-  }
+  return ((v[0] + v[1]) + v[2]) + v[3];
 }
 
 /// Row i on the SIMD path (see above).
 template <bool Viscous, bool Hourglass>
-void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o,
-                       const MaterialTables& mt, std::span<double> fx, std::span<double> fy,
-                       std::size_t i) {
+void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                       std::span<double> fy, std::size_t i) {
+  using namespace momentum_pack;
   const LinkView& L = in.links;
+  const std::size_t S = in.packed_stride;
+  const double* ri = in.packed.data() + i * S;
   const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-  const std::size_t total = L.neighbour.size();
   const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
   const double m[4] = {in.Byy[i] / bdet, -in.Bxy[i] / bdet, -in.Byx[i] / bdet,
                        in.Bxx[i] / bdet};
@@ -305,69 +215,87 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o,
   const Batch pxx(in.Pxx[i]), pxy(in.Pxy[i]), pyx(in.Pyx[i]), pyy(in.Pyy[i]);
   const Batch zero(0.0);
   Batch ax = zero, ay = zero, vix = zero, viy = zero, hgx = zero, hgy = zero;
-  [[maybe_unused]] const std::size_t mi = in.material[i];
-  [[maybe_unused]] const Batch Xi(in.X[i]), Yi(in.Y[i]);
-  [[maybe_unused]] const Batch xi(in.X[i] + in.ux[i]), yi(in.Y[i] + in.uy[i]);
-  [[maybe_unused]] const Batch vxi(in.vx[i]), vyi(in.vy[i]);
-  [[maybe_unused]] const Batch rho_i(in.density[i]);
+  [[maybe_unused]] const Batch xi(ri[kx]), yi(ri[ky]), vxi(ri[kvx]), vyi(ri[kvy]);
+  [[maybe_unused]] const Batch rho_i(ri[krho]), ci(ri[kc]), Ei(ri[kE]);
   [[maybe_unused]] const Batch eps_h2(0.01 * o.h * o.h), h(o.h);
   [[maybe_unused]] const Batch alpha(o.viscosity_alpha), beta(o.viscosity_beta);
-  [[maybe_unused]] const Batch c_uniform(mt.wave_speed.empty() ? 0.0 : mt.wave_speed[0]);
-  [[maybe_unused]] const Batch E_uniform(mt.youngs.empty() ? 0.0 : mt.youngs[0]);
-  [[maybe_unused]] const Batch ci(mt.wave_speed.empty() ? 0.0 : mt.wave_speed[mi]);
-  [[maybe_unused]] const Batch Ei(mt.youngs.empty() ? 0.0 : mt.youngs[mi]);
-  [[maybe_unused]] const Batch Fxxi(Hourglass ? in.Fxx[i] : 0.0), Fxyi(Hourglass ? in.Fxy[i] : 0.0);
-  [[maybe_unused]] const Batch Fyxi(Hourglass ? in.Fyx[i] : 0.0), Fyyi(Hourglass ? in.Fyy[i] : 0.0);
-  std::uint32_t k = k0;
-  for (; k < k1 && k + kLanes <= total; k += kLanes) {
-    const std::size_t count = std::min<std::size_t>(kLanes, k1 - k);
-    const Index j = load_index(&L.neighbour[k]);
-    const Lanes live = live_lanes(&L.intact[k], count);
-    const Batch Aj = gather(in.area, j, live);
-    const Batch gx = Batch::load_unaligned(&L.dWx[k]), gy = Batch::load_unaligned(&L.dWy[k]);
-    const Batch rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;
-    ax += Aj * ((pxx * gx + pxy * gy) + (gather(in.Qxx, j, live) * rx + gather(in.Qxy, j, live) * ry));
-    ay += Aj * ((pyx * gx + pyy * gy) + (gather(in.Qyx, j, live) * rx + gather(in.Qyy, j, live) * ry));
-    if constexpr (Viscous || Hourglass) {
-      const Batch dx = gather(in.X, j, live) + gather(in.ux, j, live) - xi;
-      const Batch dy = gather(in.Y, j, live) + gather(in.uy, j, live) - yi;
-      alignas(64) std::uint32_t mj[kLanes] = {};
-      if (!mt.uniform) {
-        for (std::size_t l = 0; l < kLanes; ++l) mj[l] = in.material[L.neighbour[k + l]];
+  [[maybe_unused]] const Batch Xi(Hourglass ? ri[kX] : 0.0), Yi(Hourglass ? ri[kY] : 0.0);
+  [[maybe_unused]] const Batch Fxxi(Hourglass ? ri[kFxx] : 0.0), Fxyi(Hourglass ? ri[kFxy] : 0.0);
+  [[maybe_unused]] const Batch Fyxi(Hourglass ? ri[kFyx] : 0.0), Fyyi(Hourglass ? ri[kFyy] : 0.0);
+  const double* base = in.packed.data();
+  for (std::uint32_t k = k0; k < k1; k += 4) {
+    const std::uint32_t count = std::min<std::uint32_t>(4, k1 - k);
+    const double* rec[4];
+    Lanes live;
+    Batch gx, gy;
+    [[maybe_unused]] Batch W;
+    if (count == 4) {  // a whole batch: the link arrays read as they are
+      for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
+      std::uint32_t bytes;
+      std::memcpy(&bytes, &L.intact[k], 4);
+      const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
+      live = Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
+      gx = Batch::load_unaligned(&L.dWx[k]);
+      gy = Batch::load_unaligned(&L.dWy[k]);
+      if constexpr (Hourglass) W = Batch::load_unaligned(&L.W[k]);
+    } else {  // the row's last links: lanes past its end read the row's own record, masked
+      alignas(32) double on[4], gxs[4], gys[4], ws[4];
+      for (std::uint32_t l = 0; l < 4; ++l) {
+        const bool lane = l < count;
+        rec[l] = lane ? base + std::size_t{L.neighbour[k + l]} * S : ri;
+        on[l] = lane && L.intact[k + l] ? 1.0 : 0.0;
+        gxs[l] = lane ? L.dWx[k + l] : 0.0;
+        gys[l] = lane ? L.dWy[k + l] : 0.0;
+        ws[l] = Hourglass && lane ? L.W[k + l] : 0.0;
       }
+      live = Batch::load_aligned(on) != zero;
+      gx = Batch::load_aligned(gxs);
+      gy = Batch::load_aligned(gys);
+      if constexpr (Hourglass) W = Batch::load_aligned(ws);
+    }
+    Batch g0[4], g1[4];
+    load_group(rec, 0, g0);  // A, Qxx, Qxy, Qyx
+    load_group(rec, 4, g1);  // Qyy, x, y, vx
+    const Batch Aj = xsimd::select(live, g0[0], zero);
+    const Batch rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;
+    ax += Aj * ((pxx * gx + pxy * gy) + (g0[1] * rx + g0[2] * ry));
+    ay += Aj * ((pyx * gx + pyy * gy) + (g0[3] * rx + g1[0] * ry));
+    if constexpr (Viscous || Hourglass) {
+      const Batch dx = g1[1] - xi, dy = g1[2] - yi;
+      Batch g2[4], g3[4];
+      load_group(rec, 8, g2);   // vy, rho, Bxx, Bxy
+      load_group(rec, 12, g3);  // Byx, Byy, c, E
       if constexpr (Viscous) {
-        const Batch vr = (gather(in.vx, j, live) - vxi) * dx + (gather(in.vy, j, live) - vyi) * dy;
+        const Batch vr = (g1[3] - vxi) * dx + (g2[0] - vyi) * dy;
         const auto approach = live && (vr < zero);
         if (xsimd::any(approach)) {
-          const Batch rho_j = gather(in.density, j, approach);
+          const Batch rho_j = g2[1];
           const Batch rho_ij = 0.5 * (rho_i + rho_j);
-          const Batch c = mt.uniform ? c_uniform
-                                     : 0.5 * (ci + gather(mt.wave_speed.data(), load_index(mj)));
+          const Batch c = 0.5 * (ci + g3[2]);
           const Batch mu_rho = h * vr / ((dx * dx + dy * dy + eps_h2) * rho_ij);  // mu / rho_ij
           const Batch Pi = (beta * (mu_rho * rho_ij) - alpha * c) * mu_rho;
           const Batch s = xsimd::select(approach, 0.5 * rho_j * Aj * Pi, zero);
-          vix -= s * (gx + gather(in.Bxx, j, approach) * rx + gather(in.Bxy, j, approach) * ry);
-          viy -= s * (gy + gather(in.Byx, j, approach) * rx + gather(in.Byy, j, approach) * ry);
+          vix -= s * (gx + g2[2] * rx + g2[3] * ry);
+          viy -= s * (gy + g3[0] * rx + g3[1] * ry);
         }
       }
       if constexpr (Hourglass) {
-        const Batch Xx = gather(in.X, j, live) - Xi, Xy = gather(in.Y, j, live) - Yi;
+        Batch g4[4], g5[4];
+        load_group(rec, 16, g4);  // X, Y, Fxx, Fxy
+        load_group(rec, 20, g5);  // Fyx, Fyy
+        const Batch Xx = g4[0] - Xi, Xy = g4[1] - Yi;
         const Batch R2 = Xx * Xx + Xy * Xy;
         const Batch r2 = dx * dx + dy * dy;
-        const Batch ex = (Fxxi + gather(in.Fxx, j, live)) * Xx + (Fxyi + gather(in.Fxy, j, live)) * Xy - 2.0 * dx;
-        const Batch ey = (Fyxi + gather(in.Fyx, j, live)) * Xx + (Fyyi + gather(in.Fyy, j, live)) * Xy - 2.0 * dy;
-        const Batch E = mt.uniform ? E_uniform
-                                   : 0.5 * (Ei + gather(mt.youngs.data(), load_index(mj)));
-        const Batch W = Batch::load_unaligned(&L.W[k]);
-        // masked lanes may have j = i (R2 = 0): select, not a product with 0
+        const Batch ex = (Fxxi + g4[2]) * Xx + (Fxyi + g4[3]) * Xy - 2.0 * dx;
+        const Batch ey = (Fyxi + g5[0]) * Xx + (Fyyi + g5[1]) * Xy - 2.0 * dy;
+        const Batch E = 0.5 * (Ei + g3[3]);
+        // masked lanes have j = i (R2 = 0): select, not a product with 0
         const Batch s = xsimd::select(live, E * Aj * W * (ex * dx + ey * dy) / (R2 * r2), zero);
         hgx -= s * dx;
         hgy -= s * dy;
       }
     }
   }
-  double acc[6] = {0, 0, 0, 0, 0, 0};
-  for (; k < k1; ++k) link_scalar<Viscous, Hourglass>(in, o, i, k, m, acc);
   double cx = 0, cy = 0;
   if (o.contact) {
     for (std::uint32_t q = k0; q < k1; ++q) {
@@ -375,32 +303,42 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o,
     }
   }
   const double Vi = in.volume[i];
-  double f_x = Vi * (lane_sum(ax) + acc[0]);
-  double f_y = Vi * (lane_sum(ay) + acc[1]);
+  double f_x = Vi * lane_sum(ax);
+  double f_y = Vi * lane_sum(ay);
   if constexpr (Viscous) {
-    f_x += in.mass[i] * (lane_sum(vix) + acc[2]);
-    f_y += in.mass[i] * (lane_sum(viy) + acc[3]);
+    f_x += in.mass[i] * lane_sum(vix);
+    f_y += in.mass[i] * lane_sum(viy);
   }
   if constexpr (Hourglass) {
     const double g = 0.5 * o.hourglass * Vi;
-    f_x += g * (lane_sum(hgx) + acc[4]);
-    f_y += g * (lane_sum(hgy) + acc[5]);
+    f_x += g * lane_sum(hgx);
+    f_y += g * lane_sum(hgy);
   }
   fx[i] = f_x + cx;
   fy[i] = f_y + cy;
 }
+#else
+constexpr bool kPackedPath = false;
+#endif
 
 template <bool Viscous, bool Hourglass>
 void momentum_rows_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                         std::span<double> fy, std::size_t begin, std::size_t end) {
-  const MaterialTables mt = material_tables(in);
+  const std::size_t n = in.links.offsets.size() - 1;
+  if (!kPackedPath || in.packed_stride < momentum_pack_stride(Hourglass) ||
+      in.packed.size() < n * in.packed_stride) {
+    momentum_rows<Viscous, Hourglass>(in, o, fx, fy, begin, end);  // no records: the reference
+    return;
+  }
+#if defined(__AVX2__)
   for (std::size_t i = begin; i < end; ++i) {
     if (!in.surface.empty() && in.surface[i]) {
       momentum_row<Viscous, Hourglass, true>(in, o, fx, fy, i);
     } else {
-      momentum_row_simd<Viscous, Hourglass>(in, o, mt, fx, fy, i);
+      momentum_row_simd<Viscous, Hourglass>(in, o, fx, fy, i);
     }
   }
+#endif
 }
 
 }  // namespace
@@ -437,6 +375,34 @@ void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
     Qxy[i] = Pxx[i] * Bxy[i] + Pxy[i] * Byy[i];
     Qyx[i] = Pyx[i] * Bxx[i] + Pyy[i] * Byx[i];
     Qyy[i] = Pyx[i] * Bxy[i] + Pyy[i] * Byy[i];
+  }
+}
+
+bool momentum_has_simd_path() { return kPackedPath; }
+
+std::size_t momentum_pack_stride(bool hourglass) {
+  return hourglass ? momentum_pack::kStrideHourglass : momentum_pack::kStride;
+}
+
+void pack_momentum(const MomentumInput& in, bool hourglass, std::span<double> packed,
+                   std::size_t begin, std::size_t end) {
+  using namespace momentum_pack;
+  const std::size_t S = momentum_pack_stride(hourglass);
+  for (std::size_t i = begin; i < end; ++i) {
+    double* r = packed.data() + i * S;
+    const ElasticConstants& c = in.constants[in.material[i]];
+    r[kA] = in.area[i];
+    r[kQxx] = in.Qxx[i], r[kQxy] = in.Qxy[i], r[kQyx] = in.Qyx[i], r[kQyy] = in.Qyy[i];
+    r[kx] = in.X[i] + in.ux[i], r[ky] = in.Y[i] + in.uy[i];
+    r[kvx] = in.vx[i], r[kvy] = in.vy[i];
+    r[krho] = in.density[i];
+    r[kBxx] = in.Bxx[i], r[kBxy] = in.Bxy[i], r[kByx] = in.Byx[i], r[kByy] = in.Byy[i];
+    r[kc] = c.wave_speed, r[kE] = c.youngs;
+    if (hourglass) {
+      r[kX] = in.X[i], r[kY] = in.Y[i];
+      r[kFxx] = in.Fxx[i], r[kFxy] = in.Fxy[i], r[kFyx] = in.Fyx[i], r[kFyy] = in.Fyy[i];
+      r[22] = r[23] = 0.0;
+    }
   }
 }
 

@@ -65,7 +65,36 @@ struct MomentumInput {
   QuadraticView quad{};
   std::span<const std::uint8_t> surface{};       // per row: 1 when i or a neighbour has it
   std::span<const double> Rx0{}, Rx1{}, Rx2{}, Ry0{}, Ry1{}, Ry2{};  // P_j C_j (Pa), 0 where off
+  // pack_momentum's records of every particle, packed_stride doubles each (the SIMD path);
+  // empty, or a stride without the hourglass values where the control is on: momentum runs
+  // the reference loop
+  std::span<const double> packed{};
+  std::size_t packed_stride = 0;
 };
+
+/// The layout of pack_momentum's record of particle j: what a link i -> j reads of j, in one
+/// or two cache lines (positions in doubles; kStrideHourglass with hourglass control).
+namespace momentum_pack {
+inline constexpr std::size_t kA = 0, kQxx = 1, kQxy = 2, kQyx = 3, kQyy = 4, kx = 5, ky = 6,
+                             kvx = 7, kvy = 8, krho = 9, kBxx = 10, kBxy = 11, kByx = 12,
+                             kByy = 13, kc = 14, kE = 15, kX = 16, kY = 17, kFxx = 18,
+                             kFxy = 19, kFyx = 20, kFyy = 21;
+inline constexpr std::size_t kStride = 16, kStrideHourglass = 24;
+}  // namespace momentum_pack
+
+/// Doubles per record: 16, 24 with hourglass control.
+std::size_t momentum_pack_stride(bool hourglass);
+
+/// Whether this build has momentum's SIMD path (AVX2); without it momentum is the reference.
+bool momentum_has_simd_path();
+
+/// The records of particles [begin, end) into packed (momentum_pack_stride(hourglass) doubles
+/// each, particle i at i * stride): area, Q = P B, current position x = X + u, velocity,
+/// density, B, the material's P-wave speed and Young's modulus; with hourglass control also
+/// X and F. Run after correct_piola / surface_piola, before momentum, at every force
+/// evaluation (the values change every step).
+void pack_momentum(const MomentumInput& in, bool hourglass, std::span<double> packed,
+                   std::size_t begin, std::size_t end);
 
 /// Q = P B over [begin, end), for the momentum kernel.
 void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
@@ -120,9 +149,10 @@ struct MomentumOptions {
 };
 
 /// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.
-/// Rows without the surface correction run a batch of links at a time (xsimd; momentum.cpp
-/// says how); they agree with momentum_reference to round-off (tests/test_mechanics_kernels:
-/// within 1e-12 of the largest force component), and for any split of the rows.
+/// With in.packed (pack_momentum, the stride of options.hourglass) and AVX2, rows without the
+/// surface correction run four links at a time (xsimd; momentum.cpp says how); they agree with
+/// momentum_reference to round-off (tests/test_mechanics_kernels: within 1e-12 of the largest
+/// force component), and for any split of the rows. Without records or AVX2: the reference.
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
               std::span<double> fy, std::size_t begin, std::size_t end);
 

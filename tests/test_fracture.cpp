@@ -132,9 +132,10 @@ TEST(Fracture, PorePressureBreaksLinksThroughTheEffectiveStress) {
   EXPECT_EQ(with_p(12.1e6, {"physics.coupling = \"TM\""}).broken, 0);
 }
 
-// The bound that skips pairs far from failure (LinkFailureInput::bound_s1, bound_g: the
+// The bound that skips pairs far from failure (LinkFailureInput::bound_t, bound_s: the
 // largest principal stress and radius + sin(phi) centre are convex in the stress, and the
-// link stress is the mean of its ends') changes no decision: on random stress fields that
+// link stress is the mean of its ends'; per-particle slacks for mean strengths) changes no
+// decision: on random stress fields that
 // break 5-50% of the pairs, with Weibull-like strengths, two materials, both
 // readings and both strength rules, the links, modes and steps with the bound are those
 // of the full reading, and the bound skips some pairs' full reading (the count of pairs
@@ -168,10 +169,10 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
       std::vector<std::uint8_t> intact_a(L0.intact), mode_a(L0.size(), 0);
       std::vector<std::int32_t> step_a(L0.size(), -1);
       const std::size_t broken_a = fail_links(in, {intact_a, mode_a, step_a}, 3, 0, n);
-      std::vector<double> s1(n), g(n);
-      failure_bounds(in, s1, g, 0, n);
-      in.bound_s1 = s1;
-      in.bound_g = g;
+      std::vector<double> bt(n), bs(n);
+      failure_bounds(in, bt, bs, 0, n);
+      in.bound_t = bt;
+      in.bound_s = bs;
       std::vector<std::uint8_t> intact_b(L0.intact), mode_b(L0.size(), 0);
       std::vector<std::int32_t> step_b(L0.size(), -1);
       std::size_t broken_b = 0;
@@ -189,9 +190,12 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
         for (std::uint32_t k = L0.offsets[i]; k < L0.offsets[i + 1]; ++k) {
           const std::uint32_t j = L0.neighbour[k];
           if (j < i || mat[i] != mat[j]) continue;
-          const double t = minimum ? std::min(ft[i], ft[j]) : 0.5 * (ft[i] + ft[j]);
-          const double cc = minimum ? std::min(c[i], c[j]) : 0.5 * (c[i] + c[j]);
-          skippable += 0.5 * (s1[i] + s1[j]) < 0.999 * t && 0.5 * (g[i] + g[j]) < 0.999 * cc * cos_phi[mat[i]];
+          if (!minimum) {  // the slacks' test
+            skippable += bt[i] + bt[j] < 0 && bs[i] + bs[j] < 0;
+            continue;
+          }
+          const double t = std::min(ft[i], ft[j]), cc = std::min(c[i], c[j]);
+          skippable += 0.5 * (bt[i] + bt[j]) < 0.999 * t && 0.5 * (bs[i] + bs[j]) < 0.999 * cc * cos_phi[mat[i]];
         }
       }
     }

@@ -208,6 +208,7 @@ struct MomentumCase {
   std::vector<ElasticConstants> mat{ElasticConstants::from(3.6e9, 0.3, 2600, 1, 0)};
   Tensor Q{0};                  // P B, refreshed by input()
   std::vector<double> density;  // m / V
+  std::vector<double> records;  // pack_momentum's, with the hourglass values (any options)
 
   explicit MomentumCase(double amplitude, std::uint32_t seed = 1)
       : ux(b.n), uy(b.n), vx(b.n), vy(b.n), F(b.n), P(b.n), sxx(b.n), syy(b.n), sxy(b.n), szz(b.n),
@@ -232,9 +233,16 @@ struct MomentumCase {
     const Links& L = b.links;
     correct_piola(P.xx, P.xy, P.yx, P.yy, L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, 0,
                   b.n);
-    return {b.view(), b.X, b.Y, ux, uy, vx, vy, F.xx, F.xy, F.yx, F.yy,
-            P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat, {}, {},
-            L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, density};
+    MomentumInput in{b.view(), b.X, b.Y, ux, uy, vx, vy, F.xx, F.xy, F.yx, F.yy,
+                     P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat, {}, {},
+                     L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, density};
+    // the SIMD path's records (momentum runs the reference without them)
+    const std::size_t stride = momentum_pack_stride(true);
+    records.assign(b.n * stride, 0.0);
+    pack_momentum(in, true, records, 0, b.n);
+    in.packed = records;
+    in.packed_stride = stride;
+    return in;
   }
 };
 
@@ -335,8 +343,8 @@ TEST(Momentum, ViscosityOnlyOnApproachingPairs) {
   EXPECT_LT(work, 0);
 }
 
-// The SIMD path of momentum (a batch of links at a time, masked lanes, one division in the
-// viscous term) against the scalar reference momentum_reference, on a field with random
+// The SIMD path of momentum (pack_momentum's records, four links at a time, masked lanes, one
+// division in the viscous term) against the scalar reference momentum_reference, on a field with random
 // displacement and velocity, two materials of different density, wave speed and stiffness,
 // a tenth of the pairs broken (as tension cracks, so that contact has work to do), every
 // combination of viscosity (alpha and beta), hourglass control and contact. Reference: the
@@ -393,6 +401,27 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
     }
   }
   EXPECT_EQ(compared, 8);
+  // the SIMD path ran (its sums in another order differ from the reference's somewhere) and
+  // without records momentum is the reference, bitwise
+  MomentumInput in = c.input();
+  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0, false};
+  std::vector<double> rx(n), ry(n), sx(n), sy(n);
+  momentum_reference(in, opt, rx, ry, 0, n);
+  momentum(in, opt, sx, sy, 0, n);
+  if (momentum_has_simd_path()) {
+    EXPECT_NE(sx, rx);
+  }
+  in.packed = {};
+  momentum(in, opt, sx, sy, 0, n);
+  EXPECT_EQ(sx, rx);
+  EXPECT_EQ(sy, ry);
+  // records without the hourglass values with the control on: the reference too
+  std::vector<double> short_records(n * momentum_pack_stride(false));
+  pack_momentum(in, false, short_records, 0, n);
+  in.packed = short_records;
+  in.packed_stride = momentum_pack_stride(false);
+  momentum(in, opt, sx, sy, 0, n);
+  EXPECT_EQ(sx, rx);
 }
 
 TEST(Integrate, KickDriftAndDamping) {

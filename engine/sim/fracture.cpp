@@ -57,8 +57,8 @@ FractureModel::FractureModel(const Scene& scene, SimState& state) : scene_(scene
     eff_xx_.assign(P.n, 0.0);
     eff_yy_.assign(P.n, 0.0);
   }
-  bound_s1_.assign(P.n, 0.0);
-  bound_g_.assign(P.n, 0.0);
+  bound_t_.assign(P.n, 0.0);
+  bound_s_.assign(P.n, 0.0);
 
   // Pairs crossed per unit length of a straight line, averaged over directions:
   // sum over a row's links of |r| (2 / pi) / (2 A_i) (each pair is in two rows). The
@@ -100,10 +100,10 @@ void FractureModel::fail(std::int64_t step) {
                             scene_.heterogeneity.link_rule == LinkStrengthRule::minimum};
   const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    failure_bounds(in, mspan(bound_s1_), mspan(bound_g_), b, e);
+    failure_bounds(in, mspan(bound_t_), mspan(bound_s_), b, e);
   });
-  in.bound_s1 = cspan(bound_s1_);
-  in.bound_g = cspan(bound_g_);
+  in.bound_t = cspan(bound_t_);
+  in.bound_s = cspan(bound_s_);
   const std::size_t broken = sum_rows<std::size_t>(P.n, [&](std::size_t b, std::size_t e) {
     return fail_links(in, out, step32, b, e);
   });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <climits>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -21,6 +22,15 @@
 namespace htmsph {
 
 namespace {
+
+/// `count` doubles of `storage` starting on a 64-byte boundary (a record's groups of four
+/// then never straddle two cache lines).
+std::span<double> aligned_records(std::vector<double>& storage, std::size_t count) {
+  storage.resize(count + 8);
+  const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
+  const std::size_t skip = ((64 - address % 64) % 64) / sizeof(double);
+  return {storage.data() + skip, count};
+}
 
 
 LinkView link_view(const Links& l) {
@@ -703,8 +713,17 @@ void MechanicsModel::undamped_forces() {
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
                             scene_.mechanics.hourglass,
                             scene_.physics.fracture && scene_.fracture.contact};
+  // every particle's record first (a neighbour's values in one or two cache lines), then the
+  // link sums read them
+  const bool hourglass = opt.hourglass > 0;
+  const std::size_t stride = momentum_pack_stride(hourglass);
+  const std::span<double> packed = aligned_records(packed_, P.n * stride);
+  for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_momentum(in, hourglass, packed, b, e); });
+  MomentumInput with_records = in;
+  with_records.packed = packed;
+  with_records.packed_stride = stride;
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
+    momentum(with_records, opt, mspan(P.fx), mspan(P.fy), b, e);
   });
   if (consistent_ && !cons_rows_.empty()) {
     const ConsistencyInput ci{link_view(L),    cspan(P.volume), cspan(P.Pxx),    cspan(P.Pxy),
