@@ -212,9 +212,11 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
   const double m[4] = {in.Byy[i] / bdet, -in.Bxy[i] / bdet, -in.Byx[i] / bdet,
                        in.Bxx[i] / bdet};
   const Batch mxx(m[0]), mxy(m[1]), myx(m[2]), myy(m[3]);
-  const Batch pxx(in.Pxx[i]), pxy(in.Pxy[i]), pyx(in.Pyx[i]), pyy(in.Pyy[i]);
   const Batch zero(0.0);
-  Batch ax = zero, ay = zero, vix = zero, viy = zero, hgx = zero, hgy = zero;
+  // sum_k A_j (P_i g + Q_j r) = P_i sum_k A_j g + sum_k A_j Q_j r: the row's P_i applied
+  // once, to the sum of A_j g (sgx, sgy), after the loop
+  Batch sgx = zero, sgy = zero, ax = zero, ay = zero, vix = zero, viy = zero, hgx = zero,
+        hgy = zero;
   [[maybe_unused]] const Batch xi(ri[kx]), yi(ri[ky]), vxi(ri[kvx]), vyi(ri[kvy]);
   [[maybe_unused]] const Batch rho_i(ri[krho]), ci(ri[kc]), Ei(ri[kE]);
   [[maybe_unused]] const Batch eps_h2(0.01 * o.h * o.h), h(o.h);
@@ -258,8 +260,10 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
     load_group(rec, 4, g1);  // Qyy, x, y, vx
     const Batch Aj = xsimd::select(live, g0[0], zero);
     const Batch rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;
-    ax += Aj * ((pxx * gx + pxy * gy) + (g0[1] * rx + g0[2] * ry));
-    ay += Aj * ((pyx * gx + pyy * gy) + (g0[3] * rx + g1[0] * ry));
+    sgx += Aj * gx;
+    sgy += Aj * gy;
+    ax += Aj * (g0[1] * rx + g0[2] * ry);
+    ay += Aj * (g0[3] * rx + g1[0] * ry);
     if constexpr (Viscous || Hourglass) {
       const Batch dx = g1[1] - xi, dy = g1[2] - yi;
       Batch g2[4], g3[4];
@@ -303,8 +307,9 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
     }
   }
   const double Vi = in.volume[i];
-  double f_x = Vi * lane_sum(ax);
-  double f_y = Vi * lane_sum(ay);
+  const double Sgx = lane_sum(sgx), Sgy = lane_sum(sgy);
+  double f_x = Vi * ((in.Pxx[i] * Sgx + in.Pxy[i] * Sgy) + lane_sum(ax));
+  double f_y = Vi * ((in.Pyx[i] * Sgx + in.Pyy[i] * Sgy) + lane_sum(ay));
   if constexpr (Viscous) {
     f_x += in.mass[i] * lane_sum(vix);
     f_y += in.mass[i] * lane_sum(viy);
