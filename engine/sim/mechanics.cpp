@@ -32,7 +32,6 @@ std::span<double> aligned_records(std::vector<double>& storage, std::size_t coun
   return {storage.data() + skip, count};
 }
 
-
 LinkView link_view(const Links& l) {
   return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),
           cspan(l.W),       cspan(l.dWx),       cspan(l.dWy)};
@@ -700,7 +699,7 @@ void MechanicsModel::undamped_forces() {
       surface_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), quad, sp, b, e);
     });
   }
-  const MomentumInput in{link_view(state_.links),
+  MomentumInput in{link_view(state_.links),
                          cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
                          cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
                          cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
@@ -719,11 +718,10 @@ void MechanicsModel::undamped_forces() {
   const std::size_t stride = momentum_pack_stride(hourglass);
   const std::span<double> packed = aligned_records(packed_, P.n * stride);
   for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_momentum(in, hourglass, packed, b, e); });
-  MomentumInput with_records = in;
-  with_records.packed = packed;
-  with_records.packed_stride = stride;
+  in.packed = packed;
+  in.packed_stride = stride;
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    momentum(with_records, opt, mspan(P.fx), mspan(P.fy), b, e);
+    momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
   });
   if (consistent_ && !cons_rows_.empty()) {
     const ConsistencyInput ci{link_view(L),    cspan(P.volume), cspan(P.Pxx),    cspan(P.Pxy),
