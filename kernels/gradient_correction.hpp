@@ -6,6 +6,7 @@
 // and F_i of Eq. 14 is exactly I for x = X. For a radial raw gradient, grad_i W_ij is
 // parallel to X_j - X_i, so M_i is symmetric and the order of the outer product is moot.
 // Pure function over spans and a particle range; no engine header, no threads.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -37,6 +38,22 @@ inline constexpr double kSingularRelDet = 1e-9;
 /// inverse of that M would amplify every error along the weak direction; such a particle
 /// keeps its raw gradients instead (docs/FRACTURE.md).
 inline constexpr double kDamagedRelDet = 1e-2;
+
+/// The moment of a row's links in their weakest direction: the smallest eigenvalue of M_i
+/// (symmetric), from B_i = M_i^-1 as 1 / its largest eigenvalue. About 1 for a full
+/// interior row of a normalised kernel, 1/2 at a straight free surface.
+inline double weakest_moment(double bxx, double bxy, double byx, double byy) {
+  const double h = 0.5 * (bxx + byy), d = 0.5 * (bxx - byy), o = 0.5 * (bxy + byx);
+  return 1.0 / (h + std::sqrt(d * d + o * o));
+}
+
+/// A particle that has lost links is released (docs/FRACTURE.md, "Release") when the
+/// weakest direction of its remaining links holds less than this moment. On a square
+/// lattice with the support at 3.015 dx, one link holds along its weak direction 0.13
+/// (dx), 0.078 (dx, dx), 0.09 (2 dx), 0.012 (2 dx, dx), 2e-3 (2 dx, 2 dx) and 2e-5 (3 dx):
+/// below the threshold a row has only the support's outer ring along some direction, and
+/// its F would read far neighbours through an inverse amplified by 1 / weakest.
+inline constexpr double kReleaseMoment = 0.01;
 
 /// Writes B_i and the corrected gradients of rows [begin, end). Only links with
 /// f_k = 1 enter M_i; every link of the row is written (broken ones are masked by f_k

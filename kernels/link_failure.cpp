@@ -31,6 +31,8 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
   const bool all_active = in.active.empty();
   const bool bounded = !in.bound_t.empty() && !in.bound_s.empty();
   const bool slacks = bounded && !in.minimum;
+  const bool stretch = in.critical_stretch > 0;
+  const double limit2 = (1 + in.critical_stretch) * (1 + in.critical_stretch);
   for (std::size_t i = begin; i < end; ++i) {
     if (!all_active && in.active[i] == 0) continue;
     const auto ii = static_cast<std::uint32_t>(i);
@@ -39,6 +41,18 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
     for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
       const std::uint32_t j = in.neighbour[k];
       if (j < ii || out.intact[k] == 0) continue;  // the lower end decides; never heals
+      if (stretch) {
+        const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
+        const double dx = Xx + in.ux[j] - in.ux[i], dy = Xy + in.uy[j] - in.uy[i];
+        if (dx * dx + dy * dy > limit2 * (Xx * Xx + Xy * Xy)) {
+          const std::uint32_t t = in.twin[k];
+          out.intact[k] = out.intact[t] = 0;
+          out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(LinkFailureMode::tension);
+          out.broken_step[k] = out.broken_step[t] = step;
+          ++broken;
+          continue;
+        }
+      }
       // mean strengths: far from both criteria by the slacks (see the header)
       if (slacks && ti + in.bound_t[j] < 0 && si + in.bound_s[j] < 0 && in.material[j] == mi) {
         continue;
@@ -99,7 +113,10 @@ void damage(std::span<const std::uint32_t> offsets, std::span<const std::uint32_
       if (m == LinkFailureMode::flaw) continue;
       const double v = volume[neighbour[k]];
       all += v;
-      if (m == LinkFailureMode::tension || m == LinkFailureMode::shear) broken += v;
+      if (m == LinkFailureMode::tension || m == LinkFailureMode::shear ||
+          m == LinkFailureMode::released) {
+        broken += v;
+      }
     }
     D[i] = all > 0 ? broken / all : 0.0;
   }

@@ -20,7 +20,16 @@
 
 namespace htmsph {
 
-enum class LinkFailureMode : std::uint8_t { intact = 0, tension = 1, shear = 2, excavated = 3, flaw = 4 };
+/// released: a remaining link of a particle whose intact links stopped spanning the plane
+/// (its deformation gradient undefined: the particle leaves the rock's links; FRACTURE.md).
+enum class LinkFailureMode : std::uint8_t {
+  intact = 0,
+  tension = 1,
+  shear = 2,
+  excavated = 3,
+  flaw = 4,
+  released = 5
+};
 
 struct LinkFailureInput {
   std::span<const std::uint32_t> offsets, neighbour, twin;
@@ -32,6 +41,10 @@ struct LinkFailureInput {
   std::span<const std::uint8_t> active;       // empty: all in the rock
   bool link_plane = false;                    // the link reading instead of the principal
   bool minimum = false;                       // link strength: minimum instead of mean
+  /// > 0: a pair whose current length exceeds (1 + critical_stretch) times its reference
+  /// length breaks in tension whatever its stress (docs/FRACTURE.md, "Critical stretch");
+  /// read before the bounds' skip. 0: off (the paper's criteria alone).
+  double critical_stretch = 0;
   // Per particle (both empty: every pair is read in full), from failure_bounds. With s1 =
   // centre + radius, the largest principal stress, and g = radius + sin(phi) centre of the
   // particle's own stress: both are convex in the stress and the link stress is the mean of
@@ -64,7 +77,7 @@ struct LinkFailureOutput {
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end);
 
-/// Damage (Eq. 31): D_i = sum over links broken by tension or shear of V_j / sum over all
+/// Damage (Eq. 31): D_i = sum over links broken by tension, shear or release of V_j / sum over all
 /// reference links of V_j (links across flaws are not reference links). Rows [begin, end).
 void damage(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
             std::span<const std::uint8_t> mode, std::span<const double> volume,

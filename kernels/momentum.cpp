@@ -16,7 +16,7 @@ namespace {
 inline void contact_force(const MomentumInput& in, std::size_t i, std::uint32_t k, double& fx,
                           double& fy) {
   const std::uint8_t m = in.mode[k];
-  if (m != 1 && m != 2 && m != 4) return;  // cracks and flaws; excavated carries nothing
+  if (m != 1 && m != 2 && m != 4 && m != 5) return;  // cracks, flaws, released; not excavated
   const std::uint32_t j = in.links.neighbour[k];
   const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
   const double R = std::sqrt(Xx * Xx + Xy * Xy);

@@ -15,8 +15,8 @@
 //                delta = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / r   (the pair's mean misfit x2),
 //                f_i -= (gamma / 2) E V_i A_j W_ij / |X_ij|^2 delta x_ij / r.
 //                An affine motion has delta = 0, so the control leaves it alone.
-//   contact:     optional (MomentumOptions::contact), for links broken by tension or
-//                shear and links across flaws: when the pair is closer than in the
+//   contact:     optional (MomentumOptions::contact), for links broken by tension,
+//                shear or release and links across flaws: when the pair is closer than in the
 //                reference configuration (overlap = |X_ij| - |x_ij| > 0) a penalty force
 //                k overlap pushes it apart, k = (16/3) E V_i A_j W_ij / |X_ij|^2 (so that a
 //                fully cracked, closed region under uniform compression is about as stiff

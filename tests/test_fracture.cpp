@@ -22,6 +22,7 @@
 #include "tests/sim_test_support.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/simulation.hpp"
+#include "kernels/gradient_correction.hpp"
 #include "kernels/link_failure.hpp"
 #include "kernels/weibull.hpp"
 
@@ -205,6 +206,57 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
 
 // Invariants: a link and its twin are broken together with one mode and step; D is in
 // [0, 1], zero without broken links and never decreases; a broken link never heals.
+// Critical stretch (LinkFailureInput::critical_stretch): under a uniform compression that
+// breaks nothing by the stress criteria, particle q moved right by 1.1% of the spacing
+// stretches its pair with the left nearest neighbour by 1.1% (every other pair by 0.55% or
+// less, or shortens it): with critical_stretch 0.01 exactly that pair breaks, in tension,
+// also with the bounds' skip on (the stretch is read first); with 0.012 or 0 none does.
+TEST(Fracture, CriticalStretchBreaksTheOverstretchedPairWhateverTheStress) {
+  auto sim = make(kBlock);
+  const Links& L0 = sim->state().links;
+  const Particles& P = sim->state().particles;
+  const std::size_t n = P.n;
+  const double dx = 0.05;
+  const std::size_t q = nearest(P, 0.525, 0.525), left = nearest(P, 0.475, 0.525);
+  std::vector<double> sxx(n, -10e6), syy(n, -10e6), sxy(n, 0.0), ux(n, 0.0), uy(n, 0.0);
+  ux[q] = 0.011 * dx;
+  const std::vector<double> ft(n, 2e6), c(n, 5e6);
+  const std::vector<std::uint16_t> mat(n, 0);
+  const std::vector<double> sin_phi{0.5}, cos_phi{std::sqrt(0.75)};
+  for (const double stretch : {0.01, 0.012, 0.0}) {
+    for (const bool bounded : {false, true}) {
+      SCOPED_TRACE(std::to_string(stretch) + (bounded ? " bounded" : ""));
+      LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, sxx,     syy,   sxy,
+                          P.X,        P.Y,          ux,      uy,      ft,    c,
+                          mat,        sin_phi,      cos_phi, {},      false, false,
+                          stretch};
+      std::vector<double> bt(n), bs(n);
+      if (bounded) {
+        failure_bounds(in, bt, bs, 0, n);
+        in.bound_t = bt;
+        in.bound_s = bs;
+      }
+      std::vector<std::uint8_t> intact(L0.intact), mode(L0.size(), 0);
+      std::vector<std::int32_t> step(L0.size(), -1);
+      const std::size_t broken = fail_links(in, {intact, mode, step}, 4, 0, n);
+      if (stretch != 0.01) {
+        EXPECT_EQ(broken, 0u);
+        continue;
+      }
+      ASSERT_EQ(broken, 1u);
+      for (std::uint32_t k = L0.offsets[q]; k < L0.offsets[q + 1]; ++k) {
+        const bool the_pair = L0.neighbour[k] == left;
+        EXPECT_EQ(intact[k], the_pair ? 0 : 1);
+        EXPECT_EQ(intact[L0.twin[k]], intact[k]);
+        if (the_pair) {
+          EXPECT_EQ(mode[k], static_cast<std::uint8_t>(LinkFailureMode::tension));
+          EXPECT_EQ(step[L0.twin[k]], 4);
+        }
+      }
+    }
+  }
+}
+
 TEST(Fracture, TwinsBreakTogetherAndDamageIsBounded) {
   const double c = 5e6, phi = 30 * std::acos(-1.0) / 180, p = 10e6;
   const double tau = 1.1 * (c * std::cos(phi) + p * std::sin(phi));
@@ -502,6 +554,70 @@ TEST(Fracture, DamageNeverDecreasesAndBrokenLinksCarryNoForce) {
   EXPECT_EQ(sim->state().particles.fx[i], 0.0);
   EXPECT_EQ(sim->state().particles.fy[i], 0.0);
   EXPECT_EQ(sim->state().particles.ux[i], 0.0);
+}
+
+// The release (docs/FRACTURE.md, "Release"): a particle whose remaining links no longer span
+// the plane loses them. Particle i keeps only its four links at 3 dx (the support's outer
+// ring, a weakest moment of about 5e-5: kReleaseMoment is 0.01) and one to its right
+// neighbour j; j is put in tension far beyond the strength, so every pair of j breaks in the
+// step and i's recorrection is left with the outer ring. Released: i loses the four links
+// (mode released, counted in D_i = 1 and in the stats), and no other particle follows (its
+// outer neighbours lose one link each). Without the release i keeps the four links and a
+// correction B_i that amplifies its gradients more than 1 / kReleaseMoment.
+TEST(Fracture, ReleaseFreesAParticleWhoseLinksNoLongerSpanThePlane) {
+  for (const bool release : {true, false}) {
+    SCOPED_TRACE(release ? "release" : "no release");
+    auto sim = make(kBlock, {"stage[0].steps = 1", std::string("fracture.release = ") +
+                                                       (release ? "true" : "false")});
+    SimState& st = sim->mutable_state();
+    Particles& P = st.particles;
+    Links& L = st.links;
+    const double dx = 0.05;
+    const std::size_t i = nearest(P, 0.525, 0.525), j = nearest(P, 0.575, 0.525);
+    std::vector<std::uint32_t> outer;
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const std::uint32_t n = L.neighbour[k];
+      const double r = std::hypot(P.X[n] - P.X[i], P.Y[n] - P.Y[i]);
+      if (n == j) continue;
+      if (r > 2.9 * dx) {
+        outer.push_back(n);
+        continue;
+      }
+      for (const std::uint32_t e : {k, L.twin[k]}) {
+        L.intact[e] = 0;
+        L.mode[e] = 1;
+        L.broken_step[e] = 0;
+      }
+    }
+    ASSERT_EQ(outer.size(), 4u);
+    P.s0xx[j] = P.s0yy[j] = 500e6;
+    run(*sim, release ? "release" : "kept");
+    const FractureStats& f = sim->fracture()->stats();
+    std::size_t intact = 0, released = 0;
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      intact += L.intact[k];
+      released += L.mode[k] == static_cast<std::uint8_t>(LinkFailureMode::released) ? 1 : 0;
+      EXPECT_EQ(L.mode[k], L.mode[L.twin[k]]);
+    }
+    if (release) {
+      EXPECT_EQ(intact, 0u);
+      EXPECT_EQ(released, 4u);
+      EXPECT_EQ(f.released, 4);
+      EXPECT_EQ(f.released_particles, 1);
+      EXPECT_DOUBLE_EQ(P.D[i], 1.0);
+      for (const std::uint32_t n : outer) EXPECT_GT(P.D[n], 0.0) << n;
+    } else {
+      EXPECT_EQ(intact, 4u);
+      EXPECT_EQ(released, 0u);
+      EXPECT_EQ(f.released, 0);
+      EXPECT_LT(weakest_moment(L.Bxx[i], L.Bxy[i], L.Byx[i], L.Byy[i]), kReleaseMoment);
+    }
+    // j broke away from everything in both runs; the criteria broke them, not the release.
+    for (std::uint32_t k = L.offsets[j]; k < L.offsets[j + 1]; ++k) {
+      EXPECT_EQ(L.intact[k], 0);
+      EXPECT_NE(L.mode[k], static_cast<std::uint8_t>(LinkFailureMode::released));
+    }
+  }
 }
 
 // Determinism: the same scene and seed give bitwise the same fields and link states for 1,

@@ -698,7 +698,7 @@ TEST_F(ResultFileTest, LinksReadBackExactly) {
   }
   EXPECT_EQ(read_string_attr(f.id, "/links/segments", "components"), "x0,y0,x1,y1");
   EXPECT_EQ(read_string_attr(f.id, "/links/mode", "mode_names"),
-            "intact\ntension\nshear\nexcavated");
+            "intact\ntension\nshear\nexcavated\nflaw\nreleased");
   // the segments belong to the pairs of mode 1 or 2, in pair order
   EXPECT_EQ(segments, static_cast<hsize_t>(t.tension + t.shear));
 }

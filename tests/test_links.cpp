@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/links/links.hpp"
+#include "kernels/gradient_correction.hpp"
 
 namespace htmsph {
 namespace {
@@ -309,6 +310,53 @@ TEST(BuildLinks, UncorrectedGradientFailsAtTheBoundaryOnly) {
       linear_gradient_error(p, l, [&](std::size_t i) { return margin(i) >= delta; });
   EXPECT_GT(interior, 1e-3);
   EXPECT_LT(interior, 1e-2);
+}
+
+// The weakest moment of a row (kernels/gradient_correction.hpp) and the recorrection's
+// weak flag (the release of docs/FRACTURE.md): about 1 for an interior row (the lattice's
+// 0.56 % deviation of the kernel sums; bar 2 %), about 1/2 at a straight edge and 1/4 at a
+// corner (bars +-0.1); recorrected over half its links (a crack along one side) a row is
+// not weak (weakest ~ 0.5); over its outer ring alone (every link within 2.9 dx broken) it
+// is (about 5e-5 < kReleaseMoment = 0.01).
+TEST(BuildLinks, WeakestMomentAndTheWeakFlagOfARecorrection) {
+  const Points p = lattice(30, 30, 1.0);
+  const LinkOptions opt = options_for(3.015, true);
+  Links l = build(p, opt);
+  auto row = [&](double x, double y) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.X[i] == x && p.Y[i] == y) return static_cast<std::uint32_t>(i);
+    }
+    return std::uint32_t{0};
+  };
+  auto weakest = [&](std::uint32_t i) {
+    return weakest_moment(l.Bxx[i], l.Bxy[i], l.Byx[i], l.Byy[i]);
+  };
+  const std::uint32_t centre = row(15, 15), edge = row(0, 15), corner = row(0, 0);
+  EXPECT_NEAR(weakest(centre), 1.0, 0.02);
+  EXPECT_NEAR(weakest(edge), 0.5, 0.1);
+  EXPECT_NEAR(weakest(corner), 0.25, 0.1);
+
+  auto recorrect_with = [&](auto keep) {
+    for (std::uint32_t k = l.offsets[centre]; k < l.offsets[centre + 1]; ++k) {
+      const std::uint32_t j = l.neighbour[k];
+      l.intact[k] = keep(p.X[j] - p.X[centre], p.Y[j] - p.Y[centre]) ? 1 : 0;
+    }
+    const std::uint32_t rows[] = {centre};
+    std::uint8_t weak[] = {7};
+    recorrect_rows(l, p.X, p.Y, p.area, opt, rows, weak);
+    return std::pair{weak[0], weakest(centre)};
+  };
+  const auto [full_flag, full] = recorrect_with([](double, double) { return true; });
+  EXPECT_EQ(full_flag, 0);
+  EXPECT_NEAR(full, 1.0, 0.02);
+  const auto [half_flag, half] = recorrect_with([](double x, double) { return x <= 0; });
+  EXPECT_EQ(half_flag, 0);
+  EXPECT_NEAR(half, 0.5, 0.1);
+  const auto [ring_flag, ring] =
+      recorrect_with([](double x, double y) { return std::hypot(x, y) > 2.9; });
+  EXPECT_EQ(ring_flag, 1);
+  EXPECT_GT(ring, 1e-5);
+  EXPECT_LT(ring, 1e-4);
 }
 
 // ---------------------------------------------------------------- flaws

@@ -22,7 +22,8 @@
 //   /links                (runs with fracture; written by write_links) the link state at the
 //                         end: datasets i, j (N, uint32: pairs i < j, in CSR order of i),
 //                         broken_step (N, int32, -1 intact), mode (N, uint8: 0 intact,
-//                         1 tension, 2 shear, 3 excavated; attribute mode_names), segments
+//                         1 tension, 2 shear, 3 excavated, 4 flaw, 5 released; attribute
+//                         mode_names), segments
 //                         (S x 4 float64 x0,y0,x1,y1 in m, S may be 0: one crack face per pair
 //                         of mode 1 or 2, in pair order), orientation (B, int64: histogram of
 //                         crack-face angles, B bins of equal width over [0, 180) deg);

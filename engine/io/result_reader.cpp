@@ -459,7 +459,8 @@ void describe_links(const Source& s, std::ostringstream& out) {
   if (object_exists(s, "/links/mode")) {
     const std::vector<std::uint8_t> mode = read_values<std::uint8_t>(s, "/links/mode",
                                                                      H5T_NATIVE_UINT8);
-    std::array<std::int64_t, 4> by_mode{};  // intact, tension, shear, excavated
+    // intact, tension, shear, excavated, flaw, released (kernels/link_failure.hpp)
+    std::array<std::int64_t, 6> by_mode{};
     std::int64_t other = 0;
     for (const std::uint8_t m : mode) {
       if (m < by_mode.size()) {
@@ -471,6 +472,8 @@ void describe_links(const Source& s, std::ostringstream& out) {
     out << mode.size() << " pairs, " << mode.size() - static_cast<std::size_t>(by_mode[0])
         << " broken: " << by_mode[1] << " tension, " << by_mode[2] << " shear, " << by_mode[3]
         << " excavated";
+    if (by_mode[4] > 0) out << ", " << by_mode[4] << " across flaws";
+    if (by_mode[5] > 0) out << ", " << by_mode[5] << " released";
     if (other > 0) out << ", " << other << " of unknown mode";
     const auto tension = int_attr("tension");
     const auto shear = int_attr("shear");

@@ -766,7 +766,7 @@ void ResultWriter::write_links(const LinkTable& links) {
     {
       h5::Handle d = s.write_array(id, "/links/mode", "mode", pairs, 0, H5T_STD_U8LE,
                                    H5T_NATIVE_UINT8, links.mode.data());
-      s.string_attr(d.get(), "/links/mode", "mode_names", "intact\ntension\nshear\nexcavated");
+      s.string_attr(d.get(), "/links/mode", "mode_names", "intact\ntension\nshear\nexcavated\nflaw\nreleased");
     }
     {
       h5::Handle d = s.write_array(id, "/links/segments", "segments", links.segments.size() / 4,

@@ -353,7 +353,8 @@ bool segments_cross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) 
 
 std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<const double> Y,
                            std::span<const double> area, const LinkOptions& options,
-                           std::span<const std::uint32_t> rows) {
+                           std::span<const std::uint32_t> rows,
+                           std::span<std::uint8_t> weak) {
   const GradientCorrectionInput in{links.offsets, links.neighbour, X, Y, area,
                                    links.dWx,     links.dWy,       links.intact, kDamagedRelDet};
   const GradientCorrectionOutput out{links.dWx, links.dWy, links.Bxx,
@@ -371,9 +372,12 @@ std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<co
         links.dWx[k] = g * dx;
         links.dWy[k] = g * dy;
       }
-      if (options.gradient_correction) {
-        const std::size_t s = correct_gradients(in, out, i, i + 1);
-        if (s > 0) singular.fetch_add(s, std::memory_order_relaxed);
+      if (!options.gradient_correction) continue;
+      const std::size_t s = correct_gradients(in, out, i, i + 1);
+      if (s > 0) singular.fetch_add(s, std::memory_order_relaxed);
+      if (!weak.empty()) {
+        const double m = weakest_moment(links.Bxx[i], links.Bxy[i], links.Byx[i], links.Byy[i]);
+        weak[r] = (s > 0 || !(m >= kReleaseMoment)) ? 1 : 0;
       }
     }
   });

@@ -63,10 +63,14 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
 /// the corrected gradients from the links with f_k = 1 (PAPER-NOTES on Eqs. 29, 32: a
 /// particle that lost links keeps first-order consistency). Rows are independent; the
 /// result does not depend on their order. Returns the number of rows whose correction was
-/// singular (they keep B_i = I and their raw gradients).
+/// singular (they keep B_i = I and their raw gradients). `weak`, when not empty (one entry
+/// per row of `rows`), gets 1 for each row whose remaining links do not span the plane (a
+/// singular correction, or a weakest moment below kReleaseMoment; with the correction on)
+/// and 0 for the others.
 std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<const double> Y,
                            std::span<const double> area, const LinkOptions& options,
-                           std::span<const std::uint32_t> rows);
+                           std::span<const std::uint32_t> rows,
+                           std::span<std::uint8_t> weak = {});
 
 /// True when the closed segments [a,b] and [c,d] share a point: a proper crossing, an
 /// endpoint of one on the other, or a collinear overlap. Exact orientation signs, so a

@@ -187,12 +187,16 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
     ctx.fail(*t, "fracture", "a [fracture] table with physics.fracture = false",
              "[fracture] only with physics.fracture = true");
   }
-  const TableReader r(ctx, *t, "fracture", {"plane", "recorrect", "contact", "stress"});
+  const TableReader r(ctx, *t, "fracture", {"plane", "recorrect", "release", "contact", "stress",
+                                              "critical_stretch"});
   f.where = r.where();
   if (auto c = r.choice("plane", {"principal", "link"})) {
     f.plane = *c == 0 ? FailurePlane::principal : FailurePlane::link;
   }
   f.recorrect = r.boolean("recorrect").value_or(true);
+  f.release = r.boolean("release").value_or(true);
+  f.critical_stretch =
+      r.quantity_or("critical_stretch", dim::none, Range{0.0, std::nullopt, true, false}, 0.0);
   f.contact = r.boolean("contact").value_or(false);
   if (auto c = r.choice("stress", {"effective", "total"})) f.effective_stress = *c == 0;
   return f;

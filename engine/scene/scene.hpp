@@ -240,6 +240,12 @@ enum class FailurePlane { principal, link };
 struct FractureOptions {
   FailurePlane plane = FailurePlane::principal;
   bool recorrect = true;  // recompute the gradient correction of particles that lose links
+  /// With recorrect and the gradient correction: a particle whose remaining links no longer
+  /// span the plane (a singular correction) loses them too (docs/FRACTURE.md, "Release").
+  bool release = true;
+  /// > 0: a pair stretched beyond (1 + critical_stretch) of its reference length breaks in
+  /// tension whatever the stresses (docs/FRACTURE.md, "Critical stretch"); 0: off.
+  double critical_stretch = 0;
   /// Closed cracks (broken links whose stress term is compressive) carry the normal force
   /// and Coulomb friction (docs/FRACTURE.md); off: broken links carry nothing (Eq. 32).
   bool contact = false;

@@ -97,7 +97,8 @@ void FractureModel::fail(std::int64_t step) {
                             cspan(P.material), cspan(sin_phi_),   cspan(cos_phi_),
                             cspan(P.active),
                             scene_.fracture.plane == FailurePlane::link,
-                            scene_.heterogeneity.link_rule == LinkStrengthRule::minimum};
+                            scene_.heterogeneity.link_rule == LinkStrengthRule::minimum,
+                            scene_.fracture.critical_stretch};
   const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     failure_bounds(in, mspan(bound_t_), mspan(bound_s_), b, e);
@@ -140,7 +141,9 @@ void FractureModel::fail(std::int64_t step) {
                           d.gradient_correction,
                           {},
                           false};
-    recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows);
+    std::vector<std::uint8_t> weak(rows.size(), 0);
+    recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows, weak);
+    if (scene_.fracture.release) release(rows, weak, step32, opt);
   }
   for_rows(rows.size(), [&](std::size_t b, std::size_t e) {
     for (std::size_t r = b; r < e; ++r) {
@@ -149,6 +152,59 @@ void FractureModel::fail(std::int64_t step) {
              i + 1);
     }
   });
+}
+
+void FractureModel::release(std::vector<std::uint32_t>& rows,
+                            const std::vector<std::uint8_t>& weak, std::int32_t step,
+                            const LinkOptions& options) {
+  const Particles& P = state_.particles;
+  Links& L = state_.links;
+  auto has_intact = [&](std::uint32_t i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (L.intact[k]) return true;
+    }
+    return false;
+  };
+  std::vector<std::uint32_t> pending;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (weak[r] && has_intact(rows[r])) pending.push_back(rows[r]);
+  }
+  if (pending.empty()) return;
+  std::vector<std::uint32_t> touched;
+  std::vector<std::uint8_t> flags;
+  std::int64_t pairs = 0, particles = 0;
+  while (!pending.empty()) {
+    // Breaking every intact link of a set of particles does not depend on their order.
+    touched.clear();
+    for (const std::uint32_t i : pending) {
+      ++particles;
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        if (!L.intact[k]) continue;
+        for (const std::uint32_t e : {k, L.twin[k]}) {
+          L.intact[e] = 0;
+          L.mode[e] = static_cast<std::uint8_t>(LinkFailureMode::released);
+          L.broken_step[e] = step;
+        }
+        ++pairs;
+        touched.push_back(L.neighbour[k]);
+      }
+      rows.push_back(i);
+    }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    flags.assign(touched.size(), 0);
+    recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), options, touched, flags);
+    pending.clear();
+    for (std::size_t r = 0; r < touched.size(); ++r) {
+      if (flags[r] && has_intact(touched[r])) pending.push_back(touched[r]);
+    }
+    rows.insert(rows.end(), touched.begin(), touched.end());
+  }
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  stats_.released += pairs;
+  stats_.released_particles += particles;
+  stats_.last_step_broken += pairs;
 }
 
 LinkTable FractureModel::link_table() const {
@@ -191,15 +247,23 @@ void FractureModel::save(StateRecord& out) const {
   out.put("tensile", tensile_);
   out.put("cohesion", cohesion_);
   out.put("stats", std::vector<std::int64_t>{stats_.broken, stats_.tension, stats_.shear,
-                                             stats_.last_step_broken});
+                                             stats_.last_step_broken, stats_.released,
+                                             stats_.released_particles});
 }
 
 void FractureModel::load(const StateRecord& in) {
   in.get_into("tensile", tensile_);
   in.get_into("cohesion", cohesion_);
   const auto& st = in.get<std::int64_t>("stats");
-  if (st.size() != 4) throw CheckpointError("checkpoint section fracture: stats of another length", true);
+  // 4 values: a checkpoint from before the release counts (they count from the resume).
+  if (st.size() != 4 && st.size() != 6) {
+    throw CheckpointError("checkpoint section fracture: stats of another length", true);
+  }
   stats_ = FractureStats{st[0], st[1], st[2], st[3]};
+  if (st.size() == 6) {
+    stats_.released = st[4];
+    stats_.released_particles = st[5];
+  }
 }
 
 }  // namespace htmsph

@@ -19,6 +19,8 @@ struct FractureStats {
   std::int64_t tension = 0;
   std::int64_t shear = 0;
   std::int64_t last_step_broken = 0;  // pairs broken in the latest step
+  std::int64_t released = 0;  // pairs broken by the release of particles (all stages)
+  std::int64_t released_particles = 0;
 };
 
 class FractureModel {
@@ -26,7 +28,8 @@ class FractureModel {
   FractureModel(const Scene& scene, SimState& state);
 
   /// The step's failure node: decide every intact pair, recompute the gradient correction
-  /// of the particles that lost links (when [fracture] recorrect), update D.
+  /// of the particles that lost links (when [fracture] recorrect), release the particles
+  /// whose remaining links no longer span the plane (when [fracture] release), update D.
   void fail(std::int64_t step);
 
   [[nodiscard]] const std::vector<double>& tensile() const { return tensile_; }
@@ -57,6 +60,14 @@ class FractureModel {
   std::vector<double> biot_, eff_xx_, eff_yy_;
   double face_length_ = 0;
   FractureStats stats_;
+
+  /// The release (docs/FRACTURE.md, "Release"): the particles of `rows` flagged `weak`
+  /// (their remaining links do not span the plane: recorrect_rows) that still have intact
+  /// links lose them; their neighbours are recorrected, and the same is repeated for those
+  /// until no recorrected row with intact links is singular. `rows` gains the rows whose
+  /// links changed (sorted, unique at the end).
+  void release(std::vector<std::uint32_t>& rows, const std::vector<std::uint8_t>& weak,
+               std::int32_t step, const LinkOptions& options);
 };
 
 /// The Weibull histogram and crack orientation bins used in the link table.

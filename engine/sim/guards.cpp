@@ -213,6 +213,7 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
                                  std::abs(work) + std::abs(coupling_work)});
   const double relative = excess / std::max(scale, energy_floor_);
   excess_last_ = relative;
+  has_last_ = true;
   excess_max_ = std::max(excess_max_, relative);
   ++balance_checks_;
   if (!(excess <= g.energy_balance * scale + energy_floor_)) {
@@ -232,20 +233,26 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
 }
 
 std::vector<double> StabilityGuard::save() const {
-  return {static_cast<double>(stage_), energy_max_, checks_, energy0_, work0_, coupling_work0_};
+  return {static_cast<double>(stage_), energy_max_, checks_,       energy0_,
+          work0_,                     coupling_work0_, excess_last_, has_last_ ? 1.0 : 0.0};
 }
 
 void StabilityGuard::load(const std::vector<double>& v, double work, double coupling_work) {
   // 3 values: a checkpoint from before the energy balance, which then starts from the energy
   // and the work counters at the resume.
-  if (v.size() != 3 && v.size() != 6) {
+  // 6 values: one from before the latest excess was kept.
+  if (v.size() != 3 && v.size() != 6 && v.size() != 8) {
     throw CheckpointError("checkpoint run/guard holds " + std::to_string(v.size()) +
-                              " values, not 6 (or 3)", true);
+                              " values, not 8 (or 6, 3)", true);
+  }
+  if (v.size() == 8) {
+    excess_last_ = v[6];
+    has_last_ = v[7] != 0;
   }
   stage_ = static_cast<std::size_t>(v[0]);
   energy_max_ = v[1];
   checks_ = v[2];
-  if (v.size() == 6) {
+  if (v.size() >= 6) {
     energy0_ = v[3];
     work0_ = v[4];
     coupling_work0_ = v[5];

@@ -63,6 +63,8 @@ class StabilityGuard {
   [[nodiscard]] double excess_max() const { return balance_checks_ > 0 ? excess_max_ : 0.0; }
   [[nodiscard]] double excess_last() const { return excess_last_; }
   [[nodiscard]] std::int64_t balance_checks() const { return balance_checks_; }
+  /// Whether a balance check ran in this run, before a resume included (excess_last holds).
+  [[nodiscard]] bool has_excess() const { return has_last_; }
 
   /// For checkpoints.
   [[nodiscard]] std::vector<double> save() const;
@@ -86,8 +88,11 @@ class StabilityGuard {
   double energy0_ = 0;        // kinetic + stored energy when the stage began (J)
   double work0_ = 0, coupling_work0_ = 0;  // the mechanics' counters then (J)
   const std::vector<double>* b_ = nullptr;  // the mechanics' coupling stress (Pa)
-  double excess_max_ = -INFINITY, excess_last_ = 0;  // reported only (not in checkpoints)
+  // Reported only. The checkpoint keeps the latest excess (the frames' energy_excess) and
+  // whether there was one; the largest and the count start again at a resume.
+  double excess_max_ = -INFINITY, excess_last_ = 0;
   std::int64_t balance_checks_ = 0;
+  bool has_last_ = false;
 };
 
 }  // namespace htmsph

@@ -184,7 +184,12 @@ RunSummary Simulation::run(const RunOptions& options) {
       const FractureStats& f = fracture_->stats();
       scalars = {{"broken_links", static_cast<double>(f.broken)},
                  {"broken_tension", static_cast<double>(f.tension)},
-                 {"broken_shear", static_cast<double>(f.shear)}};
+                 {"broken_shear", static_cast<double>(f.shear)},
+                 {"released_links", static_cast<double>(f.released)}};
+    }
+    // The energy balance's latest relative excess (docs/CHECKPOINT.md, "Stability guards").
+    if (mechanics_ && guard.has_excess()) {
+      scalars.push_back({"energy_excess", guard.excess_last()});
     }
     return scalars;
   };
