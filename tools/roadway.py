@@ -108,6 +108,22 @@ class Run:
     def nearest(self, point):
         return int(np.argmin(np.hypot(self.X[:, 0] - point[0], self.X[:, 1] - point[1])))
 
+    def monitor_point(self, name):
+        names = [m["name"] for m in self.scene["monitor"]]
+        return self.scene["monitor"][names.index(name)]["point"]
+
+    def band_median(self, name, column, radius=0.5):
+        """The median displacement component (0: x, 1: y) at the end over the rock particles
+        within `radius` of monitor `name`'s point that keep links (D < 1): the wall's own
+        movement, which one particle of a fragment that broke loose does not stand for."""
+        g = self.figure[-1]
+        px, py = self.monitor_point(name)
+        near = np.hypot(self.X[:, 0] - px, self.X[:, 1] - py) <= radius
+        sel = near & self.active(None) & (g["D"][...] < 1.0)
+        if not np.any(sel):
+            return float("nan")
+        return float(np.median(g["u"][...][sel, column]))
+
 
 def tau_max(s):
     return np.hypot(0.5 * (s[:, 0] - s[:, 1]), s[:, 2])
@@ -182,6 +198,8 @@ def measures(run):
         "crown_uy": float(crown["uy"][-1]),
         "max_settle": float(-np.min(uend[keep, 1])),
         "left_ux": float(wall["ux"][-1]),
+        "crown_band_uy": run.band_median("crown", 1),
+        "left_band_ux": run.band_median("left_wall", 0),
         "max_left_ux": float(np.max(uend[left, 0])),
         "damage_ratio": run.damage_ratio(),
         "mean_D": float(np.mean(d_end[keep])),
@@ -268,8 +286,11 @@ def report(runs, ms):
     mm = lambda v: f"{v * 1e3:.1f} mm"  # noqa: E731
     row(f"max displacement at step {r0.steps[0]} (Fig. 13a-b)", "25 mm", "max_u_1000", mm)
     row("top-arch settlement at the end, crown (Fig. 13h)", "174 mm", "crown_uy", lambda v: mm(-v))
+    row("top-arch settlement, median within 0.5 m of the crown (D < 1)", "174 mm", "crown_band_uy",
+        lambda v: mm(-v))
     row("largest settlement at the end, any particle", "174 mm", "max_settle", mm)
     row("left-wall horizontal displacement at the end, mid-height", "75 mm", "left_ux", mm)
+    row("left-wall horizontal, median within 0.5 m of mid-height (D < 1)", "75 mm", "left_band_ux", mm)
     row("largest left-side horizontal displacement at the end", "75 mm", "max_left_ux", mm)
     row("broken pairs / pairs at the end", "-", "damage_ratio", lambda v: f"{v:.4f}")
     row("mean damage D of the rock at the end", "-", "mean_D", lambda v: f"{v:.4f}")
