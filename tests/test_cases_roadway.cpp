@@ -1,4 +1,14 @@
-// The paper's Daqiang roadway case (Sect. 3.3, Figs. 27-30), reduced: the scene
+// The paper's deep roadway (Sect. 3.2) and Daqiang roadway (Sect. 3.3) cases, reduced.
+//
+// Deep roadway: scenarios/roadway_htm.toml at 0.8 m spacing (2,500 particles), HTM, the
+// excavation and 4,000 loading steps: the qualitative claims of Sect. 3.2 that hold for
+// every strength field (docs/CASES.md): the rock fails around the roadway and mainly in
+// shear, the crown settles, the floor heaves and the walls converge, the cooled and drained
+// wall has T and p rising into the rock; and the energy balance stays within 1% of the
+// energies' scale (docs/CHECKPOINT.md), which a particle left with only its outer-ring links
+// broke on the full case before the release (docs/FRACTURE.md).
+//
+// Daqiang: the scene
 // scenarios/daqiang_hydro_thermal.toml at 0.4 m spacing (2,292 particles), its stages to
 // 50,000 h as they are. Qualitative claims of the paper on the temperature along the 6 m
 // monitoring line: symmetric about the roadway's centre line (x = 12 m) without coupling;
@@ -13,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/sim/fracture.hpp"
 #include "sim_test_support.hpp"
 
 namespace htmsph {
@@ -62,6 +73,70 @@ double trough_x(const Line& l) {
 
 /// T_i - T_{299-i}: the line's points i and 299 - i mirror each other about x = 12 m.
 double asymmetry(const Line& l, int i) { return l.T[static_cast<std::size_t>(i)] - l.T[static_cast<std::size_t>(299 - i)]; }
+
+// Reference: the paper's Sect. 3.2 (Figs. 12-16: shear failure around the roadway, top-arch
+// settlement, floor damage and heave, wall convergence; Figs. 14-15: drainage and cooling
+// towards the roadway) and the energy balance. Measured (1 thread, 5 s): crown -51 mm,
+// floor +136 mm, walls +105 / -109 mm, 590 broken pairs (93 released) all within 6 m of the
+// roadway's centre, shear 380 / tension 117, largest balance excess 7.8e-4.
+TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
+  Simulation sim(load_scene(scene, {"discretisation.spacing=0.8 m", "stage[3].steps=3000",
+                                    "stage[4].steps=500", "stage[5].steps=500"}));
+  RunOptions o;
+  o.out_dir = fresh_dir("roadway_htm");
+  o.threads = 1;
+  const RunSummary sum = sim.run(o);
+  // At most 1% of the energies' scale (measured 7.8e-4: the staggered coupling's time error,
+  // docs/CHECKPOINT.md; the full case's stop before the release was +0.64).
+  EXPECT_LT(sum.energy_excess_max, 0.01) << "the balance made energy";
+
+  const Particles& P = sim.state().particles;
+  auto mean = [&](const std::vector<double>& a, double x0, double x1, double y0, double y1) {
+    double s = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (P.active[i] == 0 || P.X[i] <= x0 || P.X[i] >= x1 || P.Y[i] <= y0 || P.Y[i] >= y1) continue;
+      s += a[i];
+      ++n;
+    }
+    EXPECT_GT(n, 0);
+    return n > 0 ? s / n : 0.0;
+  };
+  // The roadway: floor at y = -2.5, walls at x = -3 and 3, crown at y = 2.5.
+  EXPECT_LT(mean(P.uy, -0.5, 0.5, 2.4, 3.4), -0.01) << "crown";
+  EXPECT_GT(mean(P.uy, -1.0, 1.0, -3.4, -2.4), 0.01) << "floor";
+  EXPECT_GT(mean(P.ux, -4.0, -3.0, -2.0, 0.0), 0.01) << "left wall";
+  EXPECT_LT(mean(P.ux, 3.0, 4.0, -2.0, 0.0), -0.01) << "right wall";
+
+  const FractureStats& f = sim.fracture()->stats();
+  EXPECT_GT(f.shear, f.tension);
+  const Links& L = sim.state().links;
+  std::int64_t broken = 0, near = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const std::uint32_t j = L.neighbour[k];
+      const std::uint8_t m = L.mode[k];
+      if (j < i || (m != 1 && m != 2 && m != 5)) continue;
+      ++broken;
+      const double mx = 0.5 * (P.X[i] + P.X[j]), my = 0.5 * (P.Y[i] + P.Y[j]);
+      near += std::hypot(mx, my + 0.5) < 6.0 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(broken, 100);
+  EXPECT_GE(static_cast<double>(near), 0.95 * static_cast<double>(broken));
+
+  // Above the crown T and p rise from the cooled, drained wall into the rock.
+  double T_prev = -INFINITY, p_prev = -INFINITY;
+  for (const double y : {5.0, 8.0, 12.0, 16.0}) {
+    const std::size_t i = test::nearest(P, 0.0, y);
+    EXPECT_GT(P.T[i], T_prev) << y;
+    EXPECT_GT(P.p[i], p_prev) << y;
+    EXPECT_LE(P.T[i], 50.0 + 1e-9) << y;
+    T_prev = P.T[i];
+    p_prev = P.p[i];
+  }
+}
 
 // Without coupling nothing distinguishes left from right in the heat problem (the water
 // pressure on the left does not reach the temperature): the line is symmetric about the
