@@ -37,7 +37,8 @@ htmsph_add_test(test_bad_input SOURCES test_bad_input.cpp LIBS htmsph_io htmsph_
 htmsph_add_test(test_validate SOURCES test_validate.cpp LIBS htmsph_validate)
 add_test(NAME validate.quick COMMAND $<TARGET_FILE:htmsph> validate --quick --threads 2)
 set_tests_properties(validate.quick PROPERTIES TIMEOUT 300)
-# The paper's cases, reduced: the Daqiang roadway's temperature symmetry and trough (docs/CASES.md).
+# The paper's cases, reduced: the deep roadway's failure, settlement and convergence; the
+# Daqiang roadway's temperature symmetry and trough (docs/CASES.md).
 htmsph_add_test(test_cases_roadway SOURCES test_cases_roadway.cpp LIBS htmsph_sim)
 # The borehole cold shock's pore pressure against the thermoporoelastic solution (docs/CASES.md).
 htmsph_add_test(test_cases_borehole SOURCES test_cases_borehole.cpp LIBS htmsph_sim)
