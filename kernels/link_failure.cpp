@@ -28,6 +28,13 @@ void failure_bounds(const LinkFailureInput& in, std::span<double> t, std::span<d
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end) {
   std::size_t broken = 0;
+  auto break_pair = [&](std::uint32_t k, LinkFailureMode m) {
+    const std::uint32_t t = in.twin[k];
+    out.intact[k] = out.intact[t] = 0;
+    out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(m);
+    out.broken_step[k] = out.broken_step[t] = step;
+    ++broken;
+  };
   const bool all_active = in.active.empty();
   const bool bounded = !in.bound_t.empty() && !in.bound_s.empty();
   const bool slacks = bounded && !in.minimum;
@@ -45,11 +52,7 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
         const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
         const double dx = Xx + in.ux[j] - in.ux[i], dy = Xy + in.uy[j] - in.uy[i];
         if (dx * dx + dy * dy > limit2 * (Xx * Xx + Xy * Xy)) {
-          const std::uint32_t t = in.twin[k];
-          out.intact[k] = out.intact[t] = 0;
-          out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(LinkFailureMode::tension);
-          out.broken_step[k] = out.broken_step[t] = step;
-          ++broken;
+          break_pair(k, LinkFailureMode::tension);
           continue;
         }
       }
@@ -92,12 +95,7 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
         if (sn >= ft) m = LinkFailureMode::tension;
         else if (tau >= c - sn * sp / cp) m = LinkFailureMode::shear;
       }
-      if (m == LinkFailureMode::intact) continue;
-      const std::uint32_t t = in.twin[k];
-      out.intact[k] = out.intact[t] = 0;
-      out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(m);
-      out.broken_step[k] = out.broken_step[t] = step;
-      ++broken;
+      if (m != LinkFailureMode::intact) break_pair(k, m);
     }
   }
   return broken;

@@ -241,7 +241,8 @@ struct FractureOptions {
   FailurePlane plane = FailurePlane::principal;
   bool recorrect = true;  // recompute the gradient correction of particles that lose links
   /// With recorrect and the gradient correction: a particle whose remaining links no longer
-  /// span the plane (a singular correction) loses them too (docs/FRACTURE.md, "Release").
+  /// span the plane (a singular correction, or a weakest moment below kReleaseMoment) loses
+  /// them too (docs/FRACTURE.md, "Release").
   bool release = true;
   /// > 0: a pair stretched beyond (1 + critical_stretch) of its reference length breaks in
   /// tension whatever the stresses (docs/FRACTURE.md, "Critical stretch"); 0: off.

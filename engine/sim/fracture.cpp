@@ -165,16 +165,18 @@ void FractureModel::release(std::vector<std::uint32_t>& rows,
     }
     return false;
   };
-  std::vector<std::uint32_t> pending;
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    if (weak[r] && has_intact(rows[r])) pending.push_back(rows[r]);
-  }
-  if (pending.empty()) return;
-  std::vector<std::uint32_t> touched;
-  std::vector<std::uint8_t> flags;
+  // Each round: the flagged candidates with intact links lose them, and their neighbours
+  // (recorrected over what is left) are the next round's candidates. Breaking every intact
+  // link of a set of particles does not depend on their order.
+  std::vector<std::uint32_t> candidates = rows, pending, touched;
+  std::vector<std::uint8_t> flags = weak;
   std::int64_t pairs = 0, particles = 0;
-  while (!pending.empty()) {
-    // Breaking every intact link of a set of particles does not depend on their order.
+  for (;;) {
+    pending.clear();
+    for (std::size_t r = 0; r < candidates.size(); ++r) {
+      if (flags[r] && has_intact(candidates[r])) pending.push_back(candidates[r]);
+    }
+    if (pending.empty()) break;
     touched.clear();
     for (const std::uint32_t i : pending) {
       ++particles;
@@ -194,12 +196,10 @@ void FractureModel::release(std::vector<std::uint32_t>& rows,
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     flags.assign(touched.size(), 0);
     recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), options, touched, flags);
-    pending.clear();
-    for (std::size_t r = 0; r < touched.size(); ++r) {
-      if (flags[r] && has_intact(touched[r])) pending.push_back(touched[r]);
-    }
     rows.insert(rows.end(), touched.begin(), touched.end());
+    candidates.swap(touched);
   }
+  if (particles == 0) return;
   std::sort(rows.begin(), rows.end());
   rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
   stats_.released += pairs;
