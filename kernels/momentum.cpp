@@ -168,7 +168,10 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
 // its record of pack_momentum: 16 (24 with hourglass control) doubles in one or two cache
 // lines, four contiguous loads per lane and batch, turned into one batch per value by a 4 x 4
 // transpose. A row's last batch masks its lanes past the row end (they read the row's own
-// record) and broken links. The arithmetic is the reference's, but for the viscous term:
+// record; the link arrays by masked loads, not through a stack copy, whose 32-byte reload of
+// four 8-byte stores would wait for them) and broken links. Each lane's force on i is
+// complete (V_i, m_i and gamma V_i / 2 applied per link, link_forces): one pair of
+// accumulators per row. The arithmetic is the reference's, but for the viscous term:
 // mu / rho_ij and mu^2 / rho_ij from one division, h v.x / ((r^2 + eps h^2) rho_ij), instead
 // of two. Sums run in another order, so results agree with the reference to round-off, and
 // depend on the row and the link arrays only: the same for any split of rows among threads.
@@ -199,106 +202,167 @@ inline double lane_sum(const Batch& b) {
   return ((v[0] + v[1]) + v[2]) + v[3];
 }
 
+/// Row i's values that every link of its row reads, one batch each.
+struct RowBatch {
+  Batch mxx, mxy, myx, myy;  // B_i^-1: a corrected gradient back to the raw one
+  Batch pxx, pxy, pyx, pyy;  // P_i
+  Batch Vi, xi, yi, vxi, vyi, rho_i, ci, Ei;
+  Batch half_mi, hg;         // m_i / 2 (viscosity), gamma V_i / 2 (hourglass)
+  Batch h, eps_h2, alpha, beta;
+  Batch Xi, Yi, Fxxi, Fxyi, Fyxi, Fyyi;  // hourglass control only
+  const double* rec;                     // the row's own record
+};
+
+template <bool Hourglass>
+inline RowBatch row_batch(const MomentumInput& in, const MomentumOptions& o, std::size_t i) {
+  using namespace momentum_pack;
+  const double* ri = in.packed.data() + i * in.packed_stride;
+  const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
+  RowBatch r;
+  r.mxx = Batch(in.Byy[i] / bdet), r.mxy = Batch(-in.Bxy[i] / bdet);
+  r.myx = Batch(-in.Byx[i] / bdet), r.myy = Batch(in.Bxx[i] / bdet);
+  r.pxx = Batch(in.Pxx[i]), r.pxy = Batch(in.Pxy[i]), r.pyx = Batch(in.Pyx[i]);
+  r.pyy = Batch(in.Pyy[i]);
+  r.Vi = Batch(in.volume[i]);
+  r.xi = Batch(ri[kx]), r.yi = Batch(ri[ky]), r.vxi = Batch(ri[kvx]), r.vyi = Batch(ri[kvy]);
+  r.rho_i = Batch(ri[krho]), r.ci = Batch(ri[kc]), r.Ei = Batch(ri[kE]);
+  r.half_mi = Batch(0.5 * in.mass[i]), r.hg = Batch(0.5 * o.hourglass * in.volume[i]);
+  r.h = Batch(o.h), r.eps_h2 = Batch(0.01 * o.h * o.h);
+  r.alpha = Batch(o.viscosity_alpha), r.beta = Batch(o.viscosity_beta);
+  if constexpr (Hourglass) {
+    r.Xi = Batch(ri[kX]), r.Yi = Batch(ri[kY]);
+    r.Fxxi = Batch(ri[kFxx]), r.Fxyi = Batch(ri[kFxy]), r.Fyxi = Batch(ri[kFyx]);
+    r.Fyyi = Batch(ri[kFyy]);
+  }
+  r.rec = ri;
+  return r;
+}
+
+/// The lanes l < count set (all bits), the others clear.
+inline __m256i lanes_below(std::uint32_t count) {
+  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(count), _mm256_set_epi64x(3, 2, 1, 0));
+}
+
+/// v[k + l] in the lanes set in `lanes`, 0 in the others; a masked load where the four
+/// doubles lie within v, element by element at its end.
+inline __m256d masked_load(std::span<const double> v, std::uint32_t k, __m256i lanes) {
+  if (std::size_t{k} + 4 <= v.size()) return _mm256_maskload_pd(v.data() + k, lanes);
+  alignas(32) std::int64_t m[4];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(m), lanes);
+  return _mm256_setr_pd(m[0] ? v[k] : 0.0, m[1] ? v[k + 1] : 0.0, m[2] ? v[k + 2] : 0.0,
+                        m[3] ? v[k + 3] : 0.0);
+}
+
+/// Links [k, k + count) of a row, count <= 4: the lanes' records, which are intact, the
+/// corrected gradient and (hourglass control) W. A whole batch reads the link arrays as they
+/// are; lanes past the row's end read the row's own record, masked.
+struct LinkBatch {
+  const double* rec[4];
+  Lanes live;
+  Batch gx, gy, W;
+};
+
+template <bool Hourglass>
+inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uint32_t k,
+                            std::uint32_t count) {
+  const LinkView& L = in.links;
+  const std::size_t S = in.packed_stride;
+  const double* base = in.packed.data();
+  LinkBatch b;
+  if (count == 4) {
+    for (std::uint32_t l = 0; l < 4; ++l) b.rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
+    std::uint32_t bytes;
+    std::memcpy(&bytes, &L.intact[k], 4);
+    const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
+    b.live = Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
+    b.gx = Batch::load_unaligned(&L.dWx[k]);
+    b.gy = Batch::load_unaligned(&L.dWy[k]);
+    if constexpr (Hourglass) b.W = Batch::load_unaligned(&L.W[k]);
+  } else {
+    // lanes l < count: masked loads (no lane past the link arrays' end is read; the loads of
+    // a vector assembled from scalar stores would wait for the stores to retire)
+    std::uint32_t bytes = 0;
+    for (std::uint32_t l = 0; l < count; ++l) {
+      b.rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
+      bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
+    }
+    for (std::uint32_t l = count; l < 4; ++l) b.rec[l] = r.rec;
+    const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
+    b.live = Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
+    const __m256i lanes = lanes_below(count);
+    b.gx = Batch(masked_load(L.dWx, k, lanes));
+    b.gy = Batch(masked_load(L.dWy, k, lanes));
+    if constexpr (Hourglass) b.W = Batch(masked_load(L.W, k, lanes));
+  }
+  return b;
+}
+
+/// The force on i (N) of each lane's link, 0 on a masked lane: the reference's terms, each
+/// scaled as the reference scales its sums (V_i, m_i, gamma V_i / 2).
+template <bool Viscous, bool Hourglass>
+inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch& fy) {
+  const Batch zero(0.0);
+  Batch g0[4], g1[4];
+  load_group(b.rec, 0, g0);  // A, Qxx, Qxy, Qyx
+  load_group(b.rec, 4, g1);  // Qyy, x, y, vx
+  const Batch Aj = g0[0];
+  const Batch VA = xsimd::select(b.live, r.Vi * Aj, zero);
+  const Batch rx = r.mxx * b.gx + r.mxy * b.gy, ry = r.myx * b.gx + r.myy * b.gy;
+  fx = VA * ((r.pxx * b.gx + r.pxy * b.gy) + (g0[1] * rx + g0[2] * ry));
+  fy = VA * ((r.pyx * b.gx + r.pyy * b.gy) + (g0[3] * rx + g1[0] * ry));
+  if constexpr (Viscous || Hourglass) {
+    const Batch dx = g1[1] - r.xi, dy = g1[2] - r.yi;
+    Batch g2[4], g3[4];
+    load_group(b.rec, 8, g2);   // vy, rho, Bxx, Bxy
+    load_group(b.rec, 12, g3);  // Byx, Byy, c, E
+    if constexpr (Viscous) {
+      const Batch vr = (g1[3] - r.vxi) * dx + (g2[0] - r.vyi) * dy;
+      const auto approach = b.live && (vr < zero);
+      if (xsimd::any(approach)) {
+        const Batch rho_j = g2[1];
+        const Batch rho_ij = 0.5 * (r.rho_i + rho_j);
+        const Batch c = 0.5 * (r.ci + g3[2]);
+        // mu / rho_ij
+        const Batch mu_rho = r.h * vr / ((dx * dx + dy * dy + r.eps_h2) * rho_ij);
+        const Batch Pi = (r.beta * (mu_rho * rho_ij) - r.alpha * c) * mu_rho;
+        const Batch s = xsimd::select(approach, r.half_mi * rho_j * Aj * Pi, zero);
+        fx -= s * (b.gx + g2[2] * rx + g2[3] * ry);
+        fy -= s * (b.gy + g3[0] * rx + g3[1] * ry);
+      }
+    }
+    if constexpr (Hourglass) {
+      Batch g4[4], g5[4];
+      load_group(b.rec, 16, g4);  // X, Y, Fxx, Fxy
+      load_group(b.rec, 20, g5);  // Fyx, Fyy
+      const Batch Xx = g4[0] - r.Xi, Xy = g4[1] - r.Yi;
+      const Batch R2 = Xx * Xx + Xy * Xy;
+      const Batch r2 = dx * dx + dy * dy;
+      const Batch ex = (r.Fxxi + g4[2]) * Xx + (r.Fxyi + g4[3]) * Xy - 2.0 * dx;
+      const Batch ey = (r.Fyxi + g5[0]) * Xx + (r.Fyyi + g5[1]) * Xy - 2.0 * dy;
+      const Batch E = 0.5 * (r.Ei + g3[3]);
+      // masked lanes have j = i (R2 = 0): select, not a product with 0
+      const Batch s =
+          xsimd::select(b.live, r.hg * E * Aj * b.W * (ex * dx + ey * dy) / (R2 * r2), zero);
+      fx -= s * dx;
+      fy -= s * dy;
+    }
+  }
+}
+
 /// Row i on the SIMD path (see above).
 template <bool Viscous, bool Hourglass>
 void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                        std::span<double> fy, std::size_t i) {
-  using namespace momentum_pack;
   const LinkView& L = in.links;
-  const std::size_t S = in.packed_stride;
-  const double* ri = in.packed.data() + i * S;
+  const RowBatch r = row_batch<Hourglass>(in, o, i);
   const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-  const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
-  const double m[4] = {in.Byy[i] / bdet, -in.Bxy[i] / bdet, -in.Byx[i] / bdet,
-                       in.Bxx[i] / bdet};
-  const Batch mxx(m[0]), mxy(m[1]), myx(m[2]), myy(m[3]);
-  const Batch zero(0.0);
-  // sum_k A_j (P_i g + Q_j r) = P_i sum_k A_j g + sum_k A_j Q_j r: the row's P_i applied
-  // once, to the sum of A_j g (sgx, sgy), after the loop
-  Batch sgx = zero, sgy = zero, ax = zero, ay = zero, vix = zero, viy = zero, hgx = zero,
-        hgy = zero;
-  [[maybe_unused]] const Batch xi(ri[kx]), yi(ri[ky]), vxi(ri[kvx]), vyi(ri[kvy]);
-  [[maybe_unused]] const Batch rho_i(ri[krho]), ci(ri[kc]), Ei(ri[kE]);
-  [[maybe_unused]] const Batch eps_h2(0.01 * o.h * o.h), h(o.h);
-  [[maybe_unused]] const Batch alpha(o.viscosity_alpha), beta(o.viscosity_beta);
-  [[maybe_unused]] const Batch Xi(Hourglass ? ri[kX] : 0.0), Yi(Hourglass ? ri[kY] : 0.0);
-  [[maybe_unused]] const Batch Fxxi(Hourglass ? ri[kFxx] : 0.0), Fxyi(Hourglass ? ri[kFxy] : 0.0);
-  [[maybe_unused]] const Batch Fyxi(Hourglass ? ri[kFyx] : 0.0), Fyyi(Hourglass ? ri[kFyy] : 0.0);
-  const double* base = in.packed.data();
+  Batch sx(0.0), sy(0.0);
   for (std::uint32_t k = k0; k < k1; k += 4) {
-    const std::uint32_t count = std::min<std::uint32_t>(4, k1 - k);
-    const double* rec[4];
-    Lanes live;
-    Batch gx, gy;
-    [[maybe_unused]] Batch W;
-    if (count == 4) {  // a whole batch: the link arrays read as they are
-      for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
-      std::uint32_t bytes;
-      std::memcpy(&bytes, &L.intact[k], 4);
-      const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
-      live = Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
-      gx = Batch::load_unaligned(&L.dWx[k]);
-      gy = Batch::load_unaligned(&L.dWy[k]);
-      if constexpr (Hourglass) W = Batch::load_unaligned(&L.W[k]);
-    } else {  // the row's last links: lanes past its end read the row's own record, masked
-      alignas(32) double on[4], gxs[4], gys[4], ws[4];
-      for (std::uint32_t l = 0; l < 4; ++l) {
-        const bool lane = l < count;
-        rec[l] = lane ? base + std::size_t{L.neighbour[k + l]} * S : ri;
-        on[l] = lane && L.intact[k + l] ? 1.0 : 0.0;
-        gxs[l] = lane ? L.dWx[k + l] : 0.0;
-        gys[l] = lane ? L.dWy[k + l] : 0.0;
-        ws[l] = Hourglass && lane ? L.W[k + l] : 0.0;
-      }
-      live = Batch::load_aligned(on) != zero;
-      gx = Batch::load_aligned(gxs);
-      gy = Batch::load_aligned(gys);
-      if constexpr (Hourglass) W = Batch::load_aligned(ws);
-    }
-    Batch g0[4], g1[4];
-    load_group(rec, 0, g0);  // A, Qxx, Qxy, Qyx
-    load_group(rec, 4, g1);  // Qyy, x, y, vx
-    const Batch Aj = xsimd::select(live, g0[0], zero);
-    const Batch rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;
-    sgx += Aj * gx;
-    sgy += Aj * gy;
-    ax += Aj * (g0[1] * rx + g0[2] * ry);
-    ay += Aj * (g0[3] * rx + g1[0] * ry);
-    if constexpr (Viscous || Hourglass) {
-      const Batch dx = g1[1] - xi, dy = g1[2] - yi;
-      Batch g2[4], g3[4];
-      load_group(rec, 8, g2);   // vy, rho, Bxx, Bxy
-      load_group(rec, 12, g3);  // Byx, Byy, c, E
-      if constexpr (Viscous) {
-        const Batch vr = (g1[3] - vxi) * dx + (g2[0] - vyi) * dy;
-        const auto approach = live && (vr < zero);
-        if (xsimd::any(approach)) {
-          const Batch rho_j = g2[1];
-          const Batch rho_ij = 0.5 * (rho_i + rho_j);
-          const Batch c = 0.5 * (ci + g3[2]);
-          const Batch mu_rho = h * vr / ((dx * dx + dy * dy + eps_h2) * rho_ij);  // mu / rho_ij
-          const Batch Pi = (beta * (mu_rho * rho_ij) - alpha * c) * mu_rho;
-          const Batch s = xsimd::select(approach, 0.5 * rho_j * Aj * Pi, zero);
-          vix -= s * (gx + g2[2] * rx + g2[3] * ry);
-          viy -= s * (gy + g3[0] * rx + g3[1] * ry);
-        }
-      }
-      if constexpr (Hourglass) {
-        Batch g4[4], g5[4];
-        load_group(rec, 16, g4);  // X, Y, Fxx, Fxy
-        load_group(rec, 20, g5);  // Fyx, Fyy
-        const Batch Xx = g4[0] - Xi, Xy = g4[1] - Yi;
-        const Batch R2 = Xx * Xx + Xy * Xy;
-        const Batch r2 = dx * dx + dy * dy;
-        const Batch ex = (Fxxi + g4[2]) * Xx + (Fxyi + g4[3]) * Xy - 2.0 * dx;
-        const Batch ey = (Fyxi + g5[0]) * Xx + (Fyyi + g5[1]) * Xy - 2.0 * dy;
-        const Batch E = 0.5 * (Ei + g3[3]);
-        // masked lanes have j = i (R2 = 0): select, not a product with 0
-        const Batch s = xsimd::select(live, E * Aj * W * (ex * dx + ey * dy) / (R2 * r2), zero);
-        hgx -= s * dx;
-        hgy -= s * dy;
-      }
-    }
+    const LinkBatch b = link_batch<Hourglass>(in, r, k, std::min<std::uint32_t>(4, k1 - k));
+    Batch f_x, f_y;
+    link_forces<Viscous, Hourglass>(r, b, f_x, f_y);
+    sx += f_x;
+    sy += f_y;
   }
   double cx = 0, cy = 0;
   if (o.contact) {
@@ -306,32 +370,25 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
       if (!L.intact[q]) contact_force(in, i, q, cx, cy);
     }
   }
-  const double Vi = in.volume[i];
-  const double Sgx = lane_sum(sgx), Sgy = lane_sum(sgy);
-  double f_x = Vi * ((in.Pxx[i] * Sgx + in.Pxy[i] * Sgy) + lane_sum(ax));
-  double f_y = Vi * ((in.Pyx[i] * Sgx + in.Pyy[i] * Sgy) + lane_sum(ay));
-  if constexpr (Viscous) {
-    f_x += in.mass[i] * lane_sum(vix);
-    f_y += in.mass[i] * lane_sum(viy);
-  }
-  if constexpr (Hourglass) {
-    const double g = 0.5 * o.hourglass * Vi;
-    f_x += g * lane_sum(hgx);
-    f_y += g * lane_sum(hgy);
-  }
-  fx[i] = f_x + cx;
-  fy[i] = f_y + cy;
+  fx[i] = lane_sum(sx) + cx;
+  fy[i] = lane_sum(sy) + cy;
 }
 #else
 constexpr bool kPackedPath = false;
 #endif
 
+/// Whether in carries records for the SIMD path with these options.
+template <bool Hourglass>
+bool has_records(const MomentumInput& in) {
+  const std::size_t n = in.links.offsets.size() - 1;
+  return kPackedPath && in.packed_stride >= momentum_pack_stride(Hourglass) &&
+         in.packed.size() >= n * in.packed_stride;
+}
+
 template <bool Viscous, bool Hourglass>
 void momentum_rows_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                         std::span<double> fy, std::size_t begin, std::size_t end) {
-  const std::size_t n = in.links.offsets.size() - 1;
-  if (!kPackedPath || in.packed_stride < momentum_pack_stride(Hourglass) ||
-      in.packed.size() < n * in.packed_stride) {
+  if (!has_records<Hourglass>(in)) {
     momentum_rows<Viscous, Hourglass>(in, o, fx, fy, begin, end);  // no records: the reference
     return;
   }
