@@ -12,9 +12,11 @@
 // A pair is decided once, by the row of its lower-index particle, which writes both the
 // link and its twin (a slot no other row writes): a link and its twin break together and a
 // broken link never heals. Pure functions over spans and a particle range.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include "kernels/link_view.hpp"
 
@@ -30,6 +32,14 @@ enum class LinkFailureMode : std::uint8_t {
   flaw = 4,
   released = 5
 };
+
+/// The modes' names, indexed by the mode: the result file's /links `mode_names`
+/// (RESULT_FORMAT.md) and `htmsph info`'s counts.
+inline constexpr std::array<std::string_view, 6> kLinkFailureModeNames{
+    "intact", "tension", "shear", "excavated", "flaw", "released"};
+static_assert(static_cast<std::size_t>(LinkFailureMode::released) + 1 ==
+                  kLinkFailureModeNames.size(),
+              "a name for every link failure mode");
 
 struct LinkFailureInput {
   std::span<const std::uint32_t> offsets, neighbour, twin;

@@ -764,3 +764,22 @@ fields = ["p"]
 
 }  // namespace
 }  // namespace htmsph
+
+// A record of fixed length (a model's counters) read with get_sized: the right length is
+// returned as stored; another length is a damaged checkpoint (so the resume falls back to
+// the one before), the message naming the section, the array and both lengths.
+TEST(Checkpoint, FixedLengthRecordOfAnotherLengthIsDamaged) {
+  htmsph::StateRecord r;
+  r.name = "heat";
+  r.put("stats_counts", std::vector<std::int64_t>{4, 5, 6});
+  EXPECT_EQ(r.get_sized<std::int64_t>("stats_counts", 3), (std::vector<std::int64_t>{4, 5, 6}));
+  try {
+    (void)r.get_sized<std::int64_t>("stats_counts", 2);
+    FAIL() << "no error";
+  } catch (const htmsph::CheckpointError& e) {
+    EXPECT_TRUE(e.damaged());
+    EXPECT_NE(std::string(e.what()).find("heat/stats_counts holds 3 values, this engine writes 2"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -106,6 +106,14 @@ void StateRecord::wrong_size(std::string_view key, std::size_t found, std::size_
                         false);
 }
 
+void StateRecord::damaged_size(std::string_view key, std::size_t found,
+                               std::size_t expected) const {
+  throw CheckpointError("checkpoint array " + name + "/" + std::string(key) + " holds " +
+                            std::to_string(found) + " values, this engine writes " +
+                            std::to_string(expected),
+                        true);
+}
+
 const StateRecord& CheckpointData::section(std::string_view name) const {
   for (const StateRecord& s : sections) {
     if (s.name == name) return s;

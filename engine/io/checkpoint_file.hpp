@@ -81,6 +81,15 @@ class StateRecord {
     if (v.size() != out.size()) wrong_size(key, v.size(), out.size());
     out = v;
   }
+  /// The array `key` of type T holding exactly n values (a record of fixed length, such as a
+  /// model's counters); throws CheckpointError (damaged) naming the array and both sizes
+  /// otherwise.
+  template <typename T>
+  [[nodiscard]] const std::vector<T>& get_sized(std::string_view key, std::size_t n) const {
+    const std::vector<T>& v = get<T>(key);
+    if (v.size() != n) damaged_size(key, v.size(), n);
+    return v;
+  }
   [[nodiscard]] double get_double(std::string_view key) const { return one(get<double>(key), key); }
   [[nodiscard]] std::int64_t get_int(std::string_view key) const {
     return one(get<std::int64_t>(key), key);
@@ -108,6 +117,8 @@ class StateRecord {
   [[noreturn]] void missing(std::string_view key) const;
   [[noreturn]] void wrong_type(std::string_view key) const;
   [[noreturn]] void wrong_size(std::string_view key, std::size_t found, std::size_t expected) const;
+  [[noreturn]] void damaged_size(std::string_view key, std::size_t found,
+                                 std::size_t expected) const;
 };
 
 /// A whole checkpoint: its sections in order.

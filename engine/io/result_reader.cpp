@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "engine/io/h5_handle.hpp"
+#include "kernels/link_failure.hpp"
 #include "engine/io/result_file.hpp"
 
 namespace htmsph {
@@ -459,8 +460,7 @@ void describe_links(const Source& s, std::ostringstream& out) {
   if (object_exists(s, "/links/mode")) {
     const std::vector<std::uint8_t> mode = read_values<std::uint8_t>(s, "/links/mode",
                                                                      H5T_NATIVE_UINT8);
-    // intact, tension, shear, excavated, flaw, released (kernels/link_failure.hpp)
-    std::array<std::int64_t, 6> by_mode{};
+    std::array<std::int64_t, kLinkFailureModeNames.size()> by_mode{};
     std::int64_t other = 0;
     for (const std::uint8_t m : mode) {
       if (m < by_mode.size()) {
@@ -469,15 +469,23 @@ void describe_links(const Source& s, std::ostringstream& out) {
         ++other;
       }
     }
-    out << mode.size() << " pairs, " << mode.size() - static_cast<std::size_t>(by_mode[0])
-        << " broken: " << by_mode[1] << " tension, " << by_mode[2] << " shear, " << by_mode[3]
+    const auto count = [&](LinkFailureMode m) { return by_mode[static_cast<std::size_t>(m)]; };
+    out << mode.size() << " pairs, "
+        << mode.size() - static_cast<std::size_t>(count(LinkFailureMode::intact))
+        << " broken: " << count(LinkFailureMode::tension) << " tension, "
+        << count(LinkFailureMode::shear) << " shear, " << count(LinkFailureMode::excavated)
         << " excavated";
-    if (by_mode[4] > 0) out << ", " << by_mode[4] << " across flaws";
-    if (by_mode[5] > 0) out << ", " << by_mode[5] << " released";
+    if (count(LinkFailureMode::flaw) > 0) {
+      out << ", " << count(LinkFailureMode::flaw) << " across flaws";
+    }
+    if (count(LinkFailureMode::released) > 0) {
+      out << ", " << count(LinkFailureMode::released) << " released";
+    }
     if (other > 0) out << ", " << other << " of unknown mode";
     const auto tension = int_attr("tension");
     const auto shear = int_attr("shear");
-    if ((tension && *tension != by_mode[1]) || (shear && *shear != by_mode[2])) {
+    if ((tension && *tension != count(LinkFailureMode::tension)) ||
+        (shear && *shear != count(LinkFailureMode::shear))) {
       out << " (attributes: tension " << (tension ? std::to_string(*tension) : "-") << ", shear "
           << (shear ? std::to_string(*shear) : "-") << ")";
     }

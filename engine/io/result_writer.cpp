@@ -71,6 +71,7 @@
 #include "engine/io/result_file.hpp"
 #include "engine/io/resume_source.hpp"
 #include "engine/version.hpp"
+#include "kernels/link_failure.hpp"
 
 namespace htmsph {
 namespace fs = std::filesystem;
@@ -766,7 +767,12 @@ void ResultWriter::write_links(const LinkTable& links) {
     {
       h5::Handle d = s.write_array(id, "/links/mode", "mode", pairs, 0, H5T_STD_U8LE,
                                    H5T_NATIVE_UINT8, links.mode.data());
-      s.string_attr(d.get(), "/links/mode", "mode_names", "intact\ntension\nshear\nexcavated\nflaw\nreleased");
+      std::string names;
+      for (const std::string_view name : kLinkFailureModeNames) {
+        if (!names.empty()) names += '\n';
+        names += name;
+      }
+      s.string_attr(d.get(), "/links/mode", "mode_names", names);
     }
     {
       h5::Handle d = s.write_array(id, "/links/segments", "segments", links.segments.size() / 4,

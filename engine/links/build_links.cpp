@@ -390,4 +390,9 @@ SphKernel sph_kernel_of(const Discretisation& d) {
                    d.support_radius};
 }
 
+LinkOptions link_options(const Discretisation& d, std::span<const Flaw> flaws,
+                         bool keep_flaw_links) {
+  return LinkOptions{sph_kernel_of(d), d.gradient_correction, flaws, keep_flaw_links};
+}
+
 }  // namespace htmsph

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/scene/scene.hpp"
+#include "kernels/link_failure.hpp"
 #include "kernels/sph_kernel.hpp"
 
 namespace htmsph {
@@ -42,11 +43,18 @@ struct LinkOptions {
   bool keep_flaw_links = false;
 };
 
-/// LinkFailureMode of a link across a pre-existing flaw (kernels/link_failure.hpp).
-inline constexpr std::uint8_t kFlawMode = 4;
+/// LinkFailureMode of a link across a pre-existing flaw.
+inline constexpr std::uint8_t kFlawMode = static_cast<std::uint8_t>(LinkFailureMode::flaw);
 
 /// The SPH kernel a scene's discretisation asks for (shape and support radius).
 SphKernel sph_kernel_of(const Discretisation& d);
+
+/// The link options of a scene's discretisation: its kernel and gradient correction, the
+/// flaws no link may cross and whether their links are kept (broken) for contact. A
+/// recorrection (recorrect_rows) reads the kernel and the correction only, so it passes no
+/// flaws.
+LinkOptions link_options(const Discretisation& d, std::span<const Flaw> flaws = {},
+                         bool keep_flaw_links = false);
 
 /// Cell-list neighbour search (O(n)), CSR by count, exclusive scan and fill, neighbours of
 /// each particle in ascending index order; twins; reference kernel values and gradients;

@@ -136,11 +136,7 @@ void FractureModel::fail(std::int64_t step) {
   stats_.shear += shear;
   stats_.broken += tension + shear;
   if (scene_.fracture.recorrect) {
-    const Discretisation& d = scene_.discretisation;
-    const LinkOptions opt{sph_kernel_of(d),
-                          d.gradient_correction,
-                          {},
-                          false};
+    const LinkOptions opt = link_options(scene_.discretisation);
     std::vector<std::uint8_t> weak(rows.size(), 0);
     recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows, weak);
     if (scene_.fracture.release) release(rows, weak, step32, opt);

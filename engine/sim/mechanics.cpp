@@ -287,11 +287,7 @@ void MechanicsModel::excavate(const std::string& hole) {
   for (std::size_t i = 0; i < P.n; ++i) {
     if (touched[i] && P.active[i]) rows.push_back(static_cast<std::uint32_t>(i));
   }
-  const Discretisation& d = scene_.discretisation;
-  const LinkOptions opt{sph_kernel_of(d),
-                        d.gradient_correction,
-                        {},
-                        false};
+  const LinkOptions opt = link_options(scene_.discretisation);
   recorrect_rows(L, cspan(P.X), cspan(P.Y), cspan(area_), opt, rows);
   if (quadratic_) correct_surface(rows);
   if (consistent_) surface_consistency();

@@ -545,15 +545,10 @@ void SeepageModel::load(const StateRecord& in) {
   }
   load_start_guess(in, scratch_);
   if (in.has("stats_totals")) {
-    const auto& t = in.get<std::int64_t>("stats_totals");
-    if (t.size() != 1) throw CheckpointError("checkpoint section seepage: stats_totals of another length", true);
-    stats_.total_iterations = t[0];
+    stats_.total_iterations = in.get_sized<std::int64_t>("stats_totals", 1)[0];
   }
-  const auto& c = in.get<std::int64_t>("stats_counts");
-  const auto& d = in.get<double>("stats");
-  if (c.size() != 2 || d.size() != 2) {
-    throw CheckpointError("checkpoint section seepage: stats of another length", true);
-  }
+  const auto& c = in.get_sized<std::int64_t>("stats_counts", 2);
+  const auto& d = in.get_sized<double>("stats", 2);
   stats_.updates = c[0];
   stats_.iterations = c[1];
   stats_.residual = d[0];

@@ -65,10 +65,9 @@ Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& lin
     for (std::size_t i = 0; i < area.size(); ++i) {
       area[i] = state_.particles.volume[i] / scene_.discretisation.thickness;
     }
-    LinkOptions opt{sph_kernel_of(scene_.discretisation),
-                    scene_.discretisation.gradient_correction,
-                    {scene_.flaws.data(), scene_.flaws.size()},
-                    scene_.physics.fracture && scene_.fracture.contact};
+    const LinkOptions opt = link_options(scene_.discretisation,
+                                         {scene_.flaws.data(), scene_.flaws.size()},
+                                         scene_.physics.fracture && scene_.fracture.contact);
     state_.links = links ? links(state_.particles.X, state_.particles.Y, area, opt)
                          : build_links(state_.particles.X, state_.particles.Y, area, opt);
     if (scene_.physics.mechanics) {

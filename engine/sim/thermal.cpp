@@ -362,16 +362,12 @@ void ThermalModel::load(const StateRecord& in) {
   fixed_ = in.get<std::uint8_t>("fixed");
   load_start_guess(in, scratch_);
   if (in.has("stats_totals")) {
-    const auto& t = in.get<std::int64_t>("stats_totals");
-    if (t.size() != 2) throw CheckpointError("checkpoint section heat: stats_totals of another length", true);
+    const auto& t = in.get_sized<std::int64_t>("stats_totals", 2);
     stats_.total_iterations = t[0];
     stats_.total_substeps = t[1];
   }
-  const auto& c = in.get<std::int64_t>("stats_counts");
-  const auto& d = in.get<double>("stats");
-  if (c.size() != 3 || d.size() != 4) {
-    throw CheckpointError("checkpoint section heat: stats of another length", true);
-  }
+  const auto& c = in.get_sized<std::int64_t>("stats_counts", 3);
+  const auto& d = in.get_sized<double>("stats", 4);
   stats_.updates = c[0];
   stats_.iterations = c[1];
   stats_.advection_substeps = c[2];
