@@ -317,18 +317,19 @@ inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch&
     load_group(b.rec, 12, g3);  // Byx, Byy, c, E
     if constexpr (Viscous) {
       const Batch vr = (g1[3] - r.vxi) * dx + (g2[0] - r.vyi) * dy;
+      // every batch, without a branch on whether a lane approaches: the branch waited on the
+      // batch's longest chain and, mispredicted, flushed the two batches in flight
+      // (docs/PERFORMANCE.md: 6.2 -> 5.7 ms at 4e4 on 1 thread)
       const auto approach = b.live && (vr < zero);
-      if (xsimd::any(approach)) {
-        const Batch rho_j = g2[1];
-        const Batch rho_ij = 0.5 * (r.rho_i + rho_j);
-        const Batch c = 0.5 * (r.ci + g3[2]);
-        // mu / rho_ij
-        const Batch mu_rho = r.h * vr / ((dx * dx + dy * dy + r.eps_h2) * rho_ij);
-        const Batch Pi = (r.beta * (mu_rho * rho_ij) - r.alpha * c) * mu_rho;
-        const Batch s = xsimd::select(approach, r.half_mi * rho_j * Aj * Pi, zero);
-        fx -= s * (b.gx + g2[2] * rx + g2[3] * ry);
-        fy -= s * (b.gy + g3[0] * rx + g3[1] * ry);
-      }
+      const Batch rho_j = g2[1];
+      const Batch rho_ij = 0.5 * (r.rho_i + rho_j);
+      const Batch c = 0.5 * (r.ci + g3[2]);
+      // mu / rho_ij
+      const Batch mu_rho = r.h * vr / ((dx * dx + dy * dy + r.eps_h2) * rho_ij);
+      const Batch Pi = (r.beta * (mu_rho * rho_ij) - r.alpha * c) * mu_rho;
+      const Batch s = xsimd::select(approach, r.half_mi * rho_j * Aj * Pi, zero);
+      fx -= s * (b.gx + g2[2] * rx + g2[3] * ry);
+      fy -= s * (b.gy + g3[0] * rx + g3[1] * ry);
     }
     if constexpr (Hourglass) {
       Batch g4[4], g5[4];
