@@ -52,20 +52,29 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
       continue;
     }
     const double axi = in.ax[i], ayi = in.ay[i];
-    double gxx = 0, gxy = 0, gyx = 0, gyy = 0;
-    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+    // two partial sums (even and odd links): one running sum made every link wait for the
+    // previous link's add (four cycles a link)
+    double g[2][4] = {};
+    const auto add = [&](std::uint32_t k, double* s) {
       const std::uint32_t j = L.neighbour[k];
       const double w = L.intact[k] ? in.area[j] : 0.0;
       const double dax = w * (in.ax[j] - axi), day = w * (in.ay[j] - ayi);
-      gxx += dax * L.dWx[k];
-      gxy += dax * L.dWy[k];
-      gyx += day * L.dWx[k];
-      gyy += day * L.dWy[k];
+      s[0] += dax * L.dWx[k];
+      s[1] += dax * L.dWy[k];
+      s[2] += day * L.dWx[k];
+      s[3] += day * L.dWy[k];
+    };
+    const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
+    std::uint32_t k = k0;
+    for (; k + 1 < k1; k += 2) {
+      add(k, g[0]);
+      add(k + 1, g[1]);
     }
-    out.xx[i] = id + gxx;
-    out.xy[i] = gxy;
-    out.yx[i] = gyx;
-    out.yy[i] = id + gyy;
+    if (k < k1) add(k, g[0]);
+    out.xx[i] = id + (g[0][0] + g[1][0]);
+    out.xy[i] = g[0][1] + g[1][1];
+    out.yx[i] = g[0][2] + g[1][2];
+    out.yy[i] = id + (g[0][3] + g[1][3]);
   }
 }
 

@@ -45,9 +45,20 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
     const auto ii = static_cast<std::uint32_t>(i);
     const std::uint16_t mi = in.material[i];
     const double ti = slacks ? in.bound_t[i] : 0.0, si = slacks ? in.bound_s[i] : 0.0;
-    for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
+    // the lower end decides: rows list their neighbours in ascending order (build_links; the
+    // header's precondition), so the links to j > i follow the count of those below i (a
+    // count without branches: a test of every link for j < i was mispredicted at the middle
+    // of every row)
+    const std::uint32_t k1 = in.offsets[i + 1];
+    std::uint32_t first = in.offsets[i];
+    {
+      std::uint32_t below = 0;
+      for (std::uint32_t q = first; q < k1; ++q) below += in.neighbour[q] < ii ? 1u : 0u;
+      first += below;
+    }
+    for (std::uint32_t k = first; k < k1; ++k) {
       const std::uint32_t j = in.neighbour[k];
-      if (j < ii || out.intact[k] == 0) continue;  // the lower end decides; never heals
+      if (out.intact[k] == 0) continue;  // never heals
       if (stretch) {
         const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
         const double dx = Xx + in.ux[j] - in.ux[i], dy = Xy + in.uy[j] - in.uy[i];

@@ -83,7 +83,8 @@ struct LinkFailureOutput {
 };
 
 /// Decide the pairs whose lower-index end is in rows [begin, end) at `step`. Returns the
-/// number of pairs broken.
+/// number of pairs broken. Each row lists its neighbours in ascending index order (as
+/// build_links makes them).
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end);
 
