@@ -312,9 +312,28 @@ inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch&
   fy = VA * ((r.pyx * b.gx + r.pyy * b.gy) + (g0[3] * rx + g1[0] * ry));
   if constexpr (Viscous || Hourglass) {
     const Batch dx = g1[1] - r.xi, dy = g1[2] - r.yi;
+    const Batch r2 = dx * dx + dy * dy;
     Batch g2[4], g3[4];
     load_group(b.rec, 8, g2);   // vy, rho, Bxx, Bxy
     load_group(b.rec, 12, g3);  // Byx, Byy, c, E
+    [[maybe_unused]] Batch rho_ij, dv, inv_v;  // viscous: (r^2 + eps h^2) rho_ij, its inverse
+    [[maybe_unused]] Batch Xx, Xy, dh, inv_h;  // hourglass: |X_ij|^2 r^2, its inverse
+    [[maybe_unused]] Batch g4[4], g5[4];
+    if constexpr (Viscous) {
+      rho_ij = 0.5 * (r.rho_i + g2[1]);
+      dv = (r2 + r.eps_h2) * rho_ij;
+    }
+    if constexpr (Hourglass) {
+      load_group(b.rec, 16, g4);  // X, Y, Fxx, Fxy
+      load_group(b.rec, 20, g5);  // Fyx, Fyy
+      Xx = g4[0] - r.Xi, Xy = g4[1] - r.Yi;
+      dh = (Xx * Xx + Xy * Xy) * r2;
+    }
+    // a division each, both issued before either term's arithmetic (one shared division,
+    // 1 / dv = dh / (dv dh), lengthened the chain: 8.1 -> 9.2 ms with hourglass control); masked
+    // lanes have j = i, so dh = 0 and inf or NaN there: every use is selected away
+    if constexpr (Viscous) inv_v = 1.0 / dv;
+    if constexpr (Hourglass) inv_h = 1.0 / dh;
     if constexpr (Viscous) {
       const Batch vr = (g1[3] - r.vxi) * dx + (g2[0] - r.vyi) * dy;
       // every batch, without a branch on whether a lane approaches: the branch waited on the
@@ -322,28 +341,19 @@ inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch&
       // (docs/PERFORMANCE.md: 6.2 -> 5.7 ms at 4e4 on 1 thread)
       const auto approach = b.live && (vr < zero);
       const Batch rho_j = g2[1];
-      const Batch rho_ij = 0.5 * (r.rho_i + rho_j);
       const Batch c = 0.5 * (r.ci + g3[2]);
-      // mu / rho_ij
-      const Batch mu_rho = r.h * vr / ((dx * dx + dy * dy + r.eps_h2) * rho_ij);
+      const Batch mu_rho = r.h * vr * inv_v;  // mu / rho_ij
       const Batch Pi = (r.beta * (mu_rho * rho_ij) - r.alpha * c) * mu_rho;
       const Batch s = xsimd::select(approach, r.half_mi * rho_j * Aj * Pi, zero);
       fx -= s * (b.gx + g2[2] * rx + g2[3] * ry);
       fy -= s * (b.gy + g3[0] * rx + g3[1] * ry);
     }
     if constexpr (Hourglass) {
-      Batch g4[4], g5[4];
-      load_group(b.rec, 16, g4);  // X, Y, Fxx, Fxy
-      load_group(b.rec, 20, g5);  // Fyx, Fyy
-      const Batch Xx = g4[0] - r.Xi, Xy = g4[1] - r.Yi;
-      const Batch R2 = Xx * Xx + Xy * Xy;
-      const Batch r2 = dx * dx + dy * dy;
       const Batch ex = (r.Fxxi + g4[2]) * Xx + (r.Fxyi + g4[3]) * Xy - 2.0 * dx;
       const Batch ey = (r.Fyxi + g5[0]) * Xx + (r.Fyyi + g5[1]) * Xy - 2.0 * dy;
       const Batch E = 0.5 * (r.Ei + g3[3]);
-      // masked lanes have j = i (R2 = 0): select, not a product with 0
       const Batch s =
-          xsimd::select(b.live, r.hg * E * Aj * b.W * (ex * dx + ey * dy) / (R2 * r2), zero);
+          xsimd::select(b.live, r.hg * E * Aj * b.W * (ex * dx + ey * dy) * inv_h, zero);
       fx -= s * dx;
       fy -= s * dy;
     }
