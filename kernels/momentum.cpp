@@ -195,6 +195,17 @@ inline void load_group(const double* const rec[4], std::size_t g, Batch out[4]) 
   out[3] = Batch(_mm256_permute2f128_pd(t1, t3, 0x31));
 }
 
+/// The two doubles at offset g of the lanes' records, one batch per value (load_group for a
+/// group of two: four 16-byte loads, two inserts and two unpacks).
+inline void load_pair(const double* const rec[4], std::size_t g, Batch out[2]) {
+  const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(rec[0] + g)),
+                                         _mm_loadu_pd(rec[2] + g), 1);  // r0 | r2
+  const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(rec[1] + g)),
+                                         _mm_loadu_pd(rec[3] + g), 1);  // r1 | r3
+  out[0] = Batch(_mm256_unpacklo_pd(a, b));
+  out[1] = Batch(_mm256_unpackhi_pd(a, b));
+}
+
 /// The sum of the lanes, in lane order.
 inline double lane_sum(const Batch& b) {
   alignas(32) double v[4];
@@ -318,14 +329,14 @@ inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch&
     load_group(b.rec, 12, g3);  // Byx, Byy, c, E
     [[maybe_unused]] Batch rho_ij, dv, inv_v;  // viscous: (r^2 + eps h^2) rho_ij, its inverse
     [[maybe_unused]] Batch Xx, Xy, dh, inv_h;  // hourglass: |X_ij|^2 r^2, its inverse
-    [[maybe_unused]] Batch g4[4], g5[4];
+    [[maybe_unused]] Batch g4[4], g5[2];
     if constexpr (Viscous) {
       rho_ij = 0.5 * (r.rho_i + g2[1]);
       dv = (r2 + r.eps_h2) * rho_ij;
     }
     if constexpr (Hourglass) {
       load_group(b.rec, 16, g4);  // X, Y, Fxx, Fxy
-      load_group(b.rec, 20, g5);  // Fyx, Fyy
+      load_pair(b.rec, 20, g5);   // Fyx, Fyy
       Xx = g4[0] - r.Xi, Xy = g4[1] - r.Yi;
       dh = (Xx * Xx + Xy * Xy) * r2;
     }
