@@ -12,6 +12,18 @@
 namespace htmsph::scene_detail {
 namespace {
 
+/// The scene's table [name], null when absent; present while the physics it configures is
+/// off (physics.`flag` = false), an error naming both.
+const toml::table* physics_table(const TableReader& top, const std::string& name,
+                                 const std::string& flag, bool on, const std::string& why = "") {
+  const toml::table* t = top.subtable(name);
+  if (t != nullptr && !on) {
+    top.context().fail(*t, name, "a [" + name + "] table with physics." + flag + " = false",
+                       "[" + name + "] only with physics." + flag + " = true" + why);
+  }
+  return t;
+}
+
 enum class Needs { mechanics, seepage, heat, fracture };
 
 bool has(const Physics& p, Needs n) {
@@ -180,13 +192,9 @@ std::vector<Flaw> read_flaws(const TableReader& top, const Domain& domain) {
 FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
   FractureOptions f;
   f.where = top.where();
-  const toml::table* t = top.subtable("fracture");
+  const toml::table* t = physics_table(top, "fracture", "fracture", physics.fracture);
   if (t == nullptr) return f;
   const Context& ctx = top.context();
-  if (!physics.fracture) {
-    ctx.fail(*t, "fracture", "a [fracture] table with physics.fracture = false",
-             "[fracture] only with physics.fracture = true");
-  }
   const TableReader r(ctx, *t, "fracture", {"plane", "recorrect", "release", "contact", "stress",
                                               "critical_stretch"});
   f.where = r.where();
@@ -207,13 +215,9 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
 HeatOptions read_heat(const TableReader& top, const Physics& physics) {
   HeatOptions h;
   h.where = top.where();
-  const toml::table* t = top.subtable("heat");
+  const toml::table* t = physics_table(top, "heat", "heat", physics.heat);
   if (t == nullptr) return h;
   const Context& ctx = top.context();
-  if (!physics.heat) {
-    ctx.fail(*t, "heat", "a [heat] table with physics.heat = false",
-             "[heat] only with physics.heat = true");
-  }
   const TableReader r(ctx, *t, "heat",
                       {"method", "link_mean", "dt", "every", "tolerance", "correction", "solver"});
   h.where = r.where();
@@ -317,15 +321,11 @@ SeepageOptions read_seepage(const TableReader& top, const Physics& physics,
                             const std::vector<Material>& materials) {
   SeepageOptions h;
   h.where = top.where();
-  const toml::table* t = top.subtable("seepage");
+  const toml::table* t = physics_table(top, "seepage", "seepage", physics.seepage);
   const Context& ctx = top.context();
   if (t == nullptr) {
     if (physics.seepage) check_permeability_law(ctx, top.table(), h, materials, physics);
     return h;
-  }
-  if (!physics.seepage) {
-    ctx.fail(*t, "seepage", "a [seepage] table with physics.seepage = false",
-             "[seepage] only with physics.seepage = true");
   }
   const TableReader r(ctx, *t, "seepage",
                       {"method", "link_mean", "dt", "every", "tolerance", "correction",
@@ -379,13 +379,10 @@ Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,
   Heterogeneity h;
   h.seed = seed;
   h.where = top.where();
-  const toml::table* t = top.subtable("heterogeneity");
+  const toml::table* t = physics_table(top, "heterogeneity", "fracture", physics.fracture,
+                                      " (it draws the link strengths)");
   if (t == nullptr) return h;
   const Context& ctx = top.context();
-  if (!physics.fracture) {
-    ctx.fail(*t, "heterogeneity", "a [heterogeneity] table with physics.fracture = false",
-             "[heterogeneity] only with physics.fracture = true (it draws the link strengths)");
-  }
   const TableReader r(ctx, *t, "heterogeneity",
                       {"modulus", "given", "tensile_strength", "link_rule", "seed"});
   h.enabled = true;

@@ -77,6 +77,16 @@ struct CoarseLevel {
   Eigen::VectorXd rc, ec;
 };
 
+void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, HeatMethod method,
+                       const Discretisation& d, std::span<const double> X,
+                       std::span<const double> Y) {
+  scratch.direct = solver == DiffusionSolver::direct;
+  scratch.single_matrix = d.precision == Precision::float32;
+  if (solver == DiffusionSolver::cg && method != HeatMethod::explicit_euler) {
+    set_coarse_grid(scratch, X, Y, d.spacing);
+  }
+}
+
 void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
                      std::span<const double> Y, double spacing, int cells_per_side) {
   const std::size_t n = X.size();

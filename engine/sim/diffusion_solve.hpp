@@ -73,6 +73,13 @@ void load_start_guess(const StateRecord& in, DiffusionScratch& scratch);
 void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
                      std::span<const double> Y, double spacing, int cells_per_side = 4);
 
+/// The scratch of a model's solves as its scene asks: the direct factorisation or CG, the
+/// single-precision matrix ([discretisation] precision = "float") and, for CG with an
+/// implicit or steady method, the coarse level over the particles' reference positions.
+void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, HeatMethod method,
+                       const Discretisation& d, std::span<const double> X,
+                       std::span<const double> Y);
+
 struct DiffusionSolveResult {
   std::int64_t iterations = 0;  // CG iterations; direct: 0
   double residual = 0;          // final |r| / |b| (|b| over the unknowns)

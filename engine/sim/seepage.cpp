@@ -91,12 +91,8 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics,
 }
 
 SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
-  scratch_.direct = scene.seepage.solver == DiffusionSolver::direct;
-  scratch_.single_matrix = scene.discretisation.precision == Precision::float32;
-  if (scene.seepage.solver == DiffusionSolver::cg && scene.seepage.method != HeatMethod::explicit_euler) {
-    set_coarse_grid(scratch_, cspan(state.particles.X), cspan(state.particles.Y),
-                    scene.discretisation.spacing);
-  }
+  configure_scratch(scratch_, scene.seepage.solver, scene.seepage.method, scene.discretisation,
+                    cspan(state.particles.X), cspan(state.particles.Y));
   const Particles& P = state_.particles;
   const double t = scene.discretisation.thickness;
   mat_.reserve(scene.materials.size());

@@ -43,12 +43,8 @@ HeatMixture heat_mixture(const Material& m) {
 }
 
 ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
-  scratch_.direct = scene.heat.solver == DiffusionSolver::direct;
-  scratch_.single_matrix = scene.discretisation.precision == Precision::float32;
-  if (scene.heat.solver == DiffusionSolver::cg && scene.heat.method != HeatMethod::explicit_euler) {
-    set_coarse_grid(scratch_, cspan(state.particles.X), cspan(state.particles.Y),
-                    scene.discretisation.spacing);
-  }
+  configure_scratch(scratch_, scene.heat.solver, scene.heat.method, scene.discretisation,
+                    cspan(state.particles.X), cspan(state.particles.Y));
   const Particles& P = state_.particles;
   const double t = scene.discretisation.thickness;
   area_.resize(P.n);
