@@ -249,6 +249,12 @@ inline RowBatch row_batch(const MomentumInput& in, const MomentumOptions& o, std
   return r;
 }
 
+/// The lanes whose byte of `bytes` (lane l at bits 8l..8l+7: four `intact` flags) is not 0.
+inline Lanes lanes_intact(std::uint32_t bytes) {
+  const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
+  return Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
+}
+
 /// The lanes l < count set (all bits), the others clear.
 inline __m256i lanes_below(std::uint32_t count) {
   return _mm256_cmpgt_epi64(_mm256_set1_epi64x(count), _mm256_set_epi64x(3, 2, 1, 0));
@@ -284,8 +290,7 @@ inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uin
     for (std::uint32_t l = 0; l < 4; ++l) b.rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
     std::uint32_t bytes;
     std::memcpy(&bytes, &L.intact[k], 4);
-    const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
-    b.live = Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
+    b.live = lanes_intact(bytes);
     b.gx = Batch::load_unaligned(&L.dWx[k]);
     b.gy = Batch::load_unaligned(&L.dWy[k]);
     if constexpr (Hourglass) b.W = Batch::load_unaligned(&L.W[k]);
@@ -298,8 +303,7 @@ inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uin
       bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
     }
     for (std::uint32_t l = count; l < 4; ++l) b.rec[l] = r.rec;
-    const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
-    b.live = Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
+    b.live = lanes_intact(bytes);
     const __m256i lanes = lanes_below(count);
     b.gx = Batch(masked_load(L.dWx, k, lanes));
     b.gy = Batch(masked_load(L.dWy, k, lanes));

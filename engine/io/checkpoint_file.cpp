@@ -99,19 +99,16 @@ void StateRecord::wrong_type(std::string_view key) const {
                         false);
 }
 
-void StateRecord::wrong_size(std::string_view key, std::size_t found, std::size_t expected) const {
-  throw CheckpointError("checkpoint array " + name + "/" + std::string(key) + " holds " +
-                            std::to_string(found) + " values, this run has " +
-                            std::to_string(expected) + " (another scene or discretisation?)",
+void StateRecord::wrong_size(std::string_view key, std::size_t found, std::size_t expected,
+                             bool damaged) const {
+  const std::string where = "checkpoint array " + name + "/" + std::string(key) + " holds " +
+                            std::to_string(found) + " values, ";
+  if (damaged) {
+    throw CheckpointError(where + "this engine writes " + std::to_string(expected), true);
+  }
+  throw CheckpointError(where + "this run has " + std::to_string(expected) +
+                            " (another scene or discretisation?)",
                         false);
-}
-
-void StateRecord::damaged_size(std::string_view key, std::size_t found,
-                               std::size_t expected) const {
-  throw CheckpointError("checkpoint array " + name + "/" + std::string(key) + " holds " +
-                            std::to_string(found) + " values, this engine writes " +
-                            std::to_string(expected),
-                        true);
 }
 
 const StateRecord& CheckpointData::section(std::string_view name) const {

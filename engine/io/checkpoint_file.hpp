@@ -78,7 +78,7 @@ class StateRecord {
   template <typename T>
   void get_into(std::string_view key, std::vector<T>& out) const {
     const std::vector<T>& v = get<T>(key);
-    if (v.size() != out.size()) wrong_size(key, v.size(), out.size());
+    if (v.size() != out.size()) wrong_size(key, v.size(), out.size(), false);
     out = v;
   }
   /// The array `key` of type T holding exactly n values (a record of fixed length, such as a
@@ -87,7 +87,7 @@ class StateRecord {
   template <typename T>
   [[nodiscard]] const std::vector<T>& get_sized(std::string_view key, std::size_t n) const {
     const std::vector<T>& v = get<T>(key);
-    if (v.size() != n) damaged_size(key, v.size(), n);
+    if (v.size() != n) wrong_size(key, v.size(), n, true);
     return v;
   }
   [[nodiscard]] double get_double(std::string_view key) const { return one(get<double>(key), key); }
@@ -111,14 +111,15 @@ class StateRecord {
   }
   template <typename T>
   T one(const std::vector<T>& v, std::string_view key) const {
-    if (v.size() != 1) wrong_size(key, v.size(), 1);
+    if (v.size() != 1) wrong_size(key, v.size(), 1, false);
     return v[0];
   }
   [[noreturn]] void missing(std::string_view key) const;
   [[noreturn]] void wrong_type(std::string_view key) const;
-  [[noreturn]] void wrong_size(std::string_view key, std::size_t found, std::size_t expected) const;
-  [[noreturn]] void damaged_size(std::string_view key, std::size_t found,
-                                 std::size_t expected) const;
+  /// damaged: a record of fixed length of another length (get_sized); otherwise an array
+  /// sized by the scene (another scene or discretisation).
+  [[noreturn]] void wrong_size(std::string_view key, std::size_t found, std::size_t expected,
+                               bool damaged) const;
 };
 
 /// A whole checkpoint: its sections in order.

@@ -767,12 +767,9 @@ void ResultWriter::write_links(const LinkTable& links) {
     {
       h5::Handle d = s.write_array(id, "/links/mode", "mode", pairs, 0, H5T_STD_U8LE,
                                    H5T_NATIVE_UINT8, links.mode.data());
-      std::string names;
-      for (const std::string_view name : kLinkFailureModeNames) {
-        if (!names.empty()) names += '\n';
-        names += name;
-      }
-      s.string_attr(d.get(), "/links/mode", "mode_names", names);
+      const std::vector<std::string> names(kLinkFailureModeNames.begin(),
+                                           kLinkFailureModeNames.end());
+      s.string_attr(d.get(), "/links/mode", "mode_names", join(names, '\n'));
     }
     {
       h5::Handle d = s.write_array(id, "/links/segments", "segments", links.segments.size() / 4,

@@ -278,7 +278,7 @@ void MechanicsModel::excavate(const std::string& hole) {
       if (L.intact[k] == 0) continue;  // broken before (a crack): keeps its mode
       for (const std::uint32_t e : {k, L.twin[k]}) {
         L.intact[e] = 0;
-        L.mode[e] = 3;  // LinkFailureMode::excavated
+        L.mode[e] = static_cast<std::uint8_t>(LinkFailureMode::excavated);
         L.broken_step[e] = step;
       }
     }
