@@ -38,7 +38,8 @@ struct PreparedSweep {
 /// On rank 0: returns the report, or throws what prepare or the sweep threw, once every
 /// rank knows. On the other ranks: nullopt, with `exit_code` set to the code rank 0 exits
 /// with (0 every case recorded, 2 bad input, 1 the sweep could not go on); they print
-/// nothing.
+/// nothing. `htmsph sweep` exits 0 on those ranks whatever the code: a rank exiting
+/// non-zero first makes mpirun kill the others, rank 0 among them before it printed.
 std::optional<SweepReport> run_sweep_mpi(const std::function<PreparedSweep()>& prepare, const SweepOptions& options,
                                          int& exit_code);
 

@@ -111,7 +111,10 @@ int cmd_sweep(const htmsph::cli::Args& a, const char* argv0) {
 #if HTMSPH_MPI
     int code = exit_ok;
     const std::optional<sw::SweepReport> report = sw::run_sweep_mpi(prepare, opt, code);
-    if (!report) return code;  // not rank 0: it reports for every rank
+    // Not rank 0: rank 0 prints the outcome and exits with the job's code (`code` here); a
+    // worker exits 0, since mpirun kills the other ranks once one exits non-zero, which
+    // could take rank 0 down before it printed why.
+    if (!report) return exit_ok;
     r = *report;
 #else
     if (sw::launched_rank() == 0) {
