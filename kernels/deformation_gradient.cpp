@@ -34,12 +34,12 @@ void quadratic_row(const VectorGradientInput& in, std::size_t i, double g[4]) {
   g[3] = gyy;
 }
 
-}  // namespace
-
-void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
-                     std::size_t begin, std::size_t end) {
+/// The rows [begin, end) without the quadratic correction, over gradients gx, gy of type G
+/// (the double masters or their float copies).
+template <typename G>
+void linear_rows(const VectorGradientInput& in, const TensorOutput& out, double id, const G* gx,
+                 const G* gy, std::size_t begin, std::size_t end) {
   const LinkView& L = in.links;
-  const double id = add_identity ? 1.0 : 0.0;
   const bool quad = !in.quad.on.empty();
   for (std::size_t i = begin; i < end; ++i) {
     if (quad && in.quad.on[i]) {
@@ -59,10 +59,11 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
       const std::uint32_t j = L.neighbour[k];
       const double w = L.intact[k] ? in.area[j] : 0.0;
       const double dax = w * (in.ax[j] - axi), day = w * (in.ay[j] - ayi);
-      s[0] += dax * L.dWx[k];
-      s[1] += dax * L.dWy[k];
-      s[2] += day * L.dWx[k];
-      s[3] += day * L.dWy[k];
+      const double wx = gx[k], wy = gy[k];
+      s[0] += dax * wx;
+      s[1] += dax * wy;
+      s[2] += day * wx;
+      s[3] += day * wy;
     };
     const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
     std::uint32_t k = k0;
@@ -75,6 +76,19 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
     out.xy[i] = g[0][1] + g[1][1];
     out.yx[i] = g[0][2] + g[1][2];
     out.yy[i] = id + (g[0][3] + g[1][3]);
+  }
+}
+
+}  // namespace
+
+void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
+                     std::size_t begin, std::size_t end) {
+  const LinkView& L = in.links;
+  const double id = add_identity ? 1.0 : 0.0;
+  if (L.float_gradients()) {
+    linear_rows(in, out, id, L.dWxf.data(), L.dWyf.data(), begin, end);
+  } else {
+    linear_rows(in, out, id, L.dWx.data(), L.dWy.data(), begin, end);
   }
 }
 

@@ -7,6 +7,8 @@
 // Rows with the quadratic surface correction (`quad`, kernels/gradient_correction.hpp) use
 // gradtilde_i W_ij = A_i r_ij + w_ij C_i q_ij instead of the stored first-order gradient, and
 // give the gradient of every quadratic field exactly.
+// With the links' float copies (LinkView::dWxf, dWyf) the first-order rows read those; the
+// sums run in double either way. Quadratic rows read the double masters.
 // Pure function over spans and a particle range [begin, end); writes rows of that range only.
 #include <cstddef>
 #include <span>

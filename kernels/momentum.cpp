@@ -270,6 +270,21 @@ inline __m256d masked_load(std::span<const double> v, std::uint32_t k, __m256i l
                         m[3] ? v[k + 3] : 0.0);
 }
 
+/// The same for the float copies: the lanes l < count of v[k + l], widened to double.
+inline __m256d masked_load(std::span<const float> v, std::uint32_t k, std::uint32_t count) {
+  if (std::size_t{k} + 4 <= v.size()) {
+    const __m128i lanes = _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(count)),
+                                          _mm_setr_epi32(0, 1, 2, 3));
+    return _mm256_cvtps_pd(_mm_maskload_ps(v.data() + k, lanes));
+  }
+  return _mm256_setr_pd(count > 0 ? v[k] : 0.0, count > 1 ? v[k + 1] : 0.0,
+                        count > 2 ? v[k + 2] : 0.0, 0.0);  // count < 4 here
+}
+
+/// Four consecutive link values from k on, as doubles.
+inline __m256d load4(const double* v) { return _mm256_loadu_pd(v); }
+inline __m256d load4(const float* v) { return _mm256_cvtps_pd(_mm_loadu_ps(v)); }
+
 /// Links [k, k + count) of a row, count <= 4: the lanes' records, which are intact, the
 /// corrected gradient and (hourglass control) W. A whole batch reads the link arrays as they
 /// are; lanes past the row's end read the row's own record, masked.
@@ -279,10 +294,14 @@ struct LinkBatch {
   Batch gx, gy, W;
 };
 
-template <bool Hourglass>
+/// Single: the gradients and W from the links' float copies, else the doubles.
+template <bool Hourglass, bool Single>
 inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uint32_t k,
                             std::uint32_t count) {
   const LinkView& L = in.links;
+  const auto& gx = [&] { if constexpr (Single) return L.dWxf; else return L.dWx; }();
+  const auto& gy = [&] { if constexpr (Single) return L.dWyf; else return L.dWy; }();
+  const auto& W = [&] { if constexpr (Single) return L.Wf; else return L.W; }();
   const std::size_t S = in.packed_stride;
   const double* base = in.packed.data();
   LinkBatch b;
@@ -291,9 +310,9 @@ inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uin
     std::uint32_t bytes;
     std::memcpy(&bytes, &L.intact[k], 4);
     b.live = lanes_intact(bytes);
-    b.gx = Batch::load_unaligned(&L.dWx[k]);
-    b.gy = Batch::load_unaligned(&L.dWy[k]);
-    if constexpr (Hourglass) b.W = Batch::load_unaligned(&L.W[k]);
+    b.gx = Batch(load4(&gx[k]));
+    b.gy = Batch(load4(&gy[k]));
+    if constexpr (Hourglass) b.W = Batch(load4(&W[k]));
   } else {
     // lanes l < count: masked loads (no lane past the link arrays' end is read; the loads of
     // a vector assembled from scalar stores would wait for the stores to retire)
@@ -304,10 +323,16 @@ inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uin
     }
     for (std::uint32_t l = count; l < 4; ++l) b.rec[l] = r.rec;
     b.live = lanes_intact(bytes);
-    const __m256i lanes = lanes_below(count);
-    b.gx = Batch(masked_load(L.dWx, k, lanes));
-    b.gy = Batch(masked_load(L.dWy, k, lanes));
-    if constexpr (Hourglass) b.W = Batch(masked_load(L.W, k, lanes));
+    if constexpr (Single) {
+      b.gx = Batch(masked_load(gx, k, count));
+      b.gy = Batch(masked_load(gy, k, count));
+      if constexpr (Hourglass) b.W = Batch(masked_load(W, k, count));
+    } else {
+      const __m256i lanes = lanes_below(count);
+      b.gx = Batch(masked_load(gx, k, lanes));
+      b.gy = Batch(masked_load(gy, k, lanes));
+      if constexpr (Hourglass) b.W = Batch(masked_load(W, k, lanes));
+    }
   }
   return b;
 }
@@ -376,7 +401,7 @@ inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch&
 }
 
 /// Row i on the SIMD path (see above).
-template <bool Viscous, bool Hourglass>
+template <bool Viscous, bool Hourglass, bool Single>
 void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                        std::span<double> fy, std::size_t i) {
   const LinkView& L = in.links;
@@ -384,7 +409,7 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
   const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
   Batch sx(0.0), sy(0.0);
   for (std::uint32_t k = k0; k < k1; k += 4) {
-    const LinkBatch b = link_batch<Hourglass>(in, r, k, std::min<std::uint32_t>(4, k1 - k));
+    const LinkBatch b = link_batch<Hourglass, Single>(in, r, k, std::min<std::uint32_t>(4, k1 - k));
     Batch f_x, f_y;
     link_forces<Viscous, Hourglass>(r, b, f_x, f_y);
     sx += f_x;
@@ -419,13 +444,17 @@ void momentum_rows_simd(const MomentumInput& in, const MomentumOptions& o, std::
     return;
   }
 #if defined(__AVX2__)
-  for (std::size_t i = begin; i < end; ++i) {
-    if (!in.surface.empty() && in.surface[i]) {
-      momentum_row<Viscous, Hourglass, true>(in, o, fx, fy, i);
-    } else {
-      momentum_row_simd<Viscous, Hourglass>(in, o, fx, fy, i);
+  const auto rows = [&]<bool Single>() {
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!in.surface.empty() && in.surface[i]) {
+        momentum_row<Viscous, Hourglass, true>(in, o, fx, fy, i);
+      } else {
+        momentum_row_simd<Viscous, Hourglass, Single>(in, o, fx, fy, i);
+      }
     }
-  }
+  };
+  if (in.links.float_gradients()) rows.template operator()<true>();
+  else rows.template operator()<false>();
 #endif
 }
 

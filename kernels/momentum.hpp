@@ -153,6 +153,9 @@ struct MomentumOptions {
 /// surface correction run four links at a time (xsimd; momentum.cpp says how); they agree with
 /// momentum_reference to round-off (tests/test_mechanics_kernels: within 1e-12 of the largest
 /// force component), and for any split of the rows. Without records or AVX2: the reference.
+/// With the links' float copies (LinkView::dWxf) the SIMD rows read the gradients and W in
+/// float, widened to double (the arithmetic stays double); the reference and the surface
+/// rows read the doubles.
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
               std::span<double> fy, std::size_t begin, std::size_t end);
 

@@ -244,6 +244,25 @@ TEST(Checkpoint, ResumeFromAnyCheckpointGivesTheUninterruptedResultsBitwise) {
   }
 }
 
+// Float link data (discretisation.link_precision = "float"): the float copies are derived,
+// not saved, and a resume rounds them again from the checkpoint's doubles, which the
+// excavation and the cracks have recorrected. Resumed on 1 thread before and after the
+// excavation and late in the run: bitwise the uninterrupted run on 2 threads, whose results
+// differ from the double run's (the copies were read).
+TEST(Checkpoint, FloatLinkDataResumesBitwise) {
+  const fs::path plain = fresh_dir("float_plain"), ckpt = fresh_dir("float_ckpt"),
+                 resumed = fresh_dir("float_resumed"), dbl = fresh_dir("float_double");
+  const std::string single = "discretisation.link_precision=\"float\"";
+  const RunSummary a = run_into(roadway({single}), plain, 2);
+  const RunSummary b = run_into(
+      roadway({single, "checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
+  ASSERT_EQ(a.steps, b.steps);
+  ASSERT_GT(a.steps, 30);
+  resume_each(ckpt, resumed, plain, {2, 27, a.steps - 2}, a.steps);
+  run_into(roadway(), dbl, 2);
+  EXPECT_NE(objects(plain / "run.h5", "/frames"), objects(dbl / "run.h5", "/frames"));
+}
+
 // Implicit heat and seepage at every step (the Daqiang scene at 0.8 m, 580 particles, 140
 // steps): each transient CG solve starts from the latest solve's change scaled to its step
 // (engine/sim/diffusion_solve.hpp), so a resumed run must carry that change; resumed

@@ -64,9 +64,23 @@ struct Pair {
 
 }  // namespace
 
-TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
+namespace {
+
+/// What run_kirsch measures, per axis ([0]: x, [1]: y), and the final stresses.
+struct KirschRun {
+  Pair wall_hoop[2], second_hoop[2], wall_ur[2];
+  double max_err[2] = {0, 0};  // from the second row to r = 4a, relative to the local value
+  std::vector<double> sxx, syy, sxy;
+  std::vector<std::uint8_t> active;
+  double far_field = 0;        // |Sy| (Pa)
+};
+
+/// The Kirsch scene run to its stop rule with the links' gradients in double or float
+/// (discretisation.link_precision), measured against Kirsch (1898).
+void run_kirsch(Precision link_precision, KirschRun& out) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene scene = load_scene(std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/kirsch_hole.toml");
+  scene.discretisation.link_precision = link_precision;
   ASSERT_EQ(scene.domain.holes.size(), 1u);
   const Hole hole = scene.domain.holes[0];
   const double dx = scene.discretisation.spacing;
@@ -135,6 +149,11 @@ TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
   }
   // Wall radial displacement: the wall particles within 10 deg of each axis (both sides).
   Pair wall_ur[2];
+  out.far_field = std::abs(K.Sy);
+  out.sxx = P.sxx;
+  out.syy = P.syy;
+  out.sxy = P.sxy;
+  out.active = P.active;
   for (std::size_t i = 0; i < P.n; ++i) {
     if (!P.active[i] || !P.in_group(i, wall_bit)) continue;
     const double x = P.X[i] - hole.centre[0], y = P.Y[i] - hole.centre[1];
@@ -164,6 +183,26 @@ TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
                 wall_ur[ax].analytic / wall_ur[ax].count * 1e3, 100 * wall_ur[ax].error());
   }
 
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("Kirsch (%s link data): %lld steps, %.1f s\n",
+              link_precision == Precision::float32 ? "float" : "double",
+              static_cast<long long>(summary.steps), seconds);
+  for (int ax = 0; ax < 2; ++ax) {
+    out.wall_hoop[ax] = wall_hoop[ax];
+    out.second_hoop[ax] = second_hoop[ax];
+    out.wall_ur[ax] = wall_ur[ax];
+    out.max_err[ax] = max_err[ax];
+  }
+}
+
+/// The tolerances against Kirsch (1898), per axis.
+void expect_kirsch(const KirschRun& k) {
+  const char* axis_name[2] = {"x axis (theta = 0)", "y axis (theta = 90 deg)"};
+  const auto& wall_hoop = k.wall_hoop;
+  const auto& second_hoop = k.second_hoop;
+  const auto& wall_ur = k.wall_ur;
+  const auto& max_err = k.max_err;
   for (int ax = 0; ax < 2; ++ax) {
     SCOPED_TRACE(axis_name[ax]);
     // Hoop stress of the wall row (the particles nearest the hole on the rows beside the
@@ -180,7 +219,41 @@ TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
     // The wall moves into the hole.
     EXPECT_LT(wall_ur[ax].computed, 0.0);
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("Kirsch: %lld steps, %.1f s\n", static_cast<long long>(summary.steps), seconds);
+}
+
+}  // namespace
+
+TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
+  KirschRun k;
+  run_kirsch(Precision::float64, k);
+  if (HasFatalFailure()) return;
+  expect_kirsch(k);
+}
+
+// The accuracy cost of the float link data (docs/PERFORMANCE.md, "Float link data"): the F
+// and momentum loops read W, dWx, dWy rounded to float (relative 6e-8). The same run to the
+// same stop rule meets the same tolerances against Kirsch (1898), and its stresses differ
+// from the double run's by at most 1e-6 of the far field (measured 1.4e-8: F reads the
+// rounding through the displacement gradient, not through F itself).
+TEST(Kirsch, FloatLinkDataMeetsTheSameTolerances) {
+  KirschRun d, f;
+  run_kirsch(Precision::float64, d);
+  run_kirsch(Precision::float32, f);
+  if (HasFatalFailure()) return;
+  expect_kirsch(f);
+  ASSERT_EQ(f.sxx.size(), d.sxx.size());
+  double diff = 0;
+  for (std::size_t i = 0; i < d.sxx.size(); ++i) {
+    if (!d.active[i]) continue;
+    diff = std::max({diff, std::abs(f.sxx[i] - d.sxx[i]), std::abs(f.syy[i] - d.syy[i]),
+                     std::abs(f.sxy[i] - d.sxy[i])});
+  }
+  const double rel = diff / d.far_field;
+  std::printf("float - double link data: largest stress difference %.3g of the far field\n", rel);
+  EXPECT_GT(rel, 0.0);  // the float copies were read
+  EXPECT_LT(rel, 1e-6);
+  for (int ax = 0; ax < 2; ++ax) {
+    EXPECT_NEAR(f.wall_hoop[ax].error(), d.wall_hoop[ax].error(), 1e-6) << ax;
+    EXPECT_NEAR(f.wall_ur[ax].error(), d.wall_ur[ax].error(), 1e-6) << ax;
+  }
 }

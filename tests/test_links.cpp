@@ -456,6 +456,41 @@ TEST(BuildLinks, SameResultForOneAndTwoThreads) {
   EXPECT_EQ(a.singular_corrections, b.singular_corrections);
 }
 
+// The float copies of W, dWx, dWy (discretisation.link_precision = "float") are the doubles
+// rounded to nearest, after the build and after a recorrection of some rows (which changes
+// their gradients), and count in bytes().
+TEST(BuildLinks, FloatCopiesFollowTheDoublesThroughARecorrection) {
+  const Points p = lattice(20, 20, 1.0);
+  const LinkOptions opt = options_for(3.015, true);
+  Links l = build(p, opt);
+  const std::size_t bytes = l.bytes();
+  set_float_copies(l, true);
+  EXPECT_EQ(l.bytes(), bytes + 3 * 4 * l.size());
+  const auto expect_rounded = [&] {
+    ASSERT_EQ(l.dWxf.size(), l.size());
+    for (std::size_t k = 0; k < l.size(); ++k) {
+      ASSERT_EQ(l.Wf[k], static_cast<float>(l.W[k])) << k;
+      ASSERT_EQ(l.dWxf[k], static_cast<float>(l.dWx[k])) << k;
+      ASSERT_EQ(l.dWyf[k], static_cast<float>(l.dWy[k])) << k;
+    }
+  };
+  expect_rounded();
+  // break the links of row 210 to its right: its corrected gradients change
+  const std::uint32_t i = 210;
+  const std::vector<double> before(l.dWx.begin() + l.offsets[i], l.dWx.begin() + l.offsets[i + 1]);
+  for (std::uint32_t k = l.offsets[i]; k < l.offsets[i + 1]; ++k) {
+    if (p.X[l.neighbour[k]] > p.X[i]) l.intact[k] = 0;
+  }
+  const std::uint32_t rows[] = {i};
+  recorrect_rows(l, p.X, p.Y, p.area, opt, rows);
+  EXPECT_NE(std::vector<double>(l.dWx.begin() + l.offsets[i], l.dWx.begin() + l.offsets[i + 1]),
+            before);
+  expect_rounded();
+  set_float_copies(l, false);
+  EXPECT_TRUE(l.Wf.empty() && l.dWxf.empty() && l.dWyf.empty());
+  EXPECT_EQ(l.bytes(), bytes);
+}
+
 TEST(BuildLinks, BytesCountEveryArray) {
   const Points p = lattice(10, 10, 1.0);
   const Links l = build(p, options_for(3.015));

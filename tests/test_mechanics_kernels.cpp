@@ -45,8 +45,8 @@ struct Block {
                                     correction, {}});
   }
   [[nodiscard]] LinkView view() const {
-    return {links.offsets, links.neighbour, links.twin, links.intact,
-            links.W,       links.dWx,       links.dWy};
+    return {links.offsets, links.neighbour, links.twin, links.intact, links.W, links.dWx,
+            links.dWy,     links.Wf,        links.dWxf, links.dWyf};
   }
 };
 
@@ -422,6 +422,73 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
   in.packed_stride = momentum_pack_stride(false);
   momentum(in, opt, sx, sy, 0, n);
   EXPECT_EQ(sx, rx);
+}
+
+// The float link data (discretisation.link_precision = "float"): the SIMD rows read W, dWx,
+// dWy from the float copies, widened to double. Reference: the scalar kernel over links whose
+// doubles are those copies (exact in double), within the same 1e-12 of the largest force as
+// the double path; bitwise the same for any split of the rows; and the rounding itself moves
+// the forces (the copies were read). F (vector_gradient) over the copies equals F over the
+// rounded doubles bitwise (the same sums in the same order).
+TEST(Momentum, FloatLinkDataIsTheKernelOverRoundedGradients) {
+  MomentumCase c(0.01, 7);
+  Links& L = c.b.links;
+  for (std::size_t k = 0; k < L.size(); k += 9) {
+    if (L.neighbour[k] > 0 && L.twin[k] > k) L.intact[k] = L.intact[L.twin[k]] = 0;
+  }
+  const std::size_t n = c.b.n;
+  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0, false};
+  std::vector<double> dx(n), dy(n);
+  {
+    MomentumInput in = c.input();
+    momentum(in, opt, dx, dy, 0, n);
+  }
+  // the rounded doubles, and the reference over them
+  Links rounded = L;
+  for (std::size_t k = 0; k < L.size(); ++k) {
+    rounded.W[k] = static_cast<float>(L.W[k]);
+    rounded.dWx[k] = static_cast<float>(L.dWx[k]);
+    rounded.dWy[k] = static_cast<float>(L.dWy[k]);
+  }
+  std::swap(L, rounded);
+  std::vector<double> rx(n), ry(n);
+  Tensor Fr(n);
+  {
+    MomentumInput in = c.input();
+    momentum_reference(in, opt, rx, ry, 0, n);
+    vector_gradient({c.b.view(), c.b.area, c.ux, c.uy}, Fr.out(), true, 0, n);
+  }
+  std::swap(L, rounded);
+  set_float_copies(L, true);
+  ASSERT_EQ(L.dWxf.size(), L.size());
+  ASSERT_TRUE(c.b.view().float_gradients());
+  std::vector<double> sx(n), sy(n), px(n), py(n);
+  MomentumInput in = c.input();
+  momentum(in, opt, sx, sy, 0, n);
+  for (std::size_t b = 0; b < n; b += 5) momentum(in, opt, px, py, b, std::min(n, b + 5));
+  double fmax = 0, moved = 0;
+  for (std::size_t i = 0; i < n; ++i) fmax = std::max({fmax, std::abs(rx[i]), std::abs(ry[i])});
+  ASSERT_GT(fmax, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(sx[i], rx[i], 1e-12 * fmax) << i;
+    EXPECT_NEAR(sy[i], ry[i], 1e-12 * fmax) << i;
+    EXPECT_EQ(px[i], sx[i]) << i;
+    EXPECT_EQ(py[i], sy[i]) << i;
+    moved = std::max({moved, std::abs(sx[i] - dx[i]), std::abs(sy[i] - dy[i])});
+  }
+  if (momentum_has_simd_path()) {
+    EXPECT_GT(moved, 0.0);
+    EXPECT_LT(moved, 1e-5 * fmax);  // the rounding's size: 6e-8 of each term
+  }
+  Tensor Ff(n);
+  vector_gradient({c.b.view(), c.b.area, c.ux, c.uy}, Ff.out(), true, 0, n);
+  EXPECT_EQ(Ff.xx, Fr.xx);
+  EXPECT_EQ(Ff.xy, Fr.xy);
+  EXPECT_EQ(Ff.yx, Fr.yx);
+  EXPECT_EQ(Ff.yy, Fr.yy);
+  set_float_copies(L, false);
+  EXPECT_TRUE(L.dWxf.empty() && L.Wf.empty() && L.dWyf.empty());
+  EXPECT_FALSE(c.b.view().float_gradients());
 }
 
 TEST(Integrate, KickDriftAndDamping) {

@@ -87,6 +87,7 @@ TEST(Scene, ExampleParsesToTheExpectedValues) {
   expect_rel(d.support_radius, 3.015 * 0.2);
   EXPECT_TRUE(d.gradient_correction);
   EXPECT_EQ(d.precision, Precision::float64);
+  EXPECT_EQ(d.link_precision, Precision::float64);
   EXPECT_DOUBLE_EQ(d.thickness, 1.0);
   EXPECT_EQ(d.boundary_layers, 1);
 
@@ -422,6 +423,7 @@ lattice = "hexagonal"
 kernel = "wendland_c2"
 support_radius = "5 cm"
 precision = "float"
+link_precision = "float"
 gradient_correction = false
 boundary_layers = 3
 thickness = "10 cm"
@@ -477,6 +479,7 @@ every = 10
   EXPECT_EQ(s.discretisation.kernel, KernelKind::wendland_c2);
   expect_rel(s.discretisation.support_radius, 0.05);
   EXPECT_EQ(s.discretisation.precision, Precision::float32);
+  EXPECT_EQ(s.discretisation.link_precision, Precision::float32);
   EXPECT_FALSE(s.discretisation.gradient_correction);
   EXPECT_EQ(s.discretisation.boundary_layers, 3);
   expect_rel(s.discretisation.thickness, 0.1);

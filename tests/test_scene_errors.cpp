@@ -515,6 +515,12 @@ TEST(SceneErrors, LatticeChoiceSuggestion) {
                {"did you mean \"hexagonal\"?", "one of \"square\", \"hexagonal\""});
 }
 
+TEST(SceneErrors, LinkPrecisionChoice) {
+  const std::string t = with("spacing = \"0.5 m\"", "spacing = \"0.5 m\"\nlink_precision = \"half\"");
+  expect_error(t, line_of(t, "link_precision"), "discretisation.link_precision",
+               {"\"half\"", "one of \"double\", \"float\""});
+}
+
 TEST(SceneErrors, BuiltInRegionName) {
   const std::string t = with("[materials.rock]", "[[region]]\nname = \"top\"\nshape = \"box\"\n"
                              "min = [0.0, 0.0]\nmax = [1.0, 1.0]\n\n[materials.rock]");

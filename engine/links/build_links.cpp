@@ -202,9 +202,36 @@ void check_input(std::span<const double> X, std::span<const double> Y,
 
 std::size_t Links::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(offsets) + b(neighbour) + b(twin) + b(W) + b(dWx) + b(dWy) + b(intact) + b(mode) +
-         b(broken_step) + b(Bxx) +
-         b(Bxy) + b(Byx) + b(Byy);
+  return b(offsets) + b(neighbour) + b(twin) + b(W) + b(dWx) + b(dWy) + b(Wf) + b(dWxf) +
+         b(dWyf) + b(intact) + b(mode) + b(broken_step) + b(Bxx) + b(Bxy) + b(Byx) + b(Byy);
+}
+
+void set_float_copies(Links& links, bool on) {
+  if (!on) {
+    for (std::vector<float>* v : {&links.Wf, &links.dWxf, &links.dWyf}) {
+      v->clear();
+      v->shrink_to_fit();
+    }
+    return;
+  }
+  const auto copy = [](const std::vector<double>& from, std::vector<float>& to) {
+    to.resize(from.size());
+    for (std::size_t k = 0; k < from.size(); ++k) to[k] = static_cast<float>(from[k]);
+  };
+  copy(links.W, links.Wf);
+  copy(links.dWx, links.dWxf);
+  copy(links.dWy, links.dWyf);
+}
+
+void refresh_float_copies(Links& links, std::span<const std::uint32_t> rows) {
+  if (links.dWxf.empty()) return;
+  for (const std::uint32_t i : rows) {
+    for (std::uint32_t k = links.offsets[i]; k < links.offsets[i + 1]; ++k) {
+      links.Wf[k] = static_cast<float>(links.W[k]);
+      links.dWxf[k] = static_cast<float>(links.dWx[k]);
+      links.dWyf[k] = static_cast<float>(links.dWy[k]);
+    }
+  }
 }
 
 Links build_links(std::span<const double> X, std::span<const double> Y,
@@ -381,6 +408,7 @@ std::size_t recorrect_rows(Links& links, std::span<const double> X, std::span<co
       }
     }
   });
+  refresh_float_copies(links, rows);
   return singular.load();
 }
 

@@ -20,6 +20,10 @@ struct Links {
   std::vector<double> W;                 // W(|X_j - X_i|, h), reference (1/m^2)
   std::vector<double> dWx, dWy;          // grad_i W_ij in the reference configuration,
                                          // corrected where the correction is on (1/m^3)
+  // float copies of W, dWx, dWy that the F and momentum loops stream instead
+  // (discretisation.link_precision = "float"; empty otherwise). Derived: the doubles stay the
+  // master that recorrections, checkpoints and the seepage and heat sums read.
+  std::vector<float> Wf, dWxf, dWyf;
   std::vector<std::uint8_t> intact;      // f_k (Eq. 29): 1 intact, 0 broken
   std::vector<std::uint8_t> mode;        // LinkFailureMode (kernels/link_failure.hpp): 0 intact
   std::vector<std::int32_t> broken_step; // the step a link broke at, -1 while intact
@@ -42,6 +46,14 @@ struct LinkOptions {
   /// so that closed flaws can carry contact; off, they are not created.
   bool keep_flaw_links = false;
 };
+
+/// Keep float copies of W, dWx, dWy beside the doubles (on) or free them (off); on, the
+/// copies are the doubles rounded to nearest.
+void set_float_copies(Links& links, bool on);
+
+/// Round the doubles of rows' links into their float copies again (nothing when the copies
+/// are off); recorrect_rows does it for the rows it recorrects.
+void refresh_float_copies(Links& links, std::span<const std::uint32_t> rows);
 
 /// LinkFailureMode of a link across a pre-existing flaw.
 inline constexpr std::uint8_t kFlawMode = static_cast<std::uint8_t>(LinkFailureMode::flaw);

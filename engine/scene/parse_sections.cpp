@@ -160,7 +160,7 @@ Discretisation read_discretisation(const TableReader& top) {
   if (t == nullptr) top.missing("discretisation", "a [discretisation] table with spacing");
   const TableReader r(ctx, *t, "discretisation",
                       {"spacing", "lattice", "kernel", "support_factor", "support_radius",
-                       "gradient_correction", "precision", "thickness", "boundary_layers"});
+                       "gradient_correction", "precision", "link_precision", "thickness", "boundary_layers"});
   Discretisation d;
   d.where = r.where();
   d.spacing = r.required_quantity("spacing", dim::length, positive());
@@ -194,6 +194,9 @@ Discretisation read_discretisation(const TableReader& top) {
   d.gradient_correction = r.boolean("gradient_correction").value_or(true);
   if (auto c = r.choice("precision", {"double", "float"})) {
     d.precision = *c == 0 ? Precision::float64 : Precision::float32;
+  }
+  if (auto c = r.choice("link_precision", {"double", "float"})) {
+    d.link_precision = *c == 0 ? Precision::float64 : Precision::float32;
   }
   d.thickness = r.quantity_or("thickness", dim::length, positive(), 1.0);
   d.boundary_layers = static_cast<int>(r.integer("boundary_layers", 1).value_or(1));

@@ -59,6 +59,9 @@ struct Discretisation {
   double support_radius = 0;   // delta (m); the scene gives it in metres or as a factor of dx
   bool gradient_correction = true;
   Precision precision = Precision::float64;
+  // the link data the F and momentum loops stream (W, dWx, dWy): float32 keeps float
+  // copies beside the double masters (docs/PERFORMANCE.md, "Float link data")
+  Precision link_precision = Precision::float64;
   double thickness = 1.0;      // out-of-plane thickness for volumes and masses (m)
   int boundary_layers = 1;     // particle layers that make up an outer boundary or hole wall
   SourceRef where;

@@ -27,8 +27,9 @@ namespace {
 constexpr const char* kPrefix = "ckpt_";
 constexpr const char* kSuffix = ".h5";
 
-// Links: 13 arrays and one count. A new array is saved below too.
-static_assert(sizeof(Links) == 13 * sizeof(std::vector<double>) + sizeof(std::size_t),
+// Links: 13 arrays and one count, and the 3 float copies (derived: rounded again from the
+// loaded doubles, not saved). A new array is saved below too.
+static_assert(sizeof(Links) == 16 * sizeof(std::vector<double>) + sizeof(std::size_t),
               "a Links array was added or removed: save and load it in checkpointing.cpp "
               "(links_arrays) and update the count here");
 
@@ -276,6 +277,7 @@ RunPosition Simulation::restore(const CheckpointData& data) {
                links_arrays(state_.links));
     state_.links.singular_corrections =
         static_cast<std::size_t>(l.get_int("singular_corrections"));
+    set_float_copies(state_.links, !state_.links.dWxf.empty());
   }
   auto model = [&](auto* m, const char* name) {
     if (m == nullptr && data.has(name)) {

@@ -34,7 +34,8 @@ std::span<double> aligned_records(std::vector<double>& storage, std::size_t coun
 
 LinkView link_view(const Links& l) {
   return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),
-          cspan(l.W),       cspan(l.dWx),       cspan(l.dWy)};
+          cspan(l.W),       cspan(l.dWx),       cspan(l.dWy),  cspan(l.Wf),
+          cspan(l.dWxf),    cspan(l.dWyf)};
 }
 
 /// The outward normal of the rock at a hole-wall point p (pointing into the hole): minus
@@ -682,19 +683,20 @@ void MechanicsModel::forces() {
 void MechanicsModel::undamped_forces() {
   Particles& P = state_.particles;
   const Links& L = state_.links;
-  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+  const QuadraticView quad = quadratic_view();
+  const SurfacePiola sp{mspan(qxx_), mspan(qxy_), mspan(qyx_), mspan(qyy_), mspan(rx0_),
+                        mspan(rx1_), mspan(rx2_), mspan(ry0_), mspan(ry1_), mspan(ry2_)};
+  // Q = P B (and P A, P C on the quadratic rows) of a row range, then, in the same pass, the
+  // records of that range: a record reads only its own row's Q (one pass over the particles
+  // instead of two, Q still in cache when packed)
+  const auto piola = [&](std::size_t b, std::size_t e) {
     correct_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), cspan(L.Bxx),
                   cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy), mspan(qxx_), mspan(qxy_),
                   mspan(qyx_), mspan(qyy_), b, e);
-  });
-  const QuadraticView quad = quadratic_view();
-  if (quadratic_) {
-    const SurfacePiola sp{mspan(qxx_), mspan(qxy_), mspan(qyx_), mspan(qyy_), mspan(rx0_),
-                          mspan(rx1_), mspan(rx2_), mspan(ry0_), mspan(ry1_), mspan(ry2_)};
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    if (quadratic_) {
       surface_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), quad, sp, b, e);
-    });
-  }
+    }
+  };
   MomentumInput in{link_view(state_.links),
                          cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
                          cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
@@ -713,7 +715,10 @@ void MechanicsModel::undamped_forces() {
   const bool hourglass = opt.hourglass > 0;
   const std::size_t stride = momentum_pack_stride(hourglass);
   const std::span<double> packed = aligned_records(packed_, P.n * stride);
-  for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_momentum(in, hourglass, packed, b, e); });
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    piola(b, e);
+    pack_momentum(in, hourglass, packed, b, e);
+  });
   in.packed = packed;
   in.packed_stride = stride;
   for_rows(P.n, [&](std::size_t b, std::size_t e) {

@@ -50,6 +50,7 @@ RunMeta meta_of(const Scene& scene, int threads) {
   m.seed = scene.seed;
   m.threads = threads;
   m.precision = scene.discretisation.precision == Precision::float32 ? "float" : "double";
+  if (scene.discretisation.link_precision == Precision::float32) m.precision += ", float link data";
   return m;
 }
 
@@ -70,6 +71,8 @@ Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& lin
                                          scene_.physics.fracture && scene_.fracture.contact);
     state_.links = links ? links(state_.particles.X, state_.particles.Y, area, opt)
                          : build_links(state_.particles.X, state_.particles.Y, area, opt);
+    set_float_copies(state_.links,
+                     scene_.discretisation.link_precision == Precision::float32);
     if (scene_.physics.mechanics) {
       mechanics_scene_ = mechanics_view(scene_);
       mechanics_ = std::make_unique<MechanicsModel>(mechanics_scene_, state_);

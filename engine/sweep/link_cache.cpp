@@ -28,9 +28,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Every array of Links is in the file: a new one must be added to write_links and
-// read_links (this counts 13 arrays and the singular count).
-static_assert(sizeof(Links) == 13 * sizeof(std::vector<double>) + sizeof(std::size_t),
+// Every array of Links is in the file but the float copies (derived: the run rounds them
+// from the doubles, set_float_copies): a new one must be added to write_links and read_links
+// (this counts 13 arrays, the 3 float copies and the singular count).
+static_assert(sizeof(Links) == 16 * sizeof(std::vector<double>) + sizeof(std::size_t),
               "Links changed: add the new member to the link cache file (write_links, read_links)");
 
 constexpr std::string_view magic = "HTMSPHL1";
