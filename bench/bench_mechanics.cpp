@@ -86,10 +86,14 @@ struct Problem {
   Fields initial;  // the state after set-up, restored before each step benchmark
   double dt = 0;   // s
   double h = 0.5 * kSupport;
+  bool float_links = false;  // the views carry the links' float copies (link_precision float)
 
   [[nodiscard]] LinkView link_view() const {
-    return {cspan(links.offsets), cspan(links.neighbour), cspan(links.twin), cspan(links.intact),
-            cspan(links.W),       cspan(links.dWx),       cspan(links.dWy)};
+    LinkView v{cspan(links.offsets), cspan(links.neighbour), cspan(links.twin),
+               cspan(links.intact),  cspan(links.W),         cspan(links.dWx),
+               cspan(links.dWy)};
+    if (float_links) v.Wf = cspan(links.Wf), v.dWxf = cspan(links.dWxf), v.dWyf = cspan(links.dWyf);
+    return v;
   }
   [[nodiscard]] VectorGradientInput gradient_input() const {
     return {link_view(), cspan(area), cspan(f.ux), cspan(f.uy)};
@@ -129,18 +133,42 @@ struct Problem {
   }
 };
 
-std::unique_ptr<Problem> make_problem(long side) {
+/// The Morton (Z-order) key of lattice point (a, b): the bits of a and b interleaved.
+std::uint64_t morton_key(std::uint32_t a, std::uint32_t b) {
+  const auto spread = [](std::uint64_t v) {
+    v = (v | (v << 16)) & 0x0000FFFF0000FFFFull;
+    v = (v | (v << 8)) & 0x00FF00FF00FF00FFull;
+    v = (v | (v << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    v = (v | (v << 2)) & 0x3333333333333333ull;
+    v = (v | (v << 1)) & 0x5555555555555555ull;
+    return v;
+  };
+  return spread(a) | (spread(b) << 1);
+}
+
+/// The plate, its particles in lattice order (row by row, as the engine discretises) or,
+/// morton, along the Z-order curve of their lattice indices.
+std::unique_ptr<Problem> make_problem(long side, bool morton) {
   auto p = std::make_unique<Problem>();
   p->side = side;
   const auto n = static_cast<std::size_t>(side * side);
   p->n = n;
-  p->X.reserve(n);
-  p->Y.reserve(n);
+  std::vector<std::pair<std::uint64_t, std::pair<long, long>>> order;
+  order.reserve(n);
   for (long b = 0; b < side; ++b)
     for (long a = 0; a < side; ++a) {
-      p->X.push_back(static_cast<double>(a) * kDx);
-      p->Y.push_back(static_cast<double>(b) * kDx);
+      const std::uint64_t key =
+          morton ? morton_key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b))
+                 : order.size();
+      order.push_back({key, {a, b}});
     }
+  std::sort(order.begin(), order.end());
+  p->X.reserve(n);
+  p->Y.reserve(n);
+  for (const auto& [key, ab] : order) {
+    p->X.push_back(static_cast<double>(ab.first) * kDx);
+    p->Y.push_back(static_cast<double>(ab.second) * kDx);
+  }
   p->area.assign(n, kDx * kDx);
   p->volume.assign(n, kDx * kDx * kThickness);
   p->mass.assign(n, kDensity * kDx * kDx * kThickness);
@@ -157,6 +185,7 @@ std::unique_ptr<Problem> make_problem(long side) {
   options.kernel = SphKernel{KernelShape::cubic_spline, kSupport};
   options.gradient_correction = true;
   p->links = build_links(p->X, p->Y, p->area, options);
+  set_float_copies(p->links, true);  // read only by the *_float benchmarks
 
   Fields& f = p->f;
   std::mt19937_64 rng(kSeed);
@@ -189,10 +218,10 @@ std::unique_ptr<Problem> make_problem(long side) {
 
 /// One problem per lattice side, built on first use and kept for the process (the 1e6
 /// case holds about 1.2 GB: 0.94 GB of links and the particle fields).
-Problem& problem(long side) {
-  static std::map<long, std::unique_ptr<Problem>> cache;
-  auto& slot = cache[side];
-  if (!slot) slot = make_problem(side);
+Problem& problem(long side, bool morton = false) {
+  static std::map<std::pair<long, bool>, std::unique_ptr<Problem>> cache;
+  auto& slot = cache[{side, morton}];
+  if (!slot) slot = make_problem(side, morton);
   return *slot;
 }
 
@@ -215,20 +244,23 @@ struct Traffic {
 
 // vector_gradient: per link offsets-driven neighbour (4), intact (1), dWx, dWy (16) streamed,
 // area_j, ax_j, ay_j (24) gathered; per particle offsets (4), a_i (16), G written (32).
-Traffic gradient_traffic(double n, double L) {
-  return {L * 21 + n * 52, L * (21 + 24) + n * 52};
+Traffic gradient_traffic(double n, double L, bool single = false) {
+  const double link = single ? 13 : 21;  // dWx, dWy in float: 8 B
+  return {L * link + n * 52, L * (link + 24) + n * 52};
 }
 // stress: per particle F (32), s0 (32), material (2), active (1), sigma and P written (64).
 Traffic stress_traffic(double n, double /*L*/) { return {n * 131, n * 131}; }
-// momentum: per link intact (1), neighbour (4), twin (4), dWx, dWy (16) streamed and the
-// twin's dWx, dWy (16, a gather inside row j; each element once per sweep); gathered per
-// link area_j (8), P_j (32), X_j, Y_j, u_j (32), v_j (16), material_j (2), mass_j, volume_j
-// (16) = 106 with the viscosity; the hourglass adds W_k (8, streamed) and F_j (32) (and F_i,
-// which the loop reloads per link: 32). Per particle offsets (4), P_i (32), X_i, Y_i, u_i,
-// v_i (48), material (2), mass, volume (16), f written (16); F_i (32) with the hourglass.
-Traffic momentum_traffic(double n, double L, bool hourglass) {
-  if (!hourglass) return {L * 41 + n * 118, L * (41 + 106) + n * 118};
-  return {L * 49 + n * 150, L * (49 + 106 + 64) + n * 150};
+// momentum, the SIMD path with its records (pack_momentum, counted in the benchmark): per link
+// intact (1), neighbour (4), dWx, dWy (16; 8 in float) streamed, W (8; 4) with the hourglass
+// control, and the neighbour's record (128 B; 192 with the hourglass control) gathered. Per
+// particle the packing reads 130 B (162) and writes the record (128; 192); the kernel reads
+// offsets (4), its own record, P_i and B_i (64), volume and mass (16), and writes f (16).
+// The scalar reference gathers 106 B per link (138 with the hourglass control) instead.
+Traffic momentum_traffic(double n, double L, bool hourglass, bool single = false) {
+  const double link = 5 + (single ? 8 : 16) + (hourglass ? (single ? 4 : 8) : 0);
+  const double rec = hourglass ? 192 : 128;
+  const double particle = (hourglass ? 162 : 130) + rec + 4 + rec + 64 + 32;
+  return {L * link + n * particle, L * (link + rec) + n * particle};
 }
 // kick: fx, fy, mass (24), active (1), v read and written (32). drift: v (16), active (1),
 // u read and written (32).
@@ -264,17 +296,20 @@ void set_counters(benchmark::State& state, const Problem& p, const Traffic& t) {
 // ---------------------------------------------------------------- each kernel alone
 // range(0): lattice side; range(1): threads. The kernel runs over for_rows as in the engine.
 
-void vector_gradient_bench(benchmark::State& state) {
-  Problem& p = problem(state.range(0));
+void vector_gradient_run(benchmark::State& state, bool single, bool morton = false) {
+  Problem& p = problem(state.range(0), morton);
   const auto threads = limit_threads(state.range(1));
+  p.float_links = single;
   const VectorGradientInput in = p.gradient_input();
+  p.float_links = false;
   const TensorOutput out = p.gradient_output();
   for (auto _ : state) {
     for_rows(p.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
     benchmark::ClobberMemory();
   }
   set_counters(state, p,
-               gradient_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size())));
+               gradient_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size()),
+                                single));
 }
 
 void stress_bench(benchmark::State& state) {
@@ -297,10 +332,13 @@ void stress_bench(benchmark::State& state) {
 
 // reference: the scalar loop (momentum_reference) instead of the SIMD path. The SIMD path's
 // time includes packing the neighbour records (pack_momentum), as the engine runs it.
-void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false) {
-  Problem& p = problem(state.range(0));
+void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false,
+                    bool single = false, bool morton = false) {
+  Problem& p = problem(state.range(0), morton);
   const auto threads = limit_threads(state.range(1));
+  p.float_links = single;
   MomentumInput in = p.momentum_input();
+  p.float_links = false;
   const MomentumOptions opt = p.momentum_options(hourglass);
   std::vector<double> records(p.n * momentum_pack_stride(hourglass));
   in.packed = records;
@@ -319,13 +357,29 @@ void momentum_bench(benchmark::State& state, bool hourglass, bool reference = fa
   }
   set_counters(state, p,
                momentum_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size()),
-                                hourglass));
+                                hourglass, single));
 }
 void momentum_viscous_bench(benchmark::State& state) { momentum_bench(state, false); }
 void momentum_hourglass_bench(benchmark::State& state) { momentum_bench(state, true); }
 void momentum_viscous_reference_bench(benchmark::State& state) { momentum_bench(state, false, true); }
 void momentum_hourglass_reference_bench(benchmark::State& state) {
   momentum_bench(state, true, true);
+}
+void momentum_viscous_float_bench(benchmark::State& state) {
+  momentum_bench(state, false, false, true);
+}
+void momentum_hourglass_float_bench(benchmark::State& state) {
+  momentum_bench(state, true, false, true);
+}
+void vector_gradient_bench(benchmark::State& state) { vector_gradient_run(state, false); }
+void vector_gradient_float_bench(benchmark::State& state) { vector_gradient_run(state, true); }
+// The particles along the Z-order curve (make_problem): the same plate and links, another
+// particle order
+void vector_gradient_morton_bench(benchmark::State& state) {
+  vector_gradient_run(state, false, true);
+}
+void momentum_viscous_morton_bench(benchmark::State& state) {
+  momentum_bench(state, false, false, false, true);
 }
 
 /// The engine's kick_drift node: v += dt/2 f/m, then u += dt v (no constraints here).
@@ -441,6 +495,12 @@ BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass")->Apply(k
 BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar")->Apply(kernel_args);
 BENCHMARK(momentum_hourglass_reference_bench)
     ->Name("momentum_viscous_hourglass_scalar")->Apply(kernel_args);
+BENCHMARK(vector_gradient_float_bench)->Name("vector_gradient_float")->Apply(kernel_args);
+BENCHMARK(momentum_viscous_float_bench)->Name("momentum_viscous_float")->Apply(kernel_args);
+BENCHMARK(momentum_hourglass_float_bench)
+    ->Name("momentum_viscous_hourglass_float")->Apply(kernel_args);
+BENCHMARK(vector_gradient_morton_bench)->Name("vector_gradient_morton")->Apply(kernel_args);
+BENCHMARK(momentum_viscous_morton_bench)->Name("momentum_viscous_morton")->Apply(kernel_args);
 BENCHMARK(kick_drift_bench)->Name("kick_drift")->Apply(kernel_args);
 BENCHMARK(mechanics_step_bench)->Name("mechanics_step")
     ->ArgNames({"side", "threads", "hourglass"})
@@ -455,6 +515,9 @@ BENCHMARK(stress_bench)->Name("stress_euler_almansi/smoke")->Apply(smoke_args);
 BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous/smoke")->Apply(smoke_args);
 BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass/smoke")->Apply(smoke_args);
 BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar/smoke")->Apply(smoke_args);
+BENCHMARK(momentum_hourglass_float_bench)
+    ->Name("momentum_viscous_hourglass_float/smoke")->Apply(smoke_args);
+BENCHMARK(vector_gradient_float_bench)->Name("vector_gradient_float/smoke")->Apply(smoke_args);
 BENCHMARK(kick_drift_bench)->Name("kick_drift/smoke")->Apply(smoke_args);
 BENCHMARK(mechanics_step_bench)->Name("mechanics_step/smoke")
     ->ArgNames({"side", "threads", "hourglass"})->Args({kSmoke, 2, 0})->Args({kSmoke, 2, 1})

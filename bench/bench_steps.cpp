@@ -17,6 +17,9 @@
 //   tm             the same with heat
 //   htm            the same with seepage and heat
 //   ht             seepage and heat without mechanics (a transient stage)
+//   mechanics_float, htm_float
+//                  mechanics and htm with discretisation.link_precision = "float" (the F and
+//                  momentum loops read W, dWx, dWy in float)
 // Each whole-step benchmark is step/KIND/side:S/threads:T; each node alone (taken from the
 // htm scene) is node/NAME/side:S/threads:T: the node's body called on its own between two
 // steps of a running simulation (all nodes of one size and thread count are measured in one
@@ -95,6 +98,8 @@ const std::vector<KindInfo>& kinds() {
       {Kind::tm, "tm", {true, true, false, true, false}},
       {Kind::htm, "htm", {true, true, true, true, false}},
       {Kind::ht, "ht", {false, false, true, true, false}},
+      {Kind::mechanics, "mechanics_float", {true, true, false, false, false, true}},
+      {Kind::htm, "htm_float", {true, true, true, true, false, true}},
   };
   return k;
 }
@@ -109,6 +114,7 @@ std::string scene_text(const KindInfo& k, long side, long steps) {
     << " m\"\nheight = \"" << static_cast<double>(side) * kDx << " m\"\n"
     << "[discretisation]\nspacing = \"" << kDx << " m\"\nlattice = \"square\"\n"
     << "kernel = \"cubic_spline\"\nsupport_factor = 3.015\ngradient_correction = true\n"
+    << "link_precision = \"" << (t.float_links ? "float" : "double") << "\"\n"
     << "thickness = \"1 m\"\n"
     << "[materials.rock]\ndensity = \"2600 kg/m^3\"\nyoungs_modulus = \"3.6 GPa\"\n"
     << "poisson_ratio = 0.3\nporosity = 0.1\nbiot_coefficient = 1.0\n"
@@ -252,7 +258,7 @@ const std::vector<std::string>& node_names() {
 
 bench::NodeBytes node_bytes(const std::string& name, const bench::StepTerms& t) {
   if (name == "kick_drift") return bench::kick_drift_bytes();
-  if (name == "deformation_gradient") return bench::deformation_gradient_bytes();
+  if (name == "deformation_gradient") return bench::deformation_gradient_bytes(t);
   if (name == "stress") return bench::stress_bytes(t);
   if (name == "link_failure") return bench::link_failure_bytes();
   if (name == "momentum") return bench::momentum_bytes(t);

@@ -32,14 +32,17 @@ struct StepTerms {
   bool seepage = false;
   bool heat = false;
   bool hourglass = false;
+  bool float_links = false;  // discretisation.link_precision = "float": W, dWx, dWy 4 B each
 };
 
 // kick_drift: kick (f 16, mass 8, active 1, v read and written 32) then drift (v 16,
 // active 1, u read and written 32).
 inline NodeBytes kick_drift_bytes() { return {0, 57 + 49}; }
-// deformation_gradient: per link neighbour (4), intact (1), dWx, dWy (16) streamed; per
-// particle offsets (4), u_i (16), F written (32).
-inline NodeBytes deformation_gradient_bytes() { return {21, 52}; }
+// deformation_gradient: per link neighbour (4), intact (1), dWx, dWy (16; 8 in float)
+// streamed; per particle offsets (4), u_i (16), F written (32).
+inline NodeBytes deformation_gradient_bytes(const StepTerms& t) {
+  return {t.float_links ? 13.0 : 21.0, 52};
+}
 // stress: F (32), prestress (32), material (2), active (1), sigma and P written (64), the
 // momentum kernel's Q = P B (B 32 read, Q 32 written); p and T (8 each) when coupled.
 inline NodeBytes stress_bytes(const StepTerms& t) {
@@ -49,12 +52,16 @@ inline NodeBytes stress_bytes(const StepTerms& t) {
 // X, Y, u (32), tensile strength and cohesion (16), material (2), active (1). The damage pass
 // runs only in a step that breaks a link (none in the benchmarks).
 inline NodeBytes link_failure_bytes() { return {10, 75}; }
-// momentum: per link intact (1), neighbour (4), twin (4), dWx, dWy (16) and the twin's
-// dWx, dWy (16, each element once per sweep); W (8) with the hourglass control. Per particle
-// offsets (4), Q_i (32), X_i, Y_i, u_i, v_i (48), material (2), mass, volume (16), group
-// bitmask (8), f written (16); F_i (32) with the hourglass control.
+// momentum (kernels/momentum.cpp, the SIMD path with its records): per link intact (1),
+// neighbour (4), dWx, dWy (16; 8 in float) and with the hourglass control W (8; 4). Per
+// particle: pack_momentum reads area, Q, x = X + u (X, u 32), v, density, B, material (130;
+// F 32 more with the hourglass control) and writes the record (16 doubles, 128; 24, 192);
+// the kernel reads offsets (4), each record once (128; 192), P_i and B_i (64), volume and
+// mass (16), and writes f (16).
 inline NodeBytes momentum_bytes(const StepTerms& t) {
-  return t.hourglass ? NodeBytes{49, 158} : NodeBytes{41, 126};
+  const double grad = t.float_links ? 8.0 : 16.0, w = t.float_links ? 4.0 : 8.0;
+  return t.hourglass ? NodeBytes{5 + grad + w, 162 + 192 + 4 + 192 + 64 + 32}
+                     : NodeBytes{5 + grad, 130 + 128 + 4 + 128 + 64 + 32};
 }
 // kick: f (16), mass (8), active (1), v read and written (32).
 inline NodeBytes kick_bytes() { return {0, 57}; }
@@ -89,7 +96,7 @@ inline NodeBytes step_bytes(const StepTerms& t) {
   NodeBytes b;
   if (t.mechanics) {
     b += kick_drift_bytes();
-    b += deformation_gradient_bytes();
+    b += deformation_gradient_bytes(t);
     b += stress_bytes(t);
     if (t.fracture) b += link_failure_bytes();
     b += momentum_bytes(t);
