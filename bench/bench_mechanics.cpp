@@ -296,15 +296,34 @@ void set_counters(benchmark::State& state, const Problem& p, const Traffic& t) {
 // ---------------------------------------------------------------- each kernel alone
 // range(0): lattice side; range(1): threads. The kernel runs over for_rows as in the engine.
 
-void vector_gradient_run(benchmark::State& state, bool single, bool morton = false) {
+/// `count` doubles of `storage` starting on a 64-byte boundary (vector_gradient's records
+/// need 32).
+std::span<double> aligned_records(std::vector<double>& storage, std::size_t count) {
+  storage.resize(count + 8);
+  const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
+  return {storage.data() + ((64 - address % 64) % 64) / sizeof(double), count};
+}
+
+void vector_gradient_run(benchmark::State& state, bool single, bool morton = false,
+                         bool reference = false) {
   Problem& p = problem(state.range(0), morton);
   const auto threads = limit_threads(state.range(1));
   p.float_links = single;
-  const VectorGradientInput in = p.gradient_input();
+  VectorGradientInput in = p.gradient_input();
   p.float_links = false;
+  // the SIMD path's records, packed in every iteration as the engine does
+  std::vector<double> storage;
+  const std::span<double> records = aligned_records(storage, 4 * p.n);
+  in.packed = records;
   const TensorOutput out = p.gradient_output();
   for (auto _ : state) {
-    for_rows(p.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
+    if (!reference) {
+      for_rows(p.n, [&](std::size_t b, std::size_t e) { pack_vector_gradient(in, records, b, e); });
+    }
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      if (reference) vector_gradient_reference(in, out, true, b, e);
+      else vector_gradient(in, out, true, b, e);
+    });
     benchmark::ClobberMemory();
   }
   set_counters(state, p,
@@ -372,6 +391,9 @@ void momentum_hourglass_float_bench(benchmark::State& state) {
   momentum_bench(state, true, false, true);
 }
 void vector_gradient_bench(benchmark::State& state) { vector_gradient_run(state, false); }
+void vector_gradient_reference_bench(benchmark::State& state) {
+  vector_gradient_run(state, false, false, true);
+}
 void vector_gradient_float_bench(benchmark::State& state) { vector_gradient_run(state, true); }
 // The particles along the Z-order curve (make_problem): the same plate and links, another
 // particle order
@@ -419,7 +441,10 @@ void mechanics_step_bench(benchmark::State& state) {
   const bool hourglass = state.range(2) != 0;
   p.f = p.initial;
   const KickInput kin = p.kick_input();
-  const VectorGradientInput gin = p.gradient_input();
+  VectorGradientInput gin = p.gradient_input();
+  std::vector<double> grad_storage;
+  const std::span<double> grad_records = aligned_records(grad_storage, 4 * p.n);
+  gin.packed = grad_records;
   const TensorOutput gout = p.gradient_output();
   const StressInput s_in = p.stress_input();
   const StressOutput s_out = p.stress_output();
@@ -438,6 +463,9 @@ void mechanics_step_bench(benchmark::State& state) {
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
       drift(cspan(p.f.vx), cspan(p.f.vy), dt, cspan(p.active), mspan(p.f.ux), mspan(p.f.uy), b,
             e);
+    });
+    for_rows(p.n, [&](std::size_t b, std::size_t e) {
+      pack_vector_gradient(gin, grad_records, b, e);
     });
     for_rows(p.n, [&](std::size_t b, std::size_t e) { vector_gradient(gin, gout, true, b, e); });
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
@@ -495,6 +523,7 @@ BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass")->Apply(k
 BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar")->Apply(kernel_args);
 BENCHMARK(momentum_hourglass_reference_bench)
     ->Name("momentum_viscous_hourglass_scalar")->Apply(kernel_args);
+BENCHMARK(vector_gradient_reference_bench)->Name("vector_gradient_scalar")->Apply(kernel_args);
 BENCHMARK(vector_gradient_float_bench)->Name("vector_gradient_float")->Apply(kernel_args);
 BENCHMARK(momentum_viscous_float_bench)->Name("momentum_viscous_float")->Apply(kernel_args);
 BENCHMARK(momentum_hourglass_float_bench)

@@ -1,5 +1,10 @@
 #include "kernels/deformation_gradient.hpp"
 
+#include <cstdint>
+#include <cstring>
+
+#include "kernels/avx2_lanes.hpp"
+
 namespace htmsph {
 
 namespace {
@@ -79,10 +84,92 @@ void linear_rows(const VectorGradientInput& in, const TensorOutput& out, double 
   }
 }
 
+#if defined(__AVX2__)
+/// The first three doubles of each lane's record (area, a_x, a_y), one register each: a
+/// 4 x 4 transpose of four 32-byte loads.
+inline void load_records(const double* const rec[4], __m256d& A, __m256d& ax, __m256d& ay) {
+  const __m256d r0 = _mm256_load_pd(rec[0]), r1 = _mm256_load_pd(rec[1]);
+  const __m256d r2 = _mm256_load_pd(rec[2]), r3 = _mm256_load_pd(rec[3]);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  A = _mm256_permute2f128_pd(t0, t2, 0x20);
+  ax = _mm256_permute2f128_pd(t1, t3, 0x20);
+  ay = _mm256_permute2f128_pd(t0, t2, 0x31);
+}
+
+/// One first-order row, four links a batch (AVX2): each neighbour's area and field from its
+/// record (pack_vector_gradient: 32 bytes, one load a lane and a transpose), the gradients
+/// loaded as they lie (double, or float widened), broken links and the lanes past the row's
+/// end masked to 0. Each lane's terms are the reference's; the four sums of a row run per
+/// lane and are added in lane order at the end.
+template <typename G>
+void simd_row(const VectorGradientInput& in, const TensorOutput& out, double id,
+              std::span<const G> gx, std::span<const G> gy, std::size_t i) {
+  const LinkView& L = in.links;
+  const double* base = in.packed.data();
+  const __m256d axi = _mm256_set1_pd(in.ax[i]), ayi = _mm256_set1_pd(in.ay[i]);
+  __m256d sxx = _mm256_setzero_pd(), sxy = sxx, syx = sxx, syy = sxx;
+  const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
+  const auto batch = [&](const double* const rec[4], __m256d live, __m256d wx, __m256d wy) {
+    __m256d A, aj, bj;
+    load_records(rec, A, aj, bj);
+    A = _mm256_and_pd(A, live);
+    const __m256d dax = _mm256_mul_pd(A, _mm256_sub_pd(aj, axi));
+    const __m256d day = _mm256_mul_pd(A, _mm256_sub_pd(bj, ayi));
+    sxx = _mm256_fmadd_pd(dax, wx, sxx);
+    sxy = _mm256_fmadd_pd(dax, wy, sxy);
+    syx = _mm256_fmadd_pd(day, wx, syx);
+    syy = _mm256_fmadd_pd(day, wy, syy);
+  };
+  std::uint32_t k = k0;
+  const double* rec[4];
+  for (; k + 4 <= k1; k += 4) {
+    std::uint32_t bytes;
+    std::memcpy(&bytes, &L.intact[k], 4);
+    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{L.neighbour[k + l]};
+    batch(rec, avx2::lanes_intact(bytes), avx2::load4(&gx[k]), avx2::load4(&gy[k]));
+  }
+  if (k < k1) {
+    const std::uint32_t count = k1 - k;
+    std::uint32_t bytes = 0;
+    for (std::uint32_t l = 0; l < 4; ++l) {
+      const bool in_row = l < count;
+      rec[l] = base + 4 * (in_row ? std::size_t{L.neighbour[k + l]} : i);
+      if (in_row) bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
+    }
+    batch(rec, avx2::lanes_intact(bytes), avx2::masked_load(gx, k, count),
+          avx2::masked_load(gy, k, count));
+  }
+  out.xx[i] = id + avx2::lane_sum(sxx);
+  out.xy[i] = avx2::lane_sum(sxy);
+  out.yx[i] = avx2::lane_sum(syx);
+  out.yy[i] = id + avx2::lane_sum(syy);
+}
+
+template <typename G>
+void simd_rows(const VectorGradientInput& in, const TensorOutput& out, double id,
+               std::span<const G> gx, std::span<const G> gy, std::size_t begin,
+               std::size_t end) {
+  const bool quad = !in.quad.on.empty();
+  for (std::size_t i = begin; i < end; ++i) {
+    if (quad && in.quad.on[i]) {
+      double g[4];
+      quadratic_row(in, i, g);
+      out.xx[i] = id + g[0];
+      out.xy[i] = g[1];
+      out.yx[i] = g[2];
+      out.yy[i] = id + g[3];
+      continue;
+    }
+    simd_row(in, out, id, gx, gy, i);
+  }
+}
+#endif
+
 }  // namespace
 
-void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
-                     std::size_t begin, std::size_t end) {
+void vector_gradient_reference(const VectorGradientInput& in, const TensorOutput& out,
+                               bool add_identity, std::size_t begin, std::size_t end) {
   const LinkView& L = in.links;
   const double id = add_identity ? 1.0 : 0.0;
   if (L.float_gradients()) {
@@ -90,6 +177,44 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
   } else {
     linear_rows(in, out, id, L.dWx.data(), L.dWy.data(), begin, end);
   }
+}
+
+void pack_vector_gradient(const VectorGradientInput& in, std::span<double> packed,
+                          std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    double* r = packed.data() + 4 * i;
+    r[0] = in.area[i];
+    r[1] = in.ax[i];
+    r[2] = in.ay[i];
+    r[3] = 0.0;
+  }
+}
+
+void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
+                     std::size_t begin, std::size_t end) {
+#if defined(__AVX2__)
+  const LinkView& L = in.links;
+  const double id = add_identity ? 1.0 : 0.0;
+  const std::size_t n = L.offsets.size() - 1;
+  const bool aligned = reinterpret_cast<std::uintptr_t>(in.packed.data()) % 32 == 0;
+  if (in.packed.size() < 4 * n || !aligned) {
+    vector_gradient_reference(in, out, add_identity, begin, end);  // no records
+  } else if (L.float_gradients()) {
+    simd_rows(in, out, id, L.dWxf, L.dWyf, begin, end);
+  } else {
+    simd_rows(in, out, id, L.dWx, L.dWy, begin, end);
+  }
+#else
+  vector_gradient_reference(in, out, add_identity, begin, end);
+#endif
+}
+
+bool vector_gradient_has_simd_path() {
+#if defined(__AVX2__)
+  return true;
+#else
+  return false;
+#endif
 }
 
 }  // namespace htmsph

@@ -24,14 +24,34 @@ struct VectorGradientInput {
   std::span<const double> ax, ay;  // the field, per particle
   QuadraticView quad{};            // empty `on`: first-order everywhere
   std::span<const double> Bxx{}, Bxy{}, Byx{}, Byy{};  // B_i, with `quad` only
+  // the SIMD path's records (pack_vector_gradient: area, a_x, a_y, 0 per particle, 32-byte
+  // aligned); empty: vector_gradient is the reference
+  std::span<const double> packed{};
 };
 
 struct TensorOutput {
   std::span<double> xx, xy, yx, yy;
 };
 
+/// Particles [begin, end)'s records for the SIMD path into packed (4 doubles a particle,
+/// particle i at 4 i): A_i, a_x, a_y, 0. Run before vector_gradient, whenever a changes.
+void pack_vector_gradient(const VectorGradientInput& in, std::span<double> packed,
+                          std::size_t begin, std::size_t end);
+
 /// Writes G_i (plus the identity when `add_identity`, giving F from u) for rows [begin, end).
+/// With AVX2 and in.packed the first-order rows run four links at a time (one 32-byte record
+/// of the neighbour a lane, deformation_gradient.cpp; AVX2 gathers of the three values ran
+/// 1.35x slower than the scalar loop); they
+/// agree with vector_gradient_reference to round-off (tests/test_mechanics_kernels:
+/// 1e-13 of the row's largest term) and for any split of the rows.
 void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
                      std::size_t begin, std::size_t end);
+
+/// The same, one link at a time (two partial sums a row): the scalar reference.
+void vector_gradient_reference(const VectorGradientInput& in, const TensorOutput& out,
+                               bool add_identity, std::size_t begin, std::size_t end);
+
+/// Whether this build has vector_gradient's SIMD path (AVX2).
+bool vector_gradient_has_simd_path();
 
 }  // namespace htmsph

@@ -7,6 +7,8 @@
 
 #include <xsimd/xsimd.hpp>
 
+#include "kernels/avx2_lanes.hpp"
+
 namespace htmsph {
 
 namespace {
@@ -206,12 +208,6 @@ inline void load_pair(const double* const rec[4], std::size_t g, Batch out[2]) {
   out[1] = Batch(_mm256_unpackhi_pd(a, b));
 }
 
-/// The sum of the lanes, in lane order.
-inline double lane_sum(const Batch& b) {
-  alignas(32) double v[4];
-  b.store_aligned(v);
-  return ((v[0] + v[1]) + v[2]) + v[3];
-}
 
 /// Row i's values that every link of its row reads, one batch each.
 struct RowBatch {
@@ -249,42 +245,6 @@ inline RowBatch row_batch(const MomentumInput& in, const MomentumOptions& o, std
   return r;
 }
 
-/// The lanes whose byte of `bytes` (lane l at bits 8l..8l+7: four `intact` flags) is not 0.
-inline Lanes lanes_intact(std::uint32_t bytes) {
-  const __m256i on = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(bytes)));
-  return Lanes(_mm256_castsi256_pd(_mm256_cmpgt_epi64(on, _mm256_setzero_si256())));
-}
-
-/// The lanes l < count set (all bits), the others clear.
-inline __m256i lanes_below(std::uint32_t count) {
-  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(count), _mm256_set_epi64x(3, 2, 1, 0));
-}
-
-/// v[k + l] in the lanes set in `lanes`, 0 in the others; a masked load where the four
-/// doubles lie within v, element by element at its end.
-inline __m256d masked_load(std::span<const double> v, std::uint32_t k, __m256i lanes) {
-  if (std::size_t{k} + 4 <= v.size()) return _mm256_maskload_pd(v.data() + k, lanes);
-  alignas(32) std::int64_t m[4];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(m), lanes);
-  return _mm256_setr_pd(m[0] ? v[k] : 0.0, m[1] ? v[k + 1] : 0.0, m[2] ? v[k + 2] : 0.0,
-                        m[3] ? v[k + 3] : 0.0);
-}
-
-/// The same for the float copies: the lanes l < count of v[k + l], widened to double.
-inline __m256d masked_load(std::span<const float> v, std::uint32_t k, std::uint32_t count) {
-  if (std::size_t{k} + 4 <= v.size()) {
-    const __m128i lanes = _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(count)),
-                                          _mm_setr_epi32(0, 1, 2, 3));
-    return _mm256_cvtps_pd(_mm_maskload_ps(v.data() + k, lanes));
-  }
-  return _mm256_setr_pd(count > 0 ? v[k] : 0.0, count > 1 ? v[k + 1] : 0.0,
-                        count > 2 ? v[k + 2] : 0.0, 0.0);  // count < 4 here
-}
-
-/// Four consecutive link values from k on, as doubles.
-inline __m256d load4(const double* v) { return _mm256_loadu_pd(v); }
-inline __m256d load4(const float* v) { return _mm256_cvtps_pd(_mm_loadu_ps(v)); }
-
 /// Links [k, k + count) of a row, count <= 4: the lanes' records, which are intact, the
 /// corrected gradient and (hourglass control) W. A whole batch reads the link arrays as they
 /// are; lanes past the row's end read the row's own record, masked.
@@ -309,10 +269,10 @@ inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uin
     for (std::uint32_t l = 0; l < 4; ++l) b.rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
     std::uint32_t bytes;
     std::memcpy(&bytes, &L.intact[k], 4);
-    b.live = lanes_intact(bytes);
-    b.gx = Batch(load4(&gx[k]));
-    b.gy = Batch(load4(&gy[k]));
-    if constexpr (Hourglass) b.W = Batch(load4(&W[k]));
+    b.live = Lanes(avx2::lanes_intact(bytes));
+    b.gx = Batch(avx2::load4(&gx[k]));
+    b.gy = Batch(avx2::load4(&gy[k]));
+    if constexpr (Hourglass) b.W = Batch(avx2::load4(&W[k]));
   } else {
     // lanes l < count: masked loads (no lane past the link arrays' end is read; the loads of
     // a vector assembled from scalar stores would wait for the stores to retire)
@@ -322,17 +282,10 @@ inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uin
       bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
     }
     for (std::uint32_t l = count; l < 4; ++l) b.rec[l] = r.rec;
-    b.live = lanes_intact(bytes);
-    if constexpr (Single) {
-      b.gx = Batch(masked_load(gx, k, count));
-      b.gy = Batch(masked_load(gy, k, count));
-      if constexpr (Hourglass) b.W = Batch(masked_load(W, k, count));
-    } else {
-      const __m256i lanes = lanes_below(count);
-      b.gx = Batch(masked_load(gx, k, lanes));
-      b.gy = Batch(masked_load(gy, k, lanes));
-      if constexpr (Hourglass) b.W = Batch(masked_load(W, k, lanes));
-    }
+    b.live = Lanes(avx2::lanes_intact(bytes));
+    b.gx = Batch(avx2::masked_load(gx, k, count));
+    b.gy = Batch(avx2::masked_load(gy, k, count));
+    if constexpr (Hourglass) b.W = Batch(avx2::masked_load(W, k, count));
   }
   return b;
 }
@@ -421,8 +374,8 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
       if (!L.intact[q]) contact_force(in, i, q, cx, cy);
     }
   }
-  fx[i] = lane_sum(sx) + cx;
-  fy[i] = lane_sum(sy) + cy;
+  fx[i] = avx2::lane_sum(sx) + cx;
+  fy[i] = avx2::lane_sum(sy) + cy;
 }
 #else
 constexpr bool kPackedPath = false;

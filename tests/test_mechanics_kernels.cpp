@@ -3,6 +3,7 @@
 // the closed-form constitutive law, conservation of linear momentum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -136,6 +137,76 @@ TEST(DeformationGradient, BrokenLinksCarryNothing) {
   EXPECT_EQ(F.xx[i], 1.0);
   EXPECT_EQ(F.yy[i], 1.0);
   EXPECT_EQ(F.xy[i], 0.0);
+}
+
+// The SIMD path of vector_gradient (AVX2, four links a batch, records) against the scalar
+// reference: every row within 1e-13 of the row's scale (sum of |A_j (a_j - a_i) g_k|) for a
+// random field with broken links and rows of every length (a 22 x 18 block: edge rows of 9 to
+// 28 links, so every tail length), double and float link data; bitwise the same for any
+// split of the rows; and the sums' order differs somewhere (the SIMD path ran).
+TEST(DeformationGradient, SimdAgreesWithScalarReference) {
+  Block b(22, 18, 0.1);
+  Links& L = b.links;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(-1, 1);
+  std::vector<double> ux(b.n), uy(b.n);
+  for (std::size_t p = 0; p < b.n; ++p) {
+    ux[p] = 1e-3 * d(rng) + 2.0;  // a large rigid part, as in a moving slab
+    uy[p] = 1e-3 * d(rng) - 1.0;
+  }
+  for (std::size_t k = 0; k < L.size(); k += 7) {
+    if (L.twin[k] > k) L.intact[k] = L.intact[L.twin[k]] = 0;
+  }
+  std::vector<std::uint32_t> lengths;
+  for (std::size_t i = 0; i < b.n; ++i) lengths.push_back(L.offsets[i + 1] - L.offsets[i]);
+  for (std::uint32_t tail = 0; tail < 4; ++tail) {
+    EXPECT_TRUE(std::any_of(lengths.begin(), lengths.end(),
+                            [&](std::uint32_t m) { return m % 4 == tail; }))
+        << tail;
+  }
+  for (const bool single : {false, true}) {
+    SCOPED_TRACE(single ? "float link data" : "double link data");
+    set_float_copies(L, single);
+    VectorGradientInput in{b.view(), b.area, ux, uy};
+    alignas(32) static double storage[4 * 22 * 18];
+    const std::span<double> records(storage, 4 * b.n);
+    pack_vector_gradient(in, records, 0, b.n);
+    in.packed = records;
+    Tensor R(b.n), S(b.n), P(b.n);
+    vector_gradient_reference(in, R.out(), true, 0, b.n);
+    vector_gradient(in, S.out(), true, 0, b.n);
+    for (std::size_t r = 0; r < b.n; r += 5) vector_gradient(in, P.out(), true, r, std::min(b.n, r + 5));
+    bool differs = false;
+    for (std::size_t i = 0; i < b.n; ++i) {
+      double scale = 0;
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        const std::uint32_t j = L.neighbour[k];
+        const double g = std::abs(L.dWx[k]) + std::abs(L.dWy[k]);
+        scale += b.area[j] * (std::abs(ux[j] - ux[i]) + std::abs(uy[j] - uy[i])) * g;
+      }
+      ASSERT_GT(scale, 0) << i;
+      EXPECT_NEAR(S.xx[i], R.xx[i], 1e-13 * scale) << i;
+      EXPECT_NEAR(S.xy[i], R.xy[i], 1e-13 * scale) << i;
+      EXPECT_NEAR(S.yx[i], R.yx[i], 1e-13 * scale) << i;
+      EXPECT_NEAR(S.yy[i], R.yy[i], 1e-13 * scale) << i;
+      EXPECT_EQ(P.xx[i], S.xx[i]) << i;
+      EXPECT_EQ(P.xy[i], S.xy[i]) << i;
+      EXPECT_EQ(P.yx[i], S.yx[i]) << i;
+      EXPECT_EQ(P.yy[i], S.yy[i]) << i;
+      differs = differs || S.xy[i] != R.xy[i] || S.yx[i] != R.yx[i];  // (xx, yy: the
+      // identity added rounds the sums' last bits away)
+    }
+    if (vector_gradient_has_simd_path()) {
+      EXPECT_TRUE(differs);
+    }
+    // without records (or misaligned ones): the reference, bitwise
+    in.packed = {};
+    vector_gradient(in, S.out(), true, 0, b.n);
+    EXPECT_EQ(S.xy, R.xy);
+    in.packed = records.subspan(1);
+    vector_gradient(in, S.out(), true, 0, b.n);
+    EXPECT_EQ(S.xy, R.xy);
+  }
 }
 
 // The constitutive law in closed form for a small uniaxial strain, plane strain: both

@@ -5,6 +5,7 @@ number of cores (LAMMPS: MPI ranks; htmsph: TBB threads in one process).
 
   bench/peers/run.py [--build DIR] [--side 200] [--steps 100] [--threads 1,2]
                      [--styles pmb,lps] [--repeat 3] [--json FILE]
+                     [--link-precision double|float]
 
 Each measurement runs --repeat times, the codes interleaved (htmsph, pmb, lps, htmsph, ...),
 and the fastest run of each is kept: on a shared machine the least disturbed figure.
@@ -56,11 +57,12 @@ def run_lammps(lmp, mpirun, style, side, steps, ranks, tmp):
             "link_updates_per_s": links / sec}
 
 
-def run_htmsph(build, side, steps, threads, tmp):
+def run_htmsph(build, side, steps, threads, tmp, link_precision="double"):
     exe = os.path.join(build, "bench", "bench_steps")
     out = os.path.join(tmp, f"htmsph-{threads}.json")
+    kind = "mechanics" if link_precision == "double" else "mechanics_float"
     cmd = [exe, f"--steps={steps}", f"--threads={threads}",
-           f"--benchmark_filter=step/mechanics/side:{side}/threads:{threads}/",
+           f"--benchmark_filter=step/{kind}/side:{side}/threads:{threads}/",
            f"--benchmark_out={out}", "--benchmark_out_format=json"]
     r = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if r.returncode != 0:
@@ -71,7 +73,8 @@ def run_htmsph(build, side, steps, threads, tmp):
         die(f"bench_steps: {b.get('error_message')}")
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b.get("time_unit", "ns")]
     sec = b["real_time"] * scale
-    return {"code": "htmsph mechanics step", "threads": threads,
+    return {"code": "htmsph mechanics step" + ("" if link_precision == "double" else " (float links)"),
+            "threads": threads,
             "particles": int(b["particles"]), "links": int(b["links"]),
             "steps": int(b["iterations"]), "seconds_per_step": sec,
             "link_updates_per_s": b["links"] / sec}
@@ -87,6 +90,9 @@ def main():
     ap.add_argument("--styles", default="pmb,lps")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each, fastest kept")
     ap.add_argument("--json", help="write the rows to this file")
+    ap.add_argument("--link-precision", choices=("double", "float"), default="double",
+                    help="htmsph's link data (discretisation.link_precision; bench_steps' "
+                         "step/mechanics or step/mechanics_float)")
     a = ap.parse_args()
     if a.side not in SIDES:
         die(f"--side {a.side}: allowed {', '.join(map(str, SIDES))} (the sizes of bench_steps)")
@@ -128,7 +134,8 @@ def main():
             best = {}
             for _ in range(a.repeat):
                 best["htmsph"] = faster(best.get("htmsph"),
-                                        run_htmsph(a.build, a.side, a.steps, t, tmp))
+                                        run_htmsph(a.build, a.side, a.steps, t, tmp,
+                                                   a.link_precision))
                 for s in styles:
                     best[s] = faster(best.get(s),
                                      run_lammps(lmp, mpirun, s, a.side, a.steps, t, tmp))

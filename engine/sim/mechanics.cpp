@@ -594,10 +594,14 @@ double MechanicsModel::external_power() const {
 void MechanicsModel::deformation() {
   Particles& P = state_.particles;
   const Links& L = state_.links;
-  const VectorGradientInput in{link_view(L),      cspan(area_), cspan(P.ux),  cspan(P.uy),
-                               quadratic_view(),  cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx),
-                               cspan(L.Byy)};
+  VectorGradientInput in{link_view(L),      cspan(area_), cspan(P.ux),  cspan(P.uy),
+                         quadratic_view(),  cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx),
+                         cspan(L.Byy)};
   const TensorOutput out{mspan(P.Fxx), mspan(P.Fxy), mspan(P.Fyx), mspan(P.Fyy)};
+  // every particle's record (area, u) first, then the link sums read them
+  const std::span<double> records = aligned_records(gradient_packed_, 4 * P.n);
+  for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_vector_gradient(in, records, b, e); });
+  in.packed = records;
   for_rows(P.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
 }
 

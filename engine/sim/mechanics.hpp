@@ -107,6 +107,7 @@ class MechanicsModel {
   std::vector<double> density_;              // m / V per particle (kg/m^3)
   std::vector<double> qxx_, qxy_, qyx_, qyy_;  // P B per particle, for the momentum kernel
   std::vector<double> packed_;  // the momentum kernel's neighbour records (pack_momentum)
+  std::vector<double> gradient_packed_;  // the F kernel's records (pack_vector_gradient)
   // surface = "consistent" (empty when off): the quadratic correction per particle (see
   // kernels/gradient_correction.hpp) and the surface-consistency force (kernels/momentum.hpp)
   bool quadratic_ = false;
