@@ -5,8 +5,8 @@
 
 namespace htmsph {
 
-void failure_bounds(const LinkFailureInput& in, std::span<double> t, std::span<double> s,
-                    std::size_t begin, std::size_t end) {
+void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::size_t begin,
+                    std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
     const double centre = 0.5 * (in.sxx[i] + in.syy[i]);
     const double hd = 0.5 * (in.sxx[i] - in.syy[i]);
@@ -14,14 +14,14 @@ void failure_bounds(const LinkFailureInput& in, std::span<double> t, std::span<d
     const double s1 = centre + radius;
     const double g = radius + in.sin_phi[in.material[i]] * centre;
     if (in.minimum) {
-      t[i] = s1;
-      s[i] = g;
+      bounds[2 * i] = s1;
+      bounds[2 * i + 1] = g;
       continue;
     }
     const double ft = in.tensile[i], c = in.cohesion[i];
     const double m = 0.5e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
-    t[i] = 0.5 * (s1 - ft) + m;
-    s[i] = 0.5 * (g - c * in.cos_phi[in.material[i]]) + m;
+    bounds[2 * i] = 0.5 * (s1 - ft) + m;
+    bounds[2 * i + 1] = 0.5 * (g - c * in.cos_phi[in.material[i]]) + m;
   }
 }
 
@@ -36,7 +36,8 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
     ++broken;
   };
   const bool all_active = in.active.empty();
-  const bool bounded = !in.bound_t.empty() && !in.bound_s.empty();
+  const bool bounded = !in.bounds.empty();
+  const bool one_material = in.sin_phi.size() == 1;  // then every pair is of one material
   const bool slacks = bounded && !in.minimum;
   const bool stretch = in.critical_stretch > 0;
   const double limit2 = (1 + in.critical_stretch) * (1 + in.critical_stretch);
@@ -44,7 +45,7 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
     if (!all_active && in.active[i] == 0) continue;
     const auto ii = static_cast<std::uint32_t>(i);
     const std::uint16_t mi = in.material[i];
-    const double ti = slacks ? in.bound_t[i] : 0.0, si = slacks ? in.bound_s[i] : 0.0;
+    const double ti = slacks ? in.bounds[2 * i] : 0.0, si = slacks ? in.bounds[2 * i + 1] : 0.0;
     // the lower end decides: rows list their neighbours in ascending order (build_links; the
     // header's precondition), so the links to j > i follow the count of those below i (a
     // count without branches: a test of every link for j < i was mispredicted at the middle
@@ -68,7 +69,8 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
         }
       }
       // mean strengths: far from both criteria by the slacks (see the header)
-      if (slacks && ti + in.bound_t[j] < 0 && si + in.bound_s[j] < 0 && in.material[j] == mi) {
+      if (slacks && ti + in.bounds[2 * j] < 0 && si + in.bounds[2 * j + 1] < 0 &&
+          (one_material || in.material[j] == mi)) {
         continue;
       }
       const double ft = in.minimum ? std::min(in.tensile[i], in.tensile[j])
@@ -79,8 +81,8 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
       if (bounded && in.minimum && in.material[i] == in.material[j]) {
         // minimum strengths: far from both criteria (see the header); the margin covers the
         // rounding of the full reading, ~1e-16 of the stresses
-        const double s1 = 0.5 * (in.bound_t[i] + in.bound_t[j]);
-        const double g = 0.5 * (in.bound_s[i] + in.bound_s[j]);
+        const double s1 = 0.5 * (in.bounds[2 * i] + in.bounds[2 * j]);
+        const double g = 0.5 * (in.bounds[2 * i + 1] + in.bounds[2 * j + 1]);
         const double margin = 1e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
         if (s1 < ft - margin && g < c * cp - margin) continue;
       }

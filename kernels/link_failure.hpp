@@ -55,7 +55,7 @@ struct LinkFailureInput {
   /// length breaks in tension whatever its stress (docs/FRACTURE.md, "Critical stretch");
   /// read before the bounds' skip. 0: off (the paper's criteria alone).
   double critical_stretch = 0;
-  // Per particle (both empty: every pair is read in full), from failure_bounds. With s1 =
+  // Per particle, from failure_bounds. With s1 =
   // centre + radius, the largest principal stress, and g = radius + sin(phi) centre of the
   // particle's own stress: both are convex in the stress and the link stress is the mean of
   // its ends', so a pair of one material with mean s1 < sigma_t and mean g < c cos(phi), less
@@ -69,12 +69,15 @@ struct LinkFailureInput {
   //   values read per link (the pair's margin 1e-10 (|s1| + |g| + |sigma_t| + |c|) of the
   //   means is at most m_i + m_j);
   //   minimum strengths: bound_t = s1, bound_s = g, the pair test against the minima.
-  std::span<const double> bound_t{}, bound_s{};
+  // Interleaved, bounds[2 i] = bound_t_i, bounds[2 i + 1] = bound_s_i: a pair reads its
+  // neighbour's two values from one 16-byte place. Empty: every pair is read in full.
+  std::span<const double> bounds{};
 };
 
-/// bound_t and bound_s of LinkFailureInput (for its strength rule) for rows [begin, end).
-void failure_bounds(const LinkFailureInput& in, std::span<double> t, std::span<double> s,
-                    std::size_t begin, std::size_t end);
+/// The bounds of LinkFailureInput (for its strength rule) for rows [begin, end), into
+/// bounds[2 i], bounds[2 i + 1].
+void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::size_t begin,
+                    std::size_t end);
 
 struct LinkFailureOutput {
   std::span<std::uint8_t> intact;        // f_k, written for both directions of a pair

@@ -133,7 +133,7 @@ TEST(Fracture, PorePressureBreaksLinksThroughTheEffectiveStress) {
   EXPECT_EQ(with_p(12.1e6, {"physics.coupling = \"TM\""}).broken, 0);
 }
 
-// The bound that skips pairs far from failure (LinkFailureInput::bound_t, bound_s: the
+// The bound that skips pairs far from failure (LinkFailureInput::bounds: the
 // largest principal stress and radius + sin(phi) centre are convex in the stress, and the
 // link stress is the mean of its ends'; per-particle slacks for mean strengths) changes no
 // decision: on random stress fields that
@@ -170,10 +170,9 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
       std::vector<std::uint8_t> intact_a(L0.intact), mode_a(L0.size(), 0);
       std::vector<std::int32_t> step_a(L0.size(), -1);
       const std::size_t broken_a = fail_links(in, {intact_a, mode_a, step_a}, 3, 0, n);
-      std::vector<double> bt(n), bs(n);
-      failure_bounds(in, bt, bs, 0, n);
-      in.bound_t = bt;
-      in.bound_s = bs;
+      std::vector<double> bounds(2 * n);
+      failure_bounds(in, bounds, 0, n);
+      in.bounds = bounds;
       std::vector<std::uint8_t> intact_b(L0.intact), mode_b(L0.size(), 0);
       std::vector<std::int32_t> step_b(L0.size(), -1);
       std::size_t broken_b = 0;
@@ -192,11 +191,12 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
           const std::uint32_t j = L0.neighbour[k];
           if (j < i || mat[i] != mat[j]) continue;
           if (!minimum) {  // the slacks' test
-            skippable += bt[i] + bt[j] < 0 && bs[i] + bs[j] < 0;
+            skippable += bounds[2 * i] + bounds[2 * j] < 0 && bounds[2 * i + 1] + bounds[2 * j + 1] < 0;
             continue;
           }
           const double t = std::min(ft[i], ft[j]), cc = std::min(c[i], c[j]);
-          skippable += 0.5 * (bt[i] + bt[j]) < 0.999 * t && 0.5 * (bs[i] + bs[j]) < 0.999 * cc * cos_phi[mat[i]];
+          skippable += 0.5 * (bounds[2 * i] + bounds[2 * j]) < 0.999 * t &&
+                       0.5 * (bounds[2 * i + 1] + bounds[2 * j + 1]) < 0.999 * cc * cos_phi[mat[i]];
         }
       }
     }
@@ -230,11 +230,10 @@ TEST(Fracture, CriticalStretchBreaksTheOverstretchedPairWhateverTheStress) {
                           P.X,        P.Y,          ux,      uy,      ft,    c,
                           mat,        sin_phi,      cos_phi, {},      false, false,
                           stretch};
-      std::vector<double> bt(n), bs(n);
+      std::vector<double> bounds(2 * n);
       if (bounded) {
-        failure_bounds(in, bt, bs, 0, n);
-        in.bound_t = bt;
-        in.bound_s = bs;
+        failure_bounds(in, bounds, 0, n);
+        in.bounds = bounds;
       }
       std::vector<std::uint8_t> intact(L0.intact), mode(L0.size(), 0);
       std::vector<std::int32_t> step(L0.size(), -1);

@@ -57,8 +57,7 @@ FractureModel::FractureModel(const Scene& scene, SimState& state) : scene_(scene
     eff_xx_.assign(P.n, 0.0);
     eff_yy_.assign(P.n, 0.0);
   }
-  bound_t_.assign(P.n, 0.0);
-  bound_s_.assign(P.n, 0.0);
+  bounds_.assign(2 * P.n, 0.0);
 
   // Pairs crossed per unit length of a straight line, averaged over directions:
   // sum over a row's links of |r| (2 / pi) / (2 A_i) (each pair is in two rows). The
@@ -101,10 +100,9 @@ void FractureModel::fail(std::int64_t step) {
                             scene_.fracture.critical_stretch};
   const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    failure_bounds(in, mspan(bound_t_), mspan(bound_s_), b, e);
+    failure_bounds(in, mspan(bounds_), b, e);
   });
-  in.bound_t = cspan(bound_t_);
-  in.bound_s = cspan(bound_s_);
+  in.bounds = cspan(bounds_);
   const std::size_t broken = sum_rows<std::size_t>(P.n, [&](std::size_t b, std::size_t e) {
     return fail_links(in, out, step32, b, e);
   });

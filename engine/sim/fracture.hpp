@@ -54,7 +54,7 @@ class FractureModel {
   std::vector<double> sin_phi_, cos_phi_;   // per material
   std::vector<double> area_;                // V / thickness
   std::vector<std::uint8_t> changed_;       // per row, scratch
-  std::vector<double> bound_t_, bound_s_;  // per particle, scratch: failure_bounds
+  std::vector<double> bounds_;  // per particle, interleaved t, s (scratch: failure_bounds)
   // [fracture] stress = "effective" with the Biot stress on: alpha per particle, and the
   // effective in-plane normal stresses sigma + alpha p (scratch); empty: the total stress.
   std::vector<double> biot_, eff_xx_, eff_yy_;
