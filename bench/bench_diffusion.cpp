@@ -34,6 +34,7 @@
 #include "engine/links/links.hpp"
 #include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/parallel.hpp"
+#include "engine/sim/spans.hpp"
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
@@ -130,21 +131,35 @@ void set_counters(benchmark::State& state, const Problem& p, double iterations) 
 }
 
 // range(0): lattice side; range(1): threads.
-void explicit_step_bench(benchmark::State& state) {
+// The explicit step as the engine runs it: the neighbours' records (pack_diffusion), then the
+// SIMD link sums; reference: the scalar loop without records.
+void explicit_step_run(benchmark::State& state, bool reference) {
   Problem& p = problem(state.range(0));
   const auto threads = limit_threads(state.range(1));
   const DiffusionOperator op = p.op();
   std::vector<double> phi = p.start, next(p.n, 0.0);
+  std::vector<double> storage;
+  const std::span<double> records = aligned_records(storage, 4 * p.n);
   for (auto _ : state) {
+    if (!reference) {
+      for_rows(p.n, [&](std::size_t b, std::size_t e) { pack_diffusion(op, cs(phi), records, b, e); });
+    }
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
-      diffusion_explicit(op, cs(phi), cs(p.volume), cs(p.capacity), cs(p.source), cs(p.fixed),
-                         p.dt_explicit, ms(next), b, e);
+      if (reference) {
+        diffusion_explicit_reference(op, cs(phi), cs(p.volume), cs(p.capacity), cs(p.source),
+                                     cs(p.fixed), p.dt_explicit, ms(next), b, e);
+      } else {
+        diffusion_explicit(op, cs(phi), cs(p.volume), cs(p.capacity), cs(p.source), cs(p.fixed),
+                           p.dt_explicit, ms(next), b, e, records);
+      }
     });
     phi.swap(next);
     benchmark::ClobberMemory();
   }
   set_counters(state, p, 0);
 }
+void explicit_step_bench(benchmark::State& state) { explicit_step_run(state, false); }
+void explicit_step_scalar_bench(benchmark::State& state) { explicit_step_run(state, true); }
 
 // One solve per benchmark iteration from the start field (the copy is outside the timing).
 void solve_bench(benchmark::State& state, bool steady, bool two_level = false) {
@@ -197,6 +212,8 @@ void smoke_args(benchmark::internal::Benchmark* b) {
       ->UseRealTime();
 }
 
+BENCHMARK(explicit_step_scalar_bench)->Name("explicit_step_scalar")->Apply(size_args)
+    ->MinTime(0.3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(explicit_step_bench)->Name("explicit_step")->Apply(size_args)
     ->MinTime(0.3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(implicit_solve_bench)->Name("implicit_solve")->Apply(size_args)

@@ -2,6 +2,10 @@
 #include "kernels/diffusion.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "kernels/avx2_lanes.hpp"
 
 namespace htmsph {
 
@@ -65,10 +69,12 @@ void diffusion_apply(const DiffusionOperator& op, std::span<const double> phi,
   }
 }
 
-void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
-                        std::span<const double> volume, std::span<const double> capacity,
-                        std::span<const double> source, std::span<const std::uint8_t> fixed,
-                        double dt, std::span<double> out, std::size_t begin, std::size_t end) {
+void diffusion_explicit_reference(const DiffusionOperator& op, std::span<const double> phi,
+                                  std::span<const double> volume,
+                                  std::span<const double> capacity,
+                                  std::span<const double> source,
+                                  std::span<const std::uint8_t> fixed, double dt,
+                                  std::span<double> out, std::size_t begin, std::size_t end) {
   for (std::size_t i = begin; i < end; ++i) {
     const double pi = phi[i];
     if (fixed[i] != 0 || !takes_part(op.active, i)) {
@@ -81,6 +87,113 @@ void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi
     }
     out[i] = pi + dt * (volume[i] * s + source[i]) / capacity[i];
   }
+}
+
+void pack_diffusion(const DiffusionOperator& op, std::span<const double> phi,
+                    std::span<double> packed, std::size_t begin, std::size_t end) {
+  const bool broken = !op.broken_conductivity.empty();
+  for (std::size_t i = begin; i < end; ++i) {
+    double* r = packed.data() + 4 * i;
+    r[0] = phi[i];
+    r[1] = takes_part(op.active, i) ? op.area[i] : 0.0;
+    r[2] = op.conductivity[i];
+    r[3] = broken ? op.broken_conductivity[i] : 0.0;
+  }
+}
+
+#if defined(__AVX2__)
+namespace {
+
+/// The four doubles of each lane's record, one register each (a 4 x 4 transpose).
+inline void load_records(const double* const rec[4], __m256d out[4]) {
+  const __m256d r0 = _mm256_load_pd(rec[0]), r1 = _mm256_load_pd(rec[1]);
+  const __m256d r2 = _mm256_load_pd(rec[2]), r3 = _mm256_load_pd(rec[3]);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// link_conductivity of four lanes.
+inline __m256d lane_conductivity(LinkMean mean, __m256d li, __m256d lj) {
+  const __m256d s = _mm256_add_pd(li, lj);
+  if (mean == LinkMean::arithmetic) return _mm256_mul_pd(_mm256_set1_pd(0.5), s);
+  const __m256d q = _mm256_div_pd(_mm256_mul_pd(_mm256_set1_pd(2.0), _mm256_mul_pd(li, lj)), s);
+  return _mm256_and_pd(q, _mm256_cmp_pd(s, _mm256_setzero_pd(), _CMP_GT_OQ));
+}
+
+/// Row i's (L phi)_i, four links a batch from the neighbours' records: the reference's link
+/// weights per lane (A_j 0 for an inactive j; a broken link the broken conductivity's mean,
+/// or nothing), the lanes past the row's end 0, the lane sums added in lane order.
+double simd_row_sum(const DiffusionOperator& op, std::span<const double> packed,
+                    std::size_t i, double pi, bool broken) {
+  const double* base = packed.data();
+  const __m256d phi_i = _mm256_set1_pd(pi);
+  const __m256d li = _mm256_set1_pd(op.conductivity[i]);
+  const __m256d bi = _mm256_set1_pd(broken ? op.broken_conductivity[i] : 0.0);
+  __m256d s = _mm256_setzero_pd();
+  const auto batch = [&](const double* const rec[4], __m256d intact, __m256d in_row,
+                         __m256d c) {
+    __m256d r[4];  // phi_j, A_j, lambda_j, broken lambda_j
+    load_records(rec, r);
+    __m256d lam = lane_conductivity(op.mean, li, r[2]);
+    if (broken) lam = _mm256_blendv_pd(lane_conductivity(op.mean, bi, r[3]), lam, intact);
+    else lam = _mm256_and_pd(lam, intact);
+    const __m256d w = _mm256_and_pd(_mm256_mul_pd(_mm256_mul_pd(r[1], lam), c), in_row);
+    s = _mm256_fmadd_pd(w, _mm256_sub_pd(r[0], phi_i), s);
+  };
+  const std::uint32_t k0 = op.offsets[i], k1 = op.offsets[i + 1];
+  const double* rec[4];
+  std::uint32_t k = k0;
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  for (; k + 4 <= k1; k += 4) {
+    std::uint32_t bytes;
+    std::memcpy(&bytes, &op.intact[k], 4);
+    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{op.neighbour[k + l]};
+    batch(rec, avx2::lanes_intact(bytes), all, avx2::load4(&op.radial[k]));
+  }
+  if (k < k1) {
+    const std::uint32_t count = k1 - k;
+    std::uint32_t bytes = 0;
+    for (std::uint32_t l = 0; l < 4; ++l) {
+      const bool in_row = l < count;
+      rec[l] = base + 4 * (in_row ? std::size_t{op.neighbour[k + l]} : i);
+      if (in_row) bytes |= std::uint32_t{op.intact[k + l]} << (8 * l);
+    }
+    batch(rec, avx2::lanes_intact(bytes), _mm256_castsi256_pd(avx2::lanes_below(count)),
+          avx2::masked_load(op.radial, k, count));
+  }
+  return avx2::lane_sum(s);
+}
+
+}  // namespace
+#endif
+
+void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
+                        std::span<const double> volume, std::span<const double> capacity,
+                        std::span<const double> source, std::span<const std::uint8_t> fixed,
+                        double dt, std::span<double> out, std::size_t begin, std::size_t end,
+                        std::span<const double> packed) {
+#if defined(__AVX2__)
+  const std::size_t n = op.offsets.size() - 1;
+  const bool aligned = reinterpret_cast<std::uintptr_t>(packed.data()) % 32 == 0;
+  if (packed.size() >= 4 * n && aligned) {
+    const bool broken = !op.broken_conductivity.empty();
+    for (std::size_t i = begin; i < end; ++i) {
+      const double pi = phi[i];
+      if (fixed[i] != 0 || !takes_part(op.active, i)) {
+        out[i] = pi;
+        continue;
+      }
+      const double s = simd_row_sum(op, packed, i, pi, broken);
+      out[i] = pi + dt * (volume[i] * s + source[i]) / capacity[i];
+    }
+    return;
+  }
+#endif
+  diffusion_explicit_reference(op, phi, volume, capacity, source, fixed, dt, out, begin, end);
 }
 
 void diffusion_system_apply(const DiffusionSystem& s, std::span<const double> x,

@@ -74,13 +74,32 @@ struct DiffusionOperator {
 void diffusion_apply(const DiffusionOperator& op, std::span<const double> phi,
                      std::span<double> out, std::size_t begin, std::size_t end);
 
+/// The records of particles [begin, end) for diffusion_explicit's SIMD path, 4 doubles a
+/// particle (particle i at 4 i; `packed` 32-byte aligned): phi_i, A_i (0 for an inactive
+/// particle: its links conduct nothing), lambda_i and the broken-link conductivity (0
+/// without one). Written before each explicit step (phi changes).
+void pack_diffusion(const DiffusionOperator& op, std::span<const double> phi,
+                    std::span<double> packed, std::size_t begin, std::size_t end);
+
 /// One forward-Euler step: out_i = phi_i + dt (V_i (L phi)_i + source_i) / capacity_i for
 /// free rows; out_i = phi_i for fixed (Dirichlet) and inactive rows. capacity_i = rho c V
 /// (J/K), volume V_i (m^3), source_i (W, heat into the particle). `out` must not alias phi.
+/// With `packed` (pack_diffusion of the same op and phi) and AVX2 the rows run four links at
+/// a time (diffusion.cpp); they agree with diffusion_explicit_reference to round-off
+/// (tests/test_heat.cpp) and for any split of the rows. Without: the reference.
 void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
                         std::span<const double> volume, std::span<const double> capacity,
                         std::span<const double> source, std::span<const std::uint8_t> fixed,
-                        double dt, std::span<double> out, std::size_t begin, std::size_t end);
+                        double dt, std::span<double> out, std::size_t begin, std::size_t end,
+                        std::span<const double> packed = {});
+
+/// The same step, one link at a time: the scalar reference.
+void diffusion_explicit_reference(const DiffusionOperator& op, std::span<const double> phi,
+                                  std::span<const double> volume,
+                                  std::span<const double> capacity,
+                                  std::span<const double> source,
+                                  std::span<const std::uint8_t> fixed, double dt,
+                                  std::span<double> out, std::size_t begin, std::size_t end);
 
 /// The symmetric positive (semi-)definite system of backward Euler and of the steady state,
 ///   M x = b,   (M x)_i = d_i x_i + V_i sum_k f_k A_j lambda_ij c_k (x_i - [j free] x_j)

@@ -3,9 +3,11 @@
 // names its reference and tolerance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <memory>
 #include <random>
 #include <string>
@@ -115,6 +117,79 @@ TEST(DiffusionKernel, LaplacianOfAQuadraticAndSign) {
   for (std::uint32_t k = L.offsets[mid]; k < L.offsets[mid + 1]; ++k) {
     EXPECT_GT(out[L.neighbour[k]], 0.0);
   }
+}
+
+// The explicit step's SIMD path (AVX2, four links a batch over pack_diffusion's records)
+// against the scalar reference, on the strip's links at dx = 0.02 (rows of every length at
+// its edges): random phi and conductivities, every 9th pair broken, every 17th particle
+// inactive, every 23rd fixed; arithmetic and harmonic means, with and without a broken-link
+// conductivity. Every row within 1e-13 of its scale (|phi_i| + dt V_i sum |w (phi_j - phi_i)|
+// / C_i), bitwise for any split of the rows, and different from the reference somewhere.
+TEST(DiffusionKernel, ExplicitSimdAgreesWithReference) {
+  auto sim = make(strip(0.02, "explicit", 1e-4, 0));
+  const Particles& P = sim->state().particles;
+  Links L = sim->state().links;
+  const std::size_t n = P.n;
+  std::vector<double> c(L.size());
+  const SphKernel kernel{KernelShape::cubic_spline, sim->scene().discretisation.support_radius};
+  radial_factors(L.offsets, L.neighbour, P.X, P.Y, kernel, c, 0, n);
+  for (std::size_t k = 0; k < L.size(); k += 9) {
+    if (L.twin[k] > k) L.intact[k] = L.intact[L.twin[k]] = 0;
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  std::vector<double> phi(n), lam(n), broken(n), area(n), volume(n), cap(n), src(n);
+  std::vector<std::uint8_t> active(n, 1), fixed(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    phi[i] = 20 + 10 * u(rng);
+    lam[i] = u(rng);
+    broken[i] = 0.1 * u(rng);
+    area[i] = P.volume[i] * u(rng);
+    volume[i] = P.volume[i];
+    cap[i] = 1e3 * u(rng);
+    src[i] = u(rng) - 1.0;
+    if (i % 17 == 5) active[i] = 0;
+    if (i % 23 == 7) fixed[i] = 1;
+  }
+  alignas(32) static double storage[4 * 2000];
+  ASSERT_LE(4 * n, std::size(storage));
+  const std::span<double> records(storage, 4 * n);
+  const double dt = 100;  // one step, not a stable run: the increment as large as phi, so
+  // that the sums' rounding shows in out
+  int compared = 0;
+  for (const LinkMean mean : {LinkMean::arithmetic, LinkMean::harmonic}) {
+    for (const bool with_broken : {false, true}) {
+      SCOPED_TRACE(std::string(mean == LinkMean::harmonic ? "harmonic" : "arithmetic") +
+                   (with_broken ? ", broken conductivity" : ""));
+      DiffusionOperator op{L.offsets, L.neighbour, L.intact, c, area, lam, active, mean};
+      if (with_broken) op.broken_conductivity = broken;
+      pack_diffusion(op, phi, records, 0, n);
+      std::vector<double> ref(n), simd(n), split(n);
+      diffusion_explicit_reference(op, phi, volume, cap, src, fixed, dt, ref, 0, n);
+      diffusion_explicit(op, phi, volume, cap, src, fixed, dt, simd, 0, n, records);
+      for (std::size_t b = 0; b < n; b += 7) {
+        diffusion_explicit(op, phi, volume, cap, src, fixed, dt, split, b, std::min(n, b + 7),
+                           records);
+      }
+      bool differs = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        double scale = std::abs(phi[i]);
+        for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+          const std::uint32_t j = L.neighbour[k];
+          scale += dt * volume[i] * area[j] * 2.0 * c[k] * std::abs(phi[j] - phi[i]) / cap[i];
+        }
+        EXPECT_NEAR(simd[i], ref[i], 1e-13 * scale) << i;
+        EXPECT_EQ(split[i], simd[i]) << i;
+        differs = differs || simd[i] != ref[i];
+      }
+      EXPECT_TRUE(differs);
+      // without records: the reference, bitwise
+      diffusion_explicit(op, phi, volume, cap, src, fixed, dt, simd, 0, n);
+      EXPECT_EQ(simd, ref);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 4);
 }
 
 // 1D transient conduction into a half-space: T = T1 erfc(x / (2 sqrt(a t))) (Carslaw &

@@ -23,15 +23,6 @@ namespace htmsph {
 
 namespace {
 
-/// `count` doubles of `storage` starting on a 64-byte boundary (a record's groups of four
-/// then never straddle two cache lines).
-std::span<double> aligned_records(std::vector<double>& storage, std::size_t count) {
-  storage.resize(count + 8);
-  const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
-  const std::size_t skip = ((64 - address % 64) % 64) / sizeof(double);
-  return {storage.data() + skip, count};
-}
-
 LinkView link_view(const Links& l) {
   return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),
           cspan(l.W),       cspan(l.dWx),       cspan(l.dWy),  cspan(l.Wf),

@@ -301,9 +301,14 @@ void SeepageModel::advance(double dt) {
   if (!pending_.empty() && o.method != HeatMethod::steady) begin_split_update();
   const std::vector<double>& source = update_source(dt);
   if (o.method == HeatMethod::explicit_euler) {
+    // the neighbours' records first (H, area, conductivities), then the link sums read them
+    const std::span<double> records = aligned_records(records_, 4 * P.n);
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      pack_diffusion(op, cspan(H_), records, b, e);
+    });
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
       diffusion_explicit(op, cspan(H_), cspan(P.volume), cspan(capacity_), cspan(source),
-                         cspan(fixed_), dt, mspan(next_), b, e);
+                         cspan(fixed_), dt, mspan(next_), b, e, records);
     });
     H_.swap(next_);
     stats_.iterations = 0;

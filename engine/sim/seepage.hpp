@@ -135,6 +135,7 @@ class SeepageModel {
   std::vector<double> fixed_head_;    // m
   std::vector<double> source_;        // m^3/s into the particle (water fluxes)
   std::vector<double> H_, next_, diag_;
+  std::vector<double> records_;  // the explicit step's neighbour records (pack_diffusion)
   DiffusionScratch scratch_;
   bool solved_this_stage_ = false;
   std::vector<double> solved_kappa_, solved_kappa_d_;  // at the latest steady solve (m/s)

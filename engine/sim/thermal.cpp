@@ -154,9 +154,14 @@ void ThermalModel::advance(double dt) {
                                scene_.heat.link_mean == HeatLinkMean::harmonic
                                    ? LinkMean::harmonic
                                    : LinkMean::arithmetic};
+    // the neighbours' records first (T, area, conductivity), then the link sums read them
+    const std::span<double> records = aligned_records(records_, 4 * P.n);
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      pack_diffusion(op, cspan(P.T), records, b, e);
+    });
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
       diffusion_explicit(op, cspan(P.T), cspan(P.volume), cspan(capacity_), cspan(*rhs_),
-                         cspan(fixed_), dt, mspan(next_), b, e);
+                         cspan(fixed_), dt, mspan(next_), b, e, records);
     });
     P.T.swap(next_);
     stats_.iterations = 0;

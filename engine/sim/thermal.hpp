@@ -108,6 +108,7 @@ class ThermalModel {
   std::vector<double> fixed_value_;   // degC
   std::vector<double> source_;        // W into the particle (heat fluxes)
   std::vector<double> next_, diag_;  // scratch
+  std::vector<double> records_;     // the explicit step's neighbour records (pack_diffusion)
   DiffusionScratch scratch_;         // the CG's
   HeatStats stats_;
   // coupling (kernels/coupling.hpp)
