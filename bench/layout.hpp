@@ -38,10 +38,12 @@ struct StepTerms {
 // kick_drift: kick (f 16, mass 8, active 1, v read and written 32) then drift (v 16,
 // active 1, u read and written 32).
 inline NodeBytes kick_drift_bytes() { return {0, 57 + 49}; }
-// deformation_gradient: per link neighbour (4), intact (1), dWx, dWy (16; 8 in float)
-// streamed; per particle offsets (4), u_i (16), F written (32).
+// deformation_gradient (the record path): per link neighbour (4), intact (1), dWx, dWy (16;
+// 8 in float) streamed; per particle pack_vector_gradient reads area, u (24) and writes the
+// record (32), the kernel reads each record once (32), offsets (4), u_i (16) and writes F
+// (32).
 inline NodeBytes deformation_gradient_bytes(const StepTerms& t) {
-  return {t.float_links ? 13.0 : 21.0, 52};
+  return {t.float_links ? 13.0 : 21.0, 24 + 32 + 32 + 4 + 16 + 32};
 }
 // stress: F (32), prestress (32), material (2), active (1), sigma and P written (64), the
 // momentum kernel's Q = P B (B 32 read, Q 32 written); p and T (8 each) when coupled.
@@ -67,21 +69,23 @@ inline NodeBytes momentum_bytes(const StepTerms& t) {
 inline NodeBytes kick_bytes() { return {0, 57}; }
 // seepage, explicit: conductivity from damage (D, material read, kappa written: 18), the
 // storage source from the strain and temperature increments (F 32, T 8, history read and
-// written 32), the explicit link Laplacian (per link neighbour 4, intact 1, c_k 8; per
-// particle H read and written 16, volume, capacity, source, area, kappa, kappa_d 48,
-// active 1), the Darcy velocity (per link neighbour 4, intact 1, dWx, dWy 16; per particle
-// H, kappa 16, v_w written 16).
+// written 32), the explicit link Laplacian (the record path: per link neighbour 4, intact 1,
+// c_k 8; per particle pack_diffusion reads H, area, active, kappa, kappa_d (33) and writes
+// the record (32), the step reads each record once (32), H_i, volume, capacity, source
+// (32), fixed, active (2) and writes H (8): 139), the Darcy velocity (per link neighbour 4,
+// intact 1, dWx, dWy 16; per particle H, kappa 16, v_w written 16).
 inline NodeBytes seepage_bytes(const StepTerms& t) {
   const double source = (t.mechanics ? 32.0 + 16.0 : 0.0) + (t.heat ? 8.0 + 16.0 : 0.0);
-  return {13 + 21, 18 + source + 65 + 32};
+  return {13 + 21, 18 + source + 139 + 32};
 }
 // heat, explicit: upwind advection by v_w (per link neighbour 4, intact 1, dWx, dWy 16; per
 // particle T read and written 16, v_w 16, capacity 8) when seepage runs, the thermoelastic
 // source (F 32, history read and written 16) with mechanics, the explicit link Laplacian
-// (per link 13; per particle T read and written 16, volume, capacity, source, area,
-// lambda 40, active 1).
+// (the record path: per link 13; per particle pack_diffusion reads T, area, active, lambda
+// (25) and writes the record (32), the step reads the records (32), T_i, volume, capacity,
+// source (32), fixed, active (2) and writes T (8): 131).
 inline NodeBytes heat_bytes(const StepTerms& t) {
-  NodeBytes b{13, 57};
+  NodeBytes b{13, 131};
   if (t.seepage) b += NodeBytes{21, 40};
   if (t.mechanics) b += NodeBytes{0, 48};
   return b;
