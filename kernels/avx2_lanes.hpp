@@ -1,8 +1,9 @@
 #pragma once
-// AVX2 helpers for the link loops that run four links a lane batch (momentum.cpp,
-// deformation_gradient.cpp): lane masks from a row's `intact` bytes and its length, the link
-// arrays' values in double or float (widened), masked at a row's end without reading past
-// an array's end, and the sum of the lanes. For kernels/*.cpp built with AVX2 only.
+// AVX2 helpers for the link loops that run four links a batch (momentum.cpp,
+// deformation_gradient.cpp, diffusion.cpp, coupling.cpp): lane masks from a row's `intact`
+// bytes and its length, the link arrays' values in double or float (widened), masked at a
+// row's end without reading past an array's end, the neighbours' records transposed into
+// one register per value, and the sum of the lanes. For kernels/*.cpp built with AVX2 only.
 #if defined(__AVX2__)
 #include <immintrin.h>
 
@@ -46,6 +47,20 @@ inline __m256d masked_load(std::span<const float> v, std::uint32_t k, std::uint3
 /// Four consecutive link values from v on, as doubles.
 inline __m256d load4(const double* v) { return _mm256_loadu_pd(v); }
 inline __m256d load4(const float* v) { return _mm256_cvtps_pd(_mm_loadu_ps(v)); }
+
+/// The four doubles at offset g of each lane's record, one register per value: out[c] holds
+/// rec[l][g + c] in lane l (four 32-byte loads and a 4 x 4 transpose). The records are
+/// 32-byte aligned when g is a multiple of 4.
+inline void load_transposed(const double* const rec[4], std::size_t g, __m256d out[4]) {
+  const __m256d r0 = _mm256_loadu_pd(rec[0] + g), r1 = _mm256_loadu_pd(rec[1] + g);
+  const __m256d r2 = _mm256_loadu_pd(rec[2] + g), r3 = _mm256_loadu_pd(rec[3] + g);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
 
 /// The sum of the lanes, in lane order.
 inline double lane_sum(__m256d b) {

@@ -64,7 +64,15 @@ struct AdvectionOperator {
   std::span<const double> vx, vy;            // Darcy velocity (m/s)
   std::span<const double> heat_capacity_w;   // rho_w c_w V_i (J/K); b_ij is in 1/s
   std::span<const std::uint8_t> active;      // empty: all
+  // the SIMD path's records (pack_advection: X, Y, A or 0 when inactive, 0 per particle,
+  // 32-byte aligned); empty: advection_entries is the reference
+  std::span<const double> packed = {};
 };
+
+/// The records of particles [begin, end) for advection_entries' SIMD path (4 doubles a
+/// particle, particle i at 4 i).
+void pack_advection(const AdvectionOperator& op, std::span<double> packed, std::size_t begin,
+                    std::size_t end);
 
 /// The upwind advection as a matrix for rows [begin, end): the rate
 ///   rate_i = -rho_w c_w V_i sum_up b_ij (T_i - T_j) (W) = csr_apply(diag, offdiag, T)
@@ -72,7 +80,15 @@ struct AdvectionOperator {
 /// rows and rows at rest) and, per link k of row i, offdiag_k = rho_w c_w V_i b_ij for an
 /// upwind neighbour j, 0 otherwise. Built once per heat update (the velocity is held over
 /// it), it makes each explicit substep one streamed value and one gather per link.
+/// With op.packed and AVX2 the rows run four links at a time (coupling.cpp); they agree
+/// with advection_entries_reference to round-off (tests/test_coupling.cpp) and for any split
+/// of the rows.
 void advection_entries(const AdvectionOperator& op, std::span<double> diag,
                        std::span<double> offdiag, std::size_t begin, std::size_t end);
+
+/// The same entries, one link at a time: the scalar reference.
+void advection_entries_reference(const AdvectionOperator& op, std::span<double> diag,
+                                 std::span<double> offdiag, std::size_t begin,
+                                 std::size_t end);
 
 }  // namespace htmsph

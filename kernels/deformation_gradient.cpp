@@ -85,18 +85,6 @@ void linear_rows(const VectorGradientInput& in, const TensorOutput& out, double 
 }
 
 #if defined(__AVX2__)
-/// The first three doubles of each lane's record (area, a_x, a_y), one register each: a
-/// 4 x 4 transpose of four 32-byte loads.
-inline void load_records(const double* const rec[4], __m256d& A, __m256d& ax, __m256d& ay) {
-  const __m256d r0 = _mm256_load_pd(rec[0]), r1 = _mm256_load_pd(rec[1]);
-  const __m256d r2 = _mm256_load_pd(rec[2]), r3 = _mm256_load_pd(rec[3]);
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-  A = _mm256_permute2f128_pd(t0, t2, 0x20);
-  ax = _mm256_permute2f128_pd(t1, t3, 0x20);
-  ay = _mm256_permute2f128_pd(t0, t2, 0x31);
-}
-
 /// One first-order row, four links a batch (AVX2): each neighbour's area and field from its
 /// record (pack_vector_gradient: 32 bytes, one load a lane and a transpose), the gradients
 /// loaded as they lie (double, or float widened), broken links and the lanes past the row's
@@ -111,9 +99,9 @@ void simd_row(const VectorGradientInput& in, const TensorOutput& out, double id,
   __m256d sxx = _mm256_setzero_pd(), sxy = sxx, syx = sxx, syy = sxx;
   const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
   const auto batch = [&](const double* const rec[4], __m256d live, __m256d wx, __m256d wy) {
-    __m256d A, aj, bj;
-    load_records(rec, A, aj, bj);
-    A = _mm256_and_pd(A, live);
+    __m256d r[4];  // area, a_x, a_y of j
+    avx2::load_transposed(rec, 0, r);
+    const __m256d A = _mm256_and_pd(r[0], live), aj = r[1], bj = r[2];
     const __m256d dax = _mm256_mul_pd(A, _mm256_sub_pd(aj, axi));
     const __m256d day = _mm256_mul_pd(A, _mm256_sub_pd(bj, ayi));
     sxx = _mm256_fmadd_pd(dax, wx, sxx);

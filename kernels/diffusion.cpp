@@ -104,18 +104,6 @@ void pack_diffusion(const DiffusionOperator& op, std::span<const double> phi,
 #if defined(__AVX2__)
 namespace {
 
-/// The four doubles of each lane's record, one register each (a 4 x 4 transpose).
-inline void load_records(const double* const rec[4], __m256d out[4]) {
-  const __m256d r0 = _mm256_load_pd(rec[0]), r1 = _mm256_load_pd(rec[1]);
-  const __m256d r2 = _mm256_load_pd(rec[2]), r3 = _mm256_load_pd(rec[3]);
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-  out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-  out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-  out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-  out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
 /// link_conductivity of four lanes.
 inline __m256d lane_conductivity(LinkMean mean, __m256d li, __m256d lj) {
   const __m256d s = _mm256_add_pd(li, lj);
@@ -137,7 +125,7 @@ double simd_row_sum(const DiffusionOperator& op, std::span<const double> packed,
   const auto batch = [&](const double* const rec[4], __m256d intact, __m256d in_row,
                          __m256d c) {
     __m256d r[4];  // phi_j, A_j, lambda_j, broken lambda_j
-    load_records(rec, r);
+    avx2::load_transposed(rec, 0, r);
     __m256d lam = lane_conductivity(op.mean, li, r[2]);
     if (broken) lam = _mm256_blendv_pd(lane_conductivity(op.mean, bi, r[3]), lam, intact);
     else lam = _mm256_and_pd(lam, intact);

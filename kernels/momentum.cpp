@@ -187,14 +187,9 @@ static_assert(Batch::size == 4, "AVX2: 4 doubles a batch");
 /// The four doubles at offset g of the lanes' records, one batch per value: out[c] holds
 /// record[l][g + c] in lane l.
 inline void load_group(const double* const rec[4], std::size_t g, Batch out[4]) {
-  const __m256d r0 = _mm256_loadu_pd(rec[0] + g), r1 = _mm256_loadu_pd(rec[1] + g);
-  const __m256d r2 = _mm256_loadu_pd(rec[2] + g), r3 = _mm256_loadu_pd(rec[3] + g);
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-  out[0] = Batch(_mm256_permute2f128_pd(t0, t2, 0x20));
-  out[1] = Batch(_mm256_permute2f128_pd(t1, t3, 0x20));
-  out[2] = Batch(_mm256_permute2f128_pd(t0, t2, 0x31));
-  out[3] = Batch(_mm256_permute2f128_pd(t1, t3, 0x31));
+  __m256d v[4];
+  avx2::load_transposed(rec, g, v);
+  for (int c = 0; c < 4; ++c) out[c] = Batch(v[c]);
 }
 
 /// The two doubles at offset g of the lanes' records, one batch per value (load_group for a

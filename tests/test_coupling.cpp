@@ -7,8 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <numbers>
+#include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -610,6 +613,64 @@ TEST(Coupling, UpwindAdvectionIsExactForLinearFieldsAndMonotone) {
       EXPECT_EQ(diag[i], 0.0) << i;
     }
   }
+}
+
+// The SIMD path of advection_entries (AVX2, four links a batch over pack_advection's
+// records) against the scalar reference on the same scene: random velocities (a few rows at
+// rest), every 11th pair broken, every 13th particle inactive; every entry within 1e-13 of
+// its row's largest (the rows' sums run in another order), the same links upstream (the
+// entries' zeros), bitwise for any split of the rows, different somewhere; the
+// lattice-line velocity of the test above gives the same zeros.
+TEST(Coupling, UpwindSimdAgreesWithReference) {
+  auto sim = make(ogata_scene(0.05, 1.0, 0.6, 1e-3, 0.01, 1.0, "explicit", "HT"));
+  const Particles& P = sim->state().particles;
+  Links L = sim->state().links;
+  for (std::size_t k = 0; k < L.size(); k += 11) {
+    if (L.twin[k] > k) L.intact[k] = L.intact[L.twin[k]] = 0;
+  }
+  std::vector<double> radial(L.size()), area(P.n), cw(P.n), vx(P.n), vy(P.n);
+  std::vector<std::uint8_t> active(P.n, 1);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    area[i] = P.volume[i] / sim->scene().discretisation.thickness;
+    cw[i] = 1e3 * (1.5 + u(rng));
+    vx[i] = i % 29 == 3 ? 0.0 : u(rng);
+    vy[i] = i % 29 == 3 ? 0.0 : u(rng);
+    if (i % 13 == 4) active[i] = 0;
+  }
+  radial_factors(L.offsets, L.neighbour, P.X, P.Y, sph_kernel_of(sim->scene().discretisation),
+                 radial, 0, P.n);
+  std::vector<double> storage;
+  storage.resize(4 * P.n + 8);
+  const auto skip = ((32 - reinterpret_cast<std::uintptr_t>(storage.data()) % 32) % 32) / 8;
+  const std::span<double> records(storage.data() + skip, 4 * P.n);
+  const auto compare = [&](std::span<const double> wx, std::span<const double> wy) {
+    AdvectionOperator op{L.offsets, L.neighbour, L.intact, radial, area, P.X, P.Y,
+                         wx, wy, cw, active};
+    std::vector<double> rd(P.n), ro(L.size()), sd(P.n), so(L.size()), pd(P.n), po(L.size());
+    advection_entries_reference(op, rd, ro, 0, P.n);
+    pack_advection(op, records, 0, P.n);
+    op.packed = records;
+    advection_entries(op, sd, so, 0, P.n);
+    for (std::size_t b = 0; b < P.n; b += 7) advection_entries(op, pd, po, b, std::min(P.n, b + 7));
+    bool differs = false;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double scale = std::abs(rd[i]);
+      EXPECT_NEAR(sd[i], rd[i], 1e-13 * scale) << i;
+      EXPECT_EQ(pd[i], sd[i]) << i;
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        EXPECT_NEAR(so[k], ro[k], 1e-13 * scale) << i << " " << k;
+        EXPECT_EQ(so[k] == 0, ro[k] == 0) << i << " " << k;
+        EXPECT_EQ(po[k], so[k]) << k;
+        differs = differs || so[k] != ro[k];
+      }
+    }
+    return differs;
+  };
+  EXPECT_TRUE(compare(vx, vy));
+  const std::vector<double> along(P.n, 0.3), tiny(P.n, 0.3e-18);
+  compare(along, tiny);
 }
 
 // ---------------------------------------------------------------- fixed-stress split

@@ -281,10 +281,14 @@ void ThermalModel::advect(double dt) {
   stats_.advection_substeps = 0;
   stats_.advection_courant = 0;
   if (water_capacity_.empty() || scene_.heat.method == HeatMethod::steady) return;
-  const AdvectionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                             cspan(radial_),   cspan(area_),      cspan(P.X),
-                             cspan(P.Y),       cspan(P.vwx),      cspan(P.vwy),
-                             cspan(water_capacity_), cspan(P.active)};
+  AdvectionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
+                       cspan(radial_),   cspan(area_),      cspan(P.X),
+                       cspan(P.Y),       cspan(P.vwx),      cspan(P.vwy),
+                       cspan(water_capacity_), cspan(P.active)};
+  // the neighbours' records (X, Y, area) for the SIMD path of advection_entries
+  const std::span<double> records = aligned_records(records_, 4 * P.n);
+  for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_advection(op, records, b, e); });
+  op.packed = records;
   auto free_row = [&](std::size_t i) {
     return fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0) && capacity_[i] > 0;
   };
