@@ -205,4 +205,127 @@ bool vector_gradient_has_simd_path() {
 #endif
 }
 
+// ---------------------------------------------------------------- scalar gradients
+
+void scalar_gradient_reference(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                               std::size_t begin, std::size_t end) {
+  const LinkView& L = in.links;
+  const bool two = !in.b.empty();
+  const bool all_active = in.active.empty();
+  for (std::size_t i = begin; i < end; ++i) {
+    double gx = 0, gy = 0, tx = 0, ty = 0;
+    if (all_active || in.active[i] != 0) {
+      const double ai = in.a[i];
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        const std::uint32_t j = L.neighbour[k];
+        if (L.intact[k] == 0 || (!all_active && in.active[j] == 0)) continue;
+        const double w = in.area[j] * (in.a[j] - ai);
+        gx += w * L.dWx[k];
+        gy += w * L.dWy[k];
+        if (two) {
+          const double wt = in.area[j] * (in.b[j] - in.b[i]);
+          tx += wt * L.dWx[k];
+          ty += wt * L.dWy[k];
+        }
+      }
+    }
+    out.ax[i] = gx;
+    out.ay[i] = gy;
+    if (two) {
+      out.bx[i] = tx;
+      out.by[i] = ty;
+    }
+  }
+}
+
+void pack_scalar_gradient(const ScalarGradientInput& in, std::span<double> packed,
+                          std::size_t begin, std::size_t end) {
+  const bool two = !in.b.empty();
+  for (std::size_t i = begin; i < end; ++i) {
+    double* r = packed.data() + 4 * i;
+    r[0] = in.a[i];
+    r[1] = in.active.empty() || in.active[i] != 0 ? in.area[i] : 0.0;
+    r[2] = two ? in.b[i] : 0.0;
+    r[3] = 0.0;
+  }
+}
+
+#if defined(__AVX2__)
+namespace {
+
+/// Row i's gradients, four links a batch from the neighbours' records (an inactive
+/// neighbour's area is 0 there), the lanes past the row's end masked; the lane sums added in
+/// lane order.
+void simd_scalar_row(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                     std::size_t i, bool two) {
+  const LinkView& L = in.links;
+  const double* base = in.packed.data();
+  const __m256d ai = _mm256_set1_pd(in.a[i]);
+  const __m256d bi = _mm256_set1_pd(two ? in.b[i] : 0.0);
+  __m256d gx = _mm256_setzero_pd(), gy = gx, tx = gx, ty = gx;
+  const auto batch = [&](const double* const rec[4], __m256d live, __m256d wx, __m256d wy) {
+    __m256d r[4];  // a_j, A_j (0 inactive), b_j
+    avx2::load_transposed(rec, 0, r);
+    const __m256d A = _mm256_and_pd(r[1], live);
+    const __m256d w = _mm256_mul_pd(A, _mm256_sub_pd(r[0], ai));
+    gx = _mm256_fmadd_pd(w, wx, gx);
+    gy = _mm256_fmadd_pd(w, wy, gy);
+    if (two) {
+      const __m256d wt = _mm256_mul_pd(A, _mm256_sub_pd(r[2], bi));
+      tx = _mm256_fmadd_pd(wt, wx, tx);
+      ty = _mm256_fmadd_pd(wt, wy, ty);
+    }
+  };
+  const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
+  const double* rec[4];
+  std::uint32_t k = k0;
+  for (; k + 4 <= k1; k += 4) {
+    std::uint32_t bytes;
+    std::memcpy(&bytes, &L.intact[k], 4);
+    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{L.neighbour[k + l]};
+    batch(rec, avx2::lanes_intact(bytes), avx2::load4(&L.dWx[k]), avx2::load4(&L.dWy[k]));
+  }
+  if (k < k1) {
+    const std::uint32_t count = k1 - k;
+    std::uint32_t bytes = 0;
+    for (std::uint32_t l = 0; l < 4; ++l) {
+      const bool in_row = l < count;
+      rec[l] = base + 4 * (in_row ? std::size_t{L.neighbour[k + l]} : i);
+      if (in_row) bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
+    }
+    batch(rec, avx2::lanes_intact(bytes), avx2::masked_load(L.dWx, k, count),
+          avx2::masked_load(L.dWy, k, count));
+  }
+  out.ax[i] = avx2::lane_sum(gx);
+  out.ay[i] = avx2::lane_sum(gy);
+  if (two) {
+    out.bx[i] = avx2::lane_sum(tx);
+    out.by[i] = avx2::lane_sum(ty);
+  }
+}
+
+}  // namespace
+#endif
+
+void scalar_gradient(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                     std::size_t begin, std::size_t end) {
+#if defined(__AVX2__)
+  const std::size_t n = in.links.offsets.size() - 1;
+  const bool aligned = reinterpret_cast<std::uintptr_t>(in.packed.data()) % 32 == 0;
+  if (in.packed.size() >= 4 * n && aligned) {
+    const bool two = !in.b.empty();
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!in.active.empty() && in.active[i] == 0) {
+        out.ax[i] = out.ay[i] = 0.0;
+        if (two) out.bx[i] = out.by[i] = 0.0;
+        continue;
+      }
+      simd_scalar_row(in, out, i, two);
+    }
+    return;
+  }
+#endif
+  scalar_gradient_reference(in, out, begin, end);
+}
+
 }  // namespace htmsph

@@ -54,4 +54,41 @@ void vector_gradient_reference(const VectorGradientInput& in, const TensorOutput
 /// Whether this build has vector_gradient's SIMD path (AVX2).
 bool vector_gradient_has_simd_path();
 
+// ---------------------------------------------------------------- scalar gradients
+// The gradient of a scalar field over the intact links to neighbours in the rock:
+//   grad a_i = sum_k f_k [j active] A_j (a_j - a_i) gradtilde_i W_ij
+// (the Darcy velocity's grad H, and grad T for the thermal-osmosis term). With `b` the same
+// sums of a second field in the same pass. An inactive row gets 0. The double gradients of
+// the links are read.
+struct ScalarGradientInput {
+  LinkView links;
+  std::span<const double> area;              // A_j (m^2)
+  std::span<const double> a;                 // the field
+  std::span<const double> b = {};            // a second field (empty: none)
+  std::span<const std::uint8_t> active = {};  // empty: all in the rock
+  // the SIMD path's records (pack_scalar_gradient: a, A or 0 when inactive, b or 0, 0 per
+  // particle, 32-byte aligned); empty: scalar_gradient is the reference
+  std::span<const double> packed = {};
+};
+
+struct ScalarGradientOutput {
+  std::span<double> ax, ay;        // grad a
+  std::span<double> bx = {}, by = {};  // grad b (with in.b)
+};
+
+/// The records of particles [begin, end) for scalar_gradient's SIMD path (4 doubles a
+/// particle, particle i at 4 i). Run before scalar_gradient, whenever a or b changes.
+void pack_scalar_gradient(const ScalarGradientInput& in, std::span<double> packed,
+                          std::size_t begin, std::size_t end);
+
+/// The gradients of rows [begin, end). With in.packed and AVX2 four links at a time; they
+/// agree with scalar_gradient_reference to round-off (tests/test_mechanics_kernels) and for
+/// any split of the rows.
+void scalar_gradient(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                     std::size_t begin, std::size_t end);
+
+/// The same, one link at a time: the scalar reference.
+void scalar_gradient_reference(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                               std::size_t begin, std::size_t end);
+
 }  // namespace htmsph

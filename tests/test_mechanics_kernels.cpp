@@ -209,6 +209,74 @@ TEST(DeformationGradient, SimdAgreesWithScalarReference) {
   }
 }
 
+// scalar_gradient (the Darcy velocity's grad H and grad T): the SIMD path over
+// pack_scalar_gradient's records against the scalar reference on a block with broken links
+// (every 5th pair) and inactive particles (every 11th), one and two fields: every row within
+// 1e-13 of its scale, inactive rows 0, bitwise for any split of the rows; the gradient of an
+// affine field on the interior rows is its slope (the corrected gradients: 1e-9).
+TEST(ScalarGradient, SimdAgreesWithScalarReference) {
+  Block b(22, 18, 0.1);
+  Links& L = b.links;
+  const std::size_t n = b.n;
+  std::vector<double> a(n), t(n);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> d(-1, 1);
+  for (std::size_t p = 0; p < n; ++p) {
+    a[p] = 3.0 + 2.0 * b.X[p] - 0.5 * b.Y[p];
+    t[p] = 50 + d(rng);
+  }
+  {
+    const ScalarGradientInput affine{b.view(), b.area, a};
+    std::vector<double> gx(n), gy(n);
+    scalar_gradient_reference(affine, {gx, gy}, 0, n);
+    const std::size_t centre = 9 * 22 + 11;
+    EXPECT_NEAR(gx[centre], 2.0, 1e-9);
+    EXPECT_NEAR(gy[centre], -0.5, 1e-9);
+  }
+  for (std::size_t k = 0; k < L.size(); k += 5) {
+    if (L.twin[k] > k) L.intact[k] = L.intact[L.twin[k]] = 0;
+  }
+  std::vector<std::uint8_t> active(n, 1);
+  for (std::size_t p = 3; p < n; p += 11) active[p] = 0;
+  alignas(32) static double storage[4 * 22 * 18];
+  const std::span<double> records(storage, 4 * n);
+  for (const bool two : {false, true}) {
+    SCOPED_TRACE(two ? "two fields" : "one field");
+    ScalarGradientInput in{b.view(), b.area, a, two ? std::span<const double>(t) : std::span<const double>{},
+                           active};
+    std::vector<double> r[4], s4[4], p4[4];
+    for (int c = 0; c < 4; ++c) r[c].assign(n, 0), s4[c].assign(n, 0), p4[c].assign(n, 0);
+    const auto outs = [&](std::vector<double>* v) {
+      return two ? ScalarGradientOutput{v[0], v[1], v[2], v[3]} : ScalarGradientOutput{v[0], v[1]};
+    };
+    scalar_gradient_reference(in, outs(r), 0, n);
+    pack_scalar_gradient(in, records, 0, n);
+    in.packed = records;
+    scalar_gradient(in, outs(s4), 0, n);
+    for (std::size_t q = 0; q < n; q += 5) scalar_gradient(in, outs(p4), q, std::min(n, q + 5));
+    bool differs = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      double scale = 0;
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        const std::uint32_t j = L.neighbour[k];
+        const double g = std::abs(L.dWx[k]) + std::abs(L.dWy[k]);
+        scale += b.area[j] * (std::abs(a[j] - a[i]) + std::abs(t[j] - t[i])) * g;
+      }
+      for (int c = 0; c < (two ? 4 : 2); ++c) {
+        EXPECT_NEAR(s4[c][i], r[c][i], 1e-13 * scale) << i << " " << c;
+        EXPECT_EQ(p4[c][i], s4[c][i]) << i << " " << c;
+        if (!active[i]) {
+          EXPECT_EQ(s4[c][i], 0.0) << i;
+        }
+        differs = differs || s4[c][i] != r[c][i];
+      }
+    }
+    if (vector_gradient_has_simd_path()) {
+      EXPECT_TRUE(differs);
+    }
+  }
+}
+
 // The constitutive law in closed form for a small uniaxial strain, plane strain: both
 // strain measures agree to O(strain^2) with Hooke's law; the pore pressure and temperature
 // terms follow Biot (a rise in p makes the stress more compressive) and thermoelasticity.

@@ -12,6 +12,7 @@
 #include "engine/sim/spans.hpp"
 #include "engine/sim/coupling.hpp"
 #include "kernels/coupling.hpp"
+#include "kernels/deformation_gradient.hpp"
 #include "kernels/diffusion.hpp"
 
 namespace htmsph {
@@ -234,29 +235,31 @@ void SeepageModel::darcy_velocity() {
   const Links& L = state_.links;
   if (P.vwx.size() != P.n || P.vwy.size() != P.n) return;
   for (std::size_t i = 0; i < P.n; ++i) H_[i] = head(i);
+  // grad H into v_w, and grad T (thermal osmosis) where a particle has the term
+  const bool soret = !soret_.empty();
+  if (soret) {
+    grad_tx_.resize(P.n);
+    grad_ty_.resize(P.n);
+  }
+  ScalarGradientInput in{{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin), cspan(L.intact),
+                          cspan(L.W), cspan(L.dWx), cspan(L.dWy)},
+                         cspan(area_), cspan(H_), soret ? cspan(P.T) : std::span<const double>{},
+                         cspan(P.active)};
+  const ScalarGradientOutput out{mspan(P.vwx), mspan(P.vwy),
+                                 soret ? mspan(grad_tx_) : std::span<double>{},
+                                 soret ? mspan(grad_ty_) : std::span<double>{}};
+  // the neighbours' records (H, area, T) first, then the link sums read them
+  const std::span<double> records = aligned_records(records_, 4 * P.n);
+  for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_scalar_gradient(in, records, b, e); });
+  in.packed = records;
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    scalar_gradient(in, out, b, e);
     for (std::size_t i = b; i < e; ++i) {
-      double gx = 0, gy = 0, tx = 0, ty = 0;
-      const bool soret = !soret_.empty() && soret_[i] > 0;
-      if (P.active.empty() || P.active[i] != 0) {
-        const double hi = H_[i];
-        for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-          const std::uint32_t j = L.neighbour[k];
-          if (L.intact[k] == 0 || (!P.active.empty() && P.active[j] == 0)) continue;
-          const double w = area_[j] * (H_[j] - hi);
-          gx += w * L.dWx[k];
-          gy += w * L.dWy[k];
-          if (soret) {
-            const double wt = area_[j] * (P.T[j] - P.T[i]);
-            tx += wt * L.dWx[k];
-            ty += wt * L.dWy[k];
-          }
-        }
-      }
       // v_w = -kappa grad H - D_Theta grad T (Eq. 11 with the head, PAPER-NOTES).
-      const double d = soret ? soret_[i] : 0.0;
-      P.vwx[i] = -kappa_[i] * gx - d * tx;
-      P.vwy[i] = -kappa_[i] * gy - d * ty;
+      const bool osmosis = soret && soret_[i] > 0;
+      const double d = osmosis ? soret_[i] : 0.0;
+      P.vwx[i] = -kappa_[i] * P.vwx[i] - d * (osmosis ? grad_tx_[i] : 0.0);
+      P.vwy[i] = -kappa_[i] * P.vwy[i] - d * (osmosis ? grad_ty_[i] : 0.0);
     }
   });
 }

@@ -135,7 +135,8 @@ class SeepageModel {
   std::vector<double> fixed_head_;    // m
   std::vector<double> source_;        // m^3/s into the particle (water fluxes)
   std::vector<double> H_, next_, diag_;
-  std::vector<double> records_;  // the explicit step's neighbour records (pack_diffusion)
+  std::vector<double> records_;  // neighbour records: pack_diffusion, pack_scalar_gradient
+  std::vector<double> grad_tx_, grad_ty_;  // grad T for the thermal-osmosis term
   DiffusionScratch scratch_;
   bool solved_this_stage_ = false;
   std::vector<double> solved_kappa_, solved_kappa_d_;  // at the latest steady solve (m/s)
