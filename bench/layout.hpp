@@ -72,21 +72,28 @@ inline NodeBytes kick_bytes() { return {0, 57}; }
 // written 32), the explicit link Laplacian (the record path: per link neighbour 4, intact 1,
 // c_k 8; per particle pack_diffusion reads H, area, active, kappa, kappa_d (33) and writes
 // the record (32), the step reads each record once (32), H_i, volume, capacity, source
-// (32), fixed, active (2) and writes H (8): 139), the Darcy velocity (per link neighbour 4,
-// intact 1, dWx, dWy 16; per particle H, kappa 16, v_w written 16).
+// (32), fixed, active (2) and writes H (8): 139), the Darcy velocity (scalar_gradient's
+// record path: per link neighbour 4, intact 1, dWx, dWy 16; per particle the packing reads
+// H, area, active (17) and writes the record (32), the kernel reads the records (32),
+// active (1) and writes grad H (16), then v_w = -kappa grad H reads it, kappa and writes v_w
+// (40): 138).
 inline NodeBytes seepage_bytes(const StepTerms& t) {
   const double source = (t.mechanics ? 32.0 + 16.0 : 0.0) + (t.heat ? 8.0 + 16.0 : 0.0);
-  return {13 + 21, 18 + source + 139 + 32};
+  return {13 + 21, 18 + source + 139 + 138};
 }
-// heat, explicit: upwind advection by v_w (per link neighbour 4, intact 1, dWx, dWy 16; per
-// particle T read and written 16, v_w 16, capacity 8) when seepage runs, the thermoelastic
+// heat, explicit: upwind advection by v_w when seepage runs (the operator's entries on the
+// record path: per link neighbour 4, intact 1, c_k 8, the entry written 8, then one CSR
+// substep reading the entry and neighbour 12: 33; per particle the packing reads X, Y,
+// area, active (25) and writes the record (32), the entries read the records (32), v_w
+// (16), rho_w c_w V (8) and write the diagonal (8), the substep reads T, the diagonal and
+// the capacity and writes T (32): 153), the thermoelastic
 // source (F 32, history read and written 16) with mechanics, the explicit link Laplacian
 // (the record path: per link 13; per particle pack_diffusion reads T, area, active, lambda
 // (25) and writes the record (32), the step reads the records (32), T_i, volume, capacity,
 // source (32), fixed, active (2) and writes T (8): 131).
 inline NodeBytes heat_bytes(const StepTerms& t) {
   NodeBytes b{13, 131};
-  if (t.seepage) b += NodeBytes{21, 40};
+  if (t.seepage) b += NodeBytes{33, 153};
   if (t.mechanics) b += NodeBytes{0, 48};
   return b;
 }
