@@ -11,6 +11,7 @@ add_library(htmsph_kernels STATIC
   coupling.cpp
   rock_laws.cpp
   weibull.cpp
+  simd.cpp
 )
 target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)
 target_compile_options(htmsph_kernels PRIVATE -O3)

@@ -85,6 +85,7 @@ RunMeta make_meta() {
   m.seed = 0xFEDCBA9876543210ULL;
   m.threads = 3;
   m.precision = "double";
+  m.simd = "avx2";
   return m;
 }
 
@@ -311,7 +312,7 @@ TEST_F(ResultFileTest, MetaAttributes) {
   const H5File f(root_ / "run.h5");
   ASSERT_GE(f.id, 0);
   for (const char* name : {"scene_text", "resolved_scene", "scene_path", "overrides", "version",
-                           "git_revision", "seed", "threads", "precision", "units"}) {
+                           "git_revision", "seed", "threads", "precision", "simd", "units"}) {
     EXPECT_GT(H5Aexists_by_name(f.id, "/meta", name, H5P_DEFAULT), 0) << name;
   }
   const RunMeta m = make_meta();
@@ -322,6 +323,7 @@ TEST_F(ResultFileTest, MetaAttributes) {
   EXPECT_EQ(read_string_attr(f.id, "/meta", "version"), "0.1.0");
   EXPECT_EQ(read_string_attr(f.id, "/meta", "git_revision"), "0123456789ab");
   EXPECT_EQ(read_string_attr(f.id, "/meta", "precision"), "double");
+  EXPECT_EQ(read_string_attr(f.id, "/meta", "simd"), "avx2");
   EXPECT_EQ(read_string_attr(f.id, "/meta", "units"), "SI");
   EXPECT_EQ(read_attr<std::uint64_t>(f.id, "/meta", "seed", H5T_NATIVE_UINT64), m.seed);
   EXPECT_EQ(read_attr<int>(f.id, "/meta", "threads", H5T_NATIVE_INT), 3);

@@ -14,6 +14,7 @@
 #include "kernels/integrate.hpp"
 #include "kernels/momentum.hpp"
 #include "kernels/principal.hpp"
+#include "kernels/simd.hpp"
 #include "kernels/stress.hpp"
 
 using namespace htmsph;
@@ -275,6 +276,21 @@ TEST(ScalarGradient, SimdAgreesWithScalarReference) {
       EXPECT_TRUE(differs);
     }
   }
+}
+
+// The instruction set a run writes to /meta/simd is the one the kernels were built for:
+// "avx2" exactly when this build (the same flags as the kernels) has AVX2, and then every
+// record path runs (their has_simd_path flags agree).
+TEST(Simd, InstructionSetOfTheBuild) {
+#if defined(__AVX2__)
+  EXPECT_EQ(simd_instruction_set(), "avx2");
+  EXPECT_TRUE(momentum_has_simd_path());
+  EXPECT_TRUE(vector_gradient_has_simd_path());
+#else
+  EXPECT_EQ(simd_instruction_set(), "none");
+  EXPECT_FALSE(momentum_has_simd_path());
+  EXPECT_FALSE(vector_gradient_has_simd_path());
+#endif
 }
 
 // The constitutive law in closed form for a small uniaxial strain, plane strain: both

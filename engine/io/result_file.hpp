@@ -3,7 +3,8 @@
 // DIR/monitors/*.csv.
 //   /meta                 attributes: scene_text, resolved_scene, scene_path, overrides
 //                         (newline-joined), version, git_revision (strings), seed (uint64),
-//                         threads (int32), precision, units = "SI", format_version (int32, 1)
+//                         threads (int32), precision, simd (the link loops' instruction set,
+//                         kernels/simd.hpp), units = "SI", format_version (int32, 1)
 //   /particles/X          n x 2 reference positions (m)
 //   /particles/group      n region bitmask (uint64); attribute group_names (newline-joined,
 //                         bit b is line b)
@@ -63,6 +64,7 @@ struct RunMeta {
   std::uint64_t seed = 0;
   int threads = 1;
   std::string precision = "double";
+  std::string simd = "none";  // the link loops' SIMD instruction set (kernels/simd.hpp)
 };
 
 /// One frame dataset: `components` columns of n values each (n x components in the file).

@@ -286,6 +286,7 @@ void describe_meta(const Source& s, std::ostringstream& out) {
   integer("seed", "seed", true);
   integer("threads", "threads", false);
   text("precision", "precision");
+  text("simd", "simd");
   text("units", "units");
   text("scene path", "scene_path");
   text("overrides", "overrides");

@@ -276,6 +276,7 @@ struct ResultWriter::Impl {
     number_attr(id, "/meta", "seed", H5T_STD_U64LE, H5T_NATIVE_UINT64, &meta.seed);
     number_attr(id, "/meta", "threads", H5T_STD_I32LE, H5T_NATIVE_INT, &meta.threads);
     string_attr(id, "/meta", "precision", meta.precision);
+    string_attr(id, "/meta", "simd", meta.simd);
     string_attr(id, "/meta", "units", "SI");
     number_attr(id, "/meta", "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, &format_version);
   }

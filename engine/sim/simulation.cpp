@@ -28,6 +28,7 @@
 #include "engine/sim/thermal.hpp"
 #include "engine/sim/time_step.hpp"
 #include "engine/version.hpp"
+#include "kernels/simd.hpp"
 
 namespace htmsph {
 
@@ -51,6 +52,7 @@ RunMeta meta_of(const Scene& scene, int threads) {
   m.threads = threads;
   m.precision = scene.discretisation.precision == Precision::float32 ? "float" : "double";
   if (scene.discretisation.link_precision == Precision::float32) m.precision += ", float link data";
+  m.simd = std::string(simd_instruction_set());
   return m;
 }
 
