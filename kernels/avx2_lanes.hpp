@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 
 namespace htmsph::avx2 {
@@ -60,6 +61,37 @@ inline void load_transposed(const double* const rec[4], std::size_t g, __m256d o
   out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
   out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
   out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// Links [k, k + count) of row i (count <= 4) for a record path: the lanes' neighbour
+/// records (records + stride j; the lanes past count read the row's own record, to be
+/// masked), which of them are intact (lanes past count: not), and which are in the row.
+struct LaneRecords {
+  const double* rec[4];
+  __m256d intact;
+  __m256d in_row;
+};
+
+inline LaneRecords lane_records(const double* records, std::size_t stride,
+                                std::span<const std::uint32_t> neighbour,
+                                std::span<const std::uint8_t> intact, std::size_t i,
+                                std::uint32_t k, std::uint32_t count) {
+  LaneRecords r;
+  std::uint32_t bytes = 0;
+  if (count == 4) {
+    std::memcpy(&bytes, &intact[k], 4);
+    for (std::uint32_t l = 0; l < 4; ++l) r.rec[l] = records + stride * std::size_t{neighbour[k + l]};
+    r.in_row = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  } else {
+    for (std::uint32_t l = 0; l < 4; ++l) {
+      const bool in = l < count;
+      r.rec[l] = records + stride * (in ? std::size_t{neighbour[k + l]} : i);
+      if (in) bytes |= std::uint32_t{intact[k + l]} << (8 * l);
+    }
+    r.in_row = _mm256_castsi256_pd(lanes_below(count));
+  }
+  r.intact = lanes_intact(bytes);
+  return r;
 }
 
 /// The sum of the lanes, in lane order.

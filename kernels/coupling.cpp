@@ -1,9 +1,9 @@
 // The coupling sources of the staggered scheme (see coupling.hpp for the equations).
 #include "kernels/coupling.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
 #include "kernels/avx2_lanes.hpp"
 
@@ -136,24 +136,16 @@ void simd_advection_row(const AdvectionOperator& op, std::span<double> diag,
     sum_w = _mm256_add_pd(sum_w, w);
     return w;
   };
-  const double* rec[4];
   std::uint32_t k = k0;
   for (; k + 4 <= k1; k += 4) {
-    std::uint32_t bytes;
-    std::memcpy(&bytes, &op.intact[k], 4);
-    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{op.neighbour[k + l]};
-    _mm256_storeu_pd(off + k, batch(rec, avx2::lanes_intact(bytes), avx2::load4(&op.radial[k])));
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, op.neighbour, op.intact, i, k, 4);
+    _mm256_storeu_pd(off + k, batch(lr.rec, lr.intact, avx2::load4(&op.radial[k])));
   }
   if (k < k1) {
     const std::uint32_t count = k1 - k;
-    std::uint32_t bytes = 0;
-    for (std::uint32_t l = 0; l < 4; ++l) {
-      const bool in_row = l < count;
-      rec[l] = base + 4 * (in_row ? std::size_t{op.neighbour[k + l]} : i);
-      if (in_row) bytes |= std::uint32_t{op.intact[k + l]} << (8 * l);
-    }
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, op.neighbour, op.intact, i, k, count);
     alignas(32) double w[4];
-    _mm256_store_pd(w, batch(rec, avx2::lanes_intact(bytes), avx2::masked_load(op.radial, k, count)));
+    _mm256_store_pd(w, batch(lr.rec, lr.intact, avx2::masked_load(op.radial, k, count)));
     for (std::uint32_t l = 0; l < count; ++l) off[k + l] = w[l];
   }
   const double n = avx2::lane_sum(norm);

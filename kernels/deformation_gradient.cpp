@@ -1,7 +1,7 @@
 #include "kernels/deformation_gradient.hpp"
 
+#include <algorithm>
 #include <cstdint>
-#include <cstring>
 
 #include "kernels/avx2_lanes.hpp"
 
@@ -39,23 +39,27 @@ void quadratic_row(const VectorGradientInput& in, std::size_t i, double g[4]) {
   g[3] = gyy;
 }
 
+/// Row i when it has the quadratic correction (written, true); false otherwise.
+inline bool quadratic_row_done(const VectorGradientInput& in, const TensorOutput& out, double id,
+                               std::size_t i) {
+  if (in.quad.on.empty() || !in.quad.on[i]) return false;
+  double g[4];
+  quadratic_row(in, i, g);
+  out.xx[i] = id + g[0];
+  out.xy[i] = g[1];
+  out.yx[i] = g[2];
+  out.yy[i] = id + g[3];
+  return true;
+}
+
 /// The rows [begin, end) without the quadratic correction, over gradients gx, gy of type G
 /// (the double masters or their float copies).
 template <typename G>
 void linear_rows(const VectorGradientInput& in, const TensorOutput& out, double id, const G* gx,
                  const G* gy, std::size_t begin, std::size_t end) {
   const LinkView& L = in.links;
-  const bool quad = !in.quad.on.empty();
   for (std::size_t i = begin; i < end; ++i) {
-    if (quad && in.quad.on[i]) {
-      double g[4];
-      quadratic_row(in, i, g);
-      out.xx[i] = id + g[0];
-      out.xy[i] = g[1];
-      out.yx[i] = g[2];
-      out.yy[i] = id + g[3];
-      continue;
-    }
+    if (quadratic_row_done(in, out, id, i)) continue;
     const double axi = in.ax[i], ayi = in.ay[i];
     // two partial sums (even and odd links): one running sum made every link wait for the
     // previous link's add (four cycles a link)
@@ -109,24 +113,16 @@ void simd_row(const VectorGradientInput& in, const TensorOutput& out, double id,
     syx = _mm256_fmadd_pd(day, wx, syx);
     syy = _mm256_fmadd_pd(day, wy, syy);
   };
+  // whole batches (count 4: lane_records' tail branch folds away), then the row's tail
   std::uint32_t k = k0;
-  const double* rec[4];
   for (; k + 4 <= k1; k += 4) {
-    std::uint32_t bytes;
-    std::memcpy(&bytes, &L.intact[k], 4);
-    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{L.neighbour[k + l]};
-    batch(rec, avx2::lanes_intact(bytes), avx2::load4(&gx[k]), avx2::load4(&gy[k]));
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, 4);
+    batch(lr.rec, lr.intact, avx2::load4(&gx[k]), avx2::load4(&gy[k]));
   }
   if (k < k1) {
     const std::uint32_t count = k1 - k;
-    std::uint32_t bytes = 0;
-    for (std::uint32_t l = 0; l < 4; ++l) {
-      const bool in_row = l < count;
-      rec[l] = base + 4 * (in_row ? std::size_t{L.neighbour[k + l]} : i);
-      if (in_row) bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
-    }
-    batch(rec, avx2::lanes_intact(bytes), avx2::masked_load(gx, k, count),
-          avx2::masked_load(gy, k, count));
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, count);
+    batch(lr.rec, lr.intact, avx2::masked_load(gx, k, count), avx2::masked_load(gy, k, count));
   }
   out.xx[i] = id + avx2::lane_sum(sxx);
   out.xy[i] = avx2::lane_sum(sxy);
@@ -138,17 +134,8 @@ template <typename G>
 void simd_rows(const VectorGradientInput& in, const TensorOutput& out, double id,
                std::span<const G> gx, std::span<const G> gy, std::size_t begin,
                std::size_t end) {
-  const bool quad = !in.quad.on.empty();
   for (std::size_t i = begin; i < end; ++i) {
-    if (quad && in.quad.on[i]) {
-      double g[4];
-      quadratic_row(in, i, g);
-      out.xx[i] = id + g[0];
-      out.xy[i] = g[1];
-      out.yx[i] = g[2];
-      out.yy[i] = id + g[3];
-      continue;
-    }
+    if (quadratic_row_done(in, out, id, i)) continue;
     simd_row(in, out, id, gx, gy, i);
   }
 }
@@ -277,23 +264,15 @@ void simd_scalar_row(const ScalarGradientInput& in, const ScalarGradientOutput& 
     }
   };
   const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-  const double* rec[4];
   std::uint32_t k = k0;
   for (; k + 4 <= k1; k += 4) {
-    std::uint32_t bytes;
-    std::memcpy(&bytes, &L.intact[k], 4);
-    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{L.neighbour[k + l]};
-    batch(rec, avx2::lanes_intact(bytes), avx2::load4(&L.dWx[k]), avx2::load4(&L.dWy[k]));
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, 4);
+    batch(lr.rec, lr.intact, avx2::load4(&L.dWx[k]), avx2::load4(&L.dWy[k]));
   }
   if (k < k1) {
     const std::uint32_t count = k1 - k;
-    std::uint32_t bytes = 0;
-    for (std::uint32_t l = 0; l < 4; ++l) {
-      const bool in_row = l < count;
-      rec[l] = base + 4 * (in_row ? std::size_t{L.neighbour[k + l]} : i);
-      if (in_row) bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
-    }
-    batch(rec, avx2::lanes_intact(bytes), avx2::masked_load(L.dWx, k, count),
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, count);
+    batch(lr.rec, lr.intact, avx2::masked_load(L.dWx, k, count),
           avx2::masked_load(L.dWy, k, count));
   }
   out.ax[i] = avx2::lane_sum(gx);

@@ -1,9 +1,9 @@
 // Link-based diffusion operator (see diffusion.hpp for the equations and signs).
 #include "kernels/diffusion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
 #include "kernels/avx2_lanes.hpp"
 
@@ -133,25 +133,15 @@ double simd_row_sum(const DiffusionOperator& op, std::span<const double> packed,
     s = _mm256_fmadd_pd(w, _mm256_sub_pd(r[0], phi_i), s);
   };
   const std::uint32_t k0 = op.offsets[i], k1 = op.offsets[i + 1];
-  const double* rec[4];
   std::uint32_t k = k0;
-  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (; k + 4 <= k1; k += 4) {
-    std::uint32_t bytes;
-    std::memcpy(&bytes, &op.intact[k], 4);
-    for (std::uint32_t l = 0; l < 4; ++l) rec[l] = base + 4 * std::size_t{op.neighbour[k + l]};
-    batch(rec, avx2::lanes_intact(bytes), all, avx2::load4(&op.radial[k]));
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, op.neighbour, op.intact, i, k, 4);
+    batch(lr.rec, lr.intact, lr.in_row, avx2::load4(&op.radial[k]));
   }
   if (k < k1) {
     const std::uint32_t count = k1 - k;
-    std::uint32_t bytes = 0;
-    for (std::uint32_t l = 0; l < 4; ++l) {
-      const bool in_row = l < count;
-      rec[l] = base + 4 * (in_row ? std::size_t{op.neighbour[k + l]} : i);
-      if (in_row) bytes |= std::uint32_t{op.intact[k + l]} << (8 * l);
-    }
-    batch(rec, avx2::lanes_intact(bytes), _mm256_castsi256_pd(avx2::lanes_below(count)),
-          avx2::masked_load(op.radial, k, count));
+    const avx2::LaneRecords lr = avx2::lane_records(base, 4, op.neighbour, op.intact, i, k, count);
+    batch(lr.rec, lr.intact, lr.in_row, avx2::masked_load(op.radial, k, count));
   }
   return avx2::lane_sum(s);
 }
