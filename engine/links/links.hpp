@@ -9,6 +9,7 @@
 
 #include "engine/scene/scene.hpp"
 #include "kernels/link_failure.hpp"
+#include "kernels/link_view.hpp"
 #include "kernels/sph_kernel.hpp"
 
 namespace htmsph {
@@ -46,6 +47,11 @@ struct LinkOptions {
   /// so that closed flaws can carry contact; off, they are not created.
   bool keep_flaw_links = false;
 };
+
+/// The spans a kernel reads of the links (the float copies too, empty when off).
+inline LinkView link_view(const Links& l) {
+  return {l.offsets, l.neighbour, l.twin, l.intact, l.W, l.dWx, l.dWy, l.Wf, l.dWxf, l.dWyf};
+}
 
 /// Keep float copies of W, dWx, dWy beside the doubles (on) or free them (off); on, the
 /// copies are the doubles rounded to nearest.

@@ -23,12 +23,6 @@ namespace htmsph {
 
 namespace {
 
-LinkView link_view(const Links& l) {
-  return {cspan(l.offsets), cspan(l.neighbour), cspan(l.twin), cspan(l.intact),
-          cspan(l.W),       cspan(l.dWx),       cspan(l.dWy),  cspan(l.Wf),
-          cspan(l.dWxf),    cspan(l.dWyf)};
-}
-
 /// The outward normal of the rock at a hole-wall point p (pointing into the hole): minus
 /// the gradient of the distance to the outline, by central differences.
 std::array<double, 2> wall_normal(const Hole& h, const Vec2& p, double dx) {

@@ -241,10 +241,8 @@ void SeepageModel::darcy_velocity() {
     grad_tx_.resize(P.n);
     grad_ty_.resize(P.n);
   }
-  ScalarGradientInput in{{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin), cspan(L.intact),
-                          cspan(L.W), cspan(L.dWx), cspan(L.dWy)},
-                         cspan(area_), cspan(H_), soret ? cspan(P.T) : std::span<const double>{},
-                         cspan(P.active)};
+  ScalarGradientInput in{link_view(L), cspan(area_), cspan(H_),
+                         soret ? cspan(P.T) : std::span<const double>{}, cspan(P.active)};
   const ScalarGradientOutput out{mspan(P.vwx), mspan(P.vwy),
                                  soret ? mspan(grad_tx_) : std::span<double>{},
                                  soret ? mspan(grad_ty_) : std::span<double>{}};
