@@ -6,7 +6,10 @@
 // shear, the crown settles, the floor heaves and the walls converge, the cooled and drained
 // wall has T and p rising into the rock; and the energy balance stays within 1% of the
 // energies' scale (docs/CHECKPOINT.md), which a particle left with only its outer-ring links
-// broke on the full case before the release (docs/FRACTURE.md).
+// broke on the full case before the release (docs/FRACTURE.md). The same scene held elastic
+// under the four coupling conditions: the coupling's load on the rock (crown settlement, the
+// largest tension and shear excess the criteria read) in the paper's order HTM > HM > TM >
+// none, the part of the paper's ordering that does not depend on the strength field.
 //
 // Daqiang: the scene
 // scenarios/daqiang_hydro_thermal.toml at 0.4 m spacing (2,292 particles), its stages to
@@ -24,6 +27,7 @@
 #include <vector>
 
 #include "engine/sim/fracture.hpp"
+#include "kernels/principal.hpp"
 #include "sim_test_support.hpp"
 
 namespace htmsph {
@@ -135,6 +139,89 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
     EXPECT_LE(P.T[i], 50.0 + 1e-9) << y;
     T_prev = P.T[i];
     p_prev = P.p[i];
+  }
+}
+
+/// What the coupling does to the rock before it fails: scenarios/roadway_htm.toml at 0.8 m
+/// with the reduced test's steps under one coupling condition, its strengths raised out of
+/// reach so that no link breaks (the response is then one smooth elastic field, not one of
+/// the failed zone's chaotic trajectories).
+struct ElasticLoad {
+  double crown = 0;    // settlement of the crown, -u_y (m)
+  double tension = 0;  // largest principal stress the failure reads within 8 m (Pa)
+  double shear = 0;    // largest Mohr-Coulomb excess within 8 m (Pa)
+  std::int64_t broken = 0;
+};
+
+ElasticLoad elastic_load(const std::string& coupling) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
+  // The criteria's strengths: the scene's own (the Weibull field's mean).
+  const Material rock = load_scene(scene).materials.at(0);
+  const double c = rock[Prop::cohesion].value();
+  const double phi = rock[Prop::friction_angle].value();
+  Simulation sim(load_scene(
+      scene, {"discretisation.spacing=0.8 m", "stage[3].steps=3000", "stage[4].steps=500",
+              "stage[5].steps=500", "materials.rock.tensile_strength=1000 MPa",
+              "materials.rock.cohesion=1000 MPa", "physics.coupling=" + coupling}));
+  RunOptions o;
+  o.out_dir = fresh_dir("roadway_elastic_" + coupling);
+  o.threads = 1;
+  sim.run(o);
+  const Particles& P = sim.state().particles;
+  // The stress the link failure reads (docs/FRACTURE.md, "Which stress"): Terzaghi's
+  // effective stress sigma + alpha p where the Biot stress acts (HM, HTM), else sigma.
+  const bool biot = coupling == "HM" || coupling == "HTM";
+  const double alpha = rock[Prop::biot_coefficient].value_or(1.0);
+  ElasticLoad e;
+  e.tension = e.shear = -INFINITY;
+  double crown = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.active[i] == 0) continue;
+    if (std::abs(P.X[i]) < 0.5 && P.Y[i] > 2.4 && P.Y[i] < 3.4) crown -= P.uy[i], ++n;
+    if (std::hypot(P.X[i], P.Y[i] + 0.5) >= 8.0) continue;
+    const double a = biot ? alpha * P.p[i] : 0.0;
+    const Principal s = principal_stresses(P.sxx[i] + a, P.syy[i] + a, P.sxy[i]);
+    const double centre = 0.5 * (s.s1 + s.s2);
+    e.tension = std::max(e.tension, s.s1);
+    // The principal-plane criterion: shear when tau_max + sin(phi) sigma_m >= c cos(phi).
+    e.shear = std::max(e.shear, s.tau_max + std::sin(phi) * centre - c * std::cos(phi));
+  }
+  EXPECT_GT(n, 0);
+  e.crown = n > 0 ? crown / n : 0.0;
+  const FractureStats& f = sim.fracture()->stats();
+  e.broken = f.broken + f.released;
+  return e;
+}
+
+// Reference: the paper's Sect. 3.2 orders damage and top-arch settlement HTM > HM > TM >
+// none. With failure that order is a trend over strength fields, not a property of each
+// (docs/CASES.md: the 0.8 m ensemble's means take it, the 0.4 m and 0.2 m ensembles do not,
+// and no step of it holds in every field). What every field shares is the load the coupling
+// puts on the rock before it fails, and that takes the paper's order: the cooled wall's
+// thermal contraction (TM) and the drained wall's pore-pressure drop (HM) both pull the rock
+// into the opening and lower the confinement the criteria read (the effective stress), and
+// HTM adds both. Measured (0.8 m; 0.8 m with the paper's 34,600 steps; 0.4 m): crown
+// settlement none / TM / HM / HTM 30.39 / 30.80 / 33.99 / 34.35 mm (30.38 / 31.60 / 33.98 /
+// 34.94; 25.34 / 25.77 / 28.81 / 29.20); largest principal stress read 7.57 / 8.03 / 8.85 /
+// 9.30 MPa (at the upper tip of the right-wall flaw, where 3# sits); largest Mohr-Coulomb
+// excess tau_max + sin(phi) sigma_m - c cos(phi) 8.46 / 8.66 / 8.98 / 9.16 MPa (8.50 / 8.68 /
+// 9.02 / 9.18; 10.93 / 11.32 / 12.00 / 12.37), between the right wall and that tip.
+// Asserted: each step of the order with a margin of 0.5% (the smallest measured step is
+// 1.1%); the field is deterministic, so no seed enters. 11 s on 1 thread.
+TEST(RoadwayCase, CouplingLoadsTheElasticRockInThePapersOrder) {
+  const std::vector<std::string> order = {"none", "TM", "HM", "HTM"};
+  std::vector<ElasticLoad> e;
+  for (const std::string& c : order) e.push_back(elastic_load(c));
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    EXPECT_EQ(e[k].broken, 0) << order[k] << ": the rock is to stay elastic";
+    EXPECT_GT(e[k].crown, 0.02) << order[k];
+  }
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const std::string step = order[k] + " > " + order[k - 1];
+    EXPECT_GT(e[k].crown, 1.005 * e[k - 1].crown) << "crown settlement, " << step;
+    EXPECT_GT(e[k].tension, 1.005 * e[k - 1].tension) << "largest tension, " << step;
+    EXPECT_GT(e[k].shear, 1.005 * e[k - 1].shear) << "largest shear excess, " << step;
   }
 }
 
