@@ -18,6 +18,7 @@
 
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
+#include "engine/sim/time_step.hpp"
 #include "engine/sweep/files.hpp"
 #include "engine/sweep/link_cache.hpp"
 #include "engine/sweep/summary.hpp"
@@ -331,6 +332,42 @@ TEST(SweepErrors, EveryCaseSceneIsCheckedAgainstTheSweepLine) {
   resolve_cases(s, cases);
   EXPECT_EQ(*parse_scene(cases[1].resolved_scene, "resolved.toml").materials[0][Prop::poisson_ratio], 0.3);
   EXPECT_EQ(*parse_scene(cases[0].resolved_scene, "resolved.toml").materials[0][Prop::poisson_ratio], 0.2);
+}
+
+// Every scene and sweep file the project ships (scenarios/, scenarios/validation/) loads,
+// plans its stages, and for a sweep file resolves every case's scene and summaries: what
+// `htmsph run` and `htmsph sweep` check before anything runs. A sweep file is one with a
+// top-level `scene` key.
+TEST(ShippedFiles, EverySceneLoadsAndEverySweepResolves) {
+  const fs::path root = fs::path(HTMSPH_SOURCE_DIR) / "scenarios";
+  int scenes = 0, sweeps = 0;
+  for (const fs::path& dir : {root, root / "validation"}) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() != ".toml") continue;
+      std::ifstream in(e.path());
+      std::string line;
+      bool is_sweep = false;
+      while (std::getline(in, line)) is_sweep = is_sweep || line.rfind("scene =", 0) == 0;
+      SCOPED_TRACE(e.path().string());
+      try {
+        if (is_sweep) {
+          SweepSpec spec = load_sweep(e.path());
+          auto cases = expand_cases(spec);
+          resolve_cases(spec, cases);
+          EXPECT_FALSE(cases.empty());
+          ++sweeps;
+        } else {
+          const Scene scene = load_scene(e.path());
+          for (std::size_t k = 0; k < scene.stages.size(); ++k) EXPECT_GT(plan_stage(scene, k).steps, 0) << k;
+          ++scenes;
+        }
+      } catch (const std::exception& x) {
+        ADD_FAILURE() << x.what();
+      }
+    }
+  }
+  EXPECT_GE(scenes, 20);
+  EXPECT_GE(sweeps, 4);
 }
 
 TEST(SweepWorkers, JobsTimesThreadsStayWithinTheCores) {
