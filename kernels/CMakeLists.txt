@@ -5,6 +5,7 @@ add_library(htmsph_kernels STATIC
   deformation_gradient.cpp
   stress.cpp
   momentum.cpp
+  contact.cpp
   integrate.cpp
   link_failure.cpp
   diffusion.cpp

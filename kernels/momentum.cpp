@@ -8,43 +8,43 @@
 #include <xsimd/xsimd.hpp>
 
 #include "kernels/avx2_lanes.hpp"
+#include "kernels/contact.hpp"
 
 namespace htmsph {
 
 namespace {
 
-/// The contact force on i of a broken link k (a crack or a flaw; see the header), added to
-/// (fx, fy) in N.
-inline void contact_force(const MomentumInput& in, std::size_t i, std::uint32_t k, double& fx,
-                          double& fy) {
-  const std::uint8_t m = in.mode[k];
-  if (m != 1 && m != 2 && m != 4 && m != 5) return;  // cracks, flaws, released; not excavated
-  const std::uint32_t j = in.links.neighbour[k];
-  const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
-  const double R = std::sqrt(Xx * Xx + Xy * Xy);
-  double nx = Xx + in.ux[j] - in.ux[i], ny = Xy + in.uy[j] - in.uy[i];  // x_j - x_i
-  const double r = std::sqrt(nx * nx + ny * ny);
-  const double overlap = R - r;
-  if (overlap <= 0) return;  // open
-  nx /= r;
-  ny /= r;
-  const ElasticConstants& ci = in.constants[in.material[i]];
-  const ElasticConstants& cj = in.constants[in.material[j]];
-  const double E = 0.5 * (ci.youngs + cj.youngs);
-  const double kn = kContactStiffness * E * in.volume[i] * in.area[j] * in.links.W[k] / (R * R);
-  const double fn = kn * overlap;  // pushes i away from j
-  fx -= fn * nx;
-  fy -= fn * ny;
-  // Coulomb friction, regularised: the tangential force opposes the relative sliding
-  // velocity, at most critical damping of the contact spring, capped at tan(phi) fn.
-  const double vx = in.vx[j] - in.vx[i], vy = in.vy[j] - in.vy[i];
-  const double vn = vx * nx + vy * ny;
-  const double tx = vx - vn * nx, ty = vy - vn * ny;
+/// The contact force on i of a broken link k (a crack or a flaw; kernels/contact.hpp), added
+/// to (fx, fy) in N. kt: k_t / k_n of the tangential springs in in.slip (0: none).
+inline void contact_force(const MomentumInput& in, double kt, std::size_t i, std::uint32_t k,
+                          double& fx, double& fy) {
+  ClosedPair c;
+  if (!closed_pair(in, i, k, c)) return;
+  fx -= c.fn * c.nx;  // pushes i away from j
+  fy -= c.fn * c.ny;
+  // Coulomb friction: the dashpot against the relative sliding velocity at critical damping
+  // of the contact spring, with the tangential spring when there is one; at most tan(phi) fn
+  const double vx = in.vx[c.j] - in.vx[i], vy = in.vy[c.j] - in.vy[i];
+  const double vn = vx * c.nx + vy * c.ny;
+  const double tx = vx - vn * c.nx, ty = vy - vn * c.ny;
+  const double mr = in.mass[i] * in.mass[c.j] / (in.mass[i] + in.mass[c.j]);
+  const double eta = 2 * std::sqrt(c.kn * mr), cap = c.mu * c.fn;
+  if (kt > 0 && !in.slip.empty()) {
+    const double k_t = kt * c.kn;
+    const std::size_t q = 2 * static_cast<std::size_t>(k);
+    double gx = k_t * in.slip[q] + eta * tx, gy = k_t * in.slip[q + 1] + eta * ty;
+    const double g = std::sqrt(gx * gx + gy * gy);
+    if (g > cap) {
+      gx *= cap / g;
+      gy *= cap / g;
+    }
+    fx += gx;  // drags i with j
+    fy += gy;
+    return;
+  }
   const double vt = std::sqrt(tx * tx + ty * ty);
   if (vt > 0) {
-    const double mr = in.mass[i] * in.mass[j] / (in.mass[i] + in.mass[j]);
-    const double mu = 0.5 * (in.tan_phi[in.material[i]] + in.tan_phi[in.material[j]]);
-    const double ft = std::min(mu * fn, 2 * std::sqrt(kn * mr) * vt);
+    const double ft = std::min(cap, eta * vt);
     fx += ft * tx / vt;  // along the velocity of j relative to i: drags i with j
     fy += ft * ty / vt;
   }
@@ -74,7 +74,7 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
     [[maybe_unused]] const bool quad_i = Surface && in.quad.on[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       if (!L.intact[k]) {
-        if (o.contact) contact_force(in, i, k, cx, cy);
+        if (o.contact) contact_force(in, o.contact_shear_stiffness, i, k, cx, cy);
         continue;
       }
       const std::uint32_t j = L.neighbour[k];
@@ -366,7 +366,7 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
   double cx = 0, cy = 0;
   if (o.contact) {
     for (std::uint32_t q = k0; q < k1; ++q) {
-      if (!L.intact[q]) contact_force(in, i, q, cx, cy);
+      if (!L.intact[q]) contact_force(in, o.contact_shear_stiffness, i, q, cx, cy);
     }
   }
   fx[i] = avx2::lane_sum(sx) + cx;

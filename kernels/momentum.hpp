@@ -20,9 +20,11 @@
 //                reference configuration (overlap = |X_ij| - |x_ij| > 0) a penalty force
 //                k overlap pushes it apart, k = (16/3) E V_i A_j W_ij / |X_ij|^2 (so that a
 //                fully cracked, closed region under uniform compression is about as stiff
-//                as the rock), with Coulomb friction against the sliding velocity,
-//                regularised at critical damping of the contact spring and capped at
-//                tan(phi) times the normal force. Off, broken links carry nothing (Eq. 32).
+//                as the rock), with Coulomb friction: a tangential spring per link
+//                (in.slip, advance_contact_slip) and a dashpot at critical damping of the
+//                contact spring, capped at tan(phi) times the normal force; without the
+//                springs the dashpot alone (kernels/contact.hpp). Off, broken links carry
+//                nothing (Eq. 32).
 //   surface:     rows with the quadratic surface correction ([mechanics] surface =
 //                "consistent", kernels/gradient_correction.hpp) have g_ij = A_i r + w C_i q,
 //                so -P_j g_ji = (P_j A_j) r - w (P_j C_j) q for such a j: the rows flagged in
@@ -70,6 +72,9 @@ struct MomentumInput {
   // the reference loop
   std::span<const double> packed{};
   std::size_t packed_stride = 0;
+  // the tangential springs of the contacts, (s_x, s_y) per link (m; kernels/contact.hpp);
+  // empty: the friction is the dashpot alone
+  std::span<const double> slip{};
 };
 
 /// The layout of pack_momentum's record of particle j: what a link i -> j reads of j, in one
@@ -146,6 +151,7 @@ struct MomentumOptions {
   double h = 0;                // smoothing length (m), support radius / 2
   double hourglass = 0;        // gamma; 0: off
   bool contact = false;        // closed cracks carry compression and friction
+  double contact_shear_stiffness = 0;  // k_t / k_n of the tangential springs (in.slip); 0: none
 };
 
 /// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/links/links.hpp"
+#include "kernels/contact.hpp"
 #include "kernels/deformation_gradient.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/momentum.hpp"
@@ -577,6 +578,98 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
   in.packed_stride = momentum_pack_stride(false);
   momentum(in, opt, sx, sy, 0, n);
   EXPECT_EQ(sx, rx);
+}
+
+// A closed crack's tangential spring (kernels/contact.hpp; Cundall and Strack 1979: the
+// tangential displacement since the contact closed, capped at tan(phi) f_n / k_t). One
+// contact pair in a block compressed by 0.1% (every other link excavated, so no other force
+// acts): j slides past i along the contact at v for 100 steps of dt; then, at rest, the force
+// on i along the contact is k_t v 100 dt (k_t = 0.5 k_n) and j feels the opposite (to 1e-12);
+// the dashpot alone (contact_shear_stiffness = 0) holds nothing at rest. A slide beyond the
+// friction leaves the spring at tan(phi) f_n; the SIMD path gives the reference's forces
+// (1e-12); an opened contact forgets its spring.
+TEST(Contact, TangentialSpringHoldsAtRestAndCapsAtTheFriction) {
+  MomentumCase c(0.0);
+  const std::size_t n = c.b.n;
+  for (std::size_t i = 0; i < n; ++i) {
+    c.ux[i] = -1e-3 * c.b.X[i];
+    c.uy[i] = -1e-3 * c.b.Y[i];
+    c.vx[i] = c.vy[i] = 0;
+  }
+  c.update();
+  Links& L = c.b.links;
+  std::size_t i = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (std::hypot(c.b.X[p] - 1.15, c.b.Y[p] - 0.95) < std::hypot(c.b.X[i] - 1.15, c.b.Y[i] - 0.95)) i = p;
+  }
+  std::uint32_t k = 0;
+  for (std::uint32_t q = L.offsets[i]; q < L.offsets[i + 1]; ++q) {
+    const std::uint32_t j = L.neighbour[q];
+    if (std::abs(c.b.Y[j] - c.b.Y[i]) < 1e-12 && std::abs(c.b.X[j] - c.b.X[i] - c.b.dx) < 1e-12) k = q;
+  }
+  ASSERT_NE(k, 0u);
+  const std::uint32_t j = L.neighbour[k], twin = L.twin[k];
+  std::vector<std::uint8_t> mode(L.size(), 3);  // excavated: no contact
+  std::fill(L.intact.begin(), L.intact.end(), 0);
+  mode[k] = mode[twin] = 1;
+  const std::vector<double> tan_phi{0.5};
+  std::vector<double> slip(2 * L.size(), 0.0);
+  MomentumInput in = c.input();
+  in.mode = mode;
+  in.tan_phi = tan_phi;
+  in.slip = slip;
+  ClosedPair cp;
+  ASSERT_TRUE(closed_pair(in, i, k, cp));
+  EXPECT_GT(cp.fn, 0);
+
+  const double v = 1e-3, dt = 1e-6, kt = 0.5;
+  c.vy[j] = v;
+  for (int step = 0; step < 100; ++step) advance_contact_slip(in, kt, dt, slip, 0, n);
+  const double s = 100 * v * dt;
+  EXPECT_NEAR(slip[2 * k + 1], s, 1e-12 * s);
+  EXPECT_NEAR(slip[2 * twin + 1], -s, 1e-12 * s);
+  EXPECT_EQ(slip[2 * k], 0.0);  // the contact is horizontal: nothing along it in x
+  ASSERT_LT(kt * cp.kn * s, cp.mu * cp.fn);  // below the friction: held
+
+  c.vy[j] = 0;
+  std::vector<double> fx(n), fy(n), gx(n), gy(n);
+  const MomentumOptions springs{0, 0, 0.15, 0, true, kt};
+  momentum_reference(in, springs, fx, fy, 0, n);
+  const double held = kt * cp.kn * s;
+  EXPECT_NEAR(fy[i], held, 1e-12 * held);  // drags i with j
+  EXPECT_NEAR(fy[j], -held, 1e-12 * held);
+  EXPECT_NEAR(fx[i], -cp.fn, 1e-12 * cp.fn);  // pushes i away from j
+  EXPECT_NEAR(fx[j], cp.fn, 1e-12 * cp.fn);
+  const MomentumOptions dashpot{0, 0, 0.15, 0, true, 0.0};
+  momentum_reference(in, dashpot, gx, gy, 0, n);
+  EXPECT_EQ(gy[i], 0.0);
+  EXPECT_EQ(gy[j], 0.0);
+
+  // a slide far beyond the friction: the spring stays at tan(phi) f_n
+  c.vy[j] = v;
+  advance_contact_slip(in, kt, 1e3 * cp.mu * cp.fn / (kt * cp.kn * v), slip, 0, n);
+  c.vy[j] = 0;
+  momentum_reference(in, springs, fx, fy, 0, n);
+  EXPECT_NEAR(fy[i], cp.mu * cp.fn, 1e-12 * cp.mu * cp.fn);
+  EXPECT_NEAR(fy[j], -cp.mu * cp.fn, 1e-12 * cp.mu * cp.fn);
+
+  // the SIMD path adds the same contact forces
+  MomentumInput simd = c.input();
+  simd.mode = mode;
+  simd.tan_phi = tan_phi;
+  simd.slip = slip;
+  momentum(simd, springs, gx, gy, 0, n);
+  for (std::size_t p = 0; p < n; ++p) {
+    EXPECT_NEAR(gx[p], fx[p], 1e-12 * cp.fn) << p;
+    EXPECT_NEAR(gy[p], fy[p], 1e-12 * cp.fn) << p;
+  }
+
+  // opened: the spring is forgotten
+  c.ux[j] += 0.01 * c.b.dx;
+  advance_contact_slip(in, kt, dt, slip, 0, n);
+  EXPECT_EQ(slip[2 * k], 0.0);
+  EXPECT_EQ(slip[2 * k + 1], 0.0);
+  EXPECT_EQ(slip[2 * twin + 1], 0.0);
 }
 
 // The float link data (discretisation.link_precision = "float"): the SIMD rows read W, dWx,

@@ -34,6 +34,10 @@ import numpy as np  # noqa: E402
 PAPER_STEPS = [1000, 11000, 24000, 34600]
 ORDER = ["none", "TM", "HM", "HTM"]
 MONITORS = {"1#": "m1", "2#": "m2", "3#": "m3"}
+# A particle faster than this between the last two frames (m/s) is in flight: at the paper's
+# spacing the rock mass creeps below 0.01 m/s at the end (37,900 of 40,000 particles below
+# 0.003 m/s), the fragments that left the wall fly at 0.01-1 m/s (docs/CASES.md).
+IN_FLIGHT = 0.01
 
 
 def text_attr(obj, name):
@@ -125,6 +129,30 @@ class Run:
         return float(np.median(g["u"][...][sel, column]))
 
 
+    def speed_at_end(self):
+        """Each particle's mean speed (m/s) between the last two frames."""
+        (_, t1, g1), (_, t2, g2) = self.frames[-2], self.frames[-1]
+        return np.hypot(*((g2["u"][...] - g1["u"][...]) / (t2 - t1)).T)
+
+    def rest_median(self, name, column, radius=0.5, speed=IN_FLIGHT):
+        """The median displacement component at the end over the rock particles within
+        `radius` of monitor `name`'s point that are at rest: slower than `speed` between the
+        last two frames. A fragment that broke loose of the wall keeps the speed it left with
+        (no force acts on it, the local damping acts on the net force and the scene has no
+        gravity): its path is not the rock's quasi-static displacement."""
+        g = self.figure[-1]
+        px, py = self.monitor_point(name)
+        near = np.hypot(self.X[:, 0] - px, self.X[:, 1] - py) <= radius
+        sel = near & self.active(None) & (self.speed_at_end() < speed)
+        if not np.any(sel):
+            return float("nan")
+        return float(np.median(g["u"][...][sel, column]))
+
+    def in_flight(self, speed=IN_FLIGHT):
+        """Particles of the rock faster than `speed` between the last two frames."""
+        return int(np.count_nonzero(self.active(None) & (self.speed_at_end() >= speed)))
+
+
 def tau_max(s):
     return np.hypot(0.5 * (s[:, 0] - s[:, 1]), s[:, 2])
 
@@ -200,6 +228,9 @@ def measures(run):
         "left_ux": float(wall["ux"][-1]),
         "crown_band_uy": run.band_median("crown", 1),
         "left_band_ux": run.band_median("left_wall", 0),
+        "crown_rest_uy": run.rest_median("crown", 1),
+        "left_rest_ux": run.rest_median("left_wall", 0),
+        "in_flight": run.in_flight(),
         "max_left_ux": float(np.max(uend[left, 0])),
         "damage_ratio": run.damage_ratio(),
         "mean_D": float(np.mean(d_end[keep])),
@@ -291,6 +322,11 @@ def report(runs, ms):
     row("largest settlement at the end, any particle", "174 mm", "max_settle", mm)
     row("left-wall horizontal displacement at the end, mid-height", "75 mm", "left_ux", mm)
     row("left-wall horizontal, median within 0.5 m of mid-height (D < 1)", "75 mm", "left_band_ux", mm)
+    row(f"top-arch settlement, median within 0.5 m of the crown, at rest (< {IN_FLIGHT:g} m/s)",
+        "174 mm", "crown_rest_uy", lambda v: mm(-v))
+    row(f"left-wall horizontal, median within 0.5 m of mid-height, at rest (< {IN_FLIGHT:g} m/s)",
+        "75 mm", "left_rest_ux", mm)
+    row(f"particles in flight at the end (>= {IN_FLIGHT:g} m/s)", "-", "in_flight", lambda v: f"{v:d}")
     row("largest left-side horizontal displacement at the end", "75 mm", "max_left_ux", mm)
     row("broken pairs / pairs at the end", "-", "damage_ratio", lambda v: f"{v:.4f}")
     row("mean damage D of the rock at the end", "-", "mean_D", lambda v: f"{v:.4f}")

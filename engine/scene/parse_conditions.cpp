@@ -196,7 +196,7 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
   if (t == nullptr) return f;
   const Context& ctx = top.context();
   const TableReader r(ctx, *t, "fracture", {"plane", "recorrect", "release", "contact", "stress",
-                                              "critical_stretch"});
+                                              "critical_stretch", "contact_shear_stiffness"});
   f.where = r.where();
   if (auto c = r.choice("plane", {"principal", "link"})) {
     f.plane = *c == 0 ? FailurePlane::principal : FailurePlane::link;
@@ -206,6 +206,8 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
   f.critical_stretch =
       r.quantity_or("critical_stretch", dim::none, Range{0.0, std::nullopt, true, false}, 0.0);
   f.contact = r.boolean("contact").value_or(false);
+  f.contact_shear_stiffness = r.quantity_or("contact_shear_stiffness", dim::none,
+                                            Range{0.0, 10.0, false, false}, 0.5);
   if (auto c = r.choice("stress", {"effective", "total"})) f.effective_stress = *c == 0;
   return f;
 }

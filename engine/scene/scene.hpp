@@ -253,6 +253,10 @@ struct FractureOptions {
   /// Closed cracks (broken links whose stress term is compressive) carry the normal force
   /// and Coulomb friction (docs/FRACTURE.md); off: broken links carry nothing (Eq. 32).
   bool contact = false;
+  /// With contact: the tangential springs' stiffness k_t / k_n (kernels/contact.hpp): a
+  /// closed crack holds a shear load below its friction; 0: the friction is a dashpot alone,
+  /// under which any shear load creeps.
+  double contact_shear_stiffness = 0.5;
   /// The stress the criteria read: the effective stress sigma + alpha p I (pore pressure
   /// loosening the rock, Terzaghi; with the Biot stress term on) or the total stress.
   bool effective_stress = true;

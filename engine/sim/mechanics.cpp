@@ -15,6 +15,7 @@
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/spans.hpp"
+#include "kernels/contact.hpp"
 #include "kernels/deformation_gradient.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/momentum.hpp"
@@ -50,6 +51,9 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state) : scene_(sce
   }
   for (const Material& m : scene.materials) {
     tan_phi_.push_back(std::tan(m[Prop::friction_angle].value_or(0.0)));
+  }
+  if (scene.physics.fracture && scene.fracture.contact && scene.fracture.contact_shear_stiffness > 0) {
+    slip_.assign(2 * state_.links.size(), 0.0);
   }
   area_.resize(P.n);
   density_.resize(P.n);
@@ -669,6 +673,32 @@ void MechanicsModel::forces() {
   }
 }
 
+MomentumInput MechanicsModel::momentum_input() const {
+  const Particles& P = state_.particles;
+  const Links& L = state_.links;
+  MomentumInput in{link_view(L),
+                   cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
+                   cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
+                   cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
+                   cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
+                   cspan(constants_), cspan(L.mode), cspan(tan_phi_),
+                   cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
+                   cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_),
+                   quadratic_view(), cspan(surface_rows_),
+                   cspan(rx0_), cspan(rx1_), cspan(rx2_), cspan(ry0_), cspan(ry1_), cspan(ry2_)};
+  in.slip = cspan(slip_);
+  return in;
+}
+
+void MechanicsModel::contact_slip(double dt) {
+  if (slip_.empty()) return;
+  const MomentumInput in = momentum_input();
+  const double kt = scene_.fracture.contact_shear_stiffness;
+  for_rows(state_.particles.n, [&](std::size_t b, std::size_t e) {
+    advance_contact_slip(in, kt, dt, mspan(slip_), b, e);
+  });
+}
+
 void MechanicsModel::undamped_forces() {
   Particles& P = state_.particles;
   const Links& L = state_.links;
@@ -686,19 +716,11 @@ void MechanicsModel::undamped_forces() {
       surface_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), quad, sp, b, e);
     }
   };
-  MomentumInput in{link_view(state_.links),
-                         cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
-                         cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
-                         cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
-                         cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
-                         cspan(constants_), cspan(state_.links.mode), cspan(tan_phi_),
-                         cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
-                         cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_),
-                         quad, cspan(surface_rows_),
-                         cspan(rx0_), cspan(rx1_), cspan(rx2_), cspan(ry0_), cspan(ry1_), cspan(ry2_)};
+  MomentumInput in = momentum_input();
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
                             scene_.mechanics.hourglass,
-                            scene_.physics.fracture && scene_.fracture.contact};
+                            scene_.physics.fracture && scene_.fracture.contact,
+                            slip_.empty() ? 0.0 : scene_.fracture.contact_shear_stiffness};
   // every particle's record first (a neighbour's values in one or two cache lines), then the
   // link sums read them
   const bool hourglass = opt.hourglass > 0;
@@ -810,6 +832,17 @@ void MechanicsModel::save(StateRecord& out) const {
         {"relief_y", &relief_y_}}) {
     out.put(key, *v);
   }
+  // the tangential springs, sparse: the links that hold one and their (s_x, s_y)
+  std::vector<std::uint32_t> slip_links;
+  std::vector<double> slip_values;
+  for (std::size_t k = 0; 2 * k < slip_.size(); ++k) {
+    if (slip_[2 * k] == 0 && slip_[2 * k + 1] == 0) continue;
+    slip_links.push_back(static_cast<std::uint32_t>(k));
+    slip_values.push_back(slip_[2 * k]);
+    slip_values.push_back(slip_[2 * k + 1]);
+  }
+  out.put("slip_links", slip_links);
+  out.put("slip_values", slip_values);
   out.put("quad_on", quad_on_);
   out.put("surface_rows", surface_rows_);
   out.put("cons_rows", cons_rows_);
@@ -918,6 +951,25 @@ void MechanicsModel::load(const StateRecord& in) {
   }
   previous_kinetic_ = in.get_double("previous_kinetic");
   rising_ = in.get_bool("rising");
+  std::fill(slip_.begin(), slip_.end(), 0.0);
+  if (in.has("slip_links")) {  // (a checkpoint from before the springs: none held)
+    const auto& links = in.get<std::uint32_t>("slip_links");
+    const auto& values = in.get<double>("slip_values");
+    if (values.size() != 2 * links.size()) {
+      throw CheckpointError("checkpoint section mechanics: slip_values holds " +
+                                std::to_string(values.size()) + " values for " +
+                                std::to_string(links.size()) + " links", true);
+    }
+    for (std::size_t q = 0; q < links.size(); ++q) {
+      if (2 * static_cast<std::size_t>(links[q]) + 1 >= slip_.size()) {
+        throw CheckpointError("checkpoint section mechanics: slip_links names link " +
+                                  std::to_string(links[q]) + " of " +
+                                  std::to_string(slip_.size() / 2), true);
+      }
+      slip_[2 * links[q]] = values[2 * q];
+      slip_[2 * links[q] + 1] = values[2 * q + 1];
+    }
+  }
 }
 
 }  // namespace htmsph

@@ -16,6 +16,10 @@
 #include "kernels/stress.hpp"
 
 namespace htmsph {
+struct MomentumInput;
+}
+
+namespace htmsph {
 
 class StateRecord;
 
@@ -65,6 +69,7 @@ class MechanicsModel {
   void deformation();          // F from u
   void stress(std::int64_t step);  // sigma, P; throws RunError naming a bad particle
   void forces();               // internal + loads + damping
+  void contact_slip(double dt);  // the closed cracks' tangential springs over the step
   void kick(double dt);        // v += dt/2 f/m; velocity constraints; kinetic damping; stats
 
   /// Excavate the particles of region `hole:NAME` now (also called by begin_stage).
@@ -96,6 +101,8 @@ class MechanicsModel {
   /// empty) over their intact links, then the rows the momentum kernel treats as surface rows.
   void correct_surface(std::span<const std::uint32_t> rows);
   [[nodiscard]] QuadraticView quadratic_view() const;
+  /// The momentum kernel's input over the current state (records and slip as they are).
+  [[nodiscard]] MomentumInput momentum_input() const;
   /// surface = "consistent": c_i of the rows near the open surfaces (kernels/momentum.hpp).
   void surface_consistency();
 
@@ -104,6 +111,9 @@ class MechanicsModel {
   std::vector<ElasticConstants> constants_;  // per material
   std::vector<double> area_;                 // V / thickness (m^2)
   std::vector<double> tan_phi_;              // per material, crack friction (contact)
+  // (s_x, s_y) per link: the tangential springs of the closed cracks (m; empty without
+  // contact or with [fracture] contact_shear_stiffness = 0; kernels/contact.hpp)
+  std::vector<double> slip_;
   std::vector<double> density_;              // m / V per particle (kg/m^3)
   std::vector<double> qxx_, qxy_, qyx_, qyy_;  // P B per particle, for the momentum kernel
   std::vector<double> packed_;  // the momentum kernel's neighbour records (pack_momentum)

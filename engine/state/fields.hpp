@@ -32,6 +32,7 @@ enum class Field : std::uint8_t {
   // link fields (CSR, indexed by link id)
   link_geometry,   // reference kernel values and (corrected) gradients
   link_state,      // f_k (Eq. 29)
+  contact_slip,    // the closed cracks' tangential springs (kernels/contact.hpp)
   // global
   clock,           // step counter and simulated time
   count
@@ -48,7 +49,7 @@ constexpr std::string_view field_name(Field f) {
       "position", "volume",   "mass",          "group",        "material",
       "displacement", "velocity", "force",     "deformation",  "piola",
       "stress",   "prestress", "active", "pore_pressure", "temperature", "damage",    "water_velocity",
-      "conductivity", "seepage_history", "heat_history", "link_geometry", "link_state", "clock"};
+      "conductivity", "seepage_history", "heat_history", "link_geometry", "link_state", "contact_slip", "clock"};
   static_assert(std::size(names) == field_count);
   return names[static_cast<int>(f)];
 }
