@@ -116,7 +116,7 @@ struct Problem {
             cspan(f.vx),    cspan(f.vy),   cspan(f.Fxx),    cspan(f.Fxy),     cspan(f.Fyx),
             cspan(f.Fyy),   cspan(f.Pxx),  cspan(f.Pxy),    cspan(f.Pyx),     cspan(f.Pyy),
             cspan(volume),  cspan(area),   cspan(mass),     cspan(material),  cspan(constants),
-            {},             {},            cspan(links.Bxx), cspan(links.Bxy), cspan(links.Byx),
+            cspan(links.Bxx), cspan(links.Bxy), cspan(links.Byx),
             cspan(links.Byy), cspan(f.Qxx), cspan(f.Qxy), cspan(f.Qyx), cspan(f.Qyy),
             cspan(density)};
   }
@@ -126,7 +126,7 @@ struct Problem {
                   mspan(f.Qxy), mspan(f.Qyx), mspan(f.Qyy), b, e);
   }
   [[nodiscard]] MomentumOptions momentum_options(bool hourglass) const {
-    return {kViscosityAlpha, 0.0, h, hourglass ? kHourglass : 0.0, false};
+    return {kViscosityAlpha, 0.0, h, hourglass ? kHourglass : 0.0};
   }
   [[nodiscard]] KickInput kick_input() const {
     return {cspan(f.fx), cspan(f.fy), cspan(mass), cspan(active)};

@@ -1,39 +1,88 @@
 #include "kernels/contact.hpp"
 
+#include <algorithm>
+#include <cstring>
+
 namespace htmsph {
 
-void advance_contact_slip(const MomentumInput& in, double shear_stiffness, double dt,
-                          std::span<double> slip, std::size_t begin, std::size_t end) {
+namespace {
+
+/// The contact force on i of link k, added to (cx, cy); advances its spring by o.dt.
+inline void contact_link(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+                         std::size_t i, std::uint32_t k, double& cx, double& cy) {
+  const bool springs = o.shear_stiffness > 0;
+  ClosedPair c;
+  if (!closed_pair(in, i, k, c)) {
+    if (springs) slip[2 * std::size_t{k}] = slip[2 * std::size_t{k} + 1] = 0;  // open: forgets
+    return;
+  }
+  cx -= c.fn * c.nx;  // pushes i away from j
+  cy -= c.fn * c.ny;
+  const double vx = in.vx[c.j] - in.vx[i], vy = in.vy[c.j] - in.vy[i];
+  const double vn = vx * c.nx + vy * c.ny;
+  const double tx = vx - vn * c.nx, ty = vy - vn * c.ny;  // sliding velocity of j past i
+  const double mr = in.mass[i] * in.mass[c.j] / (in.mass[i] + in.mass[c.j]);
+  const double eta = 2 * std::sqrt(c.kn * mr), cap = c.mu * c.fn;
+  if (!springs) {
+    // the dashpot alone, capped at tan(phi) fn, along the velocity of j relative to i
+    const double vt = std::sqrt(tx * tx + ty * ty);
+    if (vt > 0) {
+      const double ft = std::min(cap, eta * vt);
+      cx += ft * tx / vt;
+      cy += ft * ty / vt;
+    }
+    return;
+  }
+  double& sx = slip[2 * std::size_t{k}];
+  double& sy = slip[2 * std::size_t{k} + 1];
+  const double kt = o.shear_stiffness * c.kn;
+  if (o.dt > 0) {
+    // the spring turned into the current tangent plane, the step's tangential relative
+    // displacement added, cut back to tan(phi) fn when the pair slides
+    const double sn = sx * c.nx + sy * c.ny;
+    double px = sx - sn * c.nx + tx * o.dt, py = sy - sn * c.ny + ty * o.dt;
+    const double ft = kt * std::sqrt(px * px + py * py);
+    if (ft > cap) {
+      px *= cap / ft;
+      py *= cap / ft;
+    }
+    sx = px;
+    sy = py;
+  }
+  // spring and dashpot drag i with j, at most tan(phi) fn in all
+  double gx = kt * sx + eta * tx, gy = kt * sy + eta * ty;
+  const double g = std::sqrt(gx * gx + gy * gy);
+  if (g > cap) {
+    gx *= cap / g;
+    gy *= cap / g;
+  }
+  cx += gx;
+  cy += gy;
+}
+
+}  // namespace
+
+void contact_forces(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+                    std::span<double> fx, std::span<double> fy, std::size_t begin, std::size_t end) {
   const LinkView& L = in.links;
   for (std::size_t i = begin; i < end; ++i) {
-    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-      if (!contact_mode(in.mode[k])) continue;  // intact links never held a slip
-      double& sx = slip[2 * static_cast<std::size_t>(k)];
-      double& sy = slip[2 * static_cast<std::size_t>(k) + 1];
-      ClosedPair c;
-      if (!closed_pair(in, i, k, c)) {
-        sx = sy = 0;  // open: the next closing starts afresh
-        continue;
+    if (!in.active.empty() && !in.active[i]) continue;
+    const std::uint32_t k1 = L.offsets[i + 1];
+    std::uint32_t k = L.offsets[i];
+    double cx = 0, cy = 0;
+    for (; k + 8 <= k1; k += 8) {  // eight intact links (mode 0) at a time
+      std::uint64_t word;
+      std::memcpy(&word, &in.mode[k], sizeof word);
+      if (word == 0) continue;
+      for (std::uint32_t q = k; q < k + 8; ++q) {
+        if (contact_mode(in.mode[q])) contact_link(in, o, slip, i, q, cx, cy);
       }
-      // the spring turned into the current tangent plane, then the step's tangential
-      // relative displacement added
-      const double sn = sx * c.nx + sy * c.ny;
-      double tx = sx - sn * c.nx, ty = sy - sn * c.ny;
-      const double dx = (in.vx[c.j] - in.vx[i]) * dt, dy = (in.vy[c.j] - in.vy[i]) * dt;
-      const double dn = dx * c.nx + dy * c.ny;
-      tx += dx - dn * c.nx;
-      ty += dy - dn * c.ny;
-      // sliding: the spring force at most tan(phi) f_n
-      const double kt = shear_stiffness * c.kn;
-      const double ft = kt * std::sqrt(tx * tx + ty * ty), cap = c.mu * c.fn;
-      if (ft > cap) {
-        const double scale = cap / ft;
-        tx *= scale;
-        ty *= scale;
-      }
-      sx = tx;
-      sy = ty;
     }
+    for (; k < k1; ++k) {
+      if (contact_mode(in.mode[k])) contact_link(in, o, slip, i, k, cx, cy);
+    }
+    fx[i] += cx;
+    fy[i] += cy;
   }
 }
 

@@ -1,11 +1,11 @@
 #pragma once
-// Contact on closed cracks (docs/FRACTURE.md, "Contact on closed cracks"): the pair geometry
-// the momentum kernel's contact force and the tangential springs' update share, and that
-// update.
-//
-// A link broken by tension, shear or release, or across a flaw, whose pair is closer than in
-// the reference configuration (overlap = |X_ij| - |x_ij| > 0) is a closed contact:
-//   normal:      f_n = k_n overlap pushes the pair apart, k_n = (16/3) E V_i A_j W_ij / |X_ij|^2;
+// Contact on closed cracks (docs/FRACTURE.md, "Contact on closed cracks"), an extension of
+// the paper's Eq. 32: a link broken by tension, shear or release, or across a flaw, whose
+// pair is closer than in the reference configuration (overlap = |X_ij| - |x_ij| > 0) is a
+// closed contact:
+//   normal:      f_n = k_n overlap pushes the pair apart, k_n = (16/3) E V_i A_j W_ij / |X_ij|^2
+//                (so that a fully cracked, closed region under uniform compression is about
+//                as stiff as the rock);
 //   tangential:  Coulomb friction. With tangential springs (shear_stiffness = k_t / k_n > 0)
 //                each closed link k keeps s_k, the tangential displacement of j relative to i
 //                since the contact closed (Cundall and Strack 1979): every step it is turned
@@ -15,18 +15,43 @@
 //                (critical damping of the normal spring), at most tan(phi) f_n in all. So a
 //                closed crack holds a shear load below its friction at rest. Without them
 //                (shear_stiffness = 0) the friction is the dashpot alone, capped at tan(phi)
-//                f_n: it resists sliding but cannot hold a load, which then creeps at
+//                f_n: it resists sliding but holds no load at rest, which then creeps at
 //                f_t / (2 sqrt(k_n m_ij)).
 //   An open link (overlap <= 0) carries nothing and forgets its s_k.
-// Pure functions over spans and a particle range.
+// Both terms of a pair are equal and opposite (to round-off: each row evaluates its own link
+// and its s_k, the twin's being its negative). Pure function over spans and a particle range.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
-#include "kernels/momentum.hpp"
+#include "kernels/link_view.hpp"
+#include "kernels/stress.hpp"
 
 namespace htmsph {
+
+/// The contact stiffness factor (see above).
+inline constexpr double kContactStiffness = 16.0 / 3.0;
+
+struct ContactInput {
+  LinkView links;
+  std::span<const double> X, Y;      // reference positions (m)
+  std::span<const double> ux, uy;    // displacement (m)
+  std::span<const double> vx, vy;    // velocity (m/s)
+  std::span<const double> volume;    // V_i (m^3)
+  std::span<const double> area;      // A_j = V_j / thickness (m^2)
+  std::span<const double> mass;      // m_i (kg)
+  std::span<const std::uint16_t> material;
+  std::span<const ElasticConstants> constants;  // per material
+  std::span<const std::uint8_t> mode;           // LinkFailureMode per link
+  std::span<const double> tan_phi;              // per material
+  std::span<const std::uint8_t> active;         // 0: the row is skipped (excavated)
+};
+
+struct ContactOptions {
+  double shear_stiffness = 0;  // k_t / k_n of the tangential springs; 0: the dashpot alone
+  double dt = 0;               // advance the springs by this step (s); 0: read them only
+};
 
 /// Link modes that can carry contact: broken by tension (1), shear (2), across a flaw (4),
 /// released (5); not intact (0) or excavated (3).
@@ -42,7 +67,7 @@ struct ClosedPair {
 };
 
 /// Whether link k of row i is a closed contact; fills c when it is.
-inline bool closed_pair(const MomentumInput& in, std::size_t i, std::uint32_t k, ClosedPair& c) {
+inline bool closed_pair(const ContactInput& in, std::size_t i, std::uint32_t k, ClosedPair& c) {
   if (!contact_mode(in.mode[k])) return false;
   const std::uint32_t j = in.links.neighbour[k];
   const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
@@ -62,12 +87,13 @@ inline bool closed_pair(const MomentumInput& in, std::size_t i, std::uint32_t k,
   return true;
 }
 
-/// Advances the tangential springs of rows [begin, end) by one step of dt (s): slip holds
-/// (s_x, s_y) of every link (2 per link, m), 0 for links that are not closed contacts; each
-/// row writes only its own links, so any split of the rows gives the same values.
-/// shear_stiffness = k_t / k_n (> 0). Run once per step, after the link failure and before
-/// the forces (in.ux, uy at the step's end, in.vx, vy the drift's velocities).
-void advance_contact_slip(const MomentumInput& in, double shear_stiffness, double dt,
-                          std::span<double> slip, std::size_t begin, std::size_t end);
+/// Adds the contact forces (N) of rows [begin, end) to fx, fy. With shear_stiffness > 0,
+/// slip holds (s_x, s_y) of every link (2 per link, m; 0 for links that are not closed
+/// contacts): options.dt > 0 advances them by the step first (once per step: after the link
+/// failure, in.ux, uy at the step's end, in.vx, vy the drift's velocities), 0 reads them.
+/// Each row writes only its own links and forces, so any split of the rows gives the same
+/// values. Skips the links of a row eight at a time where none is broken.
+void contact_forces(const ContactInput& in, const ContactOptions& options, std::span<double> slip,
+                    std::span<double> fx, std::span<double> fy, std::size_t begin, std::size_t end);
 
 }  // namespace htmsph

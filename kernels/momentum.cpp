@@ -8,47 +8,10 @@
 #include <xsimd/xsimd.hpp>
 
 #include "kernels/avx2_lanes.hpp"
-#include "kernels/contact.hpp"
 
 namespace htmsph {
 
 namespace {
-
-/// The contact force on i of a broken link k (a crack or a flaw; kernels/contact.hpp), added
-/// to (fx, fy) in N. kt: k_t / k_n of the tangential springs in in.slip (0: none).
-inline void contact_force(const MomentumInput& in, double kt, std::size_t i, std::uint32_t k,
-                          double& fx, double& fy) {
-  ClosedPair c;
-  if (!closed_pair(in, i, k, c)) return;
-  fx -= c.fn * c.nx;  // pushes i away from j
-  fy -= c.fn * c.ny;
-  // Coulomb friction: the dashpot against the relative sliding velocity at critical damping
-  // of the contact spring, with the tangential spring when there is one; at most tan(phi) fn
-  const double vx = in.vx[c.j] - in.vx[i], vy = in.vy[c.j] - in.vy[i];
-  const double vn = vx * c.nx + vy * c.ny;
-  const double tx = vx - vn * c.nx, ty = vy - vn * c.ny;
-  const double mr = in.mass[i] * in.mass[c.j] / (in.mass[i] + in.mass[c.j]);
-  const double eta = 2 * std::sqrt(c.kn * mr), cap = c.mu * c.fn;
-  if (kt > 0 && !in.slip.empty()) {
-    const double k_t = kt * c.kn;
-    const std::size_t q = 2 * static_cast<std::size_t>(k);
-    double gx = k_t * in.slip[q] + eta * tx, gy = k_t * in.slip[q + 1] + eta * ty;
-    const double g = std::sqrt(gx * gx + gy * gy);
-    if (g > cap) {
-      gx *= cap / g;
-      gy *= cap / g;
-    }
-    fx += gx;  // drags i with j
-    fy += gy;
-    return;
-  }
-  const double vt = std::sqrt(tx * tx + ty * ty);
-  if (vt > 0) {
-    const double ft = std::min(cap, eta * vt);
-    fx += ft * tx / vt;  // along the velocity of j relative to i: drags i with j
-    fy += ft * ty / vt;
-  }
-}
 
 /// Row i. Surface: the row or a neighbour has the quadratic correction, so a link's
 /// gradients are g_ij = A_i r + w C_i q and -g_ji = A_j r - w C_j q (gradient_correction.hpp);
@@ -67,16 +30,12 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
     double ax = 0, ay = 0;  // sum_k A_j (P_i g_ij - P_j g_ji)
     double vix = 0, viy = 0;  // viscous force
     double hgx = 0, hgy = 0;  // hourglass force / (V_i gamma / 2)
-    double cx = 0, cy = 0;    // contact force (N)
     [[maybe_unused]] const ElasticConstants& ci = in.constants[in.material[i]];
     [[maybe_unused]] const double xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
     [[maybe_unused]] const double rho_i = in.density[i];
     [[maybe_unused]] const bool quad_i = Surface && in.quad.on[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-      if (!L.intact[k]) {
-        if (o.contact) contact_force(in, o.contact_shear_stiffness, i, k, cx, cy);
-        continue;
-      }
+      if (!L.intact[k]) continue;
       const std::uint32_t j = L.neighbour[k];
       const double Aj = in.area[j];
       const double gx = L.dWx[k], gy = L.dWy[k];
@@ -145,8 +104,8 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
       f_x += g * hgx;
       f_y += g * hgy;
     }
-    fx[i] = f_x + cx;
-    fy[i] = f_y + cy;
+    fx[i] = f_x;
+    fy[i] = f_y;
   }
 }
 
@@ -363,14 +322,8 @@ void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::s
     sx += f_x;
     sy += f_y;
   }
-  double cx = 0, cy = 0;
-  if (o.contact) {
-    for (std::uint32_t q = k0; q < k1; ++q) {
-      if (!L.intact[q]) contact_force(in, o.contact_shear_stiffness, i, q, cx, cy);
-    }
-  }
-  fx[i] = avx2::lane_sum(sx) + cx;
-  fy[i] = avx2::lane_sum(sy) + cy;
+  fx[i] = avx2::lane_sum(sx);
+  fy[i] = avx2::lane_sum(sy);
 }
 #else
 constexpr bool kPackedPath = false;

@@ -15,16 +15,8 @@
 //                delta = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / r   (the pair's mean misfit x2),
 //                f_i -= (gamma / 2) E V_i A_j W_ij / |X_ij|^2 delta x_ij / r.
 //                An affine motion has delta = 0, so the control leaves it alone.
-//   contact:     optional (MomentumOptions::contact), for links broken by tension,
-//                shear or release and links across flaws: when the pair is closer than in the
-//                reference configuration (overlap = |X_ij| - |x_ij| > 0) a penalty force
-//                k overlap pushes it apart, k = (16/3) E V_i A_j W_ij / |X_ij|^2 (so that a
-//                fully cracked, closed region under uniform compression is about as stiff
-//                as the rock), with Coulomb friction: a tangential spring per link
-//                (in.slip, advance_contact_slip) and a dashpot at critical damping of the
-//                contact spring, capped at tan(phi) times the normal force; without the
-//                springs the dashpot alone (kernels/contact.hpp). Off, broken links carry
-//                nothing (Eq. 32).
+//   broken:      a broken link carries nothing here (Eq. 32); the contact of closed
+//                cracks is kernels/contact.hpp, which the caller adds.
 //   surface:     rows with the quadratic surface correction ([mechanics] surface =
 //                "consistent", kernels/gradient_correction.hpp) have g_ij = A_i r + w C_i q,
 //                so -P_j g_ji = (P_j A_j) r - w (P_j C_j) q for such a j: the rows flagged in
@@ -43,9 +35,6 @@
 
 namespace htmsph {
 
-/// The contact stiffness factor (see above).
-inline constexpr double kContactStiffness = 16.0 / 3.0;
-
 struct MomentumInput {
   LinkView links;
   std::span<const double> X, Y;            // reference positions (m)
@@ -58,8 +47,6 @@ struct MomentumInput {
   std::span<const double> mass;            // m_i (kg)
   std::span<const std::uint16_t> material;
   std::span<const ElasticConstants> constants;  // per material
-  std::span<const std::uint8_t> mode;       // LinkFailureMode per link (contact only)
-  std::span<const double> tan_phi;          // per material (contact only)
   std::span<const double> Bxx, Bxy, Byx, Byy;  // per particle gradient correction B_i
   std::span<const double> Qxx, Qxy, Qyx, Qyy;  // per particle P_i B_i (correct_piola)
   std::span<const double> density;             // per particle m / V (kg/m^3)
@@ -72,9 +59,6 @@ struct MomentumInput {
   // the reference loop
   std::span<const double> packed{};
   std::size_t packed_stride = 0;
-  // the tangential springs of the contacts, (s_x, s_y) per link (m; kernels/contact.hpp);
-  // empty: the friction is the dashpot alone
-  std::span<const double> slip{};
 };
 
 /// The layout of pack_momentum's record of particle j: what a link i -> j reads of j, in one
@@ -150,8 +134,6 @@ struct MomentumOptions {
   double viscosity_beta = 0;   // quadratic coefficient
   double h = 0;                // smoothing length (m), support radius / 2
   double hourglass = 0;        // gamma; 0: off
-  bool contact = false;        // closed cracks carry compression and friction
-  double contact_shear_stiffness = 0;  // k_t / k_n of the tangential springs (in.slip); 0: none
 };
 
 /// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.

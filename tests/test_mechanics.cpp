@@ -421,7 +421,7 @@ TEST(Mechanics, BalanceForceGoesWhenAParticleLosesLinks) {
   auto force = [&] {
     m.deformation();
     m.stress(0);
-    m.forces();
+    m.forces(0.0);
     return std::hypot(P.fx[i], P.fy[i]);
   };
   const double held = force();

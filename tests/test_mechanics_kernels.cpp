@@ -390,7 +390,7 @@ struct MomentumCase {
     correct_piola(P.xx, P.xy, P.yx, P.yy, L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, 0,
                   b.n);
     MomentumInput in{b.view(), b.X, b.Y, ux, uy, vx, vy, F.xx, F.xy, F.yx, F.yy,
-                     P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat, {}, {},
+                     P.xx, P.xy, P.yx, P.yy, b.volume, b.area, b.mass, b.material, mat,
                      L.Bxx, L.Bxy, L.Byx, L.Byy, Q.xx, Q.xy, Q.yx, Q.yy, density};
     // the SIMD path's records (momentum runs the reference without them)
     const std::size_t stride = momentum_pack_stride(true);
@@ -502,8 +502,8 @@ TEST(Momentum, ViscosityOnlyOnApproachingPairs) {
 // The SIMD path of momentum (pack_momentum's records, four links at a time, masked lanes, one
 // division in the viscous term) against the scalar reference momentum_reference, on a field with random
 // displacement and velocity, two materials of different density, wave speed and stiffness,
-// a tenth of the pairs broken (as tension cracks, so that contact has work to do), every
-// combination of viscosity (alpha and beta), hourglass control and contact. Reference: the
+// a tenth of the pairs broken (masked lanes), every combination of viscosity (alpha and beta)
+// and hourglass control. Reference: the
 // scalar loop; tolerance 1e-12 of the largest force component (the sums run in another
 // order). The rows split into ranges of 7 give bitwise the forces of one range (any
 // thread count gives the same result).
@@ -518,27 +518,20 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
   }
   c.update();
   Links& L = c.b.links;
-  std::vector<std::uint8_t> mode(L.size(), 0);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> d(0, 1);
   for (std::size_t i = 0; i < c.b.n; ++i) {
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-      if (L.neighbour[k] > i && d(rng) < 0.1) {
-        L.intact[k] = L.intact[L.twin[k]] = 0;
-        mode[k] = mode[L.twin[k]] = 1;
-      }
+      if (L.neighbour[k] > i && d(rng) < 0.1) L.intact[k] = L.intact[L.twin[k]] = 0;
     }
   }
-  const std::vector<double> tan_phi{0.6, 0.5};
   const std::size_t n = c.b.n;
   int compared = 0;
   for (const double alpha : {0.0, 1.0}) {
     for (const double hourglass : {0.0, 5.0}) {
-      for (const bool contact : {false, true}) {
+      {
         MomentumInput in = c.input();
-        in.mode = mode;
-        in.tan_phi = tan_phi;
-        const MomentumOptions opt{alpha, 2.0 * alpha, 0.15, hourglass, contact};
+        const MomentumOptions opt{alpha, 2.0 * alpha, 0.15, hourglass};
         std::vector<double> rx(n), ry(n), sx(n), sy(n), px(n), py(n);
         momentum_reference(in, opt, rx, ry, 0, n);
         momentum(in, opt, sx, sy, 0, n);
@@ -556,11 +549,11 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
       }
     }
   }
-  EXPECT_EQ(compared, 8);
+  EXPECT_EQ(compared, 4);
   // the SIMD path ran (its sums in another order differ from the reference's somewhere) and
   // without records momentum is the reference, bitwise
   MomentumInput in = c.input();
-  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0, false};
+  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0};
   std::vector<double> rx(n), ry(n), sx(n), sy(n);
   momentum_reference(in, opt, rx, ry, 0, n);
   momentum(in, opt, sx, sy, 0, n);
@@ -582,12 +575,13 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
 
 // A closed crack's tangential spring (kernels/contact.hpp; Cundall and Strack 1979: the
 // tangential displacement since the contact closed, capped at tan(phi) f_n / k_t). One
-// contact pair in a block compressed by 0.1% (every other link excavated, so no other force
-// acts): j slides past i along the contact at v for 100 steps of dt; then, at rest, the force
-// on i along the contact is k_t v 100 dt (k_t = 0.5 k_n) and j feels the opposite (to 1e-12);
-// the dashpot alone (contact_shear_stiffness = 0) holds nothing at rest. A slide beyond the
-// friction leaves the spring at tan(phi) f_n; the SIMD path gives the reference's forces
-// (1e-12); an opened contact forgets its spring.
+// contact pair in a block compressed by 0.1% (every other link intact, which the contact
+// kernel skips eight at a time): j slides past i along the contact at v for 100 steps of dt;
+// then, at rest, the force on i along the contact is k_t v 100 dt (k_t = 0.5 k_n) and j feels
+// the opposite, the normal force pushes them apart (to 1e-12); the dashpot alone
+// (shear_stiffness = 0) holds nothing at rest. A slide beyond the friction leaves the spring
+// at tan(phi) f_n; rows split in ranges of 7 give the same forces bitwise; an opened contact
+// forgets its spring.
 TEST(Contact, TangentialSpringHoldsAtRestAndCapsAtTheFriction) {
   MomentumCase c(0.0);
   const std::size_t n = c.b.n;
@@ -596,8 +590,7 @@ TEST(Contact, TangentialSpringHoldsAtRestAndCapsAtTheFriction) {
     c.uy[i] = -1e-3 * c.b.Y[i];
     c.vx[i] = c.vy[i] = 0;
   }
-  c.update();
-  Links& L = c.b.links;
+  const Links& L = c.b.links;
   std::size_t i = 0;
   for (std::size_t p = 0; p < n; ++p) {
     if (std::hypot(c.b.X[p] - 1.15, c.b.Y[p] - 0.95) < std::hypot(c.b.X[i] - 1.15, c.b.Y[i] - 0.95)) i = p;
@@ -609,22 +602,22 @@ TEST(Contact, TangentialSpringHoldsAtRestAndCapsAtTheFriction) {
   }
   ASSERT_NE(k, 0u);
   const std::uint32_t j = L.neighbour[k], twin = L.twin[k];
-  std::vector<std::uint8_t> mode(L.size(), 3);  // excavated: no contact
-  std::fill(L.intact.begin(), L.intact.end(), 0);
-  mode[k] = mode[twin] = 1;
+  std::vector<std::uint8_t> mode(L.size(), 0);
+  mode[k] = mode[twin] = 1;  // broken in tension
   const std::vector<double> tan_phi{0.5};
   std::vector<double> slip(2 * L.size(), 0.0);
-  MomentumInput in = c.input();
-  in.mode = mode;
-  in.tan_phi = tan_phi;
-  in.slip = slip;
+  const ContactInput in{c.b.view(), c.b.X,    c.b.Y,      c.ux,  c.uy, c.vx,    c.vy, c.b.volume,
+                        c.b.area,   c.b.mass, c.b.material, c.mat, mode, tan_phi, {}};
   ClosedPair cp;
   ASSERT_TRUE(closed_pair(in, i, k, cp));
   EXPECT_GT(cp.fn, 0);
+  ClosedPair other;
+  EXPECT_FALSE(closed_pair(in, i, L.offsets[i] == k ? k + 1 : L.offsets[i], other));  // intact
 
   const double v = 1e-3, dt = 1e-6, kt = 0.5;
+  std::vector<double> fx(n), fy(n), gx(n), gy(n);
   c.vy[j] = v;
-  for (int step = 0; step < 100; ++step) advance_contact_slip(in, kt, dt, slip, 0, n);
+  for (int step = 0; step < 100; ++step) contact_forces(in, {kt, dt}, slip, gx, gy, 0, n);
   const double s = 100 * v * dt;
   EXPECT_NEAR(slip[2 * k + 1], s, 1e-12 * s);
   EXPECT_NEAR(slip[2 * twin + 1], -s, 1e-12 * s);
@@ -632,41 +625,42 @@ TEST(Contact, TangentialSpringHoldsAtRestAndCapsAtTheFriction) {
   ASSERT_LT(kt * cp.kn * s, cp.mu * cp.fn);  // below the friction: held
 
   c.vy[j] = 0;
-  std::vector<double> fx(n), fy(n), gx(n), gy(n);
-  const MomentumOptions springs{0, 0, 0.15, 0, true, kt};
-  momentum_reference(in, springs, fx, fy, 0, n);
+  contact_forces(in, {kt, 0.0}, slip, fx, fy, 0, n);
   const double held = kt * cp.kn * s;
   EXPECT_NEAR(fy[i], held, 1e-12 * held);  // drags i with j
   EXPECT_NEAR(fy[j], -held, 1e-12 * held);
   EXPECT_NEAR(fx[i], -cp.fn, 1e-12 * cp.fn);  // pushes i away from j
   EXPECT_NEAR(fx[j], cp.fn, 1e-12 * cp.fn);
-  const MomentumOptions dashpot{0, 0, 0.15, 0, true, 0.0};
-  momentum_reference(in, dashpot, gx, gy, 0, n);
-  EXPECT_EQ(gy[i], 0.0);
+  for (std::size_t p = 0; p < n; ++p) {
+    if (p != i && p != j) {
+      EXPECT_EQ(fx[p], 0.0) << p;  // no other contact
+    }
+  }
+  std::fill(gx.begin(), gx.end(), 0.0);
+  std::fill(gy.begin(), gy.end(), 0.0);
+  contact_forces(in, {0.0, 0.0}, {}, gx, gy, 0, n);
+  EXPECT_EQ(gy[i], 0.0);  // the dashpot alone holds nothing at rest
   EXPECT_EQ(gy[j], 0.0);
+  EXPECT_EQ(gx[i], fx[i]);
 
   // a slide far beyond the friction: the spring stays at tan(phi) f_n
   c.vy[j] = v;
-  advance_contact_slip(in, kt, 1e3 * cp.mu * cp.fn / (kt * cp.kn * v), slip, 0, n);
+  contact_forces(in, {kt, 1e3 * cp.mu * cp.fn / (kt * cp.kn * v)}, slip, gx, gy, 0, n);
   c.vy[j] = 0;
-  momentum_reference(in, springs, fx, fy, 0, n);
+  std::fill(fx.begin(), fx.end(), 0.0);
+  std::fill(fy.begin(), fy.end(), 0.0);
+  contact_forces(in, {kt, 0.0}, slip, fx, fy, 0, n);
   EXPECT_NEAR(fy[i], cp.mu * cp.fn, 1e-12 * cp.mu * cp.fn);
   EXPECT_NEAR(fy[j], -cp.mu * cp.fn, 1e-12 * cp.mu * cp.fn);
-
-  // the SIMD path adds the same contact forces
-  MomentumInput simd = c.input();
-  simd.mode = mode;
-  simd.tan_phi = tan_phi;
-  simd.slip = slip;
-  momentum(simd, springs, gx, gy, 0, n);
-  for (std::size_t p = 0; p < n; ++p) {
-    EXPECT_NEAR(gx[p], fx[p], 1e-12 * cp.fn) << p;
-    EXPECT_NEAR(gy[p], fy[p], 1e-12 * cp.fn) << p;
-  }
+  // any split of the rows: the same forces
+  std::vector<double> px(n, 0.0), py(n, 0.0);
+  for (std::size_t b = 0; b < n; b += 7) contact_forces(in, {kt, 0.0}, slip, px, py, b, std::min(n, b + 7));
+  EXPECT_EQ(px, fx);
+  EXPECT_EQ(py, fy);
 
   // opened: the spring is forgotten
   c.ux[j] += 0.01 * c.b.dx;
-  advance_contact_slip(in, kt, dt, slip, 0, n);
+  contact_forces(in, {kt, dt}, slip, gx, gy, 0, n);
   EXPECT_EQ(slip[2 * k], 0.0);
   EXPECT_EQ(slip[2 * k + 1], 0.0);
   EXPECT_EQ(slip[2 * twin + 1], 0.0);
@@ -685,7 +679,7 @@ TEST(Momentum, FloatLinkDataIsTheKernelOverRoundedGradients) {
     if (L.neighbour[k] > 0 && L.twin[k] > k) L.intact[k] = L.intact[L.twin[k]] = 0;
   }
   const std::size_t n = c.b.n;
-  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0, false};
+  const MomentumOptions opt{1.0, 2.0, 0.15, 5.0};
   std::vector<double> dx(n), dy(n);
   {
     MomentumInput in = c.input();

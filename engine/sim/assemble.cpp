@@ -78,21 +78,12 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                            {F::link_state, F::link_geometry, F::damage}, 1,
                            [fr](const StepContext& c) { fr->fail(c.step); },
                            physics_mechanics | physics_fracture});
-      if (scene.fracture.contact && scene.fracture.contact_shear_stiffness > 0) {
-        // The closed cracks' tangential springs, once per step, after the failure (a link
-        // broken now starts without one) and before the forces that read them.
-        graph.add(KernelNode{"contact_slip",
-                             {F::displacement, F::velocity, F::link_state, F::link_geometry,
-                              F::volume, F::material, F::contact_slip},
-                             {F::contact_slip}, 1,
-                             [m](const StepContext& c) { m->contact_slip(c.dt); },
-                             physics_mechanics | physics_fracture});
-      }
     }
     graph.add(KernelNode{"momentum",
                          {F::piola, F::deformation, F::displacement, F::velocity, F::link_geometry,
                           F::link_state, F::contact_slip, F::mass, F::volume, F::group, F::active},
-                         {F::force}, 1, [m](const StepContext&) { m->forces(); },
+                         {F::force, F::contact_slip}, 1,
+                         [m](const StepContext& c) { m->forces(c.dt); },
                          physics_mechanics});
     graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass}, {F::velocity}, 1,
                          [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});

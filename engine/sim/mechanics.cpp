@@ -341,14 +341,14 @@ void MechanicsModel::surface_consistency() {
                          cspan(P.vx), cspan(P.vy), cspan(one), cspan(zero), cspan(zero),
                          cspan(one), cspan(one), cspan(zero), cspan(zero), cspan(one),
                          cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
-                         cspan(constants_), cspan(L.mode), cspan(tan_phi_),
+                         cspan(constants_),
                          cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
                          cspan(Ixx), cspan(Ixy), cspan(Iyx), cspan(Iyy), cspan(density_),
                          quad, cspan(surface_rows_),
                          cspan(R0), cspan(R1), cspan(R2), cspan(R3), cspan(R4), cspan(R5)};
   std::vector<double> ex(n, 0.0), ey(n, 0.0);
   for_rows(n, [&](std::size_t b, std::size_t e) {
-    momentum(in, MomentumOptions{0, 0, h_, 0, false}, mspan(ex), mspan(ey), b, e);
+    momentum(in, MomentumOptions{0, 0, h_, 0}, mspan(ex), mspan(ey), b, e);
   });
   // c_i = e_i + n_i l_i t over the rows within two links of a surface particle (e_i is not 0
   // where a neighbour's neighbourhood is truncated); not near flaws or cracks elsewhere.
@@ -433,12 +433,12 @@ void MechanicsModel::begin_stage(std::size_t s) {
     apply_displacement_constraints(0.0);
     deformation();
     stress(state_.step);
-    undamped_forces();
+    undamped_forces(0.0);
     std::vector<double> bx(P.fx), by(P.fy);
     for (const std::string& h : stage.excavate) excavate(h);
     deformation();
     stress(state_.step);
-    undamped_forces();
+    undamped_forces(0.0);
     relief_x_.resize(P.n);
     relief_y_.resize(P.n);
     for (std::size_t i = 0; i < P.n; ++i) {
@@ -455,7 +455,7 @@ void MechanicsModel::begin_stage(std::size_t s) {
   apply_displacement_constraints(0.0);
   deformation();
   stress(state_.step);
-  forces();
+  forces(0.0);
 }
 
 void MechanicsModel::compute_balance(std::size_t s) {
@@ -467,7 +467,7 @@ void MechanicsModel::compute_balance(std::size_t s) {
   apply_displacement_constraints(0.0);
   deformation();
   stress(state_.step);
-  undamped_forces();
+  undamped_forces(0.0);
   balance_x_.resize(P.n);
   balance_y_.resize(P.n);
   for (std::size_t i = 0; i < P.n; ++i) {
@@ -661,8 +661,8 @@ void MechanicsModel::account_coupling() {
   });
 }
 
-void MechanicsModel::forces() {
-  undamped_forces();
+void MechanicsModel::forces(double contact_dt) {
+  undamped_forces(contact_dt);
   Particles& P = state_.particles;
   const Stage& stage = scene_.stages[stage_];
   if (stage.viscous_damping > 0 || stage.local_damping > 0) {
@@ -681,25 +681,15 @@ MomentumInput MechanicsModel::momentum_input() const {
                    cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
                    cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
                    cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
-                   cspan(constants_), cspan(L.mode), cspan(tan_phi_),
+                   cspan(constants_),
                    cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
                    cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_),
                    quadratic_view(), cspan(surface_rows_),
                    cspan(rx0_), cspan(rx1_), cspan(rx2_), cspan(ry0_), cspan(ry1_), cspan(ry2_)};
-  in.slip = cspan(slip_);
   return in;
 }
 
-void MechanicsModel::contact_slip(double dt) {
-  if (slip_.empty()) return;
-  const MomentumInput in = momentum_input();
-  const double kt = scene_.fracture.contact_shear_stiffness;
-  for_rows(state_.particles.n, [&](std::size_t b, std::size_t e) {
-    advance_contact_slip(in, kt, dt, mspan(slip_), b, e);
-  });
-}
-
-void MechanicsModel::undamped_forces() {
+void MechanicsModel::undamped_forces(double contact_dt) {
   Particles& P = state_.particles;
   const Links& L = state_.links;
   const QuadraticView quad = quadratic_view();
@@ -718,9 +708,7 @@ void MechanicsModel::undamped_forces() {
   };
   MomentumInput in = momentum_input();
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
-                            scene_.mechanics.hourglass,
-                            scene_.physics.fracture && scene_.fracture.contact,
-                            slip_.empty() ? 0.0 : scene_.fracture.contact_shear_stiffness};
+                            scene_.mechanics.hourglass};
   // every particle's record first (a neighbour's values in one or two cache lines), then the
   // link sums read them
   const bool hourglass = opt.hourglass > 0;
@@ -735,6 +723,18 @@ void MechanicsModel::undamped_forces() {
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
   });
+  if (scene_.physics.fracture && scene_.fracture.contact) {
+    // closed cracks: compression and friction, the tangential springs advanced by the step
+    const ContactInput ci{link_view(L),        cspan(P.X),      cspan(P.Y),      cspan(P.ux),
+                          cspan(P.uy),         cspan(P.vx),     cspan(P.vy),     cspan(P.volume),
+                          cspan(area_),        cspan(P.mass),   cspan(P.material),
+                          cspan(constants_),   cspan(L.mode),   cspan(tan_phi_), cspan(P.active)};
+    const ContactOptions co{slip_.empty() ? 0.0 : scene_.fracture.contact_shear_stiffness,
+                            contact_dt};
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      contact_forces(ci, co, mspan(slip_), mspan(P.fx), mspan(P.fy), b, e);
+    });
+  }
   if (consistent_ && !cons_rows_.empty()) {
     const ConsistencyInput ci{link_view(L),    cspan(P.volume), cspan(P.Pxx),    cspan(P.Pxy),
                               cspan(P.Pyx),    cspan(P.Pyy),    cspan(cons_rows_), cspan(cons_cx_),

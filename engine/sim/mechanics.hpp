@@ -68,8 +68,9 @@ class MechanicsModel {
                                // (and the work the external forces do over the drift)
   void deformation();          // F from u
   void stress(std::int64_t step);  // sigma, P; throws RunError naming a bad particle
-  void forces();               // internal + loads + damping
-  void contact_slip(double dt);  // the closed cracks' tangential springs over the step
+  /// Internal + contact + loads + damping; contact_dt > 0 advances the closed cracks'
+  /// tangential springs by that step (once per step), 0 evaluates the current state.
+  void forces(double contact_dt);
   void kick(double dt);        // v += dt/2 f/m; velocity constraints; kinetic damping; stats
 
   /// Excavate the particles of region `hole:NAME` now (also called by begin_stage).
@@ -93,8 +94,8 @@ class MechanicsModel {
   void set_stage_conditions(std::size_t s, bool opened_walls_only = false);
   /// The balance force: minus the residual of the current state under stage `s`'s loads.
   void compute_balance(std::size_t s);
-  /// Internal force, loads, gravity and balance, without damping.
-  void undamped_forces();
+  /// Internal force, contact, loads, gravity and balance, without damping (contact_dt: forces).
+  void undamped_forces(double contact_dt);
   void apply_displacement_constraints(double dt);
   void apply_velocity_constraints();
   /// [mechanics] surface = "consistent": the quadratic correction of `rows` (all when
