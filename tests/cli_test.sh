@@ -155,6 +155,9 @@ expect "sweep beyond the cores exits 2" 2 "allowed --jobs from 1 to" -- "$HTMSPH
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   expect "plot_sweep draws a summary against two axes" 0 "wrote sw/T.png" -- /usr/bin/python3 "$SRC/tools/plot_sweep.py" sw/sweep.csv sw/T.png --y T_centre --x initial.temperature --by materials.rock.poisson_ratio
 fi
+expect "tools/cases without arguments exits 2" 2 "tools/cases run OUT" -- bash "$SRC/tools/cases"
+expect "tools/cases report without results exits 2" 2 "no result file \(run 'tools/cases run" -- bash "$SRC/tools/cases" report no_cases
+expect "tools/cases with an unknown option exits 2" 2 "unknown option '--fast' \(allowed: --quick\)" -- bash "$SRC/tools/cases" no_cases --fast
 
 # Checkpoints and resume (docs/CHECKPOINT.md): a run killed with SIGKILL midway and resumed
 # gives bitwise the frames, monitors and links of an uninterrupted run; SIGTERM stops a run

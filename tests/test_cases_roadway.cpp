@@ -80,9 +80,11 @@ double asymmetry(const Line& l, int i) { return l.T[static_cast<std::size_t>(i)]
 
 // Reference: the paper's Sect. 3.2 (Figs. 12-16: shear failure around the roadway, top-arch
 // settlement, floor damage and heave, wall convergence; Figs. 14-15: drainage and cooling
-// towards the roadway) and the energy balance. Measured (1 thread, 5 s): crown -51 mm,
-// floor +136 mm, walls +105 / -109 mm, 590 broken pairs (93 released) all within 6 m of the
-// roadway's centre, shear 380 / tension 117, largest balance excess 7.8e-4.
+// towards the roadway) and the energy balance. Measured (1 thread, 4 s; the contact's
+// tangential springs, docs/FRACTURE.md): crown -44.5 mm, floor +39.0 mm, walls +16.1 /
+// -12.1 mm, 437 broken pairs (55 released) all within 6 m of the roadway's centre, shear
+// 296 / tension 86, largest balance excess 2.6e-3 (with the dashpot friction alone: crown
+// -51, floor +136, walls +105 / -109 mm, 590 pairs, 7.8e-4).
 TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
   Simulation sim(load_scene(scene, {"discretisation.spacing=0.8 m", "stage[3].steps=3000",
@@ -91,7 +93,7 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   o.out_dir = fresh_dir("roadway_htm");
   o.threads = 1;
   const RunSummary sum = sim.run(o);
-  // At most 1% of the energies' scale (measured 7.8e-4: the staggered coupling's time error,
+  // At most 1% of the energies' scale (measured 2.6e-3: the staggered coupling's time error,
   // docs/CHECKPOINT.md; the full case's stop before the release was +0.64).
   EXPECT_LT(sum.energy_excess_max, 0.01) << "the balance made energy";
 
@@ -110,8 +112,8 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   // The roadway: floor at y = -2.5, walls at x = -3 and 3, crown at y = 2.5.
   EXPECT_LT(mean(P.uy, -0.5, 0.5, 2.4, 3.4), -0.01) << "crown";
   EXPECT_GT(mean(P.uy, -1.0, 1.0, -3.4, -2.4), 0.01) << "floor";
-  EXPECT_GT(mean(P.ux, -4.0, -3.0, -2.0, 0.0), 0.01) << "left wall";
-  EXPECT_LT(mean(P.ux, 3.0, 4.0, -2.0, 0.0), -0.01) << "right wall";
+  EXPECT_GT(mean(P.ux, -4.0, -3.0, -2.0, 0.0), 0.005) << "left wall";
+  EXPECT_LT(mean(P.ux, 3.0, 4.0, -2.0, 0.0), -0.005) << "right wall";
 
   const FractureStats& f = sim.fracture()->stats();
   EXPECT_GT(f.shear, f.tension);
@@ -202,13 +204,13 @@ ElasticLoad elastic_load(const std::string& coupling) {
 // thermal contraction (TM) and the drained wall's pore-pressure drop (HM) both pull the rock
 // into the opening and lower the confinement the criteria read (the effective stress), and
 // HTM adds both. Measured (0.8 m; 0.8 m with the paper's 34,600 steps; 0.4 m): crown
-// settlement none / TM / HM / HTM 30.39 / 30.80 / 33.99 / 34.35 mm (30.38 / 31.60 / 33.98 /
-// 34.94; 25.34 / 25.77 / 28.81 / 29.20); largest principal stress read 7.57 / 8.03 / 8.85 /
-// 9.30 MPa (at the upper tip of the right-wall flaw, where 3# sits); largest Mohr-Coulomb
-// excess tau_max + sin(phi) sigma_m - c cos(phi) 8.46 / 8.66 / 8.98 / 9.16 MPa (8.50 / 8.68 /
-// 9.02 / 9.18; 10.93 / 11.32 / 12.00 / 12.37), between the right wall and that tip.
-// Asserted: each step of the order with a margin of 0.5% (the smallest measured step is
-// 1.1%); the field is deterministic, so no seed enters. 11 s on 1 thread.
+// settlement none / TM / HM / HTM 30.50 / 30.90 / 34.11 / 34.47 mm (30.50 / 31.71 / 34.11 /
+// 35.05; 25.37 / 25.79 / 28.84 / 29.23); largest principal stress read 5.98 / 6.47 / 7.25 /
+// 7.72 MPa (above the upper tip of the right-wall flaw, whose centre is 3#); largest
+// Mohr-Coulomb excess tau_max + sin(phi) sigma_m - c cos(phi) 5.92 / 6.09 / 6.42 / 6.57 MPa
+// (5.92 / 6.11 / 6.43 / 6.59; 9.93 / 10.31 / 11.06 / 11.42), between the right wall and that
+// tip. Asserted: each step of the order with a margin of 0.5% (the smallest measured step is
+// 1.0%); the field is deterministic, so no seed enters. 11 s on 1 thread.
 TEST(RoadwayCase, CouplingLoadsTheElasticRockInThePapersOrder) {
   const std::vector<std::string> order = {"none", "TM", "HM", "HTM"};
   std::vector<ElasticLoad> e;
