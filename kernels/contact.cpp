@@ -22,9 +22,11 @@ inline void contact_link(const ContactInput& in, const ContactOptions& o, std::s
   const double vn = vx * c.nx + vy * c.ny;
   const double tx = vx - vn * c.nx, ty = vy - vn * c.ny;  // sliding velocity of j past i
   const double mr = in.mass[i] * in.mass[c.j] / (in.mass[i] + in.mass[c.j]);
-  const double eta = 2 * std::sqrt(c.kn * mr), cap = c.mu * c.fn;
+  const double cap = c.mu * c.fn;
   if (!springs) {
-    // the dashpot alone, capped at tan(phi) fn, along the velocity of j relative to i
+    // the dashpot alone (critical damping of the normal spring), capped at tan(phi) fn,
+    // along the velocity of j relative to i
+    const double eta = 2 * std::sqrt(c.kn * mr);
     const double vt = std::sqrt(tx * tx + ty * ty);
     if (vt > 0) {
       const double ft = std::min(cap, eta * vt);
@@ -49,8 +51,11 @@ inline void contact_link(const ContactInput& in, const ContactOptions& o, std::s
     sx = px;
     sy = py;
   }
-  // spring and dashpot drag i with j, at most tan(phi) fn in all
-  double gx = kt * sx + eta * tx, gy = kt * sy + eta * ty;
+  // spring and dashpot (critical damping of the tangential spring: with the normal spring's
+  // the explicit step made energy at the roadway's wall, docs/FRACTURE.md) drag i with j, at
+  // most tan(phi) fn in all
+  const double eta_t = 2 * std::sqrt(kt * mr);
+  double gx = kt * sx + eta_t * tx, gy = kt * sy + eta_t * ty;
   const double g = std::sqrt(gx * gx + gy * gy);
   if (g > cap) {
     gx *= cap / g;

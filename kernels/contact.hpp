@@ -11,12 +11,12 @@
 //                since the contact closed (Cundall and Strack 1979): every step it is turned
 //                into the current tangent plane, grows by the step's tangential relative
 //                displacement (v_j - v_i) dt, and is cut back to |k_t s_k| <= tan(phi) f_n
-//                (sliding); the force on i is k_t s_k plus the dashpot 2 sqrt(k_n m_ij) v_t
-//                (critical damping of the normal spring), at most tan(phi) f_n in all. So a
-//                closed crack holds a shear load below its friction at rest. Without them
-//                (shear_stiffness = 0) the friction is the dashpot alone, capped at tan(phi)
-//                f_n: it resists sliding but holds no load at rest, which then creeps at
-//                f_t / (2 sqrt(k_n m_ij)).
+//                (sliding); the force on i is k_t s_k plus the dashpot 2 sqrt(k_t m_ij) v_t
+//                (critical damping of the tangential spring), at most tan(phi) f_n in all.
+//                So a closed crack holds a shear load below its friction at rest. Without
+//                them (shear_stiffness = 0) the friction is a dashpot alone, 2 sqrt(k_n m_ij)
+//                v_t capped at tan(phi) f_n: it resists sliding but holds no load at rest,
+//                which then creeps at f_t / (2 sqrt(k_n m_ij)).
 //   An open link (overlap <= 0) carries nothing and forgets its s_k.
 // Both terms of a pair are equal and opposite (to round-off: each row evaluates its own link
 // and its s_k, the twin's being its negative). Pure function over spans and a particle range.

@@ -81,9 +81,9 @@ double asymmetry(const Line& l, int i) { return l.T[static_cast<std::size_t>(i)]
 // Reference: the paper's Sect. 3.2 (Figs. 12-16: shear failure around the roadway, top-arch
 // settlement, floor damage and heave, wall convergence; Figs. 14-15: drainage and cooling
 // towards the roadway) and the energy balance. Measured (1 thread, 4 s; the contact's
-// tangential springs, docs/FRACTURE.md): crown -44.5 mm, floor +39.0 mm, walls +16.1 /
-// -12.1 mm, 437 broken pairs (55 released) all within 6 m of the roadway's centre, shear
-// 296 / tension 86, largest balance excess 2.6e-3 (with the dashpot friction alone: crown
+// tangential springs, docs/FRACTURE.md): crown -43.8 mm, floor +35.9 mm, walls +10.5 /
+// -6.9 mm, 408 broken pairs (60 released) all within 6 m of the roadway's centre, shear
+// 269 / tension 79, largest balance excess 1.8e-3 (with the dashpot friction alone: crown
 // -51, floor +136, walls +105 / -109 mm, 590 pairs, 7.8e-4).
 TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
@@ -93,7 +93,7 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   o.out_dir = fresh_dir("roadway_htm");
   o.threads = 1;
   const RunSummary sum = sim.run(o);
-  // At most 1% of the energies' scale (measured 2.6e-3: the staggered coupling's time error,
+  // At most 1% of the energies' scale (measured 1.8e-3: the staggered coupling's time error,
   // docs/CHECKPOINT.md; the full case's stop before the release was +0.64).
   EXPECT_LT(sum.energy_excess_max, 0.01) << "the balance made energy";
 
@@ -112,8 +112,8 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   // The roadway: floor at y = -2.5, walls at x = -3 and 3, crown at y = 2.5.
   EXPECT_LT(mean(P.uy, -0.5, 0.5, 2.4, 3.4), -0.01) << "crown";
   EXPECT_GT(mean(P.uy, -1.0, 1.0, -3.4, -2.4), 0.01) << "floor";
-  EXPECT_GT(mean(P.ux, -4.0, -3.0, -2.0, 0.0), 0.005) << "left wall";
-  EXPECT_LT(mean(P.ux, 3.0, 4.0, -2.0, 0.0), -0.005) << "right wall";
+  EXPECT_GT(mean(P.ux, -4.0, -3.0, -2.0, 0.0), 0.002) << "left wall";
+  EXPECT_LT(mean(P.ux, 3.0, 4.0, -2.0, 0.0), -0.002) << "right wall";
 
   const FractureStats& f = sim.fracture()->stats();
   EXPECT_GT(f.shear, f.tension);

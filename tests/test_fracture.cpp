@@ -598,8 +598,8 @@ std::pair<double, double> top_slide(const std::string& shear, const std::string&
 // dashpot alone (contact_shear_stiffness = 0: the links across the flaw that lean against
 // the load press harder as it shifts, so the flaw interlocks at the scale of the support
 // radius whatever the friction law); the springs make the flaw stiffer (measured: top
-// displacement 0.161 mm against 0.181 mm). Above the friction (0.8 MPa) the interlock holds
-// it too (0.97 / 2.58 mm, at rest): the contact of reference pairs is rough, not Coulomb's
+// displacement 0.158 mm against 0.181 mm). Above the friction (0.8 MPa) the interlock holds
+// it too (0.96 / 2.58 mm, at rest): the contact of reference pairs is rough, not Coulomb's
 // plane (docs/FRACTURE.md says so); not asserted.
 TEST(Fracture, ClosedFlawHoldsAShearLoadBelowItsFriction) {
   const auto [springs_3000, springs_6000] = top_slide("0.3 MPa", "0.5");
