@@ -520,75 +520,21 @@ TEST(Fracture, ContactCarriesCompressionAcrossAClosedFlaw) {
 }
 
 // The split block free at its sides, its lower half held at the bottom, the upper half pressed
-// onto the flaw by 1 MPa and pushed along it by a shear traction on the top: Coulomb's block
-// on a plane, which stays at rest below tan(phi) sigma_n = 0.577 MPa and slides above it.
-std::string sheared_split_block(const std::string& shear) {
-  return std::string(R"(
-title = "sheared split block"
-[domain]
-origin = [0.0, 0.0]
-width = "1 m"
-height = "1 m"
-[discretisation]
-spacing = "0.05 m"
-support_factor = 3.015
-[materials.rock]
-density = "2600 kg/m^3"
-youngs_modulus = "10 GPa"
-poisson_ratio = 0.25
-tensile_strength = "100 MPa"
-cohesion = "100 MPa"
-friction_angle = "30 deg"
-[physics]
-mechanics = true
-fracture = true
-[fracture]
-contact = true
-[[flaw]]
-start = [0.0, 0.5]
-end = [1.0, 0.5]
-[[boundary]]
-region = "bottom"
-field = "displacement_x"
-value = 0
-[[boundary]]
-region = "bottom"
-field = "displacement_y"
-value = 0
-[[boundary]]
-region = "top"
-field = "normal_pressure"
-value = "1 MPa"
-[[boundary]]
-region = "top"
-field = "traction_x"
-value = ")") + shear + R"("
-[[stage]]
-name = "shear"
-kind = "loading"
-steps = 6000
-local_damping = 0.7
-[[monitor]]
-name = "top"
-point = [0.525, 0.975]
-quantities = ["ux"]
-every = 3000
-[output]
-fields = ["u"]
-every = 100000
-)";
-}
-
-/// The top's horizontal displacement (m) at steps 3000 and 6000.
-std::pair<double, double> top_slide(const std::string& shear, const std::string& stiffness) {
-  auto sim = make(sheared_split_block(shear), {"fracture.contact_shear_stiffness = " + stiffness});
-  RunOptions o;
-  o.out_dir = test::fresh_dir("slide_" + shear.substr(0, 3) + "_" + stiffness);
-  o.threads = 1;
-  sim->run(o);
-  const auto ux = test::read_csv(o.out_dir / "monitors" / "top.csv").column("ux");
-  EXPECT_GE(ux.size(), 3u);
-  return ux.size() >= 3 ? std::pair{ux[1], ux[2]} : std::pair{0.0, 0.0};
+// onto the flaw by 1 MPa and pushed along it by a shear traction on the top (kSplitBlock's
+// side rollers turned into the bottom's horizontal hold and the top's traction): Coulomb's
+// block on a plane, at rest below tan(phi) sigma_n = 0.577 MPa.
+/// The top's horizontal displacement (m) after `steps` steps of local damping 0.7.
+double top_slide(const std::string& shear, const std::string& stiffness, int steps) {
+  auto sim = make(kSplitBlock, {"fracture.contact_shear_stiffness = " + stiffness,
+                                "boundary[1].region = \"bottom\"",
+                                "boundary[1].field = \"displacement_x\"",
+                                "boundary[2].region = \"top\"", "boundary[2].field = \"traction_x\"",
+                                "boundary[2].value = \"" + shear + "\"",
+                                "stage[0].steps = " + std::to_string(steps), "stage[0].stop = {}",
+                                "stage[0].kinetic_damping = false", "stage[0].local_damping = 0.7"});
+  run(*sim, "slide_" + shear.substr(0, 3) + "_" + stiffness + "_" + std::to_string(steps), 1);
+  const Particles& p = sim->state().particles;
+  return p.ux[nearest(p, 0.525, 0.975)];
 }
 
 // A closed flaw under shear (docs/FRACTURE.md, "Contact on closed cracks"): 0.3 MPa along
@@ -602,11 +548,13 @@ std::pair<double, double> top_slide(const std::string& shear, const std::string&
 // it too (0.96 / 2.58 mm, at rest): the contact of reference pairs is rough, not Coulomb's
 // plane (docs/FRACTURE.md says so); not asserted.
 TEST(Fracture, ClosedFlawHoldsAShearLoadBelowItsFriction) {
-  const auto [springs_3000, springs_6000] = top_slide("0.3 MPa", "0.5");
+  const double springs_3000 = top_slide("0.3 MPa", "0.5", 3000);
+  const double springs_6000 = top_slide("0.3 MPa", "0.5", 6000);
   EXPECT_GT(springs_3000, 0.0);
   EXPECT_LT(std::abs(springs_6000 - springs_3000), 0.01 * springs_3000)
       << springs_3000 << " " << springs_6000;
-  const auto [dashpot_3000, dashpot_6000] = top_slide("0.3 MPa", "0");
+  const double dashpot_3000 = top_slide("0.3 MPa", "0", 3000);
+  const double dashpot_6000 = top_slide("0.3 MPa", "0", 6000);
   EXPECT_LT(std::abs(dashpot_6000 - dashpot_3000), 0.01 * dashpot_3000)
       << dashpot_3000 << " " << dashpot_6000;
   EXPECT_LT(springs_6000, 0.95 * dashpot_6000);  // the springs stiffen the flaw
