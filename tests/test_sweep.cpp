@@ -293,6 +293,19 @@ TEST(SweepErrors, MalformedAxesNameFileLineAndKey) {
             std::string::npos);
 }
 
+// A base scene path the system refuses (longer than a file name may be: a fuzzer's finding,
+// tests/fuzz/regressions/fuzz_sweep) is an error naming the sweep file, line and key, not a
+// crash.
+TEST(SweepErrors, AScenePathTooLongIsAnErrorNotACrash) {
+  const fs::path d = fresh("long_scene");
+  const std::string file = (d / "sweep.toml").string();
+  const std::string msg = error_of([&] {
+    parse_sweep("scene = \"" + std::string(5000, 'a') + ".toml\"\n", d / "sweep.toml");
+  });
+  EXPECT_EQ(msg.rfind(file + ":1: key 'scene'", 0), 0u) << msg;
+  EXPECT_NE(msg.find("allowed"), std::string::npos) << msg;
+}
+
 TEST(SweepErrors, EveryCaseSceneIsCheckedAgainstTheSweepLine) {
   const fs::path d = fresh("cases");
   const std::string file = (d / "sweep.toml").string();

@@ -525,8 +525,10 @@ SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) 
   spec.scene_line = top.get("scene") ? ctx.where(*top.get("scene")).line : 0;
   spec.scene = std::filesystem::path(scene).is_absolute() ? std::filesystem::path(scene)
                                                           : file.parent_path() / scene;
-  if (!std::filesystem::is_regular_file(spec.scene)) {
-    top.fail("scene", quote(scene) + " (" + spec.scene.string() + ": no such file)", scene_rule);
+  std::error_code ec;  // a path the system refuses (too long, ...) is no file either
+  if (!std::filesystem::is_regular_file(spec.scene, ec)) {
+    const std::string why = ec ? ec.message() : "no such file";
+    top.fail("scene", quote(scene) + " (" + spec.scene.string() + ": " + why + ")", scene_rule);
   }
   if (const auto sets = top.strings("set")) {
     for (std::size_t i = 0; i < sets->size(); ++i) {
