@@ -673,22 +673,6 @@ void MechanicsModel::forces(double contact_dt) {
   }
 }
 
-MomentumInput MechanicsModel::momentum_input() const {
-  const Particles& P = state_.particles;
-  const Links& L = state_.links;
-  MomentumInput in{link_view(L),
-                   cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
-                   cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
-                   cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
-                   cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
-                   cspan(constants_),
-                   cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
-                   cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_),
-                   quadratic_view(), cspan(surface_rows_),
-                   cspan(rx0_), cspan(rx1_), cspan(rx2_), cspan(ry0_), cspan(ry1_), cspan(ry2_)};
-  return in;
-}
-
 void MechanicsModel::undamped_forces(double contact_dt) {
   Particles& P = state_.particles;
   const Links& L = state_.links;
@@ -706,7 +690,16 @@ void MechanicsModel::undamped_forces(double contact_dt) {
       surface_piola(cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy), quad, sp, b, e);
     }
   };
-  MomentumInput in = momentum_input();
+  MomentumInput in{link_view(L),
+                   cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
+                   cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
+                   cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
+                   cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
+                   cspan(constants_),
+                   cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx), cspan(L.Byy),
+                   cspan(qxx_), cspan(qxy_), cspan(qyx_), cspan(qyy_), cspan(density_),
+                   quad, cspan(surface_rows_),
+                   cspan(rx0_), cspan(rx1_), cspan(rx2_), cspan(ry0_), cspan(ry1_), cspan(ry2_)};
   const MomentumOptions opt{scene_.mechanics.viscosity_alpha, scene_.mechanics.viscosity_beta, h_,
                             scene_.mechanics.hourglass};
   // every particle's record first (a neighbour's values in one or two cache lines), then the

@@ -16,10 +16,6 @@
 #include "kernels/stress.hpp"
 
 namespace htmsph {
-struct MomentumInput;
-}
-
-namespace htmsph {
 
 class StateRecord;
 
@@ -102,8 +98,6 @@ class MechanicsModel {
   /// empty) over their intact links, then the rows the momentum kernel treats as surface rows.
   void correct_surface(std::span<const std::uint32_t> rows);
   [[nodiscard]] QuadraticView quadratic_view() const;
-  /// The momentum kernel's input over the current state (records and slip as they are).
-  [[nodiscard]] MomentumInput momentum_input() const;
   /// surface = "consistent": c_i of the rows near the open surfaces (kernels/momentum.hpp).
   void surface_consistency();
 
