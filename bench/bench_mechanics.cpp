@@ -431,7 +431,7 @@ void kick_drift_bench(benchmark::State& state) {
 
 // ---------------------------------------------------------------- a full mechanics step
 // range(0): side; range(1): threads; range(2): hourglass control on (1) or off (0); the
-// viscosity is on. The order of MechanicsModel's nodes (engine/sim/mechanics.cpp):
+// viscosity is on. The order of MechanicsModel's nodes (engine/sim/mechanics/mechanics_model.hpp):
 //   kick_drift -> deformation -> stress -> forces -> kick
 // without the constraints, loads and the residual and kinetic-energy sums, which the
 // engine adds per step (two more per-particle sweeps).

@@ -8,7 +8,7 @@
 // miss cache, write-allocate reads and the solver vectors of implicit methods are not
 // counted, so the bound it gives is a lower bound on the time.
 //
-// The per-node figures follow the node bodies of engine/sim (mechanics.cpp, fracture.cpp,
+// The per-node figures follow the node bodies of engine/sim (mechanics/, fracture.cpp,
 // seepage.cpp, thermal.cpp) for the explicit methods the whole-step benchmarks use.
 namespace htmsph::bench {
 

@@ -60,7 +60,13 @@ target_link_libraries(htmsph_io PUBLIC htmsph_state PRIVATE HDF5::HDF5)
 add_library(htmsph_sim STATIC
   sim/assemble.cpp
   sim/boundary.cpp
-  sim/mechanics.cpp
+  sim/mechanics/mechanics_model.cpp
+  sim/mechanics/stage_conditions.cpp
+  sim/mechanics/excavation.cpp
+  sim/mechanics/support_forces.cpp
+  sim/mechanics/surface_correction.cpp
+  sim/mechanics/closed_cracks.cpp
+  sim/mechanics/coupling_work.cpp
   sim/fracture.cpp
   sim/thermal.cpp
   sim/seepage.cpp

@@ -17,7 +17,7 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/coupling.hpp"
-#include "engine/sim/mechanics.hpp"
+#include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/thermal.hpp"

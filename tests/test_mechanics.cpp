@@ -1,4 +1,4 @@
-// TLF-SPH mechanics end to end (engine/sim/mechanics.cpp): validation against analytic
+// TLF-SPH mechanics end to end (engine/sim/mechanics/): validation against analytic
 // solutions, stages, boundary conditions and stability guards. Each validation names its
 // reference and tolerance.
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@
 
 #include "engine/scene/load.hpp"
 #include "tests/sim_test_support.hpp"
-#include "engine/sim/mechanics.hpp"
+#include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/simulation.hpp"
 

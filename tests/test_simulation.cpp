@@ -41,12 +41,13 @@ TEST(Simulation, BuildsParticlesLinksAndGraph) {
   EXPECT_EQ(s.particles.n, 200u);  // 20 x 10 at 0.05 m
   EXPECT_EQ(s.links.particles(), 200u);
   EXPECT_GT(s.links.size(), 200u * 10);
-  // Mechanics: velocity Verlet's five nodes, then the clock.
+  // Mechanics: velocity Verlet with the force passes of the scene (no contact, surface
+  // correction or damping here), then heat after the mechanics, then the clock.
   std::vector<std::string> names;
   for (const auto& n : sim.graph().nodes()) names.push_back(n.name);
-  // Heat: its node after the mechanics.
   EXPECT_EQ(names, (std::vector<std::string>{"kick_drift", "deformation_gradient", "stress",
-                                             "momentum", "kick", "heat", "advance_clock"}));
+                                             "momentum", "external_forces", "residual", "kick",
+                                             "heat", "advance_clock"}));
 }
 
 TEST(Simulation, AllocatesOnlyTheFieldsThePhysicsNeeds) {

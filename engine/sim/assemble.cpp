@@ -1,7 +1,7 @@
 #include "engine/sim/assemble.hpp"
 
 #include "engine/sim/fracture.hpp"
-#include "engine/sim/mechanics.hpp"
+#include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 
@@ -79,12 +79,13 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                            [fr](const StepContext& c) { fr->fail(c.step); },
                            physics_mechanics | physics_fracture});
     }
-    graph.add(KernelNode{"momentum",
-                         {F::piola, F::deformation, F::displacement, F::velocity, F::link_geometry,
-                          F::link_state, F::contact_slip, F::mass, F::volume, F::group, F::active},
-                         {F::force, F::contact_slip}, 1,
-                         [m](const StepContext& c) { m->forces(c.dt); },
-                         physics_mechanics});
+    // The force evaluation, one node per pass in the model's order (mechanics_model.hpp).
+    for (const ForcePass& pass : MechanicsModel::force_passes(scene)) {
+      const auto run = pass.run;
+      graph.add(KernelNode{pass.name, pass.reads, pass.writes, 1,
+                           [m, run](const StepContext& c) { (m->*run)(c.dt); },
+                           physics_mechanics});
+    }
     graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass}, {F::velocity}, 1,
                          [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
   }

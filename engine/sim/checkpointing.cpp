@@ -13,7 +13,7 @@
 #include "engine/scene/load.hpp"
 #include "engine/sim/checkpointing.hpp"
 #include "engine/sim/fracture.hpp"
-#include "engine/sim/mechanics.hpp"
+#include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/thermal.hpp"

@@ -26,7 +26,7 @@ class StabilityGuard {
  public:
   /// `constants` per material (empty without mechanics) scale the energy's noise floor;
   /// `coupling_stress` is the mechanics' b per particle as its latest stress used it (empty
-  /// when uncoupled; engine/sim/mechanics.hpp), which the stored energy takes.
+  /// when uncoupled; engine/sim/mechanics/mechanics_model.hpp), which the stored energy takes.
   StabilityGuard(const Scene& scene, const SimState& state,
                  std::vector<ElasticConstants> constants,
                  const std::vector<double>* coupling_stress = nullptr);

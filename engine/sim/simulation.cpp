@@ -20,7 +20,7 @@
 #include "engine/sim/coupling.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/guards.hpp"
-#include "engine/sim/mechanics.hpp"
+#include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/output.hpp"
 #include "engine/sim/progress.hpp"
 #include "engine/sim/run_error.hpp"
