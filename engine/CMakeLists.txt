@@ -75,6 +75,8 @@ add_library(htmsph_sim STATIC
   sim/output.cpp
   sim/progress.cpp
   sim/simulation.cpp
+  sim/run_loop.cpp
+  sim/frame_log.cpp
   sim/checkpointing.cpp
   sim/guards.cpp
   sim/stop_signal.cpp

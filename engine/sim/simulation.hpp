@@ -24,6 +24,7 @@ class ThermalModel;
 class SeepageModel;
 struct CheckpointData;
 struct RunPosition;
+struct FrameScalar;
 
 struct RunOptions {
   std::filesystem::path out_dir = "out";
@@ -119,6 +120,21 @@ class Simulation {
   // engine/sim/checkpointing.cpp
   [[nodiscard]] CheckpointData capture(const RunPosition& position);
   RunPosition restore(const CheckpointData& data);
+
+  // engine/sim/run_loop.cpp: the parts of run(), over the state of one run
+  struct Run;
+  void begin_run(Run& r, int threads, std::int64_t total_steps);
+  void open_result(Run& r, int threads);
+  [[nodiscard]] std::vector<FrameScalar> frame_scalars(const Run& r) const;
+  void begin_stage(Run& r, std::size_t s);
+  void run_stage(Run& r, std::size_t s);
+  void end_stage(Run& r, std::size_t s, std::int64_t taken, bool moves);
+  void check_guards(Run& r, bool moves);
+  /// At a step boundary: stop when asked (true), else write a checkpoint when due.
+  bool step_boundary(Run& r, std::size_t stage, std::int64_t stage_step);
+  void write_checkpoint_at(Run& r, std::size_t stage, std::int64_t stage_step);
+  void stop_here(Run& r, std::size_t stage, std::int64_t stage_step);
+  void report_totals(Run& r) const;
 };
 
 }  // namespace htmsph
