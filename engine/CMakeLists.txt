@@ -77,6 +77,7 @@ add_library(htmsph_sim STATIC
   sim/simulation.cpp
   sim/run_loop.cpp
   sim/frame_log.cpp
+  sim/field_audit.cpp
   sim/checkpointing.cpp
   sim/guards.cpp
   sim/stop_signal.cpp

@@ -1,7 +1,7 @@
 htmsph_add_test(test_scene SOURCES test_units.cpp test_scene.cpp test_scene_errors.cpp test_geometry.cpp LIBS htmsph_scene)
 htmsph_add_test(test_links SOURCES test_sph_kernel.cpp test_links.cpp LIBS htmsph_links)
 htmsph_add_test(test_io SOURCES test_io.cpp LIBS htmsph_io HDF5::HDF5)
-htmsph_add_test(test_engine SOURCES test_graph.cpp test_simulation.cpp LIBS htmsph_sim)
+htmsph_add_test(test_engine SOURCES test_graph.cpp test_graph_audit.cpp test_simulation.cpp LIBS htmsph_sim)
 htmsph_add_test(test_fracture SOURCES test_fracture.cpp LIBS htmsph_sim)
 htmsph_add_test(test_fracture_scenes SOURCES test_fracture_scenes.cpp LIBS htmsph_sim)
 htmsph_add_test(test_mechanics SOURCES test_mechanics_kernels.cpp test_mechanics.cpp LIBS htmsph_sim)

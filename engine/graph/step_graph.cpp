@@ -147,6 +147,20 @@ void StepGraph::run(const StepContext& context) {
   }
 }
 
+void StepGraph::run_serial(const StepContext& context,
+                           const std::function<void(const KernelNode&)>& before,
+                           const std::function<void(const KernelNode&)>& after) {
+  if (!flow_) compile();
+  for (const KernelNode& node : nodes_) {
+    if (context.step % node.every != 0 || (node.physics & context.physics) != node.physics) {
+      continue;
+    }
+    before(node);
+    node.run(context);
+    after(node);
+  }
+}
+
 FieldSet StepGraph::written() const {
   FieldSet s;
   for (const auto& node : nodes_) {

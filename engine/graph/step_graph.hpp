@@ -66,6 +66,12 @@ class StepGraph {
   void compile();
   /// Fire the graph for one step and wait for it; rethrows the first exception of a node.
   void run(const StepContext& context);
+  /// The same step with the nodes one after another in the order of add() (a topological
+  /// order of the edges), `before` and `after` called around each node that runs: the
+  /// check of the declarations (engine/sim/field_audit.hpp).
+  void run_serial(const StepContext& context,
+                  const std::function<void(const KernelNode&)>& before,
+                  const std::function<void(const KernelNode&)>& after);
 
   [[nodiscard]] const std::vector<KernelNode>& nodes() const { return nodes_; }
   /// Edges (from, to) as node indices, transitively reduced; valid after compile().

@@ -62,7 +62,8 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                          {F::velocity, F::displacement}, 1,
                          [m](const StepContext& c) { m->kick_drift(c.dt); }, physics_mechanics});
     graph.add(KernelNode{"deformation_gradient",
-                         {F::displacement, F::link_geometry, F::link_state, F::volume},
+                         {F::position, F::displacement, F::link_geometry, F::link_state,
+                          F::volume},
                          {F::deformation}, 1, [m](const StepContext&) { m->deformation(); },
                          physics_mechanics});
     graph.add(KernelNode{"stress",
@@ -74,9 +75,17 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
       // Link failure (Sect. 2.3): between the stress and the forces it removes links from.
       FractureModel* fr = fracture;
       graph.add(KernelNode{"link_failure",
-                           {F::stress, F::displacement, F::link_state, F::active, F::material},
-                           {F::link_state, F::link_geometry, F::damage}, 1,
+                           {F::stress, F::pore_pressure, F::position, F::displacement,
+                            F::link_geometry, F::link_state, F::active, F::material},
+                           {F::link_state}, 1,
                            [fr](const StepContext& c) { fr->fail(c.step); },
+                           physics_mechanics | physics_fracture});
+      // The rows that lost links: their gradient correction, the release, the damage.
+      graph.add(KernelNode{"link_recorrection",
+                           {F::link_state, F::link_geometry, F::position, F::volume,
+                            F::active, F::damage},
+                           {F::link_state, F::link_geometry, F::damage}, 1,
+                           [fr](const StepContext& c) { fr->recorrect(c.step); },
                            physics_mechanics | physics_fracture});
     }
     // The force evaluation, one node per pass in the model's order (mechanics_model.hpp).
@@ -86,7 +95,7 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                            [m, run](const StepContext& c) { (m->*run)(c.dt); },
                            physics_mechanics});
     }
-    graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass}, {F::velocity}, 1,
+    graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass, F::active}, {F::velocity}, 1,
                          [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
   }
   if (scene.physics.seepage) {
@@ -97,8 +106,8 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
     // the previous heat update (the staggered scheme, Sect. 2.4).
     SeepageModel* sp = seepage;
     graph.add(KernelNode{"seepage",
-                         {F::pore_pressure, F::link_geometry, F::link_state, F::damage,
-                          F::volume, F::material, F::active, F::stress, F::temperature,
+                         {F::pore_pressure, F::position, F::link_geometry, F::link_state,
+                          F::damage, F::volume, F::material, F::active, F::stress, F::temperature,
                           F::deformation, F::seepage_history},
                          {F::pore_pressure, F::water_velocity, F::conductivity,
                           F::seepage_history},
@@ -115,8 +124,8 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
     // velocity advects heat (kernels/coupling.hpp).
     ThermalModel* th = thermal;
     graph.add(KernelNode{"heat",
-                         {F::temperature, F::link_geometry, F::link_state, F::damage,
-                          F::volume, F::material, F::active, F::water_velocity,
+                         {F::temperature, F::position, F::link_geometry, F::link_state,
+                          F::damage, F::volume, F::material, F::active, F::water_velocity,
                           F::deformation, F::heat_history},
                          {F::temperature, F::heat_history}, scene.heat.every,
                          [th](const StepContext& c) { th->update(c.dt); }, physics_heat});

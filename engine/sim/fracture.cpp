@@ -79,6 +79,7 @@ void FractureModel::fail(std::int64_t step) {
   Particles& P = state_.particles;
   Links& L = state_.links;
   const auto step32 = static_cast<std::int32_t>(std::min<std::int64_t>(step, INT32_MAX));
+  rows_.clear();
   const bool effective = !biot_.empty() && P.p.size() == P.n;
   if (effective) {  // sigma' = sigma + alpha p I: the pore pressure carries part of the load
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
@@ -119,11 +120,10 @@ void FractureModel::fail(std::int64_t step) {
       changed_[i] = c;
     }
   });
-  std::vector<std::uint32_t> rows;
   std::int64_t tension = 0, shear = 0;
   for (std::size_t i = 0; i < P.n; ++i) {
     if (!changed_[i]) continue;
-    rows.push_back(static_cast<std::uint32_t>(i));
+    rows_.push_back(static_cast<std::uint32_t>(i));
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       if (L.broken_step[k] != step32 || L.neighbour[k] < i) continue;
       if (L.mode[k] == static_cast<std::uint8_t>(LinkFailureMode::tension)) ++tension;
@@ -133,6 +133,14 @@ void FractureModel::fail(std::int64_t step) {
   stats_.tension += tension;
   stats_.shear += shear;
   stats_.broken += tension + shear;
+}
+
+void FractureModel::recorrect(std::int64_t step) {
+  if (rows_.empty()) return;
+  Particles& P = state_.particles;
+  Links& L = state_.links;
+  const auto step32 = static_cast<std::int32_t>(std::min<std::int64_t>(step, INT32_MAX));
+  std::vector<std::uint32_t>& rows = rows_;
   if (scene_.fracture.recorrect) {
     const LinkOptions opt = link_options(scene_.discretisation);
     std::vector<std::uint8_t> weak(rows.size(), 0);

@@ -27,10 +27,13 @@ class FractureModel {
  public:
   FractureModel(const Scene& scene, SimState& state);
 
-  /// The step's failure node: decide every intact pair, recompute the gradient correction
-  /// of the particles that lost links (when [fracture] recorrect), release the particles
-  /// whose remaining links no longer span the plane (when [fracture] release), update D.
+  /// The step's failure node: decide every intact pair; the rows that lost a link are kept
+  /// for recorrect().
   void fail(std::int64_t step);
+  /// The node after it, for the rows that lost links this step: recompute their gradient
+  /// correction (when [fracture] recorrect), release the particles whose remaining links no
+  /// longer span the plane (when [fracture] release), update D.
+  void recorrect(std::int64_t step);
 
   [[nodiscard]] const std::vector<double>& tensile() const { return tensile_; }
   [[nodiscard]] const std::vector<double>& cohesion() const { return cohesion_; }
@@ -54,6 +57,7 @@ class FractureModel {
   std::vector<double> sin_phi_, cos_phi_;   // per material
   std::vector<double> area_;                // V / thickness
   std::vector<std::uint8_t> changed_;       // per row, scratch
+  std::vector<std::uint32_t> rows_;         // the rows that lost a link this step (fail)
   std::vector<double> bounds_;  // per particle, interleaved t, s (scratch: failure_bounds)
   // [fracture] stress = "effective" with the Biot stress on: alpha per particle, and the
   // effective in-plane normal stresses sigma + alpha p (scratch); empty: the total stress.

@@ -13,6 +13,7 @@
 #include "engine/io/result_file.hpp"
 #include "engine/sim/assemble.hpp"
 #include "engine/sim/checkpointing.hpp"
+#include "engine/sim/field_audit.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/frame_log.hpp"
 #include "engine/sim/guards.hpp"
@@ -257,7 +258,15 @@ void Simulation::run_stage(Run& r, std::size_t s) {
   std::int64_t taken = mid_stage ? r.pos.stage_step : 0;
   for (std::int64_t k = taken; k < plan.steps; ++k) {
     const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
-    graph_.run(StepContext{state_.step, state_.time, dt, physics});
+    const StepContext step{state_.step, state_.time, dt, physics};
+    if (audit_) {
+      FieldAudit audit(state_);
+      auto audited = [&](const KernelNode& n) { return audit_only_.empty() || n.name == audit_only_; };
+      graph_.run_serial(step, [&](const KernelNode& n) { if (audited(n)) audit.before(n); },
+                        [&](const KernelNode& n) { if (audited(n)) audit.after(n); });
+    } else {
+      graph_.run(step);
+    }
     ++taken;
     check_guards(r, moves);
     const bool done = moves && mechanics_->converged();

@@ -103,6 +103,14 @@ class Simulation {
   /// changes the physics (the diffusivities grow by the factors): for such studies only.
   /// Throws std::invalid_argument for a factor that is not finite and > 0.
   void scale_capacities(double heat, double seepage);
+  /// A test hook, before run(): run every step's nodes one after another with the check of
+  /// their declared reads and writes (engine/sim/field_audit.hpp); a node that writes what
+  /// it does not declare stops the run with a GraphError. Many times slower.
+  /// With `only` the check covers that node alone (to find the node a difference comes from).
+  void audit_declarations(bool on, std::string only = {}) {
+    audit_ = on;
+    audit_only_ = std::move(only);
+  }
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
 
@@ -116,6 +124,8 @@ class Simulation {
   std::unique_ptr<SeepageModel> seepage_;
   StepGraph graph_;
   std::vector<std::string> notes_;
+  bool audit_ = false;
+  std::string audit_only_;
 
   // engine/sim/checkpointing.cpp
   [[nodiscard]] CheckpointData capture(const RunPosition& position);

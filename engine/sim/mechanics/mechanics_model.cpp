@@ -121,7 +121,8 @@ std::vector<ForcePass> MechanicsModel::force_passes(const Scene& scene) {
   if (scene.physics.fracture && scene.fracture.contact) {
     passes.push_back({"contact",
                        {F::force, F::position, F::displacement, F::velocity, F::volume, F::mass,
-                        F::material, F::active, F::link_state, F::contact_slip},
+                        F::material, F::active, F::link_geometry, F::link_state,
+                        F::contact_slip},
                        {F::force, F::contact_slip},
                        &MechanicsModel::contact});
   }
