@@ -133,42 +133,19 @@ struct Problem {
   }
 };
 
-/// The Morton (Z-order) key of lattice point (a, b): the bits of a and b interleaved.
-std::uint64_t morton_key(std::uint32_t a, std::uint32_t b) {
-  const auto spread = [](std::uint64_t v) {
-    v = (v | (v << 16)) & 0x0000FFFF0000FFFFull;
-    v = (v | (v << 8)) & 0x00FF00FF00FF00FFull;
-    v = (v | (v << 4)) & 0x0F0F0F0F0F0F0F0Full;
-    v = (v | (v << 2)) & 0x3333333333333333ull;
-    v = (v | (v << 1)) & 0x5555555555555555ull;
-    return v;
-  };
-  return spread(a) | (spread(b) << 1);
-}
-
-/// The plate, its particles in lattice order (row by row, as the engine discretises) or,
-/// morton, along the Z-order curve of their lattice indices.
-std::unique_ptr<Problem> make_problem(long side, bool morton) {
+/// The plate, its particles in lattice order (row by row, as the engine discretises).
+std::unique_ptr<Problem> make_problem(long side) {
   auto p = std::make_unique<Problem>();
   p->side = side;
   const auto n = static_cast<std::size_t>(side * side);
   p->n = n;
-  std::vector<std::pair<std::uint64_t, std::pair<long, long>>> order;
-  order.reserve(n);
-  for (long b = 0; b < side; ++b)
-    for (long a = 0; a < side; ++a) {
-      const std::uint64_t key =
-          morton ? morton_key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b))
-                 : order.size();
-      order.push_back({key, {a, b}});
-    }
-  std::sort(order.begin(), order.end());
   p->X.reserve(n);
   p->Y.reserve(n);
-  for (const auto& [key, ab] : order) {
-    p->X.push_back(static_cast<double>(ab.first) * kDx);
-    p->Y.push_back(static_cast<double>(ab.second) * kDx);
-  }
+  for (long b = 0; b < side; ++b)
+    for (long a = 0; a < side; ++a) {
+      p->X.push_back(static_cast<double>(a) * kDx);
+      p->Y.push_back(static_cast<double>(b) * kDx);
+    }
   p->area.assign(n, kDx * kDx);
   p->volume.assign(n, kDx * kDx * kThickness);
   p->mass.assign(n, kDensity * kDx * kDx * kThickness);
@@ -218,10 +195,10 @@ std::unique_ptr<Problem> make_problem(long side, bool morton) {
 
 /// One problem per lattice side, built on first use and kept for the process (the 1e6
 /// case holds about 1.2 GB: 0.94 GB of links and the particle fields).
-Problem& problem(long side, bool morton = false) {
-  static std::map<std::pair<long, bool>, std::unique_ptr<Problem>> cache;
-  auto& slot = cache[{side, morton}];
-  if (!slot) slot = make_problem(side, morton);
+Problem& problem(long side) {
+  static std::map<long, std::unique_ptr<Problem>> cache;
+  auto& slot = cache[side];
+  if (!slot) slot = make_problem(side);
   return *slot;
 }
 
@@ -304,9 +281,8 @@ std::span<double> aligned_records(std::vector<double>& storage, std::size_t coun
   return {storage.data() + ((64 - address % 64) % 64) / sizeof(double), count};
 }
 
-void vector_gradient_run(benchmark::State& state, bool single, bool morton = false,
-                         bool reference = false) {
-  Problem& p = problem(state.range(0), morton);
+void vector_gradient_run(benchmark::State& state, bool single, bool reference = false) {
+  Problem& p = problem(state.range(0));
   const auto threads = limit_threads(state.range(1));
   p.float_links = single;
   VectorGradientInput in = p.gradient_input();
@@ -352,8 +328,8 @@ void stress_bench(benchmark::State& state) {
 // reference: the scalar loop (momentum_reference) instead of the SIMD path. The SIMD path's
 // time includes packing the neighbour records (pack_momentum), as the engine runs it.
 void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false,
-                    bool single = false, bool morton = false) {
-  Problem& p = problem(state.range(0), morton);
+                    bool single = false) {
+  Problem& p = problem(state.range(0));
   const auto threads = limit_threads(state.range(1));
   p.float_links = single;
   MomentumInput in = p.momentum_input();
@@ -392,17 +368,9 @@ void momentum_hourglass_float_bench(benchmark::State& state) {
 }
 void vector_gradient_bench(benchmark::State& state) { vector_gradient_run(state, false); }
 void vector_gradient_reference_bench(benchmark::State& state) {
-  vector_gradient_run(state, false, false, true);
-}
-void vector_gradient_float_bench(benchmark::State& state) { vector_gradient_run(state, true); }
-// The particles along the Z-order curve (make_problem): the same plate and links, another
-// particle order
-void vector_gradient_morton_bench(benchmark::State& state) {
   vector_gradient_run(state, false, true);
 }
-void momentum_viscous_morton_bench(benchmark::State& state) {
-  momentum_bench(state, false, false, false, true);
-}
+void vector_gradient_float_bench(benchmark::State& state) { vector_gradient_run(state, true); }
 
 /// The engine's kick_drift node: v += dt/2 f/m, then u += dt v (no constraints here).
 void kick_drift_bench(benchmark::State& state) {
@@ -528,8 +496,6 @@ BENCHMARK(vector_gradient_float_bench)->Name("vector_gradient_float")->Apply(ker
 BENCHMARK(momentum_viscous_float_bench)->Name("momentum_viscous_float")->Apply(kernel_args);
 BENCHMARK(momentum_hourglass_float_bench)
     ->Name("momentum_viscous_hourglass_float")->Apply(kernel_args);
-BENCHMARK(vector_gradient_morton_bench)->Name("vector_gradient_morton")->Apply(kernel_args);
-BENCHMARK(momentum_viscous_morton_bench)->Name("momentum_viscous_morton")->Apply(kernel_args);
 BENCHMARK(kick_drift_bench)->Name("kick_drift")->Apply(kernel_args);
 BENCHMARK(mechanics_step_bench)->Name("mechanics_step")
     ->ArgNames({"side", "threads", "hourglass"})

@@ -41,8 +41,7 @@
 // count too).
 //
 // Extra flags (among the Google Benchmark ones): --steps=N (timed steps per benchmark),
-// --threads=LIST (comma-separated thread counts; default 1 and the machine's cores),
-// --grain=ROWS (for_rows' rows per task, engine/sim/parallel.hpp; default kRowGrain).
+// --threads=LIST (comma-separated thread counts; default 1 and the machine's cores).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -67,7 +66,6 @@
 #include "engine/graph/step_graph.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/assemble.hpp"
-#include "engine/sim/parallel.hpp"
 #include "engine/sim/simulation.hpp"
 
 namespace htmsph {
@@ -395,12 +393,6 @@ int main(int argc, char** argv) {
         if (steps_override < 1) throw std::invalid_argument("");
         continue;
       }
-      if (arg.rfind("--grain=", 0) == 0) {
-        const long g = std::stol(arg.substr(8));
-        if (g < 1) throw std::invalid_argument("");
-        set_row_grain(static_cast<std::size_t>(g));
-        continue;
-      }
       if (arg.rfind("--threads=", 0) == 0) {
         std::stringstream list(arg.substr(10));
         std::string item;
@@ -414,7 +406,7 @@ int main(int argc, char** argv) {
     } catch (const std::exception&) {
       std::fprintf(stderr,
                    "bench_steps: bad value in '%s'; allowed: --steps=N (N >= 1), "
-                   "--threads=T[,T...] (each >= 1), --grain=ROWS (>= 1)\n",
+                   "--threads=T[,T...] (each >= 1)\n",
                    arg.c_str());
       return 2;
     }

@@ -7,33 +7,21 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
-#include <atomic>
 #include <cstddef>
 #include <vector>
 
 namespace htmsph {
 
-inline constexpr std::size_t kRowGrain = 1024;   // rows per task (docs/PERFORMANCE.md, "Grain")
-inline constexpr std::size_t kSumChunk = 4096;   // rows per partial sum
+inline constexpr std::size_t kRowGrain = 1024;  // rows per task (docs/PERFORMANCE.md, "Grain")
+inline constexpr std::size_t kSumChunk = 4096;  // rows per partial sum
 
-namespace detail {
-inline std::atomic<std::size_t> row_grain{kRowGrain};
-}
-
-/// The rows per task of for_rows: kRowGrain unless set_row_grain changed it (bench_steps
-/// --grain, to measure it). No result depends on it: for_rows' kernels write their own
-/// rows only, and sum_rows chunks by kSumChunk.
-inline std::size_t row_grain() { return detail::row_grain.load(std::memory_order_relaxed); }
-inline void set_row_grain(std::size_t rows) {
-  detail::row_grain.store(rows > 0 ? rows : kRowGrain, std::memory_order_relaxed);
-}
-
-/// f(begin, end) over [0, n) in chunks of row_grain() rows, concurrently.
+/// f(begin, end) over [0, n) in chunks of kRowGrain rows, concurrently. No result depends
+/// on the chunks: its kernels write their own rows only.
 template <class F>
 void for_rows(std::size_t n, F&& f) {
   if (n == 0) return;
   tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, n, row_grain()),
+      tbb::blocked_range<std::size_t>(0, n, kRowGrain),
       [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end()); },
       tbb::simple_partitioner());
 }
