@@ -46,8 +46,7 @@ void build_links_square(benchmark::State& state) {
   options.gradient_correction = true;
   std::size_t links = 0, bytes = 0;
   // One untimed build first: on a VM the first touch of memory the process has never
-  // used pays the host's page backing (about 1.3 s for the 1 GB of the 1e6 case on the
-  // reference machine), once per process rather than once per build.
+  // used pays the host's page backing, once per process rather than once per build.
   benchmark::DoNotOptimize(build_links(p.X, p.Y, p.area, options).size());
   for (auto _ : state) {
     Links l = build_links(p.X, p.Y, p.area, options);

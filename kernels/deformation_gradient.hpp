@@ -40,10 +40,10 @@ void pack_vector_gradient(const VectorGradientInput& in, std::span<double> packe
 
 /// Writes G_i (plus the identity when `add_identity`, giving F from u) for rows [begin, end).
 /// With AVX2 and in.packed the first-order rows run four links at a time (one 32-byte record
-/// of the neighbour a lane, deformation_gradient.cpp; AVX2 gathers of the three values ran
-/// 1.35x slower than the scalar loop); they
-/// agree with vector_gradient_reference to round-off (tests/test_mechanics_kernels:
-/// 1e-13 of the row's largest term) and for any split of the rows.
+/// of the neighbour a lane, deformation_gradient.cpp; AVX2 gathers of the three values were
+/// slower than the scalar loop); they agree with vector_gradient_reference to round-off
+/// (tests/test_mechanics_kernels: 1e-13 of the row's largest term) and for any split of the
+/// rows.
 void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
                      std::size_t begin, std::size_t end);
 

@@ -125,7 +125,7 @@ void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<
 // ---------------------------------------------------------------- the SIMD path
 // The rows without the surface correction, four links at a time (xsimd batches of 4
 // doubles, AVX2). A neighbour's values are not gathered from a dozen arrays (one gather
-// instruction per value and batch, the old path's cost: 15 ns per link on AVX2) but read from
+// instruction per value and batch, the old path's cost) but read from
 // its record of pack_momentum: 16 (24 with hourglass control) doubles in one or two cache
 // lines, four contiguous loads per lane and batch, turned into one batch per value by a 4 x 4
 // transpose. A row's last batch masks its lanes past the row end (they read the row's own
@@ -277,15 +277,15 @@ inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch&
       dh = (Xx * Xx + Xy * Xy) * r2;
     }
     // a division each, both issued before either term's arithmetic (one shared division,
-    // 1 / dv = dh / (dv dh), lengthened the chain: 8.1 -> 9.2 ms with hourglass control); masked
-    // lanes have j = i, so dh = 0 and inf or NaN there: every use is selected away
+    // 1 / dv = dh / (dv dh), lengthened the chain and was slower); masked lanes have j = i,
+    // so dh = 0 and inf or NaN there: every use is selected away
     if constexpr (Viscous) inv_v = 1.0 / dv;
     if constexpr (Hourglass) inv_h = 1.0 / dh;
     if constexpr (Viscous) {
       const Batch vr = (g1[3] - r.vxi) * dx + (g2[0] - r.vyi) * dy;
       // every batch, without a branch on whether a lane approaches: the branch waited on the
       // batch's longest chain and, mispredicted, flushed the two batches in flight
-      // (docs/PERFORMANCE.md: 6.2 -> 5.7 ms at 4e4 on 1 thread)
+      // (docs/PERFORMANCE.md)
       const auto approach = b.live && (vr < zero);
       const Batch rho_j = g2[1];
       const Batch c = 0.5 * (r.ci + g3[2]);

@@ -1,57 +1,8 @@
 // ResultWriter: DIR/run.h5 (HDF5 C API), DIR/run.xdmf for ParaView, DIR/monitors/*.csv.
-//
-// File format choices
-// - Library format bounds V18..latest and no object timestamps. This gives superblock
-//   version 2, readable after the writer was killed (version 3, the 1.10 default for
-//   "latest", carries a "file open for write" flag that makes readers refuse a file that was
-//   never closed); checksummed object headers, so damaged metadata is reported rather than
-//   misread; and a bitwise identical file for the same run. String attributes are fixed-size
-//   (see string_attr).
-// - What a killed run keeps: /meta, /particles, every frame whose write_frame returned (each
-//   ends with H5Fflush), the HDF5 monitor rows appended before the last frame, and every CSV
-//   row (each line is flushed). HDF5 rows appended after the last frame are lost (the CSV has
-//   them). HDF5 1.10 makes no formal promise for a process killed between flushes (SWMR
-//   would, but cannot create groups); in practice the file on disk stays as the last flush
-//   left it, because the metadata cache holds the few entries a frame dirties until the next
-//   flush and new objects go to new space. What is not covered: a kill inside H5Fflush itself
-//   (the newest frame may be lost or the file left unreadable), the rare frame whose write
-//   frees and reuses flushed metadata space (HDF5 offers no-reuse only with a superblock
-//   extension that carries timestamps, which would make the same run give different bytes;
-//   /frames is kept in dense link storage so that the common such case does not occur), and
-//   power loss (nothing is fsync'ed). tests/test_io.cpp checks _exit and SIGKILL between calls.
-// - Frames are contiguous float64 datasets, no chunking or compression: one H5Dwrite each.
-//   Frame scalars (broken_links, ...) are float64 attributes of the frame group, beside step
-//   and time.
-// - /links (write_links, normally once at the end of a run) is contiguous and uncompressed
-//   too. It is written whole under /links.new, then swapped in for the previous /links and
-//   flushed, so that a failed call keeps the previous table and a later call replaces it.
-//
-// - A resumed run (a ResumePoint, docs/CHECKPOINT.md) writes DIR/run.h5.resume: the frames
-//   its checkpoint counts are read back from the old run.h5 (engine/io/resume_source.cpp) and
-//   written again through the same path as any frame (so datasets, attributes and the XDMF
-//   grids are those of the original), and add_monitor copies the counted rows of each table
-//   into the new table and a *.csv.resume (the CSV text is the shortest round-trip form of
-//   the same doubles, hence the same bytes). finish_resume renames the new files over the
-//   old ones; a writer closed before that removes them and leaves the old files alone.
-//
-// XDMF layout (XDMF 3, for ParaView's XDMF readers): one Temporal collection of Uniform
-// grids, one per frame, each with
-//   Time      the frame's time
-//   Topology  Polyvertex, n elements of one node (implicit connectivity: node i is cell i)
-//   Geometry  XY from run.h5:/particles/X (n x 2; readers put the points at z = 0)
-//   Attributes (Center="Node"), all Scalar:
-//     group (the region bitmask, declared Int 8: HDF5 converts the uint64 on read, exact for
-//     the first 63 regions), material (UInt 2), volume;
-//     a one-column field (p, T, D, kappa) straight from run.h5:/frames/<k>/<name>;
-//     a multi-column field as one Scalar per column, each a HyperSlab DataItem (start 0 c,
-//     stride 1 1, count n 1) of the n x c dataset: u_x u_y, v_x v_y, vw_x vw_y, sigma_xx
-//     sigma_yy sigma_xy sigma_zz.
-// XDMF has no two-component Vector (a Vector has 3 components, and n x 2 data would be read
-// as misaligned triples), so components are Scalars; in ParaView, a Calculator with
-// "u_x*iHat + u_y*jHat" makes the vector for glyphs or Warp By Vector.
-// run.xdmf is rewritten whole after each frame (to run.xdmf.tmp, then renamed), and names a
-// frame only once the HDF5 flush has put it on disk. The rewrite costs O(frames) (about 6 KB
-// a frame with all fields: 0.8 s in all for 500 frames, 9 s for 2000 on the development VM).
+// The layout is the contract of README.md and docs/ARCHITECTURE.md ("Data"); why the file
+// is written as it is (format bounds for bitwise identical files that a killed run leaves
+// readable, what such a run keeps, the resumed run's copies, the XDMF grids) is in
+// docs/ARCHITECTURE.md, "Writing the result file".
 #include <fcntl.h>
 #include <hdf5.h>
 #include <sys/file.h>
