@@ -30,6 +30,7 @@ target_link_libraries(htmsph_links PUBLIC htmsph_kernels PRIVATE TBB::tbb)
 
 add_library(htmsph_scene STATIC
   units.cpp
+  text.cpp
   scene/names.cpp
   scene/parse.cpp
   scene/parse_sections.cpp

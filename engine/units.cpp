@@ -17,6 +17,8 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/text.hpp"
+
 namespace htmsph {
 namespace {
 
@@ -106,23 +108,6 @@ std::optional<Unit> lookup_symbol(std::string_view s) {
   return std::nullopt;
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
-
 /// The known symbol closest to an unknown one: a case-insensitive match first (the one
 /// with the fewest case differences), then the nearest by edit distance (at most 2).
 std::string suggest_symbol(std::string_view s) {
@@ -141,7 +126,7 @@ std::string suggest_symbol(std::string_view s) {
     std::size_t case_diffs = 0;
     bool same = true;
     for (std::size_t i = 0; i < c.size() && same; ++i) {
-      if (lower(c[i]) != lower(s[i])) same = false;
+      if (ascii_lower(c[i]) != ascii_lower(s[i])) same = false;
       else if (c[i] != s[i]) ++case_diffs;
     }
     if (same && case_diffs < best_score) {

@@ -2,7 +2,6 @@
 // and the checked reads of toml_reader.hpp that every section uses.
 #include <algorithm>
 #include <charconv>
-#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -11,6 +10,7 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/scene/toml_reader.hpp"
+#include "engine/text.hpp"
 
 namespace htmsph {
 
@@ -68,33 +68,11 @@ std::string format_point(const Vec2& p) {
   return "(" + format_number(p[0]) + ", " + format_number(p[1]) + ")";
 }
 
-namespace {
-
-char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + cost});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
-
 std::string closest(std::string_view word, const std::vector<std::string>& candidates) {
   std::string best;
   std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
+    const std::size_t d = edit_distance(word, c, LetterCase::ignore);
     if (d < best_distance) {
       best = c;
       best_distance = d;
@@ -478,25 +456,6 @@ std::vector<PathStep> parse_path(const std::string& text, const std::string& pat
     pos = dot + 1;
   }
   return steps;
-}
-
-/// The TOML basic string literal of `s`.
-std::string toml_string_literal(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", u);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
 }
 
 /// The value of an override as a TOML node whose source names the override: TOML syntax

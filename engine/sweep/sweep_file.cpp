@@ -14,6 +14,7 @@
 
 #include "engine/scene/toml_reader.hpp"
 #include "engine/sim/time_step.hpp"
+#include "engine/text.hpp"
 
 namespace htmsph::sweep {
 
@@ -26,26 +27,6 @@ using scene_detail::quote;
 using scene_detail::TableReader;
 
 // ---------------------------------------------------------------- values
-
-/// The TOML basic string literal of `s`.
-std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (u < 0x20 || u == 0x7f) {
-      static const char* hex = "0123456789abcdef";
-      out += "\\u00";
-      out += hex[u >> 4];
-      out += hex[u & 15];
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
 
 /// A double as a TOML value that reads back to the same number (an integral value as a
 /// TOML integer, which every quantity key accepts).
@@ -108,13 +89,13 @@ double tidy(double v) {
 AxisValue value_of(double v, const std::string& unit) {
   AxisValue out;
   out.number = v;
-  out.toml = unit.empty() ? toml_number(v) : toml_string(format_number(v) + " " + unit);
+  out.toml = unit.empty() ? toml_number(v) : toml_string_literal(format_number(v) + " " + unit);
   return out;
 }
 
 /// The TOML text of any node (a value of a `values` list).
 std::string toml_text(const toml::node& n) {
-  if (const auto* s = n.as_string()) return toml_string(s->get());
+  if (const auto* s = n.as_string()) return toml_string_literal(s->get());
   if (const auto* i = n.as_integer()) return std::to_string(i->get());
   if (const auto* f = n.as_floating_point()) return toml_number(f->get());
   if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
