@@ -36,6 +36,7 @@ add_library(htmsph_scene STATIC
   scene/parse_sections.cpp
   scene/parse_conditions.cpp
   scene/parse_run_control.cpp
+  scene/domain_shape.cpp
   geometry/domain.cpp
 )
 target_link_libraries(htmsph_scene PUBLIC htmsph_state PRIVATE tomlplusplus::tomlplusplus)

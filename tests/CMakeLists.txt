@@ -1,3 +1,8 @@
+# The include layers of engine/, kernels/ and tools/: no include of a higher layer, no folder
+# cycle, heavy library headers only in .cpp files and the private headers (the layer order is
+# in the script).
+add_test(NAME layers.includes
+  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
 htmsph_add_test(test_scene SOURCES test_units.cpp test_scene.cpp test_scene_errors.cpp test_geometry.cpp LIBS htmsph_scene)
 htmsph_add_test(test_links SOURCES test_sph_kernel.cpp test_links.cpp LIBS htmsph_links)
 htmsph_add_test(test_io SOURCES test_io.cpp LIBS htmsph_io HDF5::HDF5)

@@ -10,124 +10,6 @@
 namespace htmsph {
 namespace {
 
-double hypot2(double x, double y) { return std::sqrt(x * x + y * y); }
-
-/// Distance from p to the segment a-b (m).
-double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const double ex = b[0] - a[0], ey = b[1] - a[1];
-  const double len2 = ex * ex + ey * ey;
-  double t = 0;
-  if (len2 > 0) t = std::clamp(((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / len2, 0.0, 1.0);
-  return hypot2(p[0] - (a[0] + t * ex), p[1] - (a[1] + t * ey));
-}
-
-/// The pieces of a roadway outline: floor at y0, wall tops at y1, half width a,
-/// arch circle of radius R centred at (cx, yc) with yc <= y1.
-struct RoadwayOutline {
-  double cx, y0, y1, a, R, yc;
-};
-
-RoadwayOutline roadway_outline(const Hole& h) {
-  const double a = 0.5 * h.width;
-  const double R = h.arch_radius;
-  // arch_radius < width/2 cannot reach the wall tops; discretise() refuses it, and the
-  // clamp keeps the geometry queries defined (a semicircle) meanwhile.
-  const double rise = std::sqrt(std::max(0.0, R * R - a * a));
-  const double y1 = h.centre[1] + h.wall_height;
-  return {h.centre[0], h.centre[1], y1, a, std::max(R, a), y1 - rise};
-}
-
-// Lattice rows and columns. Offsets are measured from the domain origin; a point is kept
-// when its offset is at most the rectangle's extent plus a rounding tolerance, so that a
-// point that lies on the far edge in exact arithmetic (the shifted hexagonal rows when the
-// width is a multiple of dx) is kept whatever the rounding.
-constexpr double edge_tolerance = 1e-9;  // relative to dx
-
-/// Number of k >= 0 with first + k * step <= extent (+ tolerance).
-std::size_t count_steps(double first, double step, double extent) {
-  const double limit = extent + edge_tolerance * step;
-  if (first > limit) return 0;
-  auto n = static_cast<std::size_t>(std::floor((limit - first) / step)) + 1;
-  // The division may round either way; settle on the points as they will be computed.
-  while (n > 0 && first + static_cast<double>(n - 1) * step > limit) --n;
-  while (first + static_cast<double>(n) * step <= limit) ++n;
-  return n;
-}
-
-struct LatticeShape {
-  double dx, dy;          // column and row spacing (m)
-  std::size_t rows;
-  std::size_t cols_even;  // points in rows 0, 2, 4, ...
-  std::size_t cols_odd;   // points in rows 1, 3, 5, ...
-  double shift_odd;       // x shift of odd rows (m)
-};
-
-LatticeShape lattice_shape(const Domain& domain, const Discretisation& disc) {
-  const double dx = disc.spacing;
-  if (!(dx > 0) || !std::isfinite(dx)) {
-    throw std::invalid_argument("discretisation spacing must be positive and finite, got " +
-                                std::to_string(dx));
-  }
-  if (!(domain.width >= 0) || !(domain.height >= 0)) {
-    throw std::invalid_argument("domain width and height must not be negative");
-  }
-  LatticeShape s{};
-  s.dx = dx;
-  if (disc.lattice == Lattice::hexagonal) {
-    s.dy = dx * std::sqrt(3.0) / 2;
-    s.shift_odd = 0.5 * dx;
-  } else {
-    s.dy = dx;
-    s.shift_odd = 0;
-  }
-  s.rows = count_steps(0.5 * s.dy, s.dy, domain.height);
-  s.cols_even = count_steps(0.5 * dx, dx, domain.width);
-  s.cols_odd = count_steps(0.5 * dx + s.shift_odd, dx, domain.width);
-  return s;
-}
-
-/// inside_material() without the rectangle test: in the disc (for shape = disc) and
-/// outside the holes open from the start.
-bool inside_disc_and_rock(const Domain& domain, const Vec2& p) {
-  if (domain.shape == DomainShape::disc) {
-    const Vec2 c = disc_centre(domain);
-    const double R = disc_radius(domain);
-    const double ex = p[0] - c[0], ey = p[1] - c[1];
-    if (!(ex * ex + ey * ey <= R * R)) return false;
-  }
-  for (const Hole& h : domain.holes) {
-    if (h.excavate_at.empty() && inside_hole(h, p)) return false;
-  }
-  return true;
-}
-
-/// Calls f(point) for every lattice point of the rectangle in the outline (the disc) and
-/// outside the holes open from the start, row by row (bottom to top), left to right within
-/// a row.
-template <class F>
-void for_each_lattice_point(const Domain& domain, const Discretisation& disc, F&& f) {
-  const LatticeShape s = lattice_shape(domain, disc);
-  for (std::size_t j = 0; j < s.rows; ++j) {
-    const double y = domain.origin[1] + (static_cast<double>(j) + 0.5) * s.dy;
-    const bool odd = (j % 2) == 1;
-    const std::size_t cols = odd ? s.cols_odd : s.cols_even;
-    const double x0 = 0.5 * s.dx + (odd ? s.shift_odd : 0.0);
-    for (std::size_t i = 0; i < cols; ++i) {
-      const Vec2 p{domain.origin[0] + x0 + static_cast<double>(i) * s.dx, y};
-      // In the rectangle by construction (up to the edge tolerance): the disc and holes.
-      if (inside_disc_and_rock(domain, p)) f(p);
-    }
-  }
-}
-
-bool inside_region(const Region& r, const Vec2& p) {
-  if (r.shape == RegionShape::circle) {
-    const double ex = p[0] - r.centre[0], ey = p[1] - r.centre[1];
-    return ex * ex + ey * ey <= r.radius * r.radius;
-  }
-  return r.min[0] <= p[0] && p[0] <= r.max[0] && r.min[1] <= p[1] && p[1] <= r.max[1];
-}
-
 void check_holes(const Domain& domain) {
   for (const Hole& h : domain.holes) {
     if (h.shape == HoleShape::circle) {
@@ -142,84 +24,6 @@ void check_holes(const Domain& domain) {
 
 }  // namespace
 
-bool inside_hole(const Hole& hole, const Vec2& p) {
-  if (hole.shape == HoleShape::circle) {
-    const double ex = p[0] - hole.centre[0], ey = p[1] - hole.centre[1];
-    return ex * ex + ey * ey < hole.radius * hole.radius;
-  }
-  const RoadwayOutline o = roadway_outline(hole);
-  const double ex = p[0] - o.cx;
-  if (!(std::abs(ex) < o.a) || !(p[1] > o.y0)) return false;
-  if (p[1] <= o.y1) return true;  // the wall part; the wall-top line is interior to the union
-  const double ey = p[1] - o.yc;
-  return ex * ex + ey * ey < o.R * o.R;
-}
-
-double distance_to_hole(const Hole& hole, const Vec2& p) {
-  if (inside_hole(hole, p)) return 0;
-  if (hole.shape == HoleShape::circle) {
-    return std::max(0.0, hypot2(p[0] - hole.centre[0], p[1] - hole.centre[1]) - hole.radius);
-  }
-  const RoadwayOutline o = roadway_outline(hole);
-  const Vec2 floor_l{o.cx - o.a, o.y0}, floor_r{o.cx + o.a, o.y0};
-  const Vec2 top_l{o.cx - o.a, o.y1}, top_r{o.cx + o.a, o.y1};
-  double d = std::min({distance_to_segment(p, floor_l, floor_r),
-                       distance_to_segment(p, floor_l, top_l),
-                       distance_to_segment(p, floor_r, top_r)});
-  // The arch: the arc between the wall tops through the apex. A point whose direction from
-  // the arch centre lies in the arc's sector is nearest to the arc along the radius;
-  // otherwise the nearest arc point is a wall top, which the walls already cover.
-  const double ex = p[0] - o.cx, ey = p[1] - o.yc;
-  const double rise = o.y1 - o.yc;  // >= 0
-  if (ey * o.a >= std::abs(ex) * rise) d = std::min(d, std::abs(hypot2(ex, ey) - o.R));
-  return d;
-}
-
-bool inside_rectangle(const Domain& domain, const Vec2& p) {
-  return domain.origin[0] <= p[0] && p[0] <= domain.origin[0] + domain.width &&
-         domain.origin[1] <= p[1] && p[1] <= domain.origin[1] + domain.height;
-}
-
-Vec2 disc_centre(const Domain& domain) {
-  return {domain.origin[0] + 0.5 * domain.width, domain.origin[1] + 0.5 * domain.height};
-}
-
-double disc_radius(const Domain& domain) { return 0.5 * domain.width; }
-
-bool inside_outline(const Domain& domain, const Vec2& p) {
-  if (!inside_rectangle(domain, p)) return false;
-  if (domain.shape == DomainShape::rectangle) return true;
-  const Vec2 c = disc_centre(domain);
-  const double R = disc_radius(domain);
-  const double ex = p[0] - c[0], ey = p[1] - c[1];
-  return ex * ex + ey * ey <= R * R;
-}
-
-bool inside_material(const Domain& domain, const Vec2& p) {
-  return inside_rectangle(domain, p) && inside_disc_and_rock(domain, p);
-}
-
-std::vector<Vec2> lattice_points(const Domain& domain, const Discretisation& disc) {
-  const LatticeShape s = lattice_shape(domain, disc);
-  std::vector<Vec2> points;
-  points.reserve(s.rows * std::max(s.cols_even, s.cols_odd));  // upper bound
-  for_each_lattice_point(domain, disc, [&points](const Vec2& p) { points.push_back(p); });
-  return points;
-}
-
-double lattice_points_bound(const Domain& domain, const Discretisation& disc) {
-  const double dx = disc.spacing;
-  const double dy = disc.lattice == Lattice::hexagonal ? dx * std::sqrt(3.0) / 2 : dx;
-  if (!(dx > 0)) return INFINITY;
-  return (std::max(domain.width, 0.0) / dx + 2) * (std::max(domain.height, 0.0) / dy + 2);
-}
-
-std::size_t count_lattice_points(const Domain& domain, const Discretisation& disc) {
-  std::size_t n = 0;
-  for_each_lattice_point(domain, disc, [&n](const Vec2&) { ++n; });
-  return n;
-}
-
 Particles discretise(const Scene& scene, GroupTable& groups) {
   const Domain& domain = scene.domain;
   const Discretisation& disc = scene.discretisation;
@@ -230,7 +34,6 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
     throw std::invalid_argument("too many materials");
   }
 
-  const LatticeShape shape = lattice_shape(domain, disc);
   const std::vector<Vec2> points = lattice_points(domain, disc);
 
   // Built-in regions first, in the documented order, then the scene's.
@@ -269,7 +72,7 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
   }
   const Vec2 centre = disc_centre(domain);
   const double radius = disc_radius(domain);
-  const double volume = shape.dx * shape.dy * disc.thickness;  // m^3
+  const double volume = disc.spacing * lattice_row_spacing(disc) * disc.thickness;  // m^3
 
   Particles P;
   P.n = points.size();

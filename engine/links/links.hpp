@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "engine/scene/scene.hpp"
+#include "engine/scene/scene_basics.hpp"
 #include "kernels/link_failure.hpp"
 #include "kernels/link_view.hpp"
 #include "kernels/sph_kernel.hpp"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/geometry/domain.hpp"
+#include "engine/scene/domain_shape.hpp"
 #include "engine/scene/toml_reader.hpp"
 
 namespace htmsph::scene_detail {

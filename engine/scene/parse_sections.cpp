@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/geometry/domain.hpp"
+#include "engine/scene/domain_shape.hpp"
 #include "engine/scene/toml_reader.hpp"
 
 namespace htmsph::scene_detail {

@@ -8,15 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "engine/scene/scene_basics.hpp"  // Vec2, SourceRef, Discretisation, Flaw
+
 namespace htmsph {
-
-using Vec2 = std::array<double, 2>;
-
-/// Where a value came from: file and 1-based line (line 0: the command line, --set).
-struct SourceRef {
-  std::string file;
-  int line = 0;
-};
 
 // ---------------------------------------------------------------- [domain]
 enum class HoleShape { circle, roadway };
@@ -44,26 +38,6 @@ struct Domain {
   double width = 0, height = 0;  // (m)
   DomainShape shape = DomainShape::rectangle;
   std::vector<Hole> holes;
-  SourceRef where;
-};
-
-// ---------------------------------------------------------------- [discretisation]
-enum class Lattice { square, hexagonal };
-enum class KernelKind { cubic_spline, wendland_c2 };
-enum class Precision { float64, float32 };
-
-struct Discretisation {
-  double spacing = 0;          // dx (m)
-  Lattice lattice = Lattice::square;
-  KernelKind kernel = KernelKind::cubic_spline;
-  double support_radius = 0;   // delta (m); the scene gives it in metres or as a factor of dx
-  bool gradient_correction = true;
-  Precision precision = Precision::float64;
-  // the link data the F and momentum loops stream (W, dWx, dWy): float32 keeps float
-  // copies beside the double masters (docs/PERFORMANCE.md, "Float link data")
-  Precision link_precision = Precision::float64;
-  double thickness = 1.0;      // out-of-plane thickness for volumes and masses (m)
-  int boundary_layers = 1;     // particle layers that make up an outer boundary or hole wall
   SourceRef where;
 };
 
@@ -206,13 +180,6 @@ struct Boundary {
   BcField field = BcField::displacement_x;
   double value = 0;
   std::vector<std::string> stages;  // empty: every stage
-  SourceRef where;
-};
-
-// ---------------------------------------------------------------- [[flaw]]
-/// A pre-existing flaw: a segment that no link crosses.
-struct Flaw {
-  Vec2 start{0, 0}, end{0, 0};  // (m)
   SourceRef where;
 };
 
