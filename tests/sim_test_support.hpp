@@ -18,6 +18,7 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/simulation.hpp"
+#include "engine/state/nearest.hpp"
 #include "engine/validate/references.hpp"
 
 namespace htmsph::test {
@@ -58,13 +59,7 @@ inline std::string fmt(double v) {
 
 /// The particle nearest to (x, y) in the reference configuration (first by index).
 inline std::size_t nearest(const Particles& p, double x, double y) {
-  std::size_t best = 0;
-  double d = INFINITY;
-  for (std::size_t i = 0; i < p.n; ++i) {
-    const double e = std::hypot(p.X[i] - x, p.Y[i] - y);
-    if (e < d) d = e, best = i;
-  }
-  return best;
+  return nearest_particle(p, x, y);
 }
 
 /// A monitor CSV as columns by name.

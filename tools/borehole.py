@@ -43,6 +43,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.special import k0, k1  # noqa: E402
+from tool_support import emit_report  # noqa: E402
 
 STEHFEST_N = 14
 
@@ -341,10 +342,7 @@ def main(argv):
                          f"{-t100['p'][k] / 1e6:.2f} MPa at r = {r[k]:.3f} m | "
                          f"{-exact_p[e] / 1e6:.2f} MPa at r = {fine[e]:.3f} m |")
     text = "\n".join(lines) + "\n"
-    print(text)
-    if args.report:
-        with open(args.report, "w") as out:
-            out.write(text)
+    emit_report(text, args.report)
 
 
 if __name__ == "__main__":

@@ -61,12 +61,12 @@ import math
 import sys
 import tomllib
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from tool_support import open_result, text_attr  # noqa: E402
 
 LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3}
 PRESSURE = {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "bar": 1e5}
@@ -82,11 +82,6 @@ def number(v, units, default):
     if unit not in units:
         sys.exit(f"kirsch: cannot read '{v}' (unit '{unit}' not one of {', '.join(units)})")
     return float(value) * units[unit]
-
-
-def text_attr(obj, name):
-    v = obj.attrs.get(name, "")
-    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 class Setup:
@@ -175,11 +170,7 @@ def main():
     ap.add_argument("--rmax", type=float, default=4.0,
                     help="largest r/a in the error table (default 4; the plot goes to 5)")
     a = ap.parse_args()
-    try:
-        f = h5py.File(a.result, "r")
-    except OSError as e:
-        sys.exit(f"kirsch: cannot open {a.result}: {e}")
-    with f:
+    with open_result(a.result, "kirsch") as f:
         X = f["particles/X"][...]
         groups = f["particles/group"][...].astype(np.uint64)
         names = text_attr(f["particles/group"], "group_names").split("\n")

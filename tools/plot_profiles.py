@@ -26,12 +26,12 @@ import math
 import sys
 import tomllib
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from tool_support import open_result, text_attr  # noqa: E402
 
 
 # ---------------------------------------------------------------- analytic references
@@ -144,11 +144,6 @@ def hole_centre(scene_text, name):
     return None
 
 
-def text_attr(obj, name):
-    v = obj.attrs.get(name, "")
-    return v.decode() if isinstance(v, bytes) else str(v)
-
-
 def group_mask(f, name):
     names = text_attr(f["particles/group"], "group_names")
     names = names.split("\n") if "\n" in names else names.split(",")
@@ -170,11 +165,7 @@ def main():
                     help="r_w (m) of the reference, e.g. the wall's equivalent radius from a "
                          "steady fit (default: the wall particles' mean radius)")
     a = ap.parse_args()
-    try:
-        f = h5py.File(a.result, "r")
-    except OSError as e:
-        sys.exit(f"plot_profiles: cannot open {a.result}: {e}")
-    with f:
+    with open_result(a.result, "plot_profiles") as f:
         frames = sorted(f["frames"].keys()) if "frames" in f else []
         if not frames or "T" not in f["frames"][frames[0]]:
             sys.exit(f"plot_profiles: {a.result} has no frames with T")

@@ -13,12 +13,12 @@ import math
 import sys
 import tomllib
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from tool_support import open_result, text_attr  # noqa: E402
 
 SIGMA = {"xx": 0, "yy": 1, "xy": 2, "zz": 3}
 UNITS = {"u": "m", "v": "m/s", "sigma": "Pa", "p": "Pa", "T": "degC", "D": "-",
@@ -86,11 +86,6 @@ def square_marker_size(fig, ax, dx):
     return max(side_pt, 0.3) ** 2
 
 
-def text_attr(obj, name):
-    v = obj.attrs.get(name, "")
-    return v.decode() if isinstance(v, bytes) else str(v)
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("result")
@@ -98,11 +93,7 @@ def main():
     ap.add_argument("--field")
     ap.add_argument("--frame", type=int, default=-1)
     a = ap.parse_args()
-    try:
-        f = h5py.File(a.result, "r")
-    except OSError as e:
-        sys.exit(f"plot_run: cannot open {a.result}: {e}")
-    with f:
+    with open_result(a.result, "plot_run") as f:
         X = f["particles/X"][...]
         frames = sorted(f["frames"].keys()) if "frames" in f else []
         frame = f["frames"][frames[a.frame]] if frames else None

@@ -19,6 +19,8 @@ import math
 import statistics
 import sys
 
+from tool_support import emit_report
+
 PAPER = ["HTM", "HM", "TM", "none"]
 QUANTITIES = [("damage_ratio", "broken pairs / pairs", 1.0, "{:.4f}"),
               ("crown_uy", "crown settlement (mm)", -1e3, "{:.1f}"),
@@ -99,10 +101,7 @@ def main(argv):
             cells.append(f"{wins} of {len(seeds)}")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     text = "\n".join(lines) + "\n"
-    print(text)
-    if args.report:
-        with open(args.report, "w") as out:
-            out.write(text)
+    emit_report(text, args.report)
 
 
 if __name__ == "__main__":

@@ -111,6 +111,22 @@ int field_view(htmsph_sim* sim, const char* name, htmsph::FieldView* view) {
   return guarded([&] { *view = sim->run->field(name); });
 }
 
+/// field_view for a copy to or from `buffer`, which must hold `count` >= n x components
+/// doubles.
+int buffer_field_view(htmsph_sim* sim, const char* name, const double* buffer, size_t count,
+                      htmsph::FieldView* view) {
+  if (buffer == nullptr) return null_argument("buffer");
+  const int rc = field_view(sim, name, view);
+  if (rc != HTMSPH_OK) return rc;
+  const std::size_t n = view->length(), c = view->components.size();
+  if (count < n * c) {
+    return fail(HTMSPH_ERR_ARGUMENT, "buffer of " + std::to_string(count) + " doubles for field '" +
+                                         name + "', which needs " + std::to_string(n) + " x " +
+                                         std::to_string(c));
+  }
+  return HTMSPH_OK;
+}
+
 }  // namespace
 
 extern "C" {
@@ -203,16 +219,10 @@ int htmsph_get_field(htmsph_sim* sim, const char* name, htmsph_field* field) {
 }
 
 int htmsph_read_field(htmsph_sim* sim, const char* name, double* buffer, size_t count) {
-  if (buffer == nullptr) return null_argument("buffer");
   htmsph::FieldView view;
-  const int rc = field_view(sim, name, &view);
+  const int rc = buffer_field_view(sim, name, buffer, count, &view);
   if (rc != HTMSPH_OK) return rc;
   const std::size_t n = view.length(), c = view.components.size();
-  if (count < n * c) {
-    return fail(HTMSPH_ERR_ARGUMENT, "buffer of " + std::to_string(count) + " doubles for field '" +
-                                         name + "', which needs " + std::to_string(n) + " x " +
-                                         std::to_string(c));
-  }
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t k = 0; k < c; ++k) buffer[i * c + k] = (*view.components[k])[i];
   }
@@ -220,16 +230,10 @@ int htmsph_read_field(htmsph_sim* sim, const char* name, double* buffer, size_t 
 }
 
 int htmsph_write_field(htmsph_sim* sim, const char* name, const double* buffer, size_t count) {
-  if (buffer == nullptr) return null_argument("buffer");
   htmsph::FieldView view;
-  const int rc = field_view(sim, name, &view);
+  const int rc = buffer_field_view(sim, name, buffer, count, &view);
   if (rc != HTMSPH_OK) return rc;
   const std::size_t n = view.length(), c = view.components.size();
-  if (count < n * c) {
-    return fail(HTMSPH_ERR_ARGUMENT, "buffer of " + std::to_string(count) + " doubles for field '" +
-                                         name + "', which needs " + std::to_string(n) + " x " +
-                                         std::to_string(c));
-  }
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t k = 0; k < c; ++k) (*view.components[k])[i] = buffer[i * c + k];
   }

@@ -401,6 +401,15 @@ std::vector<const toml::table*> TableReader::table_array(std::string_view key) c
   return out;
 }
 
+toml::table parse_toml(std::string_view text, const std::string& file_name) {
+  try {
+    return toml::parse(text, std::string_view(file_name));
+  } catch (const toml::parse_error& e) {
+    throw SceneError(file_name, static_cast<int>(e.source().begin.line), "",
+                     "TOML syntax error: " + std::string(e.description()), "");
+  }
+}
+
 }  // namespace scene_detail
 
 // ---------------------------------------------------------------- --set overrides
@@ -564,13 +573,7 @@ std::string serialise(const toml::table& root) {
 
 Scene parse_scene(std::string_view text, const std::string& file_name,
                   const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, std::string_view(file_name));
-  } catch (const toml::parse_error& e) {
-    throw SceneError(file_name, static_cast<int>(e.source().begin.line), "",
-                     "TOML syntax error: " + std::string(e.description()), "");
-  }
+  toml::table root = scene_detail::parse_toml(text, file_name);
   for (const auto& o : overrides) apply_override(root, o);
 
   const scene_detail::Context ctx(file_name);

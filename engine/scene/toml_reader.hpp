@@ -154,6 +154,9 @@ class TableReader {
   std::vector<std::string> keys_;
 };
 
+/// TOML text as a tree; a syntax error is a SceneError at its line in `file_name`.
+toml::table parse_toml(std::string_view text, const std::string& file_name);
+
 /// Type the whole tree (after overrides) into a Scene: every section and cross-check.
 Scene read_scene(const Context& ctx, const toml::table& root);
 

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/coupling.hpp"
@@ -20,6 +24,50 @@ std::string seconds(double s) {
   o.precision(4);
   o << s << " s";
   return o.str();
+}
+
+/// What plan_stage checks of an explicit heat or seepage update.
+struct ExplicitUpdate {
+  std::string name;        // "heat", "seepage": the section, and the field in messages
+  std::string limit_text;  // the stable limit's formula, "dx^2/(4a)"
+  bool runs = false;       // the physics is on, with method = "explicit"
+  std::optional<double> dt, limit;
+  std::int64_t every = 1;
+  int line = 0;
+};
+
+/// `options` ([heat] or [seepage]) of a physics that is on or off.
+template <class Options>
+ExplicitUpdate explicit_update(std::string name, std::string limit_text, bool on,
+                               const Options& options, std::optional<double> limit) {
+  return {std::move(name), std::move(limit_text),
+          on && options.method == HeatMethod::explicit_euler, options.dt, limit, options.every,
+          options.where.line};
+}
+
+/// A [NAME] dt above the stable limit, in a stage that updates the field.
+void refuse_explicit_dt(const Scene& scene, const Stage& st, const ExplicitUpdate& u) {
+  if (!u.runs || !u.dt || !u.limit || !(*u.dt > *u.limit) || st.kind == StageKind::geostatic) return;
+  throw SceneError(scene.source_path, u.line, u.name + ".dt",
+                   "dt = " + seconds(*u.dt) + " with method = \"explicit\", above the stable " +
+                       u.name + " limit " + u.limit_text + " = " + seconds(*u.limit),
+                   "dt <= " + seconds(*u.limit) + ", or method = \"implicit\" or \"steady\"");
+}
+
+/// Without a [NAME] dt: `every` steps of the stage's `dt` above the stable limit.
+void refuse_explicit_every(const Scene& scene, const Stage& st, double dt, const ExplicitUpdate& u) {
+  const double update_dt = static_cast<double>(u.every) * dt;
+  if (!u.runs || u.dt || !u.limit || st.kind == StageKind::geostatic ||
+      !(update_dt > *u.limit * (1 + 1e-12))) {
+    return;
+  }
+  throw SceneError(scene.source_path, u.line, u.name + ".every",
+                   "every = " + std::to_string(u.every) + " steps of " + seconds(dt) +
+                       " (stage '" + st.name + "'): a " + u.name + " dt of " + seconds(update_dt) +
+                       " with method = \"explicit\", above the stable " + u.name + " limit " +
+                       u.limit_text + " = " + seconds(*u.limit),
+                   "every x the stage's step <= " + seconds(*u.limit) + ", a [" + u.name +
+                       "] dt within it, or method = \"implicit\" or \"steady\"");
 }
 
 }  // namespace
@@ -179,21 +227,12 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   }
   if (!heat_binds && governed == "heat") binds = false;
   if (!seep_binds && governed == "seepage") binds = false;
-  if (scene.physics.seepage && seep.method == HeatMethod::explicit_euler && seep.dt &&
-      lim.seepage && *seep.dt > *lim.seepage && st.kind != StageKind::geostatic) {
-    throw SceneError(scene.source_path, seep.where.line, "seepage.dt",
-                     "dt = " + seconds(*seep.dt) + " with method = \"explicit\", above the "
-                     "stable seepage limit dx^2/(4 D_h) = " + seconds(*lim.seepage),
-                     "dt <= " + seconds(*lim.seepage) +
-                         ", or method = \"implicit\" or \"steady\"");
-  }
-  if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && heat.dt && lim.heat &&
-      *heat.dt > *lim.heat && st.kind != StageKind::geostatic) {
-    throw SceneError(scene.source_path, heat.where.line, "heat.dt",
-                     "dt = " + seconds(*heat.dt) + " with method = \"explicit\", above the "
-                     "stable heat limit dx^2/(4a) = " + seconds(*lim.heat),
-                     "dt <= " + seconds(*lim.heat) + ", or method = \"implicit\" or \"steady\"");
-  }
+  const ExplicitUpdate heat_update =
+      explicit_update("heat", "dx^2/(4a)", scene.physics.heat, heat, lim.heat);
+  const ExplicitUpdate seep_update =
+      explicit_update("seepage", "dx^2/(4 D_h)", scene.physics.seepage, seep, lim.seepage);
+  refuse_explicit_dt(scene, st, seep_update);
+  refuse_explicit_dt(scene, st, heat_update);
 
   StagePlan plan;
   if (st.dt) {
@@ -217,30 +256,8 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
                      "a time step dt > 0 (s)");
   }
 
-  if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && !heat.dt && lim.heat &&
-      st.kind != StageKind::geostatic &&
-      static_cast<double>(heat.every) * plan.dt > *lim.heat * (1 + 1e-12)) {
-    throw SceneError(scene.source_path, heat.where.line, "heat.every",
-                     "every = " + std::to_string(heat.every) + " steps of " + seconds(plan.dt) +
-                         " (stage '" + st.name + "'): a heat dt of " +
-                         seconds(static_cast<double>(heat.every) * plan.dt) +
-                         " with method = \"explicit\", above the stable heat limit "
-                         "dx^2/(4a) = " + seconds(*lim.heat),
-                     "every x the stage's step <= " + seconds(*lim.heat) +
-                         ", a [heat] dt within it, or method = \"implicit\" or \"steady\"");
-  }
-  if (scene.physics.seepage && seep.method == HeatMethod::explicit_euler && !seep.dt &&
-      lim.seepage && st.kind != StageKind::geostatic &&
-      static_cast<double>(seep.every) * plan.dt > *lim.seepage * (1 + 1e-12)) {
-    throw SceneError(scene.source_path, seep.where.line, "seepage.every",
-                     "every = " + std::to_string(seep.every) + " steps of " + seconds(plan.dt) +
-                         " (stage '" + st.name + "'): a seepage dt of " +
-                         seconds(static_cast<double>(seep.every) * plan.dt) +
-                         " with method = \"explicit\", above the stable seepage limit "
-                         "dx^2/(4 D_h) = " + seconds(*lim.seepage),
-                     "every x the stage's step <= " + seconds(*lim.seepage) +
-                         ", a [seepage] dt within it, or method = \"implicit\" or \"steady\"");
-  }
+  refuse_explicit_every(scene, st, plan.dt, heat_update);
+  refuse_explicit_every(scene, st, plan.dt, seep_update);
   plan.last_dt = plan.dt;
   if (st.duration) {
     const double n = std::ceil(*st.duration / plan.dt * (1 - 1e-12));

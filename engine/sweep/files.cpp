@@ -28,9 +28,10 @@ void sync_path(const std::filesystem::path& path) {
   if (rc != 0) fail(path, "fsync");
 }
 
-void write_file_atomic(const std::filesystem::path& path, std::string_view text) {
+void write_file_atomic(const std::filesystem::path& path, std::string_view text,
+                       std::string_view tmp_suffix) {
   std::filesystem::path tmp = path;
-  tmp += ".tmp";
+  tmp += tmp_suffix;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail(tmp, "create");
   std::size_t done = 0;

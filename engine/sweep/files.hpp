@@ -21,9 +21,11 @@ class SweepError : public std::runtime_error {
   bool bad_input_;
 };
 
-/// Write `text` to `path` atomically: PATH.tmp, fsync, rename, fsync of the folder.
-/// Throws SweepError naming the file.
-void write_file_atomic(const std::filesystem::path& path, std::string_view text);
+/// Write `text` to `path` atomically: PATH + tmp_suffix, fsync, rename, fsync of the folder.
+/// Throws SweepError naming the file. Writers that may race for one path (the link cache's
+/// processes) give suffixes of their own.
+void write_file_atomic(const std::filesystem::path& path, std::string_view text,
+                       std::string_view tmp_suffix = ".tmp");
 
 /// Flush a file or folder to disk (fsync). Throws SweepError naming it.
 void sync_path(const std::filesystem::path& path);

@@ -21,6 +21,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "engine/sweep/files.hpp"
 
 namespace htmsph::sweep {
 
@@ -106,20 +107,20 @@ void put_vec(std::string& out, const std::vector<T>& v) {
   put_array(out, std::span<const T>(v));
 }
 
+/// f(array) for every array of the links in the file's order, while f returns true (the
+/// float copies are derived: not stored).
+template <class L, class F>
+bool each_link_array(L& l, F&& f) {
+  return f(l.offsets) && f(l.neighbour) && f(l.twin) && f(l.W) && f(l.dWx) && f(l.dWy) &&
+         f(l.intact) && f(l.mode) && f(l.broken_step) && f(l.Bxx) && f(l.Bxy) && f(l.Byx) &&
+         f(l.Byy);
+}
+
 void write_links(std::string& out, const Links& l) {
-  put_vec(out, l.offsets);
-  put_vec(out, l.neighbour);
-  put_vec(out, l.twin);
-  put_vec(out, l.W);
-  put_vec(out, l.dWx);
-  put_vec(out, l.dWy);
-  put_vec(out, l.intact);
-  put_vec(out, l.mode);
-  put_vec(out, l.broken_step);
-  put_vec(out, l.Bxx);
-  put_vec(out, l.Bxy);
-  put_vec(out, l.Byx);
-  put_vec(out, l.Byy);
+  each_link_array(l, [&out](const auto& v) {
+    put_vec(out, v);
+    return true;
+  });
   put(out, static_cast<std::uint64_t>(l.singular_corrections));
 }
 
@@ -153,10 +154,8 @@ class Reader {
 bool read_links(std::string_view bytes, Links& l) {
   Reader r(bytes);
   std::uint64_t singular = 0;
-  const bool ok = r.get_vec(l.offsets) && r.get_vec(l.neighbour) && r.get_vec(l.twin) && r.get_vec(l.W) &&
-                  r.get_vec(l.dWx) && r.get_vec(l.dWy) && r.get_vec(l.intact) && r.get_vec(l.mode) &&
-                  r.get_vec(l.broken_step) && r.get_vec(l.Bxx) && r.get_vec(l.Bxy) && r.get_vec(l.Byx) &&
-                  r.get_vec(l.Byy) && r.get(singular) && r.at_end();
+  const bool ok = each_link_array(l, [&r](auto& v) { return r.get_vec(v); }) && r.get(singular) &&
+                  r.at_end();
   l.singular_corrections = static_cast<std::size_t>(singular);
   return ok;
 }
@@ -188,30 +187,11 @@ bool load(const fs::path& file, const std::string& inputs, Links& links, std::st
   return true;
 }
 
-[[noreturn]] void fail(const fs::path& p, const char* what) {
-  throw std::runtime_error(p.string() + ": cannot " + what + ": " + std::strerror(errno));
-}
-
 /// `bytes` into `file` by a temporary of this process and a rename.
 void store(const fs::path& file, const std::string& bytes) {
   char host[256] = "host";
   ::gethostname(host, sizeof host - 1);
-  fs::path tmp = file;
-  tmp += ".tmp." + std::string(host) + "." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail(tmp, "create");
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      ::close(fd);
-      fail(tmp, "write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) fail(tmp, "flush");
-  if (::rename(tmp.c_str(), file.c_str()) != 0) fail(file, "rename into place");
+  write_file_atomic(file, bytes, ".tmp." + std::string(host) + "." + std::to_string(::getpid()));
 }
 
 /// An exclusive flock on a file, released on destruction; a no-op where flock fails.

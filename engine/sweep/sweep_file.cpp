@@ -488,13 +488,7 @@ void check_summary(const SweepSpec& spec, const Case& c, const Scene& scene, con
 
 SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) {
   const std::string file_name = file.string();
-  toml::table root;
-  try {
-    root = toml::parse(text, std::string_view(file_name));
-  } catch (const toml::parse_error& e) {
-    throw SceneError(file_name, static_cast<int>(e.source().begin.line), "",
-                     "TOML syntax error: " + std::string(e.description()), "");
-  }
+  const toml::table root = scene_detail::parse_toml(text, file_name);
   const Context ctx(file_name);
   const TableReader top(ctx, root, "", {"title", "scene", "set", "timeout", "axis", "summary"});
   SweepSpec spec;

@@ -17,6 +17,7 @@
 
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
+#include "engine/state/nearest.hpp"
 #include "engine/validate/references.hpp"
 #include "engine/validate/validate.hpp"
 
@@ -33,17 +34,6 @@ std::string num(double v) {
 }
 std::string spacing_set(double dx) { return "discretisation.spacing=" + num(dx); }
 std::string over(const char* what, int n) { return std::string("dx = ") + what + "/" + std::to_string(n); }
-
-/// The particle nearest (x, y) (reference positions).
-std::size_t nearest(const Particles& P, double x, double y) {
-  std::size_t best = 0;
-  double d = INFINITY;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const double e = std::hypot(P.X[i] - x, P.Y[i] - y);
-    if (e < d) d = e, best = i;
-  }
-  return best;
-}
 
 /// A row of one scalar measurement against its reference value (L2 and max: |e| / |ref|).
 Row scalar_row(const std::string& field, const std::string& size, double measured, double ref,
@@ -275,7 +265,7 @@ std::vector<Row> patch_test(CaseContext& c) {
 std::vector<Row> pwave(CaseContext& c) {
   auto sim = c.load("pwave", {spacing_set(c.spacing())});
   const Particles& P = sim->state().particles;
-  const std::size_t ia = nearest(P, 0.5, 0.05), ib = nearest(P, 1.0, 0.05);
+  const std::size_t ia = nearest_particle(P, 0.5, 0.05), ib = nearest_particle(P, 1.0, 0.05);
   std::vector<double> t, va, vb;
   const Simulation* s = sim.get();
   c.run(*sim, [&] {
@@ -310,7 +300,7 @@ std::vector<Row> plate_period(CaseContext& c) {
   for (std::size_t i = 0; i < P.n; ++i) {
     P.vy[i] = P.X[i] > 0 ? v_tip * ref::plate_mode_shape(P.X[i], L) / ref::plate_mode_shape(L, L) : 0.0;
   }
-  const std::size_t tip = nearest(P, 0.199, 0.001);
+  const std::size_t tip = nearest_particle(P, 0.199, 0.001);
   std::vector<double> t, uy;
   const Simulation* s = sim.get();
   c.run(*sim, [&] {
@@ -411,7 +401,7 @@ std::vector<Row> terzaghi(CaseContext& c) {
 // quick 8%), and the largest stress before it (no early break: at most 5% above).
 std::vector<Row> tension_bar(CaseContext& c) {
   auto sim = c.load("tension_bar", {spacing_set(c.spacing())});
-  const std::size_t mid = nearest(sim->state().particles, 0.505, 0.055);
+  const std::size_t mid = nearest_particle(sim->state().particles, 0.505, 0.055);
   std::vector<std::int64_t> step;
   std::vector<double> sxx;
   const Simulation* s = sim.get();
