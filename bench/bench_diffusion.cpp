@@ -20,8 +20,6 @@
 //   time/link           seconds per link per call (explicit step) or per iteration (solves)
 #include <benchmark/benchmark.h>
 
-#include <tbb/global_control.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -31,6 +29,7 @@
 #include <span>
 #include <vector>
 
+#include "bench/bench_support.hpp"
 #include "engine/links/links.hpp"
 #include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/parallel.hpp"
@@ -45,15 +44,6 @@ constexpr double kSupport = 3.015 * kDx;  // m
 constexpr double kThickness = 1.0;        // m
 constexpr double kTolerance = 1e-10;      // CG: |r| <= tolerance |b|
 
-template <class T>
-std::span<const T> cs(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<T> ms(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-
 struct Problem {
   std::size_t n = 0;
   std::vector<double> X, Y, area, volume, capacity, conductivity, radial, source, start;
@@ -62,8 +52,8 @@ struct Problem {
   double dt_explicit = 0;  // s, dx^2 / (4 a)
 
   [[nodiscard]] DiffusionOperator op() const {
-    return {cs(links.offsets), cs(links.neighbour), cs(links.intact), cs(radial), cs(area),
-            cs(conductivity), {}, LinkMean::arithmetic};
+    return {cspan(links.offsets), cspan(links.neighbour), cspan(links.intact), cspan(radial), cspan(area),
+            cspan(conductivity), {}, LinkMean::arithmetic};
   }
 };
 
@@ -71,12 +61,10 @@ std::unique_ptr<Problem> make_problem(long side) {
   auto p = std::make_unique<Problem>();
   const auto n = static_cast<std::size_t>(side * side);
   p->n = n;
-  for (long b = 0; b < side; ++b)
-    for (long a = 0; a < side; ++a) {
-      p->X.push_back(static_cast<double>(a) * kDx);
-      p->Y.push_back(static_cast<double>(b) * kDx);
-    }
-  p->area.assign(n, kDx * kDx);
+  bench::SquareLattice lattice = bench::square_lattice(side, kDx);
+  p->X = std::move(lattice.X);
+  p->Y = std::move(lattice.Y);
+  p->area = std::move(lattice.area);
   p->volume.assign(n, kDx * kDx * kThickness);
   p->capacity.assign(n, kDx * kDx * kThickness);  // rho c V, rho c = 1
   p->conductivity.assign(n, 1.0);
@@ -94,23 +82,13 @@ std::unique_ptr<Problem> make_problem(long side) {
   options.gradient_correction = false;
   p->links = build_links(p->X, p->Y, p->area, options);
   p->radial.resize(p->links.size());
-  radial_factors(cs(p->links.offsets), cs(p->links.neighbour), cs(p->X), cs(p->Y),
-                 options.kernel, ms(p->radial), 0, n);
+  radial_factors(cspan(p->links.offsets), cspan(p->links.neighbour), cspan(p->X), cspan(p->Y),
+                 options.kernel, mspan(p->radial), 0, n);
   p->dt_explicit = kDx * kDx / 4.0;
   return p;
 }
 
-Problem& problem(long side) {
-  static std::map<long, std::unique_ptr<Problem>> cache;
-  auto& slot = cache[side];
-  if (!slot) slot = make_problem(side);
-  return *slot;
-}
-
-std::unique_ptr<tbb::global_control> limit_threads(long threads) {
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               static_cast<std::size_t>(threads));
-}
+Problem& problem(long side) { return bench::cached_problem(side, make_problem); }
 
 void set_counters(benchmark::State& state, const Problem& p, double iterations) {
   using benchmark::Counter;
@@ -135,22 +113,22 @@ void set_counters(benchmark::State& state, const Problem& p, double iterations) 
 // SIMD link sums; reference: the scalar loop without records.
 void explicit_step_run(benchmark::State& state, bool reference) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
+  const auto threads = bench::limit_threads(state.range(1));
   const DiffusionOperator op = p.op();
   std::vector<double> phi = p.start, next(p.n, 0.0);
   std::vector<double> storage;
   const std::span<double> records = aligned_records(storage, 4 * p.n);
   for (auto _ : state) {
     if (!reference) {
-      for_rows(p.n, [&](std::size_t b, std::size_t e) { pack_diffusion(op, cs(phi), records, b, e); });
+      for_rows(p.n, [&](std::size_t b, std::size_t e) { pack_diffusion(op, cspan(phi), records, b, e); });
     }
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
       if (reference) {
-        diffusion_explicit_reference(op, cs(phi), cs(p.volume), cs(p.capacity), cs(p.source),
-                                     cs(p.fixed), p.dt_explicit, ms(next), b, e);
+        diffusion_explicit_reference(op, cspan(phi), cspan(p.volume), cspan(p.capacity), cspan(p.source),
+                                     cspan(p.fixed), p.dt_explicit, mspan(next), b, e);
       } else {
-        diffusion_explicit(op, cs(phi), cs(p.volume), cs(p.capacity), cs(p.source), cs(p.fixed),
-                           p.dt_explicit, ms(next), b, e, records);
+        diffusion_explicit(op, cspan(phi), cspan(p.volume), cspan(p.capacity), cspan(p.source), cspan(p.fixed),
+                           p.dt_explicit, mspan(next), b, e, records);
       }
     });
     phi.swap(next);
@@ -164,18 +142,18 @@ void explicit_step_scalar_bench(benchmark::State& state) { explicit_step_run(sta
 // One solve per benchmark iteration from the start field (the copy is outside the timing).
 void solve_bench(benchmark::State& state, bool steady, bool two_level = false) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
+  const auto threads = bench::limit_threads(state.range(1));
   const DiffusionOperator op = p.op();
   const double dt = 100 * p.dt_explicit;
   std::vector<double> diag(p.n, 0.0);
   if (!steady) {
     for (std::size_t i = 0; i < p.n; ++i) diag[i] = p.capacity[i] / dt;
   }
-  const DiffusionSystem sys{op, cs(p.volume), cs(diag), cs(p.fixed)};
+  const DiffusionSystem sys{op, cspan(p.volume), cspan(diag), cspan(p.fixed)};
   DiffusionScratch scratch;
   // the two-level preconditioner of the engine's default solver = "cg" (cells of 4 x 4
   // spacings); without it Jacobi alone, solver = "cg_jacobi"
-  if (two_level) set_coarse_grid(scratch, cs(p.X), cs(p.Y), kDx);
+  if (two_level) set_coarse_grid(scratch, cspan(p.X), cspan(p.Y), kDx);
   std::vector<double> x;
   std::int64_t iterations = 0;
   bool converged = true;
@@ -183,7 +161,7 @@ void solve_bench(benchmark::State& state, bool steady, bool two_level = false) {
     state.PauseTiming();
     x = p.start;
     state.ResumeTiming();
-    const DiffusionSolveResult r = solve_diffusion_system(sys, ms(x), cs(p.source), kTolerance,
+    const DiffusionSolveResult r = solve_diffusion_system(sys, mspan(x), cspan(p.source), kTolerance,
                                                           scratch);
     iterations = r.iterations;
     converged = converged && r.converged;
@@ -199,13 +177,11 @@ void steady_two_level_bench(benchmark::State& state) { solve_bench(state, true, 
 
 constexpr long k10k = 100, k40k = 200, k160k = 400, kSmoke = 30;
 
-double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
-
 void size_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"side", "threads"})
       ->Args({k10k, 1})->Args({k10k, 2})->Args({k40k, 1})->Args({k40k, 2})
       ->Args({k160k, 1})->Args({k160k, 2})
-      ->UseRealTime()->ComputeStatistics("min", fastest);
+      ->UseRealTime()->ComputeStatistics("min", bench::fastest);
 }
 void smoke_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"side", "threads"})->Args({kSmoke, 2})->Unit(benchmark::kMicrosecond)
@@ -235,14 +211,9 @@ BENCHMARK(steady_two_level_bench)->Name("steady_solve_two_level/smoke")->Apply(s
 }  // namespace htmsph
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::AddCustomContext(
-      "lattice", "square, dx 0.01 m, support 3.015 dx, cubic spline, raw kernel gradient");
-  benchmark::AddCustomContext("problem",
-                              "a = 1 m^2/s, left column 1, right column 0, insulated top and "
-                              "bottom; implicit dt = 100 x dx^2/(4a); CG tolerance 1e-10");
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return htmsph::bench::run_benchmarks(
+      argc, argv,
+      {{"lattice", "square, dx 0.01 m, support 3.015 dx, cubic spline, raw kernel gradient"},
+       {"problem", "a = 1 m^2/s, left column 1, right column 0, insulated top and "
+                   "bottom; implicit dt = 100 x dx^2/(4a); CG tolerance 1e-10"}});
 }

@@ -3,44 +3,22 @@
 // and the bytes of the result.
 #include <benchmark/benchmark.h>
 
-#include <tbb/global_control.h>
-
 #include <cmath>
 #include <memory>
 #include <vector>
 
+#include "bench/bench_support.hpp"
 #include "engine/links/links.hpp"
 
 namespace htmsph {
 namespace {
 
-struct Lattice {
-  std::vector<double> X, Y, area;
-};
-
-Lattice square_lattice(long side, double dx) {
-  Lattice p;
-  const auto n = static_cast<std::size_t>(side * side);
-  p.X.reserve(n);
-  p.Y.reserve(n);
-  p.area.assign(n, dx * dx);
-  for (long b = 0; b < side; ++b)
-    for (long a = 0; a < side; ++a) {
-      p.X.push_back(static_cast<double>(a) * dx);
-      p.Y.push_back(static_cast<double>(b) * dx);
-    }
-  return p;
-}
-
 // range(0): lattice side; range(1): threads (0: as many as the machine has).
 void build_links_square(benchmark::State& state) {
   const long side = state.range(0);
-  std::unique_ptr<tbb::global_control> threads;
-  if (state.range(1) > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    static_cast<std::size_t>(state.range(1)));
+  const auto threads = state.range(1) > 0 ? bench::limit_threads(state.range(1)) : nullptr;
   const double dx = 0.08;  // m, as in the paper's roadway case
-  const Lattice p = square_lattice(side, dx);
+  const bench::SquareLattice p = bench::square_lattice(side, dx);
   LinkOptions options;
   options.kernel = SphKernel{KernelShape::cubic_spline, 3.015 * dx};
   options.gradient_correction = true;

@@ -21,8 +21,6 @@
 //   B/s               B/link x link-updates/s: the bandwidth that the first figure implies
 #include <benchmark/benchmark.h>
 
-#include <tbb/global_control.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -35,8 +33,10 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_support.hpp"
 #include "engine/links/links.hpp"
 #include "engine/sim/parallel.hpp"
+#include "engine/sim/spans.hpp"
 #include "kernels/deformation_gradient.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/momentum.hpp"
@@ -54,15 +54,6 @@ constexpr double kThickness = 1.0;        // m
 constexpr double kViscosityAlpha = 1.0;   // the scene default
 constexpr double kHourglass = 1.0;        // gamma, when on
 constexpr std::uint64_t kSeed = 20261214;
-
-template <class T>
-std::span<const T> cspan(const std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
-template <class T>
-std::span<T> mspan(std::vector<T>& v) {
-  return {v.data(), v.size()};
-}
 
 /// The fields a mechanics step reads and writes, as the engine's Particles holds them.
 struct Fields {
@@ -131,6 +122,17 @@ struct Problem {
   [[nodiscard]] KickInput kick_input() const {
     return {cspan(f.fx), cspan(f.fy), cspan(mass), cspan(active)};
   }
+  /// The engine's kick_drift node over a step: v += step/2 f/m, then u += step v (no
+  /// constraints here).
+  void kick_drift(double step) {
+    const KickInput kin = kick_input();
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      kick(kin, 0.5 * step, mspan(f.vx), mspan(f.vy), b, e);
+    });
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      drift(cspan(f.vx), cspan(f.vy), step, cspan(active), mspan(f.ux), mspan(f.uy), b, e);
+    });
+  }
 };
 
 /// The plate, its particles in lattice order (row by row, as the engine discretises).
@@ -139,14 +141,10 @@ std::unique_ptr<Problem> make_problem(long side) {
   p->side = side;
   const auto n = static_cast<std::size_t>(side * side);
   p->n = n;
-  p->X.reserve(n);
-  p->Y.reserve(n);
-  for (long b = 0; b < side; ++b)
-    for (long a = 0; a < side; ++a) {
-      p->X.push_back(static_cast<double>(a) * kDx);
-      p->Y.push_back(static_cast<double>(b) * kDx);
-    }
-  p->area.assign(n, kDx * kDx);
+  bench::SquareLattice lattice = bench::square_lattice(side, kDx);
+  p->X = std::move(lattice.X);
+  p->Y = std::move(lattice.Y);
+  p->area = std::move(lattice.area);
   p->volume.assign(n, kDx * kDx * kThickness);
   p->mass.assign(n, kDensity * kDx * kDx * kThickness);
   p->s0xx.assign(n, 0.0);
@@ -195,17 +193,7 @@ std::unique_ptr<Problem> make_problem(long side) {
 
 /// One problem per lattice side, built on first use and kept for the process (the 1e6
 /// case holds about 1.2 GB: 0.94 GB of links and the particle fields).
-Problem& problem(long side) {
-  static std::map<long, std::unique_ptr<Problem>> cache;
-  auto& slot = cache[side];
-  if (!slot) slot = make_problem(side);
-  return *slot;
-}
-
-std::unique_ptr<tbb::global_control> limit_threads(long threads) {
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               static_cast<std::size_t>(threads));
-}
+Problem& problem(long side) { return bench::cached_problem(side, make_problem); }
 
 // ---------------------------------------------------------------- traffic estimates
 // Bytes per call, from the kernels' loops (kernels/*.cpp); n particles, L links.
@@ -273,17 +261,9 @@ void set_counters(benchmark::State& state, const Problem& p, const Traffic& t) {
 // ---------------------------------------------------------------- each kernel alone
 // range(0): lattice side; range(1): threads. The kernel runs over for_rows as in the engine.
 
-/// `count` doubles of `storage` starting on a 64-byte boundary (vector_gradient's records
-/// need 32).
-std::span<double> aligned_records(std::vector<double>& storage, std::size_t count) {
-  storage.resize(count + 8);
-  const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
-  return {storage.data() + ((64 - address % 64) % 64) / sizeof(double), count};
-}
-
 void vector_gradient_run(benchmark::State& state, bool single, bool reference = false) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
+  const auto threads = bench::limit_threads(state.range(1));
   p.float_links = single;
   VectorGradientInput in = p.gradient_input();
   p.float_links = false;
@@ -309,7 +289,7 @@ void vector_gradient_run(benchmark::State& state, bool single, bool reference = 
 
 void stress_bench(benchmark::State& state) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
+  const auto threads = bench::limit_threads(state.range(1));
   const StressInput in = p.stress_input();
   const StressOutput out = p.stress_output();
   std::atomic<std::size_t> bad{StressStatus::none};
@@ -330,7 +310,7 @@ void stress_bench(benchmark::State& state) {
 void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false,
                     bool single = false) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
+  const auto threads = bench::limit_threads(state.range(1));
   p.float_links = single;
   MomentumInput in = p.momentum_input();
   p.float_links = false;
@@ -372,20 +352,13 @@ void vector_gradient_reference_bench(benchmark::State& state) {
 }
 void vector_gradient_float_bench(benchmark::State& state) { vector_gradient_run(state, true); }
 
-/// The engine's kick_drift node: v += dt/2 f/m, then u += dt v (no constraints here).
+/// The engine's kick_drift node alone (Problem::kick_drift).
 void kick_drift_bench(benchmark::State& state) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
-  const KickInput kin = p.kick_input();
+  const auto threads = bench::limit_threads(state.range(1));
   const double dt = p.dt;
   for (auto _ : state) {
-    for_rows(p.n, [&](std::size_t b, std::size_t e) {
-      kick(kin, 0.5 * dt, mspan(p.f.vx), mspan(p.f.vy), b, e);
-    });
-    for_rows(p.n, [&](std::size_t b, std::size_t e) {
-      drift(cspan(p.f.vx), cspan(p.f.vy), dt, cspan(p.active), mspan(p.f.ux), mspan(p.f.uy), b,
-            e);
-    });
+    p.kick_drift(dt);
     benchmark::ClobberMemory();
   }
   p.f.ux = p.initial.ux;
@@ -405,7 +378,7 @@ void kick_drift_bench(benchmark::State& state) {
 // engine adds per step (two more per-particle sweeps).
 void mechanics_step_bench(benchmark::State& state) {
   Problem& p = problem(state.range(0));
-  const auto threads = limit_threads(state.range(1));
+  const auto threads = bench::limit_threads(state.range(1));
   const bool hourglass = state.range(2) != 0;
   p.f = p.initial;
   const KickInput kin = p.kick_input();
@@ -425,13 +398,7 @@ void mechanics_step_bench(benchmark::State& state) {
   const double dt = p.dt;
   std::atomic<std::size_t> bad{StressStatus::none};
   for (auto _ : state) {
-    for_rows(p.n, [&](std::size_t b, std::size_t e) {
-      kick(kin, 0.5 * dt, mspan(p.f.vx), mspan(p.f.vy), b, e);
-    });
-    for_rows(p.n, [&](std::size_t b, std::size_t e) {
-      drift(cspan(p.f.vx), cspan(p.f.vy), dt, cspan(p.active), mspan(p.f.ux), mspan(p.f.uy), b,
-            e);
-    });
+    p.kick_drift(dt);
     for_rows(p.n, [&](std::size_t b, std::size_t e) {
       pack_vector_gradient(gin, grad_records, b, e);
     });
@@ -469,67 +436,67 @@ constexpr long kSmall = 200;    // 40,000 particles
 constexpr long kLarge = 1000;   // 1,000,000 particles
 constexpr long kSmoke = 50;     // 2,500 particles, CTest smoke run
 
-// With --benchmark_repetitions: the fastest repetition too, the figure least disturbed by
-// the other work of a shared machine.
-double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
-
 void kernel_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"side", "threads"})
       ->Args({kSmall, 1})->Args({kSmall, 2})->Args({kLarge, 1})->Args({kLarge, 2})
       ->MinTime(0.5)->Unit(benchmark::kMicrosecond)->UseRealTime()
-      ->ComputeStatistics("min", fastest);
+      ->ComputeStatistics("min", bench::fastest);
 }
 void smoke_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"side", "threads"})->Args({kSmoke, 1})->Args({kSmoke, 2})
       ->Unit(benchmark::kMicrosecond)->UseRealTime();
 }
 
-BENCHMARK(vector_gradient_bench)->Name("vector_gradient")->Apply(kernel_args);
-BENCHMARK(stress_bench)->Name("stress_euler_almansi")->Apply(kernel_args);
-BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous")->Apply(kernel_args);
-BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass")->Apply(kernel_args);
-BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar")->Apply(kernel_args);
-BENCHMARK(momentum_hourglass_reference_bench)
-    ->Name("momentum_viscous_hourglass_scalar")->Apply(kernel_args);
-BENCHMARK(vector_gradient_reference_bench)->Name("vector_gradient_scalar")->Apply(kernel_args);
-BENCHMARK(vector_gradient_float_bench)->Name("vector_gradient_float")->Apply(kernel_args);
-BENCHMARK(momentum_viscous_float_bench)->Name("momentum_viscous_float")->Apply(kernel_args);
-BENCHMARK(momentum_hourglass_float_bench)
-    ->Name("momentum_viscous_hourglass_float")->Apply(kernel_args);
-BENCHMARK(kick_drift_bench)->Name("kick_drift")->Apply(kernel_args);
-BENCHMARK(mechanics_step_bench)->Name("mechanics_step")
-    ->ArgNames({"side", "threads", "hourglass"})
-    ->Args({kSmall, 1, 0})->Args({kSmall, 2, 0})->Args({kSmall, 1, 1})->Args({kSmall, 2, 1})
-    ->Args({kLarge, 1, 0})->Args({kLarge, 2, 0})
-    ->MinTime(1.0)->Unit(benchmark::kMillisecond)->UseRealTime()
-    ->ComputeStatistics("min", fastest);
+// Each kernel alone at every size; those marked smoke also in the CTest smoke run
+// (--benchmark_filter=/smoke), as NAME/smoke.
+struct KernelBench {
+  const char* name;
+  void (*run)(benchmark::State&);
+  bool smoke;
+};
+constexpr KernelBench kKernels[] = {
+    {"vector_gradient", vector_gradient_bench, true},
+    {"stress_euler_almansi", stress_bench, true},
+    {"momentum_viscous", momentum_viscous_bench, true},
+    {"momentum_viscous_hourglass", momentum_hourglass_bench, true},
+    {"momentum_viscous_scalar", momentum_viscous_reference_bench, true},
+    {"momentum_viscous_hourglass_scalar", momentum_hourglass_reference_bench, false},
+    {"vector_gradient_scalar", vector_gradient_reference_bench, false},
+    {"vector_gradient_float", vector_gradient_float_bench, true},
+    {"momentum_viscous_float", momentum_viscous_float_bench, false},
+    {"momentum_viscous_hourglass_float", momentum_hourglass_float_bench, true},
+    {"kick_drift", kick_drift_bench, true},
+};
 
-// CTest smoke run (--benchmark_filter=/smoke)
-BENCHMARK(vector_gradient_bench)->Name("vector_gradient/smoke")->Apply(smoke_args);
-BENCHMARK(stress_bench)->Name("stress_euler_almansi/smoke")->Apply(smoke_args);
-BENCHMARK(momentum_viscous_bench)->Name("momentum_viscous/smoke")->Apply(smoke_args);
-BENCHMARK(momentum_hourglass_bench)->Name("momentum_viscous_hourglass/smoke")->Apply(smoke_args);
-BENCHMARK(momentum_viscous_reference_bench)->Name("momentum_viscous_scalar/smoke")->Apply(smoke_args);
-BENCHMARK(momentum_hourglass_float_bench)
-    ->Name("momentum_viscous_hourglass_float/smoke")->Apply(smoke_args);
-BENCHMARK(vector_gradient_float_bench)->Name("vector_gradient_float/smoke")->Apply(smoke_args);
-BENCHMARK(kick_drift_bench)->Name("kick_drift/smoke")->Apply(smoke_args);
-BENCHMARK(mechanics_step_bench)->Name("mechanics_step/smoke")
-    ->ArgNames({"side", "threads", "hourglass"})->Args({kSmoke, 2, 0})->Args({kSmoke, 2, 1})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+[[maybe_unused]] const bool registered = [] {
+  for (const KernelBench& k : kKernels) {
+    benchmark::RegisterBenchmark(k.name, k.run)->Apply(kernel_args);
+  }
+  benchmark::RegisterBenchmark("mechanics_step", mechanics_step_bench)
+      ->ArgNames({"side", "threads", "hourglass"})
+      ->Args({kSmall, 1, 0})->Args({kSmall, 2, 0})->Args({kSmall, 1, 1})->Args({kSmall, 2, 1})
+      ->Args({kLarge, 1, 0})->Args({kLarge, 2, 0})
+      ->MinTime(1.0)->Unit(benchmark::kMillisecond)->UseRealTime()
+      ->ComputeStatistics("min", bench::fastest);
+  for (const KernelBench& k : kKernels) {
+    if (k.smoke) {
+      benchmark::RegisterBenchmark((std::string(k.name) + "/smoke").c_str(), k.run)
+          ->Apply(smoke_args);
+    }
+  }
+  benchmark::RegisterBenchmark("mechanics_step/smoke", mechanics_step_bench)
+      ->ArgNames({"side", "threads", "hourglass"})->Args({kSmoke, 2, 0})->Args({kSmoke, 2, 1})
+      ->Unit(benchmark::kMillisecond)->UseRealTime();
+  return true;
+}();
 
 }  // namespace
 }  // namespace htmsph
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::AddCustomContext(
-      "lattice", "square, dx 0.2 m, support 3.015 dx, cubic spline, corrected gradients");
-  benchmark::AddCustomContext("material", "E 3.6 GPa, nu 0.3, rho 2600 kg/m^3, thickness 1 m");
-  benchmark::AddCustomContext("momentum",
-                              "viscosity alpha 1 beta 0; hourglass gamma 1 where on");
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return htmsph::bench::run_benchmarks(
+      argc, argv,
+      {{"lattice", "square, dx 0.2 m, support 3.015 dx, cubic spline, corrected gradients"},
+       {"material", "E 3.6 GPa, nu 0.3, rho 2600 kg/m^3, thickness 1 m"},
+       {"momentum", "viscosity alpha 1 beta 0; hourglass gamma 1 where on"}});
 }
