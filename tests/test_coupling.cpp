@@ -52,32 +52,16 @@ struct Terzaghi {
   [[nodiscard]] int rows() const { return static_cast<int>(std::lround(height() / dx)); }
   // Drainage length: from a fixed (drained) row to the impermeable mid-plane.
   [[nodiscard]] double Lp() const { return H - 0.5 * dx; }
-  // Undrained response: (1/M_B) dp + alpha d eps = 0 and M_c eps - alpha p = -q.
-  [[nodiscard]] double p0() const { return alpha * MB * q / (Mc + alpha * alpha * MB); }
+  // The half column as reference::Terzaghi (engine/validate/references.hpp): p0, the series
+  // p(z, t) with z from the drained row, the settlement between heights a < b above the
+  // mid-plane.
+  [[nodiscard]] htmsph::reference::Terzaghi solution() const { return {Lp(), q, Mc, MB, alpha, cv}; }
+  [[nodiscard]] double p0() const { return solution().p0(); }
   // c_v = k' / (1/M_B + alpha^2 / M_c), k' = kappa / (rho_w g)
   [[nodiscard]] double kappa() const { return cv * (1 / MB + alpha * alpha / Mc) * 1000.0 * g0; }
-  // Series solution, z from the drained row: p = p0 sum 2/m sin(m z/Lp) exp(-m^2 Tv).
-  [[nodiscard]] double p(double z, double t) const {
-    const double Tv = cv * t / (Lp() * Lp());
-    double s = 0;
-    for (int k = 0; k < 400; ++k) {
-      const double m = std::numbers::pi * (2 * k + 1) / 2;
-      s += 2 / m * std::sin(m * z / Lp()) * std::exp(-m * m * Tv);
-    }
-    return p0() * s;
-  }
-  // Compression of the half column between heights a < b above the mid-plane:
-  // int_a^b (q - alpha p) / M_c dy (Simpson, 2000 panels).
+  [[nodiscard]] double p(double z, double t) const { return solution().p(z, t); }
   [[nodiscard]] double settlement(double t, double a, double b) const {
-    const int n = 2000;
-    const double h = (b - a) / n;
-    double s = 0;
-    for (int k = 0; k <= n; ++k) {
-      const double y = a + k * h;
-      const double f = (q - alpha * p(Lp() - y, t)) / Mc;
-      s += f * (k == 0 || k == n ? 1 : (k % 2 == 1 ? 4 : 2));
-    }
-    return s * h / 3;
+    return solution().settlement(t, a, b);
   }
 };
 

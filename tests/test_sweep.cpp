@@ -24,6 +24,7 @@
 #include "engine/sweep/summary.hpp"
 #include "engine/sweep/sweep_file.hpp"
 #include "engine/sweep/sweep_run.hpp"
+#include "tests/block_scene.hpp"
 
 namespace fs = std::filesystem;
 using namespace htmsph;
@@ -31,41 +32,8 @@ using namespace htmsph::sweep;
 
 namespace {
 
-// A 32-particle elastic block under a top traction: a case takes a fraction of a second.
-// A traction of 1e13 Pa inverts a particle at the first step (RunError, exit code 1).
-const char* const block_scene = R"(title = "tiny block"
-[domain]
-width = "0.4 m"
-height = "0.2 m"
-[discretisation]
-spacing = "0.05 m"
-[materials.rock]
-density = 2600
-youngs_modulus = "3.6 GPa"
-poisson_ratio = 0.3
-[physics]
-mechanics = true
-[[boundary]]
-region = "bottom"
-field = "normal_displacement"
-value = 0
-[[boundary]]
-region = "top"
-field = "traction_y"
-value = "1 MPa"
-[[stage]]
-name = "load"
-kind = "loading"
-steps = 60
-viscous_damping = "2000 1/s"
-[[monitor]]
-name = "top"
-point = [0.2, 0.175]
-quantities = ["uy", "syy"]
-every = 10
-[output]
-every = 30
-)";
+// The tiny block (tests/block_scene.hpp) at 60 steps.
+const std::string block_scene = htmsph::test::block_scene(60, 10, 30);
 
 fs::path fresh(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

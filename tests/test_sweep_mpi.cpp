@@ -18,46 +18,14 @@
 
 #include "engine/io/result_file.hpp"
 #include "engine/sweep/files.hpp"
+#include "tests/block_scene.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// The tiny block of tests/test_sweep.cpp at 600 steps (about 0.1 s a case); a traction of
-// 1e13 Pa inverts a particle at the first step (RunError, exit code 1).
-const char* const block_scene = R"(title = "tiny block"
-[domain]
-width = "0.4 m"
-height = "0.2 m"
-[discretisation]
-spacing = "0.05 m"
-[materials.rock]
-density = 2600
-youngs_modulus = "3.6 GPa"
-poisson_ratio = 0.3
-[physics]
-mechanics = true
-[[boundary]]
-region = "bottom"
-field = "normal_displacement"
-value = 0
-[[boundary]]
-region = "top"
-field = "traction_y"
-value = "1 MPa"
-[[stage]]
-name = "load"
-kind = "loading"
-steps = 600
-viscous_damping = "2000 1/s"
-[[monitor]]
-name = "top"
-point = [0.2, 0.175]
-quantities = ["uy", "syy"]
-every = 100
-[output]
-every = 300
-)";
+// The tiny block (tests/block_scene.hpp) at 600 steps.
+const std::string block_scene = htmsph::test::block_scene(600, 100, 300);
 
 const char* const sweep_file = R"(scene = "base.toml"
 [[axis]]
