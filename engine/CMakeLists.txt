@@ -30,11 +30,13 @@ target_link_libraries(htmsph_links PUBLIC htmsph_kernels PRIVATE TBB::tbb)
 
 add_library(htmsph_scene STATIC
   units.cpp
+  text.cpp
   scene/names.cpp
   scene/parse.cpp
   scene/parse_sections.cpp
   scene/parse_conditions.cpp
   scene/parse_run_control.cpp
+  scene/domain_shape.cpp
   geometry/domain.cpp
 )
 target_link_libraries(htmsph_scene PUBLIC htmsph_state PRIVATE tomlplusplus::tomlplusplus)
