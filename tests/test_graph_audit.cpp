@@ -162,14 +162,20 @@ std::unique_ptr<Simulation> audit_scene(const fs::path& file, const std::vector<
 }
 
 TEST_P(GraphAudit, NodesTouchOnlyWhatTheyDeclare) {
-  audit_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / GetParam(), {});
+  // The largest scenes at a coarser spacing: the same nodes on fewer particles.
+  std::vector<std::string> coarser;
+  if (GetParam().rfind("roadway", 0) == 0) coarser = {"discretisation.spacing=\"0.8 m\""};
+  if (GetParam().rfind("daqiang", 0) == 0) coarser = {"discretisation.spacing=\"0.32 m\""};
+  if (GetParam().rfind("borehole", 0) == 0) coarser = {"discretisation.spacing=\"0.02 m\""};
+  audit_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / GetParam(), coarser);
 }
 
 // The fracture nodes at work: the roadway with strengths far below its in-situ stress, so
 // that links break from the first step (recorrection, release, contact of closed cracks).
 TEST(GraphAudit, FailingRockTouchesOnlyWhatItDeclares) {
   auto plain = audit_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios/roadway_htm.toml",
-                           {"materials.rock.tensile_strength=\"20 kPa\"",
+                           {"discretisation.spacing=\"0.4 m\"",
+                            "materials.rock.tensile_strength=\"20 kPa\"",
                             "materials.rock.cohesion=\"50 kPa\""});
   std::size_t failed = 0;  // by tension or shear (modes 1 and 2), not excavated
   for (const std::uint8_t m : plain->state().links.mode) failed += m == 1 || m == 2;

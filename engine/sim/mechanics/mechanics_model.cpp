@@ -257,13 +257,18 @@ bool MechanicsModel::converged() const {
 
 // ---------------------------------------------------------------- the step's nodes
 
-void MechanicsModel::kick_drift(double dt) {
+void MechanicsModel::half_kick(double dt) {
   Particles& P = state_.particles;
   const KickInput kin{cspan(P.fx), cspan(P.fy), cspan(P.mass), cspan(P.active)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     htmsph::kick(kin, 0.5 * dt, mspan(P.vx), mspan(P.vy), b, e);
   });
   conditions_.apply_velocities(P);
+}
+
+void MechanicsModel::kick_drift(double dt) {
+  Particles& P = state_.particles;
+  half_kick(dt);
   stats_.work += dt * external_power();
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     drift(cspan(P.vx), cspan(P.vy), dt, cspan(P.active), mspan(P.ux), mspan(P.uy), b, e);
@@ -430,11 +435,7 @@ void MechanicsModel::damping(double /*dt*/) {
 
 void MechanicsModel::kick(double dt) {
   Particles& P = state_.particles;
-  const KickInput kin{cspan(P.fx), cspan(P.fy), cspan(P.mass), cspan(P.active)};
-  for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    htmsph::kick(kin, 0.5 * dt, mspan(P.vx), mspan(P.vy), b, e);
-  });
-  conditions_.apply_velocities(P);
+  half_kick(dt);
   double ke = sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
     return kinetic_energy(cspan(P.mass), cspan(P.vx), cspan(P.vy), cspan(P.active), b, e);
   });

@@ -124,6 +124,8 @@ class MechanicsModel {
   /// current velocities with the latest forces.
   [[nodiscard]] double external_power() const;
   [[nodiscard]] QuadraticView quadratic_view() const;
+  /// v += dt/2 f/m, then the velocity constraints (both halves of velocity Verlet).
+  void half_kick(double dt);
 
   const Scene& scene_;
   SimState& state_;
