@@ -48,88 +48,105 @@ std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
   return bits;
 }
 
+namespace {
+
+using F = Field;
+
+/// Velocity Verlet's first half (kick-drift), F and the stress: kernels/integrate.hpp,
+/// Sect. 2.2 of the paper.
+void add_motion_and_stress(StepGraph& graph, MechanicsModel* m) {
+  graph.add(KernelNode{"kick_drift",
+                       {F::force, F::mass, F::velocity, F::displacement, F::active},
+                       {F::velocity, F::displacement}, 1,
+                       [m](const StepContext& c) { m->kick_drift(c.dt); }, physics_mechanics});
+  graph.add(KernelNode{"deformation_gradient",
+                       {F::position, F::displacement, F::link_geometry, F::link_state,
+                        F::volume},
+                       {F::deformation}, 1, [m](const StepContext&) { m->deformation(); },
+                       physics_mechanics});
+  graph.add(KernelNode{"stress",
+                       {F::deformation, F::prestress, F::pore_pressure, F::temperature,
+                        F::material, F::active},
+                       {F::stress, F::piola}, 1,
+                       [m](const StepContext& c) { m->stress(c.step); }, physics_mechanics});
+}
+
+/// Link failure (Sect. 2.3): between the stress and the forces it removes links from.
+void add_link_failure(StepGraph& graph, FractureModel* fr) {
+  graph.add(KernelNode{"link_failure",
+                       {F::stress, F::pore_pressure, F::position, F::displacement,
+                        F::link_geometry, F::link_state, F::active, F::material},
+                       {F::link_state}, 1,
+                       [fr](const StepContext& c) { fr->fail(c.step); },
+                       physics_mechanics | physics_fracture});
+  // The rows that lost links: their gradient correction, the release, the damage.
+  graph.add(KernelNode{"link_recorrection",
+                       {F::link_state, F::link_geometry, F::position, F::volume,
+                        F::active, F::damage},
+                       {F::link_state, F::link_geometry, F::damage}, 1,
+                       [fr](const StepContext& c) { fr->recorrect(c.step); },
+                       physics_mechanics | physics_fracture});
+}
+
+/// The force evaluation, one node per pass in the model's order (mechanics_model.hpp), then
+/// velocity Verlet's second kick.
+void add_forces_and_kick(StepGraph& graph, const Scene& scene, MechanicsModel* m) {
+  for (const ForcePass& pass : MechanicsModel::force_passes(scene)) {
+    const auto run = pass.run;
+    graph.add(KernelNode{pass.name, pass.reads, pass.writes, 1,
+                         [m, run](const StepContext& c) { (m->*run)(c.dt); },
+                         physics_mechanics});
+  }
+  graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass, F::active}, {F::velocity}, 1,
+                       [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
+}
+
+/// Seepage in head form (Eqs. 1, 38-40; engine/sim/seepage.hpp), every [seepage] every
+/// steps; after the mechanics, so that this step's damage raises the conductivity and
+/// broken links carry the damage-domain conductivity and this step's volumetric strain
+/// enters the storage term (Eqs. 16-17); before heat, whose temperature it takes from
+/// the previous heat update (the staggered scheme, Sect. 2.4).
+void add_seepage(StepGraph& graph, const Scene& scene, SeepageModel* sp) {
+  graph.add(KernelNode{"seepage",
+                       {F::pore_pressure, F::position, F::link_geometry, F::link_state,
+                        F::damage, F::volume, F::material, F::active, F::stress, F::temperature,
+                        F::deformation, F::seepage_history},
+                       {F::pore_pressure, F::water_velocity, F::conductivity,
+                        F::seepage_history},
+                       scene.seepage.every,
+                       [sp](const StepContext& c) {
+                         sp->update(c.dt, (c.physics & physics_mechanics) != 0);
+                       },
+                       physics_seepage});
+}
+
+/// Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every
+/// steps; after the mechanics, so that this step's link failures block conduction and
+/// its volumetric strain enters the thermoelastic term; after seepage, whose Darcy
+/// velocity advects heat (kernels/coupling.hpp).
+void add_heat(StepGraph& graph, const Scene& scene, ThermalModel* th) {
+  graph.add(KernelNode{"heat",
+                       {F::temperature, F::position, F::link_geometry, F::link_state,
+                        F::damage, F::volume, F::material, F::active, F::water_velocity,
+                        F::deformation, F::heat_history},
+                       {F::temperature, F::heat_history}, scene.heat.every,
+                       [th](const StepContext& c) { th->update(c.dt); }, physics_heat});
+}
+
+}  // namespace
+
 void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                    MechanicsModel* mechanics, FractureModel* fracture,
                    ThermalModel* thermal, SeepageModel* seepage) {
-  // The physics kernels join here as they land (mechanics, fracture, seepage, heat), each
-  // declaring its reads and writes; the clock advances last.
-  using F = Field;
+  // The step in its order; each node declares its reads and writes, from which the graph
+  // derives its edges (engine/graph/step_graph.hpp). The clock advances last.
   if (scene.physics.mechanics) {
-    // Velocity Verlet (kick-drift-kick), kernels/integrate.hpp; Sect. 2.2 of the paper.
-    MechanicsModel* m = mechanics;
-    graph.add(KernelNode{"kick_drift",
-                         {F::force, F::mass, F::velocity, F::displacement, F::active},
-                         {F::velocity, F::displacement}, 1,
-                         [m](const StepContext& c) { m->kick_drift(c.dt); }, physics_mechanics});
-    graph.add(KernelNode{"deformation_gradient",
-                         {F::position, F::displacement, F::link_geometry, F::link_state,
-                          F::volume},
-                         {F::deformation}, 1, [m](const StepContext&) { m->deformation(); },
-                         physics_mechanics});
-    graph.add(KernelNode{"stress",
-                         {F::deformation, F::prestress, F::pore_pressure, F::temperature,
-                          F::material, F::active},
-                         {F::stress, F::piola}, 1,
-                         [m](const StepContext& c) { m->stress(c.step); }, physics_mechanics});
-    if (scene.physics.fracture) {
-      // Link failure (Sect. 2.3): between the stress and the forces it removes links from.
-      FractureModel* fr = fracture;
-      graph.add(KernelNode{"link_failure",
-                           {F::stress, F::pore_pressure, F::position, F::displacement,
-                            F::link_geometry, F::link_state, F::active, F::material},
-                           {F::link_state}, 1,
-                           [fr](const StepContext& c) { fr->fail(c.step); },
-                           physics_mechanics | physics_fracture});
-      // The rows that lost links: their gradient correction, the release, the damage.
-      graph.add(KernelNode{"link_recorrection",
-                           {F::link_state, F::link_geometry, F::position, F::volume,
-                            F::active, F::damage},
-                           {F::link_state, F::link_geometry, F::damage}, 1,
-                           [fr](const StepContext& c) { fr->recorrect(c.step); },
-                           physics_mechanics | physics_fracture});
-    }
-    // The force evaluation, one node per pass in the model's order (mechanics_model.hpp).
-    for (const ForcePass& pass : MechanicsModel::force_passes(scene)) {
-      const auto run = pass.run;
-      graph.add(KernelNode{pass.name, pass.reads, pass.writes, 1,
-                           [m, run](const StepContext& c) { (m->*run)(c.dt); },
-                           physics_mechanics});
-    }
-    graph.add(KernelNode{"kick", {F::force, F::velocity, F::mass, F::active}, {F::velocity}, 1,
-                         [m](const StepContext& c) { m->kick(c.dt); }, physics_mechanics});
+    add_motion_and_stress(graph, mechanics);
+    if (scene.physics.fracture) add_link_failure(graph, fracture);
+    add_forces_and_kick(graph, scene, mechanics);
   }
-  if (scene.physics.seepage) {
-    // Seepage in head form (Eqs. 1, 38-40; engine/sim/seepage.hpp), every [seepage] every
-    // steps; after the mechanics, so that this step's damage raises the conductivity and
-    // broken links carry the damage-domain conductivity and this step's volumetric strain
-    // enters the storage term (Eqs. 16-17); before heat, whose temperature it takes from
-    // the previous heat update (the staggered scheme, Sect. 2.4).
-    SeepageModel* sp = seepage;
-    graph.add(KernelNode{"seepage",
-                         {F::pore_pressure, F::position, F::link_geometry, F::link_state,
-                          F::damage, F::volume, F::material, F::active, F::stress, F::temperature,
-                          F::deformation, F::seepage_history},
-                         {F::pore_pressure, F::water_velocity, F::conductivity,
-                          F::seepage_history},
-                         scene.seepage.every,
-                         [sp](const StepContext& c) {
-                           sp->update(c.dt, (c.physics & physics_mechanics) != 0);
-                         },
-                         physics_seepage});
-  }
-  if (scene.physics.heat) {
-    // Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every
-    // steps; after the mechanics, so that this step's link failures block conduction and
-    // its volumetric strain enters the thermoelastic term; after seepage, whose Darcy
-    // velocity advects heat (kernels/coupling.hpp).
-    ThermalModel* th = thermal;
-    graph.add(KernelNode{"heat",
-                         {F::temperature, F::position, F::link_geometry, F::link_state,
-                          F::damage, F::volume, F::material, F::active, F::water_velocity,
-                          F::deformation, F::heat_history},
-                         {F::temperature, F::heat_history}, scene.heat.every,
-                         [th](const StepContext& c) { th->update(c.dt); }, physics_heat});
-  }
+  if (scene.physics.seepage) add_seepage(graph, scene, seepage);
+  if (scene.physics.heat) add_heat(graph, scene, thermal);
   graph.add(KernelNode{"advance_clock", {Field::clock}, {Field::clock}, 1,
                        [&state](const StepContext& c) {
                          state.time = c.time + c.dt;
