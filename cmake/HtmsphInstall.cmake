@@ -21,12 +21,13 @@ install(TARGETS htmsph_warnings htmsph_arch htmsph_kernels htmsph_state htmsph_l
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS htmsph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# Public headers keep their paths ("engine/sim/simulation.hpp"); the two that wrap toml++ and
+# Public headers keep their paths ("engine/sim/simulation.hpp"); those that wrap toml++ and
 # HDF5 are private to their libraries.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/kernels
   DESTINATION ${HTMSPH_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h"
-  PATTERN "toml_reader.hpp" EXCLUDE PATTERN "h5_handle.hpp" EXCLUDE)
+  PATTERN "toml_reader.hpp" EXCLUDE PATTERN "h5_handle.hpp" EXCLUDE
+  PATTERN "result_writer_impl.hpp" EXCLUDE)
 install(EXPORT htmsphTargets NAMESPACE htmsph:: DESTINATION ${HTMSPH_INSTALL_CMAKEDIR})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/htmsphConfig.cmake.in
   ${PROJECT_BINARY_DIR}/htmsphConfig.cmake INSTALL_DESTINATION ${HTMSPH_INSTALL_CMAKEDIR})

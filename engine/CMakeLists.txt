@@ -52,6 +52,11 @@ target_link_libraries(htmsph_core INTERFACE htmsph_state htmsph_links htmsph_sce
 # io: the HDF5 result file, XDMF, monitor CSVs.
 add_library(htmsph_io STATIC
   io/result_writer.cpp
+  io/result_h5_objects.cpp
+  io/result_frames.cpp
+  io/result_monitors.cpp
+  io/result_xdmf.cpp
+  io/result_names.cpp
   io/result_reader.cpp
   io/resume_source.cpp
   io/checkpoint_file.cpp

@@ -35,10 +35,11 @@ set(layer_tools 6)
 # Headers allowed to include a heavy library header (each private to its folder's .cpp
 # files: not installed for, nor included by, another folder's headers).
 set(private_headers
-  engine/scene/toml_reader.hpp   # toml++
-  engine/io/h5_handle.hpp        # HDF5
-  engine/io/resume_source.hpp    # HDF5, through h5_handle.hpp
-  engine/sim/parallel.hpp)       # oneTBB
+  engine/scene/toml_reader.hpp     # toml++
+  engine/io/h5_handle.hpp          # HDF5
+  engine/io/resume_source.hpp      # HDF5, through h5_handle.hpp
+  engine/io/result_writer_impl.hpp # HDF5, through h5_handle.hpp
+  engine/sim/parallel.hpp)         # oneTBB
 set(heavy_regex "^(toml\\+\\+/|hdf5|H5[A-Za-z]*\\.h|Eigen/|xsimd/|tbb/|oneapi/|mpi\\.h)")
 
 # The folder of a path relative to the root ("engine/sim/x.hpp" -> sim), "" when outside.
