@@ -95,6 +95,7 @@ target_link_libraries(htmsph_sim PUBLIC htmsph_core htmsph_io PRIVATE Eigen3::Ei
 # sweep: sweep files, their cases, the runner (one child process per case) and the summary.
 add_library(htmsph_sweep STATIC
   sweep/sweep_file.cpp
+  sweep/sweep_cases.cpp
   sweep/sweep_run.cpp
   sweep/summary.cpp
   sweep/files.cpp
