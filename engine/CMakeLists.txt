@@ -34,6 +34,7 @@ add_library(htmsph_scene STATIC
   scene/names.cpp
   scene/parse.cpp
   scene/parse_sections.cpp
+  scene/parse_materials.cpp
   scene/parse_conditions.cpp
   scene/parse_run_control.cpp
   scene/domain_shape.cpp

@@ -342,232 +342,6 @@ std::vector<std::string> known_regions(const Domain& d, const std::vector<Region
   return names;
 }
 
-// ---------------------------------------------------------------- [materials.NAME]
-
-struct PropSpec {
-  Prop prop;
-  const char* name;
-  Dimension dimension;
-  Range range;
-};
-
-const std::array<PropSpec, prop_count>& prop_specs() {
-  static const std::array<PropSpec, prop_count> specs{{
-      {Prop::density, "density", dim::density, positive()},
-      {Prop::youngs_modulus, "youngs_modulus", dim::pressure, positive()},
-      {Prop::poisson_ratio, "poisson_ratio", dim::none, interval(-1, 0.5, true, true)},
-      {Prop::porosity, "porosity", dim::none, interval(0, 1, false, true)},
-      {Prop::biot_coefficient, "biot_coefficient", dim::none, interval(0, 1, false, false)},
-      {Prop::thermal_expansion, "thermal_expansion", dim::inverse_temperature, any_value()},
-      {Prop::tensile_strength, "tensile_strength", dim::pressure, non_negative()},
-      {Prop::cohesion, "cohesion", dim::pressure, non_negative()},
-      {Prop::friction_angle, "friction_angle", dim::angle, any_value()},  // checked below
-      {Prop::permeability, "permeability", dim::area, non_negative()},
-      {Prop::hydraulic_conductivity, "hydraulic_conductivity", dim::velocity, non_negative()},
-      {Prop::damaged_hydraulic_conductivity, "damaged_hydraulic_conductivity", dim::velocity,
-       non_negative()},
-      {Prop::thermal_conductivity, "thermal_conductivity", dim::conductivity, positive()},
-      {Prop::specific_heat, "specific_heat", dim::specific_heat, positive()},
-      {Prop::thermal_diffusivity, "thermal_diffusivity", dim::diffusivity, positive()},
-      {Prop::water_density, "water_density", dim::density, positive()},
-      {Prop::water_compressibility, "water_compressibility", dim::inverse_pressure,
-       non_negative()},
-      {Prop::water_thermal_expansion, "water_thermal_expansion", dim::inverse_temperature,
-       any_value()},
-      {Prop::water_viscosity, "water_viscosity", dim::viscosity, positive()},
-      {Prop::water_thermal_conductivity, "water_thermal_conductivity", dim::conductivity,
-       positive()},
-      {Prop::water_specific_heat, "water_specific_heat", dim::specific_heat, positive()},
-      {Prop::damage_lower, "damage_lower", dim::none, interval(0, 1, false, false)},
-      {Prop::damage_upper, "damage_upper", dim::none, interval(0, 1, false, false)},
-      {Prop::reference_temperature, "reference_temperature", dim::temperature,
-       interval(0, 100, false, false)},
-      {Prop::fracture_aperture, "fracture_aperture", dim::length, positive()},
-      {Prop::fracture_density, "fracture_density", dim::inverse_length, positive()},
-      {Prop::permeability_stress_coupling, "permeability_stress_coupling", dim::none,
-       non_negative()},
-      {Prop::damaged_thermal_conductivity, "damaged_thermal_conductivity", dim::conductivity,
-       non_negative()},
-      {Prop::soret_coefficient, "soret_coefficient", dim::thermo_osmosis, non_negative()},
-      {Prop::grain_bulk_modulus, "grain_bulk_modulus", dim::pressure, positive()},
-  }};
-  return specs;
-}
-
-const PropSpec& spec_of(Prop p) { return prop_specs()[static_cast<std::size_t>(p)]; }
-
-struct MaterialEntry {
-  Material material;
-  const toml::table* table;
-};
-
-Material read_material(const Context& ctx, const toml::table& t, const std::string& name,
-                       const std::vector<std::string>& regions) {
-  std::vector<std::string> keys{"region"};
-  for (const auto& s : prop_specs()) keys.emplace_back(s.name);
-  const TableReader r(ctx, t, "materials." + name, keys);
-  Material m;
-  m.name = name;
-  m.where = r.where();
-  m.region = r.string("region").value_or("all");
-  if (!contains(regions, m.region)) {
-    r.fail("region", unknown_name(m.region, regions), "a known region: " + join(regions));
-  }
-  for (const auto& s : prop_specs()) {
-    if (s.prop != Prop::friction_angle) {
-      m[s.prop] = r.quantity(s.name, s.dimension, s.range);
-      continue;
-    }
-    const std::string angle_rule = "an angle in [0, 90 deg) (a bare number is rad)";
-    const auto v = r.quantity(s.name, dim::angle, any_value(), angle_rule);
-    if (v && !(*v >= 0 && *v < std::numbers::pi / 2)) {
-      const toml::node& n = *r.get(s.name);
-      if (n.is_number()) {
-        r.fail(s.name, format_number(*v) + " (a bare number is rad)",
-               "an angle in [0, 90 deg): for degrees write \"" + format_number(*v) + " deg\"");
-      }
-      r.fail(s.name, Context::describe(n) + " (= " + format_number(*v) + " rad)", angle_rule);
-    }
-    m[s.prop] = v;
-  }
-  return m;
-}
-
-[[noreturn]] void missing_property(const Context& ctx, const MaterialEntry& base, Prop p,
-                                   const std::string& found) {
-  const PropSpec& s = spec_of(p);
-  ctx.fail(*base.table, "materials." + base.material.name + "." + s.name, found,
-           std::string(s.name) + " = " + Context::allowed_quantity(s.dimension, s.range) +
-               " in the base material '" + base.material.name + "' (region = \"all\")");
-}
-
-void check_requirements(const Context& ctx, const MaterialEntry& base, const Physics& physics) {
-  const Material& m = base.material;
-  const auto need = [&](Prop p, const char* physics_key) {
-    if (!m[p]) {
-      missing_property(ctx, base, p,
-                       std::string("no ") + spec_of(p).name + " (physics." + physics_key +
-                           " = true needs it)");
-    }
-  };
-  if (physics.mechanics) {
-    for (Prop p : {Prop::density, Prop::youngs_modulus, Prop::poisson_ratio}) need(p, "mechanics");
-  }
-  if (physics.fracture) {
-    for (Prop p : {Prop::tensile_strength, Prop::cohesion, Prop::friction_angle}) need(p, "fracture");
-  }
-  if (physics.seepage) {
-    need(Prop::porosity, "seepage");
-    if (!m[Prop::hydraulic_conductivity] && !m[Prop::permeability] &&
-        !(m[Prop::fracture_aperture] && m[Prop::fracture_density])) {
-      missing_property(ctx, base, Prop::hydraulic_conductivity,
-                       "neither hydraulic_conductivity nor permeability (physics.seepage = true "
-                       "needs one of them, or fracture_aperture with fracture_density under "
-                       "[seepage] permeability_law = \"stress_temperature\")");
-    }
-  }
-  if (physics.heat && !m[Prop::thermal_diffusivity]) {
-    for (Prop p : {Prop::thermal_conductivity, Prop::specific_heat, Prop::density}) {
-      if (!m[p]) {
-        missing_property(ctx, base, p,
-                         std::string("no ") + spec_of(p).name +
-                             " and no thermal_diffusivity (physics.heat = true needs "
-                             "thermal_conductivity, specific_heat and density, or "
-                             "thermal_diffusivity)");
-      }
-    }
-  }
-}
-
-std::vector<Material> read_materials(const TableReader& top, const std::vector<std::string>& regions,
-                                     const Physics& physics) {
-  const Context& ctx = top.context();
-  const std::string one_base =
-      "exactly one material with region = \"all\" (the base, which the others inherit from)";
-  const toml::table* t = top.subtable("materials");
-  if (t == nullptr || t->empty()) {
-    if (t == nullptr) top.missing("materials", "[materials.NAME] tables, " + one_base);
-    ctx.fail(*t, "materials", "no material", "[materials.NAME] tables, " + one_base);
-  }
-  // file order: by line, what --set made last
-  std::vector<std::pair<std::string, const toml::node*>> order;
-  for (const auto& [k, v] : *t) order.emplace_back(std::string(k.str()), &v);
-  const auto rank = [&ctx](const toml::node* n) {
-    const SourceRef w = ctx.where(*n);
-    return w.line == 0 ? std::int64_t{1} << 40 : std::int64_t{w.line};
-  };
-  std::stable_sort(order.begin(), order.end(),
-                   [&](const auto& a, const auto& b) { return rank(a.second) < rank(b.second); });
-
-  std::vector<MaterialEntry> entries;
-  for (const auto& [name, node] : order) {
-    const std::string key = "materials." + name;
-    const auto* mt = node->as_table();
-    if (mt == nullptr) {
-      ctx.fail(*node, key, Context::describe(*node),
-               "a material table [" + key + "] (materials are tables of properties)");
-    }
-    if (!is_identifier(name)) {
-      ctx.fail(*node, key, "the material name " + quote(name),
-               "a name of letters, digits and underscores");
-    }
-    entries.push_back({read_material(ctx, *mt, name, regions), mt});
-  }
-
-  std::size_t base = entries.size();
-  for (std::size_t i = 0; i < entries.size(); ++i) {
-    if (entries[i].material.region != "all") continue;
-    if (base != entries.size()) {
-      const toml::table& mt = *entries[i].table;
-      const toml::node* at = mt.get("region");
-      ctx.fail(at != nullptr ? at->source() : mt.source(), "materials." + entries[i].material.name + ".region",
-               "a second material with region \"all\" (material '" + entries[base].material.name +
-                   "' is the base already)",
-               one_base);
-    }
-    base = i;
-  }
-  if (base == entries.size()) ctx.fail(*t, "materials", "no material with region \"all\"", one_base);
-  std::rotate(entries.begin(), entries.begin() + static_cast<std::ptrdiff_t>(base),
-              entries.begin() + static_cast<std::ptrdiff_t>(base) + 1);
-
-  check_requirements(ctx, entries[0], physics);
-  std::vector<Material> out;
-  for (auto& e : entries) {
-    Material& m = e.material;
-    for (int p = 0; p < prop_count; ++p) {
-      if (!m.value[static_cast<std::size_t>(p)]) {
-        m.value[static_cast<std::size_t>(p)] = entries[0].material.value[static_cast<std::size_t>(p)];
-      }
-    }
-    if (m[Prop::damage_lower] && m[Prop::damage_upper] &&
-        *m[Prop::damage_lower] > *m[Prop::damage_upper]) {
-      const toml::node* at = e.table->get("damage_lower");
-      if (at == nullptr) at = e.table->get("damage_upper");
-      if (at == nullptr) at = e.table;
-      ctx.fail(*at, "materials." + m.name + ".damage_lower",
-               "damage_lower = " + format_number(*m[Prop::damage_lower]) + " above damage_upper = " +
-                   format_number(*m[Prop::damage_upper]),
-               "damage_lower <= damage_upper, both in [0, 1]");
-    }
-    // The grains' storage (alpha - n) / K_s: alpha = 1 - K / K_s >= n for any skeleton.
-    if (m[Prop::grain_bulk_modulus] &&
-        m[Prop::biot_coefficient].value_or(1.0) < m[Prop::porosity].value_or(0.0)) {
-      const toml::node* at = e.table->get("grain_bulk_modulus");
-      if (at == nullptr) at = e.table->get("biot_coefficient");
-      if (at == nullptr) at = e.table;
-      ctx.fail(*at, "materials." + m.name + ".grain_bulk_modulus",
-               "grain_bulk_modulus with biot_coefficient = " +
-                   format_number(m[Prop::biot_coefficient].value_or(1.0)) + " below porosity = " +
-                   format_number(m[Prop::porosity].value_or(0.0)),
-               "biot_coefficient >= porosity with grain_bulk_modulus (the storage (alpha - n) / "
-               "K_s is not negative)");
-    }
-    out.push_back(std::move(m));
-  }
-  return out;
-}
-
 // ---------------------------------------------------------------- [[stage]]
 
 std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
@@ -643,19 +417,9 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
   return stages;
 }
 
-}  // namespace
-
-
-Scene read_scene(const Context& ctx, const toml::table& root) {
-  const TableReader top(ctx, root, "",
-                        {"title", "seed", "domain", "discretisation", "materials", "physics",
-                         "coupling", "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "heat", "seepage", "initial",
-                         "stage", "monitor", "output", "checkpoint", "guards"});
-  Scene scene;
-  scene.title = top.string("title").value_or("");
-  scene.seed = static_cast<std::uint64_t>(top.integer("seed", 0).value_or(0));
-  scene.domain = read_domain(top);
-  scene.discretisation = read_discretisation(top);
+/// At most max_lattice_points particles: a spacing too fine for the domain is refused
+/// before anything is allocated.
+void check_lattice_bound(const Context& ctx, const toml::table& root, const Scene& scene) {
   if (const double bound = lattice_points_bound(scene.domain, scene.discretisation);
       !(bound <= max_lattice_points)) {
     const toml::node* at = root.at_path("discretisation.spacing").node();
@@ -669,6 +433,67 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
                  " particles (about 1.4 kB each with their links): a coarser spacing or a "
                  "smaller domain");
   }
+}
+
+/// At least one lattice point in the rock.
+void check_some_particles(const Context& ctx, const toml::table& root, const Scene& scene) {
+  if (count_lattice_points(scene.domain, scene.discretisation) == 0) {
+    std::size_t open = 0;
+    for (const auto& h : scene.domain.holes) open += h.excavate_at.empty() ? 1 : 0;
+    ctx.fail(*root.get("domain"), "domain",
+             "geometry leaves no particles (a " +
+                 (scene.domain.shape == DomainShape::disc
+                      ? "disc of diameter " + format_number(scene.domain.width) + " m"
+                      : format_number(scene.domain.width) + " m x " +
+                            format_number(scene.domain.height) + " m rectangle") +
+                 " at spacing " +
+                 format_number(scene.discretisation.spacing) + " m, minus " + std::to_string(open) +
+                 " hole(s) open from the start)",
+             "a domain with at least one lattice point in the rock");
+  }
+}
+
+/// A [[region]] that holds no particle (outside the domain, in a hole open from the start,
+/// or a box between lattice points) is a mistake: whatever names it would act on nothing.
+void check_regions_hold_particles(const Context& ctx, const toml::table& root,
+                                  const Scene& scene) {
+  if (scene.regions.empty()) return;
+  const std::vector<Vec2> points = lattice_points(scene.domain, scene.discretisation);
+  const toml::array* tables = root.get("region")->as_array();
+  for (std::size_t i = 0; i < scene.regions.size(); ++i) {
+    const Region& g = scene.regions[i];
+    const bool any = std::any_of(points.begin(), points.end(), [&](const Vec2& p) {
+      if (g.shape == RegionShape::circle) {
+        const double ex = p[0] - g.centre[0], ey = p[1] - g.centre[1];
+        return ex * ex + ey * ey <= g.radius * g.radius;
+      }
+      return g.min[0] <= p[0] && p[0] <= g.max[0] && g.min[1] <= p[1] && p[1] <= g.max[1];
+    });
+    if (!any) {
+      const toml::node* t = tables != nullptr ? tables->get(i) : nullptr;
+      const toml::node* at = t != nullptr && t->as_table() != nullptr ? t->as_table()->get("name") : t;
+      ctx.fail(at != nullptr ? *at : *root.get("region"), index_path("region", i),
+               "region " + quote(g.name) + ", which holds no particle at spacing " +
+                   format_number(scene.discretisation.spacing) + " m",
+               "a region holding at least one particle of the rock (inside the domain, "
+               "outside the holes open from the start)");
+    }
+  }
+}
+
+}  // namespace
+
+Scene read_scene(const Context& ctx, const toml::table& root) {
+  const TableReader top(ctx, root, "",
+                        {"title", "seed", "domain", "discretisation", "materials", "physics",
+                         "coupling", "mechanics", "region", "boundary", "flaw", "heterogeneity", "fracture", "heat", "seepage", "initial",
+                         "stage", "monitor", "output", "checkpoint", "guards"});
+  Scene scene;
+  scene.title = top.string("title").value_or("");
+  scene.seed = static_cast<std::uint64_t>(top.integer("seed", 0).value_or(0));
+  scene.domain = read_domain(top);
+  scene.discretisation = read_discretisation(top);
+  check_lattice_bound(ctx, root, scene);
   scene.physics = read_physics(top);
   scene.coupling = read_coupling(top);
   scene.mechanics = read_mechanics(top);
@@ -688,45 +513,8 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   scene.checkpoint = read_checkpoint_options(top);
   scene.guards = read_guards(top);
 
-  if (count_lattice_points(scene.domain, scene.discretisation) == 0) {
-    std::size_t open = 0;
-    for (const auto& h : scene.domain.holes) open += h.excavate_at.empty() ? 1 : 0;
-    ctx.fail(*root.get("domain"), "domain",
-             "geometry leaves no particles (a " +
-                 (scene.domain.shape == DomainShape::disc
-                      ? "disc of diameter " + format_number(scene.domain.width) + " m"
-                      : format_number(scene.domain.width) + " m x " +
-                            format_number(scene.domain.height) + " m rectangle") +
-                 " at spacing " +
-                 format_number(scene.discretisation.spacing) + " m, minus " + std::to_string(open) +
-                 " hole(s) open from the start)",
-             "a domain with at least one lattice point in the rock");
-  }
-  // A [[region]] that holds no particle (outside the domain, in a hole open from the start,
-  // or a box between lattice points) is a mistake: whatever names it would act on nothing.
-  if (!scene.regions.empty()) {
-    const std::vector<Vec2> points = lattice_points(scene.domain, scene.discretisation);
-    const toml::array* tables = root.get("region")->as_array();
-    for (std::size_t i = 0; i < scene.regions.size(); ++i) {
-      const Region& g = scene.regions[i];
-      const bool any = std::any_of(points.begin(), points.end(), [&](const Vec2& p) {
-        if (g.shape == RegionShape::circle) {
-          const double ex = p[0] - g.centre[0], ey = p[1] - g.centre[1];
-          return ex * ex + ey * ey <= g.radius * g.radius;
-        }
-        return g.min[0] <= p[0] && p[0] <= g.max[0] && g.min[1] <= p[1] && p[1] <= g.max[1];
-      });
-      if (!any) {
-        const toml::node* t = tables != nullptr ? tables->get(i) : nullptr;
-        const toml::node* at = t != nullptr && t->as_table() != nullptr ? t->as_table()->get("name") : t;
-        ctx.fail(at != nullptr ? *at : *root.get("region"), index_path("region", i),
-                 "region " + quote(g.name) + ", which holds no particle at spacing " +
-                     format_number(scene.discretisation.spacing) + " m",
-                 "a region holding at least one particle of the rock (inside the domain, "
-                 "outside the holes open from the start)");
-      }
-    }
-  }
+  check_some_particles(ctx, root, scene);
+  check_regions_hold_particles(ctx, root, scene);
   return scene;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// Private to the scene parser (parse.cpp, parse_sections.cpp, parse_conditions.cpp) and the
-// sweep-file reader (engine/sweep/sweep_file.cpp, which shares the checked reads and the
+// Private to the scene parser (parse.cpp, parse_*.cpp) and the sweep-file reader
+// (engine/sweep/sweep_file.cpp, sweep_cases.cpp, which share the checked reads and the
 // error form): typed, checked reads from a toml++ tree, each failure a SceneError naming
 // file, line, key and what is allowed. Nothing else may include it.
 #include <toml++/toml.h>
@@ -159,6 +159,10 @@ toml::table parse_toml(std::string_view text, const std::string& file_name);
 
 /// Type the whole tree (after overrides) into a Scene: every section and cross-check.
 Scene read_scene(const Context& ctx, const toml::table& root);
+
+// [materials.NAME], read in parse_materials.cpp: the base first, the others inheriting from it.
+std::vector<Material> read_materials(const TableReader& top, const std::vector<std::string>& regions,
+                                     const Physics& physics);
 
 // Sections read in parse_conditions.cpp (boundary and initial conditions, flaws, monitors,
 // output); read_scene (parse_sections.cpp) calls them in this order.
