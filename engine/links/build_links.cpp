@@ -234,6 +234,82 @@ void refresh_float_copies(Links& links, std::span<const std::uint32_t> rows) {
   }
 }
 
+namespace {
+
+/// The exclusive scan of the row counts in offsets[1..n]: offsets[i] is row i's first link.
+/// The number of links; more than 2^32 - 1 is refused.
+std::size_t scan_offsets(std::vector<std::uint32_t>& offsets, std::size_t n) {
+  std::uint64_t total = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    total += offsets[i + 1];
+    if (total > std::numeric_limits<std::uint32_t>::max())
+      throw std::length_error("build_links: more than 2^32 - 1 links");
+    offsets[i + 1] = static_cast<std::uint32_t>(total);
+  }
+  return static_cast<std::size_t>(total);
+}
+
+/// The m links' arrays and the n particles' correction matrices at their initial values.
+void allocate_arrays(Links& links, std::size_t n, std::size_t m) {
+  assign_large<std::uint32_t>(links.neighbour, m, 0);
+  assign_large<std::uint32_t>(links.twin, m, 0);
+  assign_large(links.W, m, 0.0);
+  assign_large(links.dWx, m, 0.0);
+  assign_large(links.dWy, m, 0.0);
+  assign_large<std::uint8_t>(links.intact, m, 1);
+  assign_large<std::uint8_t>(links.mode, m, 0);
+  assign_large<std::int32_t>(links.broken_step, m, -1);
+  assign_large(links.Bxx, n, 1.0);
+  assign_large(links.Bxy, n, 0.0);
+  assign_large(links.Byx, n, 0.0);
+  assign_large(links.Byy, n, 1.0);
+}
+
+/// Row i's reference kernel values and gradients, its neighbours set and sorted; a link that
+/// crosses a flaw (kept with keep_flaw_links) is broken from the start.
+void fill_row(Links& links, std::size_t i, std::span<const double> X, std::span<const double> Y,
+              const LinkOptions& options) {
+  const std::span<const Flaw> flaws = options.flaws;
+  const std::uint32_t k0 = links.offsets[i], k1 = links.offsets[i + 1];
+  for (std::uint32_t k = k0; k < k1; ++k) {
+    const std::uint32_t j = links.neighbour[k];
+    const double dx = X[j] - X[i];
+    const double dy = Y[j] - Y[i];
+    const double r = std::sqrt(dx * dx + dy * dy);
+    links.W[k] = options.kernel.value(r);
+    // grad_i W_ij = W'(r) (X_i - X_j) / r
+    const double g = -options.kernel.derivative(r) / r;
+    links.dWx[k] = g * dx;
+    links.dWy[k] = g * dy;
+    if (options.keep_flaw_links && !flaws.empty() && crosses_flaw(flaws, X, Y, i, j)) {
+      links.intact[k] = 0;  // a flaw: broken from the start
+      links.mode[k] = kFlawMode;
+    }
+  }
+}
+
+/// Twins, decided once per pair from its lower-index end: row i sets twin[k] for j > i and
+/// the twin's own entry in row j (a slot that no other row writes).
+void set_twins(Links& links, std::size_t n) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i < range.end(); ++i) {
+      const auto ii = static_cast<std::uint32_t>(i);
+      for (std::uint32_t k = links.offsets[i]; k < links.offsets[i + 1]; ++k) {
+        const std::uint32_t j = links.neighbour[k];
+        if (j < ii) continue;
+        const std::uint32_t row = links.offsets[j];
+        // The pair set is symmetric by construction: i is in row j.
+        const std::uint32_t t = row + rank_in_row(links.neighbour.data() + row,
+                                                  links.offsets[j + 1] - row, ii);
+        links.twin[k] = t;
+        links.twin[t] = k;
+      }
+    }
+  });
+}
+
+}  // namespace
+
 Links build_links(std::span<const double> X, std::span<const double> Y,
                   std::span<const double> area, const LinkOptions& options) {
   check_input(X, Y, area, options);
@@ -269,28 +345,8 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
   });
 
   // 2. exclusive scan
-  std::uint64_t total = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    total += links.offsets[i + 1];
-    if (total > std::numeric_limits<std::uint32_t>::max())
-      throw std::length_error("build_links: more than 2^32 - 1 links");
-    links.offsets[i + 1] = static_cast<std::uint32_t>(total);
-  }
-
-  const auto m = static_cast<std::size_t>(total);
-  assign_large<std::uint32_t>(links.neighbour, m, 0);
-  assign_large<std::uint32_t>(links.twin, m, 0);
-  assign_large(links.W, m, 0.0);
-  assign_large(links.dWx, m, 0.0);
-  assign_large(links.dWy, m, 0.0);
-  assign_large<std::uint8_t>(links.intact, m, 1);
-  assign_large<std::uint8_t>(links.mode, m, 0);
-  assign_large<std::int32_t>(links.broken_step, m, -1);
-  assign_large(links.Bxx, n, 1.0);
-  assign_large(links.Bxy, n, 0.0);
-  assign_large(links.Byx, n, 0.0);
-  assign_large(links.Byy, n, 1.0);
-
+  const std::size_t m = scan_offsets(links.offsets, n);
+  allocate_arrays(links, n, m);
   const GradientCorrectionInput correction_in{links.offsets, links.neighbour, X, Y, area,
                                               links.dWx,     links.dWy,
                                               options.keep_flaw_links
@@ -305,26 +361,12 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const auto& range) {
     std::vector<std::uint32_t> scratch(64);
     for (std::size_t i = range.begin(); i < range.end(); ++i) {
-      const std::uint32_t k0 = links.offsets[i], k1 = links.offsets[i + 1];
+      const std::uint32_t k0 = links.offsets[i];
       const std::uint32_t count = neighbours_of(i, scratch);
-      assert(count == k1 - k0);
+      assert(count == links.offsets[i + 1] - k0);
       std::sort(scratch.begin(), scratch.begin() + count);
       std::copy_n(scratch.begin(), count, links.neighbour.begin() + k0);
-      for (std::uint32_t k = k0; k < k1; ++k) {
-        const std::uint32_t j = links.neighbour[k];
-        const double dx = X[j] - X[i];
-        const double dy = Y[j] - Y[i];
-        const double r = std::sqrt(dx * dx + dy * dy);
-        links.W[k] = options.kernel.value(r);
-        // grad_i W_ij = W'(r) (X_i - X_j) / r
-        const double g = -options.kernel.derivative(r) / r;
-        links.dWx[k] = g * dx;
-        links.dWy[k] = g * dy;
-        if (options.keep_flaw_links && !flaws.empty() && crosses_flaw(flaws, X, Y, i, j)) {
-          links.intact[k] = 0;  // a flaw: broken from the start
-          links.mode[k] = kFlawMode;
-        }
-      }
+      fill_row(links, i, X, Y, options);
     }
     if (options.gradient_correction) {
       const std::size_t s = correct_gradients(correction_in, correction_out, range.begin(),
@@ -334,23 +376,8 @@ Links build_links(std::span<const double> X, std::span<const double> Y,
   });
   links.singular_corrections = singular.load();
 
-  // 4. twins, decided once per pair from its lower-index end: row i sets twin[k] for
-  // j > i and the twin's own entry in row j (a slot that no other row writes)
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i < range.end(); ++i) {
-      const auto ii = static_cast<std::uint32_t>(i);
-      for (std::uint32_t k = links.offsets[i]; k < links.offsets[i + 1]; ++k) {
-        const std::uint32_t j = links.neighbour[k];
-        if (j < ii) continue;
-        const std::uint32_t row = links.offsets[j];
-        // The pair set is symmetric by construction: i is in row j.
-        const std::uint32_t t = row + rank_in_row(links.neighbour.data() + row,
-                                                  links.offsets[j + 1] - row, ii);
-        links.twin[k] = t;
-        links.twin[t] = k;
-      }
-    }
-  });
+  // 4. twins
+  set_twins(links, n);
   return links;
 }
 
