@@ -70,105 +70,98 @@ void refuse_explicit_every(const Scene& scene, const Stage& st, double dt, const
                        "] dt within it, or method = \"implicit\" or \"steady\"");
 }
 
-}  // namespace
+struct Diffusive {
+  double conductivity;  // seepage: k (m^2/(Pa s)); heat: lambda (W/(m K))
+  double capacity;      // seepage: S (1/Pa); heat: rho c (J/(m^3 K))
+};
 
-TimeStepLimits stable_limits(const Scene& scene) {
-  TimeStepLimits lim;
-  if (scene.materials.empty()) return lim;
-  const double dx = scene.discretisation.spacing;
-  struct Diffusive {
-    double conductivity;  // seepage: k (m^2/(Pa s)); heat: lambda (W/(m K))
-    double capacity;      // seepage: S (1/Pa); heat: rho c (J/(m^3 K))
-  };
-  std::vector<Diffusive> seep, heat;  // per material
-  // The most restrictive material governs.
-  for (const Material& m : scene.materials) {
-    auto take = [](std::optional<double>& slot, double v) {
-      if (std::isfinite(v) && v > 0) slot = slot ? std::min(*slot, v) : v;
-    };
-    if (scene.physics.mechanics && m[Prop::youngs_modulus] && m[Prop::poisson_ratio] &&
-        m[Prop::density]) {
-      const double E = *m[Prop::youngs_modulus], nu = *m[Prop::poisson_ratio];
-      // The zero-energy-mode control stiffens the links: it raises the effective modulus by
-      // about gamma E / 4 (its pair spring is 3/16 of the contact calibration in
-      // kernels/momentum.hpp; 1/4 matches where runs went unstable: Kirsch at gamma = 15,
-      // cfl 0.5 inverted, gamma = 10 did not).
-      double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) +
-                 0.25 * scene.mechanics.hourglass * E;
-      // With both Biot terms on and a transient seepage update every step, the pore
-      // pressure answers the strain at once: the undrained modulus M + alpha^2 M_B
-      // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves.
-      const ActiveCoupling cp = active_coupling(scene);
-      const double storage = storage_coefficient(m);
-      if (cp.biot_stress && cp.strain_storage && scene.seepage.method != HeatMethod::steady &&
-          storage > 0) {
-        const double alpha = m[Prop::biot_coefficient].value_or(1.0);
-        M += alpha * alpha / storage;
-      }
-      const double c = std::sqrt(M / *m[Prop::density]);
-      lim.wave_speed = std::max(lim.wave_speed, c);
-      take(lim.mechanics, dx / c);
-    }
-    if (scene.physics.seepage) {
-      const double storage = storage_coefficient(m);  // 1/Pa
-      double k = 0;  // kappa / (rho_w g) or permeability / mu (m^2/(Pa s)): D_h = k / S
-      if (m[Prop::hydraulic_conductivity]) {
-        k = *m[Prop::hydraulic_conductivity] / (m[Prop::water_density].value_or(1000.0) * g_standard);
-      } else if (m[Prop::permeability]) {
-        k = *m[Prop::permeability] / m[Prop::water_viscosity].value_or(1.0e-3);
-      }
-      // With fracture on, damaged particles and broken links take the damage-domain
-      // conductivity (engine/sim/seepage.hpp): the larger of the two governs.
-      if (scene.physics.fracture && m[Prop::damaged_hydraulic_conductivity]) {
-        k = std::max(k, *m[Prop::damaged_hydraulic_conductivity] /
-                            (m[Prop::water_density].value_or(1000.0) * g_standard));
-      }
-      seep.push_back({k, storage});
-    }
-    if (scene.physics.heat) {
-      // The mixture properties (engine/sim/thermal.hpp), as the heat kernel uses them.
-      const HeatMixture h = heat_mixture(m);
-      double lambda = h.conductivity;
-      // With fracture on, damaged particles conduct damaged_thermal_conductivity (Eq. 8).
-      if (scene.physics.fracture && m[Prop::damaged_thermal_conductivity]) {
-        lambda = std::max(lambda, *m[Prop::damaged_thermal_conductivity]);
-      }
-      heat.push_back({lambda, h.rho_c});
-    }
+/// The P-wave modulus the explicit mechanics step sees in material `m` (Pa).
+double wave_modulus(const Scene& scene, const Material& m) {
+  const double E = *m[Prop::youngs_modulus], nu = *m[Prop::poisson_ratio];
+  // The zero-energy-mode control stiffens the links: it raises the effective modulus by
+  // about gamma E / 4 (its pair spring is 3/16 of the contact calibration in
+  // kernels/momentum.hpp; 1/4 matches where runs went unstable: Kirsch at gamma = 15,
+  // cfl 0.5 inverted, gamma = 10 did not).
+  double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu)) +
+             0.25 * scene.mechanics.hourglass * E;
+  // With both Biot terms on and a transient seepage update every step, the pore
+  // pressure answers the strain at once: the undrained modulus M + alpha^2 M_B
+  // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves.
+  const ActiveCoupling cp = active_coupling(scene);
+  const double storage = storage_coefficient(m);
+  if (cp.biot_stress && cp.strain_storage && scene.seepage.method != HeatMethod::steady &&
+      storage > 0) {
+    const double alpha = m[Prop::biot_coefficient].value_or(1.0);
+    M += alpha * alpha / storage;
   }
-  // The explicit diffusion limit dx^2 / (4 D). A link between materials a and b carries
-  // the link mean of their conductivities into a's capacity, so D is the largest
-  // mean(k_a, k_b) / c_a over every ordered pair, not only each material's own k_a / c_a:
-  // a permeable, porous layer next to tight rock of the same D_h puts about half the
-  // layer's kappa on the tight rock's small storage (validate --stability,
-  // storage_contrast_*: unstable at 0.21 of the single-material limit before this).
-  // Pairs of materials that never meet make the bound conservative, never unsafe.
-  auto diffusion_limit = [&](const std::vector<Diffusive>& v, HeatLinkMean mean) {
-    std::optional<double> out;
-    double D = 0;
-    for (const Diffusive& a : v) {
-      if (!(a.capacity > 0)) continue;
-      for (const Diffusive& b : v) {
-        const double sum = a.conductivity + b.conductivity;
-        const double k = mean == HeatLinkMean::harmonic
-                             ? (sum > 0 ? 2 * a.conductivity * b.conductivity / sum : 0.0)
-                             : 0.5 * sum;
-        D = std::max(D, k / a.capacity);
-      }
-    }
-    if (std::isfinite(D) && D > 0) out = dx * dx / (4 * D);
-    return out;
-  };
-  lim.seepage = diffusion_limit(seep, scene.seepage.link_mean);
-  lim.heat = diffusion_limit(heat, scene.heat.link_mean);
-  return lim;
+  return M;
 }
 
-StagePlan plan_stage(const Scene& scene, std::size_t index) {
-  const Stage& st = scene.stages.at(index);
-  const TimeStepLimits lim = stable_limits(scene);
-  const std::string key = "stage[" + std::to_string(index) + "].dt";
+/// Seepage of material `m`: k = kappa / (rho_w g) or permeability / mu (m^2/(Pa s)) over
+/// the storage S (1/Pa), D_h = k / S.
+Diffusive seepage_diffusive(const Scene& scene, const Material& m) {
+  const double storage = storage_coefficient(m);  // 1/Pa
+  double k = 0;
+  if (m[Prop::hydraulic_conductivity]) {
+    k = *m[Prop::hydraulic_conductivity] / (m[Prop::water_density].value_or(1000.0) * g_standard);
+  } else if (m[Prop::permeability]) {
+    k = *m[Prop::permeability] / m[Prop::water_viscosity].value_or(1.0e-3);
+  }
+  // With fracture on, damaged particles and broken links take the damage-domain
+  // conductivity (engine/sim/seepage.hpp): the larger of the two governs.
+  if (scene.physics.fracture && m[Prop::damaged_hydraulic_conductivity]) {
+    k = std::max(k, *m[Prop::damaged_hydraulic_conductivity] /
+                        (m[Prop::water_density].value_or(1000.0) * g_standard));
+  }
+  return {k, storage};
+}
 
+/// Heat of material `m`: the mixture properties (engine/sim/thermal.hpp), as the heat
+/// kernel uses them.
+Diffusive heat_diffusive(const Scene& scene, const Material& m) {
+  const HeatMixture h = heat_mixture(m);
+  double lambda = h.conductivity;
+  // With fracture on, damaged particles conduct damaged_thermal_conductivity (Eq. 8).
+  if (scene.physics.fracture && m[Prop::damaged_thermal_conductivity]) {
+    lambda = std::max(lambda, *m[Prop::damaged_thermal_conductivity]);
+  }
+  return {lambda, h.rho_c};
+}
+
+/// The explicit diffusion limit dx^2 / (4 D). A link between materials a and b carries
+/// the link mean of their conductivities into a's capacity, so D is the largest
+/// mean(k_a, k_b) / c_a over every ordered pair, not only each material's own k_a / c_a:
+/// a permeable, porous layer next to tight rock of the same D_h puts about half the
+/// layer's kappa on the tight rock's small storage (validate --stability,
+/// storage_contrast_*: unstable at 0.21 of the single-material limit before this).
+/// Pairs of materials that never meet make the bound conservative, never unsafe.
+std::optional<double> diffusion_limit(const std::vector<Diffusive>& v, HeatLinkMean mean,
+                                      double dx) {
+  std::optional<double> out;
+  double D = 0;
+  for (const Diffusive& a : v) {
+    if (!(a.capacity > 0)) continue;
+    for (const Diffusive& b : v) {
+      const double sum = a.conductivity + b.conductivity;
+      const double k = mean == HeatLinkMean::harmonic
+                           ? (sum > 0 ? 2 * a.conductivity * b.conductivity / sum : 0.0)
+                           : 0.5 * sum;
+      D = std::max(D, k / a.capacity);
+    }
+  }
+  if (std::isfinite(D) && D > 0) out = dx * dx / (4 * D);
+  return out;
+}
+
+/// The field whose explicit step governs a stage, its limit, and whether the limit refuses a
+/// larger stage dt (a limit that does not bind only picks the step).
+struct Governing {
+  std::optional<double> limit;
+  std::string governed;
+  bool binds = true;
+};
+
+Governing governing_limit(const Scene& scene, const Stage& st, const TimeStepLimits& lim) {
   // Heat limits the stage's step only where its explicit update runs every `every` steps
   // with the time those steps advance ([heat] dt absent); then the step is at most
   // limit / every. Otherwise (implicit, steady, a [heat] dt) heat sets the step only when
@@ -185,8 +178,9 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   if (lim.seepage) seep_step = *lim.seepage / static_cast<double>(seep_binds ? seep.every : 1);
   const std::optional<double> seep_binding = seep_binds ? seep_step : std::nullopt;
   // The field whose explicit step governs this stage.
-  std::optional<double> limit;
-  std::string governed;
+  Governing out;
+  std::optional<double>& limit = out.limit;
+  std::string& governed = out.governed;
   auto consider = [&](const std::optional<double>& l, const char* name) {
     if (l && (!limit || *l < *limit)) {
       limit = l;
@@ -220,13 +214,68 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   }
   // A heat limit that does not bind (implicit, steady, a [heat] dt) only picks the step of
   // a stage no other physics sets; it never refuses the stage's dt.
-  bool binds = true;
   if (!limit && heat_step && !heat_binding && st.kind == StageKind::transient) {
     limit = heat_step;
     governed = "heat";
   }
-  if (!heat_binds && governed == "heat") binds = false;
-  if (!seep_binds && governed == "seepage") binds = false;
+  if (!heat_binds && governed == "heat") out.binds = false;
+  if (!seep_binds && governed == "seepage") out.binds = false;
+  return out;
+}
+
+/// The stage's steps and its last step's dt: from its duration (at most `steps` of them when
+/// both are given), else its steps of plan.dt.
+void set_steps(const Stage& st, StagePlan& plan) {
+  plan.last_dt = plan.dt;
+  if (st.duration) {
+    const double n = std::ceil(*st.duration / plan.dt * (1 - 1e-12));
+    plan.steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(n));
+    plan.last_dt = *st.duration - static_cast<double>(plan.steps - 1) * plan.dt;
+    if (st.steps > 0 && st.steps < plan.steps) {
+      plan.steps = st.steps;
+      plan.last_dt = plan.dt;
+    }
+  } else {
+    plan.steps = st.steps;
+  }
+}
+
+}  // namespace
+
+TimeStepLimits stable_limits(const Scene& scene) {
+  TimeStepLimits lim;
+  if (scene.materials.empty()) return lim;
+  const double dx = scene.discretisation.spacing;
+  std::vector<Diffusive> seep, heat;  // per material
+  // The most restrictive material governs.
+  for (const Material& m : scene.materials) {
+    auto take = [](std::optional<double>& slot, double v) {
+      if (std::isfinite(v) && v > 0) slot = slot ? std::min(*slot, v) : v;
+    };
+    if (scene.physics.mechanics && m[Prop::youngs_modulus] && m[Prop::poisson_ratio] &&
+        m[Prop::density]) {
+      const double c = std::sqrt(wave_modulus(scene, m) / *m[Prop::density]);
+      lim.wave_speed = std::max(lim.wave_speed, c);
+      take(lim.mechanics, dx / c);
+    }
+    if (scene.physics.seepage) seep.push_back(seepage_diffusive(scene, m));
+    if (scene.physics.heat) heat.push_back(heat_diffusive(scene, m));
+  }
+  lim.seepage = diffusion_limit(seep, scene.seepage.link_mean, dx);
+  lim.heat = diffusion_limit(heat, scene.heat.link_mean, dx);
+  return lim;
+}
+
+StagePlan plan_stage(const Scene& scene, std::size_t index) {
+  const Stage& st = scene.stages.at(index);
+  const TimeStepLimits lim = stable_limits(scene);
+  const std::string key = "stage[" + std::to_string(index) + "].dt";
+
+  const Governing g = governing_limit(scene, st, lim);
+  const std::optional<double>& limit = g.limit;
+  const std::string& governed = g.governed;
+  const HeatOptions& heat = scene.heat;
+  const SeepageOptions& seep = scene.seepage;
   const ExplicitUpdate heat_update =
       explicit_update("heat", "dx^2/(4a)", scene.physics.heat, heat, lim.heat);
   const ExplicitUpdate seep_update =
@@ -238,7 +287,7 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   if (st.dt) {
     plan.dt = *st.dt;
     plan.governed_by = "scene dt";
-    if (limit && binds && *st.dt > *limit) {
+    if (limit && g.binds && *st.dt > *limit) {
       if (!st.reduce_dt) {
         throw SceneError(scene.source_path, st.where.line, key,
                          "dt = " + seconds(*st.dt) + ", above the stable " + governed +
@@ -258,18 +307,7 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
 
   refuse_explicit_every(scene, st, plan.dt, heat_update);
   refuse_explicit_every(scene, st, plan.dt, seep_update);
-  plan.last_dt = plan.dt;
-  if (st.duration) {
-    const double n = std::ceil(*st.duration / plan.dt * (1 - 1e-12));
-    plan.steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(n));
-    plan.last_dt = *st.duration - static_cast<double>(plan.steps - 1) * plan.dt;
-    if (st.steps > 0 && st.steps < plan.steps) {
-      plan.steps = st.steps;
-      plan.last_dt = plan.dt;
-    }
-  } else {
-    plan.steps = st.steps;
-  }
+  set_steps(st, plan);
   return plan;
 }
 
