@@ -22,6 +22,91 @@ void check_holes(const Domain& domain) {
   }
 }
 
+/// The bits of the built-in regions, in the documented order, then the scene's.
+struct GroupBits {
+  int all, left, right, bottom, top;
+  std::vector<int> wall, hole, region;
+};
+
+GroupBits add_groups(const Scene& scene, GroupTable& groups) {
+  GroupBits b{};
+  b.all = groups.add("all");
+  b.left = groups.add("left");
+  b.right = groups.add("right");
+  b.bottom = groups.add("bottom");
+  b.top = groups.add("top");
+  for (const Hole& h : scene.domain.holes) {
+    b.wall.push_back(groups.add("wall:" + h.name));
+    b.hole.push_back(groups.add("hole:" + h.name));
+  }
+  for (const Region& r : scene.regions) b.region.push_back(groups.add(r.name));
+  return b;
+}
+
+/// The regions a lattice point belongs to, as a bitmask of GroupTable bits.
+class PointGroups {
+ public:
+  PointGroups(const Scene& scene, const GroupBits& bits) : scene_(scene), domain_(scene.domain), bits_(bits) {
+    const Discretisation& disc = scene.discretisation;
+    // A boundary layer holds the particles within boundary_layers x dx of the edge, the edge
+    // distance included: on the hexagonal lattice the shifted rows start exactly dx from the
+    // left edge, and every row needs its first particle in `left`.
+    layer_ = disc.boundary_layers * disc.spacing * (1 + 1e-9);  // m
+    x_max_ = domain_.origin[0] + domain_.width;
+    y_max_ = domain_.origin[1] + domain_.height;
+    is_disc_ = domain_.shape == DomainShape::disc;
+    if (is_disc_ && !(std::abs(domain_.width - domain_.height) <= 1e-12 * std::max(domain_.width, domain_.height))) {
+      throw std::invalid_argument("a disc domain needs width = height");
+    }
+    centre_ = disc_centre(domain_);
+    radius_ = disc_radius(domain_);
+  }
+
+  [[nodiscard]] std::uint64_t operator()(const Vec2& p) const {
+    std::uint64_t g = std::uint64_t{1} << bits_.all;
+    auto set = [&g](int b) { g |= std::uint64_t{1} << b; };
+    if (!is_disc_) {
+      if (p[0] - domain_.origin[0] <= layer_) set(bits_.left);
+      if (x_max_ - p[0] <= layer_) set(bits_.right);
+      if (p[1] - domain_.origin[1] <= layer_) set(bits_.bottom);
+      if (y_max_ - p[1] <= layer_) set(bits_.top);
+    } else {
+      // The ring within `layer` of the circle, split by the direction of the outward
+      // normal (p - centre): within 45 degrees of -x, +x, -y, +y, the diagonals in both.
+      const double ex = p[0] - centre_[0], ey = p[1] - centre_[1];
+      // A tolerance on the diagonal ties, so that the four rings are mirror images of each
+      // other whatever the rounding of the lattice coordinates.
+      const double tie = 1e-9 * radius_;
+      if (radius_ - std::sqrt(ex * ex + ey * ey) <= layer_) {
+        if (-ex >= std::abs(ey) - tie) set(bits_.left);
+        if (ex >= std::abs(ey) - tie) set(bits_.right);
+        if (-ey >= std::abs(ex) - tie) set(bits_.bottom);
+        if (ey >= std::abs(ex) - tie) set(bits_.top);
+      }
+    }
+    for (std::size_t h = 0; h < domain_.holes.size(); ++h) {
+      const Hole& hole = domain_.holes[h];
+      if (inside_hole(hole, p)) {
+        if (!hole.excavate_at.empty()) set(bits_.hole[h]);
+      } else if (distance_to_hole(hole, p) < layer_) {
+        set(bits_.wall[h]);
+      }
+    }
+    for (std::size_t r = 0; r < scene_.regions.size(); ++r) {
+      if (inside_region(scene_.regions[r], p)) set(bits_.region[r]);
+    }
+    return g;
+  }
+
+ private:
+  const Scene& scene_;
+  const Domain& domain_;
+  const GroupBits& bits_;
+  double layer_ = 0, x_max_ = 0, y_max_ = 0, radius_ = 0;
+  bool is_disc_ = false;
+  Vec2 centre_{};
+};
+
 }  // namespace
 
 Particles discretise(const Scene& scene, GroupTable& groups) {
@@ -35,20 +120,7 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
   }
 
   const std::vector<Vec2> points = lattice_points(domain, disc);
-
-  // Built-in regions first, in the documented order, then the scene's.
-  const int all = groups.add("all");
-  const int left = groups.add("left");
-  const int right = groups.add("right");
-  const int bottom = groups.add("bottom");
-  const int top = groups.add("top");
-  std::vector<int> wall_bit, hole_bit;
-  for (const Hole& h : domain.holes) {
-    wall_bit.push_back(groups.add("wall:" + h.name));
-    hole_bit.push_back(groups.add("hole:" + h.name));
-  }
-  std::vector<int> region_bit;
-  for (const Region& r : scene.regions) region_bit.push_back(groups.add(r.name));
+  const GroupBits bits = add_groups(scene, groups);
 
   std::vector<int> material_bit;
   std::vector<double> density;
@@ -61,17 +133,7 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
     density.push_back(m[Prop::density].value_or(0.0));
   }
 
-  // A boundary layer holds the particles within boundary_layers x dx of the edge, the edge
-  // distance included: on the hexagonal lattice the shifted rows start exactly dx from the
-  // left edge, and every row needs its first particle in `left`.
-  const double layer = disc.boundary_layers * disc.spacing * (1 + 1e-9);  // m
-  const double x_max = domain.origin[0] + domain.width, y_max = domain.origin[1] + domain.height;
-  const bool is_disc = domain.shape == DomainShape::disc;
-  if (is_disc && !(std::abs(domain.width - domain.height) <= 1e-12 * std::max(domain.width, domain.height))) {
-    throw std::invalid_argument("a disc domain needs width = height");
-  }
-  const Vec2 centre = disc_centre(domain);
-  const double radius = disc_radius(domain);
+  const PointGroups groups_of(scene, bits);
   const double volume = disc.spacing * lattice_row_spacing(disc) * disc.thickness;  // m^3
 
   Particles P;
@@ -86,40 +148,9 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
     const Vec2& p = points[i];
     P.X[i] = p[0];
     P.Y[i] = p[1];
-    std::uint64_t g = std::uint64_t{1} << all;
-    auto set = [&g](int b) { g |= std::uint64_t{1} << b; };
-    if (!is_disc) {
-      if (p[0] - domain.origin[0] <= layer) set(left);
-      if (x_max - p[0] <= layer) set(right);
-      if (p[1] - domain.origin[1] <= layer) set(bottom);
-      if (y_max - p[1] <= layer) set(top);
-    } else {
-      // The ring within `layer` of the circle, split by the direction of the outward
-      // normal (p - centre): within 45 degrees of -x, +x, -y, +y, the diagonals in both.
-      const double ex = p[0] - centre[0], ey = p[1] - centre[1];
-      // A tolerance on the diagonal ties, so that the four rings are mirror images of each
-      // other whatever the rounding of the lattice coordinates.
-      const double tie = 1e-9 * radius;
-      if (radius - std::sqrt(ex * ex + ey * ey) <= layer) {
-        if (-ex >= std::abs(ey) - tie) set(left);
-        if (ex >= std::abs(ey) - tie) set(right);
-        if (-ey >= std::abs(ex) - tie) set(bottom);
-        if (ey >= std::abs(ex) - tie) set(top);
-      }
-    }
-    for (std::size_t h = 0; h < domain.holes.size(); ++h) {
-      const Hole& hole = domain.holes[h];
-      if (inside_hole(hole, p)) {
-        if (!hole.excavate_at.empty()) set(hole_bit[h]);
-      } else if (distance_to_hole(hole, p) < layer) {
-        set(wall_bit[h]);
-      }
-    }
-    for (std::size_t r = 0; r < scene.regions.size(); ++r) {
-      if (inside_region(scene.regions[r], p)) set(region_bit[r]);
-    }
+    const std::uint64_t g = groups_of(p);
     P.groups[i] = g;
-
+    // The last material whose region holds the particle, the base (0) where none does.
     std::size_t mat = 0;
     for (std::size_t m = 0; m < material_bit.size(); ++m) {
       if (((g >> material_bit[m]) & 1u) != 0) mat = m;
