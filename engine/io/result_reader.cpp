@@ -433,78 +433,72 @@ std::vector<T> read_values(const Source& s, const std::string& path, hid_t mem_t
   return values;
 }
 
-/// The /links summary: pairs and how they broke (counted from /links/mode), the crack length
-/// and faces, the orientation histogram's bins and its fullest bin, and the datasets.
-void describe_links(const Source& s, std::ostringstream& out) {
-  if (!object_exists(s, "/links")) return;  // a run without fracture, or an older file
-  if (object_type(s, s.id.get(), "links", "/links") != H5O_TYPE_GROUP) {
-    out << pad("links:", 17) << "(/links is not a group)\n";
+/// A number attribute of /links (`id`), absent where it is missing or not a number.
+template <typename T>
+std::optional<T> links_attr(const Source& s, hid_t id, const char* name, hid_t mem_type) {
+  if (!has_attribute(s, id, name, "/links") || !is_number_attr(s, id, name, "/links")) {
+    return std::nullopt;
+  }
+  return number_attr<T>(s, id, name, mem_type, "/links");
+}
+
+/// The pairs and how they broke, counted from /links/mode (checked against the attributes).
+void describe_link_modes(const Source& s, hid_t id, std::ostringstream& out) {
+  if (!object_exists(s, "/links/mode")) {
+    out << "(no /links/mode)\n";
     return;
   }
-  h5::Handle g =
-      h5::group(s.check(H5Gopen2(s.id.get(), "links", H5P_DEFAULT), "cannot open /links"));
-  const hid_t id = g.get();
-  auto int_attr = [&](const char* name) -> std::optional<std::int64_t> {
-    if (!has_attribute(s, id, name, "/links") || !is_number_attr(s, id, name, "/links")) {
-      return std::nullopt;
+  const std::vector<std::uint8_t> mode = read_values<std::uint8_t>(s, "/links/mode",
+                                                                   H5T_NATIVE_UINT8);
+  std::array<std::int64_t, kLinkFailureModeNames.size()> by_mode{};
+  std::int64_t other = 0;
+  for (const std::uint8_t m : mode) {
+    if (m < by_mode.size()) {
+      ++by_mode[m];
+    } else {
+      ++other;
     }
-    return number_attr<std::int64_t>(s, id, name, H5T_NATIVE_INT64, "/links");
-  };
-  auto double_attr = [&](const char* name) -> std::optional<double> {
-    if (!has_attribute(s, id, name, "/links") || !is_number_attr(s, id, name, "/links")) {
-      return std::nullopt;
-    }
-    return number_attr<double>(s, id, name, H5T_NATIVE_DOUBLE, "/links");
-  };
-
-  out << pad("links:", 17);
-  if (object_exists(s, "/links/mode")) {
-    const std::vector<std::uint8_t> mode = read_values<std::uint8_t>(s, "/links/mode",
-                                                                     H5T_NATIVE_UINT8);
-    std::array<std::int64_t, kLinkFailureModeNames.size()> by_mode{};
-    std::int64_t other = 0;
-    for (const std::uint8_t m : mode) {
-      if (m < by_mode.size()) {
-        ++by_mode[m];
-      } else {
-        ++other;
-      }
-    }
-    const auto count = [&](LinkFailureMode m) { return by_mode[static_cast<std::size_t>(m)]; };
-    out << mode.size() << " pairs, "
-        << mode.size() - static_cast<std::size_t>(count(LinkFailureMode::intact))
-        << " broken: " << count(LinkFailureMode::tension) << " tension, "
-        << count(LinkFailureMode::shear) << " shear, " << count(LinkFailureMode::excavated)
-        << " excavated";
-    if (count(LinkFailureMode::flaw) > 0) {
-      out << ", " << count(LinkFailureMode::flaw) << " across flaws";
-    }
-    if (count(LinkFailureMode::released) > 0) {
-      out << ", " << count(LinkFailureMode::released) << " released";
-    }
-    if (other > 0) out << ", " << other << " of unknown mode";
-    const auto tension = int_attr("tension");
-    const auto shear = int_attr("shear");
-    if ((tension && *tension != count(LinkFailureMode::tension)) ||
-        (shear && *shear != count(LinkFailureMode::shear))) {
-      out << " (attributes: tension " << (tension ? std::to_string(*tension) : "-") << ", shear "
-          << (shear ? std::to_string(*shear) : "-") << ")";
-    }
-    out << '\n';
-  } else {
-    out << "(no /links/mode)\n";
   }
+  const auto count = [&](LinkFailureMode m) { return by_mode[static_cast<std::size_t>(m)]; };
+  out << mode.size() << " pairs, "
+      << mode.size() - static_cast<std::size_t>(count(LinkFailureMode::intact))
+      << " broken: " << count(LinkFailureMode::tension) << " tension, "
+      << count(LinkFailureMode::shear) << " shear, " << count(LinkFailureMode::excavated)
+      << " excavated";
+  if (count(LinkFailureMode::flaw) > 0) {
+    out << ", " << count(LinkFailureMode::flaw) << " across flaws";
+  }
+  if (count(LinkFailureMode::released) > 0) {
+    out << ", " << count(LinkFailureMode::released) << " released";
+  }
+  if (other > 0) out << ", " << other << " of unknown mode";
+  const auto tension = links_attr<std::int64_t>(s, id, "tension", H5T_NATIVE_INT64);
+  const auto shear = links_attr<std::int64_t>(s, id, "shear", H5T_NATIVE_INT64);
+  if ((tension && *tension != count(LinkFailureMode::tension)) ||
+      (shear && *shear != count(LinkFailureMode::shear))) {
+    out << " (attributes: tension " << (tension ? std::to_string(*tension) : "-") << ", shear "
+        << (shear ? std::to_string(*shear) : "-") << ")";
+  }
+  out << '\n';
+}
 
+/// The crack length and the crack faces.
+void describe_cracks(const Source& s, hid_t id, std::ostringstream& out) {
   out << "  " << pad("crack length:", 15);
-  const auto crack = double_attr("crack_length");
+  const auto crack = links_attr<double>(s, id, "crack_length", H5T_NATIVE_DOUBLE);
   out << (crack ? number(*crack) + " m" : std::string("(missing)"));
   if (object_exists(s, "/links/segments")) {
     const Shape shape = dataset_shape(s, id, "segments", "/links/segments");
     if (!shape.dims.empty()) out << ", " << shape.dims[0] << " crack faces";
   }
-  if (const auto face = double_attr("face_length")) out << " of " << number(*face) << " m";
+  if (const auto face = links_attr<double>(s, id, "face_length", H5T_NATIVE_DOUBLE)) {
+    out << " of " << number(*face) << " m";
+  }
   out << '\n';
+}
 
+/// The orientation histogram's bins and its fullest bin.
+void describe_orientation(const Source& s, std::ostringstream& out) {
   if (object_exists(s, "/links/orientation")) {
     const std::vector<std::int64_t> bins =
         read_values<std::int64_t>(s, "/links/orientation", H5T_NATIVE_INT64);
@@ -520,7 +514,23 @@ void describe_links(const Source& s, std::ostringstream& out) {
     }
     out << '\n';
   }
+}
 
+/// The /links summary: pairs and how they broke (counted from /links/mode), the crack length
+/// and faces, the orientation histogram's bins and its fullest bin, and the datasets.
+void describe_links(const Source& s, std::ostringstream& out) {
+  if (!object_exists(s, "/links")) return;  // a run without fracture, or an older file
+  if (object_type(s, s.id.get(), "links", "/links") != H5O_TYPE_GROUP) {
+    out << pad("links:", 17) << "(/links is not a group)\n";
+    return;
+  }
+  h5::Handle g =
+      h5::group(s.check(H5Gopen2(s.id.get(), "links", H5P_DEFAULT), "cannot open /links"));
+  const hid_t id = g.get();
+  out << pad("links:", 17);
+  describe_link_modes(s, id, out);
+  describe_cracks(s, id, out);
+  describe_orientation(s, out);
   for (const std::string& name : children(s, id, "/links")) {
     const std::string path = "/links/" + name;
     if (object_type(s, id, name, path) != H5O_TYPE_DATASET) continue;
