@@ -123,14 +123,9 @@ py::dict run_sweep(const std::string& file, const std::string& out_dir, int jobs
   return out;
 }
 
-}  // namespace
-
-PYBIND11_MODULE(htmsph, m) {
-  m.doc() = "htmsph: coupled hydro-thermo-mechanical total-Lagrangian SPH with virtual-link "
-            "failure (docs/EMBEDDING.md)";
-  m.attr("__version__") = htmsph::version();
-  m.attr("git_revision") = htmsph::git_revision();
-
+/// The engine's errors as Python exceptions: SceneError (a ValueError), RunError, StateError,
+/// SweepError (RuntimeErrors); result file and checkpoint errors as OSError.
+void register_errors(py::module_& m) {
   static py::exception<htmsph::SceneError> scene_error(m, "SceneError", PyExc_ValueError);
   static py::exception<htmsph::RunError> run_error(m, "RunError", PyExc_RuntimeError);
   static py::exception<htmsph::EmbedStateError> state_error(m, "StateError", PyExc_RuntimeError);
@@ -152,7 +147,10 @@ PYBIND11_MODULE(htmsph, m) {
       PyErr_SetString(PyExc_OSError, e.what());
     }
   });
+}
 
+/// htmsph.Simulation: an EmbeddedRun, its steps, fields in place and monitors.
+void bind_simulation(py::module_& m) {
   py::class_<EmbeddedRun>(m, "Simulation",
                           "A scene's simulation: particles, links and step graph built; run by "
                           "step(), run_to() or run(), paused between calls.")
@@ -209,11 +207,27 @@ PYBIND11_MODULE(htmsph, m) {
            }, py::arg("monitor"), "A monitor's columns sampled from the current state.")
       .def("monitor_table", &monitor_table, py::arg("monitor"),
            "A finished run's monitor rows: time, step, then its columns.");
+}
 
+/// htmsph.run_sweep.
+void bind_sweep(py::module_& m) {
   m.def("run_sweep", &run_sweep, py::arg("file"), py::arg("out_dir"), py::arg("jobs") = 0,
         py::arg("threads") = 0, py::arg("sets") = std::vector<std::string>{},
         py::arg("executable") = "", py::arg("retry_failed") = false, py::arg("log") = false,
         "Run the sweep file's cases into out_dir as htmsph sweep does (docs/SWEEP.md): a child "
         "process of the htmsph executable per case, resumable. Returns the counts and one "
         "record per case (id, overrides, status, wall_s, error, figures).");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(htmsph, m) {
+  m.doc() = "htmsph: coupled hydro-thermo-mechanical total-Lagrangian SPH with virtual-link "
+            "failure (docs/EMBEDDING.md)";
+  m.attr("__version__") = htmsph::version();
+  m.attr("git_revision") = htmsph::git_revision();
+
+  register_errors(m);
+  bind_simulation(m);
+  bind_sweep(m);
 }
