@@ -368,34 +368,67 @@ std::string dimension_description(const Dimension& d) {
   return "a quantity in " + si_unit_name(d);
 }
 
-QuantityParse parse_quantity(std::string_view text, const Dimension& expected) {
-  QuantityParse out;
-  const std::string_view all = trim(text);
-  std::string quoted = "'";
-  quoted.append(all);
-  quoted += '\'';
+namespace {
 
-  // the number: optional sign, then decimal or scientific notation
+/// The number that starts `all` (optional sign, decimal or scientific notation) and the unit
+/// text after it; false with `error` set where `all` does not start with a finite number.
+bool read_number(std::string_view all, const std::string& quoted, double& number,
+                 std::string_view& unit_text, std::string& error) {
   std::string_view rest = all;
   double sign = 1.0;
   if (!rest.empty() && (rest.front() == '+' || rest.front() == '-')) {
     sign = rest.front() == '-' ? -1.0 : 1.0;
     rest.remove_prefix(1);
   }
-  double number = 0.0;
+  number = 0.0;
   const char* first = rest.data();
   const char* last = rest.data() + rest.size();
   auto [ptr, ec] = std::from_chars(first, last, number, std::chars_format::general);
   if (rest.empty() || ec != std::errc{} || !(rest.front() == '.' || (rest.front() >= '0' && rest.front() <= '9'))) {
-    out.error = quoted + " does not start with a number (write \"VALUE UNIT\", e.g. \"21 MPa\")";
-    return out;
+    error = quoted + " does not start with a number (write \"VALUE UNIT\", e.g. \"21 MPa\")";
+    return false;
   }
   if (!std::isfinite(number)) {
-    out.error = quoted + " is not a finite number";
-    return out;
+    error = quoted + " is not a finite number";
+    return false;
   }
   number *= sign;
-  const std::string_view unit_text = trim(rest.substr(static_cast<std::size_t>(ptr - first)));
+  unit_text = trim(rest.substr(static_cast<std::size_t>(ptr - first)));
+  return true;
+}
+
+/// A unit of another dimension than `expected`, with the grouping it may have meant.
+std::string wrong_dimension(std::string_view unit_text, const Dimension& found,
+                            const Dimension& expected) {
+  std::string error = "unit '" + std::string(unit_text) + "' is " + what_is(found) +
+                      ", expected " + dimension_description(expected);
+  // "W/m K" for "W/(m K)": '/' divides by the next factor only
+  const std::size_t slash = unit_text.find('/');
+  if (slash != std::string_view::npos && unit_text.find('(') == std::string_view::npos) {
+    std::string grouped(unit_text.substr(0, slash));
+    grouped += "/(";
+    grouped.append(trim(unit_text.substr(slash + 1)));
+    grouped += ')';
+    UnitParser again(grouped);
+    const auto alt = again.parse();
+    if (alt && alt->dimension == expected) {
+      error += " (did you mean '" + grouped + "'? '/' divides by the next factor only)";
+    }
+  }
+  return error;
+}
+
+}  // namespace
+
+QuantityParse parse_quantity(std::string_view text, const Dimension& expected) {
+  QuantityParse out;
+  const std::string_view all = trim(text);
+  std::string quoted = "'";
+  quoted.append(all);
+  quoted += '\'';
+  double number = 0.0;
+  std::string_view unit_text;
+  if (!read_number(all, quoted, number, unit_text, out.error)) return out;
 
   if (unit_text.empty()) {
     if (expected == dim::none) {
@@ -426,21 +459,7 @@ QuantityParse parse_quantity(std::string_view text, const Dimension& expected) {
     return out;
   }
   if (!(unit->dimension == expected)) {
-    out.error = "unit '" + std::string(unit_text) + "' is " + what_is(unit->dimension) +
-                ", expected " + dimension_description(expected);
-    // "W/m K" for "W/(m K)": '/' divides by the next factor only
-    const std::size_t slash = unit_text.find('/');
-    if (slash != std::string_view::npos && unit_text.find('(') == std::string_view::npos) {
-      std::string grouped(unit_text.substr(0, slash));
-      grouped += "/(";
-      grouped.append(trim(unit_text.substr(slash + 1)));
-      grouped += ')';
-      UnitParser again(grouped);
-      const auto alt = again.parse();
-      if (alt && alt->dimension == expected) {
-        out.error += " (did you mean '" + grouped + "'? '/' divides by the next factor only)";
-      }
-    }
+    out.error = wrong_dimension(unit_text, unit->dimension, expected);
     return out;
   }
   if (expected == dim::temperature) {
