@@ -33,7 +33,8 @@
 // Each frame is flushed to disk before write_frame returns, and only then does run.xdmf
 // (rewritten atomically) refer to it. A run that is killed keeps every frame whose
 // write_frame returned, the monitor table rows appended before that frame, and every CSV row
-// (each line is flushed); see result_writer.cpp for what this rests on.
+// (each line is flushed); docs/ARCHITECTURE.md, "Writing the result file", says what this
+// rests on.
 // Readers do not take HDF5's file lock, so a live run can be inspected.
 #include <cstdint>
 #include <filesystem>

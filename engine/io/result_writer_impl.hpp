@@ -1,6 +1,6 @@
 #pragma once
 // Private to engine/io: the state of an open ResultWriter and the helpers its parts share.
-// The writer is one class in five files: result_writer.cpp (open, resume, close),
+// The writer is one class in six files: result_writer.cpp (open, resume, close),
 // result_h5_objects.cpp (attributes, datasets, /meta, /particles, room on the disk),
 // result_frames.cpp (frames, /links), result_monitors.cpp (monitor tables and CSVs),
 // result_xdmf.cpp (run.xdmf); result_names.cpp holds the names and number text they share.
