@@ -34,6 +34,7 @@ add_library(htmsph_scene STATIC
   scene/names.cpp
   scene/parse.cpp
   scene/parse_sections.cpp
+  scene/parse_materials.cpp
   scene/parse_conditions.cpp
   scene/parse_run_control.cpp
   scene/domain_shape.cpp
@@ -52,6 +53,11 @@ target_link_libraries(htmsph_core INTERFACE htmsph_state htmsph_links htmsph_sce
 # io: the HDF5 result file, XDMF, monitor CSVs.
 add_library(htmsph_io STATIC
   io/result_writer.cpp
+  io/result_h5_objects.cpp
+  io/result_frames.cpp
+  io/result_monitors.cpp
+  io/result_xdmf.cpp
+  io/result_names.cpp
   io/result_reader.cpp
   io/resume_source.cpp
   io/checkpoint_file.cpp
@@ -90,6 +96,7 @@ target_link_libraries(htmsph_sim PUBLIC htmsph_core htmsph_io PRIVATE Eigen3::Ei
 # sweep: sweep files, their cases, the runner (one child process per case) and the summary.
 add_library(htmsph_sweep STATIC
   sweep/sweep_file.cpp
+  sweep/sweep_cases.cpp
   sweep/sweep_run.cpp
   sweep/summary.cpp
   sweep/files.cpp
