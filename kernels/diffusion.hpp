@@ -1,5 +1,5 @@
 #pragma once
-// Link-based diffusion (heat conduction, and later seepage) on the CSR links: the SPH
+// Link-based diffusion (heat conduction and seepage) on the CSR links: the SPH
 // Laplacian of the paper's Eq. 18 (PAPER-NOTES: "x" there is a dot product, the link
 // conductivity inside the sum):
 //   (L phi)_i = sum_k f_k A_j 2 lambda_ij (phi_j - phi_i) (X_j - X_i) . g_ij / |X_j - X_i|^2
@@ -17,22 +17,10 @@
 #include <cstdint>
 #include <span>
 
+#include "kernels/link_mean.hpp"
 #include "kernels/sph_kernel.hpp"
 
 namespace htmsph {
-
-/// How the link conductivity lambda_ij is formed from the particles' lambda_i, lambda_j.
-enum class LinkMean {
-  arithmetic,  // (lambda_i + lambda_j) / 2 (the paper)
-  harmonic,    // 2 lambda_i lambda_j / (lambda_i + lambda_j): series conduction, the right
-               // choice across a material contrast (0 when either is 0)
-};
-
-[[nodiscard]] inline double link_conductivity(LinkMean mean, double li, double lj) {
-  if (mean == LinkMean::arithmetic) return 0.5 * (li + lj);
-  const double s = li + lj;
-  return s > 0 ? 2.0 * li * lj / s : 0.0;
-}
 
 /// The gradient-correction matrices B_i (Links::Bxx...), for the corrected variant of the
 /// radial factor; empty spans: the raw factor.

@@ -175,8 +175,8 @@ TEST(Scene, ExampleParsesToTheExpectedValues) {
   EXPECT_EQ(s.stages[1].steps, 0);
   expect_rel(*s.stages[1].duration, 42 * 3600.0);
   expect_rel(*s.stages[1].dt, 42 * 3600.0);  // one step: the steady seepage solve
-  EXPECT_EQ(s.seepage.method, HeatMethod::steady);
-  EXPECT_EQ(s.heat.method, HeatMethod::implicit_euler);
+  EXPECT_EQ(s.seepage.method, DiffusionMethod::steady);
+  EXPECT_EQ(s.heat.method, DiffusionMethod::implicit_euler);
   EXPECT_EQ(s.heat.every, 5000);
   EXPECT_EQ(s.stages[2].kind, StageKind::excavation);
   EXPECT_EQ(s.stages[2].excavate, (std::vector<std::string>{"roadway"}));

@@ -212,7 +212,39 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
   return f;
 }
 
-// ---------------------------------------------------------------- [heat]
+// ---------------------------------------------------------------- [heat], [seepage]
+
+namespace {
+
+// The keys [heat] and [seepage] share, in the order their tables list them.
+std::vector<std::string> diffusion_keys(std::initializer_list<std::string> own) {
+  std::vector<std::string> keys{"method", "link_mean", "dt",    "every",
+                                "tolerance", "correction", "solver"};
+  keys.insert(keys.end(), own);
+  return keys;
+}
+
+void read_diffusion_keys(const TableReader& r, DiffusionOptions& h) {
+  h.where = r.where();
+  if (auto c = r.choice("method", {"explicit", "implicit", "steady"})) {
+    h.method = *c == 0 ? DiffusionMethod::explicit_euler
+                       : (*c == 1 ? DiffusionMethod::implicit_euler : DiffusionMethod::steady);
+  }
+  if (auto c = r.choice("link_mean", {"arithmetic", "harmonic"})) {
+    h.link_mean = *c == 0 ? LinkMean::arithmetic : LinkMean::harmonic;
+  }
+  h.dt = r.quantity("dt", dim::time, positive());
+  h.every = r.integer("every", 1).value_or(1);
+  h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
+  h.correction = r.boolean("correction").value_or(false);
+  if (auto c = r.choice("solver", {"cg", "cg_jacobi", "direct"})) {
+    h.solver = *c == 0   ? DiffusionSolver::cg
+               : *c == 1 ? DiffusionSolver::cg_jacobi
+                         : DiffusionSolver::direct;
+  }
+}
+
+}  // namespace
 
 HeatOptions read_heat(const TableReader& top, const Physics& physics) {
   HeatOptions h;
@@ -220,27 +252,10 @@ HeatOptions read_heat(const TableReader& top, const Physics& physics) {
   const toml::table* t = physics_table(top, "heat", "heat", physics.heat);
   if (t == nullptr) return h;
   const Context& ctx = top.context();
-  const TableReader r(ctx, *t, "heat",
-                      {"method", "link_mean", "dt", "every", "tolerance", "correction", "solver"});
-  h.where = r.where();
-  if (auto c = r.choice("method", {"explicit", "implicit", "steady"})) {
-    h.method = *c == 0 ? HeatMethod::explicit_euler
-                       : (*c == 1 ? HeatMethod::implicit_euler : HeatMethod::steady);
-  }
-  if (auto c = r.choice("link_mean", {"arithmetic", "harmonic"})) {
-    h.link_mean = *c == 0 ? HeatLinkMean::arithmetic : HeatLinkMean::harmonic;
-  }
-  h.dt = r.quantity("dt", dim::time, positive());
-  h.every = r.integer("every", 1).value_or(1);
-  h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
-  h.correction = r.boolean("correction").value_or(false);
-  if (auto c = r.choice("solver", {"cg", "cg_jacobi", "direct"})) {
-    h.solver = *c == 0 ? DiffusionSolver::cg : (*c == 1 ? DiffusionSolver::cg_jacobi : DiffusionSolver::direct);
-  }
+  const TableReader r(ctx, *t, "heat", diffusion_keys({}));
+  read_diffusion_keys(r, h);
   return h;
 }
-
-// ---------------------------------------------------------------- [seepage]
 
 namespace {
 
@@ -310,7 +325,7 @@ void check_permeability_law(const Context& ctx, const toml::node& at, const Seep
       }
     }
   }
-  if (law && h.method == HeatMethod::explicit_euler) {
+  if (law && h.method == DiffusionMethod::explicit_euler) {
     ctx.fail(at, key, "permeability_law = \"stress_temperature\" with method = \"explicit\"",
              "method = \"implicit\" or \"steady\" with the stress_temperature law (the "
              "conductivity changes during the run, so no explicit step limit holds)");
@@ -329,31 +344,15 @@ SeepageOptions read_seepage(const TableReader& top, const Physics& physics,
     if (physics.seepage) check_permeability_law(ctx, top.table(), h, materials, physics);
     return h;
   }
-  const TableReader r(ctx, *t, "seepage",
-                      {"method", "link_mean", "dt", "every", "tolerance", "correction",
-                       "solver", "permeability_law", "resolve", "split"});
-  h.where = r.where();
-  if (auto c = r.choice("method", {"explicit", "implicit", "steady"})) {
-    h.method = *c == 0 ? HeatMethod::explicit_euler
-                       : (*c == 1 ? HeatMethod::implicit_euler : HeatMethod::steady);
-  }
-  if (auto c = r.choice("link_mean", {"arithmetic", "harmonic"})) {
-    h.link_mean = *c == 0 ? HeatLinkMean::arithmetic : HeatLinkMean::harmonic;
-  }
-  h.dt = r.quantity("dt", dim::time, positive());
-  h.every = r.integer("every", 1).value_or(1);
-  h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
-  h.correction = r.boolean("correction").value_or(false);
-  if (auto c = r.choice("solver", {"cg", "cg_jacobi", "direct"})) {
-    h.solver = *c == 0 ? DiffusionSolver::cg : (*c == 1 ? DiffusionSolver::cg_jacobi : DiffusionSolver::direct);
-  }
+  const TableReader r(ctx, *t, "seepage", diffusion_keys({"permeability_law", "resolve", "split"}));
+  read_diffusion_keys(r, h);
   if (auto c = r.choice("permeability_law", {"constant", "stress_temperature"})) {
     h.permeability_law =
         *c == 0 ? PermeabilityLawKind::constant : PermeabilityLawKind::stress_temperature;
   }
   if (auto c = r.choice("resolve", {"once", "on_damage"})) {
     h.resolve = *c == 0 ? SteadyResolve::once : SteadyResolve::on_damage;
-    if (h.resolve == SteadyResolve::on_damage && h.method != HeatMethod::steady) {
+    if (h.resolve == SteadyResolve::on_damage && h.method != DiffusionMethod::steady) {
       r.fail("resolve", "resolve = \"on_damage\" with a method other than \"steady\"",
              "resolve = \"on_damage\" only with method = \"steady\" (the other methods "
              "follow the conductivity at every update)");
@@ -361,7 +360,7 @@ SeepageOptions read_seepage(const TableReader& top, const Physics& physics,
   }
   if (auto c = r.choice("split", {"fixed_strain", "fixed_stress"})) {
     h.fixed_stress = *c == 1;
-    if (h.fixed_stress && (h.method != HeatMethod::implicit_euler || !physics.mechanics)) {
+    if (h.fixed_stress && (h.method != DiffusionMethod::implicit_euler || !physics.mechanics)) {
       r.fail("split", "split = \"fixed_stress\" without mechanics or with a method other than "
                       "\"implicit\"",
              "split = \"fixed_stress\" only with method = \"implicit\" and physics.mechanics = "

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "kernels/link_mean.hpp"
+
 namespace htmsph {
 
 using Vec2 = std::array<double, 2>;
@@ -263,15 +265,15 @@ struct FractureOptions {
   SourceRef where;
 };
 
-// ---------------------------------------------------------------- [heat]
-/// How a heat update advances the temperature (docs/HEAT.md):
-///   explicit: forward Euler, dt <= dx^2 / (4 a) (refused above);
-///   implicit: backward Euler, any dt (preconditioned CG, or [heat] solver);
-///   steady:   the steady state of the stage's conditions at every update.
-enum class HeatMethod { explicit_euler, implicit_euler, steady };
-/// The link conductivity: the arithmetic mean of the two particles' (the paper) or the
-/// harmonic mean (series conduction, for material contrasts).
-enum class HeatLinkMean { arithmetic, harmonic };
+// ---------------------------------------------------------------- [heat], [seepage]
+/// How a heat or seepage update advances its field (docs/HEAT.md, docs/SEEPAGE.md):
+///   explicit: forward Euler, dt <= dx^2 / (4 D) (refused above; D = a or D_h);
+///   implicit: backward Euler, any dt (preconditioned CG, or the table's solver);
+///   steady:   the steady state of the stage's conditions (heat: at every update; seepage:
+///             at the stage's first update, and again on damage with resolve = "on_damage").
+enum class DiffusionMethod { explicit_euler, implicit_euler, steady };
+// LinkMean (kernels/link_mean.hpp): the link conductivity, the arithmetic mean of the two
+// particles' (the paper) or the harmonic mean (series conduction, for material contrasts).
 
 /// The linear solver of the implicit and steady methods (engine/sim/diffusion_solve.hpp):
 ///   cg:        conjugate gradients to `tolerance` with the two-level preconditioner (Jacobi
@@ -281,11 +283,12 @@ enum class HeatLinkMean { arithmetic, harmonic };
 ///              (fast for many solves with one matrix: fixed dt and conductivities).
 enum class DiffusionSolver { cg, cg_jacobi, direct };
 
-struct HeatOptions {
-  HeatMethod method = HeatMethod::explicit_euler;
-  HeatLinkMean link_mean = HeatLinkMean::arithmetic;
-  std::optional<double> dt;   // s advanced per heat update; absent: `every` x the stage's step
-  std::int64_t every = 1;     // steps between heat updates
+/// The keys [heat] and [seepage] share (engine/sim/diffusion_driver.hpp runs them).
+struct DiffusionOptions {
+  DiffusionMethod method = DiffusionMethod::explicit_euler;
+  LinkMean link_mean = LinkMean::arithmetic;
+  std::optional<double> dt;   // s advanced per update; absent: `every` x the stage's step
+  std::int64_t every = 1;     // steps between updates
   double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
   bool correction = false;    // scale the link factors by the gradient correction B
                               // (kernels/diffusion.hpp); off: the raw kernel gradient
@@ -293,12 +296,8 @@ struct HeatOptions {
   SourceRef where;
 };
 
-// ---------------------------------------------------------------- [seepage]
-/// How a seepage update advances the head (docs/SEEPAGE.md): the [heat] methods
-///   explicit: forward Euler, dt <= dx^2 / (4 D_h) (refused above);
-///   implicit: backward Euler, any dt (preconditioned CG, or [heat] solver);
-///   steady:   the steady state of the stage's conditions, solved at the stage's first
-///             seepage update, and again on damage with resolve = "on_damage".
+struct HeatOptions : DiffusionOptions {};
+
 /// The per-particle conductivity (docs/SEEPAGE.md, "Permeability laws"):
 ///   constant:           kappa_s, kappa_d of the material, interpolated by damage (Eq. 1);
 ///   stress_temperature: Eqs. 2, 4, 6, 7 from the stress, pore pressure and temperature.
@@ -309,21 +308,13 @@ enum class PermeabilityLawKind { constant, stress_temperature };
 ///              the links' intact state) differs from that of the latest solve.
 enum class SteadyResolve { once, on_damage };
 
-struct SeepageOptions {
+struct SeepageOptions : DiffusionOptions {
   PermeabilityLawKind permeability_law = PermeabilityLawKind::constant;
   SteadyResolve resolve = SteadyResolve::once;
-  HeatMethod method = HeatMethod::explicit_euler;
-  HeatLinkMean link_mean = HeatLinkMean::arithmetic;
-  std::optional<double> dt;   // s advanced per seepage update; absent: `every` x the stage's step
-  std::int64_t every = 1;     // steps between seepage updates
-  double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
-  bool correction = false;    // as [heat] correction
-  DiffusionSolver solver = DiffusionSolver::cg;  // as [heat] solver
   /// split = "fixed_stress": each update predicts the strain of its pressure and temperature
   /// change at a fixed mean total stress (docs/SEEPAGE.md "Coupling"); "fixed_strain"
   /// (false, the default): the strain is the mechanics' latest.
   bool fixed_stress = false;
-  SourceRef where;
 };
 
 // ---------------------------------------------------------------- [initial]

@@ -77,12 +77,12 @@ struct CoarseLevel {
   Eigen::VectorXd rc, ec;
 };
 
-void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, HeatMethod method,
+void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, DiffusionMethod method,
                        const Discretisation& d, std::span<const double> X,
                        std::span<const double> Y) {
   scratch.direct = solver == DiffusionSolver::direct;
   scratch.single_matrix = d.precision == Precision::float32;
-  if (solver == DiffusionSolver::cg && method != HeatMethod::explicit_euler) {
+  if (solver == DiffusionSolver::cg && method != DiffusionMethod::explicit_euler) {
     set_coarse_grid(scratch, X, Y, d.spacing);
   }
 }

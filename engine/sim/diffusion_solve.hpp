@@ -76,7 +76,7 @@ void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
 /// The scratch of a model's solves as its scene asks: the direct factorisation or CG, the
 /// single-precision matrix ([discretisation] precision = "float") and, for CG with an
 /// implicit or steady method, the coarse level over the particles' reference positions.
-void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, HeatMethod method,
+void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, DiffusionMethod method,
                        const Discretisation& d, std::span<const double> X,
                        std::span<const double> Y);
 

@@ -278,7 +278,7 @@ void SeepageModel::update(double step_dt, bool mechanics_runs) {
   moved_ = moved_ || mechanics_runs;
   last_update_step_ = state_.step;
   const SeepageOptions& o = scene_.seepage;
-  if (o.method == HeatMethod::steady && solved_this_stage_) {
+  if (o.method == DiffusionMethod::steady && solved_this_stage_) {
     if (o.resolve != SteadyResolve::on_damage) return;
     refresh_conductivity();
     if (!conductivity_changed()) return;  // the field the latest solve had
@@ -296,12 +296,11 @@ void SeepageModel::advance(double dt) {
   const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
                              cspan(radial_),   cspan(area_),      cspan(kappa_),
                              cspan(P.active),
-                             o.link_mean == HeatLinkMean::harmonic ? LinkMean::harmonic
-                                                                   : LinkMean::arithmetic,
+                             o.link_mean,
                              cspan(kappa_d_)};
-  if (!pending_.empty() && o.method != HeatMethod::steady) begin_split_update();
+  if (!pending_.empty() && o.method != DiffusionMethod::steady) begin_split_update();
   const std::vector<double>& source = update_source(dt);
-  if (o.method == HeatMethod::explicit_euler) {
+  if (o.method == DiffusionMethod::explicit_euler) {
     // the neighbours' records first (H, area, conductivities), then the link sums read them
     const std::span<double> records = aligned_records(records_, 4 * P.n);
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
@@ -315,7 +314,7 @@ void SeepageModel::advance(double dt) {
     stats_.iterations = 0;
     stats_.residual = 0;
   } else {
-    const bool steady = o.method == HeatMethod::steady;
+    const bool steady = o.method == DiffusionMethod::steady;
     for (std::size_t i = 0; i < P.n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
     const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
     const DiffusionSolveResult res =
@@ -347,7 +346,7 @@ void SeepageModel::advance(double dt) {
   }
   darcy_velocity();
   remember_coupling_state();
-  if (!pending_.empty() && o.method != HeatMethod::steady) add_predicted_strain();
+  if (!pending_.empty() && o.method != DiffusionMethod::steady) add_predicted_strain();
 }
 
 double SeepageModel::water_content() const {
@@ -460,7 +459,7 @@ void SeepageModel::add_predicted_strain() {
 
 const std::vector<double>& SeepageModel::update_source(double dt) {
   const Particles& P = state_.particles;
-  const bool rates = scene_.seepage.method != HeatMethod::steady &&
+  const bool rates = scene_.seepage.method != DiffusionMethod::steady &&
                      !(coupling_T_.empty() && coupling_e_.empty());  // a steady state has none
   if (!rates && soret_.empty()) return source_;
   if (!soret_.empty()) soret_source();
@@ -500,9 +499,7 @@ void SeepageModel::soret_source() {
   const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
                              cspan(radial_),   cspan(area_),      cspan(soret_),
                              cspan(P.active),
-                             scene_.seepage.link_mean == HeatLinkMean::harmonic
-                                 ? LinkMean::harmonic
-                                 : LinkMean::arithmetic};
+                             scene_.seepage.link_mean};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     diffusion_apply(op, cspan(P.T), mspan(soret_flux_), b, e);
     for (std::size_t i = b; i < e; ++i) soret_flux_[i] *= P.volume[i];

@@ -147,13 +147,11 @@ void ThermalModel::advance(double dt) {
   advect(dt);
   rhs_ = &update_source(dt);
   remember_coupling_state();
-  if (scene_.heat.method == HeatMethod::explicit_euler) {
+  if (scene_.heat.method == DiffusionMethod::explicit_euler) {
     const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
                                cspan(radial_), cspan(area_), cspan(conductivity_),
                                cspan(P.active),
-                               scene_.heat.link_mean == HeatLinkMean::harmonic
-                                   ? LinkMean::harmonic
-                                   : LinkMean::arithmetic};
+                               scene_.heat.link_mean};
     // the neighbours' records first (T, area, conductivity), then the link sums read them
     const std::span<double> records = aligned_records(records_, 4 * P.n);
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
@@ -168,7 +166,7 @@ void ThermalModel::advance(double dt) {
     stats_.residual = 0;
     return;
   }
-  solve(dt, scene_.heat.method == HeatMethod::steady);
+  solve(dt, scene_.heat.method == DiffusionMethod::steady);
 }
 
 void ThermalModel::solve(double dt, bool steady) {
@@ -179,9 +177,7 @@ void ThermalModel::solve(double dt, bool steady) {
   const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
                              cspan(radial_), cspan(area_), cspan(conductivity_),
                              cspan(P.active),
-                             scene_.heat.link_mean == HeatLinkMean::harmonic
-                                 ? LinkMean::harmonic
-                                 : LinkMean::arithmetic};
+                             scene_.heat.link_mean};
   const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
   const DiffusionSolveResult res =
       solve_diffusion_system(sys, mspan(P.T), cspan(*rhs_), scene_.heat.tolerance, scratch_,
@@ -255,7 +251,7 @@ void ThermalModel::remember_coupling_state() {
 
 const std::vector<double>& ThermalModel::update_source(double dt) {
   const Particles& P = state_.particles;
-  if (scene_.heat.method == HeatMethod::steady || coupling_e_.empty()) return source_;
+  if (scene_.heat.method == DiffusionMethod::steady || coupling_e_.empty()) return source_;
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), mspan(strain_), b,
                       e);
@@ -280,7 +276,7 @@ void ThermalModel::advect(double dt) {
   const Links& L = state_.links;
   stats_.advection_substeps = 0;
   stats_.advection_courant = 0;
-  if (water_capacity_.empty() || scene_.heat.method == HeatMethod::steady) return;
+  if (water_capacity_.empty() || scene_.heat.method == DiffusionMethod::steady) return;
   AdvectionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
                        cspan(radial_),   cspan(area_),      cspan(P.X),
                        cspan(P.Y),       cspan(P.vwx),      cspan(P.vwy),

@@ -52,7 +52,7 @@ TimeStepLimits stable_limits(const Scene& scene) {
       // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves.
       const ActiveCoupling cp = active_coupling(scene);
       const double storage = storage_coefficient(m);
-      if (cp.biot_stress && cp.strain_storage && scene.seepage.method != HeatMethod::steady &&
+      if (cp.biot_stress && cp.strain_storage && scene.seepage.method != DiffusionMethod::steady &&
           storage > 0) {
         const double alpha = m[Prop::biot_coefficient].value_or(1.0);
         M += alpha * alpha / storage;
@@ -95,16 +95,13 @@ TimeStepLimits stable_limits(const Scene& scene) {
   // layer's kappa on the tight rock's small storage (validate --stability,
   // storage_contrast_*: unstable at 0.21 of the single-material limit before this).
   // Pairs of materials that never meet make the bound conservative, never unsafe.
-  auto diffusion_limit = [&](const std::vector<Diffusive>& v, HeatLinkMean mean) {
+  auto diffusion_limit = [&](const std::vector<Diffusive>& v, LinkMean mean) {
     std::optional<double> out;
     double D = 0;
     for (const Diffusive& a : v) {
       if (!(a.capacity > 0)) continue;
       for (const Diffusive& b : v) {
-        const double sum = a.conductivity + b.conductivity;
-        const double k = mean == HeatLinkMean::harmonic
-                             ? (sum > 0 ? 2 * a.conductivity * b.conductivity / sum : 0.0)
-                             : 0.5 * sum;
+        const double k = link_conductivity(mean, a.conductivity, b.conductivity);
         D = std::max(D, k / a.capacity);
       }
     }
@@ -126,13 +123,13 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   // limit / every. Otherwise (implicit, steady, a [heat] dt) heat sets the step only when
   // no other physics does. A [heat] dt above the explicit limit is refused below.
   const HeatOptions& heat = scene.heat;
-  const bool heat_binds = heat.method == HeatMethod::explicit_euler && !heat.dt;
+  const bool heat_binds = heat.method == DiffusionMethod::explicit_euler && !heat.dt;
   std::optional<double> heat_step;
   if (lim.heat) heat_step = *lim.heat / static_cast<double>(heat_binds ? heat.every : 1);
   const std::optional<double> heat_binding = heat_binds ? heat_step : std::nullopt;
   // Seepage likewise ([seepage] method, dt, every).
   const SeepageOptions& seep = scene.seepage;
-  const bool seep_binds = seep.method == HeatMethod::explicit_euler && !seep.dt;
+  const bool seep_binds = seep.method == DiffusionMethod::explicit_euler && !seep.dt;
   std::optional<double> seep_step;
   if (lim.seepage) seep_step = *lim.seepage / static_cast<double>(seep_binds ? seep.every : 1);
   const std::optional<double> seep_binding = seep_binds ? seep_step : std::nullopt;
@@ -179,7 +176,7 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   }
   if (!heat_binds && governed == "heat") binds = false;
   if (!seep_binds && governed == "seepage") binds = false;
-  if (scene.physics.seepage && seep.method == HeatMethod::explicit_euler && seep.dt &&
+  if (scene.physics.seepage && seep.method == DiffusionMethod::explicit_euler && seep.dt &&
       lim.seepage && *seep.dt > *lim.seepage && st.kind != StageKind::geostatic) {
     throw SceneError(scene.source_path, seep.where.line, "seepage.dt",
                      "dt = " + seconds(*seep.dt) + " with method = \"explicit\", above the "
@@ -187,7 +184,7 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
                      "dt <= " + seconds(*lim.seepage) +
                          ", or method = \"implicit\" or \"steady\"");
   }
-  if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && heat.dt && lim.heat &&
+  if (scene.physics.heat && heat.method == DiffusionMethod::explicit_euler && heat.dt && lim.heat &&
       *heat.dt > *lim.heat && st.kind != StageKind::geostatic) {
     throw SceneError(scene.source_path, heat.where.line, "heat.dt",
                      "dt = " + seconds(*heat.dt) + " with method = \"explicit\", above the "
@@ -217,7 +214,7 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
                      "a time step dt > 0 (s)");
   }
 
-  if (scene.physics.heat && heat.method == HeatMethod::explicit_euler && !heat.dt && lim.heat &&
+  if (scene.physics.heat && heat.method == DiffusionMethod::explicit_euler && !heat.dt && lim.heat &&
       st.kind != StageKind::geostatic &&
       static_cast<double>(heat.every) * plan.dt > *lim.heat * (1 + 1e-12)) {
     throw SceneError(scene.source_path, heat.where.line, "heat.every",
@@ -229,7 +226,7 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
                      "every x the stage's step <= " + seconds(*lim.heat) +
                          ", a [heat] dt within it, or method = \"implicit\" or \"steady\"");
   }
-  if (scene.physics.seepage && seep.method == HeatMethod::explicit_euler && !seep.dt &&
+  if (scene.physics.seepage && seep.method == DiffusionMethod::explicit_euler && !seep.dt &&
       lim.seepage && st.kind != StageKind::geostatic &&
       static_cast<double>(seep.every) * plan.dt > *lim.seepage * (1 + 1e-12)) {
     throw SceneError(scene.source_path, seep.where.line, "seepage.every",
