@@ -64,7 +64,7 @@ add_library(htmsph_sim STATIC
   sim/fracture.cpp
   sim/thermal.cpp
   sim/seepage.cpp
-  sim/coupling.cpp
+  sim/active_coupling.cpp
   sim/diffusion_solve.cpp
   sim/output.cpp
   sim/progress.cpp

@@ -9,7 +9,8 @@ add_library(htmsph_kernels STATIC
   integrate.cpp
   link_failure.cpp
   diffusion.cpp
-  coupling.cpp
+  advection.cpp
+  coupling_sources.cpp
   rock_laws.cpp
   weibull.cpp
   simd.cpp

@@ -1,6 +1,6 @@
 #pragma once
 // AVX2 helpers for the link loops that run four links a batch (momentum.cpp,
-// deformation_gradient.cpp, diffusion.cpp, coupling.cpp): lane masks from a row's `intact`
+// deformation_gradient.cpp, diffusion.cpp, advection.cpp): lane masks from a row's `intact`
 // bytes and its length, the link arrays' values in double or float (widened), masked at a
 // row's end without reading past an array's end, the neighbours' records transposed into
 // one register per value, and the sum of the lanes. For kernels/*.cpp built with AVX2 only.

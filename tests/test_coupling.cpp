@@ -1,6 +1,7 @@
-// The HTM coupling terms (kernels/coupling.hpp, engine/sim/coupling.hpp, the seepage and heat
-// models) end to end: Terzaghi's consolidation (HM), Ogata-Banks advection-diffusion (heat
-// carried by a uniform Darcy velocity), the balances of a closed domain with the coupling
+// The HTM coupling terms (kernels/coupling_sources.hpp, kernels/advection.hpp,
+// engine/sim/active_coupling.hpp, the seepage and heat models) end to end: Terzaghi's
+// consolidation (HM), Ogata-Banks advection-diffusion (heat carried by a uniform Darcy
+// velocity), the balances of a closed domain with the coupling
 // off and on, the switches and the upwind kernel. Each test names its reference and
 // tolerance; docs/VALIDATION.md ("Coupling") holds the measured numbers.
 #include <gtest/gtest.h>
@@ -16,13 +17,14 @@
 #include <vector>
 
 #include "engine/scene/load.hpp"
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/mechanics.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/thermal.hpp"
 #include "engine/validate/references.hpp"
-#include "kernels/coupling.hpp"
+#include "kernels/advection.hpp"
+#include "kernels/coupling_sources.hpp"
 #include "kernels/diffusion.hpp"
 #include "tests/sim_test_support.hpp"
 
@@ -542,7 +544,7 @@ TEST(Coupling, SwitchesAndTheirErrors) {
 
 // ---------------------------------------------------------------- the upwind kernel
 
-// kernels/coupling.hpp: the upwind operator's entries (advection_entries; each rate is
+// kernels/advection.hpp: the upwind operator's entries (advection_entries; each rate is
 // csr_apply of them). For T linear along the flow the rate is exactly -C_w v . grad T at
 // every particle with an upstream link, boundaries included (1e-12 relative; the inflow
 // corner has none and gets 0); for any T it is a combination of upstream differences with

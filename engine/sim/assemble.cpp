@@ -32,7 +32,7 @@ FieldSet fields_needed(const Physics& physics) {
     s |= Field::conductivity;
   }
   if (physics.heat) s |= Field::temperature;
-  // The increments of the staggered coupling terms (engine/sim/coupling.hpp).
+  // The increments of the staggered coupling terms (engine/sim/active_coupling.hpp).
   if (physics.seepage && (physics.mechanics || physics.heat)) s |= Field::seepage_history;
   if (physics.heat && physics.mechanics) s |= Field::heat_history;
   return s;
@@ -111,7 +111,7 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
     // Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every
     // steps; after the mechanics, so that this step's link failures block conduction and
     // its volumetric strain enters the thermoelastic term; after seepage, whose Darcy
-    // velocity advects heat (kernels/coupling.hpp).
+    // velocity advects heat (kernels/advection.hpp).
     ThermalModel* th = thermal;
     graph.add(KernelNode{"heat",
                          {F::temperature, F::link_geometry, F::link_state, F::damage,

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/spans.hpp"
 #include "kernels/link_failure.hpp"

@@ -10,8 +10,8 @@
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/spans.hpp"
-#include "engine/sim/coupling.hpp"
-#include "kernels/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
+#include "kernels/coupling_sources.hpp"
 #include "kernels/deformation_gradient.hpp"
 #include "kernels/diffusion.hpp"
 

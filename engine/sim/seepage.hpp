@@ -55,7 +55,7 @@ struct SeepageStats {
   double residual = 0;          // its final |r| / |b|
   std::int64_t total_iterations = 0;  // CG iterations over the run
   /// Water the coupling terms added over the run (m^3 of water, as sum S V H counts it):
-  /// sum over the updates of dt sum_i q_i over the free rows (kernels/coupling.hpp).
+  /// sum over the updates of dt sum_i q_i over the free rows (kernels/coupling_sources.hpp).
   double coupling_volume = 0;
 };
 
@@ -107,7 +107,7 @@ class SeepageModel {
   [[nodiscard]] bool conductivity_changed() const;
   void remember_solved_conductivity();
   void darcy_velocity();
-  /// The coupling coefficients per particle (engine/sim/coupling.hpp: which terms act).
+  /// The coupling coefficients per particle (engine/sim/active_coupling.hpp: which terms act).
   void init_coupling();
   /// The right-hand-side rates of an update of `dt`: the water fluxes, the thermo-osmotic
   /// flux (every method) and, for the explicit and implicit methods, the coupling terms'
@@ -142,7 +142,7 @@ class SeepageModel {
   std::vector<double> solved_kappa_, solved_kappa_d_;  // at the latest steady solve (m/s)
   std::vector<std::uint8_t> solved_intact_;            // f_k at the latest steady solve
   SeepageStats stats_;
-  // coupling (kernels/coupling.hpp): q_i = [a_i (T_i - T'_i) + b_i (e_i - e'_i)] / dt
+  // coupling (kernels/coupling_sources.hpp): q_i = [a_i (T_i - T'_i) + b_i (e_i - e'_i)] / dt
   std::vector<double> coupling_T_;     // a_i = beta_z V_i (m^3/K), thermal pressure term
   // split = "fixed_stress": the strain per unit pressure (1/Pa) and temperature (1/K) change
   // at a fixed mean total stress; empty without it. p_before_: p at the update's start;

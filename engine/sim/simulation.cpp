@@ -17,7 +17,7 @@
 #include "engine/io/result_file.hpp"
 #include "engine/sim/assemble.hpp"
 #include "engine/sim/checkpointing.hpp"
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/guards.hpp"
 #include "engine/sim/mechanics.hpp"

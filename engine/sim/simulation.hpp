@@ -107,7 +107,7 @@ class Simulation {
 
  private:
   Scene scene_;
-  Scene mechanics_scene_;  // scene_ with the stress coupling switches applied (coupling.hpp)
+  Scene mechanics_scene_;  // scene_ with the stress coupling switches applied (active_coupling.hpp)
   SimState state_;
   std::unique_ptr<MechanicsModel> mechanics_;
   std::unique_ptr<FractureModel> fracture_;

@@ -13,8 +13,9 @@
 #include "engine/sim/run_error.hpp"
 #include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/spans.hpp"
-#include "engine/sim/coupling.hpp"
-#include "kernels/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
+#include "kernels/advection.hpp"
+#include "kernels/coupling_sources.hpp"
 #include "kernels/diffusion.hpp"
 #include "kernels/rock_laws.hpp"
 

@@ -37,7 +37,7 @@ struct HeatStats {
   double residual = 0;          // its final |r| / |b|
   std::int64_t total_iterations = 0;  // CG iterations over the run
   std::int64_t total_substeps = 0;    // advection substeps over the run
-  // coupling terms (kernels/coupling.hpp), over the run, J into the rock:
+  // coupling terms (kernels/coupling_sources.hpp, kernels/advection.hpp), over the run, J into the rock:
   double thermoelastic_heat = 0;  // the thermoelastic source
   double advected_heat = 0;       // the upwind advection (not conservative: an inflow)
   // the advection of the latest update, explicit in the staggered loop:
@@ -84,7 +84,7 @@ class ThermalModel {
  private:
   void set_stage_conditions(std::size_t s);
   void solve(double dt, bool steady);
-  /// The coupling coefficients per particle (engine/sim/coupling.hpp: which terms act).
+  /// The coupling coefficients per particle (engine/sim/active_coupling.hpp: which terms act).
   void init_coupling();
   /// Advect T by the Darcy velocity over dt, explicit upwind, in substeps of Courant
   /// number <= 1 (a maximum principle); before the conduction (Lie splitting).
@@ -111,14 +111,14 @@ class ThermalModel {
   std::vector<double> records_;     // the explicit step's neighbour records (pack_diffusion)
   DiffusionScratch scratch_;         // the CG's
   HeatStats stats_;
-  // coupling (kernels/coupling.hpp)
+  // coupling (kernels/coupling_sources.hpp, kernels/advection.hpp)
   std::vector<double> coupling_e_;     // -(1-n) Theta0 3 K beta_s V_i (J), thermoelastic
   std::vector<double> water_capacity_; // rho_w c_w V_i (J/K), advection (empty: off)
   std::vector<double> strain_;         // e_i = det F - 1 now (-)
   std::vector<double> coupling_rate_;  // W
   std::vector<double> update_source_;  // source_ + thermoelastic (W)
   std::vector<double> adv_rate_, adv_diag_;  // W, W/K (diag: -rho_w c_w V_i sum_up b_ij)
-  std::vector<double> adv_offdiag_;           // W/K per link (kernels/coupling.hpp)
+  std::vector<double> adv_offdiag_;           // W/K per link (kernels/advection.hpp)
   const std::vector<double>* rhs_ = &source_;  // the right-hand side of this update
 };
 

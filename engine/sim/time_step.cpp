@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "engine/scene/load.hpp"
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 

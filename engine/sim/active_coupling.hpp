@@ -1,8 +1,9 @@
 #pragma once
 // Which coupling terms of a scene act (the [coupling] switches and the physics that runs),
 // and the scene as the mechanics model sees it. The terms themselves are kernels of
-// kernels/coupling.hpp, called by the seepage and heat models (engine/sim/seepage.cpp,
-// engine/sim/thermal.cpp); the stress terms are those of kernels/stress.hpp.
+// kernels/coupling_sources.hpp and kernels/advection.hpp, called by the seepage and heat
+// models (engine/sim/seepage.cpp, engine/sim/thermal.cpp); the stress terms are those of
+// kernels/stress.hpp.
 #include "engine/scene/scene.hpp"
 
 namespace htmsph {

@@ -1,4 +1,4 @@
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 
 namespace htmsph {
 
