@@ -65,6 +65,7 @@ add_library(htmsph_sim STATIC
   sim/thermal.cpp
   sim/seepage.cpp
   sim/active_coupling.cpp
+  sim/diffusion_driver.cpp
   sim/diffusion_solve.cpp
   sim/output.cpp
   sim/progress.cpp

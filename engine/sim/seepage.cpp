@@ -13,7 +13,6 @@
 #include "engine/sim/active_coupling.hpp"
 #include "kernels/coupling_sources.hpp"
 #include "kernels/deformation_gradient.hpp"
-#include "kernels/diffusion.hpp"
 
 namespace htmsph {
 
@@ -23,6 +22,16 @@ constexpr double g_standard = 9.80665;  // m/s^2
 
 
 double gravity_magnitude(const Physics& p) { return std::hypot(p.gravity[0], p.gravity[1]); }
+
+DiffusionField seepage_field() {
+  return {"seepage", {BcField::pore_pressure, BcField::head}, BcField::water_flux, "water_flux",
+          "pore_pressure or head",
+          "every connected part of the rock needs a fixed pore pressure or head, or the water "
+          "fluxes must balance"};
+}
+
+// The checkpoint keys of the shared state (docs/CHECKPOINT.md).
+constexpr DiffusionKeys kKeys{"fixed_head", "kappa", "kappa_d"};
 
 }  // namespace
 
@@ -91,43 +100,36 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics,
   return s;
 }
 
-SeepageModel::SeepageModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
-  configure_scratch(scratch_, scene.seepage.solver, scene.seepage.method, scene.discretisation,
-                    cspan(state.particles.X), cspan(state.particles.Y));
+SeepageModel::SeepageModel(const Scene& scene, SimState& state)
+    : scene_(scene),
+      state_(state),
+      diffusion_(scene, scene.seepage, state, seepage_field(), true) {
   const Particles& P = state_.particles;
-  const double t = scene.discretisation.thickness;
   mat_.reserve(scene.materials.size());
   for (const Material& m : scene.materials) {
     mat_.push_back(seepage_material(m, scene.physics, scene.seepage));
   }
   const double gm = gravity_magnitude(scene.physics);
-  area_.resize(P.n);
-  capacity_.resize(P.n);
+  std::vector<double>& capacity = diffusion_.capacity();
+  std::vector<double>& kappa_d = diffusion_.broken_conductivity();
   elevation_.assign(P.n, 0.0);
-  kappa_.resize(P.n);
-  kappa_d_.resize(P.n);
   for (std::size_t i = 0; i < P.n; ++i) {
     const SeepageMaterial& m = mat_[P.material[i]];
-    area_[i] = P.volume[i] / t;
-    capacity_[i] = m.storage * P.volume[i];
-    kappa_d_[i] = m.kappa_d;
+    capacity[i] = m.storage * P.volume[i];
+    kappa_d[i] = m.kappa_d;
     if (gm > 0) {
       elevation_[i] = -(scene.physics.gravity[0] * P.X[i] + scene.physics.gravity[1] * P.Y[i]) / gm;
     }
   }
-  radial_ = link_radial_factors(state_, scene.discretisation, scene.seepage.correction);
-  for (auto* v : {&H_, &next_, &diag_}) v->assign(P.n, 0.0);
-  for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
-  fixed_.assign(P.n, 0);
-  source_.assign(P.n, 0.0);
+  H_.assign(P.n, 0.0);
+  // Validate every stage's conditions up front, so that a bad one fails at load.
+  diffusion_.check_stages(fixed_head_of());
   refresh_conductivity();
   darcy_velocity();
   init_coupling();
 }
 
-bool SeepageModel::runs_in(std::size_t s) const {
-  return scene_.stages[s].kind != StageKind::geostatic;
-}
+bool SeepageModel::runs_in(std::size_t s) const { return diffusion_.runs_in(s); }
 
 double SeepageModel::head(std::size_t i) const {
   const Particles& P = state_.particles;
@@ -135,52 +137,26 @@ double SeepageModel::head(std::size_t i) const {
   return P.p[i] / (m.rho_w * m.g) + elevation_[i];
 }
 
-void SeepageModel::set_stage_conditions(std::size_t s) {
-  const Stage& stage = scene_.stages[s];
-  const Particles& P = state_.particles;
-  fixed_.assign(P.n, 0);
-  fixed_head_.assign(P.n, 0.0);
-  source_.assign(P.n, 0.0);
-  for (const Boundary& b : scene_.boundaries) {
-    if (!applies_in(b, stage.name)) continue;
-    if (b.field != BcField::pore_pressure && b.field != BcField::head &&
-        b.field != BcField::water_flux) {
-      continue;
-    }
-    const int bit = state_.groups.bit(b.region);
-    std::vector<std::uint32_t> members;
-    for (std::size_t i = 0; i < P.n; ++i) {
-      if (P.in_group(i, bit) && (P.active.empty() || P.active[i] != 0)) {
-        members.push_back(static_cast<std::uint32_t>(i));
-      }
-    }
-    if (b.field != BcField::water_flux) {
-      for (const std::uint32_t i : members) {
-        const SeepageMaterial& m = mat_[P.material[i]];
-        fixed_[i] = 1;
-        fixed_head_[i] = b.field == BcField::head ? b.value
-                                                  : b.value / (m.rho_w * m.g) + elevation_[i];
-      }
-      continue;
-    }
-    // A flux over the region's length, shared equally (outward positive: a loss).
-    add_boundary_flux(scene_, b, members, "water_flux", "pore_pressure or head", source_);
-  }
+std::function<double(std::size_t, const Boundary&)> SeepageModel::fixed_head_of() const {
+  return [this](std::size_t i, const Boundary& b) {
+    const SeepageMaterial& m = mat_[state_.particles.material[i]];
+    return b.field == BcField::head ? b.value : b.value / (m.rho_w * m.g) + elevation_[i];
+  };
 }
 
-void SeepageModel::scale_capacity(double factor) {
-  for (double& c : capacity_) c /= factor;
-}
+void SeepageModel::scale_capacity(double factor) { diffusion_.scale_capacity(factor); }
 
 void SeepageModel::begin_stage(std::size_t s) {
-  set_stage_conditions(s);
+  diffusion_.set_stage_conditions(s, fixed_head_of());
   solved_this_stage_ = false;
   if (!runs_in(s)) return;
   Particles& P = state_.particles;
+  const auto& fixed = diffusion_.fixed();
+  const auto& fixed_head = diffusion_.fixed_value();
   for (std::size_t i = 0; i < P.n; ++i) {
-    if (fixed_[i]) {
+    if (fixed[i]) {
       const SeepageMaterial& m = mat_[P.material[i]];
-      P.p[i] = m.rho_w * m.g * (fixed_head_[i] - elevation_[i]);
+      P.p[i] = m.rho_w * m.g * (fixed_head[i] - elevation_[i]);
     }
   }
   refresh_conductivity();
@@ -200,33 +176,36 @@ void SeepageModel::refresh_conductivity() {
   const bool heated = P.T.size() == P.n;
   const bool thermal = heated && active_coupling(scene_).thermal_permeability;
   const double T0 = scene_.initial.temperature;  // degC, without heat
+  std::vector<double>& kappa = diffusion_.conductivity();
+  std::vector<double>& kappa_d = diffusion_.broken_conductivity();
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const SeepageMaterial& m = mat_[P.material[i]];
       const double D = damaged ? P.D[i] : 0.0;
       if (!m.stress_temperature) {
-        kappa_[i] = damaged ? m.conductivity(D) : m.kappa_s;
+        kappa[i] = damaged ? m.conductivity(D) : m.kappa_s;
         continue;
       }
       // Eqs. 2, 7 from the current stress, p and T (the previous updates' values).
       const double sxx = stressed ? P.sxx[i] : 0.0, syy = stressed ? P.syy[i] : 0.0;
       const double szz = stressed ? P.szz[i] : 0.0;
       const double T = thermal ? P.T[i] : heated ? m.law.theta0 : T0;
-      kappa_[i] = m.law.conductivity(D, sxx, syy, szz, P.p[i], T);
-      kappa_d_[i] = m.law.damage_domain(sxx, syy, szz, P.p[i], T);
+      kappa[i] = m.law.conductivity(D, sxx, syy, szz, P.p[i], T);
+      kappa_d[i] = m.law.damage_domain(sxx, syy, szz, P.p[i], T);
     }
   });
-  if (P.kappa.size() == P.n) P.kappa = kappa_;
+  if (P.kappa.size() == P.n) P.kappa = kappa;
 }
 
 bool SeepageModel::conductivity_changed() const {
   const Links& L = state_.links;
-  return kappa_ != solved_kappa_ || kappa_d_ != solved_kappa_d_ || L.intact != solved_intact_;
+  return diffusion_.conductivity() != solved_kappa_ ||
+         diffusion_.broken_conductivity() != solved_kappa_d_ || L.intact != solved_intact_;
 }
 
 void SeepageModel::remember_solved_conductivity() {
-  solved_kappa_ = kappa_;
-  solved_kappa_d_ = kappa_d_;
+  solved_kappa_ = diffusion_.conductivity();
+  solved_kappa_d_ = diffusion_.broken_conductivity();
   solved_intact_ = state_.links.intact;
 }
 
@@ -241,23 +220,24 @@ void SeepageModel::darcy_velocity() {
     grad_tx_.resize(P.n);
     grad_ty_.resize(P.n);
   }
-  ScalarGradientInput in{link_view(L), cspan(area_), cspan(H_),
+  ScalarGradientInput in{link_view(L), cspan(diffusion_.area()), cspan(H_),
                          soret ? cspan(P.T) : std::span<const double>{}, cspan(P.active)};
   const ScalarGradientOutput out{mspan(P.vwx), mspan(P.vwy),
                                  soret ? mspan(grad_tx_) : std::span<double>{},
                                  soret ? mspan(grad_ty_) : std::span<double>{}};
   // the neighbours' records (H, area, T) first, then the link sums read them
-  const std::span<double> records = aligned_records(records_, 4 * P.n);
+  const std::span<double> records = diffusion_.records();
   for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_scalar_gradient(in, records, b, e); });
   in.packed = records;
+  const std::vector<double>& kappa = diffusion_.conductivity();
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     scalar_gradient(in, out, b, e);
     for (std::size_t i = b; i < e; ++i) {
       // v_w = -kappa grad H - D_Theta grad T (Eq. 11 with the head, PAPER-NOTES).
       const bool osmosis = soret && soret_[i] > 0;
       const double d = osmosis ? soret_[i] : 0.0;
-      P.vwx[i] = -kappa_[i] * P.vwx[i] - d * (osmosis ? grad_tx_[i] : 0.0);
-      P.vwy[i] = -kappa_[i] * P.vwy[i] - d * (osmosis ? grad_ty_[i] : 0.0);
+      P.vwx[i] = -kappa[i] * P.vwx[i] - d * (osmosis ? grad_tx_[i] : 0.0);
+      P.vwy[i] = -kappa[i] * P.vwy[i] - d * (osmosis ? grad_ty_[i] : 0.0);
     }
   });
 }
@@ -288,55 +268,18 @@ void SeepageModel::update(double step_dt, bool mechanics_runs) {
 
 void SeepageModel::advance(double dt) {
   Particles& P = state_.particles;
-  const Links& L = state_.links;
   const SeepageOptions& o = scene_.seepage;
   ++stats_.updates;
   refresh_conductivity();
-  for (std::size_t i = 0; i < P.n; ++i) H_[i] = fixed_[i] ? fixed_head_[i] : head(i);
-  const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                             cspan(radial_),   cspan(area_),      cspan(kappa_),
-                             cspan(P.active),
-                             o.link_mean,
-                             cspan(kappa_d_)};
-  if (!pending_.empty() && o.method != DiffusionMethod::steady) begin_split_update();
-  const std::vector<double>& source = update_source(dt);
-  if (o.method == DiffusionMethod::explicit_euler) {
-    // the neighbours' records first (H, area, conductivities), then the link sums read them
-    const std::span<double> records = aligned_records(records_, 4 * P.n);
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      pack_diffusion(op, cspan(H_), records, b, e);
-    });
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      diffusion_explicit(op, cspan(H_), cspan(P.volume), cspan(capacity_), cspan(source),
-                         cspan(fixed_), dt, mspan(next_), b, e, records);
-    });
-    H_.swap(next_);
-    stats_.iterations = 0;
-    stats_.residual = 0;
-  } else {
-    const bool steady = o.method == DiffusionMethod::steady;
-    for (std::size_t i = 0; i < P.n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
-    const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
-    const DiffusionSolveResult res =
-        solve_diffusion_system(sys, mspan(H_), cspan(source), o.tolerance, scratch_,
-                               steady ? 0.0 : dt);
-    stats_.iterations = res.iterations;
-    stats_.total_iterations += res.iterations;
-    stats_.residual = res.residual;
-    if (!res.converged) {
-      std::ostringstream m;
-      m << "step " << state_.step << ": the " << (steady ? "steady" : "implicit")
-        << " seepage solve did not converge in " << res.iterations
-        << " CG iterations (|r|/|b| = " << res.residual << ", tolerance " << o.tolerance << ")"
-        << (steady ? ": every connected part of the rock needs a fixed pore pressure or "
-                     "head, or the water fluxes must balance"
-                   : "");
-      throw RunError(m.str());
-    }
-    if (steady) {
-      solved_this_stage_ = true;
-      remember_solved_conductivity();
-    }
+  const auto& fixed = diffusion_.fixed();
+  const auto& fixed_head = diffusion_.fixed_value();
+  for (std::size_t i = 0; i < P.n; ++i) H_[i] = fixed[i] ? fixed_head[i] : head(i);
+  const bool steady = o.method == DiffusionMethod::steady;
+  if (!pending_.empty() && !steady) begin_split_update();
+  diffusion_.advance(H_, cspan(update_source(dt)), dt, stats_);
+  if (steady) {
+    solved_this_stage_ = true;
+    remember_solved_conductivity();
   }
   if (!pending_.empty()) p_before_ = P.p;
   for (std::size_t i = 0; i < P.n; ++i) {
@@ -346,18 +289,11 @@ void SeepageModel::advance(double dt) {
   }
   darcy_velocity();
   remember_coupling_state();
-  if (!pending_.empty() && o.method != DiffusionMethod::steady) add_predicted_strain();
+  if (!pending_.empty() && !steady) add_predicted_strain();
 }
 
 double SeepageModel::water_content() const {
-  const Particles& P = state_.particles;
-  return sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
-    double s = 0;
-    for (std::size_t i = b; i < e; ++i) {
-      if (P.active.empty() || P.active[i] != 0) s += capacity_[i] * head(i);
-    }
-    return s;
-  });
+  return diffusion_.content([this](std::size_t i) { return head(i); });
 }
 
 void SeepageModel::init_coupling() {
@@ -397,7 +333,7 @@ void SeepageModel::init_coupling() {
     if (!(constrained > 0)) continue;
     const double alpha_b = c.biot_stress ? alpha : 0.0;
     predict_p_[i] = alpha_b / constrained;
-    capacity_[i] += alpha * predict_p_[i] * mat_[P.material[i]].rho_w * mat_[P.material[i]].g *
+    diffusion_.capacity()[i] += alpha * predict_p_[i] * mat_[P.material[i]].rho_w * mat_[P.material[i]].g *
                     P.volume[i];
     if (split_T) {
       predict_T_[i] = E * beta_s / 3 / (1 - 2 * nu) / constrained;
@@ -461,31 +397,14 @@ const std::vector<double>& SeepageModel::update_source(double dt) {
   const Particles& P = state_.particles;
   const bool rates = scene_.seepage.method != DiffusionMethod::steady &&
                      !(coupling_T_.empty() && coupling_e_.empty());  // a steady state has none
-  if (!rates && soret_.empty()) return source_;
+  if (!rates && soret_.empty()) return diffusion_.source();
   if (!soret_.empty()) soret_source();
-  for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    if (rates) {
-      if (!coupling_e_.empty()) {
-        volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
-                          mspan(strain_), b, e);
-      }
-      const IncrementSource in{cspan(coupling_T_), cspan(P.T),     cspan(P.seep_T),
-                               cspan(coupling_e_), cspan(strain_), cspan(P.seep_ekk)};
-      increment_source(in, dt, mspan(coupling_rate_), b, e);
-    }
-    for (std::size_t i = b; i < e; ++i) {
-      const bool free = fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0);
-      if (!free || !rates) coupling_rate_[i] = 0;
-      update_source_[i] = source_[i] + coupling_rate_[i] + (soret_.empty() ? 0.0 : soret_flux_[i]);
-    }
-  });
-  if (rates) {
-    stats_.coupling_volume += dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
-      double s = 0;
-      for (std::size_t i = b; i < e; ++i) s += coupling_rate_[i];
-      return s;
-    });
-  }
+  const IncrementSource in{cspan(coupling_T_), cspan(P.T),     cspan(P.seep_T),
+                           cspan(coupling_e_), cspan(strain_), cspan(P.seep_ekk)};
+  const double added = diffusion_.update_source(
+      in, coupling_e_.empty() ? std::span<double>{} : mspan(strain_), rates, cspan(soret_flux_),
+      dt, coupling_rate_, update_source_);
+  if (rates) stats_.coupling_volume += added;
   return update_source_;
 }
 
@@ -495,11 +414,7 @@ void SeepageModel::soret_source() {
   // link_mean), over intact links only (a crack carries water by its head, not by
   // thermo-osmosis). Conservative: the s_Theta sum to zero over the rock.
   Particles& P = state_.particles;
-  const Links& L = state_.links;
-  const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                             cspan(radial_),   cspan(area_),      cspan(soret_),
-                             cspan(P.active),
-                             scene_.seepage.link_mean};
+  const DiffusionOperator op = diffusion_.op(cspan(soret_));
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     diffusion_apply(op, cspan(P.T), mspan(soret_flux_), b, e);
     for (std::size_t i = b; i < e; ++i) soret_flux_[i] *= P.volume[i];
@@ -507,9 +422,9 @@ void SeepageModel::soret_source() {
 }
 
 void SeepageModel::save(StateRecord& out) const {
+  diffusion_.save(out, kKeys);
   for (const auto& [key, v] :
-       {std::pair{"fixed_head", &fixed_head_}, {"source", &source_}, {"H", &H_},
-        {"kappa", &kappa_}, {"kappa_d", &kappa_d_}, {"solved_kappa", &solved_kappa_},
+       {std::pair{"H", &H_}, {"solved_kappa", &solved_kappa_},
         {"solved_kappa_d", &solved_kappa_d_}, {"strain", &strain_},
         {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_}}) {
     out.put(key, *v);
@@ -517,24 +432,21 @@ void SeepageModel::save(StateRecord& out) const {
   out.put("split_pending", pending_);
   out.put("split_moved", moved_);
   out.put("last_update_step", last_update_step_);
-  out.put("fixed", fixed_);
   out.put("solved_intact", solved_intact_);
   out.put("solved_this_stage", solved_this_stage_);
-  save_start_guess(out, scratch_);
   out.put("stats_totals", std::vector<std::int64_t>{stats_.total_iterations});
   out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations});
   out.put("stats", std::vector<double>{stats_.residual, stats_.coupling_volume});
 }
 
 void SeepageModel::load(const StateRecord& in) {
+  diffusion_.load(in, kKeys);
   for (const auto& [key, v] :
-       {std::pair{"fixed_head", &fixed_head_}, {"source", &source_}, {"H", &H_},
-        {"kappa", &kappa_}, {"kappa_d", &kappa_d_}, {"solved_kappa", &solved_kappa_},
+       {std::pair{"H", &H_}, {"solved_kappa", &solved_kappa_},
         {"solved_kappa_d", &solved_kappa_d_}, {"strain", &strain_},
         {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_}}) {
     *v = in.get<double>(key);
   }
-  fixed_ = in.get<std::uint8_t>("fixed");
   solved_intact_ = in.get<std::uint8_t>("solved_intact");
   solved_this_stage_ = in.get_bool("solved_this_stage");
   if (in.has("split_pending")) {  // a checkpoint of an older revision: none pending
@@ -542,7 +454,6 @@ void SeepageModel::load(const StateRecord& in) {
     moved_ = in.get_bool("split_moved");
     last_update_step_ = in.get<std::int64_t>("last_update_step").at(0);
   }
-  load_start_guess(in, scratch_);
   if (in.has("stats_totals")) {
     stats_.total_iterations = in.get_sized<std::int64_t>("stats_totals", 1)[0];
   }

@@ -2,16 +2,20 @@
 // Seepage in intact and damaged rock (the paper's Eqs. 1, 38-40), in head form:
 //   S dH/dt = div(kappa grad H),  S = n alpha_w rho_w g (1/m),
 //   H = p / (rho_w g) + z  (z the elevation, -g.X/|g|, with gravity on; else H = p/(rho_w g)),
-// discretised on the links by kernels/diffusion.hpp (the heat operator, with broken links
-// carrying the damage-domain conductivity) and solved by the [seepage] method with the
-// CG shared with heat (engine/sim/diffusion_solve.hpp). The `seepage` node of the step
-// graph (engine/sim/assemble.cpp) calls update(). docs/SEEPAGE.md holds the equations.
+// on the links by the diffusion driver shared with heat (engine/sim/diffusion_driver.hpp:
+// the link Laplacian of kernels/diffusion.hpp, broken links carrying the damage-domain
+// conductivity, the [seepage] method and solver). What is seepage's own lives here: the
+// material constants and permeability laws, the pressure-head conversion, the Darcy velocity,
+// the coupling sources (strain storage, thermal pressure, the fixed-stress split) and
+// thermo-osmosis. The `seepage` node of the step graph (engine/sim/assemble.cpp) calls
+// update(). docs/SEEPAGE.md holds the equations.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "engine/scene/scene.hpp"
-#include "engine/sim/diffusion_solve.hpp"
+#include "engine/sim/diffusion_driver.hpp"
 #include "engine/sim/sim_state.hpp"
 #include "kernels/rock_laws.hpp"
 
@@ -49,11 +53,8 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics,
 /// chi of Eq. 1: 0 below c1, 1 from c2, linear between (a step at c1 when c1 = c2).
 double damage_fraction(double D, double c1, double c2);
 
-struct SeepageStats {
-  std::int64_t updates = 0;     // seepage updates that solved or stepped
-  std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
-  double residual = 0;          // its final |r| / |b|
-  std::int64_t total_iterations = 0;  // CG iterations over the run
+/// Figures of the seepage updates that solved or stepped: the driver's and seepage's.
+struct SeepageStats : DiffusionStats {
   /// Water the coupling terms added over the run (m^3 of water, as sum S V H counts it):
   /// sum over the updates of dt sum_i q_i over the free rows (kernels/coupling_sources.hpp).
   double coupling_volume = 0;
@@ -89,7 +90,7 @@ class SeepageModel {
   /// The head of particle i from its pore pressure.
   [[nodiscard]] double head(std::size_t i) const;
   [[nodiscard]] const SeepageStats& stats() const { return stats_; }
-  [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
+  [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return diffusion_.fixed(); }
   /// Study hook (Simulation::scale_capacities): divide every S V by `factor` (> 0).
   void scale_capacity(double factor);
 
@@ -100,7 +101,8 @@ class SeepageModel {
   void load(const StateRecord& in);
 
  private:
-  void set_stage_conditions(std::size_t s);
+  /// The head of a fixed pressure or head condition at a particle (DiffusionDriver's value).
+  [[nodiscard]] std::function<double(std::size_t, const Boundary&)> fixed_head_of() const;
   void refresh_conductivity();
   /// Whether the conductivity field (kappa, kappa_d per particle, the links' intact state)
   /// differs from the one of the latest steady solve (resolve = "on_damage").
@@ -124,20 +126,13 @@ class SeepageModel {
 
   const Scene& scene_;
   SimState& state_;
+  // H over the links: capacity S V (m^2), conductivity kappa (m/s, damage-interpolated),
+  // broken links kappa_d (m/s, damage domain), fixed heads (m), water fluxes (m^3/s)
+  DiffusionDriver diffusion_;
   std::vector<SeepageMaterial> mat_;
   std::vector<double> elevation_;     // z (m)
-  std::vector<double> area_;          // V / thickness (m^2)
-  std::vector<double> radial_;        // per link 2 (-W') / r (1/m^4)
-  std::vector<double> capacity_;      // S V (m^2)
-  std::vector<double> kappa_;         // per particle, damage-interpolated (m/s)
-  std::vector<double> kappa_d_;       // per particle, damage domain (m/s): broken links
-  std::vector<std::uint8_t> fixed_;   // 1: fixed pressure/head this stage
-  std::vector<double> fixed_head_;    // m
-  std::vector<double> source_;        // m^3/s into the particle (water fluxes)
-  std::vector<double> H_, next_, diag_;
-  std::vector<double> records_;  // neighbour records: pack_diffusion, pack_scalar_gradient
+  std::vector<double> H_;             // the head of the update (m)
   std::vector<double> grad_tx_, grad_ty_;  // grad T for the thermal-osmosis term
-  DiffusionScratch scratch_;
   bool solved_this_stage_ = false;
   std::vector<double> solved_kappa_, solved_kappa_d_;  // at the latest steady solve (m/s)
   std::vector<std::uint8_t> solved_intact_;            // f_k at the latest steady solve
@@ -154,7 +149,7 @@ class SeepageModel {
   std::vector<double> coupling_e_;     // b_i = -alpha V_i (m^3), strain storage term
   std::vector<double> strain_;         // e_i = det F - 1 now (-)
   std::vector<double> coupling_rate_;  // q_i (m^3/s)
-  std::vector<double> update_source_;  // source_ + q + s_Theta (m^3/s)
+  std::vector<double> update_source_;  // the water fluxes + q + s_Theta (m^3/s)
   // thermo-osmosis (Eqs. 11, 38): water driven by the temperature gradient, D_Theta grad T
   std::vector<double> soret_;          // D_Theta per particle (m^2/(s K)); empty: none
   std::vector<double> soret_flux_;     // s_Theta,i = V_i div(D_Theta grad T)_i (m^3/s)

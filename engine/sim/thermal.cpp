@@ -2,25 +2,35 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <span>
 #include <sstream>
 
-#include "engine/geometry/domain.hpp"
 #include "engine/io/checkpoint_file.hpp"
-#include "engine/scene/load.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/run_error.hpp"
-#include "engine/sim/diffusion_solve.hpp"
 #include "engine/sim/spans.hpp"
-#include "engine/sim/active_coupling.hpp"
 #include "kernels/advection.hpp"
 #include "kernels/coupling_sources.hpp"
-#include "kernels/diffusion.hpp"
 #include "kernels/rock_laws.hpp"
 
 namespace htmsph {
 
+namespace {
+
+DiffusionField heat_field() {
+  return {"heat", {BcField::temperature}, BcField::heat_flux, "heat_flux", "temperature",
+          "every connected part of the rock needs a fixed temperature, or the heat fluxes "
+          "must balance"};
+}
+
+// The checkpoint keys of the shared state (docs/CHECKPOINT.md).
+constexpr DiffusionKeys kKeys{"fixed_value", "conductivity"};
+
+// A fixed temperature is T itself.
+double fixed_temperature(std::size_t /*i*/, const Boundary& b) { return b.value; }
+
+}  // namespace
 
 HeatMixture heat_mixture(const Material& m) {
   const double n = m[Prop::porosity].value_or(0.0);
@@ -43,79 +53,40 @@ HeatMixture heat_mixture(const Material& m) {
   return h;
 }
 
-ThermalModel::ThermalModel(const Scene& scene, SimState& state) : scene_(scene), state_(state) {
-  configure_scratch(scratch_, scene.heat.solver, scene.heat.method, scene.discretisation,
-                    cspan(state.particles.X), cspan(state.particles.Y));
+ThermalModel::ThermalModel(const Scene& scene, SimState& state)
+    : scene_(scene), state_(state), diffusion_(scene, scene.heat, state, heat_field()) {
   const Particles& P = state_.particles;
-  const double t = scene.discretisation.thickness;
-  area_.resize(P.n);
-  capacity_.resize(P.n);
-  conductivity_.resize(P.n);
+  std::vector<double>& capacity = diffusion_.capacity();
+  std::vector<double>& conductivity = diffusion_.conductivity();
   for (std::size_t i = 0; i < P.n; ++i) {
-    area_[i] = P.volume[i] / t;
     const HeatMixture h = heat_mixture(scene.materials[P.material[i]]);
-    capacity_[i] = h.rho_c * P.volume[i];
-    conductivity_[i] = h.conductivity;
+    capacity[i] = h.rho_c * P.volume[i];
+    conductivity[i] = h.conductivity;
   }
-  intact_conductivity_ = conductivity_;
+  intact_conductivity_ = conductivity;
   for (const Material& m : scene.materials) {
     damaged_conductivity_.push_back(m[Prop::damaged_thermal_conductivity].value_or(0.0));
     damage_c1_.push_back(m[Prop::damage_lower].value_or(0.5));
     damage_c2_.push_back(m[Prop::damage_upper].value_or(std::max(0.5, damage_c1_.back())));
   }
   refresh_conductivity();
-  // The raw radial factor of every link, once (reference configuration).
-  radial_ = link_radial_factors(state_, scene.discretisation, scene.heat.correction);
-  for (auto* v : {&next_, &diag_}) v->assign(P.n, 0.0);
   // Validate every stage's conditions up front, so that a bad one fails at load.
-  for (std::size_t s = 0; s < scene.stages.size(); ++s) set_stage_conditions(s);
-  fixed_.assign(P.n, 0);
-  source_.assign(P.n, 0.0);
+  diffusion_.check_stages(fixed_temperature);
   init_coupling();
 }
 
-void ThermalModel::scale_capacity(double factor) {
-  for (double& c : capacity_) c /= factor;
-}
+void ThermalModel::scale_capacity(double factor) { diffusion_.scale_capacity(factor); }
 
-bool ThermalModel::runs_in(std::size_t s) const {
-  return scene_.stages[s].kind != StageKind::geostatic;
-}
-
-void ThermalModel::set_stage_conditions(std::size_t s) {
-  const Stage& stage = scene_.stages[s];
-  const Particles& P = state_.particles;
-  fixed_.assign(P.n, 0);
-  fixed_value_.assign(P.n, 0.0);
-  source_.assign(P.n, 0.0);
-  for (const Boundary& b : scene_.boundaries) {
-    if (!applies_in(b, stage.name)) continue;
-    if (b.field != BcField::temperature && b.field != BcField::heat_flux) continue;
-    const int bit = state_.groups.bit(b.region);
-    std::vector<std::uint32_t> members;
-    for (std::size_t i = 0; i < P.n; ++i) {
-      if (P.in_group(i, bit) && (P.active.empty() || P.active[i] != 0)) {
-        members.push_back(static_cast<std::uint32_t>(i));
-      }
-    }
-    if (b.field == BcField::temperature) {
-      for (const std::uint32_t i : members) {
-        fixed_[i] = 1;
-        fixed_value_[i] = b.value;
-      }
-      continue;
-    }
-    // A flux over the region's length, shared equally (outward positive: a loss).
-    add_boundary_flux(scene_, b, members, "heat_flux", "temperature", source_);
-  }
-}
+bool ThermalModel::runs_in(std::size_t s) const { return diffusion_.runs_in(s); }
 
 void ThermalModel::begin_stage(std::size_t s) {
-  set_stage_conditions(s);
+  diffusion_.set_stage_conditions(s, fixed_temperature);
   if (!runs_in(s)) return;
   Particles& P = state_.particles;
+  const auto& fixed = diffusion_.fixed();
+  const auto& value = diffusion_.fixed_value();
   for (std::size_t i = 0; i < P.n; ++i) {
-    if (fixed_[i]) P.T[i] = fixed_value_[i];
+    if (fixed[i]) P.T[i] = value[i];
   }
   // The thermoelastic increment runs on across the stage boundary (Simulation re-records
   // the strain after a zero_displacement, which resets F without a strain rate).
@@ -129,84 +100,30 @@ void ThermalModel::update(double step_dt) {
 void ThermalModel::refresh_conductivity() {
   const Particles& P = state_.particles;
   if (!scene_.physics.fracture || P.D.size() != P.n) return;
+  std::vector<double>& conductivity = diffusion_.conductivity();
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const std::uint16_t m = P.material[i];
-      conductivity_[i] = rock::damaged_thermal_conductivity(
+      conductivity[i] = rock::damaged_thermal_conductivity(
           intact_conductivity_[i], damaged_conductivity_[m], P.D[i], damage_c1_[m], damage_c2_[m]);
     }
   });
 }
 
 void ThermalModel::advance(double dt) {
-  Particles& P = state_.particles;
-  const Links& L = state_.links;
   ++stats_.updates;
   refresh_conductivity();
   // Staggered coupling (Sect. 2.4): advection by the latest Darcy velocity, then the
   // conduction with the thermoelastic source of the strain increment since the last update.
   advect(dt);
-  rhs_ = &update_source(dt);
+  const std::vector<double>& rhs = update_source(dt);
   remember_coupling_state();
-  if (scene_.heat.method == DiffusionMethod::explicit_euler) {
-    const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                               cspan(radial_), cspan(area_), cspan(conductivity_),
-                               cspan(P.active),
-                               scene_.heat.link_mean};
-    // the neighbours' records first (T, area, conductivity), then the link sums read them
-    const std::span<double> records = aligned_records(records_, 4 * P.n);
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      pack_diffusion(op, cspan(P.T), records, b, e);
-    });
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      diffusion_explicit(op, cspan(P.T), cspan(P.volume), cspan(capacity_), cspan(*rhs_),
-                         cspan(fixed_), dt, mspan(next_), b, e, records);
-    });
-    P.T.swap(next_);
-    stats_.iterations = 0;
-    stats_.residual = 0;
-    return;
-  }
-  solve(dt, scene_.heat.method == DiffusionMethod::steady);
-}
-
-void ThermalModel::solve(double dt, bool steady) {
-  Particles& P = state_.particles;
-  const Links& L = state_.links;
-  const std::size_t n = P.n;
-  for (std::size_t i = 0; i < n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
-  const DiffusionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                             cspan(radial_), cspan(area_), cspan(conductivity_),
-                             cspan(P.active),
-                             scene_.heat.link_mean};
-  const DiffusionSystem sys{op, cspan(P.volume), cspan(diag_), cspan(fixed_)};
-  const DiffusionSolveResult res =
-      solve_diffusion_system(sys, mspan(P.T), cspan(*rhs_), scene_.heat.tolerance, scratch_,
-                             steady ? 0.0 : dt);
-  stats_.iterations = res.iterations;
-  stats_.total_iterations += res.iterations;
-  stats_.residual = res.residual;
-  if (!res.converged) {
-    std::ostringstream m;
-    m << "step " << state_.step << ": the " << (steady ? "steady" : "implicit")
-      << " heat solve did not converge in " << res.iterations << " CG iterations (|r|/|b| = "
-      << stats_.residual << ", tolerance " << scene_.heat.tolerance
-      << ")" << (steady ? ": every connected part of the rock needs a fixed temperature, "
-                          "or the heat fluxes must balance"
-                        : "");
-    throw RunError(m.str());
-  }
+  diffusion_.advance(state_.particles.T, cspan(rhs), dt, stats_);
 }
 
 double ThermalModel::heat_content() const {
   const Particles& P = state_.particles;
-  return sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
-    double s = 0;
-    for (std::size_t i = b; i < e; ++i) {
-      if (P.active.empty() || P.active[i] != 0) s += capacity_[i] * P.T[i];
-    }
-    return s;
-  });
+  return diffusion_.content([&](std::size_t i) { return P.T[i]; });
 }
 
 void ThermalModel::init_coupling() {
@@ -252,23 +169,12 @@ void ThermalModel::remember_coupling_state() {
 
 const std::vector<double>& ThermalModel::update_source(double dt) {
   const Particles& P = state_.particles;
-  if (scene_.heat.method == DiffusionMethod::steady || coupling_e_.empty()) return source_;
-  for_rows(P.n, [&](std::size_t b, std::size_t e) {
-    volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), mspan(strain_), b,
-                      e);
-    const IncrementSource in{{}, {}, {}, cspan(coupling_e_), cspan(strain_), cspan(P.heat_ekk)};
-    increment_source(in, dt, mspan(coupling_rate_), b, e);
-    for (std::size_t i = b; i < e; ++i) {
-      const bool free = fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0);
-      if (!free) coupling_rate_[i] = 0;
-      update_source_[i] = source_[i] + coupling_rate_[i];
-    }
-  });
-  stats_.thermoelastic_heat += dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
-    double s = 0;
-    for (std::size_t i = b; i < e; ++i) s += coupling_rate_[i];
-    return s;
-  });
+  if (scene_.heat.method == DiffusionMethod::steady || coupling_e_.empty()) {
+    return diffusion_.source();
+  }
+  const IncrementSource in{{}, {}, {}, cspan(coupling_e_), cspan(strain_), cspan(P.heat_ekk)};
+  stats_.thermoelastic_heat +=
+      diffusion_.update_source(in, mspan(strain_), true, {}, dt, coupling_rate_, update_source_);
   return update_source_;
 }
 
@@ -279,25 +185,53 @@ void ThermalModel::advect(double dt) {
   stats_.advection_courant = 0;
   if (water_capacity_.empty() || scene_.heat.method == DiffusionMethod::steady) return;
   AdvectionOperator op{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                       cspan(radial_),   cspan(area_),      cspan(P.X),
-                       cspan(P.Y),       cspan(P.vwx),      cspan(P.vwy),
-                       cspan(water_capacity_), cspan(P.active)};
+                       cspan(diffusion_.radial()), cspan(diffusion_.area()), cspan(P.X),
+                       cspan(P.Y), cspan(P.vwx), cspan(P.vwy), cspan(water_capacity_),
+                       cspan(P.active)};
   // the neighbours' records (X, Y, area) for the SIMD path of advection_entries
-  const std::span<double> records = aligned_records(records_, 4 * P.n);
+  const std::span<double> records = diffusion_.records();
   for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_advection(op, records, b, e); });
   op.packed = records;
-  auto free_row = [&](std::size_t i) {
-    return fixed_[i] == 0 && (P.active.empty() || P.active[i] != 0) && capacity_[i] > 0;
-  };
   // The stable step: dt sum_up b_ij rho_w c_w V_i <= rho c V_i on every free row. The
   // velocity is that of the latest seepage update, held over the heat step: the operator's
   // entries are built once and each substep is one CSR product.
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     advection_entries(op, mspan(adv_diag_), mspan(adv_offdiag_), b, e);
   });
+  const std::int64_t substeps = advection_substeps(dt);
+  if (substeps == 0) return;
+  const double h = dt / static_cast<double>(substeps);
+  const std::vector<double>& capacity = diffusion_.capacity();
+  const auto offsets = cspan(L.offsets), neighbour = cspan(L.neighbour);
+  for (std::int64_t s = 0; s < substeps; ++s) {
+    for_rows(P.n, [&](std::size_t b, std::size_t e) {
+      (void)csr_apply(offsets, neighbour, cspan(adv_diag_), cspan(adv_offdiag_), cspan(P.T),
+                      mspan(adv_rate_), b, e);
+    });
+    // the heat advected (the free rows' rates) and the update, in one pass
+    stats_.advected_heat += h * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+      double sum = 0;
+      for (std::size_t i = b; i < e; ++i) {
+        if (!advected_row(i)) continue;
+        sum += adv_rate_[i];
+        P.T[i] += h * adv_rate_[i] / capacity[i];
+      }
+      return sum;
+    });
+  }
+  stats_.advection_substeps = substeps;
+  stats_.total_substeps += substeps;
+}
+
+bool ThermalModel::advected_row(std::size_t i) const {
+  return diffusion_.free_row(i) && diffusion_.capacity()[i] > 0;
+}
+
+std::int64_t ThermalModel::advection_substeps(double dt) {
+  const std::vector<double>& capacity = diffusion_.capacity();
   double courant = 0;  // max over the rows of dt diag / capacity, in row order
-  for (std::size_t i = 0; i < P.n; ++i) {
-    if (free_row(i)) courant = std::max(courant, -dt * adv_diag_[i] / capacity_[i]);
+  for (std::size_t i = 0; i < state_.particles.n; ++i) {
+    if (advected_row(i)) courant = std::max(courant, -dt * adv_diag_[i] / capacity[i]);
   }
   stats_.advection_courant = courant;
   // A Courant number in the hundreds of thousands (a Darcy velocity through broken links of
@@ -312,40 +246,17 @@ void ThermalModel::advect(double dt) {
          "step; lower [heat] dt or every, or set [coupling] advection = false";
     throw RunError(m.str());
   }
-  if (!(courant > 0)) return;
-  const auto substeps = static_cast<std::int64_t>(std::ceil(courant));
-  const double h = dt / static_cast<double>(substeps);
-  const auto offsets = cspan(L.offsets), neighbour = cspan(L.neighbour);
-  for (std::int64_t s = 0; s < substeps; ++s) {
-    for_rows(P.n, [&](std::size_t b, std::size_t e) {
-      (void)csr_apply(offsets, neighbour, cspan(adv_diag_), cspan(adv_offdiag_), cspan(P.T),
-                      mspan(adv_rate_), b, e);
-    });
-    // the heat advected (the free rows' rates) and the update, in one pass
-    stats_.advected_heat += h * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
-      double sum = 0;
-      for (std::size_t i = b; i < e; ++i) {
-        if (!free_row(i)) continue;
-        sum += adv_rate_[i];
-        P.T[i] += h * adv_rate_[i] / capacity_[i];
-      }
-      return sum;
-    });
-  }
-  stats_.advection_substeps = substeps;
-  stats_.total_substeps += substeps;
+  if (!(courant > 0)) return 0;
+  return static_cast<std::int64_t>(std::ceil(courant));
 }
 
 void ThermalModel::save(StateRecord& out) const {
+  diffusion_.save(out, kKeys);
   for (const auto& [key, v] :
-       {std::pair{"fixed_value", &fixed_value_}, {"source", &source_},
-        {"conductivity", &conductivity_}, {"strain", &strain_},
-        {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_},
-        {"adv_rate", &adv_rate_}, {"adv_diag", &adv_diag_}}) {
+       {std::pair{"strain", &strain_}, {"coupling_rate", &coupling_rate_},
+        {"update_source", &update_source_}, {"adv_rate", &adv_rate_}, {"adv_diag", &adv_diag_}}) {
     out.put(key, *v);
   }
-  out.put("fixed", fixed_);
-  save_start_guess(out, scratch_);
   out.put("stats_totals", std::vector<std::int64_t>{stats_.total_iterations, stats_.total_substeps});
   out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations,
                                                     stats_.advection_substeps});
@@ -354,15 +265,12 @@ void ThermalModel::save(StateRecord& out) const {
 }
 
 void ThermalModel::load(const StateRecord& in) {
+  diffusion_.load(in, kKeys);
   for (const auto& [key, v] :
-       {std::pair{"fixed_value", &fixed_value_}, {"source", &source_},
-        {"conductivity", &conductivity_}, {"strain", &strain_},
-        {"coupling_rate", &coupling_rate_}, {"update_source", &update_source_},
-        {"adv_rate", &adv_rate_}, {"adv_diag", &adv_diag_}}) {
+       {std::pair{"strain", &strain_}, {"coupling_rate", &coupling_rate_},
+        {"update_source", &update_source_}, {"adv_rate", &adv_rate_}, {"adv_diag", &adv_diag_}}) {
     *v = in.get<double>(key);
   }
-  fixed_ = in.get<std::uint8_t>("fixed");
-  load_start_guess(in, scratch_);
   if (in.has("stats_totals")) {
     const auto& t = in.get_sized<std::int64_t>("stats_totals", 2);
     stats_.total_iterations = t[0];

@@ -1,16 +1,17 @@
 #pragma once
-// Heat conduction of a scene (the paper's Eq. 16, second line, without the thermoelastic
-// and advective terms yet): rho c dT/dt = div(lambda grad T), discretised on the links by
-// kernels/diffusion.hpp. Per-particle mixture properties, the fixed temperatures and heat
-// fluxes of each stage, and the `heat` node of the step graph (engine/sim/assemble.cpp),
-// which advances the temperature by the explicit, implicit or steady method of [heat].
-// docs/HEAT.md holds the equations, signs and choices.
+// Heat of a scene (the paper's Eq. 16, second line): rho c dT/dt = div(lambda grad T) -
+// rho_w c_w v_w . grad T + the thermoelastic source, conduction on the links by the shared
+// diffusion driver (engine/sim/diffusion_driver.hpp) with the [heat] method. What is heat's
+// own lives here: the mixture properties, the damage-dependent conductivity, the
+// thermoelastic source and the upwind advection by the pore water (kernels/advection.hpp),
+// and the `heat` node of the step graph (engine/sim/assemble.cpp). docs/HEAT.md holds the
+// equations, signs and choices.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "engine/scene/scene.hpp"
-#include "engine/sim/diffusion_solve.hpp"
+#include "engine/sim/diffusion_driver.hpp"
 #include "engine/sim/sim_state.hpp"
 
 namespace htmsph {
@@ -30,14 +31,11 @@ struct HeatMixture {
 };
 HeatMixture heat_mixture(const Material& m);
 
-/// Figures of the latest heat update.
-struct HeatStats {
-  std::int64_t updates = 0;     // heat updates in the run
-  std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
-  double residual = 0;          // its final |r| / |b|
-  std::int64_t total_iterations = 0;  // CG iterations over the run
+/// Figures of the heat updates: the driver's (updates, CG iterations, residual) and heat's.
+struct HeatStats : DiffusionStats {
   std::int64_t total_substeps = 0;    // advection substeps over the run
-  // coupling terms (kernels/coupling_sources.hpp, kernels/advection.hpp), over the run, J into the rock:
+  // coupling terms (kernels/coupling_sources.hpp, kernels/advection.hpp), over the run, J
+  // into the rock:
   double thermoelastic_heat = 0;  // the thermoelastic source
   double advected_heat = 0;       // the upwind advection (not conservative: an inflow)
   // the advection of the latest update, explicit in the staggered loop:
@@ -69,9 +67,11 @@ class ThermalModel {
   /// sum of rho c V T over the particles that take part (J, relative to 0 degC).
   [[nodiscard]] double heat_content() const;
   [[nodiscard]] const HeatStats& stats() const { return stats_; }
-  [[nodiscard]] const std::vector<double>& capacity() const { return capacity_; }        // J/K
-  [[nodiscard]] const std::vector<double>& conductivity() const { return conductivity_; }  // W/(m K)
-  [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return fixed_; }
+  [[nodiscard]] const std::vector<double>& capacity() const { return diffusion_.capacity(); }  // J/K
+  [[nodiscard]] const std::vector<double>& conductivity() const {  // W/(m K)
+    return diffusion_.conductivity();
+  }
+  [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return diffusion_.fixed(); }
   /// Study hook (Simulation::scale_capacities): divide every rho c V by `factor` (> 0).
   void scale_capacity(double factor);
 
@@ -82,13 +82,16 @@ class ThermalModel {
   void load(const StateRecord& in);
 
  private:
-  void set_stage_conditions(std::size_t s);
-  void solve(double dt, bool steady);
   /// The coupling coefficients per particle (engine/sim/active_coupling.hpp: which terms act).
   void init_coupling();
   /// Advect T by the Darcy velocity over dt, explicit upwind, in substeps of Courant
   /// number <= 1 (a maximum principle); before the conduction (Lie splitting).
   void advect(double dt);
+  /// The substeps of advect over dt from the operator's diagonal (0: nothing moves); throws
+  /// RunError past 1e5. Sets stats_.advection_courant.
+  std::int64_t advection_substeps(double dt);
+  /// A row the advection changes: free, with a heat capacity.
+  [[nodiscard]] bool advected_row(std::size_t i) const;
   /// The right-hand side of an update of dt: the heat fluxes plus the thermoelastic source
   /// from the strain increment since the previous heat update (explicit, implicit).
   const std::vector<double>& update_source(double dt);
@@ -97,29 +100,19 @@ class ThermalModel {
 
   const Scene& scene_;
   SimState& state_;
-  std::vector<double> area_;          // V / thickness (m^2)
-  std::vector<double> radial_;        // per link 2 (-W') / r (1/m^4)
-  std::vector<double> capacity_;      // rho c V (J/K)
-  std::vector<double> conductivity_;  // W/(m K), the current (damage-dependent) value
+  DiffusionDriver diffusion_;  // T over the links: capacity rho c V (J/K), lambda (W/(m K))
   std::vector<double> intact_conductivity_;   // W/(m K), lambda_s: the mixture value
   std::vector<double> damaged_conductivity_;  // W/(m K), lambda_d (Eq. 8; 0 by default, Eq. 9)
   std::vector<double> damage_c1_, damage_c2_;  // per material, Eq. 1 limits
-  std::vector<std::uint8_t> fixed_;   // 1: fixed temperature this stage
-  std::vector<double> fixed_value_;   // degC
-  std::vector<double> source_;        // W into the particle (heat fluxes)
-  std::vector<double> next_, diag_;  // scratch
-  std::vector<double> records_;     // the explicit step's neighbour records (pack_diffusion)
-  DiffusionScratch scratch_;         // the CG's
   HeatStats stats_;
   // coupling (kernels/coupling_sources.hpp, kernels/advection.hpp)
   std::vector<double> coupling_e_;     // -(1-n) Theta0 3 K beta_s V_i (J), thermoelastic
   std::vector<double> water_capacity_; // rho_w c_w V_i (J/K), advection (empty: off)
   std::vector<double> strain_;         // e_i = det F - 1 now (-)
   std::vector<double> coupling_rate_;  // W
-  std::vector<double> update_source_;  // source_ + thermoelastic (W)
+  std::vector<double> update_source_;  // the heat fluxes + thermoelastic (W)
   std::vector<double> adv_rate_, adv_diag_;  // W, W/K (diag: -rho_w c_w V_i sum_up b_ij)
   std::vector<double> adv_offdiag_;           // W/K per link (kernels/advection.hpp)
-  const std::vector<double>* rhs_ = &source_;  // the right-hand side of this update
 };
 
 }  // namespace htmsph

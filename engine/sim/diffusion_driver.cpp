@@ -1,0 +1,155 @@
+#include "engine/sim/diffusion_driver.hpp"
+
+#include <algorithm>
+#include <sstream>
+#include <utility>
+
+#include "engine/io/checkpoint_file.hpp"
+#include "engine/sim/run_error.hpp"
+
+namespace htmsph {
+
+DiffusionDriver::DiffusionDriver(const Scene& scene, const DiffusionOptions& options,
+                                 SimState& state, DiffusionField field, bool broken)
+    : scene_(scene), options_(options), state_(state), field_(std::move(field)) {
+  const Particles& P = state_.particles;
+  configure_scratch(scratch_, options.solver, options.method, scene.discretisation,
+                    cspan(P.X), cspan(P.Y));
+  const double t = scene.discretisation.thickness;
+  area_.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) area_[i] = P.volume[i] / t;
+  capacity_.resize(P.n);
+  conductivity_.resize(P.n);
+  if (broken) broken_.resize(P.n);
+  // The raw radial factor of every link, once (reference configuration).
+  radial_ = link_radial_factors(state_, scene.discretisation, options.correction);
+  for (auto* v : {&next_, &diag_}) v->assign(P.n, 0.0);
+  clear_conditions();
+}
+
+bool DiffusionDriver::runs_in(std::size_t s) const {
+  return scene_.stages[s].kind != StageKind::geostatic;
+}
+
+void DiffusionDriver::clear_conditions() {
+  fixed_.assign(state_.particles.n, 0);
+  source_.assign(state_.particles.n, 0.0);
+}
+
+bool DiffusionDriver::fixes(BcField f) const {
+  return std::find(field_.fixed.begin(), field_.fixed.end(), f) != field_.fixed.end();
+}
+
+std::vector<std::uint32_t> DiffusionDriver::members(const Boundary& b) const {
+  const Particles& P = state_.particles;
+  const int bit = state_.groups.bit(b.region);
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.in_group(i, bit) && (P.active.empty() || P.active[i] != 0)) {
+      out.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  return out;
+}
+
+void DiffusionDriver::scale_capacity(double factor) {
+  for (double& c : capacity_) c /= factor;
+}
+
+DiffusionOperator DiffusionDriver::op() const {
+  DiffusionOperator o = op(cspan(conductivity_));
+  o.broken_conductivity = cspan(broken_);
+  return o;
+}
+
+DiffusionOperator DiffusionDriver::op(std::span<const double> conductivity) const {
+  const Links& L = state_.links;
+  return DiffusionOperator{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
+                           cspan(radial_),   cspan(area_),      conductivity,
+                           cspan(state_.particles.active), options_.link_mean};
+}
+
+void DiffusionDriver::advance(std::vector<double>& phi, std::span<const double> source,
+                              double dt, DiffusionStats& stats) {
+  if (options_.method != DiffusionMethod::explicit_euler) {
+    solve(phi, source, dt, options_.method == DiffusionMethod::steady, stats);
+    return;
+  }
+  const Particles& P = state_.particles;
+  const DiffusionOperator o = op();
+  // the neighbours' records first (phi, area, conductivities), then the link sums read them
+  const std::span<double> rec = records();
+  for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_diffusion(o, cspan(phi), rec, b, e); });
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    diffusion_explicit(o, cspan(phi), cspan(P.volume), cspan(capacity_), source, cspan(fixed_),
+                       dt, mspan(next_), b, e, rec);
+  });
+  phi.swap(next_);
+  stats.iterations = 0;
+  stats.residual = 0;
+}
+
+void DiffusionDriver::solve(std::vector<double>& phi, std::span<const double> source, double dt,
+                            bool steady, DiffusionStats& stats) {
+  const Particles& P = state_.particles;
+  for (std::size_t i = 0; i < P.n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
+  const DiffusionSystem sys{op(), cspan(P.volume), cspan(diag_), cspan(fixed_)};
+  const DiffusionSolveResult res = solve_diffusion_system(
+      sys, mspan(phi), source, options_.tolerance, scratch_, steady ? 0.0 : dt);
+  stats.iterations = res.iterations;
+  stats.total_iterations += res.iterations;
+  stats.residual = res.residual;
+  if (!res.converged) {
+    std::ostringstream m;
+    m << "step " << state_.step << ": the " << (steady ? "steady" : "implicit") << " "
+      << field_.name << " solve did not converge in " << res.iterations
+      << " CG iterations (|r|/|b| = " << res.residual << ", tolerance " << options_.tolerance
+      << ")" << (steady ? ": " + field_.steady_hint : "");
+    throw RunError(m.str());
+  }
+}
+
+double DiffusionDriver::update_source(const IncrementSource& in, std::span<double> strain,
+                                      bool rates, std::span<const double> extra, double dt,
+                                      std::vector<double>& rate,
+                                      std::vector<double>& out) const {
+  const Particles& P = state_.particles;
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    if (rates) {
+      if (!strain.empty()) {
+        volumetric_strain(cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy), strain, b, e);
+      }
+      increment_source(in, dt, mspan(rate), b, e);
+    }
+    for (std::size_t i = b; i < e; ++i) {
+      if (!rates || !free_row(i)) rate[i] = 0;
+      out[i] = source_[i] + rate[i] + (extra.empty() ? 0.0 : extra[i]);
+    }
+  });
+  if (!rates) return 0.0;
+  return dt * sum_rows<double>(P.n, [&](std::size_t b, std::size_t e) {
+    double s = 0;
+    for (std::size_t i = b; i < e; ++i) s += rate[i];
+    return s;
+  });
+}
+
+void DiffusionDriver::save(StateRecord& out, const DiffusionKeys& keys) const {
+  out.put(keys.fixed_value, fixed_value_);
+  out.put("source", source_);
+  out.put(keys.conductivity, conductivity_);
+  if (*keys.broken_conductivity != '\0') out.put(keys.broken_conductivity, broken_);
+  out.put("fixed", fixed_);
+  save_start_guess(out, scratch_);
+}
+
+void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
+  fixed_value_ = in.get<double>(keys.fixed_value);
+  source_ = in.get<double>("source");
+  conductivity_ = in.get<double>(keys.conductivity);
+  if (*keys.broken_conductivity != '\0') broken_ = in.get<double>(keys.broken_conductivity);
+  fixed_ = in.get<std::uint8_t>("fixed");
+  load_start_guess(in, scratch_);
+}
+
+}  // namespace htmsph
