@@ -1,6 +1,6 @@
 #pragma once
-// The solver shared by the heat and seepage models (engine/sim/thermal.cpp,
-// engine/sim/seepage.cpp) for the symmetric system of kernels/diffusion.hpp (backward Euler
+// The solver of the diffusion driver shared by heat and seepage
+// (engine/sim/diffusion_driver.cpp) for the symmetric system of kernels/diffusion.hpp (backward Euler
 // or steady state): conjugate gradients threaded over rows on the assembled matrix, with
 // the two-level preconditioner (Jacobi plus a coarse correction) or Jacobi alone, or a
 // sparse LDL^T factorisation (Eigen's SimplicialLDLT, AMD ordering) kept between solves
