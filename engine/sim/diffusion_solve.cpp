@@ -215,84 +215,104 @@ void coarse_correct(DiffusionScratch& w) {
   });
 }
 
-DiffusionSolveResult solve_direct(const DiffusionSystem& sys, std::span<double> x,
-                                  std::span<const double> source, double tolerance,
-                                  DiffusionScratch& w) {
-  const std::size_t n = x.size();
-  if (!w.factor) w.factor = std::make_shared<DirectFactor>();
-  DirectFactor& f = *w.factor;
+/// The lower triangle of M over the unknowns, column by column (compressed column).
+struct LowerTriangle {
+  std::vector<std::int64_t> unknown;   // particle -> free index, -1 for the others
+  std::vector<std::int64_t> particle;  // free index -> particle
+  std::vector<Eigen::Index> column{0}, row;
+  std::vector<double> value;
+};
+
+/// The entries of M (diagonal in w.inv, off-diagonals per link in w.q) and its lower
+/// triangle over the unknowns: the free rows that have a diagonal (an isolated particle of
+/// a steady solve keeps its value, as with CG).
+LowerTriangle lower_triangle(const DiffusionSystem& sys, std::size_t n, DiffusionScratch& w) {
   const std::size_t links = sys.op.neighbour.size();
   w.inv.assign(n, 0.0);                 // the diagonal
   w.q.assign(links, 0.0);               // the off-diagonals, per link
   for_rows(n, [&](std::size_t b, std::size_t e) {
     diffusion_system_entries(sys, mspan(w.inv), mspan(w.q), b, e);
   });
-  // Unknowns: the free rows that have a diagonal (an isolated particle of a steady solve
-  // keeps its value, as with CG).
-  std::vector<std::int64_t> unknown(n, -1), particle;
+  LowerTriangle t;
+  t.unknown.assign(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
     const bool free_row = sys.fixed[i] == 0 && (sys.op.active.empty() || sys.op.active[i] != 0);
     if (free_row && w.inv[i] > 0) {
-      unknown[i] = static_cast<std::int64_t>(particle.size());
-      particle.push_back(static_cast<std::int64_t>(i));
+      t.unknown[i] = static_cast<std::int64_t>(t.particle.size());
+      t.particle.push_back(static_cast<std::int64_t>(i));
     }
   }
-  // Lower triangle, column by column: column c holds the diagonal and the free neighbours
-  // with a larger free index, in increasing row order.
-  std::vector<Eigen::Index> column{0}, row;
-  std::vector<double> value;
+  // Column c holds the diagonal and the free neighbours with a larger free index, in
+  // increasing row order.
   std::vector<std::pair<Eigen::Index, double>> entries;
-  column.reserve(particle.size() + 1);
-  for (std::size_t c = 0; c < particle.size(); ++c) {
-    const auto i = static_cast<std::size_t>(particle[c]);
+  t.column.reserve(t.particle.size() + 1);
+  for (std::size_t c = 0; c < t.particle.size(); ++c) {
+    const auto i = static_cast<std::size_t>(t.particle[c]);
     entries.clear();
     entries.emplace_back(static_cast<Eigen::Index>(c), w.inv[i]);
     for (std::uint32_t k = sys.op.offsets[i]; k < sys.op.offsets[i + 1]; ++k) {
-      const std::int64_t r = unknown[sys.op.neighbour[k]];
+      const std::int64_t r = t.unknown[sys.op.neighbour[k]];
       if (r > static_cast<std::int64_t>(c) && w.q[k] != 0) entries.emplace_back(r, w.q[k]);
     }
     std::sort(entries.begin(), entries.end(),
               [](const auto& a, const auto& b) { return a.first < b.first; });
     for (const auto& [r, v] : entries) {
-      if (!row.empty() && static_cast<Eigen::Index>(row.size()) > column.back() && row.back() == r) {
-        value.back() += v;  // two links to the same neighbour (not made by the link builder)
+      if (!t.row.empty() && static_cast<Eigen::Index>(t.row.size()) > t.column.back() &&
+          t.row.back() == r) {
+        t.value.back() += v;  // two links to the same neighbour (not made by the link builder)
       } else {
-        row.push_back(r);
-        value.push_back(v);
+        t.row.push_back(r);
+        t.value.push_back(v);
       }
     }
-    column.push_back(static_cast<Eigen::Index>(row.size()));
+    t.column.push_back(static_cast<Eigen::Index>(t.row.size()));
   }
+  return t;
+}
+
+/// Factorise the matrix `t` into f (on the kept ordering when `same_pattern`), and keep it
+/// as the matrix last factorised. A factor is a function of its matrix alone, so a run that
+/// resumes from a checkpoint solves with the same numbers as one that did not stop.
+void factorise(DirectFactor& f, LowerTriangle&& t, bool same_pattern) {
+  const auto m_size = static_cast<Eigen::Index>(t.particle.size());
+  Eigen::SparseMatrix<double> m(m_size, m_size);
+  m.reserve(static_cast<Eigen::Index>(t.row.size()));
+  for (std::size_t c = 0; c < t.particle.size(); ++c) {
+    m.startVec(static_cast<Eigen::Index>(c));
+    for (Eigen::Index k = t.column[c]; k < t.column[c + 1]; ++k) {
+      m.insertBack(t.row[static_cast<std::size_t>(k)], static_cast<Eigen::Index>(c)) =
+          t.value[static_cast<std::size_t>(k)];
+    }
+  }
+  m.finalize();
+  if (!same_pattern) {
+    f.ldlt.analyzePattern(m);
+    f.analysed = true;
+  }
+  f.ldlt.factorize(m);
+  f.factorised = f.ldlt.info() == Eigen::Success;
+  f.unknown = std::move(t.unknown);
+  f.particle = std::move(t.particle);
+  f.column = std::move(t.column);
+  f.row = std::move(t.row);
+  f.value = std::move(t.value);
+}
+
+DiffusionSolveResult solve_direct(const DiffusionSystem& sys, std::span<double> x,
+                                  std::span<const double> source, double tolerance,
+                                  DiffusionScratch& w) {
+  const std::size_t n = x.size();
+  if (!w.factor) w.factor = std::make_shared<DirectFactor>();
+  DirectFactor& f = *w.factor;
+  LowerTriangle t = lower_triangle(sys, n, w);
   DiffusionSolveResult res;
-  const bool same_pattern = f.analysed && unknown == f.unknown && column == f.column && row == f.row;
-  const bool same_matrix = same_pattern && f.factorised && value == f.value;
+  const bool same_pattern =
+      f.analysed && t.unknown == f.unknown && t.column == f.column && t.row == f.row;
+  const bool same_matrix = same_pattern && f.factorised && t.value == f.value;
   if (!same_matrix) {
-    // The matrix changed (or there is no factor yet): factorise it, on the kept ordering
-    // when only values changed. A factor is a function of its matrix alone, so a run that
-    // resumes from a checkpoint solves with the same numbers as one that did not stop.
-    const auto m_size = static_cast<Eigen::Index>(particle.size());
-    Eigen::SparseMatrix<double> m(m_size, m_size);
-    m.reserve(static_cast<Eigen::Index>(row.size()));
-    for (std::size_t c = 0; c < particle.size(); ++c) {
-      m.startVec(static_cast<Eigen::Index>(c));
-      for (Eigen::Index k = column[c]; k < column[c + 1]; ++k) {
-        m.insertBack(row[static_cast<std::size_t>(k)], static_cast<Eigen::Index>(c)) =
-            value[static_cast<std::size_t>(k)];
-      }
-    }
-    m.finalize();
-    if (!same_pattern) {
-      f.ldlt.analyzePattern(m);
-      f.analysed = true;
-    }
-    f.ldlt.factorize(m);
-    f.factorised = f.ldlt.info() == Eigen::Success;
+    // The matrix changed (or there is no factor yet): factorise it.
+    factorise(f, std::move(t), same_pattern);
     res.factorised = true;
-    f.unknown = std::move(unknown);
-    f.particle = std::move(particle);
-    f.column = std::move(column);
-    f.row = std::move(row);
-    f.value = std::move(value);
     if (!f.factorised) {
       res.converged = false;
       res.residual = 1;
@@ -330,35 +350,25 @@ DiffusionSolveResult solve_direct(const DiffusionSystem& sys, std::span<double> 
   return res;
 }
 
-}  // namespace
-
-void save_start_guess(StateRecord& out, const DiffusionScratch& scratch) {
-  out.put("cg_last_change", scratch.last_change);
-  out.put("cg_last_dt", scratch.last_dt);
-}
-
-void load_start_guess(const StateRecord& in, DiffusionScratch& scratch) {
-  scratch.last_change.clear();
-  scratch.last_dt = 0;
-  if (!in.has("cg_last_change") || !in.has("cg_last_dt")) return;
-  const auto& dt = in.get<double>("cg_last_dt");
-  if (dt.size() != 1) {
-    throw CheckpointError("checkpoint section " + in.name + ": cg_last_dt of another length",
-                          true);
+/// y = M v over the rows of [b, e) of CG's assembled matrix; returns v . y there (fixed
+/// rows: diag 1, no entries).
+double matrix_apply(const DiffusionScratch& w, const DiffusionSystem& sys,
+                    std::span<const double> v, std::span<double> y, std::size_t b,
+                    std::size_t e) {
+  const auto offsets = sys.op.offsets, neighbour = sys.op.neighbour;
+  if (w.single_matrix) {
+    return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off_single), v, y, b, e);
   }
-  scratch.last_change = in.get<double>("cg_last_change");
-  scratch.last_dt = dt[0];
+  return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off), v, y, b, e);
 }
 
-DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::span<double> x,
-                                            std::span<const double> source, double tolerance,
-                                            DiffusionScratch& w, double dt) {
-  if (w.direct) return solve_direct(sys_in, x, source, tolerance, w);
-  const std::size_t n = x.size();
+/// CG's matrix, assembled once per solve (diag in w.inv until it is inverted): each CG
+/// product is then a sparse matrix-vector product over the stored entries (w.diag, w.off,
+/// or w.off_single). Rows that cannot be solved for are fixed; w.inv ends as the Jacobi
+/// preconditioner. Returns the system with its fixed rows in w.fixed.
+DiffusionSystem assemble_cg(const DiffusionSystem& sys_in, std::size_t n, DiffusionScratch& w) {
   for (auto* v : {&w.b, &w.r, &w.z, &w.p, &w.q, &w.inv}) v->assign(n, 0.0);
   w.off.assign(sys_in.op.neighbour.size(), 0.0);
-  // The matrix, assembled once per solve (diag in w.inv until it is inverted): each CG
-  // product is then a sparse matrix-vector product over the stored entries.
   w.fixed.assign(sys_in.fixed.begin(), sys_in.fixed.end());
   DiffusionSystem sys = sys_in;
   sys.fixed = cspan(w.fixed);
@@ -386,17 +396,15 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   }
   w.diag.assign(w.inv.begin(), w.inv.end());
   for (double& d : w.inv) d = 1.0 / d;
-  const bool two_level = prepare_coarse(sys, w);
+  return sys;
+}
+
+/// CG's start: b from the old values, then x moved along the latest transient change (a
+/// transient solve, dt > 0, kept in w.start), r = b - M x and z = D^-1 r.
+void cg_start(const DiffusionSystem& sys, std::span<double> x, std::span<const double> source,
+              double dt, DiffusionScratch& w) {
+  const std::size_t n = x.size();
   const std::vector<std::uint8_t>& fixed = w.fixed;
-  const auto offsets = sys.op.offsets, neighbour = sys.op.neighbour;
-  // y = M v over the rows of [b, e); returns v . y there (fixed rows: diag 1, no entries)
-  auto apply = [&](std::span<const double> v, std::span<double> y, std::size_t b, std::size_t e) {
-    if (w.single_matrix) {
-      return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off_single), v, y, b, e);
-    }
-    return csr_apply(offsets, neighbour, cspan(w.diag), cspan(w.off), v, y, b, e);
-  };
-  // The start: b from the old values, then x moved along the latest transient change.
   const bool extrapolate = dt > 0 && w.last_dt > 0 && w.last_change.size() == n;
   if (dt > 0) w.start.assign(x.begin(), x.end());
   if (extrapolate) {
@@ -411,13 +419,43 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   for_rows(n, [&](std::size_t b, std::size_t e) {
     if (!extrapolate) diffusion_system_rhs(sys, x, source, mspan(w.b), b, e);
     // the fixed rows' x is their value: M x there is x (b = x too), the residual 0
-    (void)apply(std::span<const double>(x.data(), x.size()), mspan(w.q), b, e);
+    (void)matrix_apply(w, sys, std::span<const double>(x.data(), x.size()), mspan(w.q), b, e);
     for (std::size_t i = b; i < e; ++i) {
       w.r[i] = fixed[i] ? 0.0 : w.b[i] - w.q[i];
       if (fixed[i]) w.b[i] = 0;  // |b| over the unknowns only
       w.z[i] = w.inv[i] * w.r[i];
     }
   });
+}
+
+}  // namespace
+
+void save_start_guess(StateRecord& out, const DiffusionScratch& scratch) {
+  out.put("cg_last_change", scratch.last_change);
+  out.put("cg_last_dt", scratch.last_dt);
+}
+
+void load_start_guess(const StateRecord& in, DiffusionScratch& scratch) {
+  scratch.last_change.clear();
+  scratch.last_dt = 0;
+  if (!in.has("cg_last_change") || !in.has("cg_last_dt")) return;
+  const auto& dt = in.get<double>("cg_last_dt");
+  if (dt.size() != 1) {
+    throw CheckpointError("checkpoint section " + in.name + ": cg_last_dt of another length",
+                          true);
+  }
+  scratch.last_change = in.get<double>("cg_last_change");
+  scratch.last_dt = dt[0];
+}
+
+DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::span<double> x,
+                                            std::span<const double> source, double tolerance,
+                                            DiffusionScratch& w, double dt) {
+  if (w.direct) return solve_direct(sys_in, x, source, tolerance, w);
+  const std::size_t n = x.size();
+  const DiffusionSystem sys = assemble_cg(sys_in, n, w);
+  const bool two_level = prepare_coarse(sys, w);
+  cg_start(sys, x, source, dt, w);
   if (two_level) coarse_correct(w);
   std::copy(w.z.begin(), w.z.end(), w.p.begin());
   const double r0 = std::sqrt(dot(cspan(w.r), cspan(w.r)));
@@ -435,7 +473,7 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   while (rn > goal && it < max_it) {
     // q = M p and p . q in one pass (p is 0 on the fixed rows, so is q)
     const double pq = sum_rows<double>(n, [&](std::size_t b, std::size_t e) {
-      return apply(cspan(w.p), mspan(w.q), b, e);
+      return matrix_apply(w, sys, cspan(w.p), mspan(w.q), b, e);
     });
     if (!(pq > 0)) break;
     const double alpha = rz / pq;
