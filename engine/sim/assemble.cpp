@@ -32,7 +32,7 @@ FieldSet fields_needed(const Physics& physics) {
     s |= Field::conductivity;
   }
   if (physics.heat) s |= Field::temperature;
-  // The increments of the staggered coupling terms (engine/sim/coupling.hpp).
+  // The increments of the staggered coupling terms (engine/sim/active_coupling.hpp).
   if (physics.seepage && (physics.mechanics || physics.heat)) s |= Field::seepage_history;
   if (physics.heat && physics.mechanics) s |= Field::heat_history;
   return s;
@@ -123,7 +123,7 @@ void add_seepage(StepGraph& graph, const Scene& scene, SeepageModel* sp) {
 /// Heat conduction (Eq. 16, second line; kernels/diffusion.hpp), every [heat] every
 /// steps; after the mechanics, so that this step's link failures block conduction and
 /// its volumetric strain enters the thermoelastic term; after seepage, whose Darcy
-/// velocity advects heat (kernels/coupling.hpp).
+/// velocity advects heat (kernels/advection.hpp).
 void add_heat(StepGraph& graph, const Scene& scene, ThermalModel* th) {
   graph.add(KernelNode{"heat",
                        {F::temperature, F::position, F::link_geometry, F::link_state,

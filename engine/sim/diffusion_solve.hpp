@@ -1,6 +1,6 @@
 #pragma once
-// The solver shared by the heat and seepage models (engine/sim/thermal.cpp,
-// engine/sim/seepage.cpp) for the symmetric system of kernels/diffusion.hpp (backward Euler
+// The solver of the diffusion driver shared by heat and seepage
+// (engine/sim/diffusion_driver.cpp) for the symmetric system of kernels/diffusion.hpp (backward Euler
 // or steady state): conjugate gradients threaded over rows on the assembled matrix, with
 // the two-level preconditioner (Jacobi plus a coarse correction) or Jacobi alone, or a
 // sparse LDL^T factorisation (Eigen's SimplicialLDLT, AMD ordering) kept between solves
@@ -76,7 +76,7 @@ void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
 /// The scratch of a model's solves as its scene asks: the direct factorisation or CG, the
 /// single-precision matrix ([discretisation] precision = "float") and, for CG with an
 /// implicit or steady method, the coarse level over the particles' reference positions.
-void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, HeatMethod method,
+void configure_scratch(DiffusionScratch& scratch, DiffusionSolver solver, DiffusionMethod method,
                        const Discretisation& d, std::span<const double> X,
                        std::span<const double> Y);
 

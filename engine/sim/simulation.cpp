@@ -7,7 +7,7 @@
 
 #include "engine/geometry/domain.hpp"
 #include "engine/sim/assemble.hpp"
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/seepage.hpp"

@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "engine/scene/load.hpp"
-#include "engine/sim/coupling.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 
@@ -41,7 +41,7 @@ template <class Options>
 ExplicitUpdate explicit_update(std::string name, std::string limit_text, bool on,
                                const Options& options, std::optional<double> limit) {
   return {std::move(name), std::move(limit_text),
-          on && options.method == HeatMethod::explicit_euler, options.dt, limit, options.every,
+          on && options.method == DiffusionMethod::explicit_euler, options.dt, limit, options.every,
           options.where.line};
 }
 
@@ -89,7 +89,7 @@ double wave_modulus(const Scene& scene, const Material& m) {
   // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves.
   const ActiveCoupling cp = active_coupling(scene);
   const double storage = storage_coefficient(m);
-  if (cp.biot_stress && cp.strain_storage && scene.seepage.method != HeatMethod::steady &&
+  if (cp.biot_stress && cp.strain_storage && scene.seepage.method != DiffusionMethod::steady &&
       storage > 0) {
     const double alpha = m[Prop::biot_coefficient].value_or(1.0);
     M += alpha * alpha / storage;
@@ -135,7 +135,7 @@ Diffusive heat_diffusive(const Scene& scene, const Material& m) {
 /// layer's kappa on the tight rock's small storage (validate --stability,
 /// storage_contrast_*: unstable at 0.21 of the single-material limit before this).
 /// Pairs of materials that never meet make the bound conservative, never unsafe.
-std::optional<double> diffusion_limit(const std::vector<Diffusive>& v, HeatLinkMean mean,
+std::optional<double> diffusion_limit(const std::vector<Diffusive>& v, LinkMean mean,
                                       double dx) {
   std::optional<double> out;
   double D = 0;
@@ -143,7 +143,7 @@ std::optional<double> diffusion_limit(const std::vector<Diffusive>& v, HeatLinkM
     if (!(a.capacity > 0)) continue;
     for (const Diffusive& b : v) {
       const double sum = a.conductivity + b.conductivity;
-      const double k = mean == HeatLinkMean::harmonic
+      const double k = mean == LinkMean::harmonic
                            ? (sum > 0 ? 2 * a.conductivity * b.conductivity / sum : 0.0)
                            : 0.5 * sum;
       D = std::max(D, k / a.capacity);
@@ -167,13 +167,13 @@ Governing governing_limit(const Scene& scene, const Stage& st, const TimeStepLim
   // limit / every. Otherwise (implicit, steady, a [heat] dt) heat sets the step only when
   // no other physics does. A [heat] dt above the explicit limit is refused below.
   const HeatOptions& heat = scene.heat;
-  const bool heat_binds = heat.method == HeatMethod::explicit_euler && !heat.dt;
+  const bool heat_binds = heat.method == DiffusionMethod::explicit_euler && !heat.dt;
   std::optional<double> heat_step;
   if (lim.heat) heat_step = *lim.heat / static_cast<double>(heat_binds ? heat.every : 1);
   const std::optional<double> heat_binding = heat_binds ? heat_step : std::nullopt;
   // Seepage likewise ([seepage] method, dt, every).
   const SeepageOptions& seep = scene.seepage;
-  const bool seep_binds = seep.method == HeatMethod::explicit_euler && !seep.dt;
+  const bool seep_binds = seep.method == DiffusionMethod::explicit_euler && !seep.dt;
   std::optional<double> seep_step;
   if (lim.seepage) seep_step = *lim.seepage / static_cast<double>(seep_binds ? seep.every : 1);
   const std::optional<double> seep_binding = seep_binds ? seep_step : std::nullopt;
