@@ -57,10 +57,89 @@ std::size_t correct_gradients(const GradientCorrectionInput& in,
   return singular;
 }
 
+namespace {
+
+using Matrix5 = double[5][5];
+
+/// M5_i = sum_k V_j w_k p_k p_k^T over row i's (intact) links, p = (dX, dY, q): the
+/// moments the quadratic correction inverts.
+void quadratic_moments(const QuadraticCorrectionInput& in, std::size_t i, double mxx, double mxy,
+                       double myx, double myy, double inv_l, Matrix5& M) {
+  const bool masked = !in.intact.empty();
+  for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
+    if (masked && in.intact[k] == 0) continue;
+    const std::uint32_t j = in.neighbour[k];
+    const double dX = in.X[j] - in.X[i], dY = in.Y[j] - in.Y[i];
+    const RawLink r = raw_link(mxx, mxy, myx, myy, in.dWx[k], in.dWy[k], dX, dY, inv_l);
+    const double p[5] = {dX, dY, r.q0, r.q1, r.q2};
+    const double vw = in.area[j] * r.w;
+    for (int a = 0; a < 5; ++a) {
+      for (int b = a; b < 5; ++b) M[a][b] += vw * p[a] * p[b];
+    }
+  }
+  for (int a = 0; a < 5; ++a) {
+    for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
+  }
+}
+
+/// Whether the odd moments (the linear against the quadratic block) are large against the
+/// even blocks: a truncated neighbourhood, where the correction pays.
+bool has_odd_moments(const Matrix5& M) {
+  double n11 = 0, n22 = 0, odd = 0;
+  for (int a = 0; a < 5; ++a) {
+    for (int b = 0; b < 5; ++b) {
+      const double m2 = M[a][b] * M[a][b];
+      if (a < 2 && b < 2) n11 += m2;
+      else if (a >= 2 && b >= 2) n22 += m2;
+      else if (a < 2) odd += m2;
+    }
+  }
+  return std::isfinite(odd) && std::sqrt(odd) > kSurfaceOddMoment * std::sqrt(std::sqrt(n11 * n22));
+}
+
+/// Cholesky M = L L^T in the lower triangle of L; false when a pivot keeps less than
+/// kQuadraticRelPivot of its diagonal entry.
+bool cholesky5(const Matrix5& M, Matrix5& Lc) {
+  for (int a = 0; a < 5; ++a) {
+    double d = M[a][a];
+    for (int c = 0; c < a; ++c) d -= Lc[a][c] * Lc[a][c];
+    if (!(d > kQuadraticRelPivot * M[a][a])) return false;
+    Lc[a][a] = std::sqrt(d);
+    for (int b = a + 1; b < 5; ++b) {
+      double s = M[b][a];
+      for (int c = 0; c < a; ++c) s -= Lc[b][c] * Lc[a][c];
+      Lc[b][a] = s / Lc[a][a];
+    }
+  }
+  return true;
+}
+
+/// Rows 0-1 of M^-1 (= its columns 0-1, M being symmetric) from L; false when not finite.
+bool first_inverse_rows(const Matrix5& Lc, double (&Z)[2][5]) {
+  for (int e = 0; e < 2; ++e) {
+    double y[5];
+    for (int a = 0; a < 5; ++a) {  // L y = e_e
+      double s = a == e ? 1.0 : 0.0;
+      for (int c = 0; c < a; ++c) s -= Lc[a][c] * y[c];
+      y[a] = s / Lc[a][a];
+    }
+    for (int a = 4; a >= 0; --a) {  // L^T z = y
+      double s = y[a];
+      for (int c = a + 1; c < 5; ++c) s -= Lc[c][a] * Z[e][c];
+      Z[e][a] = s / Lc[a][a];
+    }
+  }
+  bool finite = true;
+  for (const double v : Z[0]) finite = finite && std::isfinite(v);
+  for (const double v : Z[1]) finite = finite && std::isfinite(v);
+  return finite;
+}
+
+}  // namespace
+
 std::size_t quadratic_correction(const QuadraticCorrectionInput& in,
                                  const QuadraticCorrectionOutput& out, std::size_t begin,
                                  std::size_t end) {
-  const bool masked = !in.intact.empty();
   const double inv_l = 1.0 / in.length;
   std::size_t count = 0;
   for (std::size_t i = begin; i < end; ++i) {
@@ -68,65 +147,10 @@ std::size_t quadratic_correction(const QuadraticCorrectionInput& in,
     const double bdet = bxx * byy - bxy * byx;
     const double mxx = byy / bdet, mxy = -bxy / bdet, myx = -byx / bdet, myy = bxx / bdet;
     double M[5][5] = {};
-    for (std::uint32_t k = in.offsets[i]; k < in.offsets[i + 1]; ++k) {
-      if (masked && in.intact[k] == 0) continue;
-      const std::uint32_t j = in.neighbour[k];
-      const double dX = in.X[j] - in.X[i], dY = in.Y[j] - in.Y[i];
-      const RawLink r = raw_link(mxx, mxy, myx, myy, in.dWx[k], in.dWy[k], dX, dY, inv_l);
-      const double p[5] = {dX, dY, r.q0, r.q1, r.q2};
-      const double vw = in.area[j] * r.w;
-      for (int a = 0; a < 5; ++a) {
-        for (int b = a; b < 5; ++b) M[a][b] += vw * p[a] * p[b];
-      }
-    }
-    for (int a = 0; a < 5; ++a) {
-      for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
-    }
-    // Odd moments against the even blocks.
-    double n11 = 0, n22 = 0, odd = 0;
-    for (int a = 0; a < 5; ++a) {
-      for (int b = 0; b < 5; ++b) {
-        const double m2 = M[a][b] * M[a][b];
-        if (a < 2 && b < 2) n11 += m2;
-        else if (a >= 2 && b >= 2) n22 += m2;
-        else if (a < 2) odd += m2;
-      }
-    }
-    bool on = std::isfinite(odd) && std::sqrt(odd) > kSurfaceOddMoment * std::sqrt(std::sqrt(n11 * n22));
-    // Cholesky M = L L^T, in place in the lower triangle.
+    quadratic_moments(in, i, mxx, mxy, myx, myy, inv_l, M);
     double Lc[5][5] = {};
-    for (int a = 0; a < 5 && on; ++a) {
-      double d = M[a][a];
-      for (int c = 0; c < a; ++c) d -= Lc[a][c] * Lc[a][c];
-      if (!(d > kQuadraticRelPivot * M[a][a])) {
-        on = false;
-        break;
-      }
-      Lc[a][a] = std::sqrt(d);
-      for (int b = a + 1; b < 5; ++b) {
-        double s = M[b][a];
-        for (int c = 0; c < a; ++c) s -= Lc[b][c] * Lc[a][c];
-        Lc[b][a] = s / Lc[a][a];
-      }
-    }
-    double Z[2][5] = {};  // rows 0-1 of M^-1 (= its columns 0-1, M being symmetric)
-    if (on) {
-      for (int e = 0; e < 2; ++e) {
-        double y[5];
-        for (int a = 0; a < 5; ++a) {  // L y = e_e
-          double s = a == e ? 1.0 : 0.0;
-          for (int c = 0; c < a; ++c) s -= Lc[a][c] * y[c];
-          y[a] = s / Lc[a][a];
-        }
-        for (int a = 4; a >= 0; --a) {  // L^T z = y
-          double s = y[a];
-          for (int c = a + 1; c < 5; ++c) s -= Lc[c][a] * Z[e][c];
-          Z[e][a] = s / Lc[a][a];
-        }
-      }
-      for (const double v : Z[0]) on = on && std::isfinite(v);
-      for (const double v : Z[1]) on = on && std::isfinite(v);
-    }
+    double Z[2][5] = {};
+    const bool on = has_odd_moments(M) && cholesky5(M, Lc) && first_inverse_rows(Lc, Z);
     out.on[i] = on ? 1 : 0;
     if (on) {
       ++count;

@@ -25,6 +25,51 @@ void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::s
   }
 }
 
+namespace {
+
+/// The mode in which pair (i, j) fails under the mean of its particles' stresses (Eqs.
+/// 28-31), with strengths ft, c and cos(phi) cp: tension, shear or intact.
+LinkFailureMode pair_mode(const LinkFailureInput& in, std::size_t i, std::uint32_t j, double ft,
+                          double c, double cp) {
+  const double sxx = 0.5 * (in.sxx[i] + in.sxx[j]);
+  const double syy = 0.5 * (in.syy[i] + in.syy[j]);
+  const double sxy = 0.5 * (in.sxy[i] + in.sxy[j]);
+  const double sp = 0.5 * (in.sin_phi[in.material[i]] + in.sin_phi[in.material[j]]);
+  if (!in.link_plane) {
+    const double centre = 0.5 * (sxx + syy);
+    const double hd = 0.5 * (sxx - syy);
+    const double radius = std::sqrt(hd * hd + sxy * sxy);
+    if (centre + radius >= ft) return LinkFailureMode::tension;
+    if (radius >= c * cp - centre * sp) return LinkFailureMode::shear;
+  } else {
+    const double dx = in.X[j] + in.ux[j] - in.X[i] - in.ux[i];
+    const double dy = in.Y[j] + in.uy[j] - in.Y[i] - in.uy[i];
+    const double r = std::sqrt(dx * dx + dy * dy);
+    const double nx = dx / r, ny = dy / r;
+    const double tx = sxx * nx + sxy * ny, ty = sxy * nx + syy * ny;  // traction
+    const double sn = tx * nx + ty * ny;
+    const double tau = std::abs(-tx * ny + ty * nx);
+    if (sn >= ft) return LinkFailureMode::tension;
+    if (tau >= c - sn * sp / cp) return LinkFailureMode::shear;
+  }
+  return LinkFailureMode::intact;
+}
+
+/// The first link of row i to a neighbour above i: rows list their neighbours in ascending
+/// order (build_links; the header's precondition), so it follows the count of those below
+/// i (a count without branches: a test of every link for j < i was mispredicted at the
+/// middle of every row).
+std::uint32_t first_upper_link(const LinkFailureInput& in, std::size_t i) {
+  const auto ii = static_cast<std::uint32_t>(i);
+  std::uint32_t below = 0;
+  for (std::uint32_t q = in.offsets[i]; q < in.offsets[i + 1]; ++q) {
+    below += in.neighbour[q] < ii ? 1u : 0u;
+  }
+  return in.offsets[i] + below;
+}
+
+}  // namespace
+
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end) {
   std::size_t broken = 0;
@@ -43,21 +88,10 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
   const double limit2 = (1 + in.critical_stretch) * (1 + in.critical_stretch);
   for (std::size_t i = begin; i < end; ++i) {
     if (!all_active && in.active[i] == 0) continue;
-    const auto ii = static_cast<std::uint32_t>(i);
     const std::uint16_t mi = in.material[i];
     const double ti = slacks ? in.bounds[2 * i] : 0.0, si = slacks ? in.bounds[2 * i + 1] : 0.0;
-    // the lower end decides: rows list their neighbours in ascending order (build_links; the
-    // header's precondition), so the links to j > i follow the count of those below i (a
-    // count without branches: a test of every link for j < i was mispredicted at the middle
-    // of every row)
-    const std::uint32_t k1 = in.offsets[i + 1];
-    std::uint32_t first = in.offsets[i];
-    {
-      std::uint32_t below = 0;
-      for (std::uint32_t q = first; q < k1; ++q) below += in.neighbour[q] < ii ? 1u : 0u;
-      first += below;
-    }
-    for (std::uint32_t k = first; k < k1; ++k) {
+    // the lower end decides
+    for (std::uint32_t k = first_upper_link(in, i); k < in.offsets[i + 1]; ++k) {
       const std::uint32_t j = in.neighbour[k];
       if (out.intact[k] == 0) continue;  // never heals
       if (stretch) {
@@ -86,28 +120,7 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
         const double margin = 1e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
         if (s1 < ft - margin && g < c * cp - margin) continue;
       }
-      const double sxx = 0.5 * (in.sxx[i] + in.sxx[j]);
-      const double syy = 0.5 * (in.syy[i] + in.syy[j]);
-      const double sxy = 0.5 * (in.sxy[i] + in.sxy[j]);
-      const double sp = 0.5 * (in.sin_phi[in.material[i]] + in.sin_phi[in.material[j]]);
-      LinkFailureMode m = LinkFailureMode::intact;
-      if (!in.link_plane) {
-        const double centre = 0.5 * (sxx + syy);
-        const double hd = 0.5 * (sxx - syy);
-        const double radius = std::sqrt(hd * hd + sxy * sxy);
-        if (centre + radius >= ft) m = LinkFailureMode::tension;
-        else if (radius >= c * cp - centre * sp) m = LinkFailureMode::shear;
-      } else {
-        const double dx = in.X[j] + in.ux[j] - in.X[i] - in.ux[i];
-        const double dy = in.Y[j] + in.uy[j] - in.Y[i] - in.uy[i];
-        const double r = std::sqrt(dx * dx + dy * dy);
-        const double nx = dx / r, ny = dy / r;
-        const double tx = sxx * nx + sxy * ny, ty = sxy * nx + syy * ny;  // traction
-        const double sn = tx * nx + ty * ny;
-        const double tau = std::abs(-tx * ny + ty * nx);
-        if (sn >= ft) m = LinkFailureMode::tension;
-        else if (tau >= c - sn * sp / cp) m = LinkFailureMode::shear;
-      }
+      const LinkFailureMode m = pair_mode(in, i, j, ft, c, cp);
       if (m != LinkFailureMode::intact) break_pair(k, m);
     }
   }

@@ -13,6 +13,57 @@ namespace htmsph {
 
 namespace {
 
+/// What a viscous or hourglass-controlled row keeps of itself across its links.
+struct RowPoint {
+  double xi, yi;   // current position (m)
+  double rho_i;    // density (kg/m^3)
+  double eps_h2;   // 0.01 h^2 (m^2)
+};
+
+/// Link k (i -> j) of a row: the artificial viscosity (Eq. 27) into (vix, viy) and the
+/// hourglass control into (hgx, hgy), from the raw gradient (rx, ry).
+template <bool Viscous, bool Hourglass>
+inline void dissipative_link(const MomentumInput& in, const MomentumOptions& o, std::size_t i,
+                             std::uint32_t k, double rx, double ry, const RowPoint& p,
+                             const ElasticConstants& ci, double& vix, double& viy, double& hgx,
+                             double& hgy) {
+  const LinkView& L = in.links;
+  const std::uint32_t j = L.neighbour[k];
+  const double Aj = in.area[j];
+  [[maybe_unused]] const double gx = L.dWx[k], gy = L.dWy[k];
+  const double xi = p.xi, yi = p.yi;
+  const double xjx = in.X[j] + in.ux[j], xjy = in.Y[j] + in.uy[j];
+  const double dx = xjx - xi, dy = xjy - yi;  // x_j - x_i
+  const ElasticConstants& cj = in.constants[in.material[j]];
+  if constexpr (Viscous) {
+    // v_ij . x_ij with x_ij = x_i - x_j, v_ij = v_i - v_j: same as (v_j - v_i).(x_j - x_i)
+    const double vr = (in.vx[j] - in.vx[i]) * dx + (in.vy[j] - in.vy[i]) * dy;
+    if (vr < 0) {
+      const double mu = o.h * vr / (dx * dx + dy * dy + p.eps_h2);
+      const double rho_j = in.density[j];
+      const double rho_ij = 0.5 * (p.rho_i + rho_j);
+      const double c = 0.5 * (ci.wave_speed + cj.wave_speed);
+      const double Pi = (-o.viscosity_alpha * c * mu + o.viscosity_beta * mu * mu) / rho_ij;
+      // (g_ij - g_ji) / 2 = (g_ij + B_j r) / 2
+      const double s = 0.5 * rho_j * Aj * Pi;
+      vix -= s * (gx + in.Bxx[j] * rx + in.Bxy[j] * ry);
+      viy -= s * (gy + in.Byx[j] * rx + in.Byy[j] * ry);
+    }
+  }
+  if constexpr (Hourglass) {
+    const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
+    const double R2 = Xx * Xx + Xy * Xy;
+    const double r2 = dx * dx + dy * dy;
+    // (F_i + F_j) X_ij - 2 x_ij; delta / r = e . x_ij / r^2 (no square root needed)
+    const double ex = (in.Fxx[i] + in.Fxx[j]) * Xx + (in.Fxy[i] + in.Fxy[j]) * Xy - 2 * dx;
+    const double ey = (in.Fyx[i] + in.Fyx[j]) * Xx + (in.Fyy[i] + in.Fyy[j]) * Xy - 2 * dy;
+    const double E = 0.5 * (ci.youngs + cj.youngs);
+    const double s = E * Aj * L.W[k] * (ex * dx + ey * dy) / (R2 * r2);
+    hgx -= s * dx;
+    hgy -= s * dy;
+  }
+}
+
 /// Row i. Surface: the row or a neighbour has the quadratic correction, so a link's
 /// gradients are g_ij = A_i r + w C_i q and -g_ji = A_j r - w C_j q (gradient_correction.hpp);
 /// otherwise g_ij = B_i r and -g_ji = B_j r, read as the stored gradient and Q_j r.
@@ -20,7 +71,7 @@ template <bool Viscous, bool Hourglass, bool Surface>
 inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                          std::span<double> fy, std::size_t i) {
   const LinkView& L = in.links;
-  const double h = o.h, eps_h2 = 0.01 * o.h * o.h;
+  [[maybe_unused]] const double eps_h2 = 0.01 * o.h * o.h;
   {
     const double pxx = in.Pxx[i], pxy = in.Pxy[i], pyx = in.Pyx[i], pyy = in.Pyy[i];
     // M = B_i^-1 turns a corrected gradient back into the raw one
@@ -61,36 +112,8 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
         ay += Aj * ((pyx * gx + pyy * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
       }
       if constexpr (Viscous || Hourglass) {
-        const double xjx = in.X[j] + in.ux[j], xjy = in.Y[j] + in.uy[j];
-        const double dx = xjx - xi, dy = xjy - yi;  // x_j - x_i
-        const ElasticConstants& cj = in.constants[in.material[j]];
-        if constexpr (Viscous) {
-          // v_ij . x_ij with x_ij = x_i - x_j, v_ij = v_i - v_j: same as (v_j - v_i).(x_j - x_i)
-          const double vr = (in.vx[j] - in.vx[i]) * dx + (in.vy[j] - in.vy[i]) * dy;
-          if (vr < 0) {
-            const double mu = h * vr / (dx * dx + dy * dy + eps_h2);
-            const double rho_j = in.density[j];
-            const double rho_ij = 0.5 * (rho_i + rho_j);
-            const double c = 0.5 * (ci.wave_speed + cj.wave_speed);
-            const double Pi = (-o.viscosity_alpha * c * mu + o.viscosity_beta * mu * mu) / rho_ij;
-            // (g_ij - g_ji) / 2 = (g_ij + B_j r) / 2
-            const double s = 0.5 * rho_j * Aj * Pi;
-            vix -= s * (gx + in.Bxx[j] * rx + in.Bxy[j] * ry);
-            viy -= s * (gy + in.Byx[j] * rx + in.Byy[j] * ry);
-          }
-        }
-        if constexpr (Hourglass) {
-          const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
-          const double R2 = Xx * Xx + Xy * Xy;
-          const double r2 = dx * dx + dy * dy;
-          // (F_i + F_j) X_ij - 2 x_ij; delta / r = e . x_ij / r^2 (no square root needed)
-          const double ex = (in.Fxx[i] + in.Fxx[j]) * Xx + (in.Fxy[i] + in.Fxy[j]) * Xy - 2 * dx;
-          const double ey = (in.Fyx[i] + in.Fyx[j]) * Xx + (in.Fyy[i] + in.Fyy[j]) * Xy - 2 * dy;
-          const double E = 0.5 * (ci.youngs + cj.youngs);
-          const double s = E * Aj * L.W[k] * (ex * dx + ey * dy) / (R2 * r2);
-          hgx -= s * dx;
-          hgy -= s * dy;
-        }
+        dissipative_link<Viscous, Hourglass>(in, o, i, k, rx, ry, {xi, yi, rho_i, eps_h2}, ci,
+                                             vix, viy, hgx, hgy);
       }
     }
     const double Vi = in.volume[i];

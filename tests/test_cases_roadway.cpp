@@ -198,8 +198,8 @@ ElasticLoad elastic_load(const std::string& coupling) {
 
 // Reference: the paper's Sect. 3.2 orders damage and top-arch settlement HTM > HM > TM >
 // none. With failure that order is a trend over strength fields, not a property of each
-// (docs/CASES.md: the 0.8 m ensemble's means take it, the 0.4 m and 0.2 m ensembles do not,
-// and no step of it holds in every field). What every field shares is the load the coupling
+// (docs/CASES.md: the 0.8 m ensemble's crown-settlement means take it, the 0.4 m ensemble's
+// do not, and no step of it holds in every field). What every field shares is the load the coupling
 // puts on the rock before it fails, and that takes the paper's order: the cooled wall's
 // thermal contraction (TM) and the drained wall's pore-pressure drop (HM) both pull the rock
 // into the opening and lower the confinement the criteria read (the effective stress), and

@@ -36,7 +36,7 @@ ORDER = ["none", "TM", "HM", "HTM"]
 MONITORS = {"1#": "m1", "2#": "m2", "3#": "m3"}
 # A particle faster than this between the last two frames (m/s) is in flight: at the paper's
 # spacing the rock mass creeps below 0.01 m/s at the end (37,900 of 40,000 particles below
-# 0.003 m/s), the fragments that left the wall fly at 0.01-1 m/s (docs/CASES.md).
+# 0.003 m/s); a fragment that left the wall moves faster.
 IN_FLIGHT = 0.01
 
 

@@ -92,9 +92,9 @@ struct DiffusionSolveResult {
 /// place. `dt` is the step of a transient solve (0: steady): CG then starts its free rows
 /// from x + (dt / dt') (x' - x'_old), the latest transient solve's change scaled to this
 /// step (a linear extrapolation in time; scratch.last_change), instead of x: a field that
-/// changes smoothly from step to step starts an order of magnitude or more closer to the
-/// solution (Daqiang case: 27% fewer heat CG iterations). Free rows with no diagonal (isolated particles of a steady solve) keep their
-/// value. CG stops at |r| <= tolerance |b| or 4 n (at least 1000) iterations. The direct
+/// changes smoothly from step to step starts closer to the solution. Free rows with no
+/// diagonal (isolated particles of a steady solve) keep their value. CG stops at
+/// |r| <= tolerance |b| or 4 n (at least 1000) iterations. The direct
 /// solver factorises when the matrix differs from the last one it factorised (its pattern:
 /// ordering and factorisation; only values: factorisation), otherwise reuses the factor;
 /// its residual is measured, and a solve above `tolerance` (a singular system) is not
