@@ -33,6 +33,7 @@ add_library(htmsph_scene STATIC
   text.cpp
   scene/names.cpp
   scene/parse.cpp
+  scene/overrides.cpp
   scene/parse_sections.cpp
   scene/parse_materials.cpp
   scene/parse_conditions.cpp

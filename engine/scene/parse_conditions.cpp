@@ -404,13 +404,12 @@ Heterogeneity read_heterogeneity(const TableReader& top, const Physics& physics,
 
 Initial read_initial(const TableReader& top) {
   Initial init;
-  init.where = top.where();
-  const toml::table* t = top.subtable("initial");
-  if (t == nullptr) return init;
-  const TableReader r(top.context(), *t, "initial",
-                      {"vertical_stress", "lateral_coefficient", "stress", "pore_pressure",
-                       "temperature", "balance"});
-  init.where = r.where();
+  const std::optional<TableReader> section = top.section("initial",
+      {"vertical_stress", "lateral_coefficient", "stress", "pore_pressure", "temperature",
+       "balance"});
+  init.where = section ? section->where() : top.where();
+  if (!section) return init;
+  const TableReader& r = *section;
   if (r.has("stress") && r.has("vertical_stress")) {
     r.fail("stress", "both stress and vertical_stress",
            "one of vertical_stress (+ lateral_coefficient) or stress = [sxx, syy, sxy]");

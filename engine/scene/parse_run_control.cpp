@@ -7,11 +7,11 @@ namespace htmsph::scene_detail {
 
 CheckpointOptions read_checkpoint_options(const TableReader& top) {
   CheckpointOptions c;
-  c.where = top.where();
-  const toml::table* t = top.subtable("checkpoint");
-  if (t == nullptr) return c;
-  const TableReader r(top.context(), *t, "checkpoint", {"every_steps", "every_wall", "keep"});
-  c.where = r.where();
+  const std::optional<TableReader> section = top.section("checkpoint",
+      {"every_steps", "every_wall", "keep"});
+  c.where = section ? section->where() : top.where();
+  if (!section) return c;
+  const TableReader& r = *section;
   c.every_steps = r.integer("every_steps", 1).value_or(0);
   c.every_wall = r.quantity("every_wall", dim::time, positive());
   c.keep = r.integer("keep", 1).value_or(2);
@@ -36,12 +36,11 @@ std::optional<std::array<double, 2>> read_range(const TableReader& r, std::strin
 
 GuardOptions read_guards(const TableReader& top) {
   GuardOptions g;
-  g.where = top.where();
-  const toml::table* t = top.subtable("guards");
-  if (t == nullptr) return g;
-  const TableReader r(top.context(), *t, "guards",
-                      {"every", "temperature", "pore_pressure", "energy_factor", "energy_balance"});
-  g.where = r.where();
+  const std::optional<TableReader> section = top.section("guards",
+      {"every", "temperature", "pore_pressure", "energy_factor", "energy_balance"});
+  g.where = section ? section->where() : top.where();
+  if (!section) return g;
+  const TableReader& r = *section;
   g.every = r.integer("every", 1).value_or(100);
   g.temperature = read_range(r, "temperature", dim::temperature);
   g.pore_pressure = read_range(r, "pore_pressure", dim::pressure);

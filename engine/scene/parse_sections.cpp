@@ -207,12 +207,11 @@ Discretisation read_discretisation(const TableReader& top) {
 
 Physics read_physics(const TableReader& top) {
   Physics p;
-  p.where = top.where();
-  const toml::table* t = top.subtable("physics");
-  if (t == nullptr) return p;
-  const TableReader r(top.context(), *t, "physics",
-                      {"mechanics", "fracture", "seepage", "heat", "gravity", "coupling"});
-  p.where = r.where();
+  const std::optional<TableReader> section = top.section("physics",
+      {"mechanics", "fracture", "seepage", "heat", "gravity", "coupling"});
+  p.where = section ? section->where() : top.where();
+  if (!section) return p;
+  const TableReader& r = *section;
   p.mechanics = r.boolean("mechanics").value_or(false);
   p.fracture = r.boolean("fracture").value_or(false);
   p.seepage = r.boolean("seepage").value_or(false);
@@ -262,12 +261,11 @@ Coupling read_coupling(const TableReader& top) {
 
 MechanicsOptions read_mechanics(const TableReader& top) {
   MechanicsOptions m;
-  m.where = top.where();
-  const toml::table* t = top.subtable("mechanics");
-  if (t == nullptr) return m;
-  const TableReader r(top.context(), *t, "mechanics",
-                      {"strain", "viscosity_alpha", "viscosity_beta", "hourglass", "surface"});
-  m.where = r.where();
+  const std::optional<TableReader> section = top.section("mechanics",
+      {"strain", "viscosity_alpha", "viscosity_beta", "hourglass", "surface"});
+  m.where = section ? section->where() : top.where();
+  if (!section) return m;
+  const TableReader& r = *section;
   if (auto c = r.choice("strain", {"euler_almansi", "green_lagrange"})) {
     m.strain = *c == 0 ? StrainMeasure::euler_almansi : StrainMeasure::green_lagrange;
   }

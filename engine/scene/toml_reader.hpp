@@ -140,6 +140,9 @@ class TableReader {
   [[nodiscard]] std::optional<std::vector<std::string>> strings(std::string_view key) const;
   /// A sub-table (a [table] or an inline { } table).
   [[nodiscard]] const toml::table* subtable(std::string_view key) const;
+  /// The reader of an optional section [key] with its allowed keys; empty when absent.
+  [[nodiscard]] std::optional<TableReader> section(std::string_view key,
+                                                   std::initializer_list<std::string_view> keys) const;
   /// An array of tables ([[key]]); empty when absent.
   [[nodiscard]] std::vector<const toml::table*> table_array(std::string_view key) const;
   /// The string node of a strings() element, for messages.
@@ -155,6 +158,10 @@ class TableReader {
 };
 
 /// TOML text as a tree; a syntax error is a SceneError at its line in `file_name`.
+/// Apply one --set KEY.PATH=VALUE to the tree (engine/scene/overrides.cpp); SceneError
+/// naming the override when the path or value is bad.
+void apply_override(toml::table& root, const std::string& text);
+
 toml::table parse_toml(std::string_view text, const std::string& file_name);
 
 /// Type the whole tree (after overrides) into a Scene: every section and cross-check.
