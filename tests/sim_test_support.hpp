@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -33,6 +34,32 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
            ("htmsph_test_" + tag + "_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(d);
   return d;
+}
+
+/// A shipped file of scenarios/ or scenarios/validation/ and whether it is a sweep file (a
+/// top-level `scene =` key).
+struct ShippedFile {
+  std::filesystem::path path;
+  bool sweep = false;
+};
+
+/// Every shipped .toml file, in path order.
+inline std::vector<ShippedFile> shipped_files() {
+  namespace fs = std::filesystem;
+  std::vector<ShippedFile> out;
+  const fs::path root = fs::path(HTMSPH_SOURCE_DIR) / "scenarios";
+  for (const fs::path& dir : {root, root / "validation"}) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      if (e.path().extension() != ".toml") continue;
+      std::ifstream in(e.path());
+      bool sweep = false;
+      for (std::string line; std::getline(in, line);) sweep = sweep || line.rfind("scene =", 0) == 0;
+      out.push_back({e.path(), sweep});
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const ShippedFile& a, const ShippedFile& b) { return a.path < b.path; });
+  return out;
 }
 
 /// A simulation of the scene `text` (reported as test.toml) with --set overrides.

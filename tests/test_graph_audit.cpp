@@ -28,19 +28,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The shipped scenes (not the sweep files), relative to scenarios/.
 std::vector<std::string> shipped_scenes() {
   std::vector<std::string> out;
   const fs::path root = fs::path(HTMSPH_SOURCE_DIR) / "scenarios";
-  for (const fs::path& dir : {root, root / "validation"}) {
-    for (const auto& e : fs::directory_iterator(dir)) {
-      if (e.path().extension() != ".toml") continue;
-      std::ifstream in(e.path());
-      bool is_sweep = false;
-      for (std::string line; std::getline(in, line);) is_sweep = is_sweep || line.rfind("scene =", 0) == 0;
-      if (!is_sweep) out.push_back(fs::relative(e.path(), root).string());
-    }
+  for (const test::ShippedFile& f : test::shipped_files()) {
+    if (!f.sweep) out.push_back(fs::relative(f.path, root).string());
   }
-  std::sort(out.begin(), out.end());
   return out;
 }
 

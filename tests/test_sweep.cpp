@@ -24,6 +24,7 @@
 #include "engine/sweep/summary.hpp"
 #include "engine/sweep/sweep_file.hpp"
 #include "engine/sweep/sweep_run.hpp"
+#include "tests/sim_test_support.hpp"
 #include "tests/block_scene.hpp"
 
 namespace fs = std::filesystem;
@@ -320,31 +321,23 @@ TEST(SweepErrors, EveryCaseSceneIsCheckedAgainstTheSweepLine) {
 // `htmsph run` and `htmsph sweep` check before anything runs. A sweep file is one with a
 // top-level `scene` key.
 TEST(ShippedFiles, EverySceneLoadsAndEverySweepResolves) {
-  const fs::path root = fs::path(HTMSPH_SOURCE_DIR) / "scenarios";
   int scenes = 0, sweeps = 0;
-  for (const fs::path& dir : {root, root / "validation"}) {
-    for (const auto& e : fs::directory_iterator(dir)) {
-      if (e.path().extension() != ".toml") continue;
-      std::ifstream in(e.path());
-      std::string line;
-      bool is_sweep = false;
-      while (std::getline(in, line)) is_sweep = is_sweep || line.rfind("scene =", 0) == 0;
-      SCOPED_TRACE(e.path().string());
-      try {
-        if (is_sweep) {
-          SweepSpec spec = load_sweep(e.path());
-          auto cases = expand_cases(spec);
-          resolve_cases(spec, cases);
-          EXPECT_FALSE(cases.empty());
-          ++sweeps;
-        } else {
-          const Scene scene = load_scene(e.path());
-          for (std::size_t k = 0; k < scene.stages.size(); ++k) EXPECT_GT(plan_stage(scene, k).steps, 0) << k;
-          ++scenes;
-        }
-      } catch (const std::exception& x) {
-        ADD_FAILURE() << x.what();
+  for (const test::ShippedFile& f : test::shipped_files()) {
+    SCOPED_TRACE(f.path.string());
+    try {
+      if (f.sweep) {
+        SweepSpec spec = load_sweep(f.path);
+        auto cases = expand_cases(spec);
+        resolve_cases(spec, cases);
+        EXPECT_FALSE(cases.empty());
+        ++sweeps;
+      } else {
+        const Scene scene = load_scene(f.path);
+        for (std::size_t k = 0; k < scene.stages.size(); ++k) EXPECT_GT(plan_stage(scene, k).steps, 0) << k;
+        ++scenes;
       }
+    } catch (const std::exception& x) {
+      ADD_FAILURE() << x.what();
     }
   }
   EXPECT_GE(scenes, 20);
