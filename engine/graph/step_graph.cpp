@@ -119,7 +119,7 @@ void StepGraph::compile() {
     const StepContext* ctx = &context_;
     flow_->nodes.push_back(std::make_unique<tbb::flow::continue_node<tbb::flow::continue_msg>>(
         flow_->graph, [node, ctx](const tbb::flow::continue_msg&) {
-          if (ctx->step % node->every == 0 && (node->physics & ctx->physics) == node->physics) {
+          if (ctx->due(node->every) && (node->physics & ctx->physics) == node->physics) {
             node->run(*ctx);
           }
           return tbb::flow::continue_msg();
@@ -152,7 +152,7 @@ void StepGraph::run_serial(const StepContext& context,
                            const std::function<void(const KernelNode&)>& after) {
   if (!flow_) compile();
   for (const KernelNode& node : nodes_) {
-    if (context.step % node.every != 0 || (node.physics & context.physics) != node.physics) {
+    if (!context.due(node.every) || (node.physics & context.physics) != node.physics) {
       continue;
     }
     before(node);

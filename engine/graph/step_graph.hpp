@@ -8,6 +8,7 @@
 //     depend on the order the nodes happen to run in.
 // "Earlier" is the order of add(): the assembly (engine/sim/assemble.cpp) is the one place
 // that states it. Nodes with no path between them may run concurrently.
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -36,13 +37,35 @@ struct StepContext {
   double time = 0;        // simulated time at the start of the step (s)
   double dt = 0;          // the step (s)
   std::uint32_t physics = ~0u;  // PhysicsBits of the stage
+  std::size_t stage = 0;        // the stage's index
+  // Subcycling: a node of `every` > 1 runs at the end of each window of `every` steps of
+  // its stage (the stage's steps every - 1, 2 every - 1, ...) and at the stage's last step
+  // (the window of the steps left), when `subcycle` holds; on every step otherwise (a
+  // steady_flow stage: the fields advance in their own time).
+  std::int64_t stage_step = -1;   // the step within its stage (0-based); -1: count `step`
+  std::int64_t stage_steps = 0;   // the stage's planned steps (0: unbounded)
+  bool subcycle = true;
+
+  /// Whether `every` is due at this step.
+  [[nodiscard]] bool due(std::int64_t every) const {
+    if (every <= 1 || !subcycle) return true;
+    if (stage_step < 0) return step % every == 0;
+    return (stage_step + 1) % every == 0 || stage_step + 1 == stage_steps;
+  }
+  /// The steps an update of `every` due now stands for: `every`, the steps left at the
+  /// stage's end, 1 where the stage does not subcycle.
+  [[nodiscard]] std::int64_t window(std::int64_t every) const {
+    if (every <= 1 || !subcycle || stage_step < 0) return every <= 1 || !subcycle ? 1 : every;
+    const std::int64_t r = (stage_step + 1) % every;
+    return r == 0 ? every : r;
+  }
 };
 
 struct KernelNode {
   std::string name;
   std::vector<Field> reads;
   std::vector<Field> writes;
-  std::int64_t every = 1;  // runs on steps with step % every == 0 (subcycling)
+  std::int64_t every = 1;  // runs when StepContext::due(every) (subcycling)
   std::function<void(const StepContext&)> run;
   std::uint32_t physics = 0;  // PhysicsBits the node belongs to (0: runs in every stage)
 };

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -342,7 +343,7 @@ std::vector<std::string> known_regions(const Domain& d, const std::vector<Region
 
 // ---------------------------------------------------------------- [[stage]]
 
-std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
+std::vector<Stage> read_stages(const TableReader& top, Domain& domain, const Physics& physics) {
   const Context& ctx = top.context();
   const auto tables = top.table_array("stage");
   if (tables.empty()) top.missing("stage", "at least one [[stage]] table");
@@ -356,7 +357,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
     const TableReader r(ctx, *tables[i], path,
                         {"name", "kind", "steps", "dt", "duration", "cfl", "reduce_dt", "stop",
                          "zero_displacement", "excavate", "relief_steps", "output_every", "viscous_damping",
-                         "local_damping", "kinetic_damping"});
+                         "local_damping", "kinetic_damping", "seepage_dt", "heat_dt"});
     Stage s;
     s.where = r.where();
     s.name = r.required_string("name", "a name unique among the stages");
@@ -391,6 +392,27 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain) {
     s.local_damping =
         r.quantity_or("local_damping", dim::none, interval(0, 1, false, true), 0.0);
     s.kinetic_damping = r.boolean("kinetic_damping").value_or(false);
+    s.seepage_dt = r.quantity("seepage_dt", dim::time, positive());
+    s.heat_dt = r.quantity("heat_dt", dim::time, positive());
+    // The per-stage update time maps a field's time onto the stage's steps: not in a
+    // steady_flow stage (each of its steps is one update of the stage's dt).
+    const bool subcycles = s.kind != StageKind::steady_flow && s.kind != StageKind::geostatic;
+    for (const auto& [key, on, given] : {std::tuple{"seepage_dt", physics.seepage, s.seepage_dt.has_value()},
+                                         std::tuple{"heat_dt", physics.heat, s.heat_dt.has_value()}}) {
+      if (!given) continue;
+      const std::string field = std::string(key).substr(0, std::string(key).find('_'));
+      if (!on) {
+        r.fail(key, std::string(key) + " with physics." + field + " = false",
+               std::string(key) + " only with physics." + field + " = true");
+      }
+      if (!subcycles) {
+        r.fail(key, std::string(key) + " in a stage of kind \"" +
+                        kinds[static_cast<std::size_t>(s.kind)] + "\"",
+               std::string(key) + " only in an excavation, loading or transient stage; in a "
+               "steady_flow stage each step is one " + field + " update of the stage's dt (and "
+               "nothing but the mechanics runs in a geostatic one)");
+      }
+    }
     if (auto ex = r.strings("excavate")) {
       for (std::size_t j = 0; j < ex->size(); ++j) {
         const std::string& name = (*ex)[j];
@@ -498,7 +520,7 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   scene.regions = read_regions(top);
   const std::vector<std::string> regions = known_regions(scene.domain, scene.regions);
   scene.materials = read_materials(top, regions, scene.physics);
-  scene.stages = read_stages(top, scene.domain);
+  scene.stages = read_stages(top, scene.domain, scene.physics);
   scene.boundaries = read_boundaries(top, regions, scene.stages, scene.physics, scene.domain);
   scene.flaws = read_flaws(top, scene.domain);
   scene.heterogeneity = read_heterogeneity(top, scene.physics, scene.seed);

@@ -319,6 +319,9 @@ struct Stage {
   std::int64_t relief_steps = 0;       // the excavated holes' support is relaxed linearly over
                                        // this many steps (0: removed at once)
   std::optional<std::int64_t> output_every;  // steps between frames in this stage ([output] every)
+  // The time one seepage / heat update advances in this stage (a stage the mechanics steps;
+  // replaces [seepage] dt / [heat] dt there): the quasi-static time mapping, stage by stage.
+  std::optional<double> seepage_dt, heat_dt;
   // damping for quasi-static stages (all off by default)
   double viscous_damping = 0;          // 1/s: f -= c m v
   double local_damping = 0;            // [0, 1): Cundall's local damping, f -= a |f| sign(v)

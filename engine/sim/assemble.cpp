@@ -52,6 +52,23 @@ namespace {
 
 using F = Field;
 
+/// The time one step stands for in a field's clock at `c` (docs/SEEPAGE.md, "Time
+/// mapping"): in a steady_flow stage the step's dt; else the stage's update time per `every`
+/// steps (its seepage_dt / heat_dt, else the section's dt), or the step's dt.
+double time_per_step(const DiffusionOptions& o, const std::optional<double>& stage_dt,
+                     const StepContext& c) {
+  if (!c.subcycle) return c.dt;
+  const std::optional<double>& per_update = stage_dt ? stage_dt : o.dt;
+  return per_update ? *per_update / static_cast<double>(o.every) : c.dt;
+}
+
+/// The time a seepage or heat update due at `c` advances: its window of steps
+/// (StepContext::window: `every`, fewer at the stage's end) in the field's clock.
+double update_dt(const DiffusionOptions& o, const std::optional<double>& stage_dt,
+                 const StepContext& c) {
+  return static_cast<double>(c.window(o.every)) * time_per_step(o, stage_dt, c);
+}
+
 /// Velocity Verlet's first half (kick-drift), F and the stress: kernels/integrate.hpp,
 /// Sect. 2.2 of the paper.
 void add_motion_and_stress(StepGraph& graph, MechanicsModel* m) {
@@ -114,8 +131,9 @@ void add_seepage(StepGraph& graph, const Scene& scene, SeepageModel* sp) {
                        {F::pore_pressure, F::water_velocity, F::conductivity,
                         F::seepage_history},
                        scene.seepage.every,
-                       [sp](const StepContext& c) {
-                         sp->update(c.dt, (c.physics & physics_mechanics) != 0);
+                       [sp, &scene](const StepContext& c) {
+                         sp->update(update_dt(scene.seepage, scene.stages[c.stage].seepage_dt, c),
+                                    (c.physics & physics_mechanics) != 0);
                        },
                        physics_seepage});
 }
@@ -130,7 +148,17 @@ void add_heat(StepGraph& graph, const Scene& scene, ThermalModel* th) {
                         F::damage, F::volume, F::material, F::active, F::water_velocity,
                         F::deformation, F::heat_history},
                        {F::temperature, F::heat_history}, scene.heat.every,
-                       [th](const StepContext& c) { th->update(c.dt); }, physics_heat});
+                       [th, &scene](const StepContext& c) {
+                         const Stage& st = scene.stages[c.stage];
+                         // the water moved in the seepage's clock over the same steps
+                         const double window = static_cast<double>(c.window(scene.heat.every));
+                         const double water_dt =
+                             scene.physics.seepage
+                                 ? window * time_per_step(scene.seepage, st.seepage_dt, c)
+                                 : 0.0;
+                         th->update(update_dt(scene.heat, st.heat_dt, c), water_dt);
+                       },
+                       physics_heat});
 }
 
 }  // namespace

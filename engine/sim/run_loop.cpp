@@ -258,7 +258,11 @@ void Simulation::run_stage(Run& r, std::size_t s) {
   std::int64_t taken = mid_stage ? r.pos.stage_step : 0;
   for (std::int64_t k = taken; k < plan.steps; ++k) {
     const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
-    const StepContext step{state_.step, state_.time, dt, physics};
+    StepContext step{state_.step, state_.time, dt, physics};
+    step.stage = s;
+    step.stage_step = k;
+    step.stage_steps = plan.steps;
+    step.subcycle = stage.kind != StageKind::steady_flow;
     if (audit_) {
       FieldAudit audit(state_);
       auto audited = [&](const KernelNode& n) { return audit_only_.empty() || n.name == audit_only_; };

@@ -92,10 +92,7 @@ void ThermalModel::begin_stage(std::size_t s) {
   // the strain after a zero_displacement, which resets F without a strain rate).
 }
 
-void ThermalModel::update(double step_dt) {
-  const HeatOptions& h = scene_.heat;
-  advance(h.dt ? *h.dt : static_cast<double>(h.every) * step_dt);
-}
+void ThermalModel::update(double dt, double water_dt) { advance(dt, water_dt); }
 
 void ThermalModel::refresh_conductivity() {
   const Particles& P = state_.particles;
@@ -110,12 +107,15 @@ void ThermalModel::refresh_conductivity() {
   });
 }
 
-void ThermalModel::advance(double dt) {
+void ThermalModel::advance(double dt) { advance(dt, dt); }
+
+void ThermalModel::advance(double dt, double water_dt) {
   ++stats_.updates;
   refresh_conductivity();
-  // Staggered coupling (Sect. 2.4): advection by the latest Darcy velocity, then the
-  // conduction with the thermoelastic source of the strain increment since the last update.
-  advect(dt);
+  // Staggered coupling (Sect. 2.4): advection by the latest Darcy velocity over the time the
+  // water moved, then the conduction with the thermoelastic source of the strain increment
+  // since the last update.
+  advect(water_dt);
   const std::vector<double>& rhs = update_source(dt);
   remember_coupling_state();
   diffusion_.advance(state_.particles.T, cspan(rhs), dt, stats_);

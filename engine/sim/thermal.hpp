@@ -57,12 +57,15 @@ class ThermalModel {
   /// Whether heat runs in stage `s` (every kind but geostatic).
   [[nodiscard]] bool runs_in(std::size_t s) const;
 
-  /// The `heat` node: advance T by the method of [heat]; `step_dt` is the stage's step
-  /// (the heat dt is [heat] dt, or every x step_dt). Throws RunError when CG does not
-  /// converge.
-  void update(double step_dt);
-  /// Advance by exactly `dt` (s) with the method of [heat].
+  /// The `heat` node: advance T by `dt` (the update's time, engine/sim/assemble.cpp) with
+  /// the method of [heat], the advection by the water over `water_dt`, the seepage's time
+  /// over the same steps (docs/HEAT.md, "Advection and the time mapping"). Throws RunError
+  /// when CG does not converge.
+  void update(double dt, double water_dt);
+  /// Advance by exactly `dt` (s) with the method of [heat]; the advection over `water_dt`
+  /// (the one-argument form: over dt).
   void advance(double dt);
+  void advance(double dt, double water_dt);
 
   /// sum of rho c V T over the particles that take part (J, relative to 0 degC).
   [[nodiscard]] double heat_content() const;

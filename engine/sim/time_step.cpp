@@ -34,21 +34,42 @@ struct ExplicitUpdate {
   std::optional<double> dt, limit;
   std::int64_t every = 1;
   int line = 0;
+  std::string dt_key;  // where `dt` comes from: "heat.dt", or "stage[i].heat_dt"
+  int dt_line = 0;
 };
 
-/// `options` ([heat] or [seepage]) of a physics that is on or off.
+/// Whether heat and seepage subcycle on the steps of stage `st` (`every`, a per-update dt):
+/// every kind but steady_flow, whose steps are each one update of the step's dt (and
+/// geostatic, where neither runs).
+bool subcycles(const Stage& st) {
+  return st.kind != StageKind::steady_flow && st.kind != StageKind::geostatic;
+}
+
+/// `options` ([heat] or [seepage]) of a physics that is on or off, in stage `st` (whose
+/// `stage_dt`, its heat_dt / seepage_dt, replaces the section's dt).
 template <class Options>
 ExplicitUpdate explicit_update(std::string name, std::string limit_text, bool on,
-                               const Options& options, std::optional<double> limit) {
-  return {std::move(name), std::move(limit_text),
-          on && options.method == DiffusionMethod::explicit_euler, options.dt, limit, options.every,
-          options.where.line};
+                               const Options& options, std::optional<double> limit,
+                               const Scene& scene, const Stage& st,
+                               const std::optional<double>& stage_dt) {
+  const bool sub = subcycles(st);
+  ExplicitUpdate u{name, std::move(limit_text),
+                   on && options.method == DiffusionMethod::explicit_euler,
+                   sub ? (stage_dt ? stage_dt : options.dt) : std::nullopt, limit,
+                   sub ? options.every : 1, options.where.line, name + ".dt",
+                   options.where.line};
+  if (sub && stage_dt) {
+    const auto index = static_cast<std::size_t>(&st - scene.stages.data());
+    u.dt_key = "stage[" + std::to_string(index) + "]." + name + "_dt";
+    u.dt_line = st.where.line;
+  }
+  return u;
 }
 
 /// A [NAME] dt above the stable limit, in a stage that updates the field.
 void refuse_explicit_dt(const Scene& scene, const Stage& st, const ExplicitUpdate& u) {
   if (!u.runs || !u.dt || !u.limit || !(*u.dt > *u.limit) || st.kind == StageKind::geostatic) return;
-  throw SceneError(scene.source_path, u.line, u.name + ".dt",
+  throw SceneError(scene.source_path, u.dt_line, u.dt_key,
                    "dt = " + seconds(*u.dt) + " with method = \"explicit\", above the stable " +
                        u.name + " limit " + u.limit_text + " = " + seconds(*u.limit),
                    "dt <= " + seconds(*u.limit) + ", or method = \"implicit\" or \"steady\"");
@@ -86,11 +107,13 @@ double wave_modulus(const Scene& scene, const Material& m) {
              0.25 * scene.mechanics.hourglass * E;
   // With both Biot terms on and a transient seepage update every step, the pore
   // pressure answers the strain at once: the undrained modulus M + alpha^2 M_B
-  // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves.
+  // (1/M_B = n alpha_w + (alpha - n) / K_s, docs/SEEPAGE.md) governs the waves. Updated
+  // every few steps, the pressure holds between updates and the waves see the drained
+  // modulus (the coupling's stability is then the split's: docs/SEEPAGE.md).
   const ActiveCoupling cp = active_coupling(scene);
   const double storage = storage_coefficient(m);
   if (cp.biot_stress && cp.strain_storage && scene.seepage.method != DiffusionMethod::steady &&
-      storage > 0) {
+      scene.seepage.every == 1 && storage > 0) {
     const double alpha = m[Prop::biot_coefficient].value_or(1.0);
     M += alpha * alpha / storage;
   }
@@ -166,14 +189,16 @@ Governing governing_limit(const Scene& scene, const Stage& st, const TimeStepLim
   // with the time those steps advance ([heat] dt absent); then the step is at most
   // limit / every. Otherwise (implicit, steady, a [heat] dt) heat sets the step only when
   // no other physics does. A [heat] dt above the explicit limit is refused below.
-  const HeatOptions& heat = scene.heat;
-  const bool heat_binds = heat.method == DiffusionMethod::explicit_euler && !heat.dt;
+  const ExplicitUpdate heat =
+      explicit_update("heat", "", scene.physics.heat, scene.heat, lim.heat, scene, st, st.heat_dt);
+  const bool heat_binds = scene.heat.method == DiffusionMethod::explicit_euler && !heat.dt;
   std::optional<double> heat_step;
   if (lim.heat) heat_step = *lim.heat / static_cast<double>(heat_binds ? heat.every : 1);
   const std::optional<double> heat_binding = heat_binds ? heat_step : std::nullopt;
-  // Seepage likewise ([seepage] method, dt, every).
-  const SeepageOptions& seep = scene.seepage;
-  const bool seep_binds = seep.method == DiffusionMethod::explicit_euler && !seep.dt;
+  // Seepage likewise ([seepage] method, dt, every; the stage's seepage_dt).
+  const ExplicitUpdate seep = explicit_update("seepage", "", scene.physics.seepage, scene.seepage,
+                                              lim.seepage, scene, st, st.seepage_dt);
+  const bool seep_binds = scene.seepage.method == DiffusionMethod::explicit_euler && !seep.dt;
   std::optional<double> seep_step;
   if (lim.seepage) seep_step = *lim.seepage / static_cast<double>(seep_binds ? seep.every : 1);
   const std::optional<double> seep_binding = seep_binds ? seep_step : std::nullopt;
@@ -274,12 +299,11 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   const Governing g = governing_limit(scene, st, lim);
   const std::optional<double>& limit = g.limit;
   const std::string& governed = g.governed;
-  const HeatOptions& heat = scene.heat;
-  const SeepageOptions& seep = scene.seepage;
-  const ExplicitUpdate heat_update =
-      explicit_update("heat", "dx^2/(4a)", scene.physics.heat, heat, lim.heat);
+  const ExplicitUpdate heat_update = explicit_update(
+      "heat", "dx^2/(4a)", scene.physics.heat, scene.heat, lim.heat, scene, st, st.heat_dt);
   const ExplicitUpdate seep_update =
-      explicit_update("seepage", "dx^2/(4 D_h)", scene.physics.seepage, seep, lim.seepage);
+      explicit_update("seepage", "dx^2/(4 D_h)", scene.physics.seepage, scene.seepage,
+                      lim.seepage, scene, st, st.seepage_dt);
   refuse_explicit_dt(scene, st, seep_update);
   refuse_explicit_dt(scene, st, heat_update);
 
