@@ -244,6 +244,28 @@ TEST(RockLawHooks, TemperatureFactorOnlyWithThermalPermeability) {
   }
 }
 
+// The cubic law of Eq. 4 under the constant law: with hydraulic_conductivity (kappa_s) and
+// fracture_aperture b0, the damage domain is g b0^2 / (12 u(Theta0)) at reference_temperature
+// (u(25 degC) = 1.775e-6 / 1.963125 m^2/s, Eq. 5) whatever T is; D >= 0.5 is the damage domain
+// (c1 = c2 = 0.5). Exact to 1e-12 relative.
+TEST(RockLawHooks, CubicLawDamageDomainUnderTheConstantLaw) {
+  auto sim = make(hook_scene("reference_temperature = 25.0\nfracture_aperture = \"1e-6 m\"\n", ""));
+  Particles& P = sim->mutable_state().particles;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    P.T[i] = 90;
+    P.D[i] = P.X[i] > 0.15 ? 1.0 : 0.0;
+  }
+  SeepageModel model(sim->scene(), sim->mutable_state());
+  const double kd = g0 * 1e-12 / (12 * 1.775e-6 / 1.963125);
+  int damaged = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    damaged += P.D[i] >= 0.5;
+    expect_rel(P.kappa[i], P.D[i] >= 0.5 ? kd : 3.0e-9);
+  }
+  EXPECT_GT(damaged, 0);
+  EXPECT_GT(kd / 3.0e-9, 100.0);  // a crack is a fast path (Sect. 3.2.1)
+}
+
 // The constant law keeps the material's kappa whatever T and the stress are.
 TEST(RockLawHooks, ConstantLawIgnoresTemperature) {
   auto sim = make(hook_scene("", ""));
@@ -286,7 +308,17 @@ TEST(RockLawHooks, SceneChecks) {
   };
   const std::string law = "permeability_law = \"stress_temperature\"\n";
   // A law key under the constant law.
-  refused(hook_scene("fracture_aperture = \"0.1 mm\"\n", ""), "fracture_aperture only with");
+  refused(hook_scene("permeability_stress_coupling = 1.0\n", ""),
+          "permeability_stress_coupling only with");
+  // The aperture form under the constant law needs the temperature of its viscosity.
+  refused(hook_scene("fracture_aperture = \"0.1 mm\"\n", ""), "reference_temperature");
+  // Two values of one domain.
+  refused(hook_scene("reference_temperature = 25.0\nfracture_density = \"10 1/m\"\n"
+                     "fracture_aperture = \"0.1 mm\"\n", ""),
+          "two values of the storage domain");
+  refused(hook_scene("reference_temperature = 25.0\ndamaged_hydraulic_conductivity = "
+                     "\"1e-7 m/s\"\nfracture_aperture = \"0.1 mm\"\n", ""),
+          "two values of the damage domain");
   // The reference form needs its temperature.
   refused(hook_scene("", law), "reference_temperature");
   // The law with the explicit method.

@@ -582,3 +582,98 @@ TEST(Seepage, GrainStorageBelowPorosityIsRefused) {
     EXPECT_NE(std::string(e.what()).find("below porosity"), std::string::npos) << e.what();
   }
 }
+
+// The time mapping (docs/SEEPAGE.md, "Time mapping"). Reference: the water balance, exact
+// to the CG tolerance: with a constant inflow q through the left side (length 0.5 m, 1 m
+// thick) and no other boundary flow, sum S V H grows by q A t over the seepage time t the
+// updates advance. Stage "load" (10 steps, every = 4) updates at its steps 3, 7, 9 with
+// windows 4, 4, 2: 2 + 2 + 1 = 5 s of its seepage_dt = 2 s; stage "flow" (steady_flow)
+// updates at each of its 3 steps with the stage's dt of 1 s: 3 s, whatever every says. The old global count (step % every) gave
+// "flow" one update of 4 s.
+TEST(SeepageTime, StagesCarryTheirMappedTimes) {
+  const std::string s = R"(
+[domain]
+origin = [0.0, 0.0]
+width = 0.5
+height = 0.5
+[discretisation]
+spacing = 0.05
+support_factor = 3.015
+[materials.rock]
+porosity = 0.5
+hydraulic_conductivity = 1e-3
+water_density = 1000.0
+water_compressibility = )" + fmt(2.0 / rho_g) + R"(
+density = 2600.0
+youngs_modulus = 1e9
+poisson_ratio = 0.25
+biot_coefficient = 0.5
+[physics]
+mechanics = true
+seepage = true
+coupling = "HM"
+[coupling]
+strain_storage = false
+[seepage]
+method = "implicit"
+every = 4
+tolerance = 1e-15
+[initial]
+pore_pressure = 0.0
+[[boundary]]
+region = "left"
+field = "water_flux"
+value = -1e-3
+[[boundary]]
+region = "bottom"
+field = "normal_displacement"
+value = 0.0
+[[stage]]
+name = "load"
+kind = "loading"
+steps = 10
+seepage_dt = 2.0
+[[stage]]
+name = "flow"
+kind = "steady_flow"
+steps = 3
+dt = 1.0
+[output]
+fields = ["p"]
+every = 1000000
+)";
+  auto sim = make(s);
+  const double w0 = sim->seepage()->water_content();
+  RunOptions o;
+  o.out_dir = fresh_dir("seepage_time");
+  o.threads = 1;
+  const RunSummary r = sim->run(o);
+  const double added = sim->seepage()->water_content() - w0;
+  const double want = 1e-3 * 0.5 * 1.0 * (5.0 + 3.0);
+  std::cout << "[seepage time] water added " << added << " m^3, q A t = " << want << " ("
+            << sim->seepage()->stats().updates << " updates)\n";
+  EXPECT_EQ(sim->seepage()->stats().updates, 3 + 3);
+  EXPECT_NEAR(added, want, 1e-9 * want);
+  EXPECT_EQ(r.steps, 13);
+}
+
+// A stage's seepage_dt / heat_dt in a steady_flow stage, or without the physics, is refused
+// at load with the key and what is allowed.
+TEST(SeepageTime, StageUpdateTimesRefusedWhereTheyCannotApply) {
+  const auto refused = [](const std::string& text, const std::string& expect) {
+    try {
+      (void)parse_scene(text, "t.toml");
+      ADD_FAILURE() << "accepted; expected " << expect;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  std::string s = strip(0.05, "implicit", 1.0, 0.1);
+  std::string flow = s;
+  flow.replace(flow.find("kind = \"transient\""), 18, "kind = \"steady_flow\"");
+  flow.insert(flow.find("[output]"), "seepage_dt = 1.0\n");
+  refused(flow, "seepage_dt only in an excavation, loading or transient stage");
+  std::string heat = s;
+  heat.insert(heat.find("[output]"), "heat_dt = 1.0\n");
+  refused(heat, "heat_dt only with physics.heat = true");
+}

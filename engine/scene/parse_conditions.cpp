@@ -264,7 +264,8 @@ bool aperture_form_storage(const Material& m) {
   return m[Prop::fracture_aperture] && m[Prop::fracture_density];
 }
 
-// The law's requirements per material, and the law-only keys refused with the constant law.
+// The permeability keys per material (both laws), the law's requirements, and the law-only
+// key refused with the constant law.
 // `at` is the [seepage] table (or the root when there is none); failures name
 // seepage.permeability_law and the material.
 void check_permeability_law(const Context& ctx, const toml::node& at, const SeepageOptions& h,
@@ -273,42 +274,56 @@ void check_permeability_law(const Context& ctx, const toml::node& at, const Seep
   const bool law = h.permeability_law == PermeabilityLawKind::stress_temperature;
   for (const Material& m : materials) {
     const std::string who = "material '" + m.name + "'";
-    if (!law) {
-      for (const auto& [p, name] :
-           {std::pair{Prop::reference_temperature, "reference_temperature"},
-            std::pair{Prop::fracture_aperture, "fracture_aperture"},
-            std::pair{Prop::fracture_density, "fracture_density"},
-            std::pair{Prop::permeability_stress_coupling, "permeability_stress_coupling"}}) {
-        if (m[p]) {
-          ctx.fail(at, key,
-                   "permeability_law = \"constant\" (the default) with " + std::string(name) +
-                       " in " + who,
-                   std::string(name) +
-                       " only with [seepage] permeability_law = \"stress_temperature\"");
-        }
-      }
-      continue;
+    if (!law && m[Prop::permeability_stress_coupling]) {
+      ctx.fail(at, key,
+               "permeability_law = \"constant\" (the default) with "
+               "permeability_stress_coupling in " + who,
+               "permeability_stress_coupling only with [seepage] permeability_law = "
+               "\"stress_temperature\"");
     }
     const bool given = m[Prop::hydraulic_conductivity] || m[Prop::permeability];
+    if (given && m[Prop::fracture_density]) {
+      ctx.fail(at, key,
+               who + " with both a conductivity (hydraulic_conductivity or permeability) and "
+                     "fracture_density: two values of the storage domain",
+               "one of them: with hydraulic_conductivity and fracture_aperture the density is "
+               "lambda = 24 u kappa_s / (g b0^3) (Eq. 4); fracture_density with "
+               "fracture_aperture and no conductivity gives kappa_s = g lambda b0^3 / (24 u)");
+    }
+    if (m[Prop::fracture_density] && !m[Prop::fracture_aperture]) {
+      ctx.fail(at, key, who + " with fracture_density and no fracture_aperture",
+               "fracture_aperture b0 (m) with fracture_density (Eq. 4: g lambda b0^3 / (24 u))");
+    }
+    if (m[Prop::damaged_hydraulic_conductivity] && m[Prop::fracture_aperture]) {
+      ctx.fail(at, key,
+               who + " with both damaged_hydraulic_conductivity and fracture_aperture: two "
+                     "values of the damage domain",
+               "one of them: fracture_aperture gives kappa_d = g b0^2 / (12 u) (Eq. 4)");
+    }
     if (!given && !aperture_form_storage(m)) {
       ctx.fail(at, key,
-               "permeability_law = \"stress_temperature\" and " + who +
+               "physics.seepage = true and " + who +
                    " has neither hydraulic_conductivity / permeability nor fracture_aperture "
                    "with fracture_density",
                "each material with hydraulic_conductivity or permeability (at "
                "reference_temperature), or fracture_aperture and fracture_density (Eq. 4)");
     }
-    const bool reference_values =
-        (given && !aperture_form_storage(m)) ||
-        (m[Prop::damaged_hydraulic_conductivity] && !m[Prop::fracture_aperture]);
-    if (reference_values && !m[Prop::reference_temperature]) {
+    // The aperture form needs u (Eq. 5) at a stated temperature under the constant law;
+    // the law's reference values need theirs.
+    const bool needs_reference = law ? given || m[Prop::damaged_hydraulic_conductivity]
+                                     : static_cast<bool>(m[Prop::fracture_aperture]);
+    if (needs_reference && !m[Prop::reference_temperature]) {
       ctx.fail(at, key,
-               "permeability_law = \"stress_temperature\" and " + who +
-                   " gives a conductivity without reference_temperature",
+               std::string(law ? "permeability_law = \"stress_temperature\" and " + who +
+                                     " gives a conductivity"
+                               : who + " gives fracture_aperture") +
+                   " without reference_temperature",
                "reference_temperature (degC, in [0, 100]) in " + who +
                    ": the temperature at which its hydraulic_conductivity, permeability or "
-                   "damaged_hydraulic_conductivity hold (Eq. 6)");
+                   "damaged_hydraulic_conductivity hold (Eq. 6), and of the water viscosity "
+                   "u of the aperture form (Eq. 5)");
     }
+    if (!law) continue;
     if (m[Prop::permeability_stress_coupling].value_or(0.0) > 0) {
       if (!physics.mechanics) {
         ctx.fail(at, key,

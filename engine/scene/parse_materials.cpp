@@ -132,8 +132,7 @@ void check_requirements(const Context& ctx, const MaterialEntry& base, const Phy
         !(m[Prop::fracture_aperture] && m[Prop::fracture_density])) {
       missing_property(ctx, base, Prop::hydraulic_conductivity,
                        "neither hydraulic_conductivity nor permeability (physics.seepage = true "
-                       "needs one of them, or fracture_aperture with fracture_density under "
-                       "[seepage] permeability_law = \"stress_temperature\")");
+                       "needs one of them, or fracture_aperture with fracture_density, Eq. 4)");
     }
   }
   if (physics.heat && !m[Prop::thermal_diffusivity]) {

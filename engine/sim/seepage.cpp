@@ -13,6 +13,8 @@
 #include "engine/sim/active_coupling.hpp"
 #include "kernels/coupling_sources.hpp"
 #include "kernels/deformation_gradient.hpp"
+#include "kernels/link_mean.hpp"
+#include "kernels/rock_laws.hpp"
 
 namespace htmsph {
 
@@ -63,7 +65,19 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics) {
   } else if (m[Prop::permeability]) {
     s.kappa_s = *m[Prop::permeability] * s.rho_w * s.g / m[Prop::water_viscosity].value_or(1.0e-3);
   }
-  s.kappa_d = m[Prop::damaged_hydraulic_conductivity].value_or(s.kappa_s);
+  // Eq. 4's aperture form at reference_temperature (docs/SEEPAGE.md, "Conductivity and
+  // damage"): the fracture network of density lambda gives the storage domain (when no
+  // conductivity is given), the cubic law of one open fracture the damage domain.
+  const auto b0 = m[Prop::fracture_aperture];
+  const double u0 = rock::water_kinematic_viscosity(m[Prop::reference_temperature].value_or(0.0));
+  if (b0 && m[Prop::fracture_density]) {
+    s.kappa_s = rock::storage_conductivity(s.g, *m[Prop::fracture_density], *b0, u0);
+  }
+  if (b0) {
+    s.kappa_d = rock::damage_conductivity(s.g, *b0, u0);
+  } else {
+    s.kappa_d = m[Prop::damaged_hydraulic_conductivity].value_or(s.kappa_s);
+  }
   s.c1 = m[Prop::damage_lower].value_or(0.5);
   s.c2 = m[Prop::damage_upper].value_or(std::max(0.5, s.c1));
   return s;
@@ -74,19 +88,9 @@ SeepageMaterial seepage_material(const Material& m, const Physics& physics,
   SeepageMaterial s = seepage_material(m, physics);
   if (options.permeability_law != PermeabilityLawKind::stress_temperature) return s;
   // Eqs. 4, 6, 7 (docs/SEEPAGE.md, "Permeability laws"): the two domains at Theta0 and zero
-  // effective stress, from the aperture form (u = u(Theta0) of Eq. 5) or the given values.
+  // effective stress as above, scaled per particle by the law.
   rock::PermeabilityLaw& law = s.law;
   law.theta0 = m[Prop::reference_temperature].value_or(0.0);
-  const double u0 = rock::water_kinematic_viscosity(law.theta0);
-  const auto b0 = m[Prop::fracture_aperture];
-  if (b0 && m[Prop::fracture_density]) {
-    s.kappa_s = rock::storage_conductivity(s.g, *m[Prop::fracture_density], *b0, u0);
-  }
-  if (b0) {
-    s.kappa_d = rock::damage_conductivity(s.g, *b0, u0);
-  } else {
-    s.kappa_d = m[Prop::damaged_hydraulic_conductivity].value_or(s.kappa_s);
-  }
   law.kappa_s0 = s.kappa_s;
   law.kappa_d0 = s.kappa_d;
   law.a = m[Prop::permeability_stress_coupling].value_or(0.0);
@@ -239,7 +243,34 @@ void SeepageModel::darcy_velocity() {
       P.vwx[i] = -kappa[i] * P.vwx[i] - d * (osmosis ? grad_tx_[i] : 0.0);
       P.vwy[i] = -kappa[i] * P.vwy[i] - d * (osmosis ? grad_ty_[i] : 0.0);
     }
+    channel_velocity(b, e);
   });
+}
+
+void SeepageModel::channel_velocity(std::size_t begin, std::size_t end) {
+  // The water that broken and flaw links carry (they conduct the damage domain's kappa_d,
+  // Eqs. 1-3), as the link fluxes of the Laplacian give it: -sum over the broken links of
+  // kappa_d,ij A_j (H_j - H_i) grad_i W_ij. Intact rock has none; a crack or a flaw is a
+  // fast path (Sect. 3.2.1, Fig. 11).
+  Particles& P = state_.particles;
+  const Links& L = state_.links;
+  const std::vector<double>& kd = diffusion_.broken_conductivity();
+  if (kd.size() != P.n) return;
+  const std::vector<double>& area = diffusion_.area();
+  const LinkMean mean = scene_.seepage.link_mean;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (!P.active.empty() && P.active[i] == 0) continue;
+    double gx = 0, gy = 0;
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const std::uint32_t j = L.neighbour[k];
+      if (L.intact[k] != 0 || (!P.active.empty() && P.active[j] == 0)) continue;
+      const double w = link_conductivity(mean, kd[i], kd[j]) * area[j] * (H_[j] - H_[i]);
+      gx += w * L.dWx[k];
+      gy += w * L.dWy[k];
+    }
+    P.vwx[i] -= gx;
+    P.vwy[i] -= gy;
+  }
 }
 
 void SeepageModel::end_moving_stage() {
@@ -254,7 +285,7 @@ void SeepageModel::restart_coupling_history() {
   moved_ = false;
 }
 
-void SeepageModel::update(double step_dt, bool mechanics_runs) {
+void SeepageModel::update(double dt, bool mechanics_runs) {
   moved_ = moved_ || mechanics_runs;
   last_update_step_ = state_.step;
   const SeepageOptions& o = scene_.seepage;
@@ -263,7 +294,7 @@ void SeepageModel::update(double step_dt, bool mechanics_runs) {
     refresh_conductivity();
     if (!conductivity_changed()) return;  // the field the latest solve had
   }
-  advance(o.dt ? *o.dt : static_cast<double>(o.every) * step_dt);
+  advance(dt);
 }
 
 void SeepageModel::advance(double dt) {

@@ -73,11 +73,12 @@ class SeepageModel {
   /// Whether seepage runs in stage `s` (every kind but geostatic).
   [[nodiscard]] bool runs_in(std::size_t s) const;
 
-  /// The `seepage` node: advance by [seepage] dt (or every x step_dt). With method =
+  /// The `seepage` node: advance by `dt`, the update's time (the step graph's time mapping,
+  /// engine/sim/assemble.cpp). With method =
   /// "steady" the stage's first update solves, later ones only with resolve = "on_damage"
   /// and a conductivity field changed since the latest solve. `mechanics_runs`: the
   /// mechanics steps in this stage (before this node). Throws RunError when CG fails.
-  void update(double step_dt, bool mechanics_runs = false);
+  void update(double dt, bool mechanics_runs = false);
   /// A stage that moves the rock ends: if the mechanics stepped after this model's latest
   /// update (a stage without seepage, or seepage every few steps), the fixed-stress split's
   /// predictions meet the mechanics' strain at the next update.
@@ -109,6 +110,8 @@ class SeepageModel {
   [[nodiscard]] bool conductivity_changed() const;
   void remember_solved_conductivity();
   void darcy_velocity();
+  /// Rows [begin, end): add the flux of the broken links (kappa_d) to v_w.
+  void channel_velocity(std::size_t begin, std::size_t end);
   /// The coupling coefficients per particle (engine/sim/active_coupling.hpp: which terms act).
   void init_coupling();
   /// The right-hand-side rates of an update of `dt`: the water fluxes, the thermo-osmotic
