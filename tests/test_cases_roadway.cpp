@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -87,8 +88,8 @@ double asymmetry(const Line& l, int i) { return l.T[static_cast<std::size_t>(i)]
 // -51, floor +136, walls +105 / -109 mm, 590 pairs, 7.8e-4).
 TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
-  Simulation sim(load_scene(scene, {"discretisation.spacing=0.8 m", "stage[3].steps=3000",
-                                    "stage[4].steps=500", "stage[5].steps=500"}));
+  Simulation sim(load_scene(scene, {"discretisation.spacing=0.8 m", "stage[5].steps=3000",
+                                    "stage[6].steps=500", "stage[7].steps=500"}));
   RunOptions o;
   o.out_dir = fresh_dir("roadway_htm");
   o.threads = 1;
@@ -132,16 +133,26 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   EXPECT_GT(broken, 100);
   EXPECT_GE(static_cast<double>(near), 0.95 * static_cast<double>(broken));
 
-  // Above the crown T and p rise from the cooled, drained wall into the rock.
-  double T_prev = -INFINITY, p_prev = -INFINITY;
+  // Above the crown T rises from the cooled wall into the rock. The wall row is drained
+  // (p = 0); a row further in the rock is nearly undrained over the paper's 385 s of
+  // seepage, and where the unloaded rock above the crown expands the strain storage term
+  // drops p far below the pre-excavation 2.1-2.2 MPa (measured -9.1 MPa 1.6 m above the
+  // crown; asserted: below 1 MPa within 1 to 2.5 m of it).
+  double T_prev = -INFINITY;
   for (const double y : {5.0, 8.0, 12.0, 16.0}) {
     const std::size_t i = test::nearest(P, 0.0, y);
     EXPECT_GT(P.T[i], T_prev) << y;
-    EXPECT_GT(P.p[i], p_prev) << y;
     EXPECT_LE(P.T[i], 50.0 + 1e-9) << y;
     T_prev = P.T[i];
-    p_prev = P.p[i];
   }
+  EXPECT_NEAR(P.p[test::nearest(P, 0.0, 2.8)], 0.0, 1e-6) << "the drained wall row";
+  double suction = INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.active[i] != 0 && std::abs(P.X[i]) < 1.0 && P.Y[i] > 3.5 && P.Y[i] < 5.0) {
+      suction = std::min(suction, P.p[i]);
+    }
+  }
+  EXPECT_LT(suction, 1.0e6) << "the undrained suction above the crown";
 }
 
 /// What the coupling does to the rock before it fails: scenarios/roadway_htm.toml at 0.8 m
@@ -162,8 +173,8 @@ ElasticLoad elastic_load(const std::string& coupling) {
   const double c = rock[Prop::cohesion].value();
   const double phi = rock[Prop::friction_angle].value();
   Simulation sim(load_scene(
-      scene, {"discretisation.spacing=0.8 m", "stage[3].steps=3000", "stage[4].steps=500",
-              "stage[5].steps=500", "materials.rock.tensile_strength=1000 MPa",
+      scene, {"discretisation.spacing=0.8 m", "stage[5].steps=3000", "stage[6].steps=500",
+              "stage[7].steps=500", "materials.rock.tensile_strength=1000 MPa",
               "materials.rock.cohesion=1000 MPa", "physics.coupling=" + coupling}));
   RunOptions o;
   o.out_dir = fresh_dir("roadway_elastic_" + coupling);
@@ -198,33 +209,42 @@ ElasticLoad elastic_load(const std::string& coupling) {
 
 // Reference: the paper's Sect. 3.2 orders damage and top-arch settlement HTM > HM > TM >
 // none. With failure that order is a trend over strength fields, not a property of each
-// (docs/CASES.md: the 0.8 m ensemble's crown-settlement means take it, the 0.4 m ensemble's
-// do not, and no step of it holds in every field). What every field shares is the load the coupling
-// puts on the rock before it fails, and that takes the paper's order: the cooled wall's
-// thermal contraction (TM) and the drained wall's pore-pressure drop (HM) both pull the rock
-// into the opening and lower the confinement the criteria read (the effective stress), and
-// HTM adds both. Measured (0.8 m; 0.8 m with the paper's 34,600 steps; 0.4 m): crown
-// settlement none / TM / HM / HTM 30.50 / 30.90 / 34.11 / 34.47 mm (30.50 / 31.71 / 34.11 /
-// 35.05; 25.37 / 25.79 / 28.84 / 29.23); largest principal stress read 5.98 / 6.47 / 7.25 /
-// 7.72 MPa (above the upper tip of the right-wall flaw, whose centre is 3#); largest
-// Mohr-Coulomb excess tau_max + sin(phi) sigma_m - c cos(phi) 5.92 / 6.09 / 6.42 / 6.57 MPa
-// (5.92 / 6.11 / 6.43 / 6.59; 9.93 / 10.31 / 11.06 / 11.42), between the right wall and that
-// tip. Asserted: each step of the order with a margin of 0.5% (the smallest measured step is
-// 1.0%); the field is deterministic, so no seed enters. 11 s on 1 thread.
-TEST(RoadwayCase, CouplingLoadsTheElasticRockInThePapersOrder) {
+// (docs/CASES.md). What every field shares is the load the coupling puts on the rock before
+// it fails, here with the transient seepage of the paper's seepage times (10 to 385 s,
+// nearly undrained: Skempton's B = 0.88): the cooled wall's thermal contraction (TM) pulls
+// the rock into the opening and lowers the confinement; the pore pressure (HM) drains at
+// the wall but, undrained a row further in, falls where the unloading rock expands (the
+// suction above the crown) and so raises the effective confinement the criteria read.
+// Measured (0.8 m): crown settlement none / TM / HM / HTM 30.50 / 30.96 / 30.50 / 31.04 mm;
+// largest principal stress read 5.98 / 6.48 / 3.55 / 3.52 MPa; largest Mohr-Coulomb excess
+// tau_max + sin(phi) sigma_m - c cos(phi) 5.92 / 6.09 / 5.67 / 5.94 MPa. Asserted, each
+// with its margin: the thermal load raises all three (TM > none, HTM > HM in the
+// settlement and the shear excess, by 0.5%; the smallest measured step is 1.5%); the
+// undrained suction lowers the tension read by more than 20% (HM < none, HTM < TM) and the
+// shear excess by more than 2% (HM < none; measured 4.1%). The field is deterministic, so no
+// seed enters. 11 s on 1 thread.
+TEST(RoadwayCase, CouplingLoadsTheElasticRock) {
   const std::vector<std::string> order = {"none", "TM", "HM", "HTM"};
   std::vector<ElasticLoad> e;
-  for (const std::string& c : order) e.push_back(elastic_load(c));
+  for (const std::string& c : order) {
+    e.push_back(elastic_load(c));
+    std::cout << "[roadway elastic] " << c << ": crown " << e.back().crown * 1e3
+              << " mm, tension " << e.back().tension / 1e6 << " MPa, shear excess "
+              << e.back().shear / 1e6 << " MPa\n";
+  }
   for (std::size_t k = 0; k < order.size(); ++k) {
     EXPECT_EQ(e[k].broken, 0) << order[k] << ": the rock is to stay elastic";
     EXPECT_GT(e[k].crown, 0.02) << order[k];
   }
-  for (std::size_t k = 1; k < order.size(); ++k) {
-    const std::string step = order[k] + " > " + order[k - 1];
-    EXPECT_GT(e[k].crown, 1.005 * e[k - 1].crown) << "crown settlement, " << step;
-    EXPECT_GT(e[k].tension, 1.005 * e[k - 1].tension) << "largest tension, " << step;
-    EXPECT_GT(e[k].shear, 1.005 * e[k - 1].shear) << "largest shear excess, " << step;
-  }
+  const ElasticLoad &none = e[0], &tm = e[1], &hm = e[2], &htm = e[3];
+  EXPECT_GT(tm.crown, 1.005 * none.crown) << "thermal contraction settles the crown";
+  EXPECT_GT(tm.tension, 1.005 * none.tension) << "thermal contraction: tension";
+  EXPECT_GT(tm.shear, 1.005 * none.shear) << "thermal contraction: shear";
+  EXPECT_GT(htm.crown, 1.005 * hm.crown) << "thermal contraction under HM";
+  EXPECT_GT(htm.shear, 1.005 * hm.shear) << "thermal contraction under HM: shear";
+  EXPECT_LT(hm.tension, 0.8 * none.tension) << "undrained suction confines";
+  EXPECT_LT(htm.tension, 0.8 * tm.tension) << "undrained suction confines (with heat)";
+  EXPECT_LT(hm.shear, 0.98 * none.shear) << "undrained suction confines: shear";
 }
 
 // Without coupling nothing distinguishes left from right in the heat problem (the water
