@@ -426,7 +426,11 @@ void perturb(Particles& P) {
 // times that tolerance.
 TEST(Coupling, ClosedDomainBalances) {
   for (const std::string coupling : {"none", "HTM"}) {
-    auto sim = make(box_scene(coupling));
+    // Uncoupled, nothing that runs reads p or T: run_uncoupled keeps the two fields running,
+    // whose balances are the point here.
+    std::string text = box_scene(coupling);
+    if (coupling == "none") text.insert(text.find("coupling = "), "run_uncoupled = true\n");
+    auto sim = make(text);
     perturb(sim->mutable_state().particles);
     // The models took their coupling history at construction, so the perturbation enters
     // the first updates as a coupling increment (balanced like any other).

@@ -208,7 +208,7 @@ Discretisation read_discretisation(const TableReader& top) {
 Physics read_physics(const TableReader& top) {
   Physics p;
   const std::optional<TableReader> section = top.section("physics",
-      {"mechanics", "fracture", "seepage", "heat", "gravity", "coupling"});
+      {"mechanics", "fracture", "seepage", "heat", "run_uncoupled", "gravity", "coupling"});
   p.where = section ? section->where() : top.where();
   if (!section) return p;
   const TableReader& r = *section;
@@ -216,6 +216,7 @@ Physics read_physics(const TableReader& top) {
   p.fracture = r.boolean("fracture").value_or(false);
   p.seepage = r.boolean("seepage").value_or(false);
   p.heat = r.boolean("heat").value_or(false);
+  p.run_uncoupled = r.boolean("run_uncoupled").value_or(false);
   p.gravity = r.vec2("gravity", dim::acceleration).value_or(Vec2{0, 0});
   if (p.fracture && !p.mechanics) {
     r.fail("fracture", "true with mechanics = false",
@@ -232,7 +233,7 @@ Coupling read_coupling(const TableReader& top) {
   c.where = top.where();
   if (const toml::table* t = top.subtable("physics")) {
     const TableReader r(top.context(), *t, "physics",
-                        {"mechanics", "fracture", "seepage", "heat", "gravity", "coupling"});
+                        {"mechanics", "fracture", "seepage", "heat", "run_uncoupled", "gravity", "coupling"});
     if (auto k = r.choice("coupling", {"none", "HM", "TM", "HT", "HTM"})) {
       c.where = r.where();
       const bool hm = *k == 1 || *k == 4, tm = *k == 2 || *k == 4, ht = *k == 3 || *k == 4;

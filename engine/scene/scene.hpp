@@ -99,6 +99,10 @@ struct Physics {
   bool fracture = false;
   bool seepage = false;
   bool heat = false;
+  /// With mechanics, seepage and heat run only where something that runs reads them
+  /// (engine/sim/active_coupling.hpp, running_physics); true runs every field turned on,
+  /// read or not (the uncoupled fields as outputs of their own).
+  bool run_uncoupled = false;
   Vec2 gravity{0, 0};  // m/s^2
   SourceRef where;
 };

@@ -2,8 +2,36 @@
 
 namespace htmsph {
 
+Physics running_physics(const Scene& scene) {
+  const Physics& asked = scene.physics;
+  if (!asked.mechanics || asked.run_uncoupled) return asked;
+  const Coupling& c = scene.coupling;
+  // What the seepage reads of the heat's T besides the thermal pressure: Eq. 6 with the
+  // stress_temperature law, and thermo-osmosis (engine/sim/seepage.cpp).
+  bool soret = false;
+  for (const Material& m : scene.materials) {
+    soret = soret || m[Prop::soret_coefficient].value_or(0.0) > 0;
+  }
+  const bool seepage_reads_T =
+      c.thermal_pressure || soret ||
+      (c.thermal_permeability &&
+       scene.seepage.permeability_law == PermeabilityLawKind::stress_temperature);
+  Physics run = asked;
+  run.seepage = run.heat = false;
+  // From none upwards: each round adds a field read by what runs; two fields, so at most
+  // three rounds.
+  for (bool changed = true; changed;) {
+    const bool seepage = asked.seepage && (c.biot_stress || (run.heat && c.advection));
+    const bool heat = asked.heat && (c.thermal_stress || (run.seepage && seepage_reads_T));
+    changed = seepage != run.seepage || heat != run.heat;
+    run.seepage = seepage;
+    run.heat = heat;
+  }
+  return run;
+}
+
 ActiveCoupling active_coupling(const Scene& scene) {
-  const Physics& p = scene.physics;
+  const Physics p = running_physics(scene);
   const Coupling& c = scene.coupling;
   ActiveCoupling a;
   a.biot_stress = c.biot_stress && p.mechanics && p.seepage;

@@ -1,5 +1,8 @@
 #include "engine/sim/assemble.hpp"
 
+#include <algorithm>
+
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/fracture.hpp"
 #include "engine/sim/mechanics/mechanics_model.hpp"
 #include "engine/sim/seepage.hpp"
@@ -38,14 +41,17 @@ FieldSet fields_needed(const Physics& physics) {
   return s;
 }
 
-std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
-  const StageKind kind = scene.stages[s].kind;
+std::uint32_t stage_physics(const Physics& physics, StageKind kind) {
   std::uint32_t bits = 0;
-  if (scene.physics.mechanics && kind != StageKind::steady_flow) bits |= physics_mechanics;
-  if (scene.physics.fracture && kind != StageKind::steady_flow) bits |= physics_fracture;
-  if (scene.physics.seepage && kind != StageKind::geostatic) bits |= physics_seepage;
-  if (scene.physics.heat && kind != StageKind::geostatic) bits |= physics_heat;
+  if (physics.mechanics && kind != StageKind::steady_flow) bits |= physics_mechanics;
+  if (physics.fracture && kind != StageKind::steady_flow) bits |= physics_fracture;
+  if (physics.seepage && kind != StageKind::geostatic) bits |= physics_seepage;
+  if (physics.heat && kind != StageKind::geostatic) bits |= physics_heat;
   return bits;
+}
+
+std::uint32_t stage_physics(const Scene& scene, std::size_t s) {
+  return stage_physics(running_physics(scene), scene.stages[s].kind);
 }
 
 namespace {
@@ -139,14 +145,16 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
                    MechanicsModel* mechanics, FractureModel* fracture,
                    ThermalModel* thermal, SeepageModel* seepage) {
   // The step in its order; each node declares its reads and writes, from which the graph
-  // derives its edges (engine/graph/step_graph.hpp). The clock advances last.
-  if (scene.physics.mechanics) {
+  // derives its edges (engine/graph/step_graph.hpp). The clock advances last. Only what
+  // runs: a diffusion field nothing reads has no node (running_physics).
+  const Physics run = running_physics(scene);
+  if (run.mechanics) {
     add_motion_and_stress(graph, mechanics);
-    if (scene.physics.fracture) add_link_failure(graph, fracture);
+    if (run.fracture) add_link_failure(graph, fracture);
     add_forces_and_kick(graph, scene, mechanics);
   }
-  if (scene.physics.seepage) add_seepage(graph, scene, seepage);
-  if (scene.physics.heat) add_heat(graph, scene, thermal);
+  if (run.seepage) add_seepage(graph, scene, seepage);
+  if (run.heat) add_heat(graph, scene, thermal);
   graph.add(KernelNode{"advance_clock", {Field::clock}, {Field::clock}, 1,
                        [&state](const StepContext& c) {
                          state.time = c.time + c.dt;
@@ -163,10 +171,48 @@ std::vector<std::string> unscheduled_physics(const Scene& scene, const StepGraph
                     name + " kernel yet: its fields stay at their initial values");
     }
   };
-  check(scene.physics.mechanics, "mechanics", Field::stress);
-  check(scene.physics.fracture, "fracture", Field::link_state);
-  check(scene.physics.seepage, "seepage", Field::pore_pressure);
-  check(scene.physics.heat, "heat", Field::temperature);
+  const Physics run = running_physics(scene);
+  check(run.mechanics, "mechanics", Field::stress);
+  check(run.fracture, "fracture", Field::link_state);
+  check(run.seepage, "seepage", Field::pore_pressure);
+  check(run.heat, "heat", Field::temperature);
+  return out;
+}
+
+std::vector<std::string> idle_physics(const Scene& scene) {
+  const Physics run = running_physics(scene);
+  std::vector<std::string> out;
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (std::size_t k = 0; k < v.size(); ++k) s += (k == 0 ? "" : ", ") + v[k];
+    return s;
+  };
+  // `fields`, `quantity`: the [output] fields and the monitor quantity of the field.
+  auto note = [&](bool idle, const char* name, const char* reads,
+                  std::initializer_list<const char*> fields, const char* quantity) {
+    if (!idle) return;
+    std::vector<std::string> written, monitors;
+    for (const std::string& f : scene.output.fields) {
+      for (const char* g : fields) {
+        if (f == g) written.push_back(f);
+      }
+    }
+    for (const Monitor& m : scene.monitors) {
+      if (std::find(m.quantities.begin(), m.quantities.end(), quantity) != m.quantities.end()) {
+        monitors.push_back(m.name);
+      }
+    }
+    std::string line = std::string("physics.") + name + " is on, but nothing that runs reads " +
+                       reads + " under this [coupling]: " + name + " does not run";
+    if (!written.empty()) line += "; [output] fields " + list(written) + " are not written";
+    if (!monitors.empty()) {
+      line += "; monitors " + list(monitors) + " read NaN for " + quantity;
+    }
+    out.push_back(line + " ([physics] run_uncoupled = true runs it)");
+  };
+  note(scene.physics.seepage && !run.seepage, "seepage", "the pore pressure",
+       {"p", "vw", "kappa"}, "p");
+  note(scene.physics.heat && !run.heat, "heat", "the temperature", {"T"}, "T");
   return out;
 }
 

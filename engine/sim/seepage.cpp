@@ -172,7 +172,8 @@ void SeepageModel::refresh_conductivity() {
   const bool stressed = P.sxx.size() == P.n && P.syy.size() == P.n && P.szz.size() == P.n;
   // The temperature of Eq. 6: the heat's field with the thermal_permeability term; the
   // scene's initial temperature of the isothermal rock without heat; with heat and the term
-  // off the seepage does not see the temperature: the reference temperature (factor 1).
+  // off the seepage does not see the temperature: the reference temperature (factor 1),
+  // whether or not the heat runs (running_physics leaves out a heat nothing reads).
   const bool heated = P.T.size() == P.n;
   const bool thermal = heated && active_coupling(scene_).thermal_permeability;
   const double T0 = scene_.initial.temperature;  // degC, without heat
@@ -189,7 +190,7 @@ void SeepageModel::refresh_conductivity() {
       // Eqs. 2, 7 from the current stress, p and T (the previous updates' values).
       const double sxx = stressed ? P.sxx[i] : 0.0, syy = stressed ? P.syy[i] : 0.0;
       const double szz = stressed ? P.szz[i] : 0.0;
-      const double T = thermal ? P.T[i] : heated ? m.law.theta0 : T0;
+      const double T = thermal ? P.T[i] : scene_.physics.heat ? m.law.theta0 : T0;
       kappa[i] = m.law.conductivity(D, sxx, syy, szz, P.p[i], T);
       kappa_d[i] = m.law.damage_domain(sxx, syy, szz, P.p[i], T);
     }

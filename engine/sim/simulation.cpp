@@ -29,7 +29,7 @@ Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& lin
     : scene_(std::move(scene)) {
   if (build_particles) {
     state_.particles = discretise(scene_, state_.groups);
-    state_.particles.allocate(fields_needed(scene_.physics));
+    state_.particles.allocate(fields_needed(running_physics(scene_)));
     set_initial_fields(scene_, state_.particles);
     std::vector<double> area(state_.particles.n);
     for (std::size_t i = 0; i < area.size(); ++i) {
@@ -42,18 +42,21 @@ Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& lin
                          : build_links(state_.particles.X, state_.particles.Y, area, opt);
     set_float_copies(state_.links,
                      scene_.discretisation.link_precision == Precision::float32);
-    if (scene_.physics.mechanics) {
+    // The models of what runs: a seepage or heat nothing reads has none (running_physics).
+    const Physics run = running_physics(scene_);
+    if (run.mechanics) {
       mechanics_scene_ = mechanics_view(scene_);
       mechanics_ = std::make_unique<MechanicsModel>(mechanics_scene_, state_);
     }
-    if (scene_.physics.fracture) fracture_ = std::make_unique<FractureModel>(scene_, state_);
-    if (scene_.physics.seepage) seepage_ = std::make_unique<SeepageModel>(scene_, state_);
-    if (scene_.physics.heat) thermal_ = std::make_unique<ThermalModel>(scene_, state_);
+    if (run.fracture) fracture_ = std::make_unique<FractureModel>(scene_, state_);
+    if (run.seepage) seepage_ = std::make_unique<SeepageModel>(scene_, state_);
+    if (run.heat) thermal_ = std::make_unique<ThermalModel>(scene_, state_);
   }
   assemble_step(graph_, state_, scene_, mechanics_.get(), fracture_.get(), thermal_.get(),
                 seepage_.get());
   graph_.compile();
-  notes_ = unscheduled_physics(scene_, graph_);
+  notes_ = idle_physics(scene_);
+  for (std::string& n : unscheduled_physics(scene_, graph_)) notes_.push_back(std::move(n));
   if (state_.links.singular_corrections > 0) {
     notes_.push_back(std::to_string(state_.links.singular_corrections) +
                      " particles have too few links for a gradient correction and keep the "

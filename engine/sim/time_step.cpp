@@ -10,6 +10,7 @@
 
 #include "engine/scene/load.hpp"
 #include "engine/sim/active_coupling.hpp"
+#include "engine/sim/assemble.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/thermal.hpp"
 
@@ -246,20 +247,21 @@ TimeStepLimits stable_limits(const Scene& scene) {
   TimeStepLimits lim;
   if (scene.materials.empty()) return lim;
   const double dx = scene.discretisation.spacing;
+  const Physics run = running_physics(scene);  // a field that does not run limits nothing
   std::vector<Diffusive> seep, heat;  // per material
   // The most restrictive material governs.
   for (const Material& m : scene.materials) {
     auto take = [](std::optional<double>& slot, double v) {
       if (std::isfinite(v) && v > 0) slot = slot ? std::min(*slot, v) : v;
     };
-    if (scene.physics.mechanics && m[Prop::youngs_modulus] && m[Prop::poisson_ratio] &&
+    if (run.mechanics && m[Prop::youngs_modulus] && m[Prop::poisson_ratio] &&
         m[Prop::density]) {
       const double c = std::sqrt(wave_modulus(scene, m) / *m[Prop::density]);
       lim.wave_speed = std::max(lim.wave_speed, c);
       take(lim.mechanics, dx / c);
     }
-    if (scene.physics.seepage) seep.push_back(seepage_diffusive(scene, m));
-    if (scene.physics.heat) heat.push_back(heat_diffusive(scene, m));
+    if (run.seepage) seep.push_back(seepage_diffusive(scene, m));
+    if (run.heat) heat.push_back(heat_diffusive(scene, m));
   }
   lim.seepage = diffusion_limit(seep, scene.seepage.link_mean, dx);
   lim.heat = diffusion_limit(heat, scene.heat.link_mean, dx);
@@ -276,10 +278,11 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   const std::string& governed = g.governed;
   const HeatOptions& heat = scene.heat;
   const SeepageOptions& seep = scene.seepage;
+  const Physics run = running_physics(scene);
   const ExplicitUpdate heat_update =
-      explicit_update("heat", "dx^2/(4a)", scene.physics.heat, heat, lim.heat);
+      explicit_update("heat", "dx^2/(4a)", run.heat, heat, lim.heat);
   const ExplicitUpdate seep_update =
-      explicit_update("seepage", "dx^2/(4 D_h)", scene.physics.seepage, seep, lim.seepage);
+      explicit_update("seepage", "dx^2/(4 D_h)", run.seepage, seep, lim.seepage);
   refuse_explicit_dt(scene, st, seep_update);
   refuse_explicit_dt(scene, st, heat_update);
 
@@ -300,6 +303,15 @@ StagePlan plan_stage(const Scene& scene, std::size_t index) {
   } else if (limit) {
     plan.dt = st.cfl * *limit;
     plan.governed_by = governed;
+  } else if (stage_physics(scene, index) == 0 && stage_physics(scene.physics, st.kind) != 0) {
+    // Nothing of this stage runs though [physics] turns its fields on (a steady_flow stage
+    // whose seepage and heat nothing reads, running_physics): its duration passes in one
+    // step, which runs only the clock.
+    plan.dt = st.duration.value_or(0.0);
+    plan.governed_by = "nothing of the stage runs";
+    plan.steps = st.duration ? 1 : 0;
+    plan.last_dt = plan.dt;
+    return plan;
   } else {
     throw SceneError(scene.source_path, st.where.line, key, "no dt, and no physics of this stage sets a stable step",
                      "a time step dt > 0 (s)");
