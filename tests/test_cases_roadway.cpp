@@ -23,9 +23,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "engine/io/result_file.hpp"
 #include "engine/sim/fracture.hpp"
 #include "kernels/principal.hpp"
 #include "sim_test_support.hpp"
@@ -224,6 +227,68 @@ TEST(RoadwayCase, CouplingLoadsTheElasticRockInThePapersOrder) {
     EXPECT_GT(e[k].crown, 1.005 * e[k - 1].crown) << "crown settlement, " << step;
     EXPECT_GT(e[k].tension, 1.005 * e[k - 1].tension) << "largest tension, " << step;
     EXPECT_GT(e[k].shear, 1.005 * e[k - 1].shear) << "largest shear excess, " << step;
+  }
+}
+
+// Dropping a field nothing reads changes no mechanics (engine/sim/active_coupling.hpp,
+// running_physics): the roadway at 0.8 m, a few hundred steps through every stage kind,
+// under none, TM and HM, once as it runs (none: mechanics and fracture alone; TM: no
+// seepage; HM: no heat) and once with [physics] run_uncoupled = true (every field runs, as
+// before the rule): displacements, velocities, stresses, damage and the links' states
+// bitwise equal. The result file of the run without seepage and heat opens, its frames
+// hold no p or T, and the monitors' p and T columns are NaN.
+TEST(RoadwayCase, FieldsNothingReadsLeaveTheMechanicsBitwise) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
+  const std::vector<std::string> reduced{"discretisation.spacing=0.8 m", "stage[0].steps=300",
+                                         "stage[2].steps=200",  "stage[2].relief_steps=100",
+                                         "stage[3].steps=100",  "stage[4].steps=50",
+                                         "stage[5].steps=50"};
+  for (const std::string coupling : {"none", "TM", "HM"}) {
+    std::vector<std::unique_ptr<Simulation>> sims;
+    std::vector<double> wall;
+    std::vector<fs::path> dirs;
+    for (const bool keep : {false, true}) {
+      std::vector<std::string> o = reduced;
+      o.push_back("physics.coupling=" + coupling);
+      if (keep) o.push_back("physics.run_uncoupled=true");
+      sims.push_back(std::make_unique<Simulation>(load_scene(scene, o)));
+      RunOptions r;
+      r.out_dir = fresh_dir("roadway_needed_" + coupling + (keep ? "_kept" : ""));
+      r.threads = 1;
+      dirs.push_back(r.out_dir);
+      wall.push_back(sims.back()->run(r).wall_seconds);
+    }
+    std::cout << "[needed fields] " << coupling << ": " << wall[0] << " s as it runs, "
+              << wall[1] << " s with every field\n";
+    const Simulation& a = *sims[0];
+    const Simulation& b = *sims[1];
+    EXPECT_EQ(a.seepage() != nullptr, coupling == "HM") << coupling;
+    EXPECT_EQ(a.thermal() != nullptr, coupling == "TM") << coupling;
+    ASSERT_NE(b.seepage(), nullptr);
+    ASSERT_NE(b.thermal(), nullptr);
+    const Particles& P = a.state().particles;
+    const Particles& Q = b.state().particles;
+    EXPECT_EQ(a.state().step, b.state().step) << coupling;
+    EXPECT_EQ(a.state().time, b.state().time) << coupling;
+    EXPECT_TRUE(P.ux == Q.ux && P.uy == Q.uy) << coupling << ": displacement";
+    EXPECT_TRUE(P.vx == Q.vx && P.vy == Q.vy) << coupling << ": velocity";
+    EXPECT_TRUE(P.sxx == Q.sxx && P.syy == Q.syy && P.sxy == Q.sxy && P.szz == Q.szz)
+        << coupling << ": stress";
+    EXPECT_TRUE(P.D == Q.D) << coupling << ": damage";
+    EXPECT_TRUE(a.state().links.mode == b.state().links.mode) << coupling << ": links";
+    EXPECT_GT(a.fracture()->stats().broken, 0) << coupling << ": the run is to break links";
+    EXPECT_EQ(a.fracture()->stats().broken, b.fracture()->stats().broken) << coupling;
+    if (coupling != "none") continue;
+    const fs::path file = dirs[0] / "run.h5";
+    EXPECT_NO_THROW((void)describe_result(file));
+    EXPECT_FALSE(read_dataset(file, "/frames/000000/u").empty());
+    EXPECT_THROW((void)read_dataset(file, "/frames/000000/p"), ResultFileError);
+    EXPECT_THROW((void)read_dataset(file, "/frames/000000/T"), ResultFileError);
+    const auto csv = read_csv(file.parent_path() / "monitors" / "m1.csv");
+    ASSERT_FALSE(csv.column("p").empty());
+    for (const double v : csv.column("p")) EXPECT_TRUE(std::isnan(v));
+    for (const double v : csv.column("T")) EXPECT_TRUE(std::isnan(v));
+    for (const double v : csv.column("uy")) EXPECT_FALSE(std::isnan(v));
   }
 }
 

@@ -176,6 +176,18 @@ TEST(GraphAudit, FailingRockTouchesOnlyWhatItDeclares) {
   EXPECT_GT(failed, 1000u) << "the scene should break many links";
 }
 
+// The roadway under the coupling conditions that leave fields out (running_physics): none
+// (mechanics and fracture alone), TM (no seepage), HM (no heat). The nodes that declare a
+// read of a field that does not run (the stress and link failure of p and T) find it
+// unallocated.
+TEST(GraphAudit, CouplingConditionsTouchOnlyWhatTheyDeclare) {
+  for (const std::string c : {"none", "TM", "HM"}) {
+    SCOPED_TRACE(c);
+    audit_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios/roadway_htm.toml",
+                {"discretisation.spacing=\"0.8 m\"", "physics.coupling=" + c});
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(ShippedScenes, GraphAudit, ::testing::ValuesIn(shipped_scenes()),
                          [](const ::testing::TestParamInfo<std::string>& param) {
                            std::string name = param.param.substr(0, param.param.size() - 5);

@@ -2,6 +2,7 @@
 // step graph; stages are planned from the stable limits; runs write frames and monitors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "tests/sim_test_support.hpp"
 #include "engine/io/result_file.hpp"
 #include "engine/scene/load.hpp"
+#include "engine/sim/active_coupling.hpp"
 #include "engine/sim/assemble.hpp"
 #include "engine/sim/output.hpp"
 #include "engine/sim/simulation.hpp"
@@ -76,6 +78,114 @@ TEST(Simulation, TellsWhichPhysicsHasNoKernelYet) {
   Simulation sim(small_block({"physics.seepage=true", "materials.rock.porosity=0.1",
                               "materials.rock.hydraulic_conductivity=1e-9"}));
   EXPECT_TRUE(sim.notes().empty());
+}
+
+// What runs under each coupling condition (engine/sim/active_coupling.hpp, running_physics;
+// docs/SCENE_FORMAT.md, [coupling] "What runs"): the roadway scene (mechanics, fracture,
+// seepage and heat) at 0.8 m. With mechanics a diffusion field runs only where something that
+// runs reads it: none and HT are mechanics (and fracture) alone, TM has no seepage, HM no
+// heat, HTM everything; the step graph's nodes, the models and the allocated fields agree
+// (fields_needed of the running physics), and a note names each field left out with the
+// scene's outputs of it. run_uncoupled = true keeps every field turned on.
+TEST(Simulation, CouplingConditionBuildsOnlyTheFieldsSomethingReads) {
+  const std::filesystem::path file =
+      std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/roadway_htm.toml";
+  struct Want {
+    std::string coupling;
+    bool seepage, heat;
+  };
+  for (const Want& w : {Want{"none", false, false}, Want{"TM", false, true},
+                        Want{"HM", true, false}, Want{"HT", false, false},
+                        Want{"HTM", true, true}}) {
+    for (const bool keep : {false, true}) {
+      const std::string what = w.coupling + (keep ? " run_uncoupled" : "");
+      std::vector<std::string> o{"discretisation.spacing=0.8 m", "physics.coupling=" + w.coupling};
+      if (keep) o.push_back("physics.run_uncoupled=true");
+      const Simulation sim(load_scene(file, o));
+      const bool seepage = keep || w.seepage, heat = keep || w.heat;
+      std::vector<std::string> names;
+      for (const auto& n : sim.graph().nodes()) names.push_back(n.name);
+      auto node = [&](const std::string& n) {
+        return std::find(names.begin(), names.end(), n) != names.end();
+      };
+      EXPECT_TRUE(node("stress") && node("link_failure") && node("kick")) << what;
+      EXPECT_EQ(node("seepage"), seepage) << what;
+      EXPECT_EQ(node("heat"), heat) << what;
+      EXPECT_EQ(sim.seepage() != nullptr, seepage) << what;
+      EXPECT_EQ(sim.thermal() != nullptr, heat) << what;
+      const Physics run = running_physics(sim.scene());
+      EXPECT_EQ(run.seepage, seepage) << what;
+      EXPECT_EQ(run.heat, heat) << what;
+      EXPECT_TRUE(sim.scene().physics.seepage && sim.scene().physics.heat) << what;
+      const Particles& P = sim.state().particles;
+      EXPECT_EQ(P.p.size() == P.n, seepage) << what;
+      EXPECT_EQ(P.vwx.size() == P.n, seepage) << what;
+      EXPECT_EQ(P.kappa.size() == P.n, seepage) << what;
+      EXPECT_EQ(P.T.size() == P.n, heat) << what;
+      EXPECT_EQ(P.sxx.size(), P.n) << what;
+      EXPECT_EQ(P.D.size(), P.n) << what;
+      // The allocated fields are those the graph's nodes read and write, and the set
+      // fields_needed gives.
+      const FieldSet need = fields_needed(run);
+      for (const Field f : {Field::pore_pressure, Field::water_velocity, Field::conductivity,
+                            Field::seepage_history}) {
+        EXPECT_EQ(has(need, f), seepage) << what << " field " << static_cast<int>(f);
+      }
+      EXPECT_EQ(has(need, Field::temperature), heat) << what;
+      EXPECT_EQ(has(need, Field::heat_history), heat) << what;
+      EXPECT_EQ(has(sim.graph().written(), Field::pore_pressure), seepage) << what;
+      EXPECT_EQ(has(sim.graph().written(), Field::temperature), heat) << what;
+      // One note per field left out, naming what of the output it leaves unwritten.
+      const std::vector<std::string>& notes = sim.notes();
+      std::string all;
+      for (const std::string& n : notes) all += n + "\n";
+      EXPECT_EQ(all.find("physics.seepage is on") != std::string::npos, !seepage) << all;
+      EXPECT_EQ(all.find("physics.heat is on") != std::string::npos, !heat) << all;
+      EXPECT_EQ(all.find("[output] fields p, vw are not written") != std::string::npos, !seepage)
+          << all;
+      EXPECT_EQ(all.find("monitors m1, m2, m3 read NaN for T") != std::string::npos, !heat) << all;
+      EXPECT_EQ(all.find("run_uncoupled = true") != std::string::npos, !seepage || !heat) << all;
+    }
+  }
+  // The fixed point: a term that reads a field which runs only because of another term.
+  // TM plus advection: the heat runs for the thermal stress, the seepage for the heat's
+  // advection. HM plus thermal_pressure: the seepage runs for the Biot stress, the heat
+  // for the seepage's thermal pressure. Advection alone reads nothing that runs.
+  const Scene base = load_scene(file, {"discretisation.spacing=0.8 m"});
+  auto runs = [&](const std::string& coupling, bool advection, bool thermal_pressure) {
+    Scene s = base;
+    s.coupling = Coupling{};
+    s.coupling.biot_stress = s.coupling.strain_storage = coupling == "HM";
+    s.coupling.thermal_stress = s.coupling.thermoelastic = coupling == "TM";
+    s.coupling.thermal_pressure = thermal_pressure;
+    s.coupling.advection = advection;
+    s.coupling.thermal_permeability = false;
+    const Physics p = running_physics(s);
+    return std::string(p.seepage ? "H" : "") + (p.heat ? "T" : "");
+  };
+  EXPECT_EQ(runs("TM", true, false), "HT");
+  EXPECT_EQ(runs("HM", false, true), "HT");
+  EXPECT_EQ(runs("none", true, false), "");
+  EXPECT_EQ(runs("none", true, true), "");
+  EXPECT_EQ(runs("TM", false, true), "T");
+  // thermal_permeability reads T only with the stress_temperature law; thermo-osmosis
+  // (soret_coefficient) always.
+  Scene hm = base;
+  hm.coupling.thermal_stress = hm.coupling.thermoelastic = hm.coupling.advection = false;
+  hm.coupling.thermal_pressure = false;
+  EXPECT_FALSE(running_physics(hm).heat);
+  hm.seepage.permeability_law = PermeabilityLawKind::stress_temperature;
+  EXPECT_TRUE(running_physics(hm).heat);
+  hm.coupling.thermal_permeability = false;
+  EXPECT_FALSE(running_physics(hm).heat);
+  hm.materials[0][Prop::soret_coefficient] = 1e-12;
+  EXPECT_TRUE(running_physics(hm).heat);
+  // Without mechanics every field [physics] turns on runs: they are the outputs.
+  Scene flow = base;
+  flow.physics.mechanics = flow.physics.fracture = false;
+  flow.coupling.biot_stress = flow.coupling.thermal_stress = flow.coupling.advection = false;
+  flow.coupling.thermal_pressure = flow.coupling.thermal_permeability = false;
+  EXPECT_TRUE(running_physics(flow).seepage && running_physics(flow).heat);
 }
 
 TEST(TimeStep, MechanicsLimitIsSpacingOverPWaveSpeed) {
