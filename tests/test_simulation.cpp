@@ -188,6 +188,27 @@ TEST(Simulation, CouplingConditionBuildsOnlyTheFieldsSomethingReads) {
   EXPECT_TRUE(running_physics(flow).seepage && running_physics(flow).heat);
 }
 
+// A stage whose fields all do not run (the roadway's steady_flow stage under none, its dt
+// taken away) passes its duration in one step of the clock; with the fields running the
+// heat's step plans it; a stage that nothing turned on would run is refused as before.
+TEST(TimeStep, StageWithNothingToRunPassesItsDuration) {
+  const std::filesystem::path file =
+      std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/roadway_htm.toml";
+  Scene none = load_scene(file, {"discretisation.spacing=0.8 m", "physics.coupling=none"});
+  ASSERT_EQ(none.stages[1].kind, StageKind::steady_flow);
+  none.stages[1].dt.reset();
+  const StagePlan idle = plan_stage(none, 1);
+  EXPECT_EQ(idle.governed_by, "nothing of the stage runs");
+  EXPECT_EQ(idle.steps, 1);
+  EXPECT_EQ(idle.dt, *none.stages[1].duration);
+  Scene kept = none;
+  kept.physics.run_uncoupled = true;
+  EXPECT_EQ(plan_stage(kept, 1).governed_by, "heat");  // implicit heat picks the step
+  Scene dry = none;
+  dry.physics.seepage = dry.physics.heat = false;
+  EXPECT_THROW((void)plan_stage(dry, 1), SceneError);
+}
+
 TEST(TimeStep, MechanicsLimitIsSpacingOverPWaveSpeed) {
   const Scene scene = small_block();
   const TimeStepLimits lim = stable_limits(scene);
