@@ -6,9 +6,14 @@
 //   principal reading:     tension when s1 >= sigma_t; else shear when the Mohr circle
 //                          reaches the Mohr-Coulomb line: (s1 - s2)/2 >= c cos(phi) -
 //                          (s1 + s2)/2 sin(phi)          (tension positive)
+//                          with szz given (plane strain, the default): s1, s2 the largest
+//                          and least of the in-plane principal stresses and szz, so the
+//                          largest Mohr circle of the three
 //   link reading:          n the link's current direction, sigma_n = n.sigma.n,
 //                          tau = |t.sigma.n|: tension when sigma_n >= sigma_t; else shear when
-//                          tau >= c - sigma_n tan(phi)
+//                          tau >= c - sigma_n tan(phi); szz does not enter (the traction
+//                          on a plane whose normal lies in the x-y plane has no z part, and
+//                          a crack normal to z crosses no in-plane link)
 // A pair is decided once, by the row of its lower-index particle, which writes both the
 // link and its twin (a slot no other row writes): a link and its twin break together and a
 // broken link never heals. Pure functions over spans and a particle range.
@@ -72,6 +77,14 @@ struct LinkFailureInput {
   // Interleaved, bounds[2 i] = bound_t_i, bounds[2 i + 1] = bound_s_i: a pair reads its
   // neighbour's two values from one 16-byte place. Empty: every pair is read in full.
   std::span<const double> bounds{};
+  /// The out-of-plane Cauchy stress sigma_zz of plane strain (Pa; the same effective-stress
+  /// shift as sxx, syy), one of the three principal stresses of the principal reading: the
+  /// link's is the mean of its ends', and the reading takes s1 = max(in-plane s1, szz),
+  /// s2 = min(in-plane s2, szz); where szz lies between the in-plane two the reading is
+  /// exactly the in-plane one. The bounds above are then those of the three (s1 and g stay
+  /// convex in the stress). Empty: the in-plane principal stresses alone. The link reading
+  /// does not read it.
+  std::span<const double> szz{};
 };
 
 /// The bounds of LinkFailureInput (for its strength rule) for rows [begin, end), into

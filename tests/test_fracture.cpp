@@ -138,9 +138,13 @@ TEST(Fracture, PorePressureBreaksLinksThroughTheEffectiveStress) {
 // link stress is the mean of its ends'; per-particle slacks for mean strengths) changes no
 // decision: on random stress fields that
 // break 5-50% of the pairs, with Weibull-like strengths, two materials, both
-// readings and both strength rules, the links, modes and steps with the bound are those
-// of the full reading, and the bound skips some pairs' full reading (the count of pairs
-// whose mean bound is below both limits is > 0). Reference: the full reading itself.
+// readings and both strength rules, without and with an out-of-plane stress szz (a field
+// that is the largest principal stress in places and the least in others), the links,
+// modes and steps with the bound are those of the full reading, and the bound skips some
+// pairs' full reading (the count of pairs whose mean bound is below both limits is > 0).
+// Reference: the full reading itself. With szz the principal reading breaks other pairs
+// than without it (the field matters), the link reading the same ones (it does not read
+// szz).
 TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
   auto sim = make(kBlock);
   const Links& L0 = sim->state().links;
@@ -148,7 +152,7 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
   const std::size_t n = P.n;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
-  std::vector<double> sxx(n), syy(n), sxy(n), ft(n), c(n), zero(n, 0.0);
+  std::vector<double> sxx(n), syy(n), sxy(n), szz(n), ft(n), c(n), zero(n, 0.0);
   std::vector<std::uint16_t> mat(n);
   for (std::size_t i = 0; i < n; ++i) {
     // smooth fields plus noise: neighbours alike, so that some pairs are far from failure
@@ -159,49 +163,203 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
     ft[i] = (1.5 + u(rng)) * 1e6;
     c[i] = (4 + 2 * u(rng)) * 1e6;
     mat[i] = y > 0.7 ? 1 : 0;
+    szz[i] = (-16 + 20 * x * y + 2 * u(rng)) * 1e6;  // -16 .. +6 MPa
   }
   const std::vector<double> sin_phi{std::sin(0.5), std::sin(0.7)}, cos_phi{std::cos(0.5), std::cos(0.7)};
-  std::size_t skippable = 0;
+  std::size_t skippable[2] = {0, 0};  // without, with szz
   for (const bool link_plane : {false, true}) {
     for (const bool minimum : {false, true}) {
-      LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, sxx,     syy,     sxy,
-                          P.X,        P.Y,          zero,    zero,    ft,      c,
-                          mat,        sin_phi,      cos_phi, {},      link_plane, minimum};
-      std::vector<std::uint8_t> intact_a(L0.intact), mode_a(L0.size(), 0);
-      std::vector<std::int32_t> step_a(L0.size(), -1);
-      const std::size_t broken_a = fail_links(in, {intact_a, mode_a, step_a}, 3, 0, n);
-      std::vector<double> bounds(2 * n);
-      failure_bounds(in, bounds, 0, n);
-      in.bounds = bounds;
-      std::vector<std::uint8_t> intact_b(L0.intact), mode_b(L0.size(), 0);
-      std::vector<std::int32_t> step_b(L0.size(), -1);
-      std::size_t broken_b = 0;
-      for (std::size_t b = 0; b < n; b += 13) {
-        broken_b += fail_links(in, {intact_b, mode_b, step_b}, 3, b, std::min(n, b + 13));
-      }
-      const std::size_t pairs = L0.size() / 2;
-      EXPECT_GT(broken_a, pairs / 20) << link_plane << minimum;
-      EXPECT_LT(broken_a, pairs / 2) << link_plane << minimum;
-      EXPECT_EQ(broken_b, broken_a) << link_plane << minimum;
-      EXPECT_EQ(intact_b, intact_a) << link_plane << minimum;
-      EXPECT_EQ(mode_b, mode_a) << link_plane << minimum;
-      EXPECT_EQ(step_b, step_a) << link_plane << minimum;
-      for (std::size_t i = 0; i < n; ++i) {
-        for (std::uint32_t k = L0.offsets[i]; k < L0.offsets[i + 1]; ++k) {
-          const std::uint32_t j = L0.neighbour[k];
-          if (j < i || mat[i] != mat[j]) continue;
-          if (!minimum) {  // the slacks' test
-            skippable += bounds[2 * i] + bounds[2 * j] < 0 && bounds[2 * i + 1] + bounds[2 * j + 1] < 0;
-            continue;
+      std::vector<std::uint8_t> mode_in_plane;
+      for (const bool out_of_plane : {false, true}) {
+        SCOPED_TRACE(std::string(link_plane ? "link" : "principal") +
+                     (minimum ? " minimum" : " mean") + (out_of_plane ? " szz" : ""));
+        LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, sxx,     syy,     sxy,
+                            P.X,        P.Y,          zero,    zero,    ft,      c,
+                            mat,        sin_phi,      cos_phi, {},      link_plane, minimum};
+        if (out_of_plane) in.szz = szz;
+        std::vector<std::uint8_t> intact_a(L0.intact), mode_a(L0.size(), 0);
+        std::vector<std::int32_t> step_a(L0.size(), -1);
+        const std::size_t broken_a = fail_links(in, {intact_a, mode_a, step_a}, 3, 0, n);
+        std::vector<double> bounds(2 * n);
+        failure_bounds(in, bounds, 0, n);
+        in.bounds = bounds;
+        std::vector<std::uint8_t> intact_b(L0.intact), mode_b(L0.size(), 0);
+        std::vector<std::int32_t> step_b(L0.size(), -1);
+        std::size_t broken_b = 0;
+        for (std::size_t b = 0; b < n; b += 13) {
+          broken_b += fail_links(in, {intact_b, mode_b, step_b}, 3, b, std::min(n, b + 13));
+        }
+        const std::size_t pairs = L0.size() / 2;
+        EXPECT_GT(broken_a, pairs / 20);
+        EXPECT_LT(broken_a, pairs / 2);
+        EXPECT_EQ(broken_b, broken_a);
+        EXPECT_EQ(intact_b, intact_a);
+        EXPECT_EQ(mode_b, mode_a);
+        EXPECT_EQ(step_b, step_a);
+        if (!out_of_plane) {
+          mode_in_plane = mode_a;
+        } else if (link_plane) {
+          EXPECT_EQ(mode_a, mode_in_plane);
+        } else {
+          std::size_t differ = 0;
+          for (std::size_t k = 0; k < mode_a.size(); ++k) differ += mode_a[k] != mode_in_plane[k];
+          EXPECT_GT(differ, pairs / 100);
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+          for (std::uint32_t k = L0.offsets[i]; k < L0.offsets[i + 1]; ++k) {
+            const std::uint32_t j = L0.neighbour[k];
+            if (j < i || mat[i] != mat[j]) continue;
+            if (!minimum) {  // the slacks' test
+              skippable[out_of_plane] +=
+                  bounds[2 * i] + bounds[2 * j] < 0 && bounds[2 * i + 1] + bounds[2 * j + 1] < 0;
+              continue;
+            }
+            const double t = std::min(ft[i], ft[j]), cc = std::min(c[i], c[j]);
+            skippable[out_of_plane] +=
+                0.5 * (bounds[2 * i] + bounds[2 * j]) < 0.999 * t &&
+                0.5 * (bounds[2 * i + 1] + bounds[2 * j + 1]) < 0.999 * cc * cos_phi[mat[i]];
           }
-          const double t = std::min(ft[i], ft[j]), cc = std::min(c[i], c[j]);
-          skippable += 0.5 * (bounds[2 * i] + bounds[2 * j]) < 0.999 * t &&
-                       0.5 * (bounds[2 * i + 1] + bounds[2 * j + 1]) < 0.999 * cc * cos_phi[mat[i]];
         }
       }
     }
   }
-  EXPECT_GT(skippable, 0u);
+  EXPECT_GT(skippable[0], 0u);
+  EXPECT_GT(skippable[1], 0u);
+}
+
+namespace {
+
+struct UniformFailure {
+  std::size_t broken = 0, tension = 0, shear = 0, pairs = 0;
+};
+
+/// fail_links on the stressed block's links under one uniform stress (Pa), tensile strength
+/// 2 MPa, cohesion 5 MPa, phi 30 deg: szz NaN passes no out-of-plane stress (the reading
+/// "ignored"); bounded: with the failure bounds' skip.
+UniformFailure fail_uniform(double sxx, double syy, double sxy, double szz, bool link_plane,
+                            bool bounded) {
+  static const std::unique_ptr<Simulation> sim = make(kBlock);
+  const Links& L0 = sim->state().links;
+  const Particles& P = sim->state().particles;
+  const std::size_t n = P.n;
+  const std::vector<double> xx(n, sxx), yy(n, syy), xy(n, sxy), zz(n, szz), zero(n, 0.0);
+  const std::vector<double> ft(n, 2e6), c(n, 5e6);
+  const std::vector<std::uint16_t> mat(n, 0);
+  const std::vector<double> sin_phi{0.5}, cos_phi{std::sqrt(0.75)};
+  LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, xx,      yy, xy,
+                      P.X,        P.Y,          zero,    zero,    ft, c,
+                      mat,        sin_phi,      cos_phi, {},      link_plane};
+  if (!std::isnan(szz)) in.szz = zz;
+  std::vector<double> bounds(2 * n);
+  if (bounded) {
+    failure_bounds(in, bounds, 0, n);
+    in.bounds = bounds;
+  }
+  std::vector<std::uint8_t> intact(L0.intact), mode(L0.size(), 0);
+  std::vector<std::int32_t> step(L0.size(), -1);
+  UniformFailure f;
+  f.broken = fail_links(in, {intact, mode, step}, 1, 0, n);
+  f.pairs = L0.size() / 2;
+  for (std::size_t k = 0; k < L0.size(); ++k) {
+    f.tension += mode[k] == static_cast<std::uint8_t>(LinkFailureMode::tension);
+    f.shear += mode[k] == static_cast<std::uint8_t>(LinkFailureMode::shear);
+  }
+  f.tension /= 2;  // each pair's link and twin
+  f.shear /= 2;
+  return f;
+}
+
+}  // namespace
+
+// Plane strain (docs/FRACTURE.md, "The out-of-plane stress"): in-plane compression -1 MPa
+// with 0.5 MPa of shear (in-plane s1 = -0.5 MPa, far from the tensile strength 2 MPa and
+// from the Mohr-Coulomb line) and sigma_zz = 2.04 MPa, the largest principal stress: the
+// principal reading with szz breaks every pair in tension; at szz = 1.96 MPa none; without
+// szz (the reading "ignored") none; the link reading (which does not read szz) none. With
+// and without the bounds' skip.
+TEST(Fracture, OutOfPlaneTensionBreaksLinksOnlyWithTheOutOfPlaneStress) {
+  const double ft = 2e6;
+  for (const bool bounded : {false, true}) {
+    SCOPED_TRACE(bounded ? "bounded" : "full");
+    const UniformFailure above = fail_uniform(-1e6, -1e6, 0.5e6, 1.02 * ft, false, bounded);
+    EXPECT_EQ(above.broken, above.pairs);
+    EXPECT_EQ(above.tension, above.pairs);
+    EXPECT_EQ(fail_uniform(-1e6, -1e6, 0.5e6, 0.98 * ft, false, bounded).broken, 0u);
+    EXPECT_EQ(fail_uniform(-1e6, -1e6, 0.5e6, NAN, false, bounded).broken, 0u);
+    EXPECT_EQ(fail_uniform(-1e6, -1e6, 0.5e6, 1.02 * ft, true, bounded).broken, 0u);
+  }
+}
+
+// Plane strain, the Mohr circle: in-plane s1 = -2 MPa, s2 = -12 MPa (radius 5 MPa, below the
+// Mohr-Coulomb line's 7.83 MPa at its centre, c = 5 MPa, phi = 30 deg) and sigma_zz the least
+// principal stress: the circle from szz to s1 reaches the line at
+// szz = (s1 (1 + sin phi) - 2 c cos phi) / (1 - sin phi) = -23.32 MPa. At 1.02x that the
+// principal reading with szz breaks every pair in shear (none in tension), at 0.98x none;
+// without szz none; the link reading (szz does not enter the stress on the link's plane)
+// none. With and without the bounds' skip.
+TEST(Fracture, OutOfPlaneStressWidensTheMohrCircleToShearFailure) {
+  const double s1 = -2e6, c = 5e6, sp = 0.5, cp = std::sqrt(0.75);
+  const double limit = (s1 * (1 + sp) - 2 * c * cp) / (1 - sp);
+  EXPECT_NEAR(limit, -23.32e6, 0.01e6);
+  for (const bool bounded : {false, true}) {
+    SCOPED_TRACE(bounded ? "bounded" : "full");
+    const UniformFailure above = fail_uniform(s1, -12e6, 0.0, 1.02 * limit, false, bounded);
+    EXPECT_EQ(above.broken, above.pairs);
+    EXPECT_EQ(above.shear, above.pairs);
+    EXPECT_EQ(above.tension, 0u);
+    EXPECT_EQ(fail_uniform(s1, -12e6, 0.0, 0.98 * limit, false, bounded).broken, 0u);
+    EXPECT_EQ(fail_uniform(s1, -12e6, 0.0, NAN, false, bounded).broken, 0u);
+    EXPECT_EQ(fail_uniform(s1, -12e6, 0.0, 1.02 * limit, true, bounded).broken, 0u);
+  }
+}
+
+// Where sigma_zz lies between the in-plane principal stresses the reading with it is the
+// in-plane reading bit for bit (kernels/link_failure.cpp, largest_circle): on a random
+// field that breaks about a third of the pairs, szz at each particle the centre of its
+// in-plane Mohr circle (so the link's mean lies on the link's circle too) gives the same
+// links, modes and steps as no szz, with and without the bounds.
+TEST(Fracture, IntermediateOutOfPlaneStressChangesNoDecision) {
+  auto sim = make(kBlock);
+  const Links& L0 = sim->state().links;
+  const Particles& P = sim->state().particles;
+  const std::size_t n = P.n;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> sxx(n), syy(n), sxy(n), szz(n), ft(n), c(n), zero(n, 0.0);
+  const std::vector<std::uint16_t> mat(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    sxx[i] = (-10 + 14 * P.X[i] + 2 * u(rng)) * 1e6;
+    syy[i] = (-12 + 6 * P.Y[i] + 2 * u(rng)) * 1e6;
+    sxy[i] = (2 + 4 * (P.X[i] - P.Y[i]) + u(rng)) * 1e6;  // radius >= 1 MPa mostly
+    szz[i] = 0.5 * (sxx[i] + syy[i]);
+    ft[i] = (1.5 + u(rng)) * 1e6;
+    c[i] = (4 + 2 * u(rng)) * 1e6;
+  }
+  const std::vector<double> sin_phi{std::sin(0.5)}, cos_phi{std::cos(0.5)};
+  for (const bool bounded : {false, true}) {
+    std::vector<std::uint8_t> mode[2];
+    std::vector<std::int32_t> step[2];
+    std::size_t broken[2];
+    for (const int with : {0, 1}) {
+      LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, sxx,     syy, sxy,
+                          P.X,        P.Y,          zero,    zero,    ft,  c,
+                          mat,        sin_phi,      cos_phi, {}};
+      if (with) in.szz = szz;
+      std::vector<double> bounds(2 * n);
+      if (bounded) {
+        failure_bounds(in, bounds, 0, n);
+        in.bounds = bounds;
+      }
+      std::vector<std::uint8_t> intact(L0.intact);
+      mode[with].assign(L0.size(), 0);
+      step[with].assign(L0.size(), -1);
+      broken[with] = fail_links(in, {intact, mode[with], step[with]}, 2, 0, n);
+    }
+    EXPECT_GT(broken[0], L0.size() / 2 / 10) << bounded;
+    EXPECT_EQ(broken[1], broken[0]) << bounded;
+    EXPECT_EQ(mode[1], mode[0]) << bounded;
+    EXPECT_EQ(step[1], step[0]) << bounded;
+  }
 }
 
 // Invariants: a link and its twin are broken together with one mode and step; D is in
