@@ -108,12 +108,17 @@ TEST(Fracture, MohrCoulombLimitOnHydrostaticAndShearStates) {
   }
 }
 
-// Terzaghi's effective stress (docs/FRACTURE.md, "Which stress"): the block's isotropic
-// total stress -10 MPa with a uniform pore pressure p (alpha = 1, no flow: p stays) has the
-// effective stress p - 10 MPa, which breaks links in tension once it reaches the tensile
-// strength 2 MPa (a hydraulic fracture): none at p = 11.9 MPa, tension at 12.1 MPa; read
-// on the total stress (`stress = "total"`) nothing breaks at 12.1 MPa, nor with the Biot
-// stress term off (the mechanics does not see p).
+// Terzaghi's effective stress (docs/FRACTURE.md, "Which stress"): the block's in-plane
+// isotropic total stress -10 MPa with a uniform pore pressure p (alpha = 1, no flow: p
+// stays) has the effective in-plane stress p - 10 MPa, which breaks links in tension once
+// it reaches the tensile strength 2 MPa (a hydraulic fracture): with the in-plane stresses
+// alone (`out_of_plane_stress = "ignored"`, the criteria before plane strain's sigma_zz
+// entered them) none at p = 11.9 MPa, tension at 12.1 MPa; read on the total stress
+// (`stress = "total"`) nothing breaks at 12.1 MPa, nor with the Biot stress term off (the
+// mechanics does not see p). The plane-strain prestress sigma_zz = nu (sxx + syy) = -5 MPa
+// is the least compression, and with it (the default) the same pore-pressure shift makes it
+// the largest effective principal stress: tension at p = 7.1 MPa, none at 6.9 MPa, and
+// none on the total stress at 12.1 MPa.
 TEST(Fracture, PorePressureBreaksLinksThroughTheEffectiveStress) {
   auto with_p = [](double p, std::vector<std::string> more) {
     std::vector<std::string> o{"physics.seepage = true",
@@ -125,12 +130,19 @@ TEST(Fracture, PorePressureBreaksLinksThroughTheEffectiveStress) {
     run(*sim, "effective");
     return sim->fracture()->stats();
   };
-  EXPECT_EQ(with_p(11.9e6, {}).broken, 0);
-  const FractureStats above = with_p(12.1e6, {});
+  const std::string in_plane = "fracture.out_of_plane_stress = \"ignored\"";
+  EXPECT_EQ(with_p(11.9e6, {in_plane}).broken, 0);
+  const FractureStats above = with_p(12.1e6, {in_plane});
   EXPECT_GT(above.tension, 0);
   EXPECT_EQ(above.shear, 0);
+  EXPECT_EQ(with_p(12.1e6, {in_plane, "fracture.stress = \"total\""}).broken, 0);
+  EXPECT_EQ(with_p(12.1e6, {in_plane, "physics.coupling = \"TM\""}).broken, 0);
+
+  EXPECT_EQ(with_p(6.9e6, {}).broken, 0);
+  const FractureStats plane_strain = with_p(7.1e6, {});
+  EXPECT_GT(plane_strain.tension, 0);
+  EXPECT_EQ(plane_strain.shear, 0);
   EXPECT_EQ(with_p(12.1e6, {"fracture.stress = \"total\""}).broken, 0);
-  EXPECT_EQ(with_p(12.1e6, {"physics.coupling = \"TM\""}).broken, 0);
 }
 
 // The bound that skips pairs far from failure (LinkFailureInput::bounds: the

@@ -438,6 +438,20 @@ TEST(SceneErrors, FrictionAngleWithoutUnit) {
                {"30 (a bare number is rad)", "[0, 90 deg)", "write \"30 deg\""});
 }
 
+TEST(SceneErrors, FractureOutOfPlaneStressChoice) {
+  std::string t = with("mechanics = true", "mechanics = true\nfracture = true");
+  t = with(t, "poisson_ratio = 0.25",
+           "poisson_ratio = 0.25\ntensile_strength = \"1 MPa\"\ncohesion = \"5 MPa\"\n"
+           "friction_angle = \"30 deg\"");
+  t += "\n[fracture]\nout_of_plane_stress = \"plane_stress\"\n";
+  expect_error(t, line_of(t, "out_of_plane_stress"), "fracture.out_of_plane_stress",
+               {"found \"plane_stress\"", "one of \"included\", \"ignored\""});
+  t = with(t, "\"plane_stress\"", "\"ignored\"");
+  EXPECT_FALSE(parse_scene(t, "bad.toml").fracture.out_of_plane_stress);
+  EXPECT_TRUE(parse_scene(with(t, "\"ignored\"", "\"included\""), "bad.toml")
+                  .fracture.out_of_plane_stress);
+}
+
 TEST(SceneErrors, HeterogeneityWithoutFracture) {
   const std::string t = base_scene + "\n[heterogeneity]\nmodulus = 10\n";
   expect_error(t, line_of(t, "[heterogeneity]"), "heterogeneity",

@@ -196,7 +196,8 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
   if (t == nullptr) return f;
   const Context& ctx = top.context();
   const TableReader r(ctx, *t, "fracture", {"plane", "recorrect", "release", "contact", "stress",
-                                              "critical_stretch", "contact_shear_stiffness"});
+                                              "critical_stretch", "contact_shear_stiffness",
+                                              "out_of_plane_stress"});
   f.where = r.where();
   if (auto c = r.choice("plane", {"principal", "link"})) {
     f.plane = *c == 0 ? FailurePlane::principal : FailurePlane::link;
@@ -209,6 +210,9 @@ FractureOptions read_fracture(const TableReader& top, const Physics& physics) {
   f.contact_shear_stiffness = r.quantity_or("contact_shear_stiffness", dim::none,
                                             Range{0.0, 10.0, false, false}, 0.5);
   if (auto c = r.choice("stress", {"effective", "total"})) f.effective_stress = *c == 0;
+  if (auto c = r.choice("out_of_plane_stress", {"included", "ignored"})) {
+    f.out_of_plane_stress = *c == 0;
+  }
   return f;
 }
 

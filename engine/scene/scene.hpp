@@ -228,6 +228,10 @@ struct FractureOptions {
   /// The stress the criteria read: the effective stress sigma + alpha p I (pore pressure
   /// loosening the rock, Terzaghi; with the Biot stress term on) or the total stress.
   bool effective_stress = true;
+  /// The principal reading takes the plane-strain sigma_zz among the principal stresses
+  /// (tension on the largest of the three, Mohr-Coulomb on the largest Mohr circle); off:
+  /// the in-plane principal stresses alone (docs/FRACTURE.md, "The out-of-plane stress").
+  bool out_of_plane_stress = true;
   SourceRef where;
 };
 

@@ -56,6 +56,9 @@ FractureModel::FractureModel(const Scene& scene, SimState& state) : scene_(scene
     }
     eff_xx_.assign(P.n, 0.0);
     eff_yy_.assign(P.n, 0.0);
+    if (scene.fracture.out_of_plane_stress && scene.fracture.plane == FailurePlane::principal) {
+      eff_zz_.assign(P.n, 0.0);
+    }
   }
   bounds_.assign(2 * P.n, 0.0);
 
@@ -87,6 +90,9 @@ void FractureModel::fail(std::int64_t step) {
         eff_xx_[i] = P.sxx[i] + biot_[i] * P.p[i];
         eff_yy_[i] = P.syy[i] + biot_[i] * P.p[i];
       }
+      if (!eff_zz_.empty()) {  // the same shift (docs/FRACTURE.md, "The out-of-plane stress")
+        for (std::size_t i = b; i < e; ++i) eff_zz_[i] = P.szz[i] + biot_[i] * P.p[i];
+      }
     });
   }
   LinkFailureInput in{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin),
@@ -99,6 +105,11 @@ void FractureModel::fail(std::int64_t step) {
                             scene_.fracture.plane == FailurePlane::link,
                             scene_.heterogeneity.link_rule == LinkStrengthRule::minimum,
                             scene_.fracture.critical_stretch};
+  // Plane strain: sigma_zz is a principal stress the principal reading takes among s1, s2
+  // ([fracture] out_of_plane_stress; docs/FRACTURE.md).
+  if (scene_.fracture.out_of_plane_stress && scene_.fracture.plane == FailurePlane::principal) {
+    in.szz = cspan(effective ? eff_zz_ : P.szz);
+  }
   const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     failure_bounds(in, mspan(bounds_), b, e);

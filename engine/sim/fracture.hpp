@@ -60,8 +60,9 @@ class FractureModel {
   std::vector<std::uint32_t> rows_;         // the rows that lost a link this step (fail)
   std::vector<double> bounds_;  // per particle, interleaved t, s (scratch: failure_bounds)
   // [fracture] stress = "effective" with the Biot stress on: alpha per particle, and the
-  // effective in-plane normal stresses sigma + alpha p (scratch); empty: the total stress.
-  std::vector<double> biot_, eff_xx_, eff_yy_;
+  // effective normal stresses sigma + alpha p (scratch; eff_zz_ with the out-of-plane
+  // stress read); empty: the total stress.
+  std::vector<double> biot_, eff_xx_, eff_yy_, eff_zz_;
   double face_length_ = 0;
   FractureStats stats_;
 
