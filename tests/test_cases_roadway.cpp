@@ -184,10 +184,13 @@ ElasticLoad elastic_load(const std::string& coupling) {
     if (std::hypot(P.X[i], P.Y[i] + 0.5) >= 8.0) continue;
     const double a = biot ? alpha * P.p[i] : 0.0;
     const Principal s = principal_stresses(P.sxx[i] + a, P.syy[i] + a, P.sxy[i]);
-    const double centre = 0.5 * (s.s1 + s.s2);
-    e.tension = std::max(e.tension, s.s1);
+    // Plane strain: sigma_zz among the principal stresses, as the criteria read it
+    // ([fracture] out_of_plane_stress = "included", docs/FRACTURE.md).
+    const double hi = std::max(s.s1, P.szz[i] + a), lo = std::min(s.s2, P.szz[i] + a);
+    const double centre = 0.5 * (hi + lo);
+    e.tension = std::max(e.tension, hi);
     // The principal-plane criterion: shear when tau_max + sin(phi) sigma_m >= c cos(phi).
-    e.shear = std::max(e.shear, s.tau_max + std::sin(phi) * centre - c * std::cos(phi));
+    e.shear = std::max(e.shear, 0.5 * (hi - lo) + std::sin(phi) * centre - c * std::cos(phi));
   }
   EXPECT_GT(n, 0);
   e.crown = n > 0 ? crown / n : 0.0;
@@ -209,7 +212,8 @@ ElasticLoad elastic_load(const std::string& coupling) {
 // 7.72 MPa (above the upper tip of the right-wall flaw, whose centre is 3#); largest
 // Mohr-Coulomb excess tau_max + sin(phi) sigma_m - c cos(phi) 5.92 / 6.09 / 6.42 / 6.57 MPa
 // (5.92 / 6.11 / 6.43 / 6.59; 9.93 / 10.31 / 11.06 / 11.42), between the right wall and that
-// tip. Asserted: each step of the order with a margin of 0.5% (the smallest measured step is
+// tip; plane strain's sigma_zz, read among the principal stresses as the criteria do,
+// changes none of these maxima at 0.8 m (it is the intermediate stress there). Asserted: each step of the order with a margin of 0.5% (the smallest measured step is
 // 1.0%); the field is deterministic, so no seed enters. 11 s on 1 thread.
 TEST(RoadwayCase, CouplingLoadsTheElasticRockInThePapersOrder) {
   const std::vector<std::string> order = {"none", "TM", "HM", "HTM"};
@@ -225,6 +229,7 @@ TEST(RoadwayCase, CouplingLoadsTheElasticRockInThePapersOrder) {
     EXPECT_GT(e[k].tension, 1.005 * e[k - 1].tension) << "largest tension, " << step;
     EXPECT_GT(e[k].shear, 1.005 * e[k - 1].shear) << "largest shear excess, " << step;
   }
+
 }
 
 // Without coupling nothing distinguishes left from right in the heat problem (the water
