@@ -197,10 +197,13 @@ ElasticLoad elastic_load(const std::string& coupling) {
     if (std::hypot(P.X[i], P.Y[i] + 0.5) >= 8.0) continue;
     const double a = biot ? alpha * P.p[i] : 0.0;
     const Principal s = principal_stresses(P.sxx[i] + a, P.syy[i] + a, P.sxy[i]);
-    const double centre = 0.5 * (s.s1 + s.s2);
-    e.tension = std::max(e.tension, s.s1);
+    // Plane strain: sigma_zz among the principal stresses, as the criteria read it
+    // ([fracture] out_of_plane_stress = "included", docs/FRACTURE.md).
+    const double hi = std::max(s.s1, P.szz[i] + a), lo = std::min(s.s2, P.szz[i] + a);
+    const double centre = 0.5 * (hi + lo);
+    e.tension = std::max(e.tension, hi);
     // The principal-plane criterion: shear when tau_max + sin(phi) sigma_m >= c cos(phi).
-    e.shear = std::max(e.shear, s.tau_max + std::sin(phi) * centre - c * std::cos(phi));
+    e.shear = std::max(e.shear, 0.5 * (hi - lo) + std::sin(phi) * centre - c * std::cos(phi));
   }
   EXPECT_GT(n, 0);
   e.crown = n > 0 ? crown / n : 0.0;
@@ -223,8 +226,9 @@ ElasticLoad elastic_load(const std::string& coupling) {
 // with its margin: the thermal load raises all three (TM > none, HTM > HM in the
 // settlement and the shear excess, by 0.5%; the smallest measured step is 1.5%); the
 // undrained suction lowers the tension read by more than 20% (HM < none, HTM < TM) and the
-// shear excess by more than 2% (HM < none; measured 4.1%). The field is deterministic, so no
-// seed enters. 11 s on 1 thread.
+// shear excess by more than 2% (HM < none; measured 4.1%). Plane strain's sigma_zz, read
+// among the principal stresses as the criteria do, is the intermediate stress at these
+// maxima. The field is deterministic, so no seed enters. 11 s on 1 thread.
 TEST(RoadwayCase, CouplingLoadsTheElasticRock) {
   const std::vector<std::string> order = {"none", "TM", "HM", "HTM"};
   std::vector<ElasticLoad> e;
@@ -309,6 +313,7 @@ TEST(RoadwayCase, FieldsNothingReadsLeaveTheMechanicsBitwise) {
     for (const double v : csv.column("T")) EXPECT_TRUE(std::isnan(v));
     for (const double v : csv.column("uy")) EXPECT_FALSE(std::isnan(v));
   }
+
 }
 
 // Without coupling nothing distinguishes left from right in the heat problem (the water
