@@ -173,6 +173,7 @@ TEST(Simulation, CouplingConditionBuildsOnlyTheFieldsSomethingReads) {
   Scene hm = base;
   hm.coupling.thermal_stress = hm.coupling.thermoelastic = hm.coupling.advection = false;
   hm.coupling.thermal_pressure = false;
+  hm.seepage.permeability_law = PermeabilityLawKind::constant;
   EXPECT_FALSE(running_physics(hm).heat);
   hm.seepage.permeability_law = PermeabilityLawKind::stress_temperature;
   EXPECT_TRUE(running_physics(hm).heat);
