@@ -30,6 +30,7 @@
 
 #include "engine/io/result_file.hpp"
 #include "engine/sim/fracture.hpp"
+#include "kernels/link_failure.hpp"
 #include "kernels/principal.hpp"
 #include "sim_test_support.hpp"
 
@@ -251,6 +252,89 @@ TEST(RoadwayCase, CouplingLoadsTheElasticRock) {
   EXPECT_LT(hm.tension, 0.8 * none.tension) << "undrained suction confines";
   EXPECT_LT(htm.tension, 0.8 * tm.tension) << "undrained suction confines (with heat)";
   EXPECT_LT(hm.shear, 0.98 * none.shear) << "undrained suction confines: shear";
+}
+
+/// What the coupling terms move in the elastic roadway (strengths out of reach, 0.8 m, the
+/// excavation and 1,400 loading steps): the crown's settlement, the pore pressure 5.5 m
+/// above the crown and its least value 1 to 2.5 m above it, and the largest water velocity
+/// at a flaw's particles at 42 h (the end of the pre-excavation flow, frame 4).
+struct TermOutputs {
+  double crown = 0;       // -u_y at the crown (m)
+  double p8 = 0;          // p at (0, 8) (Pa)
+  double p_above = 0;     // least p with |x| < 1, 3.5 < y < 5 (Pa)
+  double v_flaw = 0;      // largest |v_w| at flaw particles at 42 h (m/s)
+};
+
+TermOutputs term_outputs(const std::string& name, const std::vector<std::string>& extra) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
+  std::vector<std::string> o{"discretisation.spacing=0.8 m", "stage[5].steps=1000",
+                             "stage[6].steps=200", "stage[7].steps=200",
+                             "materials.rock.tensile_strength=1000 MPa",
+                             "materials.rock.cohesion=1000 MPa"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  Simulation sim(load_scene(scene, o));
+  RunOptions r;
+  r.out_dir = fresh_dir("roadway_term_" + name);
+  r.threads = 1;
+  sim.run(r);
+  const Particles& P = sim.state().particles;
+  const Links& L = sim.state().links;
+  TermOutputs t;
+  double crown = 0;
+  int n = 0;
+  t.p_above = INFINITY;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.active[i] == 0) continue;
+    if (std::abs(P.X[i]) < 0.5 && P.Y[i] > 2.4 && P.Y[i] < 3.4) crown -= P.uy[i], ++n;
+    if (std::abs(P.X[i]) < 1.0 && P.Y[i] > 3.5 && P.Y[i] < 5.0) t.p_above = std::min(t.p_above, P.p[i]);
+  }
+  t.crown = n > 0 ? crown / n : 0.0;
+  t.p8 = P.p[test::nearest(P, 0.0, 8.0)];
+  const std::vector<double> vw = read_dataset(r.out_dir / "run.h5", "/frames/000004/vw");
+  for (std::size_t i = 0; i < P.n; ++i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (L.mode[k] != static_cast<std::uint8_t>(LinkFailureMode::flaw)) continue;
+      t.v_flaw = std::max(t.v_flaw, std::hypot(vw[2 * i], vw[2 * i + 1]));
+    }
+  }
+  std::cout << "[roadway term] " << name << ": crown " << t.crown * 1e3 << " mm, p(0,8) "
+            << t.p8 / 1e6 << " MPa, least p above the crown " << t.p_above / 1e6
+            << " MPa, flaw velocity at 42 h " << t.v_flaw << " m/s\n";
+  return t;
+}
+
+// Every coupling term of the roadway acts (issue: a term switched off changes a named
+// output, in the physically expected direction, by more than a stated margin). Reference
+// values measured at 0.8 m: crown 30.89 mm, p(0,8) 2.98 MPa, least p above the crown
+// 2.18 MPa, flaw velocity at 42 h 6.4e-8 m/s. Off:
+// - Biot stress: p(0,8) 5.85 MPa (the skeleton no longer carries the water's pressure back,
+//   so the undrained compression is larger); asserted > 1.5 x.
+// - thermal stress: crown 30.80 mm (no thermal contraction); asserted < 0.999 x.
+// - strain storage: p(0,8) 1.45 MPa (no undrained pressure), crown 32.31 mm (no undrained
+//   stiffening); asserted < 0.7 x and > 1.02 x.
+// - thermal pressure: least p above the crown 2.64 MPa (the cooled water no longer
+//   contracts); asserted > +0.2 MPa.
+// - thermal permeability: flaw velocity 3.4e-8 m/s (kappa at 25 degC, not 50); < 0.7 x.
+// - flaw channels (b0 = 1 nm: kappa_d ~ 0): flaw velocity 4.5e-9 m/s; < 0.2 x.
+// Advection and the thermoelastic source change none of these at 4 digits: over the
+// paper's seepage times (385 s in all) the water moves millimetres, and the thermoelastic
+// source is (1 - n) Theta0 3 K beta / (rho c) = 6 mK per 1e-3 of volumetric strain here
+// (docs/CASES.md). About 20 s on 1 thread.
+TEST(RoadwayCase, EachCouplingTermActsInTheElasticRoadway) {
+  const TermOutputs base = term_outputs("base", {});
+  const TermOutputs biot = term_outputs("biot", {"coupling.biot_stress=false"});
+  EXPECT_GT(biot.p8, 1.5 * base.p8) << "Biot stress";
+  const TermOutputs thermal = term_outputs("thermal", {"coupling.thermal_stress=false"});
+  EXPECT_LT(thermal.crown, 0.999 * base.crown) << "thermal stress";
+  const TermOutputs storage = term_outputs("storage", {"coupling.strain_storage=false"});
+  EXPECT_LT(storage.p8, 0.7 * base.p8) << "strain storage: pressure";
+  EXPECT_GT(storage.crown, 1.02 * base.crown) << "strain storage: settlement";
+  const TermOutputs tp = term_outputs("pressure", {"coupling.thermal_pressure=false"});
+  EXPECT_GT(tp.p_above, base.p_above + 0.2e6) << "thermal pressure";
+  const TermOutputs perm = term_outputs("permeability", {"coupling.thermal_permeability=false"});
+  EXPECT_LT(perm.v_flaw, 0.7 * base.v_flaw) << "thermal permeability";
+  const TermOutputs sealed = term_outputs("sealed", {"materials.rock.fracture_aperture=1e-9 m"});
+  EXPECT_LT(sealed.v_flaw, 0.2 * base.v_flaw) << "flaw channels";
 }
 
 // Dropping a field nothing reads changes no mechanics (engine/sim/active_coupling.hpp,
