@@ -187,8 +187,12 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
   }
   if (!moves || constants_.empty()) return;
   const double energy = kinetic + std::abs(strain_energy());
+  // Growth is suspect only beyond what the loads and couplings put in since the stage began
+  // (a stage that starts at rest and ramps a relief or a load grows from nothing).
+  const double put_in = std::abs(work_total - work0_) + std::abs(coupling_total - coupling_work0_);
   if (!std::isfinite(energy) ||
-      (checks_ > 0 && energy > energy_floor_ && energy > g.energy_factor * energy_max_)) {
+      (checks_ > 0 && energy > energy_floor_ &&
+       energy > g.energy_factor * std::max(energy_max_, put_in))) {
     const std::size_t worst = fastest_particle();  // where the energy grows
     std::ostringstream c;
     c << "the mechanical energy (kinetic + strain) is " << energy << " J, more than "

@@ -7,7 +7,8 @@
 //   every [guards]     T above absolute zero and within [guards] temperature, p within
 //   every steps        [guards] pore_pressure; in stages that move the rock, the mechanical
 //                      energy (kinetic + strain) against its growth: more than
-//                      energy_factor times the stage's largest earlier value; and against
+//                      energy_factor times the stage's largest earlier value and the work
+//                      put in since the stage began; and against
 //                      the work done on the rock since the stage began (loads, gravity,
 //                      balance and relief forces, prescribed velocities, pore pressure and
 //                      temperature changes acting on the strain): the energy may not exceed
