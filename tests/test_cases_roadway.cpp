@@ -84,11 +84,11 @@ double asymmetry(const Line& l, int i) { return l.T[static_cast<std::size_t>(i)]
 
 // Reference: the paper's Sect. 3.2 (Figs. 12-16: shear failure around the roadway, top-arch
 // settlement, floor damage and heave, wall convergence; Figs. 14-15: drainage and cooling
-// towards the roadway) and the energy balance. Measured (1 thread, 4 s; the contact's
-// tangential springs, docs/FRACTURE.md): crown -43.8 mm, floor +35.9 mm, walls +10.5 /
-// -6.9 mm, 408 broken pairs (60 released) all within 6 m of the roadway's centre, shear
-// 269 / tension 79, largest balance excess 1.8e-3 (with the dashpot friction alone: crown
-// -51, floor +136, walls +105 / -109 mm, 590 pairs, 7.8e-4).
+// towards the roadway) and the energy balance. Measured (1 thread, 5 s; the contact's
+// tangential springs, docs/FRACTURE.md; the transient seepage of the paper's times):
+// crown -39.4 mm, floor +33.8 mm, walls +13.7 / -15.0 mm, 362 broken pairs (55 released)
+// all within 6 m of the roadway's centre, shear 254 / tension 108, largest balance excess
+// 5.4e-4.
 TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
   Simulation sim(load_scene(scene, {"discretisation.spacing=0.8 m", "stage[5].steps=3000",
@@ -97,7 +97,7 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   o.out_dir = fresh_dir("roadway_htm");
   o.threads = 1;
   const RunSummary sum = sim.run(o);
-  // At most 1% of the energies' scale (measured 1.8e-3: the staggered coupling's time error,
+  // At most 1% of the energies' scale (measured 5.4e-4: the staggered coupling's time error,
   // docs/CHECKPOINT.md; the full case's stop before the release was +0.64).
   EXPECT_LT(sum.energy_excess_max, 0.01) << "the balance made energy";
 

@@ -14,7 +14,7 @@ stand for them, labelled with both counts). Writes, per coupling condition C:
 OUTDIR/roadway_C_fields.png (damage, maximum shear stress, horizontal and vertical
 displacement at the four steps: Figs. 12-13, 16), OUTDIR/roadway_C_flow.png (pore pressure,
 temperature and vertical seepage velocity at the four steps: Figs. 14-15); for all runs
-OUTDIR/roadway_seepage.png (the pre-excavation steady pore pressure and vertical seepage
+OUTDIR/roadway_seepage.png (the pre-excavation (42 h) pore pressure and vertical seepage
 velocity, Fig. 11), OUTDIR/roadway_monitors.png (1#: minimum principal stress and vertical
 displacement, Fig. 17; 2#, 3#: horizontal and vertical seepage velocity, Fig. 18) and
 OUTDIR/roadway.md, the report. Uses Debian's python3-h5py, numpy and matplotlib.
@@ -74,10 +74,13 @@ class Run:
         self.frames = [(int(g.attrs["step"]), float(g.attrs["time"]), g) for _, g in frames]
         stages = self.scene["stage"]
         k = next(i for i, s in enumerate(stages) if s["kind"] == "excavation")
-        # The steady_flow stage before the excavation is one step of its duration: the frame
-        # that ends it is the pre-excavation seepage state, and its step is the excavation's 0.
-        # (hours, where the mechanical steps before it add well under a second).
-        self.pre = next(g for s, t, g in self.frames if t > 3600.0)
+        # The steady_flow stages before the excavation advance hours, the mechanical steps
+        # after them well under a second per frame: the last frame the flow's time reaches is
+        # the pre-excavation seepage state, and its step is the excavation's 0.
+        times = [t for _, t, _ in self.frames]
+        pre = next(i for i in range(len(times) - 1, 0, -1)
+                   if times[i] - times[i - 1] > 60.0)
+        self.pre = self.frames[pre][2]
         self.step0 = int(self.pre.attrs["step"])
         ends = np.cumsum([s["steps"] for s in stages[k:]])
         self.steps = [int(e) for e in ends[:len(PAPER_STEPS)]]
@@ -282,6 +285,8 @@ def monitor_figure(runs, path):
 
 
 def seepage_figure(run, path):
+    if "p" not in run.pre or "vw" not in run.pre:
+        return  # a condition that runs no seepage (physics.coupling = "none", "TM")
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
     for ax, (v, unit, title) in zip(axes, [
             (run.pre["p"][...] / 1e6, "MPa", "pore pressure before excavation"),
@@ -332,7 +337,7 @@ def report(runs, ms):
     row("mean damage D of the rock at the end", "-", "mean_D", lambda v: f"{v:.4f}")
     row("peak of the crack-face orientation histogram", "shear bands ~45 deg at the feet", "face_peak",
         lambda v: f"{v:.0f} deg")
-    row("pre-excavation max vertical seepage velocity (steady, 42 h)", "6.7e-8 m/s", "pre_vy",
+    row("pre-excavation max vertical seepage velocity (42 h)", "6.7e-8 m/s", "pre_vy",
         lambda v: f"{v:.2e} m/s")
     lines += ["", "Orderings (largest first); the paper: HTM > HM > TM > none for both.", ""]
     lines.append(f"- damage (broken pairs): {ordering({c: by[c]['damage_ratio'] for c in by})}")
@@ -340,8 +345,8 @@ def report(runs, ms):
     lines.append(f"- crown settlement: {ordering({c: -by[c]['crown_uy'] for c in by})}")
     lines.append(f"- largest settlement: {ordering({c: by[c]['max_settle'] for c in by})}")
     lines.append("")
-    lines.append("The pre-excavation seepage is the steady field (the paper's 42 h state); the paper's "
-                 "1.2e-6 m/s at 0.04 h is a transient state this scene does not compute.")
+    lines.append("The pre-excavation seepage is the transient from the uniform initial pressure; "
+                 "its last frame is the 42 h state (the paper's 6.7e-8 m/s in a defect).")
     for c in by:
         x, y = by[c]["pre_vy_at"]
         lines.append(f"- {c}: the largest pre-excavation vertical velocity at ({x:.2f}, {y:.2f}) m")
