@@ -62,6 +62,18 @@ inline std::vector<ShippedFile> shipped_files() {
   return out;
 }
 
+/// A scene text that load refuses: the SceneError names `file` and contains `expect`.
+inline void expect_refused(const std::string& text, const std::string& expect,
+                           const std::string& file = "test.toml") {
+  try {
+    (void)parse_scene(text, file);
+    ADD_FAILURE() << "accepted; expected an error with: " << expect;
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+  }
+}
+
 /// A simulation of the scene `text` (reported as test.toml) with --set overrides.
 inline std::unique_ptr<Simulation> make(const std::string& text,
                                         const std::vector<std::string>& overrides = {}) {

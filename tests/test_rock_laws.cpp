@@ -298,13 +298,7 @@ TEST(RockLawHooks, ThermalConductivityFollowsDamage) {
 // allowed.
 TEST(RockLawHooks, SceneChecks) {
   const auto refused = [](const std::string& text, const std::string& expect) {
-    try {
-      (void)parse_scene(text, "test.toml");
-      ADD_FAILURE() << "accepted; expected an error with: " << expect;
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("test.toml"), std::string::npos) << e.what();
-    }
+    test::expect_refused(text, expect);
   };
   const std::string law = "permeability_law = \"stress_temperature\"\n";
   // A law key under the constant law.

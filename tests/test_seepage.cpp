@@ -661,12 +661,7 @@ every = 1000000
 // at load with the key and what is allowed.
 TEST(SeepageTime, StageUpdateTimesRefusedWhereTheyCannotApply) {
   const auto refused = [](const std::string& text, const std::string& expect) {
-    try {
-      (void)parse_scene(text, "t.toml");
-      ADD_FAILURE() << "accepted; expected " << expect;
-    } catch (const SceneError& e) {
-      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
-    }
+    test::expect_refused(text, expect);
   };
   std::string s = strip(0.05, "implicit", 1.0, 0.1);
   std::string flow = s;
