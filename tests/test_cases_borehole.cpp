@@ -3,7 +3,8 @@
 // decades and equilibria as they are. The pore-pressure change along the +x axis at 1000 s
 // against the thermoporoelastic solution of a cooled, drained borehole in an infinite medium
 // (engine/validate/references.hpp, BoreholeThermoporoelastic), built from the scene's own
-// parameters; docs/CASES.md has the full-size numbers.
+// parameters; docs/CASES.md has the full-size numbers. And at 0.025 m, what each coupling
+// term that acts there moves when it is switched off.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "engine/validate/references.hpp"
 #include "sim_test_support.hpp"
@@ -76,6 +78,88 @@ TEST(BoreholeCase, PorePressureFollowsTheThermoporoelasticSolution) {
   EXPECT_NEAR(drop, exact_drop, 0.10 * exact_drop);
   EXPECT_NEAR(drop_r, exact_r, 2 * dx);
   EXPECT_LT(worst, 0.12 * exact_drop);
+}
+
+/// What the coupling terms move in the borehole cold shock (reduced: 0.025 m, the four
+/// cooling decades and equilibria as they are): at t = 1000 s on the particle row along +x,
+/// the hoop stress sigma_yy of the wall row (tension positive), the largest pore-pressure
+/// drop and the largest rise within 4 r_b, and T at the row particle nearest r = 0.14 m.
+struct BoreTerms {
+  double hoop = 0;  // sigma_tt of the wall row (Pa)
+  double drop = 0;  // largest -p on the row, r <= 4 r_b (Pa)
+  double rise = 0;  // largest p on the row, r <= 4 r_b (Pa)
+  double T = 0;     // T near r = 0.14 m (degC)
+};
+
+BoreTerms bore_terms(const std::string& name, const std::vector<std::string>& extra) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
+  std::vector<std::string> o{"discretisation.spacing=0.025 m"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  Simulation sim(load_scene(scene, o));
+  RunOptions r;
+  r.out_dir = fresh_dir("borehole_term_" + name);
+  r.threads = 1;
+  EXPECT_NEAR(sim.run(r).time, 1000.0, 1.0) << name;
+  const Particles& P = sim.state().particles;
+  double row_y = 1e9;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.X[i] > 0 && P.Y[i] >= 0) row_y = std::min(row_y, P.Y[i]);
+  }
+  BoreTerms t;
+  double first = 1e9, near = 1e9;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (P.X[i] <= 0 || std::abs(P.Y[i] - row_y) > 1e-9) continue;
+    const double rr = std::hypot(P.X[i], P.Y[i]);
+    if (rr < first) first = rr, t.hoop = P.syy[i];
+    if (std::abs(rr - 0.14) < std::abs(near - 0.14)) near = rr, t.T = P.T[i];
+    if (rr > 0.4) continue;
+    t.drop = std::max(t.drop, -P.p[i]);
+    t.rise = std::max(t.rise, P.p[i]);
+  }
+  std::cout << "[borehole term] " << name << ": wall-row hoop " << t.hoop / 1e6
+            << " MPa (r = " << first << " m), largest drop " << t.drop / 1e6
+            << " MPa, largest rise " << t.rise / 1e6 << " MPa, T(" << near << " m) " << t.T
+            << " degC\n";
+  return t;
+}
+
+// Every coupling term of the borehole cold shock that acts there (a term switched off
+// changes a named output, in the physically expected direction, by more than a stated
+// margin). Reference values measured at 0.025 m, t = 1000 s: wall-row hoop stress
+// 33.99 MPa, largest pore-pressure drop 1.328 MPa, no rise, T(0.138 m) 117.69 degC. Off:
+// - thermal stress: hoop -0.21 MPa (the cooled skin no longer contracts, so nothing pulls
+//   the wall in tension; what is left is the poroelastic part); asserted |hoop| < 0.05 x.
+//   Drop 2.506 MPa: the skeleton's thermal contraction, which squeezes the pores and so
+//   takes back part of the water's thermal drop through the strain term, is gone (the
+//   source loses alpha 3 K beta / (K + 4G/3)); asserted > 1.5 x.
+// - thermal pressure: no drop at all (the drop of the paper's Fig. 7b is the cooled water and
+//   grains contracting, (n beta_w + (alpha - n) 3 beta_s) dT); the thermal contraction of
+//   the skeleton alone raises p instead, by 1.18 MPa at most; asserted drop < 0.1 x and a rise
+//   above 0.5 MPa.
+// - strain storage: drop 2.651 MPa (neither the skeleton's thermal contraction nor its
+//   response to the suction gives pressure back: the rigid-skeleton drop at the storage
+//   n c_w + (alpha - n) / K_s); asserted > 1.5 x.
+// - Biot stress: drop 1.388 MPa (the suction no longer contracts the skeleton, so the strain
+//   term no longer gives part of the drop back); asserted > 1.02 x. The wall-row hoop stress
+//   moves by 0.08 MPa (0.2%: p is held at 0 on the wall row), not asserted.
+// None of these moves T(0.138 m) by more than 0.02 K. Not run: the thermoelastic source
+// (at 0.02 m: 0.003 K, the drop by 1e-4 of itself), advection (permeability 4e-19 m^2: 0.013 K,
+// the drop by 2e-4) and the thermal permeability (the scene's permeability law is not
+// "stress_temperature": bitwise the same run). About 14 s on 1 thread.
+TEST(BoreholeCase, EachCouplingTermActs) {
+  const BoreTerms base = bore_terms("base", {});
+  EXPECT_GT(base.hoop, 25e6) << "cooling pulls the wall in tension";
+  EXPECT_GT(base.drop, 1.0e6) << "cooling lowers the pore pressure";
+  const BoreTerms thermal = bore_terms("thermal", {"coupling.thermal_stress=false"});
+  EXPECT_LT(std::abs(thermal.hoop), 0.05 * base.hoop) << "thermal stress: hoop";
+  EXPECT_GT(thermal.drop, 1.5 * base.drop) << "thermal stress: drop";
+  const BoreTerms tp = bore_terms("pressure", {"coupling.thermal_pressure=false"});
+  EXPECT_LT(tp.drop, 0.1 * base.drop) << "thermal pressure: drop";
+  EXPECT_GT(tp.rise, 0.5e6) << "thermal pressure: the contraction alone raises p";
+  const BoreTerms storage = bore_terms("storage", {"coupling.strain_storage=false"});
+  EXPECT_GT(storage.drop, 1.5 * base.drop) << "strain storage";
+  const BoreTerms biot = bore_terms("biot", {"coupling.biot_stress=false"});
+  EXPECT_GT(biot.drop, 1.02 * base.drop) << "Biot stress";
 }
 
 }  // namespace

@@ -17,7 +17,8 @@
 // monitoring line: symmetric about the roadway's centre line (x = 12 m) without coupling;
 // with the advection of heat by the water from the left boundary, warmer on the left and
 // increasingly so with the boundary pressure, the trough moving right; the coupled pore
-// pressure at 10 h above the uncoupled (Fig. 30; docs/CASES.md).
+// pressure at 10 h above the uncoupled (Fig. 30; docs/CASES.md); and what the advection and
+// the thermal permeability each move when switched off.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -48,12 +49,15 @@ struct Line {
 
 /// The temperature at 50,000 h and the pore pressure at 10 h (the monitor's row at the end
 /// of the stage "to_10h") along the 300-point line 6 m below the top.
-Line daqiang_line(const std::string& coupling, const std::string& pressure) {
+Line daqiang_line(const std::string& coupling, const std::string& pressure,
+                  const std::vector<std::string>& extra = {}, const std::string& tag = "") {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "daqiang_hydro_thermal.toml";
-  Simulation sim(load_scene(scene, {"discretisation.spacing=0.4 m", "physics.coupling=" + coupling,
-                                    "boundary[0].value=" + pressure}));
+  std::vector<std::string> over{"discretisation.spacing=0.4 m", "physics.coupling=" + coupling,
+                                "boundary[0].value=" + pressure};
+  over.insert(over.end(), extra.begin(), extra.end());
+  Simulation sim(load_scene(scene, over));
   RunOptions o;
-  o.out_dir = fresh_dir(coupling + "_" + pressure.substr(0, pressure.find(' ')));
+  o.out_dir = fresh_dir(coupling + "_" + pressure.substr(0, pressure.find(' ')) + tag);
   o.threads = 1;
   sim.run(o);
   const auto csv = read_csv(o.out_dir / "monitors" / "line_6m.csv");
@@ -452,6 +456,42 @@ TEST(DaqiangCase, CoupledPorePressureAboveUncoupled) {
   EXPECT_LT(at, 10.1);
   EXPECT_GT(at, 2.0);
   EXPECT_LT(htm.p[200] - none.p[200], 0.5 * largest);  // x = 16.04 m
+}
+
+// Every coupling term of the Daqiang case that acts there (a term switched off changes a
+// named output, in the physically expected direction, by more than a stated margin), at
+// 0.4 m, 10 MPa, HTM. Reference values: T(7.96 m) - T(16.04 m) at 50,000 h 4.39 K, the
+// line's least T 35.09 degC (trough at x = 12.44 m), p at x = 6.2 m at 10 h 4.171 MPa. Off:
+// - advection: the line symmetric (1.6e-7 K; trough at 12.04 m) and its least T 31.13 degC:
+//   the water from the 46 degC left boundary no longer carries heat towards the roadway;
+//   asserted |asymmetry| < 0.01 K and the least T lower by more than 2 K. p at 10 h is the
+//   same to 4 digits (the rock has hardly cooled by then, so kappa(Theta) is the same).
+// - thermal permeability: p(6.2 m, 10 h) 3.471 MPa (kappa at 25 degC, Table 3's value, not
+//   at up to 46 degC: u(25)/u(46) = 1.53, the paper's Fig. 30); asserted lower by more than
+//   0.35 MPa. The asymmetry 3.91 K and the least T 34.03 degC (less water, less heat carried);
+//   asserted the asymmetry lower by more than 0.2 K.
+// Not run: the thermal pressure (the scene gives no water_thermal_expansion, default 0:
+// bitwise the same run); thermo-osmosis is off (no soret_coefficient) and no [coupling]
+// term. About 2 s on 1 thread.
+TEST(DaqiangCase, EachCouplingTermActs) {
+  const auto report = [](const std::string& name, const Line& l) {
+    std::cout << "[daqiang term] " << name << ": T(7.96) - T(16.04) " << asymmetry(l, 99)
+              << " K, least T " << *std::min_element(l.T.begin(), l.T.end()) << " degC at x = "
+              << trough_x(l) << " m, p(6.2 m, 10 h) " << l.p[77] / 1e6 << " MPa\n";
+  };
+  const auto least = [](const Line& l) { return *std::min_element(l.T.begin(), l.T.end()); };
+  const Line base = daqiang_line("HTM", "10 MPa");
+  report("base", base);
+  EXPECT_GT(asymmetry(base, 99), 1.0);
+  const Line adv = daqiang_line("HTM", "10 MPa", {"coupling.advection=false"}, "_advection");
+  report("advection", adv);
+  EXPECT_LT(std::abs(asymmetry(adv, 99)), 0.01) << "advection: symmetric";
+  EXPECT_LT(least(adv), least(base) - 2.0) << "advection: the trough colder";
+  const Line perm = daqiang_line("HTM", "10 MPa", {"coupling.thermal_permeability=false"},
+                                 "_permeability");
+  report("thermal_permeability", perm);
+  EXPECT_LT(perm.p[77], base.p[77] - 0.35e6) << "thermal permeability: pressure";  // x = 6.2 m
+  EXPECT_LT(asymmetry(perm, 99), asymmetry(base, 99) - 0.2) << "thermal permeability: heat";
 }
 
 }  // namespace
