@@ -55,7 +55,8 @@ struct StepContext {
   /// The steps an update of `every` due now stands for: `every`, the steps left at the
   /// stage's end, 1 where the stage does not subcycle.
   [[nodiscard]] std::int64_t window(std::int64_t every) const {
-    if (every <= 1 || !subcycle || stage_step < 0) return every <= 1 || !subcycle ? 1 : every;
+    if (every <= 1 || !subcycle) return 1;
+    if (stage_step < 0) return every;
     const std::int64_t r = (stage_step + 1) % every;
     return r == 0 ? every : r;
   }

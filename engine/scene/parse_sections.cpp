@@ -397,7 +397,6 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain, const Phy
     s.heat_dt = r.quantity("heat_dt", dim::time, positive());
     // The per-stage update time maps a field's time onto the stage's steps: not in a
     // steady_flow stage (each of its steps is one update of the stage's dt).
-    const bool subcycles = s.kind != StageKind::steady_flow && s.kind != StageKind::geostatic;
     for (const auto& [key, on, given] : {std::tuple{"seepage_dt", physics.seepage, s.seepage_dt.has_value()},
                                          std::tuple{"heat_dt", physics.heat, s.heat_dt.has_value()}}) {
       if (!given) continue;
@@ -406,7 +405,7 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain, const Phy
         r.fail(key, std::string(key) + " with physics." + field + " = false",
                std::string(key) + " only with physics." + field + " = true");
       }
-      if (!subcycles) {
+      if (!subcycles(s.kind)) {
         r.fail(key, std::string(key) + " in a stage of kind \"" +
                         kinds[static_cast<std::size_t>(s.kind)] + "\"",
                std::string(key) + " only in an excavation, loading or transient stage; in a "

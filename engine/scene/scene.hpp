@@ -308,6 +308,14 @@ struct Initial {
 // ---------------------------------------------------------------- [[stage]]
 enum class StageKind { geostatic, steady_flow, excavation, loading, transient };
 
+/// Whether heat and seepage subcycle on the steps of a stage of this kind (`every`, the
+/// stage's seepage_dt / heat_dt; docs/SEEPAGE.md, "Time mapping"): every kind but
+/// steady_flow, whose steps are each one update of the step's dt, and geostatic, where
+/// neither runs.
+[[nodiscard]] inline bool subcycles(StageKind kind) {
+  return kind != StageKind::steady_flow && kind != StageKind::geostatic;
+}
+
 struct StopRule {
   std::optional<double> residual;        // relative residual force
   std::optional<double> kinetic_energy;  // relative kinetic energy

@@ -262,7 +262,7 @@ void Simulation::run_stage(Run& r, std::size_t s) {
     step.stage = s;
     step.stage_step = k;
     step.stage_steps = plan.steps;
-    step.subcycle = stage.kind != StageKind::steady_flow;
+    step.subcycle = subcycles(stage.kind);
     if (audit_) {
       FieldAudit audit(state_);
       auto audited = [&](const KernelNode& n) { return audit_only_.empty() || n.name == audit_only_; };

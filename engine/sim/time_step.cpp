@@ -39,13 +39,6 @@ struct ExplicitUpdate {
   int dt_line = 0;
 };
 
-/// Whether heat and seepage subcycle on the steps of stage `st` (`every`, a per-update dt):
-/// every kind but steady_flow, whose steps are each one update of the step's dt (and
-/// geostatic, where neither runs).
-bool subcycles(const Stage& st) {
-  return st.kind != StageKind::steady_flow && st.kind != StageKind::geostatic;
-}
-
 /// `options` ([heat] or [seepage]) of a physics that is on or off, in stage `st` (whose
 /// `stage_dt`, its heat_dt / seepage_dt, replaces the section's dt).
 template <class Options>
@@ -53,7 +46,7 @@ ExplicitUpdate explicit_update(std::string name, std::string limit_text, bool on
                                const Options& options, std::optional<double> limit,
                                const Scene& scene, const Stage& st,
                                const std::optional<double>& stage_dt) {
-  const bool sub = subcycles(st);
+  const bool sub = subcycles(st.kind);
   ExplicitUpdate u{name, std::move(limit_text),
                    on && options.method == DiffusionMethod::explicit_euler,
                    sub ? (stage_dt ? stage_dt : options.dt) : std::nullopt, limit,
