@@ -654,6 +654,8 @@ every = 1000000
             << sim->seepage()->stats().updates << " updates)\n";
   EXPECT_EQ(sim->seepage()->stats().updates, 3 + 3);
   EXPECT_NEAR(added, want, 1e-9 * want);
+  // The field's clock (the frames' seepage_time): 2 + 2 + 1 s of loading, 3 x 1 s of flow.
+  EXPECT_DOUBLE_EQ(sim->seepage()->stats().time, 5.0 + 3.0);
   EXPECT_EQ(r.steps, 13);
 }
 

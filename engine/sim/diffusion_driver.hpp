@@ -34,6 +34,7 @@ struct DiffusionStats {
   std::int64_t iterations = 0;  // CG iterations of the latest implicit/steady solve
   double residual = 0;          // its final |r| / |b|
   std::int64_t total_iterations = 0;  // CG iterations over the run
+  double time = 0;  // the field's own clock: the sum of its updates' dt (s)
 };
 
 /// What a field calls its conditions, for the stages and the messages.

@@ -224,6 +224,10 @@ std::vector<FrameScalar> Simulation::frame_scalars(const Run& r) const {
                {"broken_shear", static_cast<double>(f.shear)},
                {"released_links", static_cast<double>(f.released)}};
   }
+  // Each diffusion field's own clock (the time mapping of docs/SEEPAGE.md): the time its
+  // updates have advanced, which under subcycling differs from the frame's step time.
+  if (seepage_) scalars.push_back({"seepage_time", seepage_->stats().time});
+  if (thermal_) scalars.push_back({"heat_time", thermal_->stats().time});
   // The energy balance's latest relative excess (docs/CHECKPOINT.md, "Stability guards").
   if (mechanics_ && r.guard->has_excess()) {
     scalars.push_back({"energy_excess", r.guard->excess_last()});

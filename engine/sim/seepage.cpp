@@ -289,6 +289,7 @@ void SeepageModel::restart_coupling_history() {
 void SeepageModel::update(double dt, bool mechanics_runs) {
   moved_ = moved_ || mechanics_runs;
   last_update_step_ = state_.step;
+  stats_.time += dt;  // a steady field that needs no new solve still spends the time
   const SeepageOptions& o = scene_.seepage;
   if (o.method == DiffusionMethod::steady && solved_this_stage_) {
     if (o.resolve != SteadyResolve::on_damage) return;
@@ -469,6 +470,7 @@ void SeepageModel::save(StateRecord& out) const {
   out.put("stats_totals", std::vector<std::int64_t>{stats_.total_iterations});
   out.put("stats_counts", std::vector<std::int64_t>{stats_.updates, stats_.iterations});
   out.put("stats", std::vector<double>{stats_.residual, stats_.coupling_volume});
+  out.put("clock", std::vector<double>{stats_.time});
 }
 
 void SeepageModel::load(const StateRecord& in) {
@@ -495,6 +497,8 @@ void SeepageModel::load(const StateRecord& in) {
   stats_.iterations = c[1];
   stats_.residual = d[0];
   stats_.coupling_volume = d[1];
+  // A checkpoint of an older revision has no clock: the field's time restarts at 0.
+  stats_.time = in.has("clock") ? in.get_sized<double>("clock", 1)[0] : 0.0;
 }
 
 }  // namespace htmsph

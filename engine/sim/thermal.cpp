@@ -92,7 +92,10 @@ void ThermalModel::begin_stage(std::size_t s) {
   // the strain after a zero_displacement, which resets F without a strain rate).
 }
 
-void ThermalModel::update(double dt, double water_dt) { advance(dt, water_dt); }
+void ThermalModel::update(double dt, double water_dt) {
+  stats_.time += dt;
+  advance(dt, water_dt);
+}
 
 void ThermalModel::refresh_conductivity() {
   const Particles& P = state_.particles;
@@ -262,6 +265,7 @@ void ThermalModel::save(StateRecord& out) const {
                                                     stats_.advection_substeps});
   out.put("stats", std::vector<double>{stats_.residual, stats_.thermoelastic_heat,
                                        stats_.advected_heat, stats_.advection_courant});
+  out.put("clock", std::vector<double>{stats_.time});
 }
 
 void ThermalModel::load(const StateRecord& in) {
@@ -285,6 +289,8 @@ void ThermalModel::load(const StateRecord& in) {
   stats_.thermoelastic_heat = d[1];
   stats_.advected_heat = d[2];
   stats_.advection_courant = d[3];
+  // A checkpoint of an older revision has no clock: the field's time restarts at 0.
+  stats_.time = in.has("clock") ? in.get_sized<double>("clock", 1)[0] : 0.0;
 }
 
 }  // namespace htmsph
