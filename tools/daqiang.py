@@ -13,8 +13,13 @@ paper's times (the stage ends; within 0.1%). Several runs (a sweep over the left
 water pressure) can be compared with --compare RUN2.h5 ...; uncoupled runs given with
 --uncoupled U1.h5 ... are the references of Fig. 30b: each run's pore pressure at 10 h is
 set against the uncoupled run with the same left-boundary pressure (the line's first
-point, on the held boundary row), the largest difference and where. Uses Debian's python3-h5py,
-numpy and matplotlib.
+point, on the held boundary row), the largest difference and where. With --coupled C.h5
+(the coupled run at RUN.h5's boundary pressure) it also writes OUTDIR/daqiang_T_coupled.png
+(Fig. 25: the coupled temperature at the six heat times), OUTDIR/daqiang_T_50000h.png
+(Fig. 27: the temperature at 50,000 h of RUN.h5 and each --compare run) and
+OUTDIR/daqiang_p_kappa.png (Fig. 29: pore pressure and hydraulic conductivity at 10 h,
+uncoupled and coupled; the conductivity needs `kappa` among the scene's output fields).
+Uses Debian's python3-h5py, numpy and matplotlib.
 """
 import argparse
 import os
@@ -44,12 +49,18 @@ def frame_at(f, hours):
     return f["frames"][best[1]]
 
 
+def marker_size(X):
+    """Scatter marker area (pt^2) that tiles the panels at the run's spacing."""
+    dx = np.min(np.diff(np.unique(np.round(X[:, 0], 9))))
+    return max(1.5, 150.0 * dx ** 2)
+
+
 def field_panels(f, X, name, times, unit, scale, path, title):
     fig, axes = plt.subplots(2, 3, figsize=(15, 7.5))
     for ax, t in zip(axes.flat, times):
         v = frame_at(f, t)[name][...] / scale
-        sc = ax.scatter(X[:, 0], X[:, 1], c=v, s=1.5, cmap="coolwarm" if name == "T" else "viridis",
-                        linewidths=0)
+        sc = ax.scatter(X[:, 0], X[:, 1], c=v, s=marker_size(X),
+                        cmap="coolwarm" if name == "T" else "viridis", linewidths=0, marker="s")
         ax.set_aspect("equal")
         ax.set_title(f"t = {t:g} h")
         fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
@@ -57,6 +68,61 @@ def field_panels(f, X, name, times, unit, scale, path, title):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def label_of(path):
+    """A run's name: its folder (out/daqiang_HTM_10/run.h5 -> daqiang_HTM_10)."""
+    return os.path.basename(os.path.dirname(os.path.abspath(path))) or path
+
+
+def grid_panels(cells, X, path, title, ncols):
+    """One scatter panel per (frame field values, label, unit, cmap, shared colour key)."""
+    rows = (len(cells) + ncols - 1) // ncols
+    fig, axes = plt.subplots(rows, ncols, figsize=(5 * ncols, 3.9 * rows), squeeze=False)
+    ranges = {}
+    for v, _, _, _, key in cells:
+        lo, hi = np.nanmin(v), np.nanmax(v)
+        a, b = ranges.get(key, (lo, hi))
+        ranges[key] = (min(a, lo), max(b, hi))
+    for ax, (v, label, unit, cmap, key) in zip(axes.flat, cells):
+        lo, hi = ranges[key]
+        sc = ax.scatter(X[:, 0], X[:, 1], c=v, s=marker_size(X), cmap=cmap, vmin=lo, vmax=hi,
+                        linewidths=0, marker="s")
+        ax.set_aspect("equal")
+        ax.set_title(label, fontsize=9)
+        fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
+    for ax in list(axes.flat)[len(cells):]:
+        ax.axis("off")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def coupled_figures(args, X):
+    """Figs. 25, 27 and 29 from the coupled run beside the uncoupled RUN.h5."""
+    with h5py.File(args.coupled, "r") as f:
+        field_panels(f, X, "T", T_TIMES, "degC", 1.0,
+                     os.path.join(args.outdir, "daqiang_T_coupled.png"),
+                     f"temperature, coupled ({label_of(args.coupled)}; Fig. 25)")
+    cells = []
+    for r in [args.run] + args.compare:
+        with h5py.File(r, "r") as f:
+            cells.append((frame_at(f, 50000)["T"][...], f"{label_of(r)}, 50,000 h", "degC",
+                          "coolwarm", "T"))
+    grid_panels(cells, X, os.path.join(args.outdir, "daqiang_T_50000h.png"),
+                "temperature at 50,000 h: uncoupled and coupled (Fig. 27)", min(len(cells), 4))
+    cells = []
+    for r in [args.run, args.coupled]:
+        with h5py.File(r, "r") as f:
+            g = frame_at(f, 10)
+            cells.append((g["p"][...] / 1e6, f"p, {label_of(r)}, 10 h", "MPa", "viridis", "p"))
+            if "kappa" in g:
+                cells.append((g["kappa"][...], f"hydraulic conductivity, {label_of(r)}, 10 h",
+                              "m/s", "magma", "kappa"))
+    grid_panels(cells, X, os.path.join(args.outdir, "daqiang_p_kappa.png"),
+                "pore pressure and conductivity at 10 h, uncoupled and coupled (Fig. 29)",
+                len(cells) // 2)
 
 
 def line_profile(X, values, y, dx):
@@ -89,6 +155,7 @@ def main(argv):
     ap.add_argument("--line-y", type=float, default=10.0)
     ap.add_argument("--compare", nargs="*", default=[])
     ap.add_argument("--uncoupled", nargs="*", default=[])
+    ap.add_argument("--coupled", default=None)
     args = ap.parse_args(argv)
     os.makedirs(args.outdir, exist_ok=True)
     with h5py.File(args.run, "r") as f:
@@ -97,6 +164,8 @@ def main(argv):
                      "temperature (Fig. 21 / 25)")
         field_panels(f, X, "p", P_TIMES, "MPa", 1e6, os.path.join(args.outdir, "daqiang_p.png"),
                      "pore pressure (Fig. 23)")
+    if args.coupled:
+        coupled_figures(args, X)
     runs = [args.run] + args.compare
     rows = [(r, summary(r, args.line_y)) for r in runs]
     refs = [summary(r, args.line_y) for r in args.uncoupled]
@@ -111,7 +180,7 @@ def main(argv):
 
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(19, 4.5))
     for r, s in rows:
-        label = os.path.basename(os.path.dirname(os.path.abspath(r))) or r
+        label = label_of(r)
         a.plot(s["x"], s["T"], label=label)
         b.plot(s["x"], s["p"] / 1e6, label=label)
         q = reference(s)

@@ -13,9 +13,12 @@ steps 1000, 11,000, 24,000 and 34,600 counted from the excavation (a reduced run
 stand for them, labelled with both counts). Writes, per coupling condition C:
 OUTDIR/roadway_C_fields.png (damage, maximum shear stress, horizontal and vertical
 displacement at the four steps: Figs. 12-13, 16), OUTDIR/roadway_C_flow.png (pore pressure,
-temperature and vertical seepage velocity at the four steps: Figs. 14-15); for all runs
-OUTDIR/roadway_seepage.png (the pre-excavation (42 h) pore pressure and vertical seepage
-velocity, Fig. 11), OUTDIR/roadway_monitors.png (1#: minimum principal stress and vertical
+temperature and vertical seepage velocity at the four steps, labelled with the seepage and
+heat times after the excavation: Figs. 14-15); for all runs OUTDIR/roadway_model.png (the
+model with its flaws and monitoring points before and after the excavation, and the
+initial vertical stress: Figs. 8-10), OUTDIR/roadway_seepage.png (the pre-excavation
+transient: pore pressure and vertical seepage velocity at the ends of the steady_flow
+stages, 0.04, 4 and 42 h: Fig. 11), OUTDIR/roadway_monitors.png (1#: minimum principal stress and vertical
 displacement, Fig. 17; 2#, 3#: horizontal and vertical seepage velocity, Fig. 18) and
 OUTDIR/roadway.md, the report. Uses Debian's python3-h5py, numpy and matplotlib.
 """
@@ -81,6 +84,13 @@ class Run:
         pre = next(i for i in range(len(times) - 1, 0, -1)
                    if times[i] - times[i - 1] > 60.0)
         self.pre = self.frames[pre][2]
+        # The pre-excavation seepage's frames (one per steady_flow stage end) and, before
+        # them, the end of the geostatic balance (Fig. 10's initial stress).
+        first = pre
+        while first > 1 and times[first - 1] - times[first - 2] > 60.0:
+            first -= 1
+        self.flow_frames = [g for _, _, g in self.frames[first:pre + 1]]
+        self.balanced = self.frames[first - 1][2]
         self.step0 = int(self.pre.attrs["step"])
         ends = np.cumsum([s["steps"] for s in stages[k:]])
         self.steps = [int(e) for e in ends[:len(PAPER_STEPS)]]
@@ -151,6 +161,15 @@ class Run:
             return float("nan")
         return float(np.median(g["u"][...][sel, column]))
 
+    def clocks(self, g):
+        """', 10 s / 556 h': frame g's seepage and heat times after the excavation (the
+        frames' seepage_time and heat_time; absent in a result file of an older revision)."""
+        out = []
+        for key, scale, unit in [("seepage_time", 1.0, "s"), ("heat_time", 3600.0, "h")]:
+            if key in g.attrs and key in self.pre.attrs:
+                out.append(f"{(g.attrs[key] - self.pre.attrs[key]) / scale:.4g} {unit}")
+        return ", " + " / ".join(out) if out else ""
+
     def in_flight(self, speed=IN_FLIGHT):
         """Particles of the rock faster than `speed` between the last two frames."""
         return int(np.count_nonzero(self.active(None) & (self.speed_at_end() >= speed)))
@@ -182,7 +201,7 @@ def panels(run, rows, path, title):
             ax.set_ylim(-12, 12)
             ax.set_aspect("equal")
             tag = f"step {s}" + ("" if s == ps else f" (paper {ps})")
-            ax.set_title(f"{label}, {tag}", fontsize=9)
+            ax.set_title(f"{label}, {tag}{run.clocks(g)}", fontsize=9)
             fig.colorbar(sc, ax=ax, label=unit, shrink=0.8, extend="both")
     fig.suptitle(title + " (colour scales: the 0.5-99.5 percentiles)")
     fig.tight_layout()
@@ -285,17 +304,106 @@ def monitor_figure(runs, path):
 
 
 def seepage_figure(run, path):
-    if "p" not in run.pre or "vw" not in run.pre:
+    """Fig. 11: the pre-excavation seepage at the end of each steady_flow stage."""
+    frames = [g for g in run.flow_frames if "p" in g and "vw" in g]
+    if not frames:
         return  # a condition that runs no seepage (physics.coupling = "none", "TM")
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
-    for ax, (v, unit, title) in zip(axes, [
-            (run.pre["p"][...] / 1e6, "MPa", "pore pressure before excavation"),
-            (run.pre["vw"][:, 1] * 1e7, "1e-7 m/s", "vertical seepage velocity before excavation")]):
-        sc = ax.scatter(run.X[:, 0], run.X[:, 1], c=v, s=max(0.3, 12 * run.dx ** 2), cmap="viridis",
-                        linewidths=0, marker="s")
+    fig, axes = plt.subplots(2, len(frames), figsize=(5.2 * len(frames), 9), squeeze=False)
+    for c, g in enumerate(frames):
+        hours = (g.attrs["seepage_time"] if "seepage_time" in g.attrs
+                 else g.attrs["time"] - run.balanced.attrs["time"]) / 3600.0
+        for r, (v, unit, title, cmap) in enumerate([
+                (g["p"][...] / 1e6, "MPa", "pore pressure", "viridis"),
+                (g["vw"][:, 1] * 1e7, "1e-7 m/s", "vertical seepage velocity", "RdBu_r")]):
+            ax = axes[r][c]
+            lo, hi = np.percentile(v, [0.5, 99.5])
+            if cmap == "RdBu_r":
+                lo, hi = -max(abs(lo), abs(hi), 1e-30), max(abs(lo), abs(hi), 1e-30)
+            sc = ax.scatter(run.X[:, 0], run.X[:, 1], c=np.clip(v, lo, hi),
+                            s=max(0.3, 12 * run.dx ** 2), cmap=cmap, vmin=lo, vmax=hi,
+                            linewidths=0, marker="s")
+            draw_flaws(ax, run)
+            ax.set_aspect("equal")
+            ax.set_title(f"{title}, {hours:.3g} h ({run.coupling}, Fig. 11)", fontsize=9)
+            fig.colorbar(sc, ax=ax, label=unit, shrink=0.8, extend="both")
+    fig.suptitle("Seepage before the excavation, from the uniform 2.2 MPa "
+                 "(colour scales: the 0.5-99.5 percentiles)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def length(v):
+    """A scene length or angle ("2.4 m", "60 deg", 0.5) in m or rad."""
+    if isinstance(v, (int, float)):
+        return float(v)
+    num, unit = v.split()
+    return float(num) * {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3,
+                         "deg": np.pi / 180.0, "rad": 1.0}[unit]
+
+
+def flaw_segments(scene):
+    """Each [[flaw]] of the scene as ((x0, y0), (x1, y1)) in m."""
+    out = []
+    for fl in scene.get("flaw", []):
+        if "start" in fl:
+            out.append((tuple(fl["start"]), tuple(fl["end"])))
+            continue
+        (cx, cy), h, a = fl["centre"], 0.5 * length(fl["length"]), length(fl["angle"])
+        out.append(((cx - h * np.cos(a), cy - h * np.sin(a)),
+                    (cx + h * np.cos(a), cy + h * np.sin(a))))
+    return out
+
+
+def draw_flaws(ax, run, **kw):
+    for (x0, y0), (x1, y1) in flaw_segments(run.scene):
+        ax.plot([x0, x1], [y0, y1], color=kw.get("color", "k"), lw=kw.get("lw", 1.2))
+
+
+def model_figure(run, path):
+    """Figs. 8-10: the model with its flaws and monitoring points before and after the
+    excavation, and the vertical stress of the balanced initial state."""
+    fig, axes = plt.subplots(1, 3, figsize=(18, 6))
+    hole = ~run.active(None)
+    size = max(0.3, 12 * run.dx ** 2)
+    ax = axes[0]
+    ax.scatter(run.X[~hole, 0], run.X[~hole, 1], s=size, c="0.8", linewidths=0, marker="s")
+    ax.scatter(run.X[hole, 0], run.X[hole, 1], s=size, c="0.45", linewidths=0, marker="s",
+               label="roadway (excavated)")
+    draw_flaws(ax, run, color="r", lw=1.5)
+    for m in run.scene.get("monitor", []):
+        x, y = m["point"]
+        label = {v: k for k, v in MONITORS.items()}.get(m["name"], m["name"])
+        ax.plot(x, y, "b^", ms=6)
+        ax.annotate(label, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8,
+                    color="b")
+    ax.set_title(f"model before excavation: {len(run.X)} particles at {run.dx:g} m, "
+                 f"{len(flaw_segments(run.scene))} flaws (red), monitors (blue) (Figs. 8, 9a)",
+                 fontsize=9)
+    ax = axes[1]
+    g = run.figure[0]
+    keep = ~hole
+    if "active" in g:
+        keep &= g["active"][...] > 0
+    d = g["D"][...] if "D" in g else np.zeros(len(run.X))
+    sc = ax.scatter(run.X[keep, 0], run.X[keep, 1], s=max(0.5, 70 * run.dx ** 2), c=d[keep],
+                    cmap="inferno", vmin=0, vmax=1, linewidths=0, marker="s")
+    draw_flaws(ax, run, color="c", lw=1.5)
+    ax.set_xlim(-12, 12)
+    ax.set_ylim(-12, 12)
+    fig.colorbar(sc, ax=ax, label="D", shrink=0.8)
+    ax.set_title(f"after excavation (step {run.steps[0]}{run.clocks(g)}): the rock and its "
+                 f"damage (Fig. 9b)", fontsize=9)
+    ax = axes[2]
+    syy = run.balanced["sigma"][:, 1] / 1e6
+    lo, hi = np.percentile(syy, [0.5, 99.5])
+    sc = ax.scatter(run.X[:, 0], run.X[:, 1], s=size, c=np.clip(syy, lo, hi), cmap="viridis",
+                    vmin=lo, vmax=hi, linewidths=0, marker="s")
+    fig.colorbar(sc, ax=ax, label="MPa (tension positive)", shrink=0.8)
+    ax.set_title(f"vertical stress after the balance, step {int(run.balanced.attrs['step'])} "
+                 f"(Fig. 10)", fontsize=9)
+    for ax in axes:
         ax.set_aspect("equal")
-        ax.set_title(f"{title} ({run.coupling}, Fig. 11)", fontsize=9)
-        fig.colorbar(sc, ax=ax, label=unit, shrink=0.8)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -364,6 +472,7 @@ def main(argv):
     for r in runs:
         field_figures(r, outdir)
     monitor_figure(runs, os.path.join(outdir, "roadway_monitors.png"))
+    model_figure(runs[-1], os.path.join(outdir, "roadway_model.png"))
     if "vw" in runs[-1].pre:
         seepage_figure(runs[-1], os.path.join(outdir, "roadway_seepage.png"))
     text = report(runs, [measures(r) for r in runs])
