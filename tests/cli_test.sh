@@ -310,7 +310,15 @@ expect "validate --stability with --convergence exits 2" 2 "separate studies" --
 # truncated files given to --resume.
 expect "roadway outside the domain exits 2" 2 "key 'domain\.hole\[0\]\.centre': found a hole reaching x in \[-3, 3\], y in \[30, 35\]" -- "$HTMSPH" run "$SRC/scenarios/roadway_excavation.toml" --set "domain.hole[0].centre=[0.0, 30.0]" --out rw_out
 touch not_a_dir
-expect "--out a regular file exits 1 naming the directory" 1 "not_a_dir/monitors: cannot create directory: Not a directory" -- "$HTMSPH" run "$scene" --out not_a_dir --quiet
+expect "--out a regular file exits 2 naming it" 2 "htmsph run: --out not_a_dir: exists and is not a directory; allowed: a directory this user can create and write" -- "$HTMSPH" run "$scene" --out not_a_dir --quiet
+expect "--out below a regular file exits 2 naming it" 2 "--out not_a_dir/run: cannot create it \(Not a directory\)" -- "$HTMSPH" run "$scene" --out not_a_dir/run --quiet
+expect "sweep --out below a regular file exits 2 naming it" 2 "htmsph sweep: --out not_a_dir/sweep: cannot create it" -- "$HTMSPH" sweep tiny_sweep.toml --out not_a_dir/sweep --quiet
+expect "a directory as the scene exits 2 naming it" 2 "run1: a directory, not a scene file; allowed a scene file \(TOML\)" -- "$HTMSPH" run run1 --out dir_scene --quiet
+expect "a directory as the sweep file exits 2 naming it" 2 "run1: a directory, not a sweep file" -- "$HTMSPH" sweep run1 --out dir_sweep --quiet
+expect "run under mpirun with 2 ranks exits 2 pointing to sweep" 2 "started by mpirun with 2 ranks.*htmsph sweep SWEEP.toml" -- env OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 "$HTMSPH" run "$scene" --out mpi_run --quiet
+if [ ! -e mpi_run/run.h5 ]; then ok "run under mpirun writes nothing"; else bad "run under mpirun writes nothing" "mpi_run/run.h5 exists"; fi
+cores=$(nproc)
+expect "more threads than cores warns, runs" 0 "warning: --threads $((cores + 1)) on a machine with $cores cores" -- "$HTMSPH" run "$scene" --out many_threads --threads $((cores + 1)) --quiet
 # A full disk mid-run: a 1 MiB tmpfs where this runs as root and may mount, else a file-size
 # limit (ulimit -f, SIGXFSZ ignored: writes past it fail with EFBIG as a full disk's with
 # ENOSPC). The run exits 1 naming the file and the reason; the frames so far stay readable.

@@ -14,6 +14,7 @@
 #include "engine/sim/active_coupling.hpp"
 #include "engine/sim/assemble.hpp"
 #include "engine/sim/output.hpp"
+#include "engine/sim/progress.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/sim/time_step.hpp"
 
@@ -332,4 +333,39 @@ TEST(Output, MonitorsTakeTheNearestParticle) {
   ASSERT_EQ(v.size(), 2u);
   EXPECT_EQ(v[0], 200.0);
   EXPECT_TRUE(std::isnan(v[1]));  // no seepage: p is not held
+}
+
+// The progress line's ETA where a stop rule can end a stage early: the stage's steps left
+// follow the stop rule's measure (exponential decay from its first value to its least), not
+// the stage's maximum; the steps a stage did not take leave the run's total.
+TEST(Progress, StopRuleEstimateFollowsTheMeasure) {
+  // ln(1e3) per 100 steps, 1e3 more to go: 100 steps, within the 10,000 left.
+  EXPECT_EQ(Progress::steps_to_target(1.0, 1e-3, 100, 1e-6, 10000), 100);
+  EXPECT_EQ(Progress::steps_to_target(1.0, 1e-3, 100, 1e-6, 50), 50);       // capped
+  EXPECT_EQ(Progress::steps_to_target(1.0, 1.0, 100, 1e-6, 10000), 10000);  // no decay yet
+  EXPECT_EQ(Progress::steps_to_target(1.0, 1e-7, 100, 1e-6, 10000), 1);     // reached
+
+  std::ostringstream out;
+  Progress p(out, /*terminal=*/false, 1100);  // a stage of at most 1000 steps, then 100
+  p.begin_stage(0, 1000, 1e-6);
+  std::int64_t step = 0;
+  for (; step < 140; ++step) {
+    p.update("balance", step + 1, 0.0, std::pow(0.9, step + 1));
+    if (std::pow(0.9, step + 1) < 1e-6) break;
+  }
+  p.end_stage(step + 1);
+  p.begin_stage(step + 1, 100);
+  for (std::int64_t k = 0; k < 100; ++k) p.update("load", step + 2 + k, 0.0);
+  const std::string text = out.str();
+  std::cout << text;
+  // The print at step 110 (10% of the run): 0.9^n reaches 1e-6 at n = 132, 22 steps on.
+  const auto at = text.find("[balance] step 110/1100");
+  ASSERT_NE(at, std::string::npos) << text;
+  const auto rule = text.find("(stop rule in ~", at);
+  ASSERT_NE(rule, std::string::npos) << text;
+  const long expect = std::stol(text.substr(rule + 15));
+  EXPECT_GE(expect, 21);
+  EXPECT_LE(expect, 23);
+  // The stage ended at step 132 of its 1000: the total is 132 + 100.
+  EXPECT_NE(text.find("[load] step 220/232"), std::string::npos) << text;
 }

@@ -28,6 +28,10 @@ class SceneError : public std::runtime_error {
   std::string key_;
 };
 
+/// The text of an input file (`what`: "scene file", "sweep file"); a missing, unreadable or
+/// directory path is a SceneError naming it.
+std::string read_input_file(const std::filesystem::path& file, const std::string& what);
+
 /// Load a scene file and apply `overrides` ("key.path=value", value in TOML syntax or a bare
 /// string). Throws SceneError.
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});

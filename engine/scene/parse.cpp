@@ -446,13 +446,27 @@ Scene parse_scene(std::string_view text, const std::string& file_name,
   return scene;
 }
 
-Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+std::string read_input_file(const std::filesystem::path& file, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    // A run's or a sweep case's directory holds the scene it ran: name it.
+    const std::filesystem::path stored = file / "scene.toml";
+    throw SceneError(file.string(), 0, "", "a directory, not a " + what,
+                     "a " + what + " (TOML)" +
+                         (what == "scene file" && std::filesystem::is_regular_file(stored, ec)
+                              ? ", e.g. " + stored.string() + ", the scene this run directory holds"
+                              : std::string()));
+  }
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(file.string(), 0, "", "cannot open scene file", "");
+  if (!in) throw SceneError(file.string(), 0, "", "cannot open " + what, "");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw SceneError(file.string(), 0, "", "cannot read scene file", "");
-  return parse_scene(text.str(), file.string(), overrides);
+  if (in.bad()) throw SceneError(file.string(), 0, "", "cannot read " + what, "");
+  return text.str();
+}
+
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  return parse_scene(read_input_file(file, "scene file"), file.string(), overrides);
 }
 
 }  // namespace htmsph

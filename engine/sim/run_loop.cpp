@@ -260,6 +260,9 @@ void Simulation::run_stage(Run& r, std::size_t s) {
   const bool moves = mechanics_ && (physics & physics_mechanics) != 0;
   if (!mid_stage) begin_stage(r, s);  // a resumed stage has begun: its state is the checkpoint's
   std::int64_t taken = mid_stage ? r.pos.stage_step : 0;
+  // The progress line's estimate follows the residual where a stop rule can end the stage.
+  const double target = moves && stage.stop.residual ? *stage.stop.residual : 0.0;
+  r.progress->begin_stage(state_.step - taken, plan.steps, target);
   for (std::int64_t k = taken; k < plan.steps; ++k) {
     const double dt = (k + 1 == plan.steps) ? plan.last_dt : plan.dt;
     StepContext step{state_.step, state_.time, dt, physics};
@@ -280,7 +283,8 @@ void Simulation::run_stage(Run& r, std::size_t s) {
     const bool done = moves && mechanics_->converged();
     if ((k + 1) % frame_every == 0 && !done) r.frames->write_frame();
     r.frames->sample_monitors(false);
-    r.progress->update(stage.name, state_.step, state_.time);
+    r.progress->update(stage.name, state_.step, state_.time,
+                       target > 0 ? mechanics_->stats().residual : 0.0);
     r.clock->note_step(state_.step);
     if (r.options.after_step) r.options.after_step();
     if (done) {
@@ -304,6 +308,7 @@ void Simulation::run_stage(Run& r, std::size_t s) {
 
 void Simulation::end_stage(Run& r, std::size_t s, std::int64_t taken, bool moves) {
   r.stage_steps.push_back(taken);
+  r.progress->end_stage(state_.step);
   r.frames->write_frame_if_new();  // every stage ends with a frame
   if (mechanics_) mechanics_->end_stage(s);
   if (seepage_ && moves) seepage_->end_moving_stage();

@@ -457,12 +457,7 @@ SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) 
 }
 
 SweepSpec load_sweep(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(file.string(), 0, "", "cannot open sweep file", "");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw SceneError(file.string(), 0, "", "cannot read sweep file", "");
-  return parse_sweep(text.str(), file);
+  return parse_sweep(read_input_file(file, "sweep file"), file);
 }
 
 std::string summary_source_text(const Summary& s) {

@@ -9,6 +9,8 @@
 #include <iostream>
 #include <optional>
 #include <span>
+#include <string>
+#include <thread>
 
 #include "engine/graph/step_graph.hpp"
 #include "engine/sim/run_error.hpp"
@@ -32,7 +34,50 @@ constexpr int exit_failure = 1;
 constexpr int exit_bad_input = 2;
 constexpr int exit_stopped = 3;
 
+/// The result directory `dir`, created if needed, is one this process can write: else a
+/// bad-input message for `option` (e.g. "--out").
+std::optional<std::string> unwritable_directory(const std::filesystem::path& dir,
+                                                const std::string& option) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto refuse = [&](const std::string& why) {
+    return option + " " + dir.string() + ": " + why + "; allowed: a directory this user can create and write";
+  };
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) return refuse("exists and is not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) return refuse("cannot create it (" + ec.message() + ")");
+  const fs::path probe = dir / ".htmsph-write-probe";
+  {
+    std::ofstream f(probe);
+    if (!(f << "probe")) return refuse("cannot write in it");
+  }
+  fs::remove(probe, ec);
+  return std::nullopt;
+}
+
+/// More worker threads than cores: the same results, only slower (said once, at the start).
+void warn_threads(const char* verb, int threads) {
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (threads > 0 && cores > 0 && static_cast<unsigned>(threads) > cores) {
+    std::cerr << "htmsph " << verb << ": warning: --threads " << threads << " on a machine with "
+              << cores << " cores: the threads share the cores (the results are the same, the "
+              << "run is slower)\n";
+  }
+}
+
 int cmd_run(const htmsph::cli::Args& a) {
+  if (htmsph::sweep::launched_ranks() > 1) {
+    // Every rank would run the whole scene into the same --out.
+    if (htmsph::sweep::launched_rank() == 0) {
+      std::cerr << "htmsph run: started by mpirun with " << htmsph::sweep::launched_ranks()
+                << " ranks; a run is one process (its threads: --threads N), and every rank "
+                   "would run the whole scene into one --out. Allowed: htmsph run without "
+                   "mpirun, or mpirun ... htmsph sweep SWEEP.toml to spread a sweep's cases "
+                   "over the ranks (docs/SWEEP.md)\n";
+    }
+    return exit_bad_input;
+  }
+  warn_threads("run", a.threads);
   const htmsph::StopOnSignals signals;
   htmsph::RunOptions opt;
   htmsph::Scene scene;
@@ -69,6 +114,11 @@ int cmd_run(const htmsph::cli::Args& a) {
     };
   }
   htmsph::Simulation sim(std::move(scene), true, links);
+  // After every check of the scene, so that a refused scene leaves no directory behind.
+  if (const auto why = unwritable_directory(opt.out_dir, a.resume ? "--resume" : "--out")) {
+    std::cerr << "htmsph run: " << *why << "\n";
+    return exit_bad_input;
+  }
   opt.threads = a.threads;
   opt.log = a.quiet ? nullptr : &std::cerr;
   opt.terminal = isatty(fileno(stderr)) != 0;
@@ -127,6 +177,10 @@ int cmd_sweep(const htmsph::cli::Args& a, const char* argv0) {
 #endif
   } else {
     const sw::PreparedSweep p = prepare();
+    if (const auto why = unwritable_directory(opt.out_dir, "--out")) {  // after every check
+      std::cerr << "htmsph sweep: " << *why << "\n";
+      return exit_bad_input;
+    }
     r = sw::run_sweep(p.spec, p.cases, opt);
   }
   if (!a.quiet) {
