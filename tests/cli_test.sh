@@ -205,6 +205,27 @@ if command -v h5diff >/dev/null; then
     bad "SIGKILL + resume" "the run ended before its checkpoint at step 90"
   fi
 
+  # Killed before its first checkpoint (the default interval is 10 minutes of wall-clock
+  # time): --resume starts it again from the scene its run.h5 holds, with a notice.
+  "$HTMSPH" run "$roadway" --out ck_none --threads 1 --quiet "${ck_sets[@]}" &
+  pid=$!
+  for i in $(seq 1 200); do [ -s ck_none/run.h5 ] && break; sleep 0.05; done
+  sleep 0.2
+  if kill -KILL "$pid" 2>/dev/null; then
+    wait "$pid" 2>/dev/null
+    expect "resume without a checkpoint starts again from the stored scene" 0 "ck_none/checkpoints: no checkpoint to resume from; the run starts again from step 0 with the scene stored in ck_none/run.h5" -- "$HTMSPH" run --resume ck_none --threads 2
+    same_results "a run started again by --resume gives the uninterrupted results bitwise" ck_ref ck_none
+    if [ -z "$(ls ck_none/checkpoints 2>/dev/null)" ]; then
+      ok "a finished run leaves no default checkpoint behind"
+    else
+      bad "a finished run leaves no default checkpoint behind" "$(ls ck_none/checkpoints)"
+    fi
+    expect "resume of a finished run exits 2, leaving it as it is" 2 "ck_none/run.h5: the run finished \(step [0-9]+\); nothing to resume" -- "$HTMSPH" run --resume ck_none
+  else
+    wait "$pid" 2>/dev/null
+    bad "resume without a checkpoint" "the run ended before it was killed"
+  fi
+
   "$HTMSPH" run "$roadway" --out ck_term --threads 2 --quiet "${ck_sets[@]}" --set checkpoint.every_steps=50 2>term.log &
   pid=$!
   if wait_for_checkpoint ck_term 50 "$pid"; then
@@ -260,7 +281,9 @@ if command -v h5diff >/dev/null; then
   # Bad resumes: exit 2, the file named, nothing written.
   expect "resume a changed scene exits 2" 2 "ckpt_[0-9]+\.h5: the scene differs from the one this checkpoint was written with" -- "$HTMSPH" run "$roadway" --resume ck_term "${ck_sets[@]}" --set "stage[2].steps=201"
   expect "resume may change [checkpoint]" 0 "wrote ck_term/run.h5" -- "$HTMSPH" run --resume ck_term --set checkpoint.keep=5
-  expect "resume a directory without checkpoints exits 2" 2 "run1/checkpoints: no checkpoint to resume from" -- "$HTMSPH" run --resume run1
+  expect "resume a finished run without checkpoints exits 2" 2 "run1/run.h5: the run finished \(step 120\); nothing to resume" -- "$HTMSPH" run --resume run1
+  mkdir -p empty_run
+  expect "resume a directory with neither checkpoint nor run.h5 exits 2" 2 "empty_run/checkpoints: no checkpoint to resume from" -- "$HTMSPH" run --resume empty_run
   mkdir -p ck_foreign/checkpoints && cp run1/run.h5 ck_foreign/checkpoints/ckpt_000000000010.h5
   expect "resume a foreign HDF5 file exits 2" 2 "ckpt_000000000010.h5: not an htmsph checkpoint" -- "$HTMSPH" run --resume ck_foreign
   expect "resume a missing directory exits 2" 2 "nowhere: no such run directory" -- "$HTMSPH" run --resume nowhere

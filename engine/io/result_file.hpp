@@ -152,6 +152,10 @@ class ResultWriter {
   void finish_resume();
   /// Flush run.h5 to the operating system, so that a kill keeps every row appended so far.
   void flush();
+  /// The run ended with its last stage (not stopped, not failed): /meta finished_step = `step`
+  /// (int64), so that `run --resume` tells a finished run from one killed before its first
+  /// checkpoint.
+  void mark_finished(std::int64_t step);
   /// Rows appended to a monitor's table so far.
   [[nodiscard]] std::int64_t monitor_rows(const std::string& name) const;
 
@@ -176,6 +180,15 @@ class ResultWriter {
 /// missing ("no such file"), not HDF5 ("not an HDF5 file"), truncated or damaged ("damaged
 /// or truncated HDF5 file") or lacks /meta ("not an htmsph result file: no /meta").
 std::string describe_result(const std::filesystem::path& file);
+
+/// The scene a result file was run with (/meta scene_text, scene_path, overrides: one
+/// "key=value" a line). Throws ResultFileError as describe_result does, and for a file
+/// without the scene text.
+struct StoredScene {
+  std::string text, path, overrides;
+  std::int64_t finished_step = -1;  // /meta finished_step; -1: the run did not finish
+};
+StoredScene stored_scene(const std::filesystem::path& file);
 
 /// Read one numeric dataset (any shape, row-major) as doubles; integers are converted. Throws
 /// ResultFileError as describe_result does, and "no dataset PATH" for a missing one.

@@ -141,6 +141,16 @@ void ResultWriter::copy_frames(std::int64_t frames) {
   }
 }
 
+void ResultWriter::mark_finished(std::int64_t step) {
+  h5::silence_errors();
+  Impl& s = *impl_;
+  s.require_open();
+  h5::Handle meta = h5::group(H5Gopen2(s.h5file.get(), "meta", H5P_DEFAULT));
+  if (!meta) throw h5::error(s.file, "cannot open /meta to mark the run finished");
+  s.number_attr(meta.get(), "/meta", "finished_step", H5T_STD_I64LE, H5T_NATIVE_INT64, &step);
+  flush();
+}
+
 void ResultWriter::write_links(const LinkTable& links) {
   h5::silence_errors();
   Impl& s = *impl_;

@@ -288,6 +288,13 @@ void describe_meta(const Source& s, std::ostringstream& out) {
   text("precision", "precision");
   text("simd", "simd");
   text("units", "units");
+  out << pad("finished:", 17);
+  if (has_attribute(s, m, "finished_step", "/meta")) {
+    out << "at step " << number_attr<std::int64_t>(s, m, "finished_step", H5T_NATIVE_INT64, "/meta")
+        << '\n';
+  } else {
+    out << "no (running, stopped, failed or killed)\n";
+  }
   text("scene path", "scene_path");
   text("overrides", "overrides");
   if (has_attribute(s, m, "scene_text", "/meta")) {
@@ -564,6 +571,27 @@ std::string describe_result(const fs::path& file) {
     describe_links(s, out);
     describe_monitors(s, out);
     return out.str();
+  });
+}
+
+StoredScene stored_scene(const fs::path& file) {
+  return guarded(file.string(), [&] {
+    const Source s = open_source(file);
+    if (!object_exists(s, "/meta")) throw ResultFileError(s.file + ": not an htmsph result file: no /meta");
+    h5::Handle meta =
+        h5::group(s.check(H5Gopen2(s.id.get(), "meta", H5P_DEFAULT), "cannot open /meta"));
+    const hid_t m = meta.get();
+    if (!has_attribute(s, m, "scene_text", "/meta")) {
+      throw ResultFileError(s.file + ": /meta holds no scene_text (the scene it was run with)");
+    }
+    StoredScene out;
+    out.text = string_attr(s, m, "scene_text", "/meta");
+    if (has_attribute(s, m, "scene_path", "/meta")) out.path = string_attr(s, m, "scene_path", "/meta");
+    if (has_attribute(s, m, "overrides", "/meta")) out.overrides = string_attr(s, m, "overrides", "/meta");
+    if (has_attribute(s, m, "finished_step", "/meta")) {
+      out.finished_step = number_attr<std::int64_t>(s, m, "finished_step", H5T_NATIVE_INT64, "/meta");
+    }
+    return out;
   });
 }
 

@@ -13,7 +13,10 @@ CheckpointOptions read_checkpoint_options(const TableReader& top) {
   if (!section) return c;
   const TableReader& r = *section;
   c.every_steps = r.integer("every_steps", 1).value_or(0);
-  c.every_wall = r.quantity("every_wall", dim::time, positive());
+  if (const auto wall = r.quantity("every_wall", dim::time, non_negative())) {
+    c.wall_defaulted = false;
+    c.every_wall = *wall > 0 ? wall : std::nullopt;  // 0: never by wall-clock time
+  }
   c.keep = r.integer("keep", 1).value_or(2);
   return c;
 }

@@ -375,8 +375,12 @@ struct Output {
 // [checkpoint]: when the run writes its state to DIR/checkpoints (docs/CHECKPOINT.md). A
 // resumed run may change this table; any other difference in the scene refuses the resume.
 struct CheckpointOptions {
+  /// Without `every_wall` a run still saves its state every 10 minutes of wall-clock time,
+  /// so that a killed or preempted batch job resumes; those checkpoints go when it ends.
+  static constexpr double default_every_wall = 600.0;
   std::int64_t every_steps = 0;      // steps between checkpoints (0: not by steps)
-  std::optional<double> every_wall;  // wall-clock seconds between checkpoints
+  std::optional<double> every_wall = default_every_wall;  // wall-clock s; absent: never
+  bool wall_defaulted = true;        // every_wall not given: the default interval
   std::int64_t keep = 2;             // newest checkpoints kept, >= 1
   SourceRef where;
 };

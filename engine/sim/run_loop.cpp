@@ -92,6 +92,7 @@ struct Simulation::Run {
   std::optional<FrameLog> frames;
   std::vector<std::int64_t> stage_steps;
   std::optional<CheckpointClock> clock;
+  std::vector<std::filesystem::path> default_checkpoints;  // written by the default interval
   RunSummary summary;
   double guard_seconds = 0;
 
@@ -132,7 +133,12 @@ RunSummary Simulation::run(const RunOptions& options) {
   if (!r.summary.stopped) {
     r.frames->sample_monitors(true);
     if (fracture_) r.writer->write_links(fracture_->link_table());
+    r.writer->mark_finished(state_.step);
     r.progress->finish(state_.step, state_.time);
+    // The default interval's checkpoints guard a run that is killed; a finished run has no
+    // use for those it wrote (those the scene asks for, or a resume started from, stay).
+    std::error_code ec;
+    for (const auto& file : r.default_checkpoints) std::filesystem::remove(file, ec);
   }
   report_totals(r);
 
@@ -357,7 +363,11 @@ void Simulation::write_checkpoint_at(Run& r, std::size_t stage, std::int64_t sta
   std::filesystem::create_directories(r.options.out_dir / "checkpoints", ec);
   const std::filesystem::path file = checkpoint_path(r.options.out_dir, state_.step);
   write_checkpoint(file, capture(at));
-  prune_checkpoints(r.options.out_dir, scene_.checkpoint.keep);
+  const CheckpointOptions& ck = scene_.checkpoint;
+  if (ck.wall_defaulted && ck.every_steps == 0 && !r.stop_requested()) {
+    r.default_checkpoints.push_back(file);
+  }
+  prune_checkpoints(r.options.out_dir, ck.keep);
   ++r.summary.checkpoints;
   r.summary.checkpoint = file;
   r.clock->written();

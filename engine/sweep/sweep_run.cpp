@@ -21,6 +21,7 @@
 #include <mutex>
 #include <ostream>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "engine/sweep/files.hpp"
@@ -118,6 +119,19 @@ CaseRecord run_child(const detail::CaseJob& c, const SweepOptions& opt, int thre
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // A case is one process, not a rank: without the launcher's rank variables (which
+  // `htmsph run` refuses to start under) when the sweep itself runs under mpirun.
+  std::vector<char*> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view v(*e);
+    bool rank_variable = false;
+    for (const std::string_view name :
+         {"OMPI_COMM_WORLD_SIZE=", "OMPI_COMM_WORLD_RANK=", "PMI_SIZE=", "PMI_RANK="}) {
+      rank_variable = rank_variable || v.starts_with(name);
+    }
+    if (!rank_variable) env.push_back(*e);
+  }
+  env.push_back(nullptr);
   const fs::path log_path = partial / "log.txt";
   const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (log < 0) throw SweepError(log_path.string() + ": cannot create: " + std::strerror(errno), false);
@@ -137,7 +151,7 @@ CaseRecord run_child(const detail::CaseJob& c, const SweepOptions& opt, int thre
     if (::close_range(3, ~0u, 0) != 0) {
       for (int fd = 3; fd < 4096; ++fd) ::close(fd);
     }
-    ::execv(argv[0], argv.data());
+    ::execve(argv[0], argv.data(), env.data());
     [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, exec_failed, sizeof exec_failed - 1);
     ::_exit(127);
   }
