@@ -66,6 +66,48 @@ void warn_threads(const char* verb, int threads) {
   }
 }
 
+/// `run --resume DIR` where DIR holds no checkpoint: a run killed before its first one starts
+/// again from the scene its result file holds (or the scene given), with a notice. A finished
+/// run (or an unreadable result file without a scene given) is refused.
+htmsph::Scene scene_to_start_again(const htmsph::cli::Args& a, const std::filesystem::path& dir) {
+  std::optional<htmsph::StoredScene> stored;
+  try {
+    stored = htmsph::stored_scene(dir / "run.h5");
+  } catch (const htmsph::ResultFileError& e) {
+    if (a.positional.empty()) {
+      throw htmsph::CheckpointError(std::string(e.what()) + " (" + (dir / "checkpoints").string() +
+                                        " holds no checkpoint either)",
+                                    false);
+    }
+  }
+  if (stored && stored->finished_step >= 0) {
+    throw htmsph::CheckpointError((dir / "run.h5").string() + ": the run finished (step " +
+                                      std::to_string(stored->finished_step) +
+                                      "); nothing to resume. To run it again: htmsph run "
+                                      "SCENE.toml --out " + dir.string(),
+                                  false);
+  }
+  htmsph::Scene scene;
+  if (a.positional.empty()) {
+    std::vector<std::string> overrides;
+    std::istringstream lines(stored->overrides);
+    for (std::string line; std::getline(lines, line);) {
+      if (!line.empty()) overrides.push_back(line);
+    }
+    overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
+    scene = htmsph::parse_scene(stored->text, stored->path, overrides);
+    scene.source_path = stored->path;
+  } else {
+    scene = htmsph::load_scene(a.positional[0], a.sets);
+  }
+  std::cerr << "htmsph run: " << (dir / "checkpoints").string()
+            << ": no checkpoint to resume from; the run starts again from step 0 with "
+            << (a.positional.empty() ? "the scene stored in " + (dir / "run.h5").string()
+                                     : "the scene " + a.positional[0])
+            << " (the results in " << dir.string() << " are replaced)\n";
+  return scene;
+}
+
 int cmd_run(const htmsph::cli::Args& a) {
   if (htmsph::sweep::launched_ranks() > 1) {
     // Every rank would run the whole scene into the same --out.
@@ -86,44 +128,8 @@ int cmd_run(const htmsph::cli::Args& a) {
   const bool start_again = a.resume && htmsph::list_checkpoints(*a.resume).empty() &&
                            std::filesystem::exists(std::filesystem::path(*a.resume) / "run.h5");
   if (start_again) {
-    // A run killed before its first checkpoint: it starts again, in the same directory, from
-    // the scene its result file holds (or the scene given). A finished run is left as it is.
-    const std::filesystem::path dir = *a.resume;
-    std::optional<htmsph::StoredScene> stored;
-    try {
-      stored = htmsph::stored_scene(dir / "run.h5");
-    } catch (const htmsph::ResultFileError& e) {
-      if (a.positional.empty()) {
-        throw htmsph::CheckpointError(std::string(e.what()) + " (" + (dir / "checkpoints").string() +
-                                          " holds no checkpoint either)",
-                                      false);
-      }
-    }
-    if (stored && stored->finished_step >= 0) {
-      throw htmsph::CheckpointError((dir / "run.h5").string() + ": the run finished (step " +
-                                        std::to_string(stored->finished_step) +
-                                        "); nothing to resume. To run it again: htmsph run "
-                                        "SCENE.toml --out " + dir.string(),
-                                    false);
-    }
-    if (a.positional.empty()) {
-      std::vector<std::string> overrides;
-      std::istringstream lines(stored->overrides);
-      for (std::string line; std::getline(lines, line);) {
-        if (!line.empty()) overrides.push_back(line);
-      }
-      overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
-      scene = htmsph::parse_scene(stored->text, stored->path, overrides);
-      scene.source_path = stored->path;
-    } else {
-      scene = htmsph::load_scene(a.positional[0], a.sets);
-    }
-    opt.out_dir = dir;
-    std::cerr << "htmsph run: " << (dir / "checkpoints").string()
-              << ": no checkpoint to resume from; the run starts again from step 0 with "
-              << (a.positional.empty() ? "the scene stored in " + (dir / "run.h5").string()
-                                       : "the scene " + a.positional[0])
-              << " (the results in " << dir.string() << " are replaced)\n";
+    opt.out_dir = *a.resume;
+    scene = scene_to_start_again(a, opt.out_dir);
   } else if (a.resume) {
     found = htmsph::find_checkpoint(*a.resume);
     for (const auto& w : found.warnings) std::cerr << "htmsph run: warning: " << w << "\n";
