@@ -129,6 +129,23 @@ before=$(stat -c %Y.%s sw/cases/0000/run.h5)
 expect "sweep rerun skips the finished cases" 0 "4 finished before, 0 run now" -- "$HTMSPH" sweep tiny_sweep.toml --out sw --jobs 2
 if [ "$(stat -c %Y.%s sw/cases/0000/run.h5)" = "$before" ]; then ok "rerun leaves finished cases alone"; else bad "rerun leaves finished cases alone" "run.h5 rewritten"; fi
 
+# A job array: two shards at once into one folder, then --merge; the summary is the plain
+# sweep's (but for the wall times).
+"$HTMSPH" sweep tiny_sweep.toml --out swsh --shard 0/2 --jobs 1 --threads 1 --quiet &
+shard_pid=$!
+expect "shard 1/2 runs its two cases beside shard 0/2" 0 "wrote swsh/shards/1-of-2/sweep.csv: 4 cases, 2 done" -- "$HTMSPH" sweep tiny_sweep.toml --out swsh --shard 1/2 --jobs 1 --threads 1
+wait "$shard_pid"
+expect "merge of the shards: every case" 0 "wrote swsh/sweep.csv: 4 cases, 4 done, 0 failed, 0 not run \(merged\)" -- "$HTMSPH" sweep tiny_sweep.toml --out swsh --merge
+if diff <(cut -d, -f1-4,6- sw/sweep.csv) <(cut -d, -f1-4,6- swsh/sweep.csv) >/dev/null; then
+  ok "merged summary equals the plain sweep's (wall_s aside)"
+else
+  bad "merged summary equals the plain sweep's (wall_s aside)" "$(diff <(cut -d, -f1-4,6- sw/sweep.csv) <(cut -d, -f1-4,6- swsh/sweep.csv))"
+fi
+expect "merge of a folder with one shard done: empty rows for the rest" 0 "4 cases, 2 done, 0 failed, 2 not run \(merged\)" -- bash -c '"$1" sweep tiny_sweep.toml --out swsh2 --shard 1/2 --quiet && "$1" sweep tiny_sweep.toml --out swsh2 --merge' sh "$HTMSPH"
+expect "--shard out of range exits 2" 2 "--shard: found '2/2'; allowed: I/N with 0 <= I < N" -- "$HTMSPH" sweep tiny_sweep.toml --out swsh --shard 2/2
+expect "--merge with --jobs exits 2" 2 "sweep --merge: runs no case" -- "$HTMSPH" sweep tiny_sweep.toml --out swsh --merge --jobs 2
+expect "--shard on run exits 2" 2 "--shard and --merge are options of sweep" -- "$HTMSPH" run "$scene" --shard 0/2
+
 "$HTMSPH" sweep tiny_sweep.toml --out swk --jobs 1 --set "stage[0].steps=600" --quiet &
 sweep_pid=$!
 for _ in $(seq 600); do [ -e swk/cases/0000/case.toml ] && [ -e swk/cases/0001.partial/log.txt ] && break; sleep 0.05; done

@@ -18,11 +18,11 @@
 
 namespace htmsph::sweep::detail {
 
-/// The lock that keeps two sweeps out of one DIR (flock on DIR/.lock); released when the
-/// process ends, however it ends.
+/// The lock that keeps two sweeps out of one DIR (flock on DIR/`name`, ".lock" or a shard's
+/// ".lock-shard-I-of-N"); released when the process ends, however it ends.
 class DirLock {
  public:
-  explicit DirLock(const std::filesystem::path& dir);
+  explicit DirLock(const std::filesystem::path& dir, const std::string& name = ".lock");
   ~DirLock();
   DirLock(const DirLock&) = delete;
   DirLock& operator=(const DirLock&) = delete;
@@ -66,6 +66,8 @@ CaseOutcome run_case(const CaseJob& job, const SweepOptions& options, int thread
 /// The start of a sweep in DIR, under its lock: DIR/cases created, DIR/sweep.toml written,
 /// what a killed sweep left removed, finished cases' records read (their figures too).
 /// Returns the indices of the cases to run. Throws SweepError (another sweep's cases).
+/// A shard touches only its own cases (and leaves the link cache's temporaries, which
+/// another shard may be writing); a merge reads every case and removes nothing.
 std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Case>& cases,
                                     const SweepOptions& options, SweepReport& report);
 

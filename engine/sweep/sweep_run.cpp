@@ -255,8 +255,8 @@ WorkerPlan plan_workers(int jobs, int threads, int cores, std::size_t pending) {
 
 namespace detail {
 
-DirLock::DirLock(const fs::path& dir) {
-  const fs::path path = dir / ".lock";
+DirLock::DirLock(const fs::path& dir, const std::string& name) {
+  const fs::path path = dir / name;
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw SweepError(path.string() + ": cannot create the lock file: " + std::strerror(errno), false);
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
@@ -309,8 +309,9 @@ std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Cas
   const fs::path cases_dir = opt.out_dir / "cases";
   std::error_code ec;
   write_file_atomic(opt.out_dir / "sweep.toml", spec.text);
-  // temporaries of link cache files whose writer was killed
-  if (fs::is_directory(opt.out_dir / "links", ec)) {
+  const bool sharded = opt.shards > 1;
+  // temporaries of link cache files whose writer was killed (not while shards may write)
+  if (!sharded && !opt.merge && fs::is_directory(opt.out_dir / "links", ec)) {
     for (const auto& e : fs::directory_iterator(opt.out_dir / "links", ec)) {
       if (e.path().filename().string().find(".links.tmp.") != std::string::npos) fs::remove(e.path(), ec);
     }
@@ -320,13 +321,17 @@ std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Cas
   std::vector<std::size_t> pending;
   for (const Case& c : cases) {
     const fs::path dir = cases_dir / c.id;
+    CaseRecord& r = report.records[c.index];
+    r.figures.assign(spec.summaries.size(), std::numeric_limits<double>::quiet_NaN());
+    if (sharded && c.index % static_cast<std::size_t>(opt.shards) != static_cast<std::size_t>(opt.shard)) {
+      continue;  // another shard's case
+    }
     for (const char* leftover : {".partial", ".old"}) {
+      if (opt.merge) break;  // a shard may be running it
       fs::path p = dir;
       p += leftover;
       fs::remove_all(p, ec);  // what a killed sweep left half-written
     }
-    CaseRecord& r = report.records[c.index];
-    r.figures.assign(spec.summaries.size(), std::numeric_limits<double>::quiet_NaN());
     if (fs::exists(dir) && read_record(dir / "case.toml", r)) {
       std::string stored;
       if (!read_text(dir / "scene.toml", stored) || stored != c.resolved_scene) {
@@ -336,7 +341,7 @@ std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Cas
                              "sweep's results, or a new one",
                          true);
       }
-      if (!(opt.retry_failed && !finished_ok(r.status))) {
+      if (opt.merge || !(opt.retry_failed && !finished_ok(r.status))) {
         ++report.skipped;
         if (finished_ok(r.status)) {
           std::string problems;
@@ -345,11 +350,12 @@ std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Cas
         }
         continue;
       }
-    } else if (fs::exists(dir)) {
+    } else if (fs::exists(dir) && !opt.merge) {
       fs::remove_all(dir, ec);  // not a case this runner committed
     }
     r = CaseRecord{};
     r.figures.assign(spec.summaries.size(), std::numeric_limits<double>::quiet_NaN());
+    if (opt.merge) continue;  // not run (yet): an empty row
     pending.push_back(c.index);
   }
   return pending;
@@ -364,7 +370,7 @@ Ledger::Ledger(const SweepSpec& spec, const std::vector<Case>& cases, const Swee
       pending_(std::move(pending)),
       meta_(meta),
       name_ranks_(name_ranks) {
-  write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+  write_summary(spec_, cases_, report_.records, summary_dir(options_), meta_);
 }
 
 std::optional<std::size_t> Ledger::next() {
@@ -390,7 +396,7 @@ void Ledger::ended(const CaseOutcome& o) {
   }
   report_.records[c.index] = r;
   ++ended_;
-  write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+  write_summary(spec_, cases_, report_.records, summary_dir(options_), meta_);
   if (options_.log) {
     *options_.log << "case " << c.id << " " << r.status << " in " << seconds_text(r.wall_s) << " s"
                   << (name_ranks_ ? " on rank " + std::to_string(o.rank) + " (" + o.host + ")" : std::string())
@@ -409,7 +415,7 @@ void Ledger::failed(std::exception_ptr error) {
 void Ledger::finish() {
   if (failure_) std::rethrow_exception(failure_);
   if (!interrupted_.empty()) {
-    write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+    write_summary(spec_, cases_, report_.records, summary_dir(options_), meta_);
     throw SweepError("case " + interrupted_ + " was stopped by a signal (exit code 3); the sweep stopped with it. "
                          "Its folder stays unfinished: run the sweep again with the same --out to go on",
                      false);
@@ -423,10 +429,15 @@ void Ledger::finish() {
       ++report_.failed;
     }
   }
-  write_summary(spec_, cases_, report_.records, options_.out_dir, meta_);
+  write_summary(spec_, cases_, report_.records, summary_dir(options_), meta_);
 }
 
 }  // namespace detail
+
+fs::path summary_dir(const SweepOptions& options) {
+  if (options.shards <= 1) return options.out_dir;
+  return options.out_dir / "shards" / (std::to_string(options.shard) + "-of-" + std::to_string(options.shards));
+}
 
 SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, const SweepOptions& opt) {
   const auto start = Clock::now();
@@ -436,14 +447,25 @@ SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, con
   std::error_code ec;
   fs::create_directories(opt.out_dir / "cases", ec);
   if (ec) throw SweepError((opt.out_dir / "cases").string() + ": cannot create: " + ec.message(), false);
-  const detail::DirLock lock(opt.out_dir);
+  const bool sharded = opt.shards > 1;
+  const std::string shard_name = std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards);
+  const detail::DirLock lock(opt.out_dir, sharded ? ".lock-shard-" + shard_name : ".lock");
+  fs::create_directories(summary_dir(opt), ec);
+  if (ec) throw SweepError(summary_dir(opt).string() + ": cannot create: " + ec.message(), false);
   SweepReport report;
   std::vector<std::size_t> pending = detail::scan_cases(spec, cases, opt, report);
   report.workers = plan_workers(opt.jobs, opt.threads, opt.cores > 0 ? opt.cores : available_cores(), pending.size());
-  if (opt.log) {
-    *opt.log << "sweep " << spec.file.string() << ": " << cases.size() << " cases, " << report.skipped
-             << " finished before, " << pending.size() << " to run: " << report.workers.jobs << " at a time, "
-             << report.workers.threads << " thread" << (report.workers.threads == 1 ? "" : "s") << " each\n";
+  if (opt.log && opt.merge) {
+    *opt.log << "sweep " << spec.file.string() << ": merging the " << cases.size() << " cases of "
+             << (opt.out_dir / "cases").string() << "\n";
+  } else if (opt.log) {
+    *opt.log << "sweep " << spec.file.string() << ": " << cases.size() << " cases"
+             << (sharded ? ", shard " + shard_name + " (" + std::to_string(pending.size() + report.skipped) +
+                               " of them)"
+                         : std::string())
+             << ", " << report.skipped << " finished before, " << pending.size() << " to run: "
+             << report.workers.jobs << " at a time, " << report.workers.threads << " thread"
+             << (report.workers.threads == 1 ? "" : "s") << " each\n";
   }
   const SummaryMeta meta{report.workers.jobs, report.workers.threads, 1};
   detail::Ledger ledger(spec, cases, opt, report, std::move(pending), meta, false);

@@ -30,7 +30,14 @@ struct SweepOptions {
   bool retry_failed = false;           // rerun recorded failures too (not only unfinished cases)
   bool link_reuse = true;              // cases read / write their links in DIR/links
   std::ostream* log = nullptr;         // a line per case; nullptr: silent
+  // A job array's part (--shard I/N): only the cases whose index % shards == shard, under
+  // their own lock, with their summary in DIR/shards/I-of-N; shards share DIR/cases.
+  int shard = 0, shards = 1;
+  bool merge = false;  // --merge: run nothing; DIR/sweep.csv and sweep.h5 from DIR/cases
 };
+
+/// Where the sweep's summary goes: DIR, or DIR/shards/I-of-N for a shard.
+std::filesystem::path summary_dir(const SweepOptions& options);
 
 /// Concurrent cases and threads per case.
 struct WorkerPlan {

@@ -30,6 +30,24 @@ int parse_count(const std::string& option, const std::string& text) {
 
 int parse_threads(const std::string& text) { return parse_count("--threads", text); }
 
+/// --shard I/N: 0 <= I < N, N from 1 to 1,000,000.
+void parse_shard(const std::string& text, Args& a) {
+  const auto slash = text.find('/');
+  const auto number = [](std::string_view t, int& v) {
+    const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    return ec == std::errc() && ptr == t.data() + t.size();
+  };
+  int i = -1, n = 0;
+  if (slash == std::string::npos || !number(std::string_view(text).substr(0, slash), i) ||
+      !number(std::string_view(text).substr(slash + 1), n) || n < 1 || n > 1000000 || i < 0 || i >= n) {
+    throw UsageError("--shard: found '" + text +
+                     "'; allowed: I/N with 0 <= I < N <= 1000000, e.g. --shard ${SLURM_ARRAY_TASK_ID}/8 "
+                     "for an array 0-7");
+  }
+  a.shard = i;
+  a.shards = n;
+}
+
 double parse_factor(const std::string& text) {
   double value = 0;
   const auto* end = text.data() + text.size();
@@ -52,6 +70,8 @@ bool read_flag(const std::string& arg, Args& a) {
     a.retry_failed = true;
   } else if (arg == "--no-link-reuse") {
     a.no_link_reuse = true;
+  } else if (arg == "--merge") {
+    a.merge = true;
   } else if (arg == "--quick") {
     a.quick = true;
   } else if (arg == "--convergence") {
@@ -106,8 +126,11 @@ void check_command(const Args& a) {
     throw UsageError(a.verb + ": expected one " + what + ", found " +
                      std::to_string(a.positional.size()) + " arguments");
   }
-  if (a.verb != "sweep" && (a.jobs != 0 || a.retry_failed || a.no_link_reuse)) {
-    throw UsageError(a.verb + ": --jobs, --retry-failed and --no-link-reuse are options of sweep");
+  if (a.verb != "sweep" && (a.jobs != 0 || a.retry_failed || a.no_link_reuse || a.shards != 0 || a.merge)) {
+    throw UsageError(a.verb + ": --jobs, --retry-failed, --no-link-reuse, --shard and --merge are options of sweep");
+  }
+  if (a.merge && (a.shards != 0 || a.jobs != 0 || a.threads != 0 || a.retry_failed)) {
+    throw UsageError("sweep --merge: runs no case; --shard, --jobs, --threads and --retry-failed do not apply");
   }
   if (a.verb != "run" && a.link_cache) throw UsageError(a.verb + ": --link-cache is an option of run");
   if (a.verb == "info" && (!a.sets.empty() || a.threads != 0 || a.out)) {
@@ -157,7 +180,8 @@ std::string run_usage() {
 
 std::string sweep_usage() {
   return "usage: htmsph sweep SWEEP.toml [--out DIR] [--jobs N] [--threads N] [--retry-failed]\n"
-         "                   [--no-link-reuse] [--set key=value ...] [--quiet]\n"
+         "                   [--no-link-reuse] [--shard I/N] [--set key=value ...] [--quiet]\n"
+         "       htmsph sweep SWEEP.toml --out DIR --merge   (the summary of a sharded sweep)\n"
          "       mpirun -np R htmsph sweep SWEEP.toml ...   (cases spread over R ranks)\n"
          "\n"
          "Run every case of a sweep file (docs/SWEEP.md): a base scene and axes over its keys.\n"
@@ -175,6 +199,13 @@ std::string sweep_usage() {
          "  --retry-failed   rerun the cases recorded as failed, crashed or timed out\n"
          "  --no-link-reuse  every case builds its particles' links (default: cases sharing a\n"
          "                   discretisation read them from DIR/links; the results are the same)\n"
+         "  --shard I/N      one part of a job array: only the cases whose index % N == I\n"
+         "                   (0 <= I < N); shards share DIR/cases, each writes its summary to\n"
+         "                   DIR/shards/I-of-N; e.g. Slurm: --array=0-7 with\n"
+         "                   --shard ${SLURM_ARRAY_TASK_ID}/8\n"
+         "  --merge          run nothing: write DIR/sweep.csv and sweep.h5 from every case\n"
+         "                   DIR/cases holds (after the shards; a case not run yet is an\n"
+         "                   empty row)\n"
          "  --set key=value  override a scene key in every case (before the axes)\n"
          "  --quiet          no line per case\n"
          "\n"
@@ -276,6 +307,10 @@ Args parse_args(int argc, const char* const* argv) {
       a.jobs = parse_count("--jobs", value_of(arg));
     } else if (arg.rfind("--jobs=", 0) == 0) {
       a.jobs = parse_count("--jobs", arg.substr(7));
+    } else if (arg == "--shard") {
+      parse_shard(value_of(arg), a);
+    } else if (arg.rfind("--shard=", 0) == 0) {
+      parse_shard(arg.substr(8), a);
     } else if (arg == "--link-cache") {
       a.link_cache = value_of(arg);
     } else if (arg.rfind("--link-cache=", 0) == 0) {
@@ -304,7 +339,7 @@ Args parse_args(int argc, const char* const* argv) {
       a.sets.push_back(kv);
     } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
       throw UsageError("unknown option '" + arg +
-                       "'; allowed: --out, --threads, --jobs, --retry-failed, --no-link-reuse, --resume, "
+                       "'; allowed: --out, --threads, --jobs, --retry-failed, --no-link-reuse, --shard, --merge, --resume, "
                        "--link-cache, --set, --quick, --convergence, --stability, --case, --csv, --tolerance-factor, --quiet, --help, "
                        "--version");
     } else if (a.verb.empty()) {

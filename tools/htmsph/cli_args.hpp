@@ -21,6 +21,8 @@ struct Args {
   int jobs = 0;                         // sweep --jobs N: concurrent cases (0: from the cores)
   bool retry_failed = false;            // sweep --retry-failed
   bool no_link_reuse = false;           // sweep --no-link-reuse: every case builds its links
+  int shard = 0, shards = 0;            // sweep --shard I/N: the cases of index % N == I (N 0: all)
+  bool merge = false;                   // sweep --merge: the summary of DIR's cases, nothing run
   std::optional<std::string> link_cache;  // run --link-cache DIR: read / write the links there
   std::optional<std::string> resume;    // run --resume DIR: continue from DIR's checkpoint
   std::vector<std::string> sets;        // --set key=value, in order

@@ -199,12 +199,22 @@ int cmd_sweep(const htmsph::cli::Args& a, const char* argv0) {
   opt.jobs = a.jobs;
   opt.threads = a.threads;
   opt.retry_failed = a.retry_failed;
+  opt.shard = a.shard;
+  opt.shards = a.shards > 0 ? a.shards : 1;
+  opt.merge = a.merge;
   opt.link_reuse = !a.no_link_reuse;
   std::error_code ec;
   opt.executable = std::filesystem::read_symlink("/proc/self/exe", ec);  // this binary runs the cases
   if (ec) opt.executable = std::filesystem::absolute(argv0);
   opt.log = a.quiet ? nullptr : &std::cerr;
   sw::SweepReport r;
+  if (sw::launched_ranks() > 1 && (a.shards > 0 || a.merge)) {
+    if (sw::launched_rank() == 0) {
+      std::cerr << "htmsph sweep: --shard and --merge are for job arrays of separate processes; "
+                   "under mpirun the ranks share the cases already. Allowed: one of the two\n";
+    }
+    return exit_bad_input;
+  }
   if (sw::launched_ranks() > 1) {  // under mpirun: the cases spread over the ranks
 #if HTMSPH_MPI
     int code = exit_ok;
@@ -231,8 +241,11 @@ int cmd_sweep(const htmsph::cli::Args& a, const char* argv0) {
     }
     r = sw::run_sweep(p.spec, p.cases, opt);
   }
-  if (!a.quiet) {
+  if (!a.quiet && opt.merge) {
     std::cerr << "wrote " << (opt.out_dir / "sweep.csv").string() << ": " << r.cases << " cases, " << r.done
+              << " done, " << r.failed << " failed, " << r.cases - r.done - r.failed << " not run (merged)\n";
+  } else if (!a.quiet) {
+    std::cerr << "wrote " << (sw::summary_dir(opt) / "sweep.csv").string() << ": " << r.cases << " cases, " << r.done
               << " done, " << r.failed << " failed (" << r.skipped << " finished before, " << r.ran
               << " run now, " << r.wall_seconds << " s)\n";
   }
