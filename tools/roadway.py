@@ -320,7 +320,7 @@ def seepage_figure(run, path):
             if cmap == "RdBu_r":
                 lo, hi = -max(abs(lo), abs(hi), 1e-30), max(abs(lo), abs(hi), 1e-30)
             sc = ax.scatter(run.X[:, 0], run.X[:, 1], c=np.clip(v, lo, hi),
-                            s=max(0.3, 12 * run.dx ** 2), cmap=cmap, vmin=lo, vmax=hi,
+                            s=max(0.3, 60 * run.dx ** 2), cmap=cmap, vmin=lo, vmax=hi,
                             linewidths=0, marker="s")
             draw_flaws(ax, run)
             ax.set_aspect("equal")
@@ -365,7 +365,7 @@ def model_figure(run, path):
     excavation, and the vertical stress of the balanced initial state."""
     fig, axes = plt.subplots(1, 3, figsize=(18, 6))
     hole = ~run.active(None)
-    size = max(0.3, 12 * run.dx ** 2)
+    size = max(0.3, 60 * run.dx ** 2)
     ax = axes[0]
     ax.scatter(run.X[~hole, 0], run.X[~hole, 1], s=size, c="0.8", linewidths=0, marker="s")
     ax.scatter(run.X[hole, 0], run.X[hole, 1], s=size, c="0.45", linewidths=0, marker="s",
@@ -386,9 +386,9 @@ def model_figure(run, path):
     if "active" in g:
         keep &= g["active"][...] > 0
     d = g["D"][...] if "D" in g else np.zeros(len(run.X))
-    sc = ax.scatter(run.X[keep, 0], run.X[keep, 1], s=max(0.5, 70 * run.dx ** 2), c=d[keep],
-                    cmap="inferno", vmin=0, vmax=1, linewidths=0, marker="s")
-    draw_flaws(ax, run, color="c", lw=1.5)
+    sc = ax.scatter(run.X[keep, 0], run.X[keep, 1], s=max(0.5, 400 * run.dx ** 2), c=d[keep],
+                    cmap="YlOrRd", vmin=0, vmax=1, linewidths=0, marker="s")
+    draw_flaws(ax, run, color="b", lw=1.5)
     ax.set_xlim(-12, 12)
     ax.set_ylim(-12, 12)
     fig.colorbar(sc, ax=ax, label="D", shrink=0.8)
