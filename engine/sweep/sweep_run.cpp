@@ -308,8 +308,10 @@ std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Cas
                                     SweepReport& report) {
   const fs::path cases_dir = opt.out_dir / "cases";
   std::error_code ec;
-  write_file_atomic(opt.out_dir / "sweep.toml", spec.text);
   const bool sharded = opt.shards > 1;
+  // Shards start at once: each writes the same text through a temporary of its own.
+  write_file_atomic(opt.out_dir / "sweep.toml", spec.text,
+                    sharded ? ".tmp-shard-" + std::to_string(opt.shard) : std::string(".tmp"));
   // temporaries of link cache files whose writer was killed (not while shards may write)
   if (!sharded && !opt.merge && fs::is_directory(opt.out_dir / "links", ec)) {
     for (const auto& e : fs::directory_iterator(opt.out_dir / "links", ec)) {
