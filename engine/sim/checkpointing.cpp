@@ -145,14 +145,24 @@ FoundCheckpoint find_checkpoint(const fs::path& run_dir) {
   throw CheckpointError(message, false);
 }
 
+Scene stored_scene_again(const std::string& text, const std::string& path,
+                         const std::string& overrides,
+                         const std::vector<std::string>& more_overrides) {
+  std::vector<std::string> all;
+  for (std::string& line : split_lines(overrides)) {
+    if (!line.empty()) all.push_back(std::move(line));
+  }
+  all.insert(all.end(), more_overrides.begin(), more_overrides.end());
+  Scene scene = parse_scene(text, path, all);
+  scene.source_path = path;
+  return scene;
+}
+
 Scene checkpoint_scene(const CheckpointData& data,
                        const std::vector<std::string>& more_overrides) {
   const StateRecord& s = data.section("scene");
-  std::vector<std::string> overrides = split_lines(s.get_text("overrides"));
-  overrides.insert(overrides.end(), more_overrides.begin(), more_overrides.end());
-  Scene scene = parse_scene(s.get_text("text"), s.get_text("path"), overrides);
-  scene.source_path = s.get_text("path");
-  return scene;
+  return stored_scene_again(s.get_text("text"), s.get_text("path"), s.get_text("overrides"),
+                            more_overrides);
 }
 
 void require_same_scene(const Scene& scene, const CheckpointData& data, const fs::path& file) {

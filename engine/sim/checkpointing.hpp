@@ -45,6 +45,13 @@ struct FoundCheckpoint {
 /// reads back, and for a checkpoint that is whole but cannot be used (another format).
 FoundCheckpoint find_checkpoint(const std::filesystem::path& run_dir);
 
+/// A scene stored beside a run (a checkpoint's or a result file's /meta): its text, file
+/// name and --set overrides (one a line), then `more_overrides`, parsed again. Throws
+/// SceneError as parse_scene does.
+Scene stored_scene_again(const std::string& text, const std::string& path,
+                         const std::string& overrides,
+                         const std::vector<std::string>& more_overrides = {});
+
 /// The scene a checkpoint was written with: its text, file name and --set overrides (then
 /// `more_overrides`), parsed again. Throws SceneError as parse_scene does.
 Scene checkpoint_scene(const CheckpointData& data,

@@ -311,7 +311,7 @@ std::vector<std::size_t> scan_cases(const SweepSpec& spec, const std::vector<Cas
   const bool sharded = opt.shards > 1;
   // Shards start at once: each writes the same text through a temporary of its own.
   write_file_atomic(opt.out_dir / "sweep.toml", spec.text,
-                    sharded ? ".tmp-shard-" + std::to_string(opt.shard) : std::string(".tmp"));
+                    sharded ? ".tmp-shard-" + shard_label(opt) : std::string(".tmp"));
   // temporaries of link cache files whose writer was killed (not while shards may write)
   if (!sharded && !opt.merge && fs::is_directory(opt.out_dir / "links", ec)) {
     for (const auto& e : fs::directory_iterator(opt.out_dir / "links", ec)) {
@@ -436,9 +436,13 @@ void Ledger::finish() {
 
 }  // namespace detail
 
+std::string shard_label(const SweepOptions& options) {
+  return std::to_string(options.shard) + "-of-" + std::to_string(options.shards);
+}
+
 fs::path summary_dir(const SweepOptions& options) {
   if (options.shards <= 1) return options.out_dir;
-  return options.out_dir / "shards" / (std::to_string(options.shard) + "-of-" + std::to_string(options.shards));
+  return options.out_dir / "shards" / shard_label(options);
 }
 
 SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, const SweepOptions& opt) {
@@ -450,7 +454,7 @@ SweepReport run_sweep(const SweepSpec& spec, const std::vector<Case>& cases, con
   fs::create_directories(opt.out_dir / "cases", ec);
   if (ec) throw SweepError((opt.out_dir / "cases").string() + ": cannot create: " + ec.message(), false);
   const bool sharded = opt.shards > 1;
-  const std::string shard_name = std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards);
+  const std::string shard_name = shard_label(opt);
   const detail::DirLock lock(opt.out_dir, sharded ? ".lock-shard-" + shard_name : ".lock");
   fs::create_directories(summary_dir(opt), ec);
   if (ec) throw SweepError(summary_dir(opt).string() + ": cannot create: " + ec.message(), false);

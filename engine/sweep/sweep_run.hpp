@@ -13,6 +13,7 @@
 // cases are spread over ranks (engine/sweep/sweep_mpi.hpp).
 #include <cstddef>
 #include <filesystem>
+#include <string>
 #include <iosfwd>
 #include <vector>
 
@@ -35,6 +36,9 @@ struct SweepOptions {
   int shard = 0, shards = 1;
   bool merge = false;  // --merge: run nothing; DIR/sweep.csv and sweep.h5 from DIR/cases
 };
+
+/// "I-of-N": a shard's name in its lock, temporaries and summary folder.
+std::string shard_label(const SweepOptions& options);
 
 /// Where the sweep's summary goes: DIR, or DIR/shards/I-of-N for a shard.
 std::filesystem::path summary_dir(const SweepOptions& options);

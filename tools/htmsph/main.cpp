@@ -9,7 +9,6 @@
 #include <iostream>
 #include <optional>
 #include <span>
-#include <sstream>
 #include <string>
 #include <thread>
 
@@ -89,14 +88,7 @@ htmsph::Scene scene_to_start_again(const htmsph::cli::Args& a, const std::filesy
   }
   htmsph::Scene scene;
   if (a.positional.empty()) {
-    std::vector<std::string> overrides;
-    std::istringstream lines(stored->overrides);
-    for (std::string line; std::getline(lines, line);) {
-      if (!line.empty()) overrides.push_back(line);
-    }
-    overrides.insert(overrides.end(), a.sets.begin(), a.sets.end());
-    scene = htmsph::parse_scene(stored->text, stored->path, overrides);
-    scene.source_path = stored->path;
+    scene = htmsph::stored_scene_again(stored->text, stored->path, stored->overrides, a.sets);
   } else {
     scene = htmsph::load_scene(a.positional[0], a.sets);
   }
