@@ -17,6 +17,11 @@ add_test(NAME cli.end_to_end
   COMMAND ${CMAKE_COMMAND} -E env HTMSPH=$<TARGET_FILE:htmsph> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
 set_tests_properties(cli.end_to_end PROPERTIES TIMEOUT 300)
+# run.xdmf in ParaView's own readers (tools/check-xdmf); skipped without pvpython.
+add_test(NAME cli.xdmf_in_paraview
+  COMMAND ${CMAKE_COMMAND} -E env HTMSPH=$<TARGET_FILE:htmsph> SRC=${PROJECT_SOURCE_DIR}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_reader_test.sh)
+set_tests_properties(cli.xdmf_in_paraview PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 htmsph_add_test(test_heat SOURCES test_heat.cpp LIBS htmsph_sim)
 htmsph_add_test(test_seepage SOURCES test_seepage.cpp LIBS htmsph_sim)
 htmsph_add_test(test_rock_laws SOURCES test_rock_laws.cpp LIBS htmsph_sim)

@@ -420,10 +420,19 @@ TEST_F(ResultFileTest, XdmfReferencesWhatExists) {
   EXPECT_EQ(count(x, "<Time Value="), 3u);
   EXPECT_NE(x.find("<Time Value=\"1\"/>"), std::string::npos);
   EXPECT_EQ(count(x, "TopologyType=\"Polyvertex\" NumberOfElements=\"50\""), 3u);
+  // the vertex cells' connectivity: without it Xdmf3 (ParaView's default reader) has no cells
+  EXPECT_EQ(count(x, "run.h5:/particles/vertex</DataItem>\n        </Topology>"), 3u);
   EXPECT_EQ(count(x, "GeometryType=\"XY\""), 3u);
-  EXPECT_NE(x.find("run.h5:/frames/000002/u"), std::string::npos);
+  EXPECT_EQ(count(x, "run.h5:/particles/X<"), 3u);  // no frame holds x: the reference geometry
+  // whole datasets only: Xdmf3 drops hyperslabs; components and vectors are /views datasets
+  EXPECT_EQ(x.find("HyperSlab"), std::string::npos);
+  EXPECT_NE(x.find("run.h5:/views/000002/u<"), std::string::npos);
+  EXPECT_NE(x.find("run.h5:/frames/000002/T<"), std::string::npos);
+  EXPECT_EQ(count(x, "Name=\"u\" AttributeType=\"Vector\""), 3u);
   for (const char* name : {"\"u_x\"", "\"u_y\"", "\"sigma_xx\"", "\"sigma_yy\"", "\"sigma_xy\"",
-                           "\"sigma_zz\"", "\"T\"", "\"group\"", "\"material\""}) {
+                           "\"sigma_zz\"", "\"T\"", "\"group\"", "\"material\"",
+                           "\"region_domain\"", "\"region_left\"", "\"region_right\"",
+                           "\"region_hole\""}) {
     EXPECT_EQ(count(x, std::string("Attribute Name=") + name), 3u) << name;
   }
   // balanced elements
@@ -442,6 +451,63 @@ TEST_F(ResultFileTest, XdmfReferencesWhatExists) {
   }
   EXPECT_GE(paths.size(), 3u * 3u + 4u);
   for (const std::string& p : paths) EXPECT_TRUE(exists_in(f.id, p)) << p;
+}
+
+// /views: each multi-column field's components (n) and two-column fields as n x 3 vectors,
+// virtual datasets that read back as the frame's own columns; /particles/regions: the group
+// bits as 0/1 masks; /particles/vertex: 0 .. n-1.
+TEST_F(ResultFileTest, ViewsReadAsTheFrameColumns) {
+  write_run(root_, 3);
+  const fs::path h5 = root_ / "run.h5";
+  const std::vector<double> sigma = read_dataset(h5, "/frames/000002/sigma");
+  const std::vector<double> u = read_dataset(h5, "/frames/000002/u");
+  const char* parts[] = {"xx", "yy", "xy", "zz"};
+  for (std::size_t c = 0; c < 4; ++c) {
+    const std::vector<double> v = read_dataset(h5, std::string("/views/000002/sigma_") + parts[c]);
+    ASSERT_EQ(v.size(), n_particles) << parts[c];
+    for (std::size_t i = 0; i < n_particles; ++i) EXPECT_EQ(v[i], sigma[4 * i + c]) << parts[c];
+  }
+  const std::vector<double> u3 = read_dataset(h5, "/views/000002/u");
+  ASSERT_EQ(u3.size(), 3 * n_particles);
+  for (std::size_t i = 0; i < n_particles; ++i) {
+    EXPECT_EQ(u3[3 * i], u[2 * i]);
+    EXPECT_EQ(u3[3 * i + 1], u[2 * i + 1]);
+    EXPECT_EQ(u3[3 * i + 2], 0.0);
+  }
+  const std::vector<double> uy = read_dataset(h5, "/views/000002/u_y");
+  ASSERT_EQ(uy.size(), n_particles);
+  for (std::size_t i = 0; i < n_particles; ++i) EXPECT_EQ(uy[i], u[2 * i + 1]);
+  const H5File f(h5);
+  EXPECT_FALSE(exists_in(f.id, "/views/000002/T"));  // scalars are named in /frames directly
+  const Particles p = make_particles();
+  const GroupTable g = make_groups();
+  for (std::size_t b = 0; b < g.names.size(); ++b) {
+    const std::vector<double> mask = read_dataset(h5, "/particles/regions/" + g.names[b]);
+    ASSERT_EQ(mask.size(), n_particles) << g.names[b];
+    for (std::size_t i = 0; i < n_particles; ++i) {
+      EXPECT_EQ(mask[i], static_cast<double>(p.groups[i] >> b & 1U)) << g.names[b] << " " << i;
+    }
+  }
+  const std::vector<double> vertex = read_dataset(h5, "/particles/vertex");
+  ASSERT_EQ(vertex.size(), n_particles);
+  for (std::size_t i = 0; i < n_particles; ++i) EXPECT_EQ(vertex[i], static_cast<double>(i));
+}
+
+// A frame holding x (the current positions) is drawn on them: the deformed configuration.
+TEST_F(ResultFileTest, XdmfGeometryFollowsCurrentPositions) {
+  ResultWriter w(root_, make_meta(), make_particles(), make_groups());
+  const FrameData data(1);
+  std::vector<FrameColumns> cols = data.columns();
+  cols.push_back({"x", {std::span<const double>(data.u[0]), std::span<const double>(data.u[1])}});
+  w.write_frame(0, 0.0, cols);
+  w.close();
+  const std::string x = slurp(root_ / "run.xdmf");
+  EXPECT_NE(x.find("<Geometry GeometryType=\"XY\">\n          <DataItem Dimensions=\"50 2\" "
+                   "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">run.h5:/frames/000000/x<"),
+            std::string::npos)
+      << x;
+  EXPECT_EQ(x.find("Attribute Name=\"x"), std::string::npos);  // the geometry, no attribute
+  EXPECT_EQ(read_dataset(root_ / "run.h5", "/frames/000000/x"), expected(1, 0, 2));
 }
 
 TEST_F(ResultFileTest, XdmfFollowsEachFrame) {
@@ -476,8 +542,9 @@ TEST_F(ResultFileTest, SameRunGivesTheSameBytes) {
     return 0;
   };
   ASSERT_GE(H5Ovisit2(f.id, H5_INDEX_NAME, H5_ITER_INC, visit, &seen, H5O_INFO_TIME), 0);
-  // /, meta particles frames monitors, 4 particle datasets, 3 frames of 3, one monitor
-  EXPECT_EQ(seen.objects, 1 + 4 + 4 + 3 * (1 + 3) + 1);
+  // /, meta particles frames views monitors; X group volume material vertex, regions and its
+  // 4 masks; 3 frames of 3; 3 views of 7 (u_x u_y u, sigma_xx .. sigma_zz); one monitor
+  EXPECT_EQ(seen.objects, 1 + 5 + (5 + 1 + 4) + 3 * (1 + 3) + 3 * (1 + 7) + 1);
   EXPECT_TRUE(seen.stamped.empty()) << seen.stamped.front();
 }
 
@@ -756,7 +823,7 @@ TEST_F(ResultFileTest, SecondWriteLinksReplacesTheFirst) {
     ASSERT_GE(H5Gget_info_by_name(f.id, "/links", &info, H5P_DEFAULT), 0);
     EXPECT_EQ(info.nlinks, 6u);
     ASSERT_GE(H5Gget_info(f.id, &info), 0);
-    EXPECT_EQ(info.nlinks, 5u);  // meta particles frames monitors links
+    EXPECT_EQ(info.nlinks, 6u);  // meta particles frames views monitors links
   }
   // deterministic with replacement too
   EXPECT_EQ(slurp(root_ / "a" / "run.h5"), slurp(root_ / "b" / "run.h5"));

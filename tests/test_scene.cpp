@@ -614,7 +614,7 @@ TEST(Scene, MechanicsTableByOverrideAndWithoutMechanics) {
 
 TEST(Scene, NamesInOnePlace) {
   EXPECT_EQ(frame_field_names(), (std::vector<std::string>{"u", "v", "sigma", "p", "T", "D", "vw",
-                                                           "kappa", "active"}));
+                                                           "kappa", "active", "x"}));
   EXPECT_EQ(monitor_quantity_names(),
             (std::vector<std::string>{"ux", "uy", "vx", "vy", "sxx", "syy", "sxy", "szz", "s1",
                                       "s2", "tau_max", "p", "T", "D"}));

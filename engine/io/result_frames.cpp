@@ -78,11 +78,33 @@ void ResultWriter::Impl::write_frame_group(const std::string& name, std::int64_t
       write_dataset(g.get(), base + "/" + f.name, f.name, c, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                     data);
     }
+    write_frame_views(name, fields);
   } catch (...) {
     // Drop the half-written frame so that the next try reuses its name.
     H5Ldelete(frames_group.get(), name.c_str(), H5P_DEFAULT);
+    H5Ldelete(views_group.get(), name.c_str(), H5P_DEFAULT);
     H5Eclear2(H5E_DEFAULT);
     throw;
+  }
+}
+
+void ResultWriter::Impl::write_frame_views(const std::string& name,
+                                           std::span<const FrameColumns> fields) {
+  const std::string base = "/views/" + name;
+  h5::Handle g = make_group(views_group.get(), base, name);
+  for (const FrameColumns& f : fields) {
+    const std::size_t c = f.columns.size();
+    if (c == 1 || f.name == "x") continue;  // x is the XDMF geometry itself
+    const std::string source = "/frames/" + name + "/" + f.name;
+    const std::vector<std::string> parts = result_names::component_names(f.name, c);
+    std::vector<std::size_t> all;
+    for (std::size_t j = 0; j < c; ++j) {
+      const std::string view = f.name + "_" + parts[j];
+      const std::array<std::size_t, 1> column{j};
+      write_view(g.get(), base + "/" + view, view, source, c, column, false);
+      all.push_back(j);
+    }
+    if (c == 2) write_view(g.get(), base + "/" + f.name, f.name, source, c, all, true);
   }
 }
 

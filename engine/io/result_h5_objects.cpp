@@ -135,6 +135,57 @@ void ResultWriter::Impl::write_particles(const Particles& particles, const Group
                 particles.volume.data());
   write_dataset(g.get(), "/particles/material", "material", 1, H5T_STD_U16LE, H5T_NATIVE_UINT16,
                 particles.material.data());
+
+  // For the XDMF readers: the vertex cells' connectivity (0 .. n-1; a Polyvertex topology
+  // without it opens with no cells in Xdmf3) and one 0/1 mask a region.
+  {
+    std::vector<std::uint32_t> vertex(n);
+    for (std::size_t i = 0; i < n; ++i) vertex[i] = static_cast<std::uint32_t>(i);
+    write_dataset(g.get(), "/particles/vertex", "vertex", 1, H5T_STD_U32LE, H5T_NATIVE_UINT32,
+                  vertex.data());
+  }
+  h5::Handle rg = make_group(g.get(), "/particles/regions", "regions");
+  std::vector<std::uint8_t> mask(n);
+  region_masks.clear();
+  for (std::size_t b = 0; b < groups.names.size() && b < 64; ++b) {
+    const std::string name = result_names::safe_name(groups.names[b]);
+    for (std::size_t i = 0; i < n; ++i) mask[i] = (particles.groups[i] >> b & 1U) != 0 ? 1 : 0;
+    write_dataset(rg.get(), "/particles/regions/" + name, name, 1, H5T_STD_U8LE, H5T_NATIVE_UINT8,
+                  mask.data());
+    region_masks.push_back(name);
+  }
+}
+
+void ResultWriter::Impl::write_view(hid_t parent, const std::string& path, const std::string& name,
+                                    const std::string& source, std::size_t source_columns,
+                                    std::span<const std::size_t> columns, bool vector) const {
+  const std::string what = "cannot create dataset " + path;
+  h5::Handle vdcpl = h5::plist(h5::check(H5Pcopy(dcpl.get()), file, what));
+  const double zero = 0;
+  h5::check(H5Pset_fill_value(vdcpl.get(), H5T_NATIVE_DOUBLE, &zero), file, what);
+  const std::array<hsize_t, 2> vdims{n, 3};
+  const std::array<hsize_t, 2> sdims{n, source_columns};
+  h5::Handle vspace =
+      h5::space(h5::check(H5Screate_simple(vector ? 2 : 1, vdims.data(), nullptr), file, what));
+  h5::Handle sspace = h5::space(h5::check(H5Screate_simple(2, sdims.data(), nullptr), file, what));
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    const std::array<hsize_t, 2> vstart{0, k}, sstart{0, columns[k]}, count{n, 1};
+    if (vector) {
+      h5::check(H5Sselect_hyperslab(vspace.get(), H5S_SELECT_SET, vstart.data(), nullptr,
+                                    count.data(), nullptr),
+                file, what);
+    }
+    h5::check(H5Sselect_hyperslab(sspace.get(), H5S_SELECT_SET, sstart.data(), nullptr,
+                                  count.data(), nullptr),
+              file, what);
+    h5::check(H5Pset_virtual(vdcpl.get(), vspace.get(), ".", source.c_str(), sspace.get()), file,
+              what);
+  }
+  h5::check(H5Sselect_all(vspace.get()), file, what);
+  h5::Handle d = h5::dataset(h5::check(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE,
+                                                  vspace.get(), H5P_DEFAULT, vdcpl.get(),
+                                                  H5P_DEFAULT),
+                                       file, what));
 }
 
 // --- room on the disk ---------------------------------------------------------------------

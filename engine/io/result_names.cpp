@@ -1,4 +1,5 @@
 // Names and number text shared by the parts of ResultWriter (engine/io/result_writer_impl.hpp).
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstdio>
@@ -38,21 +39,34 @@ std::vector<std::string> component_names(const std::string& field, std::size_t c
 }
 
 std::string field_units(const std::string& field) {
-  if (field == "u") return "m";
+  if (field == "u" || field == "x") return "m";
   if (field == "v" || field == "vw" || field == "kappa") return "m/s";
   if (field == "sigma" || field == "p") return "Pa";
   if (field == "T") return "degC";
   return "";
 }
 
+namespace {
+
+bool name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+         c == '-' || c == '.';
+}
+
+}  // namespace
+
 bool valid_name(const std::string& name) {
   if (name.empty() || name.front() == '.') return false;
-  for (const char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == '-' || c == '.';
-    if (!ok) return false;
+  return std::all_of(name.begin(), name.end(), name_char);
+}
+
+std::string safe_name(const std::string& name) {
+  std::string out = name.empty() ? "_" : name;
+  for (char& c : out) {
+    if (!name_char(c)) c = '_';
   }
-  return true;
+  if (out.front() == '.') out.front() = '_';
+  return out;
 }
 
 }  // namespace htmsph::result_names

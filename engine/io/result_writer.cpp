@@ -85,6 +85,9 @@ void ResultWriter::Impl::create_top_groups() {
   frames_group = h5::group(
       h5::check(H5Gcreate2(h5file.get(), "frames", H5P_DEFAULT, frames_gcpl.get(), H5P_DEFAULT),
                 file, "cannot create group /frames"));
+  views_group = h5::group(
+      h5::check(H5Gcreate2(h5file.get(), "views", H5P_DEFAULT, frames_gcpl.get(), H5P_DEFAULT),
+                file, "cannot create group /views"));
   monitors_group = make_group(h5file.get(), "/monitors", "monitors");
 }
 
@@ -104,6 +107,7 @@ void ResultWriter::Impl::close_all() {
   }
   if (failure.empty()) trim_room();
   frames_group.reset();
+  views_group.reset();
   monitors_group.reset();
   gcpl.reset();
   dcpl.reset();

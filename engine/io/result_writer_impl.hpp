@@ -42,6 +42,9 @@ std::string field_units(const std::string& field);
 /// file name and XML text.
 bool valid_name(const std::string& name);
 
+/// `name` with every character valid_name() refuses replaced by '_' ("_" when empty).
+std::string safe_name(const std::string& name);
+
 }  // namespace result_names
 
 struct FileCloser {
@@ -64,7 +67,9 @@ struct ResultWriter::Impl {
   h5::Handle gcpl;  // groups: no timestamps, links in creation order
   h5::Handle dcpl;  // fixed-size datasets: contiguous, no timestamps
   h5::Handle frames_group;
+  h5::Handle views_group;  // /views/<k>: a frame's components and vectors as virtual datasets
   h5::Handle monitors_group;
+  std::vector<std::string> region_masks;  // the names under /particles/regions
   std::int64_t frame_count = 0;
   std::string xdmf_text;        // run.xdmf up to the closing tags: header and one <Grid> per frame
   std::vector<double> scratch;  // row-major n x c staging for multi-column fields
@@ -95,7 +100,7 @@ struct ResultWriter::Impl {
   void create_file();
   /// The group and dataset creation properties every object of the file is made with.
   void create_plists();
-  /// /frames (dense link storage) and /monitors.
+  /// /frames and /views (dense link storage) and /monitors.
   void create_top_groups();
 
   // --- HDF5 objects naming this file and the object in their errors (result_h5_objects.cpp)
@@ -126,7 +131,17 @@ struct ResultWriter::Impl {
                      std::size_t columns, hid_t file_type, hid_t mem_type, const void* data) const;
 
   void write_meta(const RunMeta& meta) const;
+  /// /particles: X, group, volume, material, and for the XDMF readers vertex (0 .. n-1) and
+  /// regions/<name> (0/1 a particle).
   void write_particles(const Particles& particles, const GroupTable& groups);
+
+  /// A virtual dataset `path` (no data of its own) over columns `columns` of the n x
+  /// `source_columns` dataset `source` of this file: n values for one column, or with
+  /// `vector` an n x 3 vector whose missing columns read 0. For the XDMF readers, which read
+  /// whole datasets only (Xdmf3 has no hyperslabs).
+  void write_view(hid_t parent, const std::string& path, const std::string& name,
+                  const std::string& source, std::size_t source_columns,
+                  std::span<const std::size_t> columns, bool vector) const;
 
   void require_open() const {
     if (closed) throw ResultFileError(file + ": the result file is closed");
@@ -163,6 +178,9 @@ struct ResultWriter::Impl {
   void write_frame_group(const std::string& name, std::int64_t step, double time,
                          std::span<const FrameColumns> fields,
                          std::span<const FrameScalar> scalars);
+  /// The group /views/`name`: each multi-column field's components as `<field>_<part>` (n)
+  /// and each two-column field as an n x 3 vector `<field>` (z = 0), all virtual.
+  void write_frame_views(const std::string& name, std::span<const FrameColumns> fields);
 
   // --- monitors (result_monitors.cpp) ----------------------------------------------------
 

@@ -1,5 +1,7 @@
 // run.xdmf (XDMF 3) for ParaView: one Temporal collection of Uniform grids, one a frame,
-// naming the datasets of run.h5 (docs/ARCHITECTURE.md, "Writing the result file").
+// naming the datasets of run.h5 (docs/ARCHITECTURE.md, "Writing the result file"). Only
+// whole datasets are named (Xdmf3, ParaView's default reader, reads no hyperslabs): the
+// components and vectors of multi-column fields are the virtual datasets of /views.
 #include <cerrno>
 #include <cstring>
 #include <string_view>
@@ -32,35 +34,43 @@ const char* const ResultWriter::Impl::xdmf_header =
 std::string ResultWriter::Impl::xdmf_grid(const std::string& name, double time,
                                           const std::vector<FieldShape>& fields) const {
   const std::string ns = std::to_string(n);
+  const std::string frame = "/frames/" + name + "/";
+  const std::string views = "/views/" + name + "/";
+  bool deformed = false;
+  for (const FieldShape& f : fields) deformed = deformed || (f.name == "x" && f.columns == 2);
   std::string x;
   x += "      <Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
   x += "        <Time Value=\"" + result_names::number(time) + "\"/>\n";
   x += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + ns +
-       "\" NodesPerElement=\"1\"/>\n";
+       "\" NodesPerElement=\"1\">\n          " +
+       xdmf_data_item("/particles/vertex", ns, "UInt", 4) + "\n        </Topology>\n";
   x += "        <Geometry GeometryType=\"XY\">\n          " +
-       xdmf_data_item("/particles/X", ns + " 2", "Float", 8) + "\n        </Geometry>\n";
-  auto scalar = [&](const std::string& attr, const std::string& item) {
-    x += "        <Attribute Name=\"" + attr + "\" AttributeType=\"Scalar\" Center=\"Node\">\n";
+       xdmf_data_item(deformed ? frame + "x" : "/particles/X", ns + " 2", "Float", 8) +
+       "\n        </Geometry>\n";
+  auto attribute = [&](const std::string& attr, const char* type, const std::string& item) {
+    x += "        <Attribute Name=\"" + attr + "\" AttributeType=\"" + type +
+         "\" Center=\"Node\">\n";
     x += "          " + item + "\n        </Attribute>\n";
   };
-  scalar("group", xdmf_data_item("/particles/group", ns, "Int", 8));
-  scalar("material", xdmf_data_item("/particles/material", ns, "UInt", 2));
-  scalar("volume", xdmf_data_item("/particles/volume", ns, "Float", 8));
+  attribute("group", "Scalar", xdmf_data_item("/particles/group", ns, "UInt", 8));
+  attribute("material", "Scalar", xdmf_data_item("/particles/material", ns, "UInt", 2));
+  attribute("volume", "Scalar", xdmf_data_item("/particles/volume", ns, "Float", 8));
+  for (const std::string& region : region_masks) {
+    attribute("region_" + region, "Scalar",
+              xdmf_data_item("/particles/regions/" + region, ns, "UChar", 1));
+  }
   for (const FieldShape& f : fields) {
-    const std::string path = "/frames/" + name + "/" + f.name;
     if (f.columns == 1) {
-      scalar(f.name, xdmf_data_item(path, ns, "Float", 8));
+      attribute(f.name, "Scalar", xdmf_data_item(frame + f.name, ns, "Float", 8));
       continue;
     }
-    const std::string cs = std::to_string(f.columns);
-    const std::vector<std::string> parts = result_names::component_names(f.name, f.columns);
-    for (std::size_t c = 0; c < f.columns; ++c) {
-      const std::string slab =
-          "<DataItem ItemType=\"HyperSlab\" Type=\"HyperSlab\" Dimensions=\"" + ns +
-          " 1\">\n            <DataItem Dimensions=\"3 2\" NumberType=\"Int\" Format=\"XML\">0 " +
-          std::to_string(c) + " 1 1 " + ns + " 1</DataItem>\n            " +
-          xdmf_data_item(path, ns + " " + cs, "Float", 8) + "\n          </DataItem>";
-      scalar(f.name + "_" + parts[c], slab);
+    if (f.name == "x") continue;  // the geometry
+    if (f.columns == 2) {
+      attribute(f.name, "Vector", xdmf_data_item(views + f.name, ns + " 3", "Float", 8));
+    }
+    for (const std::string& part : result_names::component_names(f.name, f.columns)) {
+      const std::string view = f.name + "_" + part;
+      attribute(view, "Scalar", xdmf_data_item(views + view, ns, "Float", 8));
     }
   }
   x += "      </Grid>\n";

@@ -9,7 +9,7 @@ namespace htmsph {
 
 const std::vector<std::string>& frame_field_names() {
   static const std::vector<std::string> names{"u",  "v",  "sigma", "p",     "T",
-                                              "D",  "vw", "kappa", "active"};
+                                              "D",  "vw", "kappa", "active", "x"};
   return names;
 }
 

@@ -82,7 +82,7 @@ Needs needs_of_field(const std::string& f) {
   if (f == "p" || f == "vw" || f == "kappa") return Needs::seepage;
   if (f == "T") return Needs::heat;
   if (f == "D") return Needs::fracture;
-  return Needs::mechanics;  // u v sigma active
+  return Needs::mechanics;  // u v sigma active x
 }
 Needs needs_of_quantity(const std::string& q) {
   if (q == "p") return Needs::seepage;

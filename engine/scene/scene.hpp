@@ -432,7 +432,7 @@ struct Scene {
 
 /// Names accepted in [output] fields and their meaning; kept in one place for the parser,
 /// the writer and --help.
-const std::vector<std::string>& frame_field_names();    // u v sigma p T D vw kappa active
+const std::vector<std::string>& frame_field_names();    // u v sigma p T D vw kappa active x
 const std::vector<std::string>& monitor_quantity_names();  // ux uy vx vy sxx syy sxy szz
                                                            // s1 s2 tau_max p T D
 

@@ -55,6 +55,21 @@ std::vector<FrameColumns> frame_columns(const Particles& particles,
     out.push_back(std::move(fc));
   };
   const Particles& p = particles;
+  const std::size_t n = p.n;
+  auto wanted = [&](const char* name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  // The converted fields' room, sized before any span into it is taken: `active` as doubles
+  // (n), the current positions x = X + u (2 n).
+  const bool active = wanted("active") && p.active.size() == n && scratch != nullptr;
+  const bool positions = wanted("x") && p.ux.size() == n && scratch != nullptr;
+  if (scratch != nullptr) scratch->resize(n * ((active ? 1 : 0) + (positions ? 2 : 0)));
+  std::size_t at = 0;
+  auto take = [&]() {
+    std::span<double> s(scratch->data() + at, n);
+    at += n;
+    return s;
+  };
   for (const std::string& name : names) {
     if (name == "u") add(name, {&p.ux, &p.uy});
     else if (name == "v") add(name, {&p.vx, &p.vy});
@@ -64,9 +79,17 @@ std::vector<FrameColumns> frame_columns(const Particles& particles,
     else if (name == "D") add(name, {&p.D});
     else if (name == "vw") add(name, {&p.vwx, &p.vwy});
     else if (name == "kappa") add(name, {&p.kappa});
-    else if (name == "active" && p.active.size() == p.n && scratch != nullptr) {
-      scratch->assign(p.active.begin(), p.active.end());
-      out.push_back(FrameColumns{name, {span_of(*scratch)}});
+    else if (name == "active" && active) {
+      std::span<double> a = take();
+      std::copy(p.active.begin(), p.active.end(), a.begin());
+      out.push_back(FrameColumns{name, {a}});
+    } else if (name == "x" && positions) {
+      std::span<double> x = take(), y = take();
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] = p.X[i] + p.ux[i];
+        y[i] = p.Y[i] + p.uy[i];
+      }
+      out.push_back(FrameColumns{name, {x, y}});
     }
   }
   return out;

@@ -13,8 +13,8 @@
 namespace htmsph {
 
 /// The frame datasets of `names` (frame_field_names()) that `particles` holds.
-/// Fields stored in another type (`active`, bytes) are converted into `scratch`, which must
-/// outlive the returned spans.
+/// Fields computed or stored in another type (`active`, bytes; `x`, the current positions
+/// X + u) are written into `scratch`, which must outlive the returned spans.
 std::vector<FrameColumns> frame_columns(const Particles& particles,
                                         const std::vector<std::string>& names,
                                         std::vector<double>* scratch = nullptr);
