@@ -129,9 +129,28 @@ add_library(htmsph_validate STATIC
 )
 target_link_libraries(htmsph_validate PUBLIC htmsph_sim)
 
-# capi: the C API (capi/htmsph.h) and the embedded run it and the Python module drive.
+# capi: the C API (capi/htmsph.h) and the embedded run it and the Python module drive. The
+# header is also <htmsph/htmsph.h>: copied into the build tree's include/ (and installed there).
 add_library(htmsph_capi STATIC
   capi/embedded.cpp
   capi/htmsph_capi.cpp
 )
 target_link_libraries(htmsph_capi PUBLIC htmsph_sim Threads::Threads)
+configure_file(capi/htmsph.h ${PROJECT_BINARY_DIR}/include/htmsph/htmsph.h COPYONLY)
+target_include_directories(htmsph_capi PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
+
+# libhtmsph.so: the C API as one shared library, for programs that load it at run time
+# (Python's ctypes, Julia's ccall, Fortran's iso_c_binding) or link it dynamically. It holds
+# the whole engine and exports the htmsph_* functions only (capi/htmsph.map).
+add_library(htmsph_shared SHARED capi/embedded.cpp capi/htmsph_capi.cpp)
+target_link_libraries(htmsph_shared PRIVATE htmsph_sim htmsph_warnings Threads::Threads)
+target_include_directories(htmsph_shared INTERFACE $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
+target_link_options(htmsph_shared PRIVATE
+  "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/capi/htmsph.map")
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")  # a sanitizer's runtime comes with the program
+  target_link_options(htmsph_shared PRIVATE "LINKER:--no-undefined")
+endif()
+set_target_properties(htmsph_shared PROPERTIES OUTPUT_NAME htmsph EXPORT_NAME shared
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/capi/htmsph.map)

@@ -1,4 +1,4 @@
-# The C API from a C11 program (engine/capi/htmsph.h).
+# The C API from a C11 program (<htmsph/htmsph.h>).
 add_executable(capi_test capi_test.c)
 set_target_properties(capi_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(capi_test PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${HTMSPH_WERROR}>:-Werror>)

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "engine/capi/htmsph.h"
+#include <htmsph/htmsph.h>
 
 static int failures = 0;
 
