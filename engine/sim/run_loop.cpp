@@ -242,6 +242,7 @@ std::vector<FrameScalar> Simulation::frame_scalars(const Run& r) const {
 }
 
 void Simulation::begin_stage(Run& r, std::size_t s) {
+  rehold_ = false;  // the models hold this stage's values now
   if (mechanics_) mechanics_->begin_stage(s);
   if (seepage_) seepage_->begin_stage(s);  // after the stage's excavation
   if (thermal_) thermal_->begin_stage(s);
@@ -249,6 +250,11 @@ void Simulation::begin_stage(Run& r, std::size_t s) {
                        mechanics_ ? mechanics_->stats().coupling_work : 0.0);
   // nearest particles may have left the rock
   if (!scene_.stages[s].excavate.empty()) r.frames->resolve_monitors();
+}
+
+void Simulation::hold_fixed(std::size_t s) {
+  if (seepage_) seepage_->hold_fixed(s);
+  if (thermal_) thermal_->hold_fixed(s);
 }
 
 void Simulation::run_stage(Run& r, std::size_t s) {
@@ -276,6 +282,10 @@ void Simulation::run_stage(Run& r, std::size_t s) {
     step.stage_step = k;
     step.stage_steps = plan.steps;
     step.subcycle = subcycles(stage.kind);
+    if (rehold_) {  // an embedding program had control since the last step
+      rehold_ = false;
+      hold_fixed(s);
+    }
     if (audit_) {
       FieldAudit audit(state_);
       auto audited = [&](const KernelNode& n) { return audit_only_.empty() || n.name == audit_only_; };
@@ -292,6 +302,14 @@ void Simulation::run_stage(Run& r, std::size_t s) {
     r.progress->update(stage.name, state_.step, state_.time,
                        target > 0 ? mechanics_->stats().residual : 0.0);
     r.clock->note_step(state_.step);
+    status_.stage = s;
+    status_.stage_step = taken;
+    status_.stage_steps = plan.steps;
+    status_.dt = dt;
+    status_.residual.reset();
+    if (moves && (stage.stop.residual || stage.stop.kinetic_energy)) {
+      status_.residual = mechanics_->stats().residual;
+    }
     if (r.options.after_step) r.options.after_step();
     if (done) {
       std::ostringstream o;
@@ -375,13 +393,18 @@ void Simulation::write_checkpoint_at(Run& r, std::size_t stage, std::int64_t sta
 
 void Simulation::stop_here(Run& r, std::size_t stage, std::int64_t stage_step) {
   // Stopped by a signal: checkpoint, the current state as a frame, the monitors, the links.
-  write_checkpoint_at(r, stage, stage_step);
+  if (r.options.stop_checkpoint) write_checkpoint_at(r, stage, stage_step);
   r.frames->write_frame_if_new();
   r.frames->sample_monitors(true);
   if (fracture_) r.writer->write_links(fracture_->link_table());
   std::ostringstream o;
-  o << "stopped at step " << state_.step << " on request; resume with --resume "
-    << r.options.out_dir.string() << " (" << r.summary.checkpoint.filename().string() << ")";
+  o << "stopped at step " << state_.step << " on request";
+  if (r.options.stop_checkpoint) {
+    o << "; resume with --resume " << r.options.out_dir.string() << " ("
+      << r.summary.checkpoint.filename().string() << ")";
+  } else {
+    o << " without a checkpoint";
+  }
   r.progress->note(o.str());
   r.summary.stopped = true;
 }

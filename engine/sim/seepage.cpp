@@ -154,6 +154,16 @@ void SeepageModel::begin_stage(std::size_t s) {
   diffusion_.set_stage_conditions(s, fixed_head_of());
   solved_this_stage_ = false;
   if (!runs_in(s)) return;
+  hold_fixed(s);
+  refresh_conductivity();
+  darcy_velocity();
+  // The coupling increments run on across the stage boundary: the strain and temperature a
+  // stage without seepage (geostatic) produced enter the next update (Simulation re-records
+  // them after a zero_displacement, which resets F without a strain rate).
+}
+
+void SeepageModel::hold_fixed(std::size_t s) {
+  if (!runs_in(s)) return;
   Particles& P = state_.particles;
   const auto& fixed = diffusion_.fixed();
   const auto& fixed_head = diffusion_.fixed_value();
@@ -163,11 +173,6 @@ void SeepageModel::begin_stage(std::size_t s) {
       P.p[i] = m.rho_w * m.g * (fixed_head[i] - elevation_[i]);
     }
   }
-  refresh_conductivity();
-  darcy_velocity();
-  // The coupling increments run on across the stage boundary: the strain and temperature a
-  // stage without seepage (geostatic) produced enter the next update (Simulation re-records
-  // them after a zero_displacement, which resets F without a strain rate).
 }
 
 void SeepageModel::refresh_conductivity() {

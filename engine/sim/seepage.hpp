@@ -67,6 +67,9 @@ class SeepageModel {
 
   /// Stage `s` begins (after its excavation): its fixed pressures/heads (set now) and fluxes.
   void begin_stage(std::size_t s);
+  /// The fixed pore pressures of stage `s`, the current one, on their particles (again), where
+  /// seepage runs in `s`: begin_stage does it, and Simulation::hold_fixed_values before a step.
+  void hold_fixed(std::size_t s);
   /// After a zero_displacement (F reset without a strain rate): the coupling increments
   /// start again from eps_kk and T now, with no fixed-stress prediction pending.
   void restart_coupling_history();

@@ -8,6 +8,7 @@
 #include <functional>
 #include <iosfwd>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -38,6 +39,10 @@ struct RunOptions {
   /// writes a checkpoint, a frame of the current state and the monitors, and returns with
   /// RunSummary::stopped.
   const std::atomic<int>* stop = nullptr;
+  /// Whether a stop writes its checkpoint (false: only the frame, the monitors and the links;
+  /// the run cannot be resumed from where it stopped). Read when the stop happens: an
+  /// embedding program that owns these options may change it while the run is paused.
+  bool stop_checkpoint = true;
   /// Called after every step, once its frame and monitor samples are written: an embedding
   /// program (engine/capi) pauses the run here, reads and writes fields, or sets `stop`.
   std::function<void()> after_step = nullptr;
@@ -58,6 +63,18 @@ struct RunSummary {
   // done) / the energies' scale, the largest and the latest seen (0 without checks).
   double energy_excess_max = 0;
   double energy_excess_last = 0;
+};
+
+/// Where a run stands after its latest step (Simulation::step_status), for the program that
+/// RunOptions::after_step hands control to.
+struct StepStatus {
+  std::size_t stage = 0;          // index into Scene::stages of the latest step's stage
+  std::int64_t stage_step = 0;    // steps that stage has taken (0 before the first step)
+  std::int64_t stage_steps = 0;   // steps planned for it (a stop rule may end it sooner)
+  double dt = 0;                  // s, the latest step's (0 before the first step)
+  /// The mechanics' relative residual after the latest step, where that step moved the rock
+  /// and its stage has a stop rule (the figure the rule compares); empty otherwise.
+  std::optional<double> residual;
 };
 
 /// Builds a simulation's links from the particles' reference positions and areas: by
@@ -111,6 +128,14 @@ class Simulation {
     audit_ = on;
     audit_only_ = std::move(only);
   }
+  /// Where the run stands after its latest step; read it from RunOptions::after_step (or
+  /// when run() has returned), not while a step computes.
+  [[nodiscard]] const StepStatus& step_status() const { return status_; }
+  /// From RunOptions::after_step: the next step first puts the pore pressures and
+  /// temperatures that its stage holds (fixed-value boundary conditions) back on their
+  /// particles, so that a write over them between steps does not outlast the step. A step
+  /// that begins a stage holds that stage's values anyway.
+  void hold_fixed_values() { rehold_ = true; }
   /// Lines worth telling the user before a run (physics without kernels, ...).
   [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
 
@@ -126,6 +151,8 @@ class Simulation {
   std::vector<std::string> notes_;
   bool audit_ = false;
   std::string audit_only_;
+  StepStatus status_;
+  bool rehold_ = false;  // hold_fixed_values() asked: hold them before the next step
 
   // engine/sim/checkpointing.cpp
   [[nodiscard]] CheckpointData capture(const RunPosition& position);
@@ -137,6 +164,9 @@ class Simulation {
   void open_result(Run& r, int threads);
   [[nodiscard]] std::vector<FrameScalar> frame_scalars(const Run& r) const;
   void begin_stage(Run& r, std::size_t s);
+  /// The fixed pore pressures and temperatures of stage `s` (the current one) on their
+  /// particles again.
+  void hold_fixed(std::size_t s);
   void run_stage(Run& r, std::size_t s);
   void end_stage(Run& r, std::size_t s, std::int64_t taken, bool moves);
   void check_guards(Run& r, bool moves);

@@ -81,6 +81,12 @@ bool ThermalModel::runs_in(std::size_t s) const { return diffusion_.runs_in(s); 
 
 void ThermalModel::begin_stage(std::size_t s) {
   diffusion_.set_stage_conditions(s, fixed_temperature);
+  hold_fixed(s);
+  // The thermoelastic increment runs on across the stage boundary (Simulation re-records
+  // the strain after a zero_displacement, which resets F without a strain rate).
+}
+
+void ThermalModel::hold_fixed(std::size_t s) {
   if (!runs_in(s)) return;
   Particles& P = state_.particles;
   const auto& fixed = diffusion_.fixed();
@@ -88,8 +94,6 @@ void ThermalModel::begin_stage(std::size_t s) {
   for (std::size_t i = 0; i < P.n; ++i) {
     if (fixed[i]) P.T[i] = value[i];
   }
-  // The thermoelastic increment runs on across the stage boundary (Simulation re-records
-  // the strain after a zero_displacement, which resets F without a strain rate).
 }
 
 void ThermalModel::update(double dt, double water_dt) {

@@ -51,6 +51,9 @@ class ThermalModel {
 
   /// Stage `s` begins: its fixed temperatures (set now) and heat fluxes.
   void begin_stage(std::size_t s);
+  /// The fixed temperatures of stage `s`, the current one, on their particles (again), where
+  /// heat runs in `s`: begin_stage does it, and Simulation::hold_fixed_values before a step.
+  void hold_fixed(std::size_t s);
   /// eps_kk now, as the next update's previous value (Particles::heat_ekk): at the start
   /// and after a zero_displacement (F reset without a strain rate).
   void remember_coupling_state();
