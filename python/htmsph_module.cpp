@@ -173,12 +173,12 @@ void bind_simulation(py::module_& m) {
           py::arg("text"), py::arg("overrides") = std::vector<std::string>{},
           py::arg("out_dir") = "out", py::arg("threads") = 0, py::arg("log") = false,
           py::arg("name") = "<string>", "The same from scene text; `name` names it in errors.")
-      .def("step", &EmbeddedRun::step, py::arg("steps") = 1,
+      .def("step", [](EmbeddedRun& r, std::int64_t steps) { r.step(steps); }, py::arg("steps") = 1,
            py::call_guard<py::gil_scoped_release>(), "Advance by `steps` steps.")
-      .def("run_to", &EmbeddedRun::run_to, py::arg("time"),
+      .def("run_to", [](EmbeddedRun& r, double time) { r.run_to(time); }, py::arg("time"),
            py::call_guard<py::gil_scoped_release>(),
            "Advance until the simulated time reaches `time` (s; whole steps).")
-      .def("run", &EmbeddedRun::run_to_end, py::call_guard<py::gil_scoped_release>(),
+      .def("run", [](EmbeddedRun& r) { r.run_to_end(); }, py::call_guard<py::gil_scoped_release>(),
            "Advance to the end of the last stage.")
       .def_property_readonly("finished", &EmbeddedRun::finished)
       .def_property_readonly("steps", &EmbeddedRun::steps)
