@@ -65,6 +65,19 @@ py::array monitor_table(EmbeddedRun& run, const std::string& name) {
   return out;
 }
 
+/// The htmsph executable beside an installed module (PREFIX/bin/htmsph), else this build's.
+std::filesystem::path default_executable() {
+  namespace fs = std::filesystem;
+  const fs::path module = py::module_::import("htmsph").attr("__file__").cast<std::string>();
+  const fs::path dir = module.parent_path();
+  std::error_code ec;
+  if (!fs::equivalent(dir, HTMSPH_BUILD_MODULE_DIR, ec)) {
+    const fs::path installed = dir / HTMSPH_INSTALLED_EXECUTABLE;
+    if (fs::exists(installed, ec)) return installed.lexically_normal();
+  }
+  return HTMSPH_DEFAULT_EXECUTABLE;
+}
+
 py::dict run_sweep(const std::string& file, const std::string& out_dir, int jobs, int threads,
                    const std::vector<std::string>& sets, const std::string& executable,
                    bool retry_failed, bool log) {
@@ -81,7 +94,7 @@ py::dict run_sweep(const std::string& file, const std::string& out_dir, int jobs
   opt.executable = executable;
   if (opt.executable.empty()) {
     const char* env = std::getenv("HTMSPH_EXECUTABLE");
-    opt.executable = env != nullptr ? env : HTMSPH_DEFAULT_EXECUTABLE;
+    opt.executable = env != nullptr ? std::filesystem::path(env) : default_executable();
   }
   if (!std::filesystem::exists(opt.executable)) {
     throw std::invalid_argument("the htmsph executable that runs the cases, " +
