@@ -1,5 +1,5 @@
 # The Python module `htmsph` (pybind11 from Debian): built into ${PROJECT_BINARY_DIR}/python,
-# where PYTHONPATH finds it; installed into
+# where PYTHONPATH finds it, with its type stubs (htmsph.pyi); installed into
 # PREFIX/${HTMSPH_PYTHON_INSTALL_DIR}. On by default where pybind11 is found.
 set(PYBIND11_FINDPYTHON ON)
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -46,8 +46,10 @@ target_compile_definitions(htmsph_python PRIVATE
 set_target_properties(htmsph_python PROPERTIES OUTPUT_NAME htmsph
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 add_dependencies(htmsph_python htmsph)
+configure_file(htmsph.pyi ${PROJECT_BINARY_DIR}/python/htmsph.pyi COPYONLY)
 
 install(TARGETS htmsph_python LIBRARY DESTINATION ${HTMSPH_PYTHON_INSTALL_DIR} COMPONENT python)
+install(FILES htmsph.pyi DESTINATION ${HTMSPH_PYTHON_INSTALL_DIR} COMPONENT python)
 
 if(HTMSPH_BUILD_TESTS)
   add_test(NAME python.module
@@ -57,7 +59,7 @@ if(HTMSPH_BUILD_TESTS)
             ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python/test_module.py)
   set_tests_properties(python.module PROPERTIES TIMEOUT 300)
   # `cmake --install --component python` into a temporary prefix; the interpreter imports
-  # the module from PREFIX/${HTMSPH_PYTHON_INSTALL_DIR}.
+  # the module from PREFIX/${HTMSPH_PYTHON_INSTALL_DIR} and finds its stubs beside it.
   add_test(NAME python.install
     COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DPYTHON=${Python_EXECUTABLE}
             -DSITE=${HTMSPH_PYTHON_INSTALL_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_out

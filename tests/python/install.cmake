@@ -12,6 +12,9 @@ file(GLOB modules ${prefix}/${SITE}/htmsph*.so)
 if(NOT modules)
   message(FATAL_ERROR "no module installed in ${prefix}/${SITE}")
 endif()
+if(NOT EXISTS ${prefix}/${SITE}/htmsph.pyi)
+  message(FATAL_ERROR "no type stubs installed beside the module")
+endif()
 # From WORK, so that the build tree is not on the path: the module comes from the prefix.
 execute_process(
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${SITE} ${PYTHON} -c
