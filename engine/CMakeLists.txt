@@ -12,12 +12,14 @@ add_custom_target(htmsph_version_stamp
   COMMENT "" VERBATIM)
 
 # The core is a few small libraries, so that a change rebuilds and relinks little:
-#   state  particle arrays and region table
+#   state  particle arrays and region table; the names, units and text helpers of engine/
 #   links  CSR links, neighbour search, reference kernel data (on kernels)
 #   scene  units, the scene model and parser, geometry and discretisation
 #   graph  the step graph on oneTBB flow graph
 add_library(htmsph_state STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  quantities.cpp
+  text.cpp
   state/particles.cpp
 )
 target_link_libraries(htmsph_state PUBLIC htmsph_warnings)
@@ -30,7 +32,6 @@ target_link_libraries(htmsph_links PUBLIC htmsph_kernels PRIVATE TBB::tbb)
 
 add_library(htmsph_scene STATIC
   units.cpp
-  text.cpp
   scene/names.cpp
   scene/parse.cpp
   scene/overrides.cpp

@@ -42,4 +42,14 @@ std::string toml_string_literal(std::string_view s) {
   return out + "\"";
 }
 
+std::vector<std::string> split(std::string_view s, char separator) {
+  std::vector<std::string> out;
+  for (std::size_t pos = 0;;) {
+    const std::size_t at = s.find(separator, pos);
+    out.emplace_back(s.substr(pos, at == std::string_view::npos ? std::string_view::npos : at - pos));
+    if (at == std::string_view::npos) return out;
+    pos = at + 1;
+  }
+}
+
 }  // namespace htmsph

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace htmsph {
 
@@ -22,5 +23,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b,
 /// The TOML basic string literal of s: in double quotes, '"' and '\' escaped, control
 /// characters and DEL as \u00XX; a TOML reader reads back s.
 std::string toml_string_literal(std::string_view s);
+
+/// The parts of s between `separator`s ("a,,b" -> "a", "", "b"; "" -> one empty part).
+std::vector<std::string> split(std::string_view s, char separator);
 
 }  // namespace htmsph

@@ -46,7 +46,8 @@ expect "run small scene" 0 "wrote run1/run.h5" -- "$HTMSPH" run "$scene" --out r
 for f in run1/run.h5 run1/run.xdmf run1/monitors/centre.csv run1/monitors/profile.csv; do
   if [ -s "$f" ]; then ok "run writes $f"; else bad "run writes $f" "missing or empty"; fi
 done
-if head -1 run1/monitors/centre.csv | grep -q '^time,step,ux,uy,T$'; then
+# the monitor CSV header: the frames' component names, with units
+if head -1 run1/monitors/centre.csv | grep -q '^time \[s\],step,u_x \[m\],u_y \[m\],T \[degC\]$'; then
   ok "monitor CSV header"
 else
   bad "monitor CSV header" "$(head -1 run1/monitors/centre.csv)"
@@ -117,7 +118,7 @@ column = "T"
 END
 expect "sweep runs 4 cases, 2 at a time" 0 "4 cases, 4 done, 0 failed \(0 finished before, 4 run now" -- "$HTMSPH" sweep tiny_sweep.toml --out sw --jobs 2
 rows=$(grep -c ',done,' sw/sweep.csv)
-if [ "$rows" -eq 4 ] && head -1 sw/sweep.csv | grep -q '^case,status,materials.rock.poisson_ratio,initial.temperature \[degC\],wall_s,T_centre,error$'; then
+if [ "$rows" -eq 4 ] && head -1 sw/sweep.csv | grep -q '^case,status,materials.rock.poisson_ratio,initial.temperature \[degC\],wall_s,T_centre \[degC\],error$'; then
   ok "sweep.csv: header and a done row per case"
 else
   bad "sweep.csv: header and a done row per case" "$(cat sw/sweep.csv)"
@@ -171,6 +172,11 @@ if [ ! -e swbad ]; then ok "a refused sweep writes nothing"; else bad "a refused
 expect "sweep beyond the cores exits 2" 2 "allowed --jobs from 1 to" -- "$HTMSPH" sweep tiny_sweep.toml --out sw --jobs "$(($(nproc) + 1))"
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   expect "plot_sweep draws a summary against two axes" 0 "wrote sw/T.png" -- /usr/bin/python3 "$SRC/tools/plot_sweep.py" sw/sweep.csv sw/T.png --y T_centre --x initial.temperature --by materials.rock.poisson_ratio
+  expect "plot_monitors draws every monitor's quantities" 0 "wrote run1/monitors.png: 3 quantities of 2 monitor\(s\)" -- /usr/bin/python3 "$SRC/tools/plot_monitors.py" run1 run1/monitors.png
+  expect "plot_monitors takes a short name" 0 "wrote run1/uy.png: 1 quantities of 1 monitor\(s\)" -- /usr/bin/python3 "$SRC/tools/plot_monitors.py" run1/run.h5 run1/uy.png --monitor centre --quantity uy
+  # a result file from before the units and the component names (columns ux, uy, T)
+  expect "plot_monitors reads an older file's short names" 0 "wrote old.png: 2 quantities of 1 monitor\(s\)" -- /usr/bin/python3 "$SRC/tools/plot_monitors.py" "$SRC/tests/fuzz/corpus/result/small_block.h5" old.png --monitor centre --quantity u_x --quantity T
+  expect "plot_monitors: an unknown monitor exits 2" 2 "has no monitor 'crown' \(it has: centre, profile\)" -- /usr/bin/python3 "$SRC/tools/plot_monitors.py" run1 x.png --monitor crown
 fi
 expect "tools/cases without arguments exits 2" 2 "tools/cases run OUT" -- bash "$SRC/tools/cases"
 expect "tools/cases report without results exits 2" 2 "no result file \(run 'tools/cases run" -- bash "$SRC/tools/cases" report no_cases

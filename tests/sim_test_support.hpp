@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/io/result_file.hpp"
+#include "engine/quantities.hpp"
 #include "engine/scene/load.hpp"
 #include "engine/sim/simulation.hpp"
 #include "engine/state/nearest.hpp"
@@ -101,13 +103,16 @@ inline std::size_t nearest(const Particles& p, double x, double y) {
   return nearest_particle(p, x, y);
 }
 
-/// A monitor CSV as columns by name.
+/// A monitor CSV as columns by name: the header's names less their units ("u_y [m]": name
+/// "u_y", unit "m"); column() takes the short names too ("uy").
 struct Csv {
   std::vector<std::string> names;
+  std::vector<std::string> units;
   std::vector<std::vector<double>> rows;
   [[nodiscard]] std::vector<double> column(const std::string& n) const {
+    const std::string name = htmsph::canonical_column(n);
     std::size_t c = 0;
-    while (c < names.size() && names[c] != n) ++c;
+    while (c < names.size() && names[c] != name) ++c;
     std::vector<double> out;
     if (c == names.size()) return out;
     for (const auto& r : rows) out.push_back(r[c]);
@@ -121,7 +126,11 @@ inline Csv read_csv(const std::filesystem::path& p) {
   std::string line;
   std::getline(f, line);
   std::stringstream h(line);
-  for (std::string cell; std::getline(h, cell, ',');) csv.names.push_back(cell);
+  for (std::string cell; std::getline(h, cell, ',');) {
+    const std::string name = htmsph::monitor_column_of(cell);
+    csv.names.push_back(name);
+    csv.units.push_back(name.size() < cell.size() ? cell.substr(name.size() + 2, cell.size() - name.size() - 3) : "");
+  }
   while (std::getline(f, line)) {
     std::stringstream s(line);
     std::vector<double> row;

@@ -204,7 +204,7 @@ bool exists_in(hid_t file, const std::string& path) {
 
 void write_run(const fs::path& dir, int frames) {
   ResultWriter w(dir, make_meta(), make_particles(), make_groups());
-  w.add_monitor("crown", {"ux", "uy"});
+  w.add_monitor("crown", {"u_x", "u_y"}, {"m", "m"});
   write_frames(w, 0, frames);
   for (int r = 0; r < 3; ++r) {
     const std::array<double, 2> v{0.25 * r, -0.5 * r + 1.0 / 3.0};
@@ -367,7 +367,7 @@ TEST_F(ResultFileTest, DescribeListsFramesDatasetsAndMonitors) {
                            "monitors:",
                            "crown",
                            "3 rows x 4 columns",
-                           "time,step,ux,uy"}) {
+                           "time [s],step,u_x [m],u_y [m]"}) {
     EXPECT_NE(d.find(part), std::string::npos) << "missing '" << part << "' in\n" << d;
   }
   // a run directory stands for its run.h5
@@ -396,7 +396,7 @@ TEST_F(ResultFileTest, DescribeShowsFirstAndLastOfManyFrames) {
 TEST_F(ResultFileTest, MonitorsCsvAndTable) {
   write_run(root_, 1);
   EXPECT_EQ(slurp(root_ / "monitors" / "crown.csv"),
-            "time,step,ux,uy\n"
+            "time [s],step,u_x [m],u_y [m]\n"
             "0,0,0,0.3333333333333333\n"
             "0.1,1,0.25,-0.16666666666666669\n"
             "0.2,2,0.5,-0.6666666666666667\n");
@@ -407,7 +407,12 @@ TEST_F(ResultFileTest, MonitorsCsvAndTable) {
   }
   EXPECT_EQ(table, rows);
   const H5File f(root_ / "run.h5");
-  EXPECT_EQ(read_string_attr(f.id, "/monitors/crown", "columns"), "time,step,ux,uy");
+  EXPECT_EQ(read_string_attr(f.id, "/monitors/crown", "columns"), "time,step,u_x,u_y");
+  EXPECT_EQ(read_string_attr(f.id, "/monitors/crown", "units"), "s,,m,m");
+  EXPECT_EQ(monitor_column_of("u_x [m]"), "u_x");
+  EXPECT_EQ(monitor_column_of("T[3] [degC]"), "T[3]");
+  EXPECT_EQ(monitor_column_of("step"), "step");
+  EXPECT_EQ(monitor_header_cell("D", ""), "D");
 }
 
 TEST_F(ResultFileTest, XdmfReferencesWhatExists) {
@@ -938,7 +943,7 @@ TEST_F(ResultFileTest, ExitWithoutCloseKeepsFlushedFrames) {
   EXPECT_EQ(read_dataset(dir / "run.h5", "/frames/000001/sigma"), expected(1, 1, 4));
   EXPECT_EQ(read_dataset(dir / "run.h5", "/frames/000000/u"), expected(0, 0, 2));
   EXPECT_EQ(count(slurp(dir / "run.xdmf"), "GridType=\"Uniform\""), 2u);
-  EXPECT_EQ(slurp(dir / "monitors" / "crown.csv"), "time,step,ux\n1,20,1.5\n");
+  EXPECT_EQ(slurp(dir / "monitors" / "crown.csv"), "time [s],step,ux\n1,20,1.5\n");
   EXPECT_NO_THROW(describe_result(root_ / "earlier" / "run.h5"));
 }
 

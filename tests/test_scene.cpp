@@ -198,7 +198,7 @@ TEST(Scene, ExampleParsesToTheExpectedValues) {
   EXPECT_EQ(line.start, (Vec2{0.0, 0.6}));
   EXPECT_EQ(line.end, (Vec2{0.0, 19.8}));
   EXPECT_EQ(line.points, 50);
-  EXPECT_EQ(line.quantities, (std::vector<std::string>{"uy", "syy", "p", "T"}));
+  EXPECT_EQ(line.quantities, (std::vector<std::string>{"u_y", "sigma_yy", "p", "T"}));
   EXPECT_EQ(line.every, 1000);
 
   EXPECT_EQ(s.output.fields, (std::vector<std::string>{"u", "sigma", "p", "T", "D"}));
@@ -575,7 +575,7 @@ fields = ["u", "sigma", "active"]
   expect_rel(s.stages[2].viscous_damping, 2000);
   ASSERT_EQ(s.monitors.size(), 2u);
   EXPECT_EQ(s.monitors[0].sampling, MonitorSampling::kernel);
-  EXPECT_EQ(s.monitors[0].quantities, (std::vector<std::string>{"s1", "s2", "tau_max"}));
+  EXPECT_EQ(s.monitors[0].quantities, (std::vector<std::string>{"sigma_1", "sigma_2", "tau_max"}));
   EXPECT_EQ(s.monitors[1].sampling, MonitorSampling::nearest);
   EXPECT_EQ(s.output.fields, (std::vector<std::string>{"u", "sigma", "active"}));
 
@@ -616,8 +616,9 @@ TEST(Scene, NamesInOnePlace) {
   EXPECT_EQ(frame_field_names(), (std::vector<std::string>{"u", "v", "sigma", "p", "T", "D", "vw",
                                                            "kappa", "active", "x"}));
   EXPECT_EQ(monitor_quantity_names(),
-            (std::vector<std::string>{"ux", "uy", "vx", "vy", "sxx", "syy", "sxy", "szz", "s1",
-                                      "s2", "tau_max", "p", "T", "D"}));
+            (std::vector<std::string>{"u_x", "u_y", "v_x", "v_y", "sigma_xx", "sigma_yy",
+                                      "sigma_xy", "sigma_zz", "sigma_1", "sigma_2", "tau_max",
+                                      "p", "T", "D"}));
 }
 
 }  // namespace

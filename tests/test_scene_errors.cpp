@@ -510,7 +510,7 @@ TEST(SceneErrors, UnknownOutputField) {
 
 TEST(SceneErrors, UnknownMonitorQuantity) {
   const std::string t = with("quantities = [\"ux\"]", "quantities = [\"ux\", \"uz\"]");
-  expect_error(t, line_of(t, "quantities"), "monitor[0].quantities", {"\"uz\"", "ux, uy, vx, vy"});
+  expect_error(t, line_of(t, "quantities"), "monitor[0].quantities", {"\"uz\"", "u_x, u_y, v_x, v_y"});
 }
 
 TEST(SceneErrors, MonitorWithPointAndLine) {
@@ -650,7 +650,7 @@ TEST(SceneErrors, PrincipalStressWithoutMechanics) {
 TEST(SceneErrors, NewNamesAreListed) {
   const std::string t = with("quantities = [\"ux\"]", "quantities = [\"ux\", \"tau\"]");
   expect_error(t, line_of(t, "quantities"), "monitor[0].quantities",
-               {"sxy, szz, s1, s2, tau_max, p, T, D"});
+               {"sigma_xy, sigma_zz, sigma_1, sigma_2, tau_max, p, T, D"});
   const std::string o = base_scene + "\n[output]\nfields = [\"u\", \"alive\"]\n";
   expect_error(o, line_of(o, "fields = "), "output.fields",
                {"\"alive\" (did you mean \"active\"?)", "u, v, sigma, p, T, D, vw, kappa, active"});

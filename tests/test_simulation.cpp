@@ -299,7 +299,7 @@ TEST(Simulation, RunWritesFramesMonitorsAndAdvancesTime) {
   EXPECT_TRUE(std::filesystem::exists(dir / "run.h5"));
   EXPECT_TRUE(std::filesystem::exists(dir / "run.xdmf"));
   const std::string csv = read_text(dir / "monitors/profile.csv");
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "time,step,T[0],T[1],T[2],T[3],T[4]");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "time [s],step,T[0] [degC],T[1] [degC],T[2] [degC],T[3] [degC],T[4] [degC]");
   const auto X = read_dataset(dir / "run.h5", "/particles/X");
   ASSERT_EQ(X.size(), 400u);
   EXPECT_DOUBLE_EQ(X[0], 0.025);

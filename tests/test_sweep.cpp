@@ -397,7 +397,7 @@ stat = "max"
   // the table: a row per case, the failure with its error
   const auto table = csv_rows(d / "out/sweep.csv");
   ASSERT_EQ(table.size(), 4u);
-  EXPECT_EQ(table[0], "case,status,boundary[1].value,wall_s,uy_top,syy_max,error");
+  EXPECT_EQ(table[0], "case,status,boundary[1].value,wall_s,uy_top [m],syy_max [Pa],error");
   EXPECT_EQ(table[2].rfind("0001,failed,1e13 Pa,", 0), 0u) << table[2];
   EXPECT_NE(table[2].find("inverted particle"), std::string::npos);
   EXPECT_EQ(table[3].rfind("0002,done,2 MPa,", 0), 0u) << table[3];

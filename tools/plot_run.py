@@ -3,10 +3,12 @@
 
 usage: plot_run.py RUN.h5 OUT.png [--field NAME] [--frame K]
 
-NAME is a frame dataset (u, v, sigma, p, T, D, vw, kappa; for vectors the magnitude,
-for sigma the component given as sigma.xx / sigma.yy / sigma.xy / sigma.zz) or "group"
-(the region bitmask). By default the first of D, T, p, u, sigma that varies, else the
-regions. Uses Debian's python3-h5py, numpy and matplotlib.
+NAME is a frame field (p, T, D, kappa; u, v, vw as their magnitude), a component named as in
+run.xdmf (u_x, u_y, sigma_xx, sigma_yy, sigma_xy, sigma_zz, vw_y, ...; sigma alone is
+sigma_yy; sigma.yy is taken too) or "group" (the regions). By default the first of D, T, p,
+u, sigma that varies, else the regions. Stresses and pressures are drawn in MPa (tension
+positive, as in the result file), displacements in mm. Uses Debian's python3-h5py, numpy and
+matplotlib.
 """
 import argparse
 import math
@@ -18,21 +20,39 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from tool_support import open_result, text_attr  # noqa: E402
+from tool_support import PLOT_UNITS, open_result, text_attr  # noqa: E402
 
 SIGMA = {"xx": 0, "yy": 1, "xy": 2, "zz": 3}
-UNITS = {"u": "m", "v": "m/s", "sigma": "Pa", "p": "Pa", "T": "degC", "D": "-",
-         "vw": "m/s", "kappa": "m/s", "group": ""}
+UNITS = {"u": "m", "v": "m/s", "sigma": "Pa", "p": "Pa", "T": "degC", "D": "",
+         "vw": "m/s", "kappa": "m/s", "x": "m", "group": ""}
+
+
+def split_name(name):
+    """(dataset, component or None) of a field name: "sigma_yy" -> ("sigma", "yy")."""
+    name = name.replace(".", "_")
+    if name == "sigma":
+        return "sigma", "yy"
+    for base in ("sigma", "vw", "u", "v", "x"):
+        if name.startswith(base + "_"):
+            return base, name[len(base) + 1:]
+    return name, None
 
 
 def values_of(frame, name):
-    base, _, comp = name.partition(".")
+    """The values to draw (SI) of field `name` in `frame`, and its SI unit."""
+    base, comp = split_name(name)
     data = frame[base][...]
-    if base == "sigma":
-        return data[:, SIGMA.get(comp or "yy", 1)]
+    unit = text_attr(frame[base], "units") or UNITS.get(base, "")
+    if comp is not None:
+        parts = (text_attr(frame[base], "components") or "x,y").split(",")
+        if base == "sigma" and len(parts) != data.shape[1]:
+            parts = list(SIGMA)
+        if comp not in parts:
+            sys.exit(f"plot_run: {base} has no component '{comp}' (it has {', '.join(parts)})")
+        return data[:, parts.index(comp)], unit
     if data.ndim == 2:
-        return np.hypot(data[:, 0], data[:, 1])
-    return data
+        return np.hypot(data[:, 0], data[:, 1]), unit
+    return data, unit
 
 
 LENGTH = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "km": 1e3}
@@ -101,7 +121,7 @@ def main():
         if name is None:
             name = "group"
             for cand in ("D", "T", "p", "u", "sigma"):
-                if frame is not None and cand in frame and np.ptp(values_of(frame, cand)) > 0:
+                if frame is not None and cand in frame and np.ptp(values_of(frame, cand)[0]) > 0:
                     name = cand
                     break
         if name == "group":
@@ -124,11 +144,15 @@ def main():
         else:
             if frame is None:
                 sys.exit(f"plot_run: {a.result} has no frames")
-            base = name.partition(".")[0]
+            base = split_name(name)[0]
             if base not in frame:
                 sys.exit(f"plot_run: frame has no '{base}'; it has {', '.join(frame.keys())}")
-            values = values_of(frame, name)
-            label = f"{name} ({UNITS.get(base, '')})"
+            values, unit = values_of(frame, name)
+            scale, shown = PLOT_UNITS.get(unit, (1.0, unit))
+            values = values * scale
+            label = f"{name} [{shown}]" if shown else name
+            if unit == "Pa" and base == "sigma":
+                label += " (tension positive)"
             ticks, cmap, norm = None, "viridis", None
             title_extra = f"  step {frame.attrs['step']}, t = {frame.attrs['time']:.4g} s"
         meta = f["meta"] if "meta" in f else None

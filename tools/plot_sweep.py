@@ -8,7 +8,8 @@ SWEEP.csv is DIR/sweep.csv of `htmsph sweep` (docs/SWEEP.md). NAME is a summary 
 "boundary[4].value [MPa]", may be left out). With --by, one line per value of that second
 axis; without it, the cases that share an x (repeated seeds, other axes) are drawn as
 points with their mean as a line. Cases that did not end well, or have no value, are left
-out and counted in the title. Uses Debian's python3-matplotlib.
+out and counted in the title. A column in Pa is drawn in MPa (stresses tension positive, as
+in the result files), one in m in mm. Uses Debian's python3-matplotlib.
 """
 import argparse
 import csv
@@ -19,6 +20,17 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from tool_support import PLOT_UNITS, split_header_cell  # noqa: E402
+
+
+def axis_of(cell):
+    """(scale, label) of a header cell: "syy_max [Pa]" -> (1e-6, "syy_max [MPa]")."""
+    name, unit = split_header_cell(cell)
+    if unit in ("Pa", "m"):
+        scale, shown = PLOT_UNITS[unit]
+        return scale, f"{name} [{shown}]"
+    return 1.0, cell
 
 
 def column(header, name):
@@ -66,10 +78,13 @@ def main():
         return 2
     istatus = header.index("status")
 
+    (sx, xlabel), (sy, ylabel) = axis_of(header[ix]), axis_of(header[iy])
     groups = {}
     left_out = 0
     for r in body:
         x, y = number(r[ix]), number(r[iy])
+        x = x * sx if x is not None else None
+        y = y * sy if y is not None else None
         if r[istatus] != "done" or y is None or x is None:
             left_out += 1
             continue
@@ -90,13 +105,13 @@ def main():
         label = f"{header[iby]} = {key}" if iby is not None else "mean"
         line, = ax.plot(xs, means, "-", label=label)
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", ms=4, color=line.get_color(), alpha=0.6)
-    ax.set_xlabel(header[ix])
-    ax.set_ylabel(header[iy])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
     if a.logx:
         ax.set_xscale("log")
     if a.logy:
         ax.set_yscale("log")
-    title = f"{header[iy]} against {header[ix]}"
+    title = f"{ylabel} against {xlabel}"
     if left_out:
         title += f" ({left_out} case{'s' if left_out != 1 else ''} left out: not done or no value)"
     ax.set_title(title, fontsize=9)

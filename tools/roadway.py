@@ -34,6 +34,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from tool_support import monitor_table, text_attr  # noqa: E402
+
 PAPER_STEPS = [1000, 11000, 24000, 34600]
 ORDER = ["none", "TM", "HM", "HTM"]
 MONITORS = {"1#": "m1", "2#": "m2", "3#": "m3"}
@@ -41,11 +43,6 @@ MONITORS = {"1#": "m1", "2#": "m2", "3#": "m3"}
 # spacing the rock mass creeps below 0.01 m/s at the end (37,900 of 40,000 particles below
 # 0.003 m/s); a fragment that left the wall moves faster.
 IN_FLIGHT = 0.01
-
-
-def text_attr(obj, name):
-    v = obj.attrs[name]
-    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 def run_files(args):
@@ -113,9 +110,7 @@ class Run:
         return ~hole
 
     def monitor(self, name):
-        d = self.f["monitors"][name]
-        cols = text_attr(d, "columns").split(",")
-        return {c: d[:, i] for i, c in enumerate(cols)}
+        return monitor_table(self.f, name)[0]
 
     def damage_ratio(self):
         mode = self.f["links/mode"][...]
@@ -245,9 +240,9 @@ def measures(run):
     peak = (np.argmax(orient) + 0.5) * 180.0 / len(orient) if orient.sum() > 0 else float("nan")
     return {
         "max_u_1000": float(np.max(np.hypot(u1[keep, 0], u1[keep, 1]))),
-        "crown_uy": float(crown["uy"][-1]),
+        "crown_uy": float(crown["u_y"][-1]),
         "max_settle": float(-np.min(uend[keep, 1])),
-        "left_ux": float(wall["ux"][-1]),
+        "left_ux": float(wall["u_x"][-1]),
         "crown_band_uy": run.band_median("crown", 1),
         "left_band_ux": run.band_median("left_wall", 0),
         "crown_rest_uy": run.rest_median("crown", 1),
@@ -268,8 +263,8 @@ def monitor_figure(runs, path):
         m1 = run.monitor("m1")
         n = m1["step"] - run.step0
         sel = n >= 0
-        axes[0][0].plot(n[sel], m1["s2"][sel] / 1e6, label=run.coupling)
-        axes[0][1].plot(n[sel], m1["uy"][sel] * 1e3, label=run.coupling)
+        axes[0][0].plot(n[sel], m1["sigma_2"][sel] / 1e6, label=run.coupling)
+        axes[0][1].plot(n[sel], m1["u_y"][sel] * 1e3, label=run.coupling)
         for j, name in enumerate(["2#", "3#"]):
             pt = run.scene["monitor"][[m["name"] for m in run.scene["monitor"]].index(MONITORS[name])]["point"]
             i = run.nearest(pt)
@@ -284,7 +279,7 @@ def monitor_figure(runs, path):
             ax.plot(st, np.array(vy) * 1e7, "--", label=f"{run.coupling} y")
         m3 = run.monitor("m3")
         n3 = m3["step"] - run.step0
-        axes[0][2].plot(n3[n3 >= 0], m3["s2"][n3 >= 0] / 1e6, label=run.coupling)
+        axes[0][2].plot(n3[n3 >= 0], m3["sigma_2"][n3 >= 0] / 1e6, label=run.coupling)
     titles = [["1#: minimum principal stress (MPa, Fig. 17a)", "1#: vertical displacement (mm, Fig. 17b)",
                "3#: minimum principal stress (MPa)"],
               ["2#: seepage velocity (1e-7 m/s, Fig. 18a-b)", "3#: seepage velocity (1e-7 m/s, Fig. 18c-d)", ""]]

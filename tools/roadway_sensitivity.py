@@ -13,7 +13,6 @@ strength field's scatter: a factor inside it is not resolved by one field). Prin
 (markdown); --report writes it to a file too. Uses Debian's python3-matplotlib.
 """
 import argparse
-import csv
 import os
 import sys
 
@@ -21,6 +20,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from tool_support import read_csv_table  # noqa: E402
 
 FACTORS = [  # (label, low, high): the sweep file's order
     ("local damping", "0.5", "0.85"),
@@ -35,8 +36,7 @@ SEEDS = (0, 15, 16)
 
 
 def read(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_csv_table(path)[2]  # by column name, less the units ("crown_uy [m]")
     if len(rows) != 1 + 2 * len(FACTORS) + len(SEEDS) - 1:
         sys.exit(f"{path}: {len(rows)} cases; expected {1 + 2 * len(FACTORS) + 2} "
                  "(scenarios/roadway_sensitivity.toml)")

@@ -93,7 +93,7 @@ int htmsph_get_field(htmsph_sim* sim, const char* name, htmsph_field* field);
 int htmsph_read_field(htmsph_sim* sim, const char* name, double* buffer, size_t count);
 int htmsph_write_field(htmsph_sim* sim, const char* name, const double* buffer, size_t count);
 
-/* The scene's monitors: how many, a name, its columns ("ux" for a point, "ux[3]" for a
+/* The scene's monitors: how many, a name, its columns ("u_x" for a point, "u_x[3]" for a
  * line's 4th sample; as in run.h5). */
 size_t htmsph_monitor_count(const htmsph_sim* sim);
 const char* htmsph_monitor_name(const htmsph_sim* sim, size_t monitor);

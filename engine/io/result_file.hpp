@@ -69,6 +69,11 @@ struct RunMeta {
 };
 
 /// One frame dataset: `components` columns of n values each (n x components in the file).
+/// A monitor CSV header cell: "name [unit]", or "name" without a unit.
+std::string monitor_header_cell(const std::string& column, const std::string& unit);
+/// The column name of a header cell: the cell less a trailing " [unit]".
+std::string monitor_column_of(const std::string& header_cell);
+
 struct FrameColumns {
   std::string name;                          // "u", "sigma", "p", ...
   std::vector<std::span<const double>> columns;
@@ -138,10 +143,13 @@ class ResultWriter {
   /// /links (or none) in place.
   void write_links(const LinkTable& links);
 
-  /// Declare a monitor table: /monitors/<name> and DIR/monitors/<name>.csv with the header
-  /// "time,step,<columns...>". A name uses letters, digits, '_', '-', '.'; a column name holds
-  /// no comma, quote or line break.
-  void add_monitor(const std::string& name, const std::vector<std::string>& columns);
+  /// Declare a monitor table: /monitors/<name> (attributes columns "time,step,<columns...>"
+  /// and units "s,,<units...>") and DIR/monitors/<name>.csv with the header
+  /// "time [s],step,<column [unit]>..." (monitor_header_cell). A name uses letters, digits,
+  /// '_', '-', '.'; a column name or unit holds no comma, quote, bracket or line break;
+  /// `units` is empty (none known) or one a column ("" for a dimensionless one).
+  void add_monitor(const std::string& name, const std::vector<std::string>& columns,
+                   const std::vector<std::string>& units = {});
   /// Append one row (time, step, values...) to a monitor's table and CSV; values holds one
   /// number per declared column. CSV numbers are the shortest text that reads back exactly.
   void append_monitor(const std::string& name, double time, std::int64_t step,

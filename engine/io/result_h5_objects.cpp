@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "engine/io/result_writer_impl.hpp"
+#include "engine/quantities.hpp"
 #include "engine/version.hpp"
 
 namespace htmsph {
@@ -80,7 +81,7 @@ void ResultWriter::Impl::write_dataset(hid_t parent, const std::string& path,
     string_attr(d.get(), path, "components",
                 result_names::join(result_names::component_names(name, columns), ','));
   }
-  if (const std::string units = result_names::field_units(name);
+  if (const std::string units = frame_field_units(name);
       !units.empty() && path.starts_with("/frames/")) {
     string_attr(d.get(), path, "units", units);
   }

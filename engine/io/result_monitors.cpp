@@ -16,16 +16,49 @@ std::vector<std::string> monitor_columns(const std::string& file, const std::str
                                          const std::vector<std::string>& columns) {
   std::vector<std::string> all{"time", "step"};
   for (const std::string& c : columns) {
-    if (c.empty() || c.find_first_of(",\n\r\"") != std::string::npos) {
+    if (c.empty() || c.find_first_of(",\n\r\"") != std::string::npos ||
+        c.find(" [") != std::string::npos) {
       throw ResultFileError(file + ": monitor " + path + ": column name '" + c +
-                            "' is empty or holds a comma, quote or line break");
+                            "' is empty or holds a comma, quote, line break or ' ['");
     }
     all.push_back(c);
   }
   return all;
 }
 
+/// "s", "" (the step) and `units`, checked: one a column, no comma, quote or bracket.
+std::vector<std::string> monitor_units(const std::string& file, const std::string& path,
+                                       const std::vector<std::string>& columns,
+                                       const std::vector<std::string>& units) {
+  if (!units.empty() && units.size() != columns.size()) {
+    throw ResultFileError(file + ": monitor " + path + ": " + std::to_string(units.size()) +
+                          " units for " + std::to_string(columns.size()) + " columns");
+  }
+  std::vector<std::string> all{"s", ""};
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::string u = units.empty() ? std::string() : units[c];
+    if (u.find_first_of(",\n\r\"[]") != std::string::npos) {
+      throw ResultFileError(file + ": monitor " + path + ": unit '" + u + "' of column '" +
+                            columns[c] + "' holds a comma, quote, bracket or line break");
+    }
+    all.push_back(u);
+  }
+  return all;
+}
+
 }  // namespace
+
+std::string monitor_header_cell(const std::string& column, const std::string& unit) {
+  return unit.empty() ? column : column + " [" + unit + "]";
+}
+
+std::string monitor_column_of(const std::string& header_cell) {
+  const std::size_t at = header_cell.rfind(" [");
+  if (at == std::string::npos || header_cell.empty() || header_cell.back() != ']') {
+    return header_cell;
+  }
+  return header_cell.substr(0, at);
+}
 
 h5::Handle ResultWriter::Impl::create_monitor_dataset(const std::string& name,
                                                       const std::string& path,
@@ -62,7 +95,8 @@ ResultWriter::Impl::Monitor& ResultWriter::Impl::monitor(const std::string& name
   throw ResultFileError(file + ": no monitor /monitors/" + name + " (add_monitor first)");
 }
 
-void ResultWriter::add_monitor(const std::string& name, const std::vector<std::string>& columns) {
+void ResultWriter::add_monitor(const std::string& name, const std::vector<std::string>& columns,
+                               const std::vector<std::string>& units) {
   h5::silence_errors();
   Impl& s = *impl_;
   s.require_open();
@@ -75,6 +109,7 @@ void ResultWriter::add_monitor(const std::string& name, const std::vector<std::s
     if (m.name == name) throw ResultFileError(s.file + ": monitor " + path + " declared twice");
   }
   const std::vector<std::string> all = monitor_columns(s.file, path, columns);
+  const std::vector<std::string> all_units = monitor_units(s.file, path, columns, units);
 
   Impl::Monitor m;
   m.name = name;
@@ -82,7 +117,12 @@ void ResultWriter::add_monitor(const std::string& name, const std::vector<std::s
   m.dataset = s.create_monitor_dataset(name, path, m.columns);
   const std::string header = result_names::join(all, ',');
   s.string_attr(m.dataset.get(), path, "columns", header);
-  s.open_monitor_csv(m, header);
+  s.string_attr(m.dataset.get(), path, "units", result_names::join(all_units, ','));
+  std::vector<std::string> cells;
+  for (std::size_t c = 0; c < all.size(); ++c) {
+    cells.push_back(monitor_header_cell(all[c], all_units[c]));
+  }
+  s.open_monitor_csv(m, result_names::join(cells, ','));
   const std::size_t width = m.columns;
   s.monitors.push_back(std::move(m));
   if (!s.resume) return;

@@ -38,13 +38,6 @@ std::vector<std::string> component_names(const std::string& field, std::size_t c
   return names;
 }
 
-std::string field_units(const std::string& field) {
-  if (field == "u" || field == "x") return "m";
-  if (field == "v" || field == "vw" || field == "kappa") return "m/s";
-  if (field == "sigma" || field == "p") return "Pa";
-  if (field == "T") return "degC";
-  return "";
-}
 
 namespace {
 

@@ -13,6 +13,7 @@
 #include "engine/io/h5_handle.hpp"
 #include "kernels/link_failure.hpp"
 #include "engine/io/result_file.hpp"
+#include "engine/text.hpp"
 
 namespace htmsph {
 namespace fs = std::filesystem;
@@ -409,7 +410,17 @@ void describe_monitors(const Source& s, std::ostringstream& out) {
         s.check(H5Dopen2(g.get(), name.c_str(), H5P_DEFAULT), "cannot read dataset " + path));
     if (has_attribute(s, d.get(), "columns", path)) {
       // A line monitor has a column per quantity and sample: show the first dozen.
-      const std::string cols = string_attr(s, d.get(), "columns", path);
+      std::string cols = string_attr(s, d.get(), "columns", path);
+      if (has_attribute(s, d.get(), "units", path)) {  // "u_y [m]", as in the CSV header
+        const std::vector<std::string> heads = split(cols, ','),
+                                       units = split(string_attr(s, d.get(), "units", path), ',');
+        if (heads.size() == units.size()) {
+          cols.clear();
+          for (std::size_t c = 0; c < heads.size(); ++c) {
+            cols += (c > 0 ? "," : "") + monitor_header_cell(heads[c], units[c]);
+          }
+        }
+      }
       std::size_t cut = 0;
       for (int k = 0; k < 12 && cut != std::string::npos; ++k) cut = cols.find(',', cut + 1);
       out << ": " << (cut == std::string::npos ? cols : cols.substr(0, cut) + ",...");

@@ -35,9 +35,6 @@ std::string join(const std::vector<std::string>& parts, char separator);
 /// Names of the columns of a multi-column field: x, y for two, xx yy xy zz for sigma.
 std::vector<std::string> component_names(const std::string& field, std::size_t columns);
 
-/// SI units of the contract's frame fields ("" for dimensionless or unknown).
-std::string field_units(const std::string& field);
-
 /// Letters, digits, '_', '-' and '.', not starting with '.': safe as an HDF5 link name, a
 /// file name and XML text.
 bool valid_name(const std::string& name);

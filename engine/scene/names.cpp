@@ -14,9 +14,9 @@ const std::vector<std::string>& frame_field_names() {
 }
 
 const std::vector<std::string>& monitor_quantity_names() {
-  static const std::vector<std::string> names{"ux",  "uy",  "vx", "vy", "sxx",     "syy",
-                                              "sxy", "szz", "s1", "s2", "tau_max", "p",
-                                              "T",   "D"};
+  static const std::vector<std::string> names{
+      "u_x",      "u_y",      "v_x",     "v_y", "sigma_xx", "sigma_yy", "sigma_xy",
+      "sigma_zz", "sigma_1",  "sigma_2", "tau_max", "p", "T", "D"};
   return names;
 }
 

@@ -88,7 +88,7 @@ Needs needs_of_quantity(const std::string& q) {
   if (q == "p") return Needs::seepage;
   if (q == "T") return Needs::heat;
   if (q == "D") return Needs::fracture;
-  return Needs::mechanics;  // ux uy vx vy sxx syy sxy szz s1 s2 tau_max
+  return Needs::mechanics;  // u_x u_y v_x v_y sigma_xx .. sigma_zz sigma_1 sigma_2 tau_max
 }
 
 }  // namespace
@@ -504,8 +504,9 @@ std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
     const auto q = r.strings("quantities");
     if (!q) r.missing("quantities", allowed);
     if (q->empty()) r.fail("quantities", "an empty array", allowed);
+    std::vector<std::string> names;
     for (std::size_t j = 0; j < q->size(); ++j) {
-      const std::string& name = (*q)[j];
+      const std::string name = canonical_quantity((*q)[j]);
       if (!contains(known, name)) {
         ctx.fail(r.element("quantities", j), path + ".quantities", unknown_name(name, known), allowed);
       }
@@ -516,12 +517,13 @@ std::vector<Monitor> read_monitors(const TableReader& top, const Domain& domain,
                  "quantities that the scene's physics computes (" + std::string(physics_key(n)) +
                      " = true for " + quote(name) + ")");
       }
-      if (std::count(q->begin(), q->begin() + static_cast<std::ptrdiff_t>(j), name) > 0) {
-        ctx.fail(r.element("quantities", j), path + ".quantities", quote(name) + " twice",
+      if (contains(names, name)) {
+        ctx.fail(r.element("quantities", j), path + ".quantities", quote((*q)[j]) + " twice",
                  "each quantity once");
       }
+      names.push_back(name);
     }
-    m.quantities = *q;
+    m.quantities = std::move(names);
     m.every = r.integer("every", 1).value_or(1);
     if (auto c = r.choice("sampling", {"nearest", "kernel"})) {
       m.sampling = *c == 0 ? MonitorSampling::nearest : MonitorSampling::kernel;

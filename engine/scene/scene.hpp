@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/quantities.hpp"
 #include "engine/scene/scene_basics.hpp"  // Vec2, SourceRef, Discretisation, Flaw
 #include "kernels/link_mean.hpp"
 
@@ -433,7 +434,9 @@ struct Scene {
 /// Names accepted in [output] fields and their meaning; kept in one place for the parser,
 /// the writer and --help.
 const std::vector<std::string>& frame_field_names();    // u v sigma p T D vw kappa active x
-const std::vector<std::string>& monitor_quantity_names();  // ux uy vx vy sxx syy sxy szz
-                                                           // s1 s2 tau_max p T D
+/// u_x u_y v_x v_y sigma_xx sigma_yy sigma_xy sigma_zz sigma_1 sigma_2 tau_max p T D: the
+/// frames' component names (XDMF, /views), so that one quantity has one name everywhere.
+const std::vector<std::string>& monitor_quantity_names();
+
 
 }  // namespace htmsph

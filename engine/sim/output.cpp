@@ -17,8 +17,8 @@ std::span<const double> span_of(const std::vector<double>& v) { return {v.data()
 double derived_value(const Particles& p, const std::string& q, std::size_t i) {
   if (p.sxx.size() != p.n) return std::numeric_limits<double>::quiet_NaN();
   const Principal s = principal_stresses(p.sxx[i], p.syy[i], p.sxy[i]);
-  if (q == "s1") return s.s1;
-  if (q == "s2") return s.s2;
+  if (q == "sigma_1") return s.s1;
+  if (q == "sigma_2") return s.s2;
   if (q == "tau_max") return s.tau_max;
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -26,14 +26,14 @@ double derived_value(const Particles& p, const std::string& q, std::size_t i) {
 /// The array behind a monitor quantity, or nullptr when absent.
 const std::vector<double>* quantity_array(const Particles& p, const std::string& q) {
   const std::vector<double>* a = nullptr;
-  if (q == "ux") a = &p.ux;
-  else if (q == "uy") a = &p.uy;
-  else if (q == "vx") a = &p.vx;
-  else if (q == "vy") a = &p.vy;
-  else if (q == "sxx") a = &p.sxx;
-  else if (q == "syy") a = &p.syy;
-  else if (q == "sxy") a = &p.sxy;
-  else if (q == "szz") a = &p.szz;
+  if (q == "u_x") a = &p.ux;
+  else if (q == "u_y") a = &p.uy;
+  else if (q == "v_x") a = &p.vx;
+  else if (q == "v_y") a = &p.vy;
+  else if (q == "sigma_xx") a = &p.sxx;
+  else if (q == "sigma_yy") a = &p.syy;
+  else if (q == "sigma_xy") a = &p.sxy;
+  else if (q == "sigma_zz") a = &p.szz;
   else if (q == "p") a = &p.p;
   else if (q == "T") a = &p.T;
   else if (q == "D") a = &p.D;
@@ -99,7 +99,7 @@ MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles,
                              const SphKernel* kernel) {
   MonitorProbe probe;
   probe.name = monitor.name;
-  probe.quantities = monitor.quantities;
+  for (const std::string& q : monitor.quantities) probe.quantities.push_back(canonical_quantity(q));
   probe.every = monitor.every;
   std::vector<Vec2> points;
   if (monitor.kind == MonitorKind::point) {
@@ -158,6 +158,7 @@ MonitorProbe resolve_monitor(const Monitor& monitor, const Particles& particles,
     for (const std::string& q : probe.quantities) {
       probe.columns.push_back(monitor.kind == MonitorKind::point ? q
                                                                  : q + "[" + std::to_string(k) + "]");
+      probe.units.push_back(quantity_units(q));
     }
   }
   return probe;

@@ -29,7 +29,8 @@ struct MonitorProbe {
   std::vector<std::vector<std::size_t>> neighbours;  // kernel sampling: per sample point
   std::vector<std::vector<double>> weights;          // matching, summing to 1
   std::vector<std::string> quantities;
-  std::vector<std::string> columns;    // "ux" for a point, "ux[3]" for a line's 4th sample
+  std::vector<std::string> columns;    // "u_x" for a point, "u_x[3]" for a line's 4th sample
+  std::vector<std::string> units;      // of each column (quantity_units)
   std::int64_t every = 1;
 };
 

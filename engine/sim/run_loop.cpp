@@ -200,7 +200,7 @@ void Simulation::open_result(Run& r, int threads) {
                                               r.resuming ? &r.pos.result : nullptr);
     for (const Monitor& m : scene_.monitors) {
       probes.push_back(resolve_monitor(m, state_.particles, &probe_kernel));
-      r.writer->add_monitor(probes.back().name, probes.back().columns);
+      r.writer->add_monitor(probes.back().name, probes.back().columns, probes.back().units);
     }
     r.writer->finish_resume();
     // A new run into a directory replaces the previous run: its checkpoints go with its

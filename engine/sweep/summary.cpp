@@ -12,7 +12,10 @@
 #include <sstream>
 #include <utility>
 
+#include "engine/io/result_file.hpp"
+#include "engine/quantities.hpp"
 #include "engine/sweep/files.hpp"
+#include "engine/text.hpp"
 #include "engine/version.hpp"
 
 namespace htmsph::sweep {
@@ -105,14 +108,7 @@ double statistic(SummaryStat stat, const std::vector<double>& v) {
 }
 
 std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t pos = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', pos);
-    out.push_back(line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos));
-    if (comma == std::string::npos) break;
-    pos = comma + 1;
-  }
+  std::vector<std::string> out = split(line, ',');
   if (!out.empty() && !out.back().empty() && out.back().back() == '\r') out.back().pop_back();
   return out;
 }
@@ -127,7 +123,8 @@ double monitor_figure(const Summary& s, const std::filesystem::path& dir, std::s
   std::istringstream in(text);
   std::string line;
   std::getline(in, line);
-  const auto header = split_csv_line(line);
+  std::vector<std::string> header = split_csv_line(line);
+  for (std::string& cell : header) cell = monitor_column_of(cell);  // "u_y [m]" -> "u_y"
   const auto it = std::find(header.begin(), header.end(), s.column);
   if (it == header.end()) {
     why = csv.string() + " has no column '" + s.column + "'";
@@ -227,6 +224,20 @@ std::string display_text(const std::string& toml) {
   return toml;
 }
 
+/// The SI unit of a summary's figure: its monitor column's or field's ("" for a damage ratio,
+/// a count or D).
+std::string summary_units(const Summary& s) {
+  switch (s.source) {
+    case SummarySource::monitor:
+      return quantity_units(s.column);
+    case SummarySource::field:
+      return frame_field_units(s.field);
+    case SummarySource::links:
+      return s.links == LinkFigure::crack_length ? "m" : "";
+  }
+  return "";
+}
+
 std::vector<Column> table_of(const SweepSpec& spec, const std::vector<Case>& cases,
                              const std::vector<CaseRecord>& records) {
   std::vector<Column> cols;
@@ -256,7 +267,8 @@ std::vector<Column> table_of(const SweepSpec& spec, const std::vector<Case>& cas
   for (const CaseRecord& r : records) wall.numbers.push_back(r.wall_s);
   cols.push_back(std::move(wall));
   for (std::size_t s = 0; s < spec.summaries.size(); ++s) {
-    Column c{spec.summaries[s].name, "", "summary", summary_source_text(spec.summaries[s]), true, {}, {}};
+    Column c{spec.summaries[s].name, summary_units(spec.summaries[s]), "summary",
+             summary_source_text(spec.summaries[s]), true, {}, {}};
     for (const CaseRecord& r : records) c.numbers.push_back(s < r.figures.size() ? r.figures[s] : nan);
     cols.push_back(std::move(c));
   }
@@ -397,8 +409,8 @@ std::string summary_csv(const SweepSpec& spec, const std::vector<Case>& cases,
   const std::vector<Column> cols = table_of(spec, cases, records);
   std::string out;
   for (std::size_t c = 0; c < cols.size(); ++c) {
-    const std::string head = cols[c].kind == "parameter" && !cols[c].unit.empty()
-                                 ? cols[c].name + " [" + cols[c].unit + "]"
+    const std::string head = cols[c].kind != "case" && !cols[c].unit.empty()
+                                 ? monitor_header_cell(cols[c].name, cols[c].unit)
                                  : cols[c].name;
     if (c) out += ',';
     out += csv_cell(head);

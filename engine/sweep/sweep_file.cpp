@@ -312,7 +312,8 @@ Summary read_summary(const Context& ctx, const toml::table& t, const std::string
   if (s.has("monitor")) {
     out.source = SummarySource::monitor;
     out.monitor = *s.string("monitor");
-    out.column = s.required_string("column", "a column of the monitor: one of its quantities (a line monitor's: \"q[k]\")");
+    out.column = canonical_column(
+        s.required_string("column", "a column of the monitor: one of its quantities (a line monitor's: \"q[k]\")"));
     out.stat = stat(all_stats, 0);
     if (s.has("component")) s.fail("component", "a key of field summaries", "for a monitor: name, monitor, column, stat");
   } else if (s.has("field")) {
