@@ -11,11 +11,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/scene/load.hpp"
@@ -693,8 +695,10 @@ TEST(Fracture, ContactCarriesCompressionAcrossAClosedFlaw) {
 // onto the flaw by 1 MPa and pushed along it by a shear traction on the top (kSplitBlock's
 // side rollers turned into the bottom's horizontal hold and the top's traction): Coulomb's
 // block on a plane, at rest below tan(phi) sigma_n = 0.577 MPa.
-/// The top's horizontal displacement (m) after `steps` steps of local damping 0.7.
-double top_slide(const std::string& shear, const std::string& stiffness, int steps) {
+/// The top's horizontal displacement (m) after `early` and after `steps` steps of local
+/// damping 0.7 (one run, read at step `early` from RunOptions::after_step).
+std::pair<double, double> top_slide(const std::string& shear, const std::string& stiffness,
+                                    int early, int steps) {
   auto sim = make(kSplitBlock, {"fracture.contact_shear_stiffness = " + stiffness,
                                 "boundary[1].region = \"bottom\"",
                                 "boundary[1].field = \"displacement_x\"",
@@ -702,9 +706,17 @@ double top_slide(const std::string& shear, const std::string& stiffness, int ste
                                 "boundary[2].value = \"" + shear + "\"",
                                 "stage[0].steps = " + std::to_string(steps), "stage[0].stop = {}",
                                 "stage[0].kinetic_damping = false", "stage[0].local_damping = 0.7"});
-  run(*sim, "slide_" + shear.substr(0, 3) + "_" + stiffness + "_" + std::to_string(steps), 1);
   const Particles& p = sim->state().particles;
-  return p.ux[nearest(p, 0.525, 0.975)];
+  const std::size_t top = nearest(p, 0.525, 0.975);
+  double at_early = std::numeric_limits<double>::quiet_NaN();
+  RunOptions o;
+  o.out_dir = fresh_dir("slide_" + shear.substr(0, 3) + "_" + stiffness);
+  o.threads = 1;
+  o.after_step = [&] {
+    if (sim->state().step == early) at_early = p.ux[top];
+  };
+  sim->run(o);
+  return {at_early, p.ux[top]};
 }
 
 // A closed flaw under shear (docs/FRACTURE.md, "Contact on closed cracks"): 0.3 MPa along
@@ -718,13 +730,11 @@ double top_slide(const std::string& shear, const std::string& stiffness, int ste
 // it too (0.96 / 2.58 mm, at rest): the contact of reference pairs is rough, not Coulomb's
 // plane (docs/FRACTURE.md says so); not asserted.
 TEST(Fracture, ClosedFlawHoldsAShearLoadBelowItsFriction) {
-  const double springs_3000 = top_slide("0.3 MPa", "0.5", 3000);
-  const double springs_6000 = top_slide("0.3 MPa", "0.5", 6000);
+  const auto [springs_3000, springs_6000] = top_slide("0.3 MPa", "0.5", 3000, 6000);
   EXPECT_GT(springs_3000, 0.0);
   EXPECT_LT(std::abs(springs_6000 - springs_3000), 0.01 * springs_3000)
       << springs_3000 << " " << springs_6000;
-  const double dashpot_3000 = top_slide("0.3 MPa", "0", 3000);
-  const double dashpot_6000 = top_slide("0.3 MPa", "0", 6000);
+  const auto [dashpot_3000, dashpot_6000] = top_slide("0.3 MPa", "0", 3000, 6000);
   EXPECT_LT(std::abs(dashpot_6000 - dashpot_3000), 0.01 * dashpot_3000)
       << dashpot_3000 << " " << dashpot_6000;
   EXPECT_LT(springs_6000, 0.95 * dashpot_6000);  // the springs stiffen the flaw
