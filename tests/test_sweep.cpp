@@ -7,10 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -410,6 +412,59 @@ stat = "max"
   const std::string scene = read(d / "out/cases/0001/scene.toml");
   EXPECT_EQ(scene, cases[1].resolved_scene);
   EXPECT_EQ(parse_scene(scene, "scene.toml").boundaries[1].value, 1e13);
+}
+
+// "q[*]" reads a line monitor's mean over its points at each sample (the mean stress across a
+// section), "q[k]" one point; a point monitor has no "[*]".
+TEST(SweepRun, ALineMonitorsMeanColumnIsTheMeanOfItsPoints) {
+  const fs::path d = fresh("line_mean");
+  write(d / "base.toml", block_scene + R"(
+[[monitor]]
+name = "row"
+line = { start = [0.025, 0.1], end = [0.375, 0.1], points = 3 }
+quantities = ["syy"]
+every = 10
+)");
+  write(d / "sweep.toml", R"(scene = "base.toml"
+[[summary]]
+name = "row_mean"
+monitor = "row"
+column = "syy[*]"
+stat = "max"
+[[summary]]
+name = "row_1"
+monitor = "row"
+column = "sigma_yy[1]"
+stat = "final"
+)");
+  SweepSpec s = load_sweep(d / "sweep.toml");
+  auto cases = expand_cases(s);
+  resolve_cases(s, cases);
+  const SweepReport r = run_sweep(s, cases, options_for(d / "out", 1, 1));
+  ASSERT_EQ(r.done, 1u);
+  const auto rows = csv_rows(d / "out/cases/0000/monitors/row.csv");
+  ASSERT_GT(rows.size(), 2u);
+  EXPECT_EQ(rows[0], "time [s],step,sigma_yy[0] [Pa],sigma_yy[1] [Pa],sigma_yy[2] [Pa]");
+  double most = -std::numeric_limits<double>::infinity(), last_1 = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    std::vector<double> v;
+    std::istringstream in(rows[k]);
+    for (std::string cell; std::getline(in, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 5u);
+    most = std::max(most, (v[2] + v[3] + v[4]) / 3.0);
+    last_1 = v[3];
+  }
+  EXPECT_EQ(r.records[0].figures[0], most);
+  EXPECT_EQ(r.records[0].figures[1], last_1);
+  EXPECT_GT(most, 0.0);  // the top's pull (traction_y 1 MPa) reaches the row
+  EXPECT_EQ(csv_rows(d / "out/sweep.csv")[0], "case,status,wall_s,row_mean [Pa],row_1 [Pa],error");
+
+  write(d / "point.toml", "scene = \"base.toml\"\n[[summary]]\nname = \"x\"\nmonitor = \"top\"\n"
+                         "column = \"uy[*]\"\n");
+  SweepSpec p = load_sweep(d / "point.toml");
+  auto pc = expand_cases(p);
+  const std::string e = error_of([&] { resolve_cases(p, pc); });
+  EXPECT_NE(e.find("key 'summary.x.column': found \"u_y[*]\""), std::string::npos) << e;
 }
 
 TEST(SweepRun, ARestartSkipsFinishedCasesAndRerunsUnfinishedOnes) {

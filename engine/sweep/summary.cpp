@@ -125,22 +125,41 @@ double monitor_figure(const Summary& s, const std::filesystem::path& dir, std::s
   std::getline(in, line);
   std::vector<std::string> header = split_csv_line(line);
   for (std::string& cell : header) cell = monitor_column_of(cell);  // "u_y [m]" -> "u_y"
-  const auto it = std::find(header.begin(), header.end(), s.column);
-  if (it == header.end()) {
+  // The columns read: s.column, or for "q[*]" every "q[k]" of a line, averaged per row.
+  std::vector<std::size_t> cols;
+  const bool mean = s.column.ends_with("[*]");
+  const std::string prefix = s.column.substr(0, s.column.size() - 2);  // "q["
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (mean ? header[c].starts_with(prefix) && header[c] != s.column : header[c] == s.column) {
+      cols.push_back(c);
+    }
+  }
+  if (cols.empty()) {
     why = csv.string() + " has no column '" + s.column + "'";
     return nan;
   }
-  const auto col = static_cast<std::size_t>(it - header.begin());
   std::vector<double> values;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     const auto cells = split_csv_line(line);
-    if (col >= cells.size()) continue;  // a row cut short by a kill: not a value
-    double v = 0;
-    const std::string& c = cells[col];
-    const auto [ptr, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
-    if (ec != std::errc{} || ptr != c.data() + c.size()) continue;
-    values.push_back(v);
+    if (cols.back() >= cells.size()) continue;  // a row cut short by a kill: not a value
+    double sum = 0;
+    std::size_t finite = 0;
+    bool whole = true;  // every cell a number (a row cut short by a kill is not)
+    for (const std::size_t col : cols) {
+      double v = 0;
+      const std::string& c = cells[col];
+      const auto [ptr, ec] = std::from_chars(c.data(), c.data() + c.size(), v);
+      whole = whole && ec == std::errc{} && ptr == c.data() + c.size();
+      if (!mean) {
+        sum = v;  // one column: its value as it is, NaN included
+        finite = 1;
+      } else if (!std::isnan(v)) {  // a point in an opening is left out of the mean
+        sum += v;
+        ++finite;
+      }
+    }
+    if (whole && finite > 0) values.push_back(sum / static_cast<double>(finite));
   }
   if (values.empty()) why = csv.string() + " has no rows";
   return statistic(s.stat, values);

@@ -101,10 +101,12 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
   throw SceneError(sweep_file, line, e.key(), found + case_note, allowed);
 }
 
-/// The columns a monitor writes: its quantities (a line's: "q[k]" for each point).
+/// The columns a summary may read of a monitor: its quantities (a line's: "q[k]" for each
+/// point, and "q[*]", the mean over the points).
 std::vector<std::string> monitor_columns(const Monitor& m) {
   std::vector<std::string> out;
   if (m.kind == MonitorKind::point) return m.quantities;
+  for (const auto& q : m.quantities) out.push_back(q + "[*]");
   for (int k = 0; k < m.points; ++k) {
     for (const auto& q : m.quantities) out.push_back(q + "[" + std::to_string(k) + "]");
   }
