@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -345,4 +346,69 @@ TEST(FractureScenes, TensionBarBreaksAcrossAtItsWeakestSection) {
   // tortuous crack; what they carry at the end is below 10% of the peak (measured: 1.2%
   // here, 0.07% at 1 mm).
   EXPECT_LT(std::abs(last), 0.1 * peak);
+}
+
+// Strength against homogeneity (docs/SWEEP.md, "Strength against homogeneity"): the intact
+// prism of scenarios/uniaxial_compression.toml at 5 mm (200 particles) with m = 1.5 and 50
+// for three Weibull fields. Reference: the trend of heterogeneity studies of uniaxial
+// compression (Tang et al. 2000, Int. J. Rock Mech. Min. Sci. 37, 555-569, RFPA): the
+// strength rises with the homogeneity m, and a heterogeneous specimen cracks throughout
+// before its peak where a homogeneous one stays nearly intact until it fails. Asserted for
+// every seed: UCS(m = 50) > 1.3 UCS(m = 1.5) (measured 1.55-1.75), both below the
+// mean-strength specimen's 2 c cos(phi) / (1 - sin(phi)) = 165 MPa, and the mean damage in
+// the specimen's middle (20 mm < y < 80 mm, clear of the platens' contact damage) on the way
+// to the peak (where the load first reaches 90% of it) at m = 1.5 more than twice that at
+// m = 50. The 2 mm study's numbers are in the docs.
+TEST(FractureScenes, CompressiveStrengthRisesWithHomogeneity) {
+  struct Peak {
+    double ucs = 0, damage = 0;
+  };
+  auto peak_of = [](const char* m, int seed) {
+    auto sim = std::make_unique<Simulation>(load_scene(
+        scene_file("uniaxial_compression.toml"),
+        {"discretisation.spacing=\"5 mm\"", std::string("heterogeneity.modulus=") + m,
+         "heterogeneity.seed=" + std::to_string(seed), "stage[0].duration=\"3.2 ms\"",
+         "output.every=100000"}));
+    const Particles& p = sim->state().particles;
+    std::vector<std::size_t> row;   // the section y = 12.5 mm, above the lower platen
+    std::vector<std::size_t> core;  // 20 mm < y < 80 mm: clear of the platens' contact damage
+    for (std::size_t i = 0; i < p.n; ++i) {
+      if (std::abs(p.Y[i] - 0.0125) < 1e-6) row.push_back(i);
+      if (p.Y[i] > 0.02 && p.Y[i] < 0.08) core.push_back(i);
+    }
+    std::vector<double> load, damage;  // per step: the section's mean axial stress, core's D
+    RunOptions o;
+    o.out_dir = fresh_dir(std::string("homogeneity_") + m + "_" + std::to_string(seed));
+    o.threads = 1;
+    o.after_step = [&] {
+      double s = 0;
+      for (const std::size_t i : row) s += p.syy[i];
+      load.push_back(-s / static_cast<double>(row.size()));
+      double d = 0;
+      for (const std::size_t i : core) d += p.D[i] / static_cast<double>(core.size());
+      damage.push_back(d);
+    };
+    sim->run(o);
+    // The peak, and the damage on the way to it: at the first step the load reaches 90% of it.
+    Peak best;
+    best.ucs = *std::max_element(load.begin(), load.end());
+    for (std::size_t k = 0; k < load.size(); ++k) {
+      if (load[k] >= 0.9 * best.ucs) {
+        best.damage = damage[k];
+        break;
+      }
+    }
+    return best;
+  };
+  for (const int seed : {1, 2, 3}) {
+    const Peak low = peak_of("1.5", seed), high = peak_of("50", seed);
+    std::cout << "seed " << seed << ": UCS " << low.ucs / 1e6 << " MPa at m = 1.5 (mean D "
+              << low.damage << " at 90% of it), " << high.ucs / 1e6 << " MPa at m = 50 (mean D "
+              << high.damage << ")\n";
+    EXPECT_GT(high.ucs, 1.3 * low.ucs) << "seed " << seed;
+    EXPECT_LT(high.ucs, 165e6) << "seed " << seed;
+    EXPECT_GT(low.ucs, 30e6) << "seed " << seed;
+    EXPECT_GT(low.damage, 2 * high.damage) << "seed " << seed;
+    EXPECT_GT(low.damage, 0.05) << "seed " << seed;  // measured 0.09-0.39; m = 50: 0
+  }
 }
