@@ -4,7 +4,9 @@
 // build, or $HTMSPH), as many cases at a time as cores, one thread each.
 //
 // The case: an elastic block under a top traction (the block of tests/test_sweep.cpp, 1 m x
-// 0.5 m) at spacing dx, 20 loading steps, one frame at the end; the cases differ in the
+// 0.5 m) at spacing dx, 20 loading steps (or 1,000: the small cases of a study, about 2,500
+// particles at dx = 14 mm, for which the target is 60 cases a minute on 2 cores), one frame
+// at the end; the cases differ in the
 // rock's Poisson ratio only, so with reuse the first case builds the links and the others
 // read them. Counters: cases_per_min (wall), particles, links_share (the fraction of a
 // case's wall time its links took when built, from the cases' logs). Beside it, in one
@@ -32,7 +34,7 @@ using namespace htmsph::sweep;
 
 namespace {
 
-std::string block_scene(double dx) {
+std::string block_scene(double dx, int steps) {
   std::ostringstream s;
   s.precision(17);
   s << "title = \"sweep throughput block\"\n"
@@ -44,8 +46,9 @@ std::string block_scene(double dx) {
        "[physics]\nmechanics = true\n"
        "[[boundary]]\nregion = \"bottom\"\nfield = \"normal_displacement\"\nvalue = 0\n"
        "[[boundary]]\nregion = \"top\"\nfield = \"traction_y\"\nvalue = \"1 MPa\"\n"
-       "[[stage]]\nname = \"load\"\nkind = \"loading\"\nsteps = 20\nviscous_damping = \"2000 1/s\"\n"
-       "[output]\nevery = 20\n";
+       "[[stage]]\nname = \"load\"\nkind = \"loading\"\nsteps = "
+    << steps << "\nviscous_damping = \"2000 1/s\"\n"
+    << "[output]\nevery = " << steps << "\n";
   return s.str();
 }
 
@@ -77,11 +80,13 @@ void sweep_throughput(benchmark::State& state) {
   const bool reuse = state.range(0) != 0;
   const double dx = static_cast<double>(state.range(1)) * 1e-3;
   const int count = static_cast<int>(state.range(2));
+  const int steps = static_cast<int>(state.range(3));
   const fs::path dir = fs::temp_directory_path() / ("htmsph_bench_sweep_" + std::to_string(state.range(0)) + "_" +
-                                                    std::to_string(state.range(1)) + "_" + std::to_string(count));
+                                                    std::to_string(state.range(1)) + "_" + std::to_string(count) +
+                                                    "_" + std::to_string(steps));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  write(dir / "base.toml", block_scene(dx));
+  write(dir / "base.toml", block_scene(dx, steps));
   std::ostringstream sweep;
   sweep << "scene = \"base.toml\"\n[[axis]]\nkey = \"materials.rock.poisson_ratio\"\n"
         << "range = { start = 0.2, stop = 0.3, count = " << count << " }\n";
@@ -175,21 +180,24 @@ BENCHMARK(links_build)->ArgName("side")->Arg(70)->Arg(141)->Arg(316)->Unit(bench
 BENCHMARK(links_read_from_cache)->ArgName("side")->Arg(70)->Arg(141)->Arg(316)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(links_read_from_cache)->Name("links_read_from_cache/smoke")->Arg(20)->Iterations(2);
 
-// {reuse, dx (mm), cases}: 5,000 and 20,000 particles, 8 cases.
+// {reuse, dx (mm), cases, steps}: 5,000 and 20,000 particles, 8 cases of 20 steps; 2,485
+// particles, 16 cases of 1,000 steps.
 BENCHMARK(sweep_throughput)
-    ->ArgNames({"reuse", "dx_mm", "cases"})
-    ->Args({0, 10, 8})
-    ->Args({1, 10, 8})
-    ->Args({0, 5, 8})
-    ->Args({1, 5, 8})
+    ->ArgNames({"reuse", "dx_mm", "cases", "steps"})
+    ->Args({0, 10, 8, 20})
+    ->Args({1, 10, 8, 20})
+    ->Args({0, 5, 8, 20})
+    ->Args({1, 5, 8, 20})
+    ->Args({0, 14, 16, 1000})
+    ->Args({1, 14, 16, 1000})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(2);
 // CTest smoke run (--benchmark_filter=/smoke): 200 particles, 2 cases.
 BENCHMARK(sweep_throughput)
     ->Name("sweep_throughput/smoke")
-    ->ArgNames({"reuse", "dx_mm", "cases"})
-    ->Args({1, 50, 2})
+    ->ArgNames({"reuse", "dx_mm", "cases", "steps"})
+    ->Args({1, 50, 2, 20})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
