@@ -1,17 +1,22 @@
 #!/usr/bin/python3
-"""Strength against homogeneity: the figures and table of the uniaxial compression study.
+"""Strength against homogeneity: the figures and table of the homogeneity studies.
 
-usage: homogeneity.py SWEEP_DIR OUTDIR [--report OUT.md]
+usage: homogeneity.py SWEEP_DIR OUTDIR [--test ucs|bts] [--report OUT.md]
 
 SWEEP_DIR is the folder `htmsph sweep scenarios/study_homogeneity_ucs.toml --out SWEEP_DIR`
-wrote. Per Weibull modulus m (over its seeds): the peak axial stress (the uniaxial
-compressive strength, UCS: minus the most compressive mean sigma_yy of the load section),
-its mean, standard deviation and coefficient of variation, the damage ratio and the share
-of the broken links that broke in shear. Writes OUTDIR/homogeneity_ucs.png (UCS and its
+(--test ucs, the default) or `scenarios/study_homogeneity_bts.toml` (--test bts) wrote. Per
+Weibull modulus m (over its seeds): the strength, its mean, standard deviation and
+coefficient of variation, the damage ratio and the share of the broken links that broke in
+shear. The strength is, in uniaxial compression, the UCS: minus the most compressive mean
+sigma_yy of the load section; of the Brazilian disc, the splitting tensile strength
+BTS = 2 P / (pi D t) at the peak load P = -t dx sum(sigma_yy) over the row through the centre,
+that is 2 / pi times minus the row's most compressive mean sigma_yy (its particles span the
+diameter, N dx = D). Writes OUTDIR/homogeneity_ucs.png (the strength and its
 scatter against m, the broken links' modes against m) and OUTDIR/homogeneity_cracks.png
 (the damage of the first seed's specimen on its deformed configuration, at the first frame
-where the load has fallen to 70% of its peak, for the lowest, a middle and the highest m), and prints the table (markdown; --report writes it too). Cases not done are
-left out and counted. Uses Debian's python3-matplotlib and python3-h5py.
+where the load has fallen to 70% of its peak, for the lowest, a middle and the highest m; for bts: homogeneity_bts.png, homogeneity_bts_cracks.png), and prints the table
+(markdown; --report writes it too). Cases not done are left out and counted. Uses Debian's
+python3-matplotlib and python3-h5py.
 """
 import argparse
 import math
@@ -26,7 +31,18 @@ import numpy as np  # noqa: E402
 
 from tool_support import emit_report, monitor_table, open_result, read_csv_table  # noqa: E402
 
-UCS_MEAN_STRENGTH = 165.0  # MPa: 2 c cos(phi) / (1 - sin(phi)) of the scene's mean c, phi
+TESTS = {
+    "ucs": {"what": "uniaxial compression", "strength": "UCS", "factor": 1.0,
+            "reference": 165.0,  # MPa: 2 c cos(phi) / (1 - sin(phi)) of the mean c, phi
+            "reference_label": "2c cos(phi)/(1-sin(phi)) of the mean",
+            "ylabel": "UCS [MPa] (peak axial stress, compression)",
+            "files": ("homogeneity_ucs.png", "homogeneity_cracks.png"), "width": 3.2},
+    "bts": {"what": "the Brazilian disc", "strength": "BTS", "factor": 2.0 / math.pi,
+            "reference": 10.0,  # MPa: the scene's mean tensile strength
+            "reference_label": "the mean tensile strength",
+            "ylabel": "BTS = 2P / (pi D t) [MPa]",
+            "files": ("homogeneity_bts.png", "homogeneity_bts_cracks.png"), "width": 4.2},
+}
 
 
 def number(text):
@@ -36,7 +52,7 @@ def number(text):
         return math.nan
 
 
-def read(sweep_dir):
+def read(sweep_dir, factor):
     path = os.path.join(sweep_dir, "sweep.csv")
     try:
         names, _, rows = read_csv_table(path)
@@ -49,14 +65,14 @@ def read(sweep_dir):
                      "(a sweep of scenarios/study_homogeneity_ucs.toml?)")
     cases, skipped = [], 0
     for r in rows:
-        ucs = -number(r["peak_stress"]) / 1e6
+        ucs = -factor * number(r["peak_stress"]) / 1e6
         if r["status"] != "done" or not math.isfinite(ucs):
             skipped += 1
             continue
         tension, shear = number(r["tension_links"]), number(r["shear_links"])
         cases.append({"case": r["case"], "m": number(r["heterogeneity.modulus"]),
                       "seed": int(number(r["heterogeneity.seed"])), "ucs": ucs,
-                      "residual": -number(r.get("final_stress", "nan")) / 1e6,
+                      "residual": -factor * number(r.get("final_stress", "nan")) / 1e6,
                       "damage": number(r["damage_ratio"]),
                       "shear_share": shear / (tension + shear) if tension + shear > 0 else math.nan})
     if not cases:
@@ -98,23 +114,23 @@ def by_modulus(cases):
     return out
 
 
-def strength_figure(cases, rows, png):
+def strength_figure(cases, rows, png, test):
     fig, ax = plt.subplots(1, 3, figsize=(13, 4.2), dpi=110)
     ms = np.array([r["m"] for r in rows])
     ax[0].plot([c["m"] for c in cases], [c["ucs"] for c in cases], "o", ms=3.5, alpha=0.5,
                color="tab:blue", label="each seed")
     ax[0].errorbar(ms, [r["ucs"] for r in rows], yerr=[r["sd"] for r in rows], fmt="-",
                    color="tab:blue", capsize=3, label="mean +- sd")
-    ax[0].axhline(UCS_MEAN_STRENGTH, ls="--", color="gray",
-                  label=f"2c cos(phi)/(1-sin(phi)) of the mean: {UCS_MEAN_STRENGTH:.0f} MPa")
+    ax[0].axhline(test["reference"], ls="--", color="gray",
+                  label=f"{test['reference_label']}: {test['reference']:.0f} MPa")
     ax[0].set_xscale("log")
     ax[0].set_xlabel("Weibull modulus m")
-    ax[0].set_ylabel("UCS [MPa] (peak axial stress, compression)")
+    ax[0].set_ylabel(test["ylabel"])
     ax[0].legend(fontsize=7)
     ax[1].plot(ms, [100 * r["cv"] for r in rows], "o-", color="tab:red")
     ax[1].set_xscale("log")
     ax[1].set_xlabel("Weibull modulus m")
-    ax[1].set_ylabel("UCS scatter: sd / mean [%]")
+    ax[1].set_ylabel(f"{test['strength']} scatter: sd / mean [%]")
     ax[2].plot(ms, [r["damage"] for r in rows], "o-", label="damage ratio at the end")
     ax[2].plot(ms, [r["D_peak"] for r in rows], "^-", label="mean D at the peak")
     ax[2].plot(ms, [r["shear_share"] for r in rows], "s-", label="shear share of the broken")
@@ -124,16 +140,16 @@ def strength_figure(cases, rows, png):
     ax[2].legend(fontsize=7)
     for a in ax:
         a.grid(alpha=0.3, which="both")
-    fig.suptitle(f"uniaxial compression over homogeneity: {len(cases)} cases", fontsize=10)
+    fig.suptitle(f"{test['what']} over homogeneity: {len(cases)} cases", fontsize=10)
     fig.tight_layout()
     fig.savefig(png)
 
 
-def cracks_figure(cases, rows, png):
+def cracks_figure(cases, rows, png, test):
     ms = [r["m"] for r in rows]
     picks = sorted({ms[0], ms[len(ms) // 2], ms[-1]})
     seed = min(c["seed"] for c in cases)
-    fig, ax = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 5.6), dpi=110)
+    fig, ax = plt.subplots(1, len(picks), figsize=(test["width"] * len(picks), 5.6), dpi=110)
     ax = np.atleast_1d(ax)
     for a, m in zip(ax, picks):
         case = next((c for c in cases if c["m"] == m and c["seed"] == seed), None)
@@ -144,7 +160,7 @@ def cracks_figure(cases, rows, png):
         sc = a.scatter(1e3 * xy[:, 0], 1e3 * xy[:, 1], c=D, s=9, marker="s", cmap="Reds",
                        vmin=0, vmax=1, linewidths=0)
         a.set_aspect("equal")
-        a.set_title(f"m = {m:.3g}: UCS {case['ucs']:.0f} MPa\nt = {1e3 * t:.2f} ms, "
+        a.set_title(f"m = {m:.3g}: {test['strength']} {case['ucs']:.3g} MPa\nt = {1e3 * t:.2f} ms, "
                     f"mean D {D.mean():.2f}", fontsize=9)
         a.set_xlabel("x [mm]")
     ax[0].set_ylabel("y [mm]")
@@ -153,14 +169,14 @@ def cracks_figure(cases, rows, png):
     fig.savefig(png)
 
 
-def report(rows, skipped):
-    lines = ["| m | cases | UCS mean [MPa] | sd [MPa] | sd / mean | min - max [MPa] | "
+def report(rows, skipped, test):
+    lines = [f"| m | cases | {test['strength']} mean [MPa] | sd [MPa] | sd / mean | min - max [MPa] | "
              "mean D at the peak | peak to 30% load [ms] | damage ratio at the end | "
              "shear share |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['m']:.3g} | {r['n']} | {r['ucs']:.1f} | {r['sd']:.1f} | "
-                     f"{100 * r['cv']:.1f}% | {r['min']:.0f} - {r['max']:.0f} | "
+        lines.append(f"| {r['m']:.3g} | {r['n']} | {r['ucs']:.4g} | {r['sd']:.2g} | "
+                     f"{100 * r['cv']:.1f}% | {r['min']:.3g} - {r['max']:.3g} | "
                      f"{r['D_peak']:.3f} | {r['drop_ms']:.2f} | {r['damage']:.3f} | "
                      f"{r['shear_share']:.2f} |")
     if skipped:
@@ -172,17 +188,19 @@ def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweep_dir")
     ap.add_argument("outdir")
+    ap.add_argument("--test", choices=sorted(TESTS), default="ucs")
     ap.add_argument("--report")
     a = ap.parse_args(argv)
-    cases, skipped = read(a.sweep_dir)
+    test = TESTS[a.test]
+    cases, skipped = read(a.sweep_dir, test["factor"])
     for c in cases:
         c["peak_xy"], c["peak_D"], c["peak_t"], c["drop"] = peak_state(a.sweep_dir, c["case"])
         c["D_peak"] = float(np.mean(c["peak_D"]))
     rows = by_modulus(cases)
     os.makedirs(a.outdir, exist_ok=True)
-    strength_figure(cases, rows, os.path.join(a.outdir, "homogeneity_ucs.png"))
-    cracks_figure(cases, rows, os.path.join(a.outdir, "homogeneity_cracks.png"))
-    emit_report(report(rows, skipped), a.report)
+    strength_figure(cases, rows, os.path.join(a.outdir, test["files"][0]), test)
+    cracks_figure(cases, rows, os.path.join(a.outdir, test["files"][1]), test)
+    emit_report(report(rows, skipped, test), a.report)
     return 0
 
 
