@@ -39,13 +39,12 @@ std::string canonical_column(const std::string& column) {
 }
 
 std::string quantity_units(const std::string& quantity) {
+  // A monitor quantity is a frame field's component or derived from it ("u_x" of u,
+  // "sigma_1" and "tau_max" of sigma): the field's unit.
   const std::string column = canonical_column(quantity);
   const std::string q = column.substr(0, column.find('['));
-  if (q == "u_x" || q == "u_y") return "m";
-  if (q == "v_x" || q == "v_y") return "m/s";
-  if (q.starts_with("sigma_") || q == "tau_max" || q == "p") return "Pa";
-  if (q == "T") return "degC";
-  return "";  // D
+  if (q == "tau_max") return frame_field_units("sigma");
+  return frame_field_units(q.substr(0, q.find('_')));
 }
 
 }  // namespace htmsph
