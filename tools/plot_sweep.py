@@ -36,7 +36,7 @@ def axis_of(cell):
 def column(header, name):
     """Index of the column called `name`, with or without its " [unit]"."""
     for i, h in enumerate(header):
-        if h == name or h.split(" [", 1)[0] == name:
+        if h == name or split_header_cell(h)[0] == name:
             return i
     raise KeyError(name)
 

@@ -19,7 +19,7 @@ import math
 import statistics
 import sys
 
-from tool_support import emit_report
+from tool_support import emit_report, split_header_cell
 
 PAPER = ["HTM", "HM", "TM", "none"]
 QUANTITIES = [("damage_ratio", "broken pairs / pairs", 1.0, "{:.4f}"),
@@ -29,7 +29,7 @@ QUANTITIES = [("damage_ratio", "broken pairs / pairs", 1.0, "{:.4f}"),
 
 def column(header, name, path):
     for i, h in enumerate(header):
-        if h == name or h.split(" [", 1)[0] == name:
+        if h == name or split_header_cell(h)[0] == name:
             return i
     sys.exit(f"{path}: no column '{name}' (the header has: {', '.join(header)})")
 
