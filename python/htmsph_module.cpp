@@ -1,7 +1,7 @@
 // The Python module `htmsph` (docs/EMBEDDING.md): scenes loaded from text or a file with
 // overrides, runs advanced by steps, to a time or to the end (Ctrl-C stops them as on the
 // command line; a callback every N steps), particle fields as NumPy arrays over the engine's
-// own memory (no copy; the array keeps its Simulation alive) or as (n, k) copies, region,
+// own memory ((n,) or (n, k), no copy; the array keeps its Simulation alive) or as copies, region,
 // material and held masks, monitors, and sweeps through the engine's sweep runner.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -80,7 +81,7 @@ struct PySimulation {
 EmbeddedRun& run_of(const py::object& self) { return *self.cast<PySimulation&>().run; }
 
 /// A writable 1-D view of one component, owned by `self` (the Python Simulation).
-py::array view(std::vector<double>& a, const py::object& self) {
+py::array view(std::span<double> a, const py::object& self) {
   return py::array_t<double>({static_cast<py::ssize_t>(a.size())}, {sizeof(double)}, a.data(),
                              self);
 }
@@ -88,14 +89,26 @@ py::array view(std::vector<double>& a, const py::object& self) {
 py::tuple components(const py::object& self, const std::string& name) {
   htmsph::FieldView f = run_of(self).field(name);
   py::tuple out(f.components.size());
-  for (std::size_t c = 0; c < f.components.size(); ++c) out[c] = view(*f.components[c], self);
+  for (std::size_t c = 0; c < f.components.size(); ++c) out[c] = view(f.components[c], self);
   return out;
 }
 
-py::object field(const py::object& self, const std::string& name) {
-  py::tuple views = components(self, name);
-  if (views.size() == 1) return views[0];
-  return views;
+/// A field in place: (n,) for a scalar, (n, k) for k components. The components lie one
+/// after another in the engine's memory (FieldView), so the (n, k) view has strides
+/// (8, 8 n): a column-major (Fortran-ordered) array over that memory, no copy.
+py::array field(const py::object& self, const std::string& name) {
+  htmsph::FieldView f = run_of(self).field(name);
+  const std::size_t k = f.components.size();
+  if (k == 1) return view(f.components[0], self);
+  const std::size_t n = f.length();
+  for (std::size_t c = 1; c < k; ++c) {
+    if (f.components[c].data() != f.components[0].data() + c * n) {
+      throw std::logic_error("field '" + name + "': components not stored as one block");
+    }
+  }
+  const auto sn = static_cast<py::ssize_t>(n), sk = static_cast<py::ssize_t>(k);
+  const auto row = static_cast<py::ssize_t>(sizeof(double));
+  return py::array_t<double>({sn, sk}, {row, row * sn}, f.components[0].data(), self);
 }
 
 /// A copy laid out as in the result file: (n,) for a scalar, (n, k) for k components.
@@ -105,13 +118,13 @@ py::array array(EmbeddedRun& run, const std::string& name) {
   const auto k = static_cast<py::ssize_t>(f.components.size());
   if (k == 1) {
     py::array_t<double> out(n);
-    std::copy(f.components[0]->begin(), f.components[0]->end(), out.mutable_data());
+    std::copy(f.components[0].begin(), f.components[0].end(), out.mutable_data());
     return out;
   }
   py::array_t<double> out({n, k});
   auto o = out.mutable_unchecked<2>();
   for (py::ssize_t c = 0; c < k; ++c) {
-    const std::vector<double>& a = *f.components[static_cast<std::size_t>(c)];
+    const std::span<double> a = f.components[static_cast<std::size_t>(c)];
     for (py::ssize_t i = 0; i < n; ++i) o(i, c) = a[static_cast<std::size_t>(i)];
   }
   return out;
@@ -139,7 +152,7 @@ void set_array(EmbeddedRun& run, const std::string& name,
   }
   const double* v = values.data();
   for (py::ssize_t c = 0; c < k; ++c) {
-    std::vector<double>& a = *f.components[static_cast<std::size_t>(c)];
+    const std::span<double> a = f.components[static_cast<std::size_t>(c)];
     for (py::ssize_t i = 0; i < n; ++i) a[static_cast<std::size_t>(i)] = v[i * k + c];
   }
 }
@@ -453,9 +466,10 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("fields", [of](Sim& s) { return of(s).field_names(); },
                              "The field names this scene holds.")
       .def("field", &field, py::arg("name"),
-           "A field in place, as writable NumPy arrays over the engine's memory: one array of "
-           "n values, or a tuple of one per component in the result file's column order "
-           "(u: x y; sigma: xx yy xy zz). Writes change what the next step starts from.")
+           "A field in place, as a writable NumPy array over the engine's memory: (n,) for a "
+           "scalar, (n, k) for k components in the result file's column order (u: x y; sigma: "
+           "xx yy xy zz), column-major (strides 8, 8 n). Writes change what the next step "
+           "starts from.")
       .def("components", &components, py::arg("name"),
            "A field's components in place, always as a tuple of writable (n,) views (one for "
            "a scalar).")

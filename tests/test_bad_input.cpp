@@ -51,10 +51,13 @@ constexpr std::size_t n_particles = 400;
 
 Particles make_particles() {
   Particles p;
-  p.n = n_particles;
+  std::vector<double> xs, ys;
+  for (std::size_t i = 0; i < n_particles; ++i) {
+    xs.push_back(0.01 * static_cast<double>(i % 20));
+    ys.push_back(0.01 * static_cast<double>(i / 20));
+  }
+  p.set_positions(xs, ys);
   for (std::size_t i = 0; i < p.n; ++i) {
-    p.X.push_back(0.01 * static_cast<double>(i % 20));
-    p.Y.push_back(0.01 * static_cast<double>(i / 20));
     p.volume.push_back(1e-4);
     p.mass.push_back(0.26);
     p.material.push_back(0);

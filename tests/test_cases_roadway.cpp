@@ -27,6 +27,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <span>
 #include <vector>
 
 #include "engine/io/result_file.hpp"
@@ -106,7 +107,7 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   EXPECT_LT(sum.energy_excess_max, 0.01) << "the balance made energy";
 
   const Particles& P = sim.state().particles;
-  auto mean = [&](const std::vector<double>& a, double x0, double x1, double y0, double y1) {
+  auto mean = [&](std::span<const double> a, double x0, double x1, double y0, double y1) {
     double s = 0;
     int n = 0;
     for (std::size_t i = 0; i < P.n; ++i) {

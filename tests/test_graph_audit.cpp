@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -49,8 +50,9 @@ std::unique_ptr<Simulation> reduced(const fs::path& file, const std::vector<std:
   return std::make_unique<Simulation>(load_scene(file, set));
 }
 
-template <class T>
-bool same(const std::vector<T>& a, const std::vector<T>& b) {
+template <class A>
+bool same(const A& a, const A& b) {  // a std::vector or a Column, bitwise
+  using T = std::remove_cvref_t<decltype(a[0])>;
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
@@ -62,7 +64,10 @@ class GraphAudit : public ::testing::TestWithParam<std::string> {};
 TEST(FieldAudit, NamesTheNodeAndTheFieldOfAnUndeclaredWrite) {
   SimState st;
   st.particles.n = 4;
-  st.particles.vx.assign(4, 1.0);
+  FieldSet velocity;
+  velocity |= Field::velocity;
+  st.particles.allocate(velocity);
+  std::fill(st.particles.vx.begin(), st.particles.vx.end(), 1.0);
   st.particles.fx.assign(4, 2.0);
   FieldAudit audit(st);
   auto run = [&](KernelNode node) {

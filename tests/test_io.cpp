@@ -59,11 +59,14 @@ GroupTable make_groups() {
 
 Particles make_particles() {
   Particles p;
-  p.n = n_particles;
+  std::vector<double> xs, ys;
+  for (std::size_t i = 0; i < n_particles; ++i) {
+    xs.push_back(0.1 * static_cast<double>(i % 10));
+    ys.push_back(0.1 * static_cast<double>(i / 10) + 1.0 / 3.0);
+  }
+  p.set_positions(xs, ys);
   for (std::size_t i = 0; i < p.n; ++i) {
-    const double x = 0.1 * static_cast<double>(i % 10);
-    p.X.push_back(x);
-    p.Y.push_back(0.1 * static_cast<double>(i / 10) + 1.0 / 3.0);
+    const double x = xs[i];
     p.volume.push_back(1e-2 + 1e-4 * static_cast<double>(i));
     p.mass.push_back(0.0);
     p.material.push_back(static_cast<std::uint16_t>(i % 3));

@@ -150,9 +150,9 @@ void run_kirsch(Precision link_precision, KirschRun& out) {
   // Wall radial displacement: the wall particles within 10 deg of each axis (both sides).
   Pair wall_ur[2];
   out.far_field = std::abs(K.Sy);
-  out.sxx = P.sxx;
-  out.syy = P.syy;
-  out.sxy = P.sxy;
+  out.sxx.assign(P.sxx.begin(), P.sxx.end());
+  out.syy.assign(P.syy.begin(), P.syy.end());
+  out.sxy.assign(P.sxy.begin(), P.sxy.end());
   out.active = P.active;
   for (std::size_t i = 0; i < P.n; ++i) {
     if (!P.active[i] || !P.in_group(i, wall_bit)) continue;

@@ -19,17 +19,18 @@ constexpr std::int64_t kNoStep = std::numeric_limits<std::int64_t>::max();
 constexpr double kNoTime = std::numeric_limits<double>::infinity();
 
 /// The particle arrays behind a field name, in the result file's column order.
-std::vector<std::vector<double>*> arrays_of(Particles& p, const std::string& name) {
-  if (name == "u") return {&p.ux, &p.uy};
-  if (name == "v") return {&p.vx, &p.vy};
-  if (name == "sigma") return {&p.sxx, &p.syy, &p.sxy, &p.szz};
-  if (name == "p") return {&p.p};
-  if (name == "T") return {&p.T};
-  if (name == "D") return {&p.D};
-  if (name == "vw") return {&p.vwx, &p.vwy};
-  if (name == "kappa") return {&p.kappa};
-  if (name == "X") return {&p.X, &p.Y};
-  if (name == "volume") return {&p.volume};
+/// The components of field `name` (the multi-component ones are Particles' blocks).
+std::vector<std::span<double>> arrays_of(Particles& p, const std::string& name) {
+  if (name == "u") return {p.ux, p.uy};
+  if (name == "v") return {p.vx, p.vy};
+  if (name == "sigma") return {p.sxx, p.syy, p.sxy, p.szz};
+  if (name == "p") return {p.p};
+  if (name == "T") return {p.T};
+  if (name == "D") return {p.D};
+  if (name == "vw") return {p.vwx, p.vwy};
+  if (name == "kappa") return {p.kappa};
+  if (name == "X") return {p.X, p.Y};
+  if (name == "volume") return {p.volume};
   return {};
 }
 
@@ -45,10 +46,10 @@ std::string joined(const std::vector<std::string>& names) {
   return out.empty() ? std::string("none") : out;
 }
 
-bool held(Particles& p, const std::vector<std::vector<double>*>& arrays) {
+bool held(Particles& p, const std::vector<std::span<double>>& arrays) {
   if (arrays.empty()) return false;
-  for (const auto* a : arrays) {
-    if (a->size() != p.n) return false;
+  for (const auto a : arrays) {
+    if (a.size() != p.n) return false;
   }
   return true;
 }

@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -73,11 +74,14 @@ struct EmbedOptions {
 };
 
 /// A particle field in place: its components, each `length` values (structure of arrays).
+/// The components of every field lie one after another in one allocation (component c at
+/// components[0].data() + c length; state/column.hpp), so that the field is also a
+/// length x k array in column-major order.
 struct FieldView {
   std::string name;
-  std::vector<std::vector<double>*> components;
+  std::vector<std::span<double>> components;
   [[nodiscard]] std::size_t length() const {
-    return components.empty() ? 0 : components.front()->size();
+    return components.empty() ? 0 : components.front().size();
   }
 };
 

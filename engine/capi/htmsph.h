@@ -76,7 +76,9 @@ const char* htmsph_result_path(const htmsph_sim* sim);
 /* A particle field in place. Fields are named as in the result file's frames: u, v (2
  * components: x y), sigma (4: xx yy xy zz), p, T, D, vw (2), kappa; and X (2, the reference
  * positions, read only by convention) and volume. Storage is a structure of arrays: component
- * c of particle i is component[c][i], `length` values each. The pointers stay valid while
+ * c of particle i is component[c][i], `length` values each, and the components lie one
+ * after another (component[c] == component[0] + c * length): the field is also a
+ * column-major length x components array at component[0]. The pointers stay valid while
  * the handle lives; between steps the program may read them, and writing them changes the
  * state the next step starts from. A field the scene's physics does not hold is
  * HTMSPH_ERR_ARGUMENT. */

@@ -213,7 +213,7 @@ int htmsph_get_field(htmsph_sim* sim, const char* name, htmsph_field* field) {
   field->length = view.length();
   field->components = static_cast<int>(view.components.size());
   for (std::size_t c = 0; c < view.components.size(); ++c) {
-    field->component[c] = view.components[c]->data();
+    field->component[c] = view.components[c].data();
   }
   return HTMSPH_OK;
 }
@@ -224,7 +224,7 @@ int htmsph_read_field(htmsph_sim* sim, const char* name, double* buffer, size_t 
   if (rc != HTMSPH_OK) return rc;
   const std::size_t n = view.length(), c = view.components.size();
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t k = 0; k < c; ++k) buffer[i * c + k] = (*view.components[k])[i];
+    for (std::size_t k = 0; k < c; ++k) buffer[i * c + k] = view.components[k][i];
   }
   return HTMSPH_OK;
 }
@@ -235,7 +235,7 @@ int htmsph_write_field(htmsph_sim* sim, const char* name, const double* buffer, 
   if (rc != HTMSPH_OK) return rc;
   const std::size_t n = view.length(), c = view.components.size();
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t k = 0; k < c; ++k) (*view.components[k])[i] = buffer[i * c + k];
+    for (std::size_t k = 0; k < c; ++k) view.components[k][i] = buffer[i * c + k];
   }
   return HTMSPH_OK;
 }

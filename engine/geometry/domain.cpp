@@ -137,17 +137,20 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
   const double volume = disc.spacing * lattice_row_spacing(disc) * disc.thickness;  // m^3
 
   Particles P;
-  P.n = points.size();
-  P.X.resize(P.n);
-  P.Y.resize(P.n);
+  {
+    std::vector<double> x(points.size()), y(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      x[i] = points[i][0];
+      y[i] = points[i][1];
+    }
+    P.set_positions(x, y);
+  }
   P.volume.assign(P.n, volume);
   P.mass.resize(P.n);
   P.groups.resize(P.n);
   P.material.resize(P.n);
   for (std::size_t i = 0; i < P.n; ++i) {
     const Vec2& p = points[i];
-    P.X[i] = p[0];
-    P.Y[i] = p[1];
     const std::uint64_t g = groups_of(p);
     P.groups[i] = g;
     // The last material whose region holds the particle, the base (0) where none does.

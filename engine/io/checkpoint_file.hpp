@@ -9,8 +9,10 @@
 //                     FNV-1a hash of the array's little-endian bytes
 // Sections are what the engine saves: scene, run, particles, links and one per model
 // (engine/sim/checkpointing.cpp); this file knows none of them.
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -51,6 +53,9 @@ class StateRecord {
   void put(std::string key, const std::vector<T>& values) {
     arrays.emplace_back(std::move(key), Array{values});
   }
+  void put(std::string key, std::span<const double> values) {
+    arrays.emplace_back(std::move(key), Array{std::vector<double>(values.begin(), values.end())});
+  }
   void put(std::string key, double value) { put(std::move(key), std::vector<double>{value}); }
   void put(std::string key, std::int64_t value) {
     put(std::move(key), std::vector<std::int64_t>{value});
@@ -80,6 +85,11 @@ class StateRecord {
     const std::vector<T>& v = get<T>(key);
     if (v.size() != out.size()) wrong_size(key, v.size(), out.size(), false);
     out = v;
+  }
+  void get_into(std::string_view key, std::span<double> out) const {
+    const std::vector<double>& v = get<double>(key);
+    if (v.size() != out.size()) wrong_size(key, v.size(), out.size(), false);
+    std::copy(v.begin(), v.end(), out.begin());
   }
   /// The array `key` of type T holding exactly n values (a record of fixed length, such as a
   /// model's counters); throws CheckpointError (damaged) naming the array and both sizes

@@ -16,6 +16,9 @@ template <class T>
 std::span<std::byte> bytes_of(std::vector<T>& v) {
   return std::as_writable_bytes(std::span<T>(v.data(), v.size()));
 }
+std::span<std::byte> bytes_of(Column& v) {
+  return std::as_writable_bytes(std::span<double>(v.data(), v.size()));
+}
 
 bool declared(const std::vector<Field>& fields, Field f) {
   return std::find(fields.begin(), fields.end(), f) != fields.end();
@@ -31,7 +34,8 @@ std::vector<FieldAudit::Array> FieldAudit::arrays(Field f) const {
   Particles& P = state_.particles;
   Links& L = state_.links;
   std::vector<Array> out;
-  auto d = [&](std::vector<double>& v) { out.push_back({bytes_of(v), Poison::nan64}); };
+  auto d = [&](auto& v) {  // a std::vector<double> or a Column
+    out.push_back({bytes_of(v), Poison::nan64}); };
   auto s = [&](std::vector<float>& v) { out.push_back({bytes_of(v), Poison::nan32}); };
   auto flag = [&](std::vector<std::uint8_t>& v) { out.push_back({bytes_of(v), Poison::zero}); };
   auto fixed = [&](auto& v) { out.push_back({bytes_of(v), Poison::none}); };

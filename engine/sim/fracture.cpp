@@ -96,8 +96,8 @@ void FractureModel::fail(std::int64_t step) {
     });
   }
   LinkFailureInput in{cspan(L.offsets), cspan(L.neighbour), cspan(L.twin),
-                            cspan(effective ? eff_xx_ : P.sxx),
-                            cspan(effective ? eff_yy_ : P.syy), cspan(P.sxy),
+                            effective ? cspan(eff_xx_) : cspan(P.sxx),
+                            effective ? cspan(eff_yy_) : cspan(P.syy), cspan(P.sxy),
                             cspan(P.X),       cspan(P.Y),         cspan(P.ux),
                             cspan(P.uy),      cspan(tensile_),    cspan(cohesion_),
                             cspan(P.material), cspan(sin_phi_),   cspan(cos_phi_),
@@ -108,7 +108,7 @@ void FractureModel::fail(std::int64_t step) {
   // Plane strain: sigma_zz is a principal stress the principal reading takes among s1, s2
   // ([fracture] out_of_plane_stress; docs/FRACTURE.md).
   if (scene_.fracture.out_of_plane_stress && scene_.fracture.plane == FailurePlane::principal) {
-    in.szz = cspan(effective ? eff_zz_ : P.szz);
+    in.szz = effective ? cspan(eff_zz_) : cspan(P.szz);
   }
   const LinkFailureOutput out{mspan(L.intact), mspan(L.mode), mspan(L.broken_step)};
   for_rows(P.n, [&](std::size_t b, std::size_t e) {

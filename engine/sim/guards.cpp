@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <sstream>
 
 #include "engine/io/checkpoint_file.hpp"
@@ -57,13 +58,13 @@ void StabilityGuard::fail(std::int64_t step, std::size_t i, const char* field, d
 
 void StabilityGuard::check_step(std::int64_t step) const {
   const Particles& P = state_.particles;
-  const std::vector<double>* arrays[] = {&P.ux, &P.uy, &P.vx, &P.vy, &P.p, &P.T};
+  const std::span<const double> arrays[] = {P.ux, P.uy, P.vx, P.vy, P.p, P.T};
   static constexpr const char* names[] = {"ux", "uy", "vx", "vy", "p", "T"};
   const bool has_active = P.active.size() == P.n;
   const FirstBad bad = sum_rows<FirstBad>(P.n, [&](std::size_t b, std::size_t e) {
     FirstBad out;
     for (int f = 0; f < 6; ++f) {
-      const std::vector<double>& a = *arrays[f];
+      const std::span<const double> a = arrays[f];
       if (a.size() != P.n) continue;
       double acc = 0;  // any NaN or Inf makes the sum of a * 0 non-finite: one branch a row range
       for (std::size_t i = b; i < e; ++i) acc += a[i] * 0.0;
@@ -80,7 +81,7 @@ void StabilityGuard::check_step(std::int64_t step) const {
   if (bad.field < 0) return;
   const std::size_t i = bad.i;
   const bool mechanical = bad.field < 4;
-  fail(step, i, names[bad.field], (*arrays[bad.field])[i],
+  fail(step, i, names[bad.field], arrays[bad.field][i],
        mechanical ? "not finite: the run diverged; likely a time step above the stable limit "
                     "(lower the stage's cfl or dt; reduce_dt = true uses the limit), or "
                     "zero-energy modes ([mechanics] hourglass between 1 and 10 controls them)"
@@ -162,7 +163,7 @@ void StabilityGuard::check_interval(std::int64_t step, bool moves, double kineti
   const Particles& P = state_.particles;
   const GuardOptions& g = scene_.guards;
   const bool has_active = P.active.size() == P.n;
-  auto bounds = [&](const std::vector<double>& a, double lo, double hi, const char* field,
+  auto bounds = [&](std::span<const double> a, double lo, double hi, const char* field,
                     const std::string& cause) {
     if (a.size() != P.n) return;
     for (std::size_t i = 0; i < P.n; ++i) {

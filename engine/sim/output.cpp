@@ -12,6 +12,7 @@ namespace htmsph {
 namespace {
 
 std::span<const double> span_of(const std::vector<double>& v) { return {v.data(), v.size()}; }
+std::span<const double> span_of(const Column& v) { return {v.data(), v.size()}; }
 
 /// The value of a derived quantity (principal stresses) at particle i, or NaN.
 double derived_value(const Particles& p, const std::string& q, std::size_t i) {
@@ -23,21 +24,21 @@ double derived_value(const Particles& p, const std::string& q, std::size_t i) {
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-/// The array behind a monitor quantity, or nullptr when absent.
-const std::vector<double>* quantity_array(const Particles& p, const std::string& q) {
-  const std::vector<double>* a = nullptr;
-  if (q == "u_x") a = &p.ux;
-  else if (q == "u_y") a = &p.uy;
-  else if (q == "v_x") a = &p.vx;
-  else if (q == "v_y") a = &p.vy;
-  else if (q == "sigma_xx") a = &p.sxx;
-  else if (q == "sigma_yy") a = &p.syy;
-  else if (q == "sigma_xy") a = &p.sxy;
-  else if (q == "sigma_zz") a = &p.szz;
-  else if (q == "p") a = &p.p;
-  else if (q == "T") a = &p.T;
-  else if (q == "D") a = &p.D;
-  return (a != nullptr && a->size() == p.n) ? a : nullptr;
+/// The array behind a monitor quantity, or an empty span when absent.
+std::span<const double> quantity_array(const Particles& p, const std::string& q) {
+  std::span<const double> a;
+  if (q == "u_x") a = span_of(p.ux);
+  else if (q == "u_y") a = span_of(p.uy);
+  else if (q == "v_x") a = span_of(p.vx);
+  else if (q == "v_y") a = span_of(p.vy);
+  else if (q == "sigma_xx") a = span_of(p.sxx);
+  else if (q == "sigma_yy") a = span_of(p.syy);
+  else if (q == "sigma_xy") a = span_of(p.sxy);
+  else if (q == "sigma_zz") a = span_of(p.szz);
+  else if (q == "p") a = span_of(p.p);
+  else if (q == "T") a = span_of(p.T);
+  else if (q == "D") a = span_of(p.D);
+  return a.size() == p.n ? a : std::span<const double>{};
 }
 
 }  // namespace
@@ -46,11 +47,11 @@ std::vector<FrameColumns> frame_columns(const Particles& particles,
                                         const std::vector<std::string>& names,
                                         std::vector<double>* scratch) {
   std::vector<FrameColumns> out;
-  auto add = [&](const std::string& name, std::initializer_list<const std::vector<double>*> cols) {
+  auto add = [&](const std::string& name, std::initializer_list<std::span<const double>> cols) {
     FrameColumns fc{name, {}};
-    for (const auto* c : cols) {
-      if (c->size() != particles.n) return;  // not allocated for this scene
-      fc.columns.push_back(span_of(*c));
+    for (const auto c : cols) {
+      if (c.size() != particles.n) return;  // not allocated for this scene
+      fc.columns.push_back(c);
     }
     out.push_back(std::move(fc));
   };
@@ -71,14 +72,14 @@ std::vector<FrameColumns> frame_columns(const Particles& particles,
     return s;
   };
   for (const std::string& name : names) {
-    if (name == "u") add(name, {&p.ux, &p.uy});
-    else if (name == "v") add(name, {&p.vx, &p.vy});
-    else if (name == "sigma") add(name, {&p.sxx, &p.syy, &p.sxy, &p.szz});
-    else if (name == "p") add(name, {&p.p});
-    else if (name == "T") add(name, {&p.T});
-    else if (name == "D") add(name, {&p.D});
-    else if (name == "vw") add(name, {&p.vwx, &p.vwy});
-    else if (name == "kappa") add(name, {&p.kappa});
+    if (name == "u") add(name, {span_of(p.ux), span_of(p.uy)});
+    else if (name == "v") add(name, {span_of(p.vx), span_of(p.vy)});
+    else if (name == "sigma") add(name, {span_of(p.sxx), span_of(p.syy), span_of(p.sxy), span_of(p.szz)});
+    else if (name == "p") add(name, {span_of(p.p)});
+    else if (name == "T") add(name, {span_of(p.T)});
+    else if (name == "D") add(name, {span_of(p.D)});
+    else if (name == "vw") add(name, {span_of(p.vwx), span_of(p.vwy)});
+    else if (name == "kappa") add(name, {span_of(p.kappa)});
     else if (name == "active" && active) {
       std::span<double> a = take();
       std::copy(p.active.begin(), p.active.end(), a.begin());
@@ -170,9 +171,9 @@ std::vector<double> sample(const MonitorProbe& probe, const Particles& particles
   const bool kernel = !probe.weights.empty();
   for (std::size_t s = 0; s < probe.particle.size(); ++s) {
     for (const std::string& q : probe.quantities) {
-      const auto* a = quantity_array(particles, q);
+      const std::span<const double> a = quantity_array(particles, q);
       auto at = [&](std::size_t i) {
-        return a ? (*a)[i] : derived_value(particles, q, i);
+        return !a.empty() ? a[i] : derived_value(particles, q, i);
       };
       const bool has_active = particles.active.size() == particles.n;
       if (probe.opened[s] != 0) {  // the point is in an opening: no rock to sample

@@ -6,6 +6,8 @@
 #include <span>
 #include <vector>
 
+#include "engine/state/column.hpp"
+
 namespace htmsph {
 
 template <class T>
@@ -16,6 +18,9 @@ template <class T>
 std::span<T> mspan(std::vector<T>& v) {
   return {v.data(), v.size()};
 }
+
+inline std::span<const double> cspan(const Column& c) { return {c.data(), c.size()}; }
+inline std::span<double> mspan(Column& c) { return {c.data(), c.size()}; }
 
 /// `count` doubles of `storage` starting on a 64-byte boundary (a record's groups of four
 /// then never straddle two cache lines).

@@ -164,6 +164,12 @@ int main(int argc, char** argv) {
   /* In place: the field view reads the same memory as the copy. */
   CHECK(htmsph_get_field(sim, "u", &T) == HTMSPH_OK);
   CHECK(T.components == 2 && T.component[1][7] == u[7 * 2 + 1]);
+  /* one block: component c at component[0] + c * length (a column-major n x 2 array) */
+  CHECK(T.component[1] == T.component[0] + T.length);
+  htmsph_field sig;
+  CHECK(htmsph_get_field(sim, "sigma", &sig) == HTMSPH_OK);
+  CHECK(sig.components == 4 && sig.component[3] == sig.component[0] + 3 * sig.length);
+  CHECK(sig.component[3][5] == s[5 * 4 + 3]);
   double umax = 0;
   for (size_t i = 0; i < nu; ++i) umax = fmax(umax, fabs(u[i]));
   CHECK(umax > 0);

@@ -1,8 +1,8 @@
 """The Python module against the command line: the same scene run by `htmsph run` and by
 `htmsph.Simulation` gives bitwise the same fields (frames at step 50 and at the end) and
 monitor table, stepped with or without a per-step callback; fields are NumPy views over the
-engine's memory, array() an (n, k) copy; region, material and held masks; the run's stage,
-dt and residual; Ctrl-C stops a run with a checkpoint and raises KeyboardInterrupt; close(),
+engine's memory ((n,) or, column-major, (n, k)), array() an (n, k) copy; region, material
+and held masks; the run's stage, dt and residual; Ctrl-C stops a run with a checkpoint and raises KeyboardInterrupt; close(),
 the context manager and a collection end a paused run with a checkpoint only when asked; a
 write over held temperatures lasts one pause; bad scenes raise htmsph.SceneError; a sweep
 runs from Python; the type stubs name what the module defines.
@@ -59,7 +59,6 @@ class ModuleAgainstCommandLine(unittest.TestCase):
     def assert_bitwise(self, sim, frame):
         for name in ("u", "sigma", "T"):
             mine = sim.field(name)
-            mine = np.stack(mine, axis=1) if isinstance(mine, tuple) else mine
             ref = frame[name]
             self.assertEqual(mine.shape, ref.shape, name)
             self.assertTrue(np.array_equal(mine, ref), f"{name} differs at step {sim.steps}: "
@@ -79,7 +78,7 @@ class ModuleAgainstCommandLine(unittest.TestCase):
         self.assertTrue(sim.finished)
         self.assertEqual(sim.steps, 120)
         self.assert_bitwise(sim, self.frames[120])
-        self.assertGreater(np.max(np.abs(sim.field("u")[1])), 0.0)
+        self.assertGreater(np.max(np.abs(sim.field("u")[:, 1])), 0.0)
         table = sim.monitor_table("centre")
         self.assertEqual(table.shape, (13, 5))
         self.assertEqual(table.tobytes(), self.monitors["centre"].tobytes())
@@ -202,8 +201,8 @@ class ModuleAgainstCommandLine(unittest.TestCase):
         sim.step(30)
         u = sim.array("u")
         self.assertEqual(u.shape, (200, 2))
-        self.assertTrue(np.array_equal(u, np.stack(sim.field("u"), axis=1)))
-        self.assertFalse(np.shares_memory(u, sim.field("u")[0]))  # a copy
+        self.assertTrue(np.array_equal(u, sim.field("u")))
+        self.assertFalse(np.shares_memory(u, sim.field("u")))  # a copy
         self.assertEqual(sim.array("sigma").shape, (200, 4))
         self.assertEqual(sim.array("T").shape, (200,))
         (T,) = sim.components("T")
@@ -213,12 +212,50 @@ class ModuleAgainstCommandLine(unittest.TestCase):
         self.assertTrue(np.array_equal(sim.positions(), X + u))
         self.assertGreater(np.abs(u).max(), 0.0)
         sim.set_array("u", 2 * u)
-        self.assertTrue(np.array_equal(sim.field("u")[1], 2 * u[:, 1]))
+        self.assertTrue(np.array_equal(sim.field("u")[:, 1], 2 * u[:, 1]))
         with self.assertRaises(ValueError):
             sim.set_array("u", np.zeros(200))
         with self.assertRaises(ValueError):
             sim.set_array("T", np.zeros((200, 2)))
         sim.close()
+
+    def test_vector_fields_are_views(self):
+        # (n, k) views over the engine's block storage: no copy, column-major, writable, and
+        # a write is what the next step starts from (as for a scalar field).
+        sim = htmsph.Simulation(SCENE, overrides=[GRAVITY], out_dir=os.path.join(WORK, "nk"),
+                                threads=1)
+        sim.step(10)
+        for name, k in (("u", 2), ("v", 2), ("sigma", 4), ("X", 2)):
+            f = sim.field(name)
+            self.assertEqual(f.shape, (200, k), name)
+            self.assertEqual(f.strides, (8, 8 * 200), name)
+            self.assertTrue(f.flags.f_contiguous and f.flags.writeable, name)
+            parts = sim.components(name)
+            for c in range(k):
+                self.assertTrue(np.shares_memory(f[:, c], parts[c]), name)
+                self.assertEqual(f[:, c].tobytes(), parts[c].tobytes(), name)
+            self.assertTrue(np.array_equal(f, sim.array(name)), name)
+        # the same state written through a view and through set_array steps alike
+        other = htmsph.Simulation(SCENE, overrides=[GRAVITY], out_dir=os.path.join(WORK, "nk2"),
+                                  threads=1)
+        other.step(10)
+        v = sim.field("v")
+        v[:, 1] += 1e-3
+        v[:, 0] *= 0.5
+        w = other.array("v")
+        w[:, 1] += 1e-3
+        w[:, 0] *= 0.5
+        other.set_array("v", w)
+        self.assertEqual(sim.field("v").tobytes(), other.field("v").tobytes())
+        sim.step(5)
+        other.step(5)
+        self.assertEqual(sim.field("u").tobytes(), other.field("u").tobytes())
+        moved = htmsph.Simulation(SCENE, overrides=[GRAVITY],
+                                  out_dir=os.path.join(WORK, "nk3"), threads=1)
+        moved.step(15)
+        self.assertNotEqual(moved.field("u").tobytes(), sim.field("u").tobytes())
+        for s in (sim, other, moved):
+            s.close()
 
     def test_masks_and_stage(self):
         sim = htmsph.Simulation(SCENE, out_dir=os.path.join(WORK, "mask"), threads=1)
@@ -227,7 +264,7 @@ class ModuleAgainstCommandLine(unittest.TestCase):
         self.assertEqual(sim.stages, ["load"])
         core = sim.region("core")
         self.assertEqual((core.dtype, core.shape), (np.dtype(bool), (200,)))
-        x, y = sim.field("X")
+        x, y = sim.field("X").T
         inside = (x > 0.4) & (x < 0.6) & (y > 0.1) & (y < 0.4)
         self.assertTrue(np.array_equal(core, inside))
         self.assertTrue(sim.region("all").all())
