@@ -5,7 +5,9 @@
 // rho c = 1 J/(m^3 K) (a = 1 m^2/s), thickness 1 m; the left column held at 1, the right
 // column at 0 (Dirichlet rows), every other side insulated; a smooth start field. Three
 // operations, each over the engine's for_rows under a tbb::global_control thread limit:
-//   explicit_step    one forward-Euler step at the stable limit dx^2 / (4 a)
+//   explicit_step    one forward-Euler step at the stable limit dx^2 / (4 a), on the widest
+//                    run-time SIMD path (kernels/simd.hpp); explicit_step_sse2 on SSE2;
+//                    explicit_step_scalar the scalar reference (every path the same bits)
 //   implicit_solve   one backward-Euler solve, dt = 100 x the explicit limit, from the start
 //                    field, CG to 1e-10 (the [heat] tolerance default)
 //   steady_solve     the steady state from the start field, CG to 1e-10
@@ -29,6 +31,7 @@
 #include <span>
 #include <vector>
 
+#include "kernels/simd.hpp"
 #include "bench/bench_support.hpp"
 #include "engine/links/links.hpp"
 #include "engine/sim/diffusion_solve.hpp"
@@ -138,6 +141,15 @@ void explicit_step_run(benchmark::State& state, bool reference) {
 }
 void explicit_step_bench(benchmark::State& state) { explicit_step_run(state, false); }
 void explicit_step_scalar_bench(benchmark::State& state) { explicit_step_run(state, true); }
+void explicit_step_sse2_bench(benchmark::State& state) {
+  const auto& paths = simd_paths_available();
+  if (std::find(paths.begin(), paths.end(), SimdPath::sse2) == paths.end()) {
+    state.SkipWithError("no sse2 path in this build");
+    return;
+  }
+  const SimdPathScope scope(SimdPath::sse2);
+  explicit_step_run(state, false);
+}
 
 // One solve per benchmark iteration from the start field (the copy is outside the timing).
 void solve_bench(benchmark::State& state, bool steady, bool two_level = false) {
@@ -191,6 +203,8 @@ void smoke_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(explicit_step_scalar_bench)->Name("explicit_step_scalar")->Apply(size_args)
     ->MinTime(0.3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(explicit_step_bench)->Name("explicit_step")->Apply(size_args)
+    ->MinTime(0.3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(explicit_step_sse2_bench)->Name("explicit_step_sse2")->Apply(size_args)
     ->MinTime(0.3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(implicit_solve_bench)->Name("implicit_solve")->Apply(size_args)
     ->MinTime(0.3)->Unit(benchmark::kMillisecond);

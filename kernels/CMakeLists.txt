@@ -16,6 +16,26 @@ add_library(htmsph_kernels STATIC
   simd.cpp
 )
 target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)
+
+# The run-time SIMD paths (kernels/simd.hpp): one unit per instruction set, each built for
+# that set alone whatever HTMSPH_NATIVE says (the last -march wins), chosen at start-up.
+# No fused multiply-add anywhere on these paths or in their scalar references
+# (-ffp-contract=off; AVX2 without -mfma): every path gives the same bits.
+set(HTMSPH_NO_CONTRACT $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(htmsph_kernels PRIVATE simd/path_sse2.cpp simd/path_avx2.cpp)
+  set_source_files_properties(simd/path_sse2.cpp PROPERTIES
+    COMPILE_OPTIONS "-march=x86-64;-mtune=generic;${HTMSPH_NO_CONTRACT}")
+  set_source_files_properties(simd/path_avx2.cpp PROPERTIES
+    COMPILE_OPTIONS "-march=x86-64;-mtune=generic;-mavx2;${HTMSPH_NO_CONTRACT}")
+  target_compile_definitions(htmsph_kernels PRIVATE HTMSPH_SIMD_SSE2=1 HTMSPH_SIMD_AVX2=1)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  target_sources(htmsph_kernels PRIVATE simd/path_neon.cpp)
+  set_source_files_properties(simd/path_neon.cpp PROPERTIES
+    COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
+  target_compile_definitions(htmsph_kernels PRIVATE HTMSPH_SIMD_NEON=1)
+endif()
+set_source_files_properties(diffusion.cpp PROPERTIES COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
 target_compile_options(htmsph_kernels PRIVATE -O3)
 # Under -fPIC (CMAKE_POSITION_INDEPENDENT_CODE) GCC 12 with -march=native on an AVX-512 host
 # reports avx512fintrin.h's own _mm256_undefined_pd, inlined here through xsimd, as maybe

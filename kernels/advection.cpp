@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "kernels/avx2_lanes.hpp"
+#include "kernels/simd.hpp"
 
 namespace htmsph {
 
@@ -146,7 +147,7 @@ void advection_entries(const AdvectionOperator& op, std::span<double> diag,
 #if defined(__AVX2__)
   const std::size_t n = op.offsets.size() - 1;
   const bool aligned = reinterpret_cast<std::uintptr_t>(op.packed.data()) % 32 == 0;
-  if (op.packed.size() >= 4 * n && aligned) {
+  if (op.packed.size() >= 4 * n && aligned && simd_allows(SimdPath::avx2)) {
     for (std::size_t i = begin; i < end; ++i) simd_advection_row(op, diag, offdiag, i);
     return;
   }

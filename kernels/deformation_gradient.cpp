@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "kernels/avx2_lanes.hpp"
+#include "kernels/simd.hpp"
 
 namespace htmsph {
 
@@ -172,8 +173,8 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
   const double id = add_identity ? 1.0 : 0.0;
   const std::size_t n = L.offsets.size() - 1;
   const bool aligned = reinterpret_cast<std::uintptr_t>(in.packed.data()) % 32 == 0;
-  if (in.packed.size() < 4 * n || !aligned) {
-    vector_gradient_reference(in, out, add_identity, begin, end);  // no records
+  if (in.packed.size() < 4 * n || !aligned || !simd_allows(SimdPath::avx2)) {
+    vector_gradient_reference(in, out, add_identity, begin, end);  // no records, or forced
   } else if (L.float_gradients()) {
     simd_rows(in, out, id, L.dWxf, L.dWyf, begin, end);
   } else {
@@ -186,7 +187,7 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
 
 bool vector_gradient_has_simd_path() {
 #if defined(__AVX2__)
-  return true;
+  return simd_allows(SimdPath::avx2);
 #else
   return false;
 #endif
@@ -291,7 +292,7 @@ void scalar_gradient(const ScalarGradientInput& in, const ScalarGradientOutput& 
 #if defined(__AVX2__)
   const std::size_t n = in.links.offsets.size() - 1;
   const bool aligned = reinterpret_cast<std::uintptr_t>(in.packed.data()) % 32 == 0;
-  if (in.packed.size() >= 4 * n && aligned) {
+  if (in.packed.size() >= 4 * n && aligned && simd_allows(SimdPath::avx2)) {
     const bool two = !in.b.empty();
     for (std::size_t i = begin; i < end; ++i) {
       if (!in.active.empty() && in.active[i] == 0) {

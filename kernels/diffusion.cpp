@@ -5,7 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "kernels/avx2_lanes.hpp"
+#include "kernels/simd.hpp"
+#include "kernels/simd/paths.hpp"
 
 namespace htmsph {
 
@@ -75,16 +76,29 @@ void diffusion_explicit_reference(const DiffusionOperator& op, std::span<const d
                                   std::span<const double> source,
                                   std::span<const std::uint8_t> fixed, double dt,
                                   std::span<double> out, std::size_t begin, std::size_t end) {
+  const bool broken = !op.broken_conductivity.empty();
   for (std::size_t i = begin; i < end; ++i) {
     const double pi = phi[i];
     if (fixed[i] != 0 || !takes_part(op.active, i)) {
       out[i] = pi;
       continue;
     }
-    double s = 0;
-    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
-      s += link_weight(op, i, k) * (phi[op.neighbour[k]] - pi);
+    // In quads (kernels/simd/lanes.hpp): lane l sums the links k0 + 4 b + l, the lanes past
+    // the row's end add +0, the lane sums are added in lane order. Each term as the SIMD
+    // paths form it: (A_j lambda_ij) c_k (phi_j - phi_i), A_j 0 for an inactive j.
+    const double li = op.conductivity[i], bi = broken ? op.broken_conductivity[i] : 0.0;
+    double lane[4] = {0.0, 0.0, 0.0, 0.0};
+    const std::uint32_t k0 = op.offsets[i], k1 = op.offsets[i + 1];
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      const std::uint32_t j = op.neighbour[k];
+      const double Aj = takes_part(op.active, j) ? op.area[j] : 0.0;
+      double lam = 0.0;
+      if (op.intact[k] != 0) lam = link_conductivity(op.mean, li, op.conductivity[j]);
+      else if (broken) lam = link_conductivity(op.mean, bi, op.broken_conductivity[j]);
+      lane[(k - k0) % 4] += ((Aj * lam) * op.radial[k]) * (phi[j] - pi);
     }
+    for (std::uint32_t l = (k1 - k0) % 4; l != 0 && l < 4; ++l) lane[l] += 0.0;
+    const double s = ((lane[0] + lane[1]) + lane[2]) + lane[3];
     out[i] = pi + dt * (volume[i] * s + source[i]) / capacity[i];
   }
 }
@@ -101,76 +115,24 @@ void pack_diffusion(const DiffusionOperator& op, std::span<const double> phi,
   }
 }
 
-#if defined(__AVX2__)
-namespace {
-
-/// link_conductivity of four lanes.
-inline __m256d lane_conductivity(LinkMean mean, __m256d li, __m256d lj) {
-  const __m256d s = _mm256_add_pd(li, lj);
-  if (mean == LinkMean::arithmetic) return _mm256_mul_pd(_mm256_set1_pd(0.5), s);
-  const __m256d q = _mm256_div_pd(_mm256_mul_pd(_mm256_set1_pd(2.0), _mm256_mul_pd(li, lj)), s);
-  return _mm256_and_pd(q, _mm256_cmp_pd(s, _mm256_setzero_pd(), _CMP_GT_OQ));
-}
-
-/// Row i's (L phi)_i, four links a batch from the neighbours' records: the reference's link
-/// weights per lane (A_j 0 for an inactive j; a broken link the broken conductivity's mean,
-/// or nothing), the lanes past the row's end 0, the lane sums added in lane order.
-double simd_row_sum(const DiffusionOperator& op, std::span<const double> packed,
-                    std::size_t i, double pi, bool broken) {
-  const double* base = packed.data();
-  const __m256d phi_i = _mm256_set1_pd(pi);
-  const __m256d li = _mm256_set1_pd(op.conductivity[i]);
-  const __m256d bi = _mm256_set1_pd(broken ? op.broken_conductivity[i] : 0.0);
-  __m256d s = _mm256_setzero_pd();
-  const auto batch = [&](const double* const rec[4], __m256d intact, __m256d in_row,
-                         __m256d c) {
-    __m256d r[4];  // phi_j, A_j, lambda_j, broken lambda_j
-    avx2::load_transposed(rec, 0, r);
-    __m256d lam = lane_conductivity(op.mean, li, r[2]);
-    if (broken) lam = _mm256_blendv_pd(lane_conductivity(op.mean, bi, r[3]), lam, intact);
-    else lam = _mm256_and_pd(lam, intact);
-    const __m256d w = _mm256_and_pd(_mm256_mul_pd(_mm256_mul_pd(r[1], lam), c), in_row);
-    s = _mm256_fmadd_pd(w, _mm256_sub_pd(r[0], phi_i), s);
-  };
-  const std::uint32_t k0 = op.offsets[i], k1 = op.offsets[i + 1];
-  std::uint32_t k = k0;
-  for (; k + 4 <= k1; k += 4) {
-    const avx2::LaneRecords lr = avx2::lane_records(base, 4, op.neighbour, op.intact, i, k, 4);
-    batch(lr.rec, lr.intact, lr.in_row, avx2::load4(&op.radial[k]));
-  }
-  if (k < k1) {
-    const std::uint32_t count = k1 - k;
-    const avx2::LaneRecords lr = avx2::lane_records(base, 4, op.neighbour, op.intact, i, k, count);
-    batch(lr.rec, lr.intact, lr.in_row, avx2::masked_load(op.radial, k, count));
-  }
-  return avx2::lane_sum(s);
-}
-
-}  // namespace
-#endif
-
 void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
                         std::span<const double> volume, std::span<const double> capacity,
                         std::span<const double> source, std::span<const std::uint8_t> fixed,
                         double dt, std::span<double> out, std::size_t begin, std::size_t end,
                         std::span<const double> packed) {
-#if defined(__AVX2__)
   const std::size_t n = op.offsets.size() - 1;
-  const bool aligned = reinterpret_cast<std::uintptr_t>(packed.data()) % 32 == 0;
-  if (packed.size() >= 4 * n && aligned) {
-    const bool broken = !op.broken_conductivity.empty();
-    for (std::size_t i = begin; i < end; ++i) {
-      const double pi = phi[i];
-      if (fixed[i] != 0 || !takes_part(op.active, i)) {
-        out[i] = pi;
-        continue;
-      }
-      const double s = simd_row_sum(op, packed, i, pi, broken);
-      out[i] = pi + dt * (volume[i] * s + source[i]) / capacity[i];
-    }
-    return;
-  }
+  if (packed.size() >= 4 * n) {
+    const DiffusionExplicitArgs a{op, phi, volume, capacity, source, fixed, dt, out, packed};
+#if HTMSPH_SIMD_AVX2
+    if (simd_allows(SimdPath::avx2)) return simd::diffusion_explicit_avx2(a, begin, end);
 #endif
+#if HTMSPH_SIMD_SSE2
+    if (simd_allows(SimdPath::sse2)) return simd::diffusion_explicit_sse2(a, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+    if (simd_allows(SimdPath::neon)) return simd::diffusion_explicit_neon(a, begin, end);
+#endif
+  }
   diffusion_explicit_reference(op, phi, volume, capacity, source, fixed, dt, out, begin, end);
 }
 

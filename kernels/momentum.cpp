@@ -8,6 +8,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "kernels/avx2_lanes.hpp"
+#include "kernels/simd.hpp"
 
 namespace htmsph {
 
@@ -368,6 +369,10 @@ void momentum_rows_simd(const MomentumInput& in, const MomentumOptions& o, std::
     return;
   }
 #if defined(__AVX2__)
+  if (!simd_allows(SimdPath::avx2)) {  // a narrower path forced (kernels/simd.hpp)
+    momentum_rows<Viscous, Hourglass>(in, o, fx, fy, begin, end);
+    return;
+  }
   const auto rows = [&]<bool Single>() {
     for (std::size_t i = begin; i < end; ++i) {
       if (!in.surface.empty() && in.surface[i]) {
@@ -419,7 +424,7 @@ void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
   }
 }
 
-bool momentum_has_simd_path() { return kPackedPath; }
+bool momentum_has_simd_path() { return kPackedPath && simd_allows(SimdPath::avx2); }
 
 std::size_t momentum_pack_stride(bool hourglass) {
   return hourglass ? momentum_pack::kStrideHourglass : momentum_pack::kStride;

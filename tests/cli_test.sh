@@ -74,6 +74,13 @@ sed 's/^spacing = /spacng = /' "$scene" >typo.toml
 expect "typo in a key exits 2 naming file, line and key" 2 "typo.toml:[0-9]+: key 'discretisation.spacng'" -- "$HTMSPH" run typo.toml
 expect "bad --set value exits 2" 2 "--set" -- "$HTMSPH" run "$scene" --set "discretisation.spacing=-1"
 expect "time step above the stable limit exits 2" 2 "stable mechanics limit" -- "$HTMSPH" run "$scene" --set "stage[0].dt=1.0" --out toolarge
+# The run-time SIMD path: reported by --version and in the result file, forced by HTMSPH_SIMD;
+# a path this build or CPU lacks is bad input.
+expect "version names the SIMD path" 0 "^simd: [a-z0-9]+ \(available: scalar" -- "$HTMSPH" --version
+expect "HTMSPH_SIMD=scalar is taken" 0 "^simd: scalar " -- env HTMSPH_SIMD=scalar "$HTMSPH" --version
+expect "an unknown HTMSPH_SIMD exits 2 naming the paths" 2 "HTMSPH_SIMD = 'vector9'.*allowed: scalar" -- env HTMSPH_SIMD=vector9 "$HTMSPH" run "$scene" --out badsimd
+expect "run under HTMSPH_SIMD=scalar" 0 "" -- env HTMSPH_SIMD=scalar "$HTMSPH" run "$scene" --out scalar_run --quiet
+expect "the result file names the path taken" 0 "simd: +scalar" -- "$HTMSPH" info scalar_run/run.h5
 
 # graph prints DOT.
 expect "graph prints DOT" 0 "^digraph" -- "$HTMSPH" graph "$scene"

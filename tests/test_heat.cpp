@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <iterator>
@@ -21,6 +22,7 @@
 #include "engine/sim/thermal.hpp"
 #include "engine/sim/time_step.hpp"
 #include "kernels/diffusion.hpp"
+#include "kernels/simd.hpp"
 
 using namespace htmsph;
 using namespace htmsph::test;
@@ -119,13 +121,14 @@ TEST(DiffusionKernel, LaplacianOfAQuadraticAndSign) {
   }
 }
 
-// The explicit step's SIMD path (AVX2, four links a batch over pack_diffusion's records)
-// against the scalar reference, on the strip's links at dx = 0.02 (rows of every length at
-// its edges): random phi and conductivities, every 9th pair broken, every 17th particle
-// inactive, every 23rd fixed; arithmetic and harmonic means, with and without a broken-link
-// conductivity. Every row within 1e-13 of its scale (|phi_i| + dt V_i sum |w (phi_j - phi_i)|
-// / C_i), bitwise for any split of the rows, and different from the reference somewhere.
-TEST(DiffusionKernel, ExplicitSimdAgreesWithReference) {
+// The explicit step's run-time SIMD paths (kernels/simd.hpp: sse2 and avx2 on x86-64, over
+// pack_diffusion's records, the links in quads) against the scalar reference, on the strip's
+// links at dx = 0.02 (rows of every length at its edges): random phi and conductivities,
+// every 9th pair broken, every 17th particle inactive, every 23rd fixed; arithmetic and
+// harmonic means, with and without a broken-link conductivity. Every path the build and CPU
+// have gives the reference's bits, for any split of the rows (the reference sums in the
+// paths' order without fused multiply-adds).
+TEST(DiffusionKernel, ExplicitPathsGiveTheReferenceBitwise) {
   auto sim = make(strip(0.02, "explicit", 1e-4, 0));
   const Particles& P = sim->state().particles;
   Links L = sim->state().links;
@@ -164,32 +167,49 @@ TEST(DiffusionKernel, ExplicitSimdAgreesWithReference) {
       DiffusionOperator op{L.offsets, L.neighbour, L.intact, c, area, lam, active, mean};
       if (with_broken) op.broken_conductivity = broken;
       pack_diffusion(op, phi, records, 0, n);
-      std::vector<double> ref(n), simd(n), split(n);
+      std::vector<double> ref(n);
       diffusion_explicit_reference(op, phi, volume, cap, src, fixed, dt, ref, 0, n);
-      diffusion_explicit(op, phi, volume, cap, src, fixed, dt, simd, 0, n, records);
-      for (std::size_t b = 0; b < n; b += 7) {
-        diffusion_explicit(op, phi, volume, cap, src, fixed, dt, split, b, std::min(n, b + 7),
-                           records);
-      }
-      bool differs = false;
-      for (std::size_t i = 0; i < n; ++i) {
-        double scale = std::abs(phi[i]);
-        for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-          const std::uint32_t j = L.neighbour[k];
-          scale += dt * volume[i] * area[j] * 2.0 * c[k] * std::abs(phi[j] - phi[i]) / cap[i];
+      EXPECT_NE(ref, phi);
+      for (const SimdPath path : simd_paths_available()) {
+        SCOPED_TRACE(std::string(simd_path_name(path)));
+        const SimdPathScope scope(path);
+        std::vector<double> simd(n), split(n);
+        diffusion_explicit(op, phi, volume, cap, src, fixed, dt, simd, 0, n, records);
+        for (std::size_t b = 0; b < n; b += 7) {
+          diffusion_explicit(op, phi, volume, cap, src, fixed, dt, split, b,
+                             std::min(n, b + 7), records);
         }
-        EXPECT_NEAR(simd[i], ref[i], 1e-13 * scale) << i;
-        EXPECT_EQ(split[i], simd[i]) << i;
-        differs = differs || simd[i] != ref[i];
+        EXPECT_EQ(0, std::memcmp(simd.data(), ref.data(), n * sizeof(double)));
+        EXPECT_EQ(0, std::memcmp(split.data(), ref.data(), n * sizeof(double)));
+        // without records: the reference
+        diffusion_explicit(op, phi, volume, cap, src, fixed, dt, simd, 0, n);
+        EXPECT_EQ(0, std::memcmp(simd.data(), ref.data(), n * sizeof(double)));
+        ++compared;
       }
-      EXPECT_TRUE(differs);
-      // without records: the reference, bitwise
-      diffusion_explicit(op, phi, volume, cap, src, fixed, dt, simd, 0, n);
-      EXPECT_EQ(simd, ref);
-      ++compared;
     }
   }
-  EXPECT_EQ(compared, 4);
+  EXPECT_EQ(compared, 4 * static_cast<int>(simd_paths_available().size()));
+}
+
+// The whole run under each run-time SIMD path (kernels/simd.hpp, forced as HTMSPH_SIMD forces
+// one): the explicit strip, whose only SIMD kernel is the explicit Laplacian, to its end
+// (about 1000 steps); the final T bitwise the same on every path the build and CPU have.
+TEST(HeatScene, EveryRunTimeSimdPathGivesTheSameBits) {
+  std::vector<double> first;
+  for (const SimdPath path : simd_paths_available()) {
+    const SimdPathScope scope(path);
+    auto sim = make(strip(0.02, "explicit", 0.05, 0));
+    run(*sim, std::string("paths_") + std::string(simd_path_name(path)));
+    const std::vector<double> T(sim->state().particles.T);
+    if (first.empty()) {
+      first = T;
+      continue;
+    }
+    ASSERT_EQ(T.size(), first.size());
+    EXPECT_EQ(0, std::memcmp(T.data(), first.data(), T.size() * sizeof(double)))
+        << simd_path_name(path) << " differs from scalar";
+  }
+  EXPECT_GT(*std::max_element(first.begin(), first.end()), 0.5);
 }
 
 // 1D transient conduction into a half-space: T = T1 erfc(x / (2 sqrt(a t))) (Carslaw &

@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "engine/links/links.hpp"
@@ -279,19 +282,41 @@ TEST(ScalarGradient, SimdAgreesWithScalarReference) {
   }
 }
 
-// The instruction set a run writes to /meta/simd is the one the kernels were built for:
-// "avx2" exactly when this build (the same flags as the kernels) has AVX2, and then every
-// record path runs (their has_simd_path flags agree).
-TEST(Simd, InstructionSetOfTheBuild) {
-#if defined(__AVX2__)
-  EXPECT_EQ(simd_instruction_set(), "avx2");
-  EXPECT_TRUE(momentum_has_simd_path());
-  EXPECT_TRUE(vector_gradient_has_simd_path());
-#else
-  EXPECT_EQ(simd_instruction_set(), "none");
-  EXPECT_FALSE(momentum_has_simd_path());
-  EXPECT_FALSE(vector_gradient_has_simd_path());
+// The run-time paths (kernels/simd.hpp): scalar first, sse2 on every x86-64 build, avx2
+// where the CPU has it; the widest taken unless one is forced; a path the build or CPU lacks
+// refused, naming those allowed. The compile-time AVX2 kernels (momentum, F) follow a
+// forced path: their SIMD path runs only under avx2.
+TEST(Simd, PathsChosenAtRunTime) {
+  const std::vector<SimdPath>& paths = simd_paths_available();
+  ASSERT_FALSE(paths.empty());
+  EXPECT_EQ(paths.front(), SimdPath::scalar);
+#if defined(__x86_64__)
+  EXPECT_NE(std::find(paths.begin(), paths.end(), SimdPath::sse2), paths.end());
+  const bool cpu_avx2 = __builtin_cpu_supports("avx2") != 0;
+  EXPECT_EQ(std::find(paths.begin(), paths.end(), SimdPath::avx2) != paths.end(), cpu_avx2);
+  if (std::getenv("HTMSPH_SIMD") == nullptr) {
+    EXPECT_EQ(simd_path(), paths.back());
+  }
 #endif
+  for (const SimdPath p : paths) {
+    const SimdPathScope scope(p);
+    EXPECT_EQ(simd_instruction_set(), simd_path_name(p));
+#if defined(__AVX2__)
+    EXPECT_EQ(momentum_has_simd_path(), p == SimdPath::avx2);
+    EXPECT_EQ(vector_gradient_has_simd_path(), p == SimdPath::avx2);
+#else
+    EXPECT_FALSE(momentum_has_simd_path());
+#endif
+    EXPECT_EQ(kernel_simd_paths().size(), 4u);
+  }
+  if (std::find(paths.begin(), paths.end(), SimdPath::neon) == paths.end()) {
+    try {
+      set_simd_path(SimdPath::neon);
+      ADD_FAILURE() << "neon taken on a build without it";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("allowed: scalar"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The constitutive law in closed form for a small uniaxial strain, plane strain: both

@@ -1,3 +1,4 @@
+#include "kernels/simd.hpp"
 #include "engine/sim/simulation.hpp"
 
 #include <cmath>
@@ -27,6 +28,7 @@ void set_initial_fields(const Scene& scene, Particles& p) {
 
 Simulation::Simulation(Scene scene, bool build_particles, const LinkBuilder& links)
     : scene_(std::move(scene)) {
+  static_cast<void>(simd_path());  // a bad HTMSPH_SIMD is reported here, before any work
   if (build_particles) {
     state_.particles = discretise(scene_, state_.groups);
     state_.particles.allocate(fields_needed(running_physics(scene_)));

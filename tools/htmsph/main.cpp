@@ -24,6 +24,7 @@
 #include "engine/sweep/sweep_mpi.hpp"
 #include "engine/sweep/sweep_run.hpp"
 #include "engine/version.hpp"
+#include "kernels/simd.hpp"
 #include "tools/htmsph/cli_args.hpp"
 #include "tools/htmsph/cmd_validate.hpp"
 
@@ -280,8 +281,23 @@ int main(int argc, char** argv) {
     std::cerr << "htmsph: " << e.what() << "\n(htmsph --help lists the commands)\n";
     return exit_bad_input;
   }
+  // The SIMD path (kernels/simd.hpp): a bad HTMSPH_SIMD is bad input, reported before work.
+  try {
+    static_cast<void>(htmsph::simd_path());
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "htmsph: " << e.what() << "\n";
+    return exit_bad_input;
+  }
   if (args.version) {
     std::cout << "htmsph " << htmsph::version() << " (" << htmsph::git_revision() << ")\n";
+    std::string available;
+    for (const htmsph::SimdPath p : htmsph::simd_paths_available()) {
+      if (!available.empty()) available += ' ';
+      available += htmsph::simd_path_name(p);
+    }
+    std::cout << "simd: " << htmsph::simd_instruction_set() << " (available: " << available
+              << "; HTMSPH_SIMD=NAME forces one)\n";
+    for (const std::string& k : htmsph::kernel_simd_paths()) std::cout << "  " << k << "\n";
     return exit_ok;
   }
   if (args.help) {

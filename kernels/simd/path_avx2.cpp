@@ -1,0 +1,11 @@
+// The run-time SIMD path for avx2 (kernels/simd.hpp): the templates of kernels/simd/
+// instantiated for xsimd::avx2. Built with that instruction set's flags only (kernels/CMakeLists.txt).
+#include "kernels/simd/diffusion_rows.hpp"
+
+namespace htmsph::simd {
+
+void diffusion_explicit_avx2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end) {
+  diffusion_explicit_rows<xsimd::avx2>(a, begin, end);
+}
+
+}  // namespace htmsph::simd

@@ -1,0 +1,11 @@
+// The run-time SIMD path for sse2 (kernels/simd.hpp): the templates of kernels/simd/
+// instantiated for xsimd::sse2. Built with that instruction set's flags only (kernels/CMakeLists.txt).
+#include "kernels/simd/diffusion_rows.hpp"
+
+namespace htmsph::simd {
+
+void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end) {
+  diffusion_explicit_rows<xsimd::sse2>(a, begin, end);
+}
+
+}  // namespace htmsph::simd

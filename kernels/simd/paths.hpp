@@ -1,0 +1,40 @@
+#pragma once
+// The run-time SIMD paths' entry points: each is one template of kernels/simd/*_rows.hpp
+// compiled for one instruction set in its own translation unit (kernels/simd/path_*.cpp,
+// built with that set's flags: kernels/CMakeLists.txt). HTMSPH_SIMD_<SET> is 1 where the
+// build holds the set's unit. Callers choose by simd_allows() (kernels/simd.hpp).
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#ifndef HTMSPH_SIMD_SSE2
+#define HTMSPH_SIMD_SSE2 0
+#endif
+#ifndef HTMSPH_SIMD_AVX2
+#define HTMSPH_SIMD_AVX2 0
+#endif
+#ifndef HTMSPH_SIMD_NEON
+#define HTMSPH_SIMD_NEON 0
+#endif
+
+namespace htmsph {
+
+struct DiffusionOperator;
+
+/// diffusion_explicit's arguments (kernels/diffusion.hpp), `packed` its records.
+struct DiffusionExplicitArgs {
+  const DiffusionOperator& op;
+  std::span<const double> phi, volume, capacity, source;
+  std::span<const std::uint8_t> fixed;
+  double dt;
+  std::span<double> out;
+  std::span<const double> packed;
+};
+
+namespace simd {
+void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
+void diffusion_explicit_avx2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
+void diffusion_explicit_neon(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
+}  // namespace simd
+
+}  // namespace htmsph
