@@ -5,6 +5,7 @@
 
 #include "kernels/avx2_lanes.hpp"
 #include "kernels/simd.hpp"
+#include "kernels/simd/paths.hpp"
 
 namespace htmsph {
 
@@ -201,27 +202,39 @@ void scalar_gradient_reference(const ScalarGradientInput& in, const ScalarGradie
   const bool two = !in.b.empty();
   const bool all_active = in.active.empty();
   for (std::size_t i = begin; i < end; ++i) {
-    double gx = 0, gy = 0, tx = 0, ty = 0;
+    // In quads (kernels/simd/lanes.hpp), each term as the SIMD paths form it:
+    // A_j (a_j - a_i) g_k with A_j 0 for a broken link or an inactive j.
+    double gx[4] = {0, 0, 0, 0}, gy[4] = {0, 0, 0, 0}, tx[4] = {0, 0, 0, 0}, ty[4] = {0, 0, 0, 0};
     if (all_active || in.active[i] != 0) {
-      const double ai = in.a[i];
-      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const double ai = in.a[i], bi = two ? in.b[i] : 0.0;
+      const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
+      for (std::uint32_t k = k0; k < k1; ++k) {
         const std::uint32_t j = L.neighbour[k];
-        if (L.intact[k] == 0 || (!all_active && in.active[j] == 0)) continue;
-        const double w = in.area[j] * (in.a[j] - ai);
-        gx += w * L.dWx[k];
-        gy += w * L.dWy[k];
+        const std::uint32_t l = (k - k0) % 4;
+        const bool part = L.intact[k] != 0 && (all_active || in.active[j] != 0);
+        const double Aj = part ? in.area[j] : 0.0;
+        const double w = Aj * (in.a[j] - ai);
+        gx[l] += w * L.dWx[k];
+        gy[l] += w * L.dWy[k];
         if (two) {
-          const double wt = in.area[j] * (in.b[j] - in.b[i]);
-          tx += wt * L.dWx[k];
-          ty += wt * L.dWy[k];
+          const double wt = Aj * (in.b[j] - bi);
+          tx[l] += wt * L.dWx[k];
+          ty[l] += wt * L.dWy[k];
         }
       }
+      for (std::uint32_t l = (k1 - k0) % 4; l != 0 && l < 4; ++l) {
+        gx[l] += 0.0;
+        gy[l] += 0.0;
+        tx[l] += 0.0;
+        ty[l] += 0.0;
+      }
     }
-    out.ax[i] = gx;
-    out.ay[i] = gy;
+    const auto sum = [](const double (&s)[4]) { return ((s[0] + s[1]) + s[2]) + s[3]; };
+    out.ax[i] = sum(gx);
+    out.ay[i] = sum(gy);
     if (two) {
-      out.bx[i] = tx;
-      out.by[i] = ty;
+      out.bx[i] = sum(tx);
+      out.by[i] = sum(ty);
     }
   }
 }
@@ -238,73 +251,20 @@ void pack_scalar_gradient(const ScalarGradientInput& in, std::span<double> packe
   }
 }
 
-#if defined(__AVX2__)
-namespace {
-
-/// Row i's gradients, four links a batch from the neighbours' records (an inactive
-/// neighbour's area is 0 there), the lanes past the row's end masked; the lane sums added in
-/// lane order.
-void simd_scalar_row(const ScalarGradientInput& in, const ScalarGradientOutput& out,
-                     std::size_t i, bool two) {
-  const LinkView& L = in.links;
-  const double* base = in.packed.data();
-  const __m256d ai = _mm256_set1_pd(in.a[i]);
-  const __m256d bi = _mm256_set1_pd(two ? in.b[i] : 0.0);
-  __m256d gx = _mm256_setzero_pd(), gy = gx, tx = gx, ty = gx;
-  const auto batch = [&](const double* const rec[4], __m256d live, __m256d wx, __m256d wy) {
-    __m256d r[4];  // a_j, A_j (0 inactive), b_j
-    avx2::load_transposed(rec, 0, r);
-    const __m256d A = _mm256_and_pd(r[1], live);
-    const __m256d w = _mm256_mul_pd(A, _mm256_sub_pd(r[0], ai));
-    gx = _mm256_fmadd_pd(w, wx, gx);
-    gy = _mm256_fmadd_pd(w, wy, gy);
-    if (two) {
-      const __m256d wt = _mm256_mul_pd(A, _mm256_sub_pd(r[2], bi));
-      tx = _mm256_fmadd_pd(wt, wx, tx);
-      ty = _mm256_fmadd_pd(wt, wy, ty);
-    }
-  };
-  const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-  std::uint32_t k = k0;
-  for (; k + 4 <= k1; k += 4) {
-    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, 4);
-    batch(lr.rec, lr.intact, avx2::load4(&L.dWx[k]), avx2::load4(&L.dWy[k]));
-  }
-  if (k < k1) {
-    const std::uint32_t count = k1 - k;
-    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, count);
-    batch(lr.rec, lr.intact, avx2::masked_load(L.dWx, k, count),
-          avx2::masked_load(L.dWy, k, count));
-  }
-  out.ax[i] = avx2::lane_sum(gx);
-  out.ay[i] = avx2::lane_sum(gy);
-  if (two) {
-    out.bx[i] = avx2::lane_sum(tx);
-    out.by[i] = avx2::lane_sum(ty);
-  }
-}
-
-}  // namespace
-#endif
-
 void scalar_gradient(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                      std::size_t begin, std::size_t end) {
-#if defined(__AVX2__)
   const std::size_t n = in.links.offsets.size() - 1;
-  const bool aligned = reinterpret_cast<std::uintptr_t>(in.packed.data()) % 32 == 0;
-  if (in.packed.size() >= 4 * n && aligned && simd_allows(SimdPath::avx2)) {
-    const bool two = !in.b.empty();
-    for (std::size_t i = begin; i < end; ++i) {
-      if (!in.active.empty() && in.active[i] == 0) {
-        out.ax[i] = out.ay[i] = 0.0;
-        if (two) out.bx[i] = out.by[i] = 0.0;
-        continue;
-      }
-      simd_scalar_row(in, out, i, two);
-    }
-    return;
-  }
+  if (in.packed.size() >= 4 * n) {
+#if HTMSPH_SIMD_AVX2
+    if (simd_allows(SimdPath::avx2)) return simd::scalar_gradient_avx2(in, out, begin, end);
 #endif
+#if HTMSPH_SIMD_SSE2
+    if (simd_allows(SimdPath::sse2)) return simd::scalar_gradient_sse2(in, out, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+    if (simd_allows(SimdPath::neon)) return simd::scalar_gradient_neon(in, out, begin, end);
+#endif
+  }
   scalar_gradient_reference(in, out, begin, end);
 }
 

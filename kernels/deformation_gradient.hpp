@@ -81,13 +81,13 @@ struct ScalarGradientOutput {
 void pack_scalar_gradient(const ScalarGradientInput& in, std::span<double> packed,
                           std::size_t begin, std::size_t end);
 
-/// The gradients of rows [begin, end). With in.packed and AVX2 four links at a time; they
-/// agree with scalar_gradient_reference to round-off (tests/test_mechanics_kernels) and for
-/// any split of the rows.
+/// The gradients of rows [begin, end). With in.packed on the run-time SIMD path
+/// (kernels/simd.hpp, kernels/simd/gradient_rows.hpp); every path gives
+/// scalar_gradient_reference's bits (tests/test_mechanics_kernels), for any split of rows.
 void scalar_gradient(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                      std::size_t begin, std::size_t end);
 
-/// The same, one link at a time: the scalar reference.
+/// The same, one link at a time in the paths' order (quads): the scalar reference.
 void scalar_gradient_reference(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                                std::size_t begin, std::size_t end);
 

@@ -72,16 +72,16 @@ void pack_diffusion(const DiffusionOperator& op, std::span<const double> phi,
 /// One forward-Euler step: out_i = phi_i + dt (V_i (L phi)_i + source_i) / capacity_i for
 /// free rows; out_i = phi_i for fixed (Dirichlet) and inactive rows. capacity_i = rho c V
 /// (J/K), volume V_i (m^3), source_i (W, heat into the particle). `out` must not alias phi.
-/// With `packed` (pack_diffusion of the same op and phi) and AVX2 the rows run four links at
-/// a time (diffusion.cpp); they agree with diffusion_explicit_reference to round-off
-/// (tests/test_heat.cpp) and for any split of the rows. Without: the reference.
+/// With `packed` (pack_diffusion of the same op and phi) the rows run on the run-time SIMD
+/// path (kernels/simd.hpp, kernels/simd/diffusion_rows.hpp); every path gives
+/// diffusion_explicit_reference's bits (tests/test_heat.cpp), for any split of the rows.
 void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi,
                         std::span<const double> volume, std::span<const double> capacity,
                         std::span<const double> source, std::span<const std::uint8_t> fixed,
                         double dt, std::span<double> out, std::size_t begin, std::size_t end,
                         std::span<const double> packed = {});
 
-/// The same step, one link at a time: the scalar reference.
+/// The same step, one link at a time in the paths' order (quads): the scalar reference.
 void diffusion_explicit_reference(const DiffusionOperator& op, std::span<const double> phi,
                                   std::span<const double> volume,
                                   std::span<const double> capacity,

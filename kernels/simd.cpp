@@ -111,20 +111,20 @@ bool simd_allows(SimdPath p) {
 std::string_view simd_instruction_set() { return simd_path_name(simd_path()); }
 
 std::vector<std::string> kernel_simd_paths() {
-  // The kernels built for AVX2 at compile time (momentum, F, gradients, the upwind
-  // operator) and the explicit Laplacian's run-time paths.
+  // The kernels built for AVX2 at compile time (momentum, F, the upwind operator) and the
+  // run-time ones (the explicit Laplacian, the scalar gradients).
 #if defined(__AVX2__)
   const bool avx2_build = true;
 #else
   const bool avx2_build = false;
 #endif
   const std::string fixed = avx2_build && simd_allows(SimdPath::avx2) ? "avx2" : "scalar";
-  std::string laplacian = "scalar";
-  if (simd_allows(SimdPath::avx2) && HTMSPH_SIMD_AVX2) laplacian = "avx2";
-  else if (simd_allows(SimdPath::sse2) && HTMSPH_SIMD_SSE2) laplacian = "sse2";
-  else if (simd_allows(SimdPath::neon) && HTMSPH_SIMD_NEON) laplacian = "neon";
-  return {"momentum: " + fixed, "deformation gradient, scalar gradients: " + fixed,
-          "upwind advection: " + fixed, "explicit Laplacian: " + laplacian};
+  std::string run_time = "scalar";
+  if (simd_allows(SimdPath::avx2) && HTMSPH_SIMD_AVX2) run_time = "avx2";
+  else if (simd_allows(SimdPath::sse2) && HTMSPH_SIMD_SSE2) run_time = "sse2";
+  else if (simd_allows(SimdPath::neon) && HTMSPH_SIMD_NEON) run_time = "neon";
+  return {"momentum: " + fixed, "deformation gradient: " + fixed, "upwind advection: " + fixed,
+          "explicit Laplacian: " + run_time, "scalar gradients (Darcy velocity): " + run_time};
 }
 
 }  // namespace htmsph

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -214,12 +215,13 @@ TEST(DeformationGradient, SimdAgreesWithScalarReference) {
   }
 }
 
-// scalar_gradient (the Darcy velocity's grad H and grad T): the SIMD path over
-// pack_scalar_gradient's records against the scalar reference on a block with broken links
-// (every 5th pair) and inactive particles (every 11th), one and two fields: every row within
-// 1e-13 of its scale, inactive rows 0, bitwise for any split of the rows; the gradient of an
-// affine field on the interior rows is its slope (the corrected gradients: 1e-9).
-TEST(ScalarGradient, SimdAgreesWithScalarReference) {
+// scalar_gradient (the Darcy velocity's grad H and grad T): the run-time SIMD paths
+// (kernels/simd.hpp) over pack_scalar_gradient's records against the scalar reference on a
+// block with broken links (every 5th pair) and inactive particles (every 11th), one and two
+// fields: every path the build and CPU have gives the reference's bits, for any split of the
+// rows, inactive rows 0; the gradient of an affine field on the interior rows is its slope
+// (the corrected gradients: 1e-9).
+TEST(ScalarGradient, EveryPathGivesTheReferenceBitwise) {
   Block b(22, 18, 0.1);
   Links& L = b.links;
   const std::size_t n = b.n;
@@ -257,28 +259,23 @@ TEST(ScalarGradient, SimdAgreesWithScalarReference) {
     scalar_gradient_reference(in, outs(r), 0, n);
     pack_scalar_gradient(in, records, 0, n);
     in.packed = records;
-    scalar_gradient(in, outs(s4), 0, n);
-    for (std::size_t q = 0; q < n; q += 5) scalar_gradient(in, outs(p4), q, std::min(n, q + 5));
-    bool differs = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      double scale = 0;
-      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-        const std::uint32_t j = L.neighbour[k];
-        const double g = std::abs(L.dWx[k]) + std::abs(L.dWy[k]);
-        scale += b.area[j] * (std::abs(a[j] - a[i]) + std::abs(t[j] - t[i])) * g;
-      }
+    for (const SimdPath path : simd_paths_available()) {
+      SCOPED_TRACE(std::string(simd_path_name(path)));
+      const SimdPathScope scope(path);
+      for (int c = 0; c < 4; ++c) s4[c].assign(n, -1.0), p4[c].assign(n, -1.0);
+      scalar_gradient(in, outs(s4), 0, n);
+      for (std::size_t q = 0; q < n; q += 5) scalar_gradient(in, outs(p4), q, std::min(n, q + 5));
       for (int c = 0; c < (two ? 4 : 2); ++c) {
-        EXPECT_NEAR(s4[c][i], r[c][i], 1e-13 * scale) << i << " " << c;
-        EXPECT_EQ(p4[c][i], s4[c][i]) << i << " " << c;
-        if (!active[i]) {
-          EXPECT_EQ(s4[c][i], 0.0) << i;
+        EXPECT_EQ(0, std::memcmp(s4[c].data(), r[c].data(), n * sizeof(double))) << c;
+        EXPECT_EQ(0, std::memcmp(p4[c].data(), r[c].data(), n * sizeof(double))) << c;
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!active[i]) {
+            EXPECT_EQ(s4[c][i], 0.0) << i;
+          }
         }
-        differs = differs || s4[c][i] != r[c][i];
       }
     }
-    if (vector_gradient_has_simd_path()) {
-      EXPECT_TRUE(differs);
-    }
+    EXPECT_GT(*std::max_element(r[0].begin(), r[0].end()), 0.0);
   }
 }
 
@@ -307,7 +304,7 @@ TEST(Simd, PathsChosenAtRunTime) {
 #else
     EXPECT_FALSE(momentum_has_simd_path());
 #endif
-    EXPECT_EQ(kernel_simd_paths().size(), 4u);
+    EXPECT_EQ(kernel_simd_paths().size(), 5u);
   }
   if (std::find(paths.begin(), paths.end(), SimdPath::neon) == paths.end()) {
     try {

@@ -3,7 +3,9 @@
 // tolerance. Units: kappa = 1 m/s and S = n alpha_w rho_w g = 1 1/m, so D_h = 1 m^2/s.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -14,6 +16,7 @@
 #include "tests/sim_test_support.hpp"
 #include "engine/sim/seepage.hpp"
 #include "engine/sim/simulation.hpp"
+#include "kernels/simd.hpp"
 
 using namespace htmsph;
 using namespace htmsph::test;
@@ -78,6 +81,30 @@ TEST(Seepage, OneDimensionalTransientExplicitAndImplicit) {
     const double e = erfc_error(*sim, t);
     std::cout << "[seepage 1D] " << method << " L2 error " << e << "\n";
     EXPECT_LT(e, 0.01) << method;
+  }
+}
+
+// The explicit strip under each run-time SIMD path (kernels/simd.hpp): its SIMD kernels are
+// the explicit Laplacian and the Darcy velocity's gradient; after about 200 steps p and the
+// Darcy velocity are bitwise the same on every path the build and CPU have.
+TEST(Seepage, EveryRunTimeSimdPathGivesTheSameBits) {
+  std::vector<double> first;
+  for (const SimdPath path : simd_paths_available()) {
+    const SimdPathScope scope(path);
+    auto sim = make(strip(0.02, "explicit", 0.02, 0.0));
+    run(*sim, std::string("paths_") + std::string(simd_path_name(path)));
+    const Particles& P = sim->state().particles;
+    std::vector<double> state(P.p);
+    state.insert(state.end(), P.vwx.begin(), P.vwx.end());
+    state.insert(state.end(), P.vwy.begin(), P.vwy.end());
+    if (first.empty()) {
+      first = state;
+      EXPECT_GT(*std::max_element(P.vwx.begin(), P.vwx.end()), 0.0);
+      continue;
+    }
+    ASSERT_EQ(state.size(), first.size());
+    EXPECT_EQ(0, std::memcmp(state.data(), first.data(), state.size() * sizeof(double)))
+        << simd_path_name(path) << " differs from scalar";
   }
 }
 

@@ -1,11 +1,17 @@
 // The run-time SIMD path for sse2 (kernels/simd.hpp): the templates of kernels/simd/
 // instantiated for xsimd::sse2. Built with that instruction set's flags only (kernels/CMakeLists.txt).
 #include "kernels/simd/diffusion_rows.hpp"
+#include "kernels/simd/gradient_rows.hpp"
 
 namespace htmsph::simd {
 
 void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end) {
   diffusion_explicit_rows<xsimd::sse2>(a, begin, end);
+}
+
+void scalar_gradient_sse2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                          std::size_t begin, std::size_t end) {
+  scalar_gradient_rows<xsimd::sse2>(in, out, begin, end);
 }
 
 }  // namespace htmsph::simd

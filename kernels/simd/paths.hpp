@@ -20,6 +20,8 @@
 namespace htmsph {
 
 struct DiffusionOperator;
+struct ScalarGradientInput;
+struct ScalarGradientOutput;
 
 /// diffusion_explicit's arguments (kernels/diffusion.hpp), `packed` its records.
 struct DiffusionExplicitArgs {
@@ -35,6 +37,12 @@ namespace simd {
 void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
 void diffusion_explicit_avx2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
 void diffusion_explicit_neon(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
+void scalar_gradient_sse2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                          std::size_t begin, std::size_t end);
+void scalar_gradient_avx2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                          std::size_t begin, std::size_t end);
+void scalar_gradient_neon(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+                          std::size_t begin, std::size_t end);
 }  // namespace simd
 
 }  // namespace htmsph
