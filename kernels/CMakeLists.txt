@@ -36,7 +36,7 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   target_compile_definitions(htmsph_kernels PRIVATE HTMSPH_SIMD_NEON=1)
 endif()
 # The scalar references of the run-time kernels, without contraction as the paths.
-set_source_files_properties(diffusion.cpp deformation_gradient.cpp PROPERTIES
+set_source_files_properties(diffusion.cpp deformation_gradient.cpp advection.cpp PROPERTIES
   COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
 target_compile_options(htmsph_kernels PRIVATE -O3)
 # Under -fPIC (CMAKE_POSITION_INDEPENDENT_CODE) GCC 12 with -march=native on an AVX-512 host

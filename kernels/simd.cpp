@@ -111,8 +111,8 @@ bool simd_allows(SimdPath p) {
 std::string_view simd_instruction_set() { return simd_path_name(simd_path()); }
 
 std::vector<std::string> kernel_simd_paths() {
-  // The kernels built for AVX2 at compile time (momentum, F, the upwind operator) and the
-  // run-time ones (the explicit Laplacian, the scalar gradients).
+  // The kernels built for AVX2 at compile time (momentum, F) and the run-time ones (the
+  // explicit Laplacian, the scalar gradients, the upwind operator).
 #if defined(__AVX2__)
   const bool avx2_build = true;
 #else
@@ -123,8 +123,9 @@ std::vector<std::string> kernel_simd_paths() {
   if (simd_allows(SimdPath::avx2) && HTMSPH_SIMD_AVX2) run_time = "avx2";
   else if (simd_allows(SimdPath::sse2) && HTMSPH_SIMD_SSE2) run_time = "sse2";
   else if (simd_allows(SimdPath::neon) && HTMSPH_SIMD_NEON) run_time = "neon";
-  return {"momentum: " + fixed, "deformation gradient: " + fixed, "upwind advection: " + fixed,
-          "explicit Laplacian: " + run_time, "scalar gradients (Darcy velocity): " + run_time};
+  return {"momentum: " + fixed, "deformation gradient: " + fixed,
+          "explicit Laplacian: " + run_time, "scalar gradients (Darcy velocity): " + run_time,
+          "upwind advection: " + run_time};
 }
 
 }  // namespace htmsph

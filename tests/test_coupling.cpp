@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <iostream>
 #include <numbers>
 #include <random>
@@ -24,6 +25,7 @@
 #include "engine/sim/thermal.hpp"
 #include "engine/validate/references.hpp"
 #include "kernels/advection.hpp"
+#include "kernels/simd.hpp"
 #include "kernels/coupling_sources.hpp"
 #include "kernels/diffusion.hpp"
 #include "tests/sim_test_support.hpp"
@@ -605,13 +607,37 @@ TEST(Coupling, UpwindAdvectionIsExactForLinearFieldsAndMonotone) {
   }
 }
 
-// The SIMD path of advection_entries (AVX2, four links a batch over pack_advection's
-// records) against the scalar reference on the same scene: random velocities (a few rows at
-// rest), every 11th pair broken, every 13th particle inactive; every entry within 1e-13 of
-// its row's largest (the rows' sums run in another order), the same links upstream (the
-// entries' zeros), bitwise for any split of the rows, different somewhere; the
-// lattice-line velocity of the test above gives the same zeros.
-TEST(Coupling, UpwindSimdAgreesWithReference) {
+// The Ogata-Banks strip with advection (explicit heat, HT) under each run-time SIMD path
+// (kernels/simd.hpp): every link loop of the scene runs on it (the explicit Laplacian, the
+// Darcy velocity, the upwind operator); after 30 s of heat time T, p and the Darcy velocity
+// are bitwise the same on every path the build and CPU have.
+TEST(Coupling, EveryRunTimeSimdPathGivesTheSameBits) {
+  std::vector<double> first;
+  for (const SimdPath path : simd_paths_available()) {
+    const SimdPathScope scope(path);
+    auto sim = make(ogata_scene(0.02, 1.0, 0.2, 1e-3, 0.01, 30.0, "explicit", "HT"));
+    run(*sim, std::string("ogata_paths_") + std::string(simd_path_name(path)));
+    const Particles& P = sim->state().particles;
+    std::vector<double> state(P.T);
+    for (const auto* f : {&P.p, &P.kappa}) state.insert(state.end(), f->begin(), f->end());
+    state.insert(state.end(), P.vwx.begin(), P.vwx.end());
+    if (first.empty()) {
+      first = state;
+      EXPECT_GT(*std::max_element(P.vwx.begin(), P.vwx.end()), 0.0);
+      continue;
+    }
+    ASSERT_EQ(state.size(), first.size());
+    EXPECT_EQ(0, std::memcmp(state.data(), first.data(), state.size() * sizeof(double)))
+        << simd_path_name(path) << " differs from scalar";
+  }
+}
+
+// The upwind operator's run-time SIMD paths (kernels/simd.hpp, over pack_advection's records)
+// against the scalar reference on the Ogata-Banks strip with random velocities (every 29th
+// at rest), every 11th pair broken, every 13th particle inactive: every path the build and
+// CPU have gives the reference's entries bitwise, for any split of the rows; the
+// lattice-line velocity of the test above too.
+TEST(Coupling, UpwindPathsGiveTheReferenceBitwise) {
   auto sim = make(ogata_scene(0.05, 1.0, 0.6, 1e-3, 0.01, 1.0, "explicit", "HT"));
   const Particles& P = sim->state().particles;
   Links L = sim->state().links;
@@ -631,36 +657,34 @@ TEST(Coupling, UpwindSimdAgreesWithReference) {
   }
   radial_factors(L.offsets, L.neighbour, P.X, P.Y, sph_kernel_of(sim->scene().discretisation),
                  radial, 0, P.n);
-  std::vector<double> storage;
-  storage.resize(4 * P.n + 8);
-  const auto skip = ((32 - reinterpret_cast<std::uintptr_t>(storage.data()) % 32) % 32) / 8;
-  const std::span<double> records(storage.data() + skip, 4 * P.n);
+  std::vector<double> storage(4 * P.n);
+  const std::span<double> records(storage);
+  int compared = 0;
   const auto compare = [&](std::span<const double> wx, std::span<const double> wy) {
     AdvectionOperator op{L.offsets, L.neighbour, L.intact, radial, area, P.X, P.Y,
                          wx, wy, cw, active};
-    std::vector<double> rd(P.n), ro(L.size()), sd(P.n), so(L.size()), pd(P.n), po(L.size());
+    std::vector<double> rd(P.n), ro(L.size());
     advection_entries_reference(op, rd, ro, 0, P.n);
+    EXPECT_LT(*std::min_element(rd.begin(), rd.end()), 0.0);
     pack_advection(op, records, 0, P.n);
     op.packed = records;
-    advection_entries(op, sd, so, 0, P.n);
-    for (std::size_t b = 0; b < P.n; b += 7) advection_entries(op, pd, po, b, std::min(P.n, b + 7));
-    bool differs = false;
-    for (std::size_t i = 0; i < P.n; ++i) {
-      const double scale = std::abs(rd[i]);
-      EXPECT_NEAR(sd[i], rd[i], 1e-13 * scale) << i;
-      EXPECT_EQ(pd[i], sd[i]) << i;
-      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-        EXPECT_NEAR(so[k], ro[k], 1e-13 * scale) << i << " " << k;
-        EXPECT_EQ(so[k] == 0, ro[k] == 0) << i << " " << k;
-        EXPECT_EQ(po[k], so[k]) << k;
-        differs = differs || so[k] != ro[k];
-      }
+    for (const SimdPath path : simd_paths_available()) {
+      SCOPED_TRACE(std::string(simd_path_name(path)));
+      const SimdPathScope scope(path);
+      std::vector<double> sd(P.n, -1), so(L.size(), -1), pd(P.n, -1), po(L.size(), -1);
+      advection_entries(op, sd, so, 0, P.n);
+      for (std::size_t b = 0; b < P.n; b += 7) advection_entries(op, pd, po, b, std::min(P.n, b + 7));
+      EXPECT_EQ(0, std::memcmp(sd.data(), rd.data(), P.n * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(so.data(), ro.data(), L.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(pd.data(), rd.data(), P.n * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(po.data(), ro.data(), L.size() * sizeof(double)));
+      ++compared;
     }
-    return differs;
   };
-  EXPECT_TRUE(compare(vx, vy));
+  compare(vx, vy);
   const std::vector<double> along(P.n, 0.3), tiny(P.n, 0.3e-18);
   compare(along, tiny);
+  EXPECT_EQ(compared, 2 * static_cast<int>(simd_paths_available().size()));
 }
 
 // ---------------------------------------------------------------- fixed-stress split

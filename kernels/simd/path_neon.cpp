@@ -1,5 +1,6 @@
 // The run-time SIMD path for neon (kernels/simd.hpp): the templates of kernels/simd/
 // instantiated for xsimd::neon64. Built with that instruction set's flags only (kernels/CMakeLists.txt).
+#include "kernels/simd/advection_rows.hpp"
 #include "kernels/simd/diffusion_rows.hpp"
 #include "kernels/simd/gradient_rows.hpp"
 
@@ -12,6 +13,11 @@ void diffusion_explicit_neon(const DiffusionExplicitArgs& a, std::size_t begin, 
 void scalar_gradient_neon(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                           std::size_t begin, std::size_t end) {
   scalar_gradient_rows<xsimd::neon64>(in, out, begin, end);
+}
+
+void advection_entries_neon(const AdvectionOperator& op, std::span<double> diag,
+                            std::span<double> offdiag, std::size_t begin, std::size_t end) {
+  advection_rows<xsimd::neon64>(op, diag, offdiag, begin, end);
 }
 
 }  // namespace htmsph::simd

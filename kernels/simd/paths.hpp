@@ -19,6 +19,7 @@
 
 namespace htmsph {
 
+struct AdvectionOperator;
 struct DiffusionOperator;
 struct ScalarGradientInput;
 struct ScalarGradientOutput;
@@ -43,6 +44,12 @@ void scalar_gradient_avx2(const ScalarGradientInput& in, const ScalarGradientOut
                           std::size_t begin, std::size_t end);
 void scalar_gradient_neon(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                           std::size_t begin, std::size_t end);
+void advection_entries_sse2(const AdvectionOperator& op, std::span<double> diag,
+                            std::span<double> offdiag, std::size_t begin, std::size_t end);
+void advection_entries_avx2(const AdvectionOperator& op, std::span<double> diag,
+                            std::span<double> offdiag, std::size_t begin, std::size_t end);
+void advection_entries_neon(const AdvectionOperator& op, std::span<double> diag,
+                            std::span<double> offdiag, std::size_t begin, std::size_t end);
 }  // namespace simd
 
 }  // namespace htmsph
