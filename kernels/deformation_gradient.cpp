@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "kernels/avx2_lanes.hpp"
 #include "kernels/simd.hpp"
 #include "kernels/simd/paths.hpp"
 
@@ -63,10 +62,11 @@ void linear_rows(const VectorGradientInput& in, const TensorOutput& out, double 
   for (std::size_t i = begin; i < end; ++i) {
     if (quadratic_row_done(in, out, id, i)) continue;
     const double axi = in.ax[i], ayi = in.ay[i];
-    // two partial sums (even and odd links): one running sum made every link wait for the
-    // previous link's add (four cycles a link)
-    double g[2][4] = {};
-    const auto add = [&](std::uint32_t k, double* s) {
+    // In quads (kernels/simd/lanes.hpp), each term as the SIMD paths form it.
+    double g[4][4] = {};  // [lane][xx, xy, yx, yy]
+    const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
+    for (std::uint32_t k = k0; k < k1; ++k) {
+      double* s = g[(k - k0) % 4];
       const std::uint32_t j = L.neighbour[k];
       const double w = L.intact[k] ? in.area[j] : 0.0;
       const double dax = w * (in.ax[j] - axi), day = w * (in.ay[j] - ayi);
@@ -75,73 +75,17 @@ void linear_rows(const VectorGradientInput& in, const TensorOutput& out, double 
       s[1] += dax * wy;
       s[2] += day * wx;
       s[3] += day * wy;
-    };
-    const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-    std::uint32_t k = k0;
-    for (; k + 1 < k1; k += 2) {
-      add(k, g[0]);
-      add(k + 1, g[1]);
     }
-    if (k < k1) add(k, g[0]);
-    out.xx[i] = id + (g[0][0] + g[1][0]);
-    out.xy[i] = g[0][1] + g[1][1];
-    out.yx[i] = g[0][2] + g[1][2];
-    out.yy[i] = id + (g[0][3] + g[1][3]);
+    for (std::uint32_t l = (k1 - k0) % 4; l != 0 && l < 4; ++l) {
+      for (double& v : g[l]) v += 0.0;
+    }
+    const auto sum = [&](int c) { return ((g[0][c] + g[1][c]) + g[2][c]) + g[3][c]; };
+    out.xx[i] = id + sum(0);
+    out.xy[i] = sum(1);
+    out.yx[i] = sum(2);
+    out.yy[i] = id + sum(3);
   }
 }
-
-#if defined(__AVX2__)
-/// One first-order row, four links a batch (AVX2): each neighbour's area and field from its
-/// record (pack_vector_gradient: 32 bytes, one load a lane and a transpose), the gradients
-/// loaded as they lie (double, or float widened), broken links and the lanes past the row's
-/// end masked to 0. Each lane's terms are the reference's; the four sums of a row run per
-/// lane and are added in lane order at the end.
-template <typename G>
-void simd_row(const VectorGradientInput& in, const TensorOutput& out, double id,
-              std::span<const G> gx, std::span<const G> gy, std::size_t i) {
-  const LinkView& L = in.links;
-  const double* base = in.packed.data();
-  const __m256d axi = _mm256_set1_pd(in.ax[i]), ayi = _mm256_set1_pd(in.ay[i]);
-  __m256d sxx = _mm256_setzero_pd(), sxy = sxx, syx = sxx, syy = sxx;
-  const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-  const auto batch = [&](const double* const rec[4], __m256d live, __m256d wx, __m256d wy) {
-    __m256d r[4];  // area, a_x, a_y of j
-    avx2::load_transposed(rec, 0, r);
-    const __m256d A = _mm256_and_pd(r[0], live), aj = r[1], bj = r[2];
-    const __m256d dax = _mm256_mul_pd(A, _mm256_sub_pd(aj, axi));
-    const __m256d day = _mm256_mul_pd(A, _mm256_sub_pd(bj, ayi));
-    sxx = _mm256_fmadd_pd(dax, wx, sxx);
-    sxy = _mm256_fmadd_pd(dax, wy, sxy);
-    syx = _mm256_fmadd_pd(day, wx, syx);
-    syy = _mm256_fmadd_pd(day, wy, syy);
-  };
-  // whole batches (count 4: lane_records' tail branch folds away), then the row's tail
-  std::uint32_t k = k0;
-  for (; k + 4 <= k1; k += 4) {
-    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, 4);
-    batch(lr.rec, lr.intact, avx2::load4(&gx[k]), avx2::load4(&gy[k]));
-  }
-  if (k < k1) {
-    const std::uint32_t count = k1 - k;
-    const avx2::LaneRecords lr = avx2::lane_records(base, 4, L.neighbour, L.intact, i, k, count);
-    batch(lr.rec, lr.intact, avx2::masked_load(gx, k, count), avx2::masked_load(gy, k, count));
-  }
-  out.xx[i] = id + avx2::lane_sum(sxx);
-  out.xy[i] = avx2::lane_sum(sxy);
-  out.yx[i] = avx2::lane_sum(syx);
-  out.yy[i] = id + avx2::lane_sum(syy);
-}
-
-template <typename G>
-void simd_rows(const VectorGradientInput& in, const TensorOutput& out, double id,
-               std::span<const G> gx, std::span<const G> gy, std::size_t begin,
-               std::size_t end) {
-  for (std::size_t i = begin; i < end; ++i) {
-    if (quadratic_row_done(in, out, id, i)) continue;
-    simd_row(in, out, id, gx, gy, i);
-  }
-}
-#endif
 
 }  // namespace
 
@@ -169,30 +113,22 @@ void pack_vector_gradient(const VectorGradientInput& in, std::span<double> packe
 
 void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
                      std::size_t begin, std::size_t end) {
-#if defined(__AVX2__)
-  const LinkView& L = in.links;
-  const double id = add_identity ? 1.0 : 0.0;
-  const std::size_t n = L.offsets.size() - 1;
-  const bool aligned = reinterpret_cast<std::uintptr_t>(in.packed.data()) % 32 == 0;
-  if (in.packed.size() < 4 * n || !aligned || !simd_allows(SimdPath::avx2)) {
-    vector_gradient_reference(in, out, add_identity, begin, end);  // no records, or forced
-  } else if (L.float_gradients()) {
-    simd_rows(in, out, id, L.dWxf, L.dWyf, begin, end);
-  } else {
-    simd_rows(in, out, id, L.dWx, L.dWy, begin, end);
-  }
-#else
-  vector_gradient_reference(in, out, add_identity, begin, end);
+  const std::size_t n = in.links.offsets.size() - 1;
+  if (in.packed.size() >= 4 * n) {
+#if HTMSPH_SIMD_AVX2
+    if (simd_allows(SimdPath::avx2)) return simd::vector_gradient_avx2(in, out, add_identity, begin, end);
 #endif
+#if HTMSPH_SIMD_SSE2
+    if (simd_allows(SimdPath::sse2)) return simd::vector_gradient_sse2(in, out, add_identity, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+    if (simd_allows(SimdPath::neon)) return simd::vector_gradient_neon(in, out, add_identity, begin, end);
+#endif
+  }
+  vector_gradient_reference(in, out, add_identity, begin, end);
 }
 
-bool vector_gradient_has_simd_path() {
-#if defined(__AVX2__)
-  return simd_allows(SimdPath::avx2);
-#else
-  return false;
-#endif
-}
+bool vector_gradient_has_simd_path() { return simd_path() != SimdPath::scalar; }
 
 // ---------------------------------------------------------------- scalar gradients
 

@@ -24,8 +24,8 @@ struct VectorGradientInput {
   std::span<const double> ax, ay;  // the field, per particle
   QuadraticView quad{};            // empty `on`: first-order everywhere
   std::span<const double> Bxx{}, Bxy{}, Byx{}, Byy{};  // B_i, with `quad` only
-  // the SIMD path's records (pack_vector_gradient: area, a_x, a_y, 0 per particle, 32-byte
-  // aligned); empty: vector_gradient is the reference
+  // the SIMD paths' records (pack_vector_gradient: area, a_x, a_y, 0 per particle); empty:
+  // vector_gradient is the reference
   std::span<const double> packed{};
 };
 
@@ -39,19 +39,18 @@ void pack_vector_gradient(const VectorGradientInput& in, std::span<double> packe
                           std::size_t begin, std::size_t end);
 
 /// Writes G_i (plus the identity when `add_identity`, giving F from u) for rows [begin, end).
-/// With AVX2 and in.packed the first-order rows run four links at a time (one 32-byte record
-/// of the neighbour a lane, deformation_gradient.cpp; AVX2 gathers of the three values were
-/// slower than the scalar loop); they agree with vector_gradient_reference to round-off
-/// (tests/test_mechanics_kernels: 1e-13 of the row's largest term) and for any split of the
-/// rows.
+/// With in.packed the first-order rows run on the run-time SIMD path (kernels/simd.hpp,
+/// kernels/simd/vector_gradient_rows.hpp: one record of the neighbour a lane; gathers of the
+/// three values were slower than the scalar loop); every path gives
+/// vector_gradient_reference's bits (tests/test_mechanics_kernels), for any split of rows.
 void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, bool add_identity,
                      std::size_t begin, std::size_t end);
 
-/// The same, one link at a time (two partial sums a row): the scalar reference.
+/// The same, one link at a time in the paths' order (quads): the scalar reference.
 void vector_gradient_reference(const VectorGradientInput& in, const TensorOutput& out,
                                bool add_identity, std::size_t begin, std::size_t end);
 
-/// Whether this build has vector_gradient's SIMD path (AVX2).
+/// Whether vector_gradient takes a SIMD path on the run-time path (any but scalar).
 bool vector_gradient_has_simd_path();
 
 // ---------------------------------------------------------------- scalar gradients

@@ -111,7 +111,7 @@ bool simd_allows(SimdPath p) {
 std::string_view simd_instruction_set() { return simd_path_name(simd_path()); }
 
 std::vector<std::string> kernel_simd_paths() {
-  // The kernels built for AVX2 at compile time (momentum, F) and the run-time ones (the
+  // The kernel built for AVX2 at compile time (momentum) and the run-time ones (F, the
   // explicit Laplacian, the scalar gradients, the upwind operator).
 #if defined(__AVX2__)
   const bool avx2_build = true;
@@ -123,7 +123,7 @@ std::vector<std::string> kernel_simd_paths() {
   if (simd_allows(SimdPath::avx2) && HTMSPH_SIMD_AVX2) run_time = "avx2";
   else if (simd_allows(SimdPath::sse2) && HTMSPH_SIMD_SSE2) run_time = "sse2";
   else if (simd_allows(SimdPath::neon) && HTMSPH_SIMD_NEON) run_time = "neon";
-  return {"momentum: " + fixed, "deformation gradient: " + fixed,
+  return {"momentum: " + fixed, "deformation gradient: " + run_time,
           "explicit Laplacian: " + run_time, "scalar gradients (Darcy velocity): " + run_time,
           "upwind advection: " + run_time};
 }

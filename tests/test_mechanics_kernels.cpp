@@ -11,6 +11,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/links/links.hpp"
@@ -145,12 +146,11 @@ TEST(DeformationGradient, BrokenLinksCarryNothing) {
   EXPECT_EQ(F.xy[i], 0.0);
 }
 
-// The SIMD path of vector_gradient (AVX2, four links a batch, records) against the scalar
-// reference: every row within 1e-13 of the row's scale (sum of |A_j (a_j - a_i) g_k|) for a
-// random field with broken links and rows of every length (a 22 x 18 block: edge rows of 9 to
-// 28 links, so every tail length), double and float link data; bitwise the same for any
-// split of the rows; and the sums' order differs somewhere (the SIMD path ran).
-TEST(DeformationGradient, SimdAgreesWithScalarReference) {
+// The run-time SIMD paths of vector_gradient (kernels/simd.hpp, over the records) against the
+// scalar reference for a random field with broken links and rows of every length (a 22 x 18
+// block: edge rows of 9 to 28 links, so every tail length), double and float link data: every
+// path the build and CPU have gives the reference's bits, for any split of the rows.
+TEST(DeformationGradient, EveryPathGivesTheReferenceBitwise) {
   Block b(22, 18, 0.1);
   Links& L = b.links;
   std::mt19937 rng(5);
@@ -180,36 +180,18 @@ TEST(DeformationGradient, SimdAgreesWithScalarReference) {
     in.packed = records;
     Tensor R(b.n), S(b.n), P(b.n);
     vector_gradient_reference(in, R.out(), true, 0, b.n);
-    vector_gradient(in, S.out(), true, 0, b.n);
-    for (std::size_t r = 0; r < b.n; r += 5) vector_gradient(in, P.out(), true, r, std::min(b.n, r + 5));
-    bool differs = false;
-    for (std::size_t i = 0; i < b.n; ++i) {
-      double scale = 0;
-      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
-        const std::uint32_t j = L.neighbour[k];
-        const double g = std::abs(L.dWx[k]) + std::abs(L.dWy[k]);
-        scale += b.area[j] * (std::abs(ux[j] - ux[i]) + std::abs(uy[j] - uy[i])) * g;
+    for (const SimdPath path : simd_paths_available()) {
+      SCOPED_TRACE(std::string(simd_path_name(path)));
+      const SimdPathScope scope(path);
+      vector_gradient(in, S.out(), true, 0, b.n);
+      for (std::size_t r = 0; r < b.n; r += 5) vector_gradient(in, P.out(), true, r, std::min(b.n, r + 5));
+      for (const auto& [s_, r_] : {std::pair{&S.xx, &R.xx}, {&S.xy, &R.xy}, {&S.yx, &R.yx},
+                                   {&S.yy, &R.yy}, {&P.xx, &R.xx}, {&P.yy, &R.yy}}) {
+        EXPECT_EQ(0, std::memcmp(s_->data(), r_->data(), b.n * sizeof(double)));
       }
-      ASSERT_GT(scale, 0) << i;
-      EXPECT_NEAR(S.xx[i], R.xx[i], 1e-13 * scale) << i;
-      EXPECT_NEAR(S.xy[i], R.xy[i], 1e-13 * scale) << i;
-      EXPECT_NEAR(S.yx[i], R.yx[i], 1e-13 * scale) << i;
-      EXPECT_NEAR(S.yy[i], R.yy[i], 1e-13 * scale) << i;
-      EXPECT_EQ(P.xx[i], S.xx[i]) << i;
-      EXPECT_EQ(P.xy[i], S.xy[i]) << i;
-      EXPECT_EQ(P.yx[i], S.yx[i]) << i;
-      EXPECT_EQ(P.yy[i], S.yy[i]) << i;
-      differs = differs || S.xy[i] != R.xy[i] || S.yx[i] != R.yx[i];  // (xx, yy: the
-      // identity added rounds the sums' last bits away)
     }
-    if (vector_gradient_has_simd_path()) {
-      EXPECT_TRUE(differs);
-    }
-    // without records (or misaligned ones): the reference, bitwise
+    // without records: the reference, bitwise
     in.packed = {};
-    vector_gradient(in, S.out(), true, 0, b.n);
-    EXPECT_EQ(S.xy, R.xy);
-    in.packed = records.subspan(1);
     vector_gradient(in, S.out(), true, 0, b.n);
     EXPECT_EQ(S.xy, R.xy);
   }
@@ -281,8 +263,8 @@ TEST(ScalarGradient, EveryPathGivesTheReferenceBitwise) {
 
 // The run-time paths (kernels/simd.hpp): scalar first, sse2 on every x86-64 build, avx2
 // where the CPU has it; the widest taken unless one is forced; a path the build or CPU lacks
-// refused, naming those allowed. The compile-time AVX2 kernels (momentum, F) follow a
-// forced path: their SIMD path runs only under avx2.
+// refused, naming those allowed. The compile-time AVX2 kernel (momentum) follows a forced
+// path: its SIMD path runs only under avx2; F's runs on every path but scalar.
 TEST(Simd, PathsChosenAtRunTime) {
   const std::vector<SimdPath>& paths = simd_paths_available();
   ASSERT_FALSE(paths.empty());
@@ -300,9 +282,10 @@ TEST(Simd, PathsChosenAtRunTime) {
     EXPECT_EQ(simd_instruction_set(), simd_path_name(p));
 #if defined(__AVX2__)
     EXPECT_EQ(momentum_has_simd_path(), p == SimdPath::avx2);
-    EXPECT_EQ(vector_gradient_has_simd_path(), p == SimdPath::avx2);
+    EXPECT_EQ(vector_gradient_has_simd_path(), p != SimdPath::scalar);
 #else
     EXPECT_FALSE(momentum_has_simd_path());
+    EXPECT_EQ(vector_gradient_has_simd_path(), p != SimdPath::scalar);
 #endif
     EXPECT_EQ(kernel_simd_paths().size(), 5u);
   }

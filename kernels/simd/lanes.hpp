@@ -46,6 +46,10 @@ struct Lanes {
     if (count >= 2) return B::load_unaligned(v);
     return B{count > 0 ? v[0] : 0.0, 0.0};
   }
+  /// The same of float values, widened.
+  static B load(const float* v, std::uint32_t count) {
+    return B{count > 0 ? double{v[0]} : 0.0, count > 1 ? double{v[1]} : 0.0};
+  }
 };
 
 #if defined(__SSE2__) && !defined(__AVX2__)
@@ -75,6 +79,14 @@ struct Lanes<xsimd::sse2> {
   static B load(const double* v, std::uint32_t count) {
     if (count >= 2) return B(_mm_loadu_pd(v));
     return B(_mm_set_sd(count > 0 ? v[0] : 0.0));
+  }
+  static B load(const float* v, std::uint32_t count) {
+    if (count >= 2) {
+      double two;  // the two floats as one 8-byte load
+      std::memcpy(&two, v, sizeof two);
+      return B(_mm_cvtps_pd(_mm_castpd_ps(_mm_set_sd(two))));
+    }
+    return B(_mm_set_sd(count > 0 ? double{v[0]} : 0.0));
   }
 };
 #endif
@@ -114,6 +126,12 @@ struct Lanes<xsimd::avx2> {
   static B load(const double* v, std::uint32_t count) {
     if (count >= 4) return B::load_unaligned(v);
     return B(_mm256_maskload_pd(v, below_bits(count)));  // reads only the lanes below count
+  }
+  static B load(const float* v, std::uint32_t count) {
+    if (count >= 4) return B(_mm256_cvtps_pd(_mm_loadu_ps(v)));
+    const __m128i lanes = _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(count)),
+                                          _mm_setr_epi32(0, 1, 2, 3));
+    return B(_mm256_cvtps_pd(_mm_maskload_ps(v, lanes)));
   }
 };
 #endif

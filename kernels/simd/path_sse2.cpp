@@ -3,6 +3,7 @@
 #include "kernels/simd/advection_rows.hpp"
 #include "kernels/simd/diffusion_rows.hpp"
 #include "kernels/simd/gradient_rows.hpp"
+#include "kernels/simd/vector_gradient_rows.hpp"
 
 namespace htmsph::simd {
 
@@ -18,6 +19,11 @@ void scalar_gradient_sse2(const ScalarGradientInput& in, const ScalarGradientOut
 void advection_entries_sse2(const AdvectionOperator& op, std::span<double> diag,
                             std::span<double> offdiag, std::size_t begin, std::size_t end) {
   advection_rows<xsimd::sse2>(op, diag, offdiag, begin, end);
+}
+
+void vector_gradient_sse2(const VectorGradientInput& in, const TensorOutput& out,
+                          bool add_identity, std::size_t begin, std::size_t end) {
+  vector_gradient_rows<xsimd::sse2>(in, out, add_identity, begin, end);
 }
 
 }  // namespace htmsph::simd

@@ -23,6 +23,8 @@ struct AdvectionOperator;
 struct DiffusionOperator;
 struct ScalarGradientInput;
 struct ScalarGradientOutput;
+struct TensorOutput;
+struct VectorGradientInput;
 
 /// diffusion_explicit's arguments (kernels/diffusion.hpp), `packed` its records.
 struct DiffusionExplicitArgs {
@@ -50,6 +52,12 @@ void advection_entries_avx2(const AdvectionOperator& op, std::span<double> diag,
                             std::span<double> offdiag, std::size_t begin, std::size_t end);
 void advection_entries_neon(const AdvectionOperator& op, std::span<double> diag,
                             std::span<double> offdiag, std::size_t begin, std::size_t end);
+void vector_gradient_sse2(const VectorGradientInput& in, const TensorOutput& out,
+                          bool add_identity, std::size_t begin, std::size_t end);
+void vector_gradient_avx2(const VectorGradientInput& in, const TensorOutput& out,
+                          bool add_identity, std::size_t begin, std::size_t end);
+void vector_gradient_neon(const VectorGradientInput& in, const TensorOutput& out,
+                          bool add_identity, std::size_t begin, std::size_t end);
 }  // namespace simd
 
 }  // namespace htmsph
