@@ -36,11 +36,6 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   target_compile_definitions(htmsph_kernels PRIVATE HTMSPH_SIMD_NEON=1)
 endif()
 # The scalar references of the run-time kernels, without contraction as the paths.
-set_source_files_properties(diffusion.cpp deformation_gradient.cpp advection.cpp PROPERTIES
-  COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
+set_source_files_properties(diffusion.cpp deformation_gradient.cpp advection.cpp momentum.cpp
+  PROPERTIES COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
 target_compile_options(htmsph_kernels PRIVATE -O3)
-# Under -fPIC (CMAKE_POSITION_INDEPENDENT_CODE) GCC 12 with -march=native on an AVX-512 host
-# reports avx512fintrin.h's own _mm256_undefined_pd, inlined here through xsimd, as maybe
-# uninitialised: a false positive in the compiler's header, absent without -fPIC.
-set_source_files_properties(momentum.cpp PROPERTIES
-  COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -5,10 +5,8 @@
 #include <cstring>
 #include <vector>
 
-#include <xsimd/xsimd.hpp>
-
-#include "kernels/avx2_lanes.hpp"
 #include "kernels/simd.hpp"
+#include "kernels/simd/paths.hpp"
 
 namespace htmsph {
 
@@ -65,11 +63,11 @@ inline void dissipative_link(const MomentumInput& in, const MomentumOptions& o, 
   }
 }
 
-/// Row i. Surface: the row or a neighbour has the quadratic correction, so a link's
-/// gradients are g_ij = A_i r + w C_i q and -g_ji = A_j r - w C_j q (gradient_correction.hpp);
-/// otherwise g_ij = B_i r and -g_ji = B_j r, read as the stored gradient and Q_j r.
-template <bool Viscous, bool Hourglass, bool Surface>
-inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+/// Row i where the row or a neighbour has the quadratic surface correction, so a link's
+/// gradients are g_ij = A_i r + w C_i q and -g_ji = A_j r - w C_j q (gradient_correction.hpp),
+/// one link at a time on every path (the other rows: momentum_row_quads).
+template <bool Viscous, bool Hourglass>
+inline void momentum_surface_row_of(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                          std::span<double> fy, std::size_t i) {
   const LinkView& L = in.links;
   [[maybe_unused]] const double eps_h2 = 0.01 * o.h * o.h;
@@ -85,14 +83,14 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
     [[maybe_unused]] const ElasticConstants& ci = in.constants[in.material[i]];
     [[maybe_unused]] const double xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
     [[maybe_unused]] const double rho_i = in.density[i];
-    [[maybe_unused]] const bool quad_i = Surface && in.quad.on[i];
+    const bool quad_i = in.quad.on[i];
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       if (!L.intact[k]) continue;
       const std::uint32_t j = L.neighbour[k];
       const double Aj = in.area[j];
       const double gx = L.dWx[k], gy = L.dWy[k];
       const double rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;  // raw gradient
-      if constexpr (Surface) {
+      {
         const QuadraticView& q = in.quad;
         const double dX = in.X[j] - in.X[i], dY = in.Y[j] - in.Y[i];
         const RawLink r = raw_link(mxx, mxy, myx, myy, gx, gy, dX, dY, q.inv_length);
@@ -108,9 +106,6 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
         const double ty = in.Ry0[j] * r.q0 + in.Ry1[j] * r.q1 + in.Ry2[j] * r.q2;
         ax += Aj * ((pxx * sx + pxy * sy) + (in.Qxx[j] * rx + in.Qxy[j] * ry) - r.w * tx);
         ay += Aj * ((pyx * sx + pyy * sy) + (in.Qyx[j] * rx + in.Qyy[j] * ry) - r.w * ty);
-      } else {
-        ax += Aj * ((pxx * gx + pxy * gy) + (in.Qxx[j] * rx + in.Qxy[j] * ry));
-        ay += Aj * ((pyx * gx + pyy * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
       }
       if constexpr (Viscous || Hourglass) {
         dissipative_link<Viscous, Hourglass>(in, o, i, k, rx, ry, {xi, yi, rho_i, eps_h2}, ci,
@@ -133,258 +128,103 @@ inline void momentum_row(const MomentumInput& in, const MomentumOptions& o, std:
   }
 }
 
+/// Row i without the surface correction in the SIMD paths' order and arithmetic
+/// (kernels/simd/momentum_rows.hpp): lane l of the row takes the links k0 + 4 b + l, each
+/// link's force on i complete (V_i A_j, m_i, gamma V_i / 2 applied per link; a broken link's
+/// terms computed and multiplied by 0), the lanes past the row's end add +0, the lane sums
+/// are added in lane order. G: the gradients and W in double, or the links' float copies.
+template <bool Viscous, bool Hourglass, typename G>
+void momentum_row_quads(const MomentumInput& in, const MomentumOptions& o, const G* gxs,
+                        const G* gys, const G* Ws, std::span<double> fx, std::span<double> fy,
+                        std::size_t i) {
+  const LinkView& L = in.links;
+  const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
+  const double mxx = in.Byy[i] / bdet, mxy = -in.Bxy[i] / bdet;
+  const double myx = -in.Byx[i] / bdet, myy = in.Bxx[i] / bdet;
+  const double pxx = in.Pxx[i], pxy = in.Pxy[i], pyx = in.Pyx[i], pyy = in.Pyy[i];
+  const double Vi = in.volume[i], xi = in.X[i] + in.ux[i], yi = in.Y[i] + in.uy[i];
+  const double vxi = in.vx[i], vyi = in.vy[i], rho_i = in.density[i];
+  const ElasticConstants& mi = in.constants[in.material[i]];
+  const double ci = mi.wave_speed, Ei = mi.youngs;
+  const double half_mi = 0.5 * in.mass[i], hg = 0.5 * o.hourglass * in.volume[i];
+  const double h = o.h, eps_h2 = 0.01 * o.h * o.h;
+  const double alpha = o.viscosity_alpha, beta = o.viscosity_beta;
+  double sx[4] = {0, 0, 0, 0}, sy[4] = {0, 0, 0, 0};
+  const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
+  for (std::uint32_t k = k0; k < k1; ++k) {
+    const std::uint32_t j = L.neighbour[k];
+    const bool live = L.intact[k] != 0;
+    const double gx = gxs[k], gy = gys[k];
+    const double Aj = in.area[j];
+    const double VA = live ? Vi * Aj : 0.0;
+    const double rx = mxx * gx + mxy * gy, ry = myx * gx + myy * gy;
+    double f_x = VA * ((pxx * gx + pxy * gy) + (in.Qxx[j] * rx + in.Qxy[j] * ry));
+    double f_y = VA * ((pyx * gx + pyy * gy) + (in.Qyx[j] * rx + in.Qyy[j] * ry));
+    if constexpr (Viscous || Hourglass) {
+      const double dx = (in.X[j] + in.ux[j]) - xi, dy = (in.Y[j] + in.uy[j]) - yi;
+      const double r2 = dx * dx + dy * dy;
+      const ElasticConstants& mj = in.constants[in.material[j]];
+      if constexpr (Viscous) {
+        const double rho_j = in.density[j];
+        const double rho_ij = 0.5 * (rho_i + rho_j);
+        const double inv_v = 1.0 / ((r2 + eps_h2) * rho_ij);
+        const double vr = (in.vx[j] - vxi) * dx + (in.vy[j] - vyi) * dy;
+        const bool approach = live && vr < 0.0;
+        const double c = 0.5 * (ci + mj.wave_speed);
+        const double mu_rho = h * vr * inv_v;  // mu / rho_ij
+        const double Pi = (beta * (mu_rho * rho_ij) - alpha * c) * mu_rho;
+        const double s = approach ? half_mi * rho_j * Aj * Pi : 0.0;
+        f_x = f_x - s * (gx + in.Bxx[j] * rx + in.Bxy[j] * ry);
+        f_y = f_y - s * (gy + in.Byx[j] * rx + in.Byy[j] * ry);
+      }
+      if constexpr (Hourglass) {
+        const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
+        const double inv_h = 1.0 / ((Xx * Xx + Xy * Xy) * r2);
+        const double ex =
+            (in.Fxx[i] + in.Fxx[j]) * Xx + (in.Fxy[i] + in.Fxy[j]) * Xy - 2.0 * dx;
+        const double ey =
+            (in.Fyx[i] + in.Fyx[j]) * Xx + (in.Fyy[i] + in.Fyy[j]) * Xy - 2.0 * dy;
+        const double E = 0.5 * (Ei + mj.youngs);
+        const double Wk = Ws[k];
+        const double s = live ? hg * E * Aj * Wk * (ex * dx + ey * dy) * inv_h : 0.0;
+        f_x = f_x - s * dx;
+        f_y = f_y - s * dy;
+      }
+    }
+    sx[(k - k0) % 4] += f_x;
+    sy[(k - k0) % 4] += f_y;
+  }
+  for (std::uint32_t l = (k1 - k0) % 4; l != 0 && l < 4; ++l) {
+    sx[l] += 0.0;
+    sy[l] += 0.0;
+  }
+  fx[i] = ((sx[0] + sx[1]) + sx[2]) + sx[3];
+  fy[i] = ((sy[0] + sy[1]) + sy[2]) + sy[3];
+}
+
 template <bool Viscous, bool Hourglass>
 void momentum_rows(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                    std::span<double> fy, std::size_t begin, std::size_t end) {
-  if (in.surface.empty()) {
-    for (std::size_t i = begin; i < end; ++i) momentum_row<Viscous, Hourglass, false>(in, o, fx, fy, i);
-    return;
-  }
+  const LinkView& L = in.links;
+  const bool single = L.float_gradients();
   for (std::size_t i = begin; i < end; ++i) {
-    if (in.surface[i]) momentum_row<Viscous, Hourglass, true>(in, o, fx, fy, i);
-    else momentum_row<Viscous, Hourglass, false>(in, o, fx, fy, i);
-  }
-}
-
-// ---------------------------------------------------------------- the SIMD path
-// The rows without the surface correction, four links at a time (xsimd batches of 4
-// doubles, AVX2). A neighbour's values are not gathered from a dozen arrays (one gather
-// instruction per value and batch, the old path's cost) but read from
-// its record of pack_momentum: 16 (24 with hourglass control) doubles in one or two cache
-// lines, four contiguous loads per lane and batch, turned into one batch per value by a 4 x 4
-// transpose. A row's last batch masks its lanes past the row end (they read the row's own
-// record; the link arrays by masked loads, not through a stack copy, whose 32-byte reload of
-// four 8-byte stores would wait for them) and broken links. Each lane's force on i is
-// complete (V_i, m_i and gamma V_i / 2 applied per link, link_forces): one pair of
-// accumulators per row. The arithmetic is the reference's, but for the viscous term:
-// mu / rho_ij and mu^2 / rho_ij from one division, h v.x / ((r^2 + eps h^2) rho_ij), instead
-// of two. Sums run in another order, so results agree with the reference to round-off, and
-// depend on the row and the link arrays only: the same for any split of rows among threads.
-
-#if defined(__AVX2__)
-constexpr bool kPackedPath = true;
-using Batch = xsimd::batch<double, xsimd::avx2>;
-using Lanes = Batch::batch_bool_type;
-static_assert(Batch::size == 4, "AVX2: 4 doubles a batch");
-
-/// The four doubles at offset g of the lanes' records, one batch per value: out[c] holds
-/// record[l][g + c] in lane l.
-inline void load_group(const double* const rec[4], std::size_t g, Batch out[4]) {
-  __m256d v[4];
-  avx2::load_transposed(rec, g, v);
-  for (int c = 0; c < 4; ++c) out[c] = Batch(v[c]);
-}
-
-/// The two doubles at offset g of the lanes' records, one batch per value (load_group for a
-/// group of two: four 16-byte loads, two inserts and two unpacks).
-inline void load_pair(const double* const rec[4], std::size_t g, Batch out[2]) {
-  const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(rec[0] + g)),
-                                         _mm_loadu_pd(rec[2] + g), 1);  // r0 | r2
-  const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(rec[1] + g)),
-                                         _mm_loadu_pd(rec[3] + g), 1);  // r1 | r3
-  out[0] = Batch(_mm256_unpacklo_pd(a, b));
-  out[1] = Batch(_mm256_unpackhi_pd(a, b));
-}
-
-
-/// Row i's values that every link of its row reads, one batch each.
-struct RowBatch {
-  Batch mxx, mxy, myx, myy;  // B_i^-1: a corrected gradient back to the raw one
-  Batch pxx, pxy, pyx, pyy;  // P_i
-  Batch Vi, xi, yi, vxi, vyi, rho_i, ci, Ei;
-  Batch half_mi, hg;         // m_i / 2 (viscosity), gamma V_i / 2 (hourglass)
-  Batch h, eps_h2, alpha, beta;
-  Batch Xi, Yi, Fxxi, Fxyi, Fyxi, Fyyi;  // hourglass control only
-  const double* rec;                     // the row's own record
-};
-
-template <bool Hourglass>
-inline RowBatch row_batch(const MomentumInput& in, const MomentumOptions& o, std::size_t i) {
-  using namespace momentum_pack;
-  const double* ri = in.packed.data() + i * in.packed_stride;
-  const double bdet = in.Bxx[i] * in.Byy[i] - in.Bxy[i] * in.Byx[i];
-  RowBatch r;
-  r.mxx = Batch(in.Byy[i] / bdet), r.mxy = Batch(-in.Bxy[i] / bdet);
-  r.myx = Batch(-in.Byx[i] / bdet), r.myy = Batch(in.Bxx[i] / bdet);
-  r.pxx = Batch(in.Pxx[i]), r.pxy = Batch(in.Pxy[i]), r.pyx = Batch(in.Pyx[i]);
-  r.pyy = Batch(in.Pyy[i]);
-  r.Vi = Batch(in.volume[i]);
-  r.xi = Batch(ri[kx]), r.yi = Batch(ri[ky]), r.vxi = Batch(ri[kvx]), r.vyi = Batch(ri[kvy]);
-  r.rho_i = Batch(ri[krho]), r.ci = Batch(ri[kc]), r.Ei = Batch(ri[kE]);
-  r.half_mi = Batch(0.5 * in.mass[i]), r.hg = Batch(0.5 * o.hourglass * in.volume[i]);
-  r.h = Batch(o.h), r.eps_h2 = Batch(0.01 * o.h * o.h);
-  r.alpha = Batch(o.viscosity_alpha), r.beta = Batch(o.viscosity_beta);
-  if constexpr (Hourglass) {
-    r.Xi = Batch(ri[kX]), r.Yi = Batch(ri[kY]);
-    r.Fxxi = Batch(ri[kFxx]), r.Fxyi = Batch(ri[kFxy]), r.Fyxi = Batch(ri[kFyx]);
-    r.Fyyi = Batch(ri[kFyy]);
-  }
-  r.rec = ri;
-  return r;
-}
-
-/// Links [k, k + count) of a row, count <= 4: the lanes' records, which are intact, the
-/// corrected gradient and (hourglass control) W. A whole batch reads the link arrays as they
-/// are; lanes past the row's end read the row's own record, masked.
-struct LinkBatch {
-  const double* rec[4];
-  Lanes live;
-  Batch gx, gy, W;
-};
-
-/// Single: the gradients and W from the links' float copies, else the doubles.
-template <bool Hourglass, bool Single>
-inline LinkBatch link_batch(const MomentumInput& in, const RowBatch& r, std::uint32_t k,
-                            std::uint32_t count) {
-  const LinkView& L = in.links;
-  const auto& gx = [&] { if constexpr (Single) return L.dWxf; else return L.dWx; }();
-  const auto& gy = [&] { if constexpr (Single) return L.dWyf; else return L.dWy; }();
-  const auto& W = [&] { if constexpr (Single) return L.Wf; else return L.W; }();
-  const std::size_t S = in.packed_stride;
-  const double* base = in.packed.data();
-  LinkBatch b;
-  if (count == 4) {
-    for (std::uint32_t l = 0; l < 4; ++l) b.rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
-    std::uint32_t bytes;
-    std::memcpy(&bytes, &L.intact[k], 4);
-    b.live = Lanes(avx2::lanes_intact(bytes));
-    b.gx = Batch(avx2::load4(&gx[k]));
-    b.gy = Batch(avx2::load4(&gy[k]));
-    if constexpr (Hourglass) b.W = Batch(avx2::load4(&W[k]));
-  } else {
-    // lanes l < count: masked loads (no lane past the link arrays' end is read; the loads of
-    // a vector assembled from scalar stores would wait for the stores to retire)
-    std::uint32_t bytes = 0;
-    for (std::uint32_t l = 0; l < count; ++l) {
-      b.rec[l] = base + std::size_t{L.neighbour[k + l]} * S;
-      bytes |= std::uint32_t{L.intact[k + l]} << (8 * l);
-    }
-    for (std::uint32_t l = count; l < 4; ++l) b.rec[l] = r.rec;
-    b.live = Lanes(avx2::lanes_intact(bytes));
-    b.gx = Batch(avx2::masked_load(gx, k, count));
-    b.gy = Batch(avx2::masked_load(gy, k, count));
-    if constexpr (Hourglass) b.W = Batch(avx2::masked_load(W, k, count));
-  }
-  return b;
-}
-
-/// The force on i (N) of each lane's link, 0 on a masked lane: the reference's terms, each
-/// scaled as the reference scales its sums (V_i, m_i, gamma V_i / 2).
-template <bool Viscous, bool Hourglass>
-inline void link_forces(const RowBatch& r, const LinkBatch& b, Batch& fx, Batch& fy) {
-  const Batch zero(0.0);
-  Batch g0[4], g1[4];
-  load_group(b.rec, 0, g0);  // A, Qxx, Qxy, Qyx
-  load_group(b.rec, 4, g1);  // Qyy, x, y, vx
-  const Batch Aj = g0[0];
-  const Batch VA = xsimd::select(b.live, r.Vi * Aj, zero);
-  const Batch rx = r.mxx * b.gx + r.mxy * b.gy, ry = r.myx * b.gx + r.myy * b.gy;
-  fx = VA * ((r.pxx * b.gx + r.pxy * b.gy) + (g0[1] * rx + g0[2] * ry));
-  fy = VA * ((r.pyx * b.gx + r.pyy * b.gy) + (g0[3] * rx + g1[0] * ry));
-  if constexpr (Viscous || Hourglass) {
-    const Batch dx = g1[1] - r.xi, dy = g1[2] - r.yi;
-    const Batch r2 = dx * dx + dy * dy;
-    Batch g2[4], g3[4];
-    load_group(b.rec, 8, g2);   // vy, rho, Bxx, Bxy
-    load_group(b.rec, 12, g3);  // Byx, Byy, c, E
-    [[maybe_unused]] Batch rho_ij, dv, inv_v;  // viscous: (r^2 + eps h^2) rho_ij, its inverse
-    [[maybe_unused]] Batch Xx, Xy, dh, inv_h;  // hourglass: |X_ij|^2 r^2, its inverse
-    [[maybe_unused]] Batch g4[4], g5[2];
-    if constexpr (Viscous) {
-      rho_ij = 0.5 * (r.rho_i + g2[1]);
-      dv = (r2 + r.eps_h2) * rho_ij;
-    }
-    if constexpr (Hourglass) {
-      load_group(b.rec, 16, g4);  // X, Y, Fxx, Fxy
-      load_pair(b.rec, 20, g5);   // Fyx, Fyy
-      Xx = g4[0] - r.Xi, Xy = g4[1] - r.Yi;
-      dh = (Xx * Xx + Xy * Xy) * r2;
-    }
-    // a division each, both issued before either term's arithmetic (one shared division,
-    // 1 / dv = dh / (dv dh), lengthened the chain and was slower); masked lanes have j = i,
-    // so dh = 0 and inf or NaN there: every use is selected away
-    if constexpr (Viscous) inv_v = 1.0 / dv;
-    if constexpr (Hourglass) inv_h = 1.0 / dh;
-    if constexpr (Viscous) {
-      const Batch vr = (g1[3] - r.vxi) * dx + (g2[0] - r.vyi) * dy;
-      // every batch, without a branch on whether a lane approaches: the branch waited on the
-      // batch's longest chain and, mispredicted, flushed the two batches in flight
-      // (docs/PERFORMANCE.md)
-      const auto approach = b.live && (vr < zero);
-      const Batch rho_j = g2[1];
-      const Batch c = 0.5 * (r.ci + g3[2]);
-      const Batch mu_rho = r.h * vr * inv_v;  // mu / rho_ij
-      const Batch Pi = (r.beta * (mu_rho * rho_ij) - r.alpha * c) * mu_rho;
-      const Batch s = xsimd::select(approach, r.half_mi * rho_j * Aj * Pi, zero);
-      fx -= s * (b.gx + g2[2] * rx + g2[3] * ry);
-      fy -= s * (b.gy + g3[0] * rx + g3[1] * ry);
-    }
-    if constexpr (Hourglass) {
-      const Batch ex = (r.Fxxi + g4[2]) * Xx + (r.Fxyi + g4[3]) * Xy - 2.0 * dx;
-      const Batch ey = (r.Fyxi + g5[0]) * Xx + (r.Fyyi + g5[1]) * Xy - 2.0 * dy;
-      const Batch E = 0.5 * (r.Ei + g3[3]);
-      const Batch s =
-          xsimd::select(b.live, r.hg * E * Aj * b.W * (ex * dx + ey * dy) * inv_h, zero);
-      fx -= s * dx;
-      fy -= s * dy;
+    if (!in.surface.empty() && in.surface[i]) {
+      momentum_surface_row_of<Viscous, Hourglass>(in, o, fx, fy, i);
+    } else if (single) {
+      momentum_row_quads<Viscous, Hourglass>(in, o, L.dWxf.data(), L.dWyf.data(), L.Wf.data(),
+                                             fx, fy, i);
+    } else {
+      momentum_row_quads<Viscous, Hourglass>(in, o, L.dWx.data(), L.dWy.data(), L.W.data(), fx,
+                                             fy, i);
     }
   }
 }
 
-/// Row i on the SIMD path (see above).
-template <bool Viscous, bool Hourglass, bool Single>
-void momentum_row_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
-                       std::span<double> fy, std::size_t i) {
-  const LinkView& L = in.links;
-  const RowBatch r = row_batch<Hourglass>(in, o, i);
-  const std::uint32_t k0 = L.offsets[i], k1 = L.offsets[i + 1];
-  Batch sx(0.0), sy(0.0);
-  for (std::uint32_t k = k0; k < k1; k += 4) {
-    const LinkBatch b = link_batch<Hourglass, Single>(in, r, k, std::min<std::uint32_t>(4, k1 - k));
-    Batch f_x, f_y;
-    link_forces<Viscous, Hourglass>(r, b, f_x, f_y);
-    sx += f_x;
-    sy += f_y;
-  }
-  fx[i] = avx2::lane_sum(sx);
-  fy[i] = avx2::lane_sum(sy);
-}
-#else
-constexpr bool kPackedPath = false;
-#endif
-
-/// Whether in carries records for the SIMD path with these options.
-template <bool Hourglass>
-bool has_records(const MomentumInput& in) {
+/// Whether in carries records for the SIMD paths with these options.
+bool has_records(const MomentumInput& in, bool hourglass) {
   const std::size_t n = in.links.offsets.size() - 1;
-  return kPackedPath && in.packed_stride >= momentum_pack_stride(Hourglass) &&
+  return in.packed_stride >= momentum_pack_stride(hourglass) &&
          in.packed.size() >= n * in.packed_stride;
-}
-
-template <bool Viscous, bool Hourglass>
-void momentum_rows_simd(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
-                        std::span<double> fy, std::size_t begin, std::size_t end) {
-  if (!has_records<Hourglass>(in)) {
-    momentum_rows<Viscous, Hourglass>(in, o, fx, fy, begin, end);  // no records: the reference
-    return;
-  }
-#if defined(__AVX2__)
-  if (!simd_allows(SimdPath::avx2)) {  // a narrower path forced (kernels/simd.hpp)
-    momentum_rows<Viscous, Hourglass>(in, o, fx, fy, begin, end);
-    return;
-  }
-  const auto rows = [&]<bool Single>() {
-    for (std::size_t i = begin; i < end; ++i) {
-      if (!in.surface.empty() && in.surface[i]) {
-        momentum_row<Viscous, Hourglass, true>(in, o, fx, fy, i);
-      } else {
-        momentum_row_simd<Viscous, Hourglass, Single>(in, o, fx, fy, i);
-      }
-    }
-  };
-  if (in.links.float_gradients()) rows.template operator()<true>();
-  else rows.template operator()<false>();
-#endif
 }
 
 }  // namespace
@@ -402,12 +242,28 @@ void momentum_reference(const MomentumInput& in, const MomentumOptions& options,
 
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
               std::span<double> fy, std::size_t begin, std::size_t end) {
+  if (has_records(in, options.hourglass > 0)) {
+#if HTMSPH_SIMD_AVX2
+    if (simd_allows(SimdPath::avx2)) return simd::momentum_avx2(in, options, fx, fy, begin, end);
+#endif
+#if HTMSPH_SIMD_SSE2
+    if (simd_allows(SimdPath::sse2)) return simd::momentum_sse2(in, options, fx, fy, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+    if (simd_allows(SimdPath::neon)) return simd::momentum_neon(in, options, fx, fy, begin, end);
+#endif
+  }
+  momentum_reference(in, options, fx, fy, begin, end);
+}
+
+void momentum_surface_row(const MomentumInput& in, const MomentumOptions& options,
+                          std::span<double> fx, std::span<double> fy, std::size_t i) {
   const bool visc = options.viscosity_alpha > 0 || options.viscosity_beta > 0;
   const bool hg = options.hourglass > 0;
-  if (visc && hg) momentum_rows_simd<true, true>(in, options, fx, fy, begin, end);
-  else if (visc) momentum_rows_simd<true, false>(in, options, fx, fy, begin, end);
-  else if (hg) momentum_rows_simd<false, true>(in, options, fx, fy, begin, end);
-  else momentum_rows_simd<false, false>(in, options, fx, fy, begin, end);
+  if (visc && hg) momentum_surface_row_of<true, true>(in, options, fx, fy, i);
+  else if (visc) momentum_surface_row_of<true, false>(in, options, fx, fy, i);
+  else if (hg) momentum_surface_row_of<false, true>(in, options, fx, fy, i);
+  else momentum_surface_row_of<false, false>(in, options, fx, fy, i);
 }
 
 void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
@@ -424,7 +280,7 @@ void correct_piola(std::span<const double> Pxx, std::span<const double> Pxy,
   }
 }
 
-bool momentum_has_simd_path() { return kPackedPath && simd_allows(SimdPath::avx2); }
+bool momentum_has_simd_path() { return simd_path() != SimdPath::scalar; }
 
 std::size_t momentum_pack_stride(bool hourglass) {
   return hourglass ? momentum_pack::kStrideHourglass : momentum_pack::kStride;

@@ -74,7 +74,7 @@ inline constexpr std::size_t kStride = 16, kStrideHourglass = 24;
 /// Doubles per record: 16, 24 with hourglass control.
 std::size_t momentum_pack_stride(bool hourglass);
 
-/// Whether this build has momentum's SIMD path (AVX2); without it momentum is the reference.
+/// Whether momentum takes a SIMD path on the run-time path (any but scalar).
 bool momentum_has_simd_path();
 
 /// The records of particles [begin, end) into packed (momentum_pack_stride(hourglass) doubles
@@ -137,17 +137,19 @@ struct MomentumOptions {
 };
 
 /// Writes fx, fy (N) of rows [begin, end): the internal force, without external loads.
-/// With in.packed (pack_momentum, the stride of options.hourglass) and AVX2, rows without the
-/// surface correction run four links at a time (xsimd; momentum.cpp says how); they agree with
-/// momentum_reference to round-off (tests/test_mechanics_kernels: within 1e-12 of the largest
-/// force component), and for any split of the rows. Without records or AVX2: the reference.
-/// With the links' float copies (LinkView::dWxf) the SIMD rows read the gradients and W in
-/// float, widened to double (the arithmetic stays double); the reference and the surface
-/// rows read the doubles.
+/// With in.packed (pack_momentum, the stride of options.hourglass) the rows without the
+/// surface correction run on the run-time SIMD path (kernels/simd.hpp,
+/// kernels/simd/momentum_rows.hpp); every path gives momentum_reference's bits
+/// (tests/test_mechanics_kernels), for any split of the rows. Without records: the
+/// reference. With the links' float copies (LinkView::dWxf) those rows read the gradients and
+/// W in float, widened to double (the arithmetic stays double); the surface rows read the
+/// doubles.
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
               std::span<double> fy, std::size_t begin, std::size_t end);
 
-/// The same forces, one link at a time: the scalar reference of momentum.
+/// The same forces, one link at a time: the scalar reference of momentum (the rows without
+/// the surface correction in the SIMD paths' order and arithmetic: links in quads, each
+/// link's force complete, the viscous term from one division).
 void momentum_reference(const MomentumInput& in, const MomentumOptions& options,
                         std::span<double> fx, std::span<double> fy, std::size_t begin,
                         std::size_t end);

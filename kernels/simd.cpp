@@ -111,21 +111,17 @@ bool simd_allows(SimdPath p) {
 std::string_view simd_instruction_set() { return simd_path_name(simd_path()); }
 
 std::vector<std::string> kernel_simd_paths() {
-  // The kernel built for AVX2 at compile time (momentum) and the run-time ones (F, the
-  // explicit Laplacian, the scalar gradients, the upwind operator).
-#if defined(__AVX2__)
-  const bool avx2_build = true;
-#else
-  const bool avx2_build = false;
-#endif
-  const std::string fixed = avx2_build && simd_allows(SimdPath::avx2) ? "avx2" : "scalar";
-  std::string run_time = "scalar";
-  if (simd_allows(SimdPath::avx2) && HTMSPH_SIMD_AVX2) run_time = "avx2";
-  else if (simd_allows(SimdPath::sse2) && HTMSPH_SIMD_SSE2) run_time = "sse2";
-  else if (simd_allows(SimdPath::neon) && HTMSPH_SIMD_NEON) run_time = "neon";
-  return {"momentum: " + fixed, "deformation gradient: " + run_time,
-          "explicit Laplacian: " + run_time, "scalar gradients (Darcy velocity): " + run_time,
-          "upwind advection: " + run_time};
+  const SimdPath p = simd_path();
+  std::string taken = "scalar";
+  if (p == SimdPath::avx2 && HTMSPH_SIMD_AVX2) taken = "avx2";
+  else if (p == SimdPath::sse2 && HTMSPH_SIMD_SSE2) taken = "sse2";
+  else if (p == SimdPath::neon && HTMSPH_SIMD_NEON) taken = "neon";
+  std::vector<std::string> out;
+  for (const char* k : {"momentum", "deformation gradient", "explicit Laplacian",
+                        "scalar gradients (Darcy velocity)", "upwind advection"}) {
+    out.push_back(std::string(k) + ": " + taken);
+  }
+  return out;
 }
 
 }  // namespace htmsph

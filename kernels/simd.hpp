@@ -2,9 +2,9 @@
 // The SIMD path the link loops take, chosen once at run time: the widest instruction set
 // that this build holds a path for and this CPU runs, or the one the environment variable
 // HTMSPH_SIMD names (scalar, sse2, avx2, neon; for tests and comparisons). A run writes it to
-// /meta/simd. Each kernel takes the widest of its own paths that the chosen one allows
-// (kernel_simd_paths lists them): a kernel without a path of that width runs a narrower one
-// or its scalar reference.
+// /meta/simd. Every kernel with a SIMD path (momentum, F, the explicit Laplacian, the scalar
+// gradients, the upwind operator) takes the chosen one; every path gives its scalar
+// reference's bits (kernels/simd/lanes.hpp says how).
 #include <cstdint>
 #include <string>
 #include <string_view>

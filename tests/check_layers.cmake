@@ -44,7 +44,8 @@ set(private_headers
   kernels/simd/diffusion_rows.hpp  # xsimd, through lanes.hpp
   kernels/simd/gradient_rows.hpp   # xsimd, through lanes.hpp
   kernels/simd/advection_rows.hpp  # xsimd, through lanes.hpp
-  kernels/simd/vector_gradient_rows.hpp) # xsimd, through lanes.hpp
+  kernels/simd/vector_gradient_rows.hpp # xsimd, through lanes.hpp
+  kernels/simd/momentum_rows.hpp)  # xsimd, through lanes.hpp
 set(heavy_regex "^(toml\\+\\+/|hdf5|H5[A-Za-z]*\\.h|Eigen/|xsimd/|tbb/|oneapi/|mpi\\.h)")
 
 # The folder of a path relative to the root ("engine/sim/x.hpp" -> sim), "" when outside.

@@ -9,6 +9,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -17,6 +18,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -26,6 +28,7 @@
 #include "engine/sim/simulation.hpp"
 #include "kernels/gradient_correction.hpp"
 #include "kernels/link_failure.hpp"
+#include "kernels/simd.hpp"
 #include "kernels/weibull.hpp"
 
 using namespace htmsph;
@@ -868,3 +871,42 @@ TEST(Fracture, SameResultsForAnyThreadCount) {
     EXPECT_EQ(sims[0]->state().links.dWx, sims[k]->state().links.dWx);
   }
 }
+
+// Determinism across instruction sets: the same fracture scene (Weibull strengths, failure
+// spreading, recorrection, contact) under each run-time SIMD path (kernels/simd.hpp: every
+// link loop with a SIMD path sums in quads without fused multiply-adds) gives bitwise the
+// same fields and link states as the scalar reference, so a failed state reproduces on
+// machines of other instruction sets.
+TEST(Fracture, SameResultsOnEverySimdPath) {
+  std::string text = kTensionBar;
+  text += "\n[heterogeneity]\nmodulus = 6\ngiven = \"mean\"\ntensile_strength = true\nseed = 5\n";
+  text += "\n[fracture]\ncontact = true\n[mechanics]\nhourglass = 1.0\n";
+  std::vector<std::unique_ptr<Simulation>> sims;
+  for (const SimdPath path : simd_paths_available()) {
+    const SimdPathScope scope(path);
+    sims.push_back(make(text, {"discretisation.spacing = 0.02", "stage[0].duration = \"0.02 s\"",
+                               "boundary[1].value = 0.02"}));
+    run(*sims.back(), "simd_" + std::string(simd_path_name(path)), 1);
+  }
+  ASSERT_GT(sims.size(), 1u);
+  std::cout << "broken pairs: " << sims[0]->fracture()->stats().broken << "\n";
+  ASSERT_GT(sims[0]->fracture()->stats().broken, 20);
+  const auto same = [](const auto& x, const auto& y) {
+    using T = std::remove_cvref_t<decltype(x[0])>;
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(T)) == 0;
+  };
+  const Particles& a = sims[0]->state().particles;
+  for (std::size_t k = 1; k < sims.size(); ++k) {
+    const Particles& b = sims[k]->state().particles;
+    SCOPED_TRACE(std::string(simd_path_name(simd_paths_available()[k])));
+    EXPECT_TRUE(same(a.ux, b.ux));
+    EXPECT_TRUE(same(a.uy, b.uy));
+    EXPECT_TRUE(same(a.vx, b.vx));
+    EXPECT_TRUE(same(a.sxx, b.sxx));
+    EXPECT_TRUE(same(a.sxy, b.sxy));
+    EXPECT_TRUE(same(a.D, b.D));
+    EXPECT_TRUE(same(sims[0]->state().links.mode, sims[k]->state().links.mode));
+    EXPECT_TRUE(same(sims[0]->state().links.broken_step, sims[k]->state().links.broken_step));
+  }
+}
+

@@ -263,8 +263,7 @@ TEST(ScalarGradient, EveryPathGivesTheReferenceBitwise) {
 
 // The run-time paths (kernels/simd.hpp): scalar first, sse2 on every x86-64 build, avx2
 // where the CPU has it; the widest taken unless one is forced; a path the build or CPU lacks
-// refused, naming those allowed. The compile-time AVX2 kernel (momentum) follows a forced
-// path: its SIMD path runs only under avx2; F's runs on every path but scalar.
+// refused, naming those allowed. The kernels take a SIMD path on every path but scalar.
 TEST(Simd, PathsChosenAtRunTime) {
   const std::vector<SimdPath>& paths = simd_paths_available();
   ASSERT_FALSE(paths.empty());
@@ -280,13 +279,8 @@ TEST(Simd, PathsChosenAtRunTime) {
   for (const SimdPath p : paths) {
     const SimdPathScope scope(p);
     EXPECT_EQ(simd_instruction_set(), simd_path_name(p));
-#if defined(__AVX2__)
-    EXPECT_EQ(momentum_has_simd_path(), p == SimdPath::avx2);
+    EXPECT_EQ(momentum_has_simd_path(), p != SimdPath::scalar);
     EXPECT_EQ(vector_gradient_has_simd_path(), p != SimdPath::scalar);
-#else
-    EXPECT_FALSE(momentum_has_simd_path());
-    EXPECT_EQ(vector_gradient_has_simd_path(), p != SimdPath::scalar);
-#endif
     EXPECT_EQ(kernel_simd_paths().size(), 5u);
   }
   if (std::find(paths.begin(), paths.end(), SimdPath::neon) == paths.end()) {
@@ -504,15 +498,15 @@ TEST(Momentum, ViscosityOnlyOnApproachingPairs) {
   EXPECT_LT(work, 0);
 }
 
-// The SIMD path of momentum (pack_momentum's records, four links at a time, masked lanes, one
-// division in the viscous term) against the scalar reference momentum_reference, on a field with random
-// displacement and velocity, two materials of different density, wave speed and stiffness,
-// a tenth of the pairs broken (masked lanes), every combination of viscosity (alpha and beta)
-// and hourglass control. Reference: the
-// scalar loop; tolerance 1e-12 of the largest force component (the sums run in another
-// order). The rows split into ranges of 7 give bitwise the forces of one range (any
-// thread count gives the same result).
-TEST(Momentum, SimdAgreesWithScalarReference) {
+// The run-time SIMD paths of momentum (kernels/simd.hpp: pack_momentum's records, links in
+// quads, masked lanes, one division in the viscous term) against the scalar reference
+// momentum_reference, which sums in the same order with the same operations, on a field with
+// random displacement and velocity, two materials of different density, wave speed and
+// stiffness, a tenth of the pairs broken (masked lanes), every combination of viscosity
+// (alpha and beta) and hourglass control: every path the build and CPU have gives the
+// reference's forces bitwise, for any split of the rows into ranges of 7. Without records,
+// or with records short of the hourglass values, momentum is the reference.
+TEST(Momentum, EveryPathGivesTheReferenceBitwise) {
   MomentumCase c(0.01, 5);
   c.mat.push_back(ElasticConstants::from(20e9, 0.25, 2900, 1, 0));
   for (std::size_t i = 0; i < c.b.n; ++i) {
@@ -537,34 +531,33 @@ TEST(Momentum, SimdAgreesWithScalarReference) {
       {
         MomentumInput in = c.input();
         const MomentumOptions opt{alpha, 2.0 * alpha, 0.15, hourglass};
-        std::vector<double> rx(n), ry(n), sx(n), sy(n), px(n), py(n);
+        std::vector<double> rx(n), ry(n);
         momentum_reference(in, opt, rx, ry, 0, n);
-        momentum(in, opt, sx, sy, 0, n);
-        for (std::size_t b = 0; b < n; b += 7) momentum(in, opt, px, py, b, std::min(n, b + 7));
         double fmax = 0;
         for (std::size_t i = 0; i < n; ++i) fmax = std::max({fmax, std::abs(rx[i]), std::abs(ry[i])});
         ASSERT_GT(fmax, 0);
-        for (std::size_t i = 0; i < n; ++i) {
-          EXPECT_NEAR(sx[i], rx[i], 1e-12 * fmax) << i << " alpha " << alpha << " hg " << hourglass;
-          EXPECT_NEAR(sy[i], ry[i], 1e-12 * fmax) << i << " alpha " << alpha << " hg " << hourglass;
-          EXPECT_EQ(px[i], sx[i]) << i;
-          EXPECT_EQ(py[i], sy[i]) << i;
+        for (const SimdPath path : simd_paths_available()) {
+          SCOPED_TRACE(std::string(simd_path_name(path)) + " alpha " + std::to_string(alpha) +
+                       " hg " + std::to_string(hourglass));
+          const SimdPathScope scope(path);
+          std::vector<double> sx(n, -1), sy(n, -1), px(n, -1), py(n, -1);
+          momentum(in, opt, sx, sy, 0, n);
+          for (std::size_t b = 0; b < n; b += 7) momentum(in, opt, px, py, b, std::min(n, b + 7));
+          EXPECT_EQ(0, std::memcmp(sx.data(), rx.data(), n * sizeof(double)));
+          EXPECT_EQ(0, std::memcmp(sy.data(), ry.data(), n * sizeof(double)));
+          EXPECT_EQ(0, std::memcmp(px.data(), rx.data(), n * sizeof(double)));
+          EXPECT_EQ(0, std::memcmp(py.data(), ry.data(), n * sizeof(double)));
         }
         ++compared;
       }
     }
   }
   EXPECT_EQ(compared, 4);
-  // the SIMD path ran (its sums in another order differ from the reference's somewhere) and
   // without records momentum is the reference, bitwise
   MomentumInput in = c.input();
   const MomentumOptions opt{1.0, 2.0, 0.15, 5.0};
   std::vector<double> rx(n), ry(n), sx(n), sy(n);
   momentum_reference(in, opt, rx, ry, 0, n);
-  momentum(in, opt, sx, sy, 0, n);
-  if (momentum_has_simd_path()) {
-    EXPECT_NE(sx, rx);
-  }
   in.packed = {};
   momentum(in, opt, sx, sy, 0, n);
   EXPECT_EQ(sx, rx);

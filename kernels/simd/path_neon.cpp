@@ -3,6 +3,7 @@
 #include "kernels/simd/advection_rows.hpp"
 #include "kernels/simd/diffusion_rows.hpp"
 #include "kernels/simd/gradient_rows.hpp"
+#include "kernels/simd/momentum_rows.hpp"
 #include "kernels/simd/vector_gradient_rows.hpp"
 
 namespace htmsph::simd {
@@ -24,6 +25,11 @@ void advection_entries_neon(const AdvectionOperator& op, std::span<double> diag,
 void vector_gradient_neon(const VectorGradientInput& in, const TensorOutput& out,
                           bool add_identity, std::size_t begin, std::size_t end) {
   vector_gradient_rows<xsimd::neon64>(in, out, add_identity, begin, end);
+}
+
+void momentum_neon(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                   std::span<double> fy, std::size_t begin, std::size_t end) {
+  momentum_rows<xsimd::neon64>(in, o, fx, fy, begin, end);
 }
 
 }  // namespace htmsph::simd

@@ -20,6 +20,8 @@
 namespace htmsph {
 
 struct AdvectionOperator;
+struct MomentumInput;
+struct MomentumOptions;
 struct DiffusionOperator;
 struct ScalarGradientInput;
 struct ScalarGradientOutput;
@@ -35,6 +37,11 @@ struct DiffusionExplicitArgs {
   std::span<double> out;
   std::span<const double> packed;
 };
+
+/// A row with the quadratic surface correction: the scalar loop (kernels/momentum.cpp), on
+/// every path.
+void momentum_surface_row(const MomentumInput& in, const MomentumOptions& options,
+                          std::span<double> fx, std::span<double> fy, std::size_t i);
 
 namespace simd {
 void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
@@ -58,6 +65,12 @@ void vector_gradient_avx2(const VectorGradientInput& in, const TensorOutput& out
                           bool add_identity, std::size_t begin, std::size_t end);
 void vector_gradient_neon(const VectorGradientInput& in, const TensorOutput& out,
                           bool add_identity, std::size_t begin, std::size_t end);
+void momentum_sse2(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                   std::span<double> fy, std::size_t begin, std::size_t end);
+void momentum_avx2(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                   std::span<double> fy, std::size_t begin, std::size_t end);
+void momentum_neon(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+                   std::span<double> fy, std::size_t begin, std::size_t end);
 }  // namespace simd
 
 }  // namespace htmsph
