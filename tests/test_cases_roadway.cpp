@@ -89,11 +89,10 @@ double asymmetry(const Line& l, int i) { return l.T[static_cast<std::size_t>(i)]
 
 // Reference: the paper's Sect. 3.2 (Figs. 12-16: shear failure around the roadway, top-arch
 // settlement, floor damage and heave, wall convergence; Figs. 14-15: drainage and cooling
-// towards the roadway) and the energy balance. Measured (1 thread, 5 s; the contact's
-// tangential springs, docs/FRACTURE.md; the transient seepage of the paper's times):
-// crown -39.4 mm, floor +33.8 mm, walls +13.7 / -15.0 mm, 362 broken pairs (55 released)
-// all within 6 m of the roadway's centre, shear 254 / tension 108, largest balance excess
-// 5.4e-4.
+// towards the roadway) and the energy balance. Measured (1 thread, 7 s; the contact's
+// tangential springs, docs/FRACTURE.md; the transient seepage of the paper's times): 366
+// broken pairs (68 released) within 6 m of the roadway's centre, shear 257 / tension 109,
+// largest balance excess 7.5e-3.
 TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_htm.toml";
   Simulation sim(load_scene(scene, {"discretisation.spacing=0.8 m", "stage[5].steps=3000",
@@ -102,9 +101,11 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   o.out_dir = fresh_dir("roadway_htm");
   o.threads = 1;
   const RunSummary sum = sim.run(o);
-  // At most 1% of the energies' scale (measured 5.4e-4: the staggered coupling's time error,
-  // docs/CHECKPOINT.md; the full case's stop before the release was +0.64).
-  EXPECT_LT(sum.energy_excess_max, 0.01) << "the balance made energy";
+  // At most 2% of the energies' scale: the staggered coupling's time error (docs/CHECKPOINT.md)
+  // over a failure sequence that is chaotic: measured 7.5e-3 for the scene's strength field,
+  // 4e-4 to 2.7e-3 for Weibull seeds 1-6, 1.1e-2 with the link sums in another order (a
+  // regression bound above that spread; the full case's stop before the release was +0.64).
+  EXPECT_LT(sum.energy_excess_max, 0.02) << "the balance made energy";
 
   const Particles& P = sim.state().particles;
   auto mean = [&](std::span<const double> a, double x0, double x1, double y0, double y1) {
@@ -125,6 +126,8 @@ TEST(RoadwayCase, ReducedHtmFailsAroundTheRoadwayInShearAndConverges) {
   EXPECT_LT(mean(P.ux, 3.0, 4.0, -2.0, 0.0), -0.002) << "right wall";
 
   const FractureStats& f = sim.fracture()->stats();
+  std::cout << "[roadway reduced] largest balance excess " << sum.energy_excess_max
+            << ", shear " << f.shear << " / tension " << f.tension << " broken pairs\n";
   EXPECT_GT(f.shear, f.tension);
   const Links& L = sim.state().links;
   std::int64_t broken = 0, near = 0;
