@@ -35,7 +35,7 @@ inline void advection_row(const AdvectionOperator& op, std::span<double> diag,
   for (std::uint32_t h = 0; h < N; ++h) norm[h] = sum_w[h] = zero;
   // The weights of W links (records rec, flags intact, factors c, lanes `live`), summed.
   const auto weights = [&](std::uint32_t h, const double* const rec[W], const M& live,
-                           const B& c) {
+                           const B& c) HTMSPH_LANES_INLINE {
     B r[4];  // X_j, Y_j, A_j (0 inactive), 0
     L::records(rec, r);
     const B dx = r[0] - Xi, dy = r[1] - Yi;

@@ -32,7 +32,7 @@ inline double diffusion_row_sum(const DiffusionOperator& op, const double* packe
   B acc[N];
   for (B& a : acc) a = zero;
   // The term of W links whose records are rec, flags intact and factors c.
-  const auto term = [&](const double* const rec[W], const M& intact, const B& c) {
+  const auto term = [&](const double* const rec[W], const M& intact, const B& c) HTMSPH_LANES_INLINE {
     B r[4];  // phi_j, A_j, lambda_j, broken lambda_j
     L::records(rec, r);
     B lam = lane_conductivity(op.mean, li, r[2]);

@@ -26,7 +26,7 @@ inline void scalar_gradient_row(const ScalarGradientInput& in, const ScalarGradi
   for (std::uint32_t h = 0; h < N; ++h) gx[h] = gy[h] = tx[h] = ty[h] = zero;
   // W links: records rec, flags intact, gradients (wx, wy), lanes `live` (the row's).
   const auto add = [&](std::uint32_t h, const double* const rec[W], const M& intact, const B& wx,
-                       const B& wy, const M& live) {
+                       const B& wy, const M& live) HTMSPH_LANES_INLINE {
     B r[4];  // a_j, A_j (0 inactive), b_j, 0
     L::records(rec, r);
     const B Aj = xsimd::select(intact, r[1], zero);

@@ -12,6 +12,10 @@
 #include <cstdint>
 #include <cstring>
 
+// A lambda of a row template inlined into its loop (GCC and Clang): called out of line, a
+// lambda over batches passes them through memory.
+#define HTMSPH_LANES_INLINE __attribute__((always_inline))
+
 namespace htmsph::simd {
 
 /// Two lanes (SSE2, NEON): records by 2 x 2 transposes, masks through xsimd.

@@ -49,8 +49,8 @@ inline void momentum_row_lanes(const MomentumInput& in, const MomentumOptions& o
   for (std::uint32_t q = 0; q < N; ++q) sx[q] = sy[q] = zero;
   // The force on i of W links: records rec, intact `live`, gradients (gx, gy), W.
   const auto forces = [&](const double* const rec[W], const M& live, const B& gx, const B& gy,
-                          const B& Wk, B& f_x, B& f_y) {
-    const auto group = [&](std::size_t g, B out[4]) {
+                          const B& Wk, B& f_x, B& f_y) HTMSPH_LANES_INLINE {
+    const auto group = [&](std::size_t g, B out[4]) HTMSPH_LANES_INLINE {
       const double* rg[W];
       for (std::uint32_t l = 0; l < W; ++l) rg[l] = rec[l] + g;
       L::records(rg, out);

@@ -26,7 +26,7 @@ inline void vector_gradient_row(const VectorGradientInput& in, const TensorOutpu
   B sxx[N], sxy[N], syx[N], syy[N];
   for (std::uint32_t h = 0; h < N; ++h) sxx[h] = sxy[h] = syx[h] = syy[h] = zero;
   const auto add = [&](std::uint32_t h, const double* const rec[W], const M& intact, const B& wx,
-                       const B& wy, const M& live) {
+                       const B& wy, const M& live) HTMSPH_LANES_INLINE {
     B r[4];  // A_j, a_x, a_y, 0
     L::records(rec, r);
     const B Aj = xsimd::select(intact, r[0], zero);
