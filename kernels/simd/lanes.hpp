@@ -3,7 +3,9 @@
 // kernels/simd/*_rows.hpp (included only by kernels/simd/path_*.cpp, each compiled for one
 // instruction set). Link sums run in "quads": lane l of a row's sum takes the links
 // k0 + 4 b + l in order of b, the lanes past the row's end add +0, and the four lane sums are
-// added ((s0 + s1) + s2) + s3; a W-wide register holds 4 / W of a quad's lanes. The scalar
+// added ((s0 + s1) + s2) + s3; a W-wide register holds 4 / W of a quad's lanes (an
+// eight-lane register would hold two quads, its lower four lanes added before its upper
+// four: not built, no machine here to test it). The scalar
 // references (kernels/*.cpp) sum in the same order with the same operations (no fused
 // multiply-add), so that every path gives the same bits.
 #include <xsimd/xsimd.hpp>
