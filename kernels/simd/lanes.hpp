@@ -37,6 +37,12 @@ struct Lanes {
     out[2] = xsimd::zip_lo(a1, b1);
     out[3] = xsimd::zip_hi(a1, b1);
   }
+  /// out[c] holds rec[l][c] in lane l, c < 2.
+  static void pairs(const double* const rec[2], B out[2]) {
+    const B a = B::load_unaligned(rec[0]), b = B::load_unaligned(rec[1]);
+    out[0] = xsimd::zip_lo(a, b);
+    out[1] = xsimd::zip_hi(a, b);
+  }
   /// Lanes l < count set.
   static M below(std::uint32_t count) {
     const bool m[2] = {count > 0, count > 1};
@@ -73,6 +79,11 @@ struct Lanes<xsimd::sse2> {
     out[1] = B(_mm_unpackhi_pd(a0, b0));
     out[2] = B(_mm_unpacklo_pd(a1, b1));
     out[3] = B(_mm_unpackhi_pd(a1, b1));
+  }
+  static void pairs(const double* const rec[2], B out[2]) {
+    const __m128d a = _mm_loadu_pd(rec[0]), b = _mm_loadu_pd(rec[1]);
+    out[0] = B(_mm_unpacklo_pd(a, b));
+    out[1] = B(_mm_unpackhi_pd(a, b));
   }
   static M mask(bool l0, bool l1) {
     return M(_mm_castsi128_pd(_mm_set_epi64x(-static_cast<long long>(l1),
@@ -114,6 +125,15 @@ struct Lanes<xsimd::avx2> {
     out[1] = B(_mm256_permute2f128_pd(t1, t3, 0x20));
     out[2] = B(_mm256_permute2f128_pd(t0, t2, 0x31));
     out[3] = B(_mm256_permute2f128_pd(t1, t3, 0x31));
+  }
+  /// Two values a record: four 16-byte loads, two inserts and two unpacks.
+  static void pairs(const double* const rec[4], B out[2]) {
+    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(rec[0])),
+                                           _mm_loadu_pd(rec[2]), 1);  // r0 | r2
+    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(rec[1])),
+                                           _mm_loadu_pd(rec[3]), 1);  // r1 | r3
+    out[0] = B(_mm256_unpacklo_pd(a, b));
+    out[1] = B(_mm256_unpackhi_pd(a, b));
   }
   static __m256i below_bits(std::uint32_t count) {
     return _mm256_cmpgt_epi64(_mm256_set1_epi64x(count), _mm256_set_epi64x(3, 2, 1, 0));

@@ -82,9 +82,13 @@ inline void momentum_row_lanes(const MomentumInput& in, const MomentumOptions& o
         f_y = f_y - s * (gy + g3[0] * rx + g3[1] * ry);
       }
       if constexpr (Hourglass) {
-        B g4[4], g5[4];
+        B g4[4], g5[2];
         group(16, g4);  // X, Y, Fxx, Fxy
-        group(20, g5);  // Fyx, Fyy, 0, 0
+        {
+          const double* rg[W];
+          for (std::uint32_t l = 0; l < W; ++l) rg[l] = rec[l] + 20;
+          L::pairs(rg, g5);  // Fyx, Fyy
+        }
         const B Xx = g4[0] - Xi, Xy = g4[1] - Yi;
         const B inv_h = one / ((Xx * Xx + Xy * Xy) * r2);
         const B ex = (Fxxi + g4[2]) * Xx + (Fxyi + g4[3]) * Xy - two * dx;
