@@ -15,8 +15,18 @@
 #include <cstring>
 
 // A lambda of a row template inlined into its loop (GCC and Clang): called out of line, a
-// lambda over batches passes them through memory.
+// lambda over batches passes them through memory. Not under the sanitizers, whose
+// instrumentation of the forced inlining multiplies the units' compile time.
+#if defined(__SANITIZE_ADDRESS__)
+#define HTMSPH_LANES_INLINE
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HTMSPH_LANES_INLINE
+#endif
+#endif
+#ifndef HTMSPH_LANES_INLINE
 #define HTMSPH_LANES_INLINE __attribute__((always_inline))
+#endif
 
 namespace htmsph::simd {
 
