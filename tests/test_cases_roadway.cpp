@@ -345,6 +345,79 @@ TEST(RoadwayCase, EachCouplingTermActsInTheElasticRoadway) {
   EXPECT_LT(sealed.v_flaw, 0.2 * base.v_flaw) << "flaw channels";
 }
 
+// Homogeneity on the roadway (docs/SWEEP.md, "Homogeneity on the roadway"), reduced as
+// scenarios/sweep_homogeneity.toml reduces it: scenarios/roadway_excavation.toml at 0.8 m,
+// 4,000 excavation steps with the support relaxed over the first 1,250, the Weibull modulus
+// of cohesion and tensile strength m = 1.5 against m = 50 for three Weibull fields.
+// Reference: the heterogeneity studies of rock failure (Tang et al. 2000, Int. J. Rock
+// Mech. Min. Sci. 37, 555-569, RFPA): in a heterogeneous rock the weak elements fail early
+// (acoustic emission long before the peak) and damage spreads; a homogeneous one stays
+// nearly intact until it fails at once. Asserted for every seed: the heterogeneous rock's
+// first broken pair comes earlier in the excavation (measured 61-222 steps earlier over
+// seeds 1-6) and by 80% of the relief (step 1,000) it has broken at least three times as
+// many pairs (measured 26-147 against 3-4 for seeds 1-3; the homogeneous rock then breaks 300-375 pairs
+// within the next 250 steps).
+// The damage ratio at the end (broken pairs / rock pairs) is a trend of the ensemble at
+// this size, not of each field (seeds 1-6: 0.0097-0.0155 at m = 1.5, 0.0101-0.0116 at m =
+// 50; seed 2 is the other way round): asserted for the three fields' mean, above m = 50's
+// by 5% (measured 18%). 25 s on 1 thread.
+TEST(RoadwayCase, ReducedRockFailsEarlierAndMoreWhenHeterogeneous) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "roadway_excavation.toml";
+  struct Failure {
+    double ratio = 0;                    // broken pairs / rock pairs at the end
+    std::vector<std::int64_t> breaks;    // the excavation step of every broken pair, sorted
+  };
+  auto failure = [&](const char* m, int seed) {
+    Simulation sim(load_scene(
+        scene, {"discretisation.spacing=0.8 m", "stage[2].relief_steps=1250", "stage[2].steps=4000",
+                "output.every=100000", std::string("heterogeneity.modulus=") + m,
+                "heterogeneity.seed=" + std::to_string(seed)}));
+    RunOptions o;
+    o.out_dir = fresh_dir(std::string("roadway_homogeneity_") + m + "_" + std::to_string(seed));
+    o.threads = 1;
+    const RunSummary sum = sim.run(o);
+    EXPECT_EQ(sum.stage_steps.size(), 3U);
+    const std::int64_t start = sum.stage_steps.at(0) + sum.stage_steps.at(1);  // the excavation's
+    const Particles& P = sim.state().particles;
+    const Links& L = sim.state().links;
+    Failure f;
+    std::int64_t rock = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        if (L.neighbour[k] <= i) continue;
+        const auto mode = static_cast<LinkFailureMode>(L.mode[k]);
+        if (mode != LinkFailureMode::excavated) ++rock;
+        if (mode == LinkFailureMode::tension || mode == LinkFailureMode::shear) {
+          f.breaks.push_back(L.broken_step[k] - start);
+        }
+      }
+    }
+    std::sort(f.breaks.begin(), f.breaks.end());
+    const FractureStats& s = sim.fracture()->stats();
+    EXPECT_EQ(static_cast<std::int64_t>(f.breaks.size()), s.tension + s.shear);
+    f.ratio = static_cast<double>(s.tension + s.shear) / static_cast<double>(rock);
+    return f;
+  };
+  double low_mean = 0, high_mean = 0;
+  for (const int seed : {1, 2, 3}) {
+    const Failure low = failure("1.5", seed), high = failure("50", seed);
+    ASSERT_FALSE(low.breaks.empty());
+    ASSERT_FALSE(high.breaks.empty()) << "seed " << seed << ": the homogeneous rock is to fail too";
+    auto before = [](const Failure& f, std::int64_t step) {
+      return std::lower_bound(f.breaks.begin(), f.breaks.end(), step) - f.breaks.begin();
+    };
+    std::cout << "seed " << seed << ": first break at excavation step " << low.breaks.front()
+              << " (m = 1.5) and " << high.breaks.front() << " (m = 50); broken by step 1000 "
+              << before(low, 1000) << " and " << before(high, 1000) << "; damage ratio "
+              << low.ratio << " and " << high.ratio << "\n";
+    EXPECT_LT(low.breaks.front(), high.breaks.front()) << "seed " << seed;
+    EXPECT_GE(before(low, 1000), 3 * std::max<std::ptrdiff_t>(before(high, 1000), 1)) << "seed " << seed;
+    low_mean += low.ratio / 3;
+    high_mean += high.ratio / 3;
+  }
+  EXPECT_GT(low_mean, 1.05 * high_mean);
+}
+
 // Dropping a field nothing reads changes no mechanics (engine/sim/active_coupling.hpp,
 // running_physics): the roadway at 0.8 m, a few hundred steps through every stage kind,
 // under none, TM and HM, once as it runs (none: mechanics and fracture alone; TM: no

@@ -7,7 +7,10 @@ SWEEP_DIR is the folder `htmsph sweep scenarios/study_homogeneity_roadway.toml -
 wrote. Per Weibull modulus m (over its seeds, mean and sample standard deviation): the damage
 ratio (broken / all pairs at the end), the crack length, the share of the broken links that
 broke in shear, the crown's settlement (minus u_y of the vertical line's first point, just
-above the crown) and the mean damage of the rock within 5 m of the roadway centre. Writes
+above the crown), the mean damage of the rock within 5 m of the roadway centre, and when the
+rock starts to fail: the excavation step of the first broken pair and the pairs broken by
+80% of the support's relief (the excavation starts at the frame that ends the steady-flow
+stage, the first with seepage time > 0; the relief's length is the resolved scene's). Writes
 OUTDIR/homogeneity_roadway.png (those against m, each seed and the mean +- sd) and
 OUTDIR/homogeneity_roadway_cracks.png (the damage around the roadway at the end of the first
 seed's run for the lowest, a middle and the highest m), and prints the table (markdown;
@@ -16,6 +19,7 @@ python3-matplotlib and python3-h5py.
 """
 import argparse
 import math
+import tomllib
 import os
 import sys
 
@@ -84,6 +88,21 @@ def final_state(sweep_dir, case):
         return X, D, rock
 
 
+def failure_onset(sweep_dir, case):
+    """(first break, pairs broken by 80% of the relief): excavation steps from the result file."""
+    with open_result(os.path.join(sweep_dir, "cases", case, "run.h5"), "homogeneity_roadway.py") as f:
+        frames = sorted(f["frames"].values(), key=lambda g: int(g.attrs["step"]))
+        start = next((int(g.attrs["step"]) for g in frames if float(g.attrs.get("seepage_time", 0)) > 0), 0)
+        text = f["meta"].attrs["resolved_scene"]
+        scene = tomllib.loads(text.decode() if isinstance(text, bytes) else text)
+        relief = next((int(st["relief_steps"]) for st in scene.get("stage", []) if "relief_steps" in st), 0)
+        mode, step = f["links/mode"][...], f["links/broken_step"][...].astype(np.int64)
+        broke = step[(mode == 1) | (mode == 2)] - start
+        if broke.size == 0:
+            return math.nan, 0.0
+        return float(broke.min()), float(np.count_nonzero(broke < 0.8 * relief))
+
+
 def by_modulus(cases):
     def stats(values):
         v = np.array(values, float)
@@ -93,7 +112,7 @@ def by_modulus(cases):
     for m in sorted({c["m"] for c in cases}):
         cs = [c for c in cases if c["m"] == m]
         row = {"m": m, "n": len(cs)}
-        for key in ("damage", "crack_m", "shear_share", "crown_mm", "D_near"):
+        for key in ("damage", "crack_m", "shear_share", "crown_mm", "D_near", "first_break", "early"):
             row[key], row[key + "_sd"] = stats([c[key] for c in cs])
         out.append(row)
     return out
@@ -161,14 +180,15 @@ def cracks_figure(cases, rows, png):
 
 def report(rows, skipped):
     lines = ["| m | cases | damage ratio | crack length [m] | shear share of the broken | "
-             "crown settlement [mm] | mean D within 5 m |",
-             "|---|---|---|---|---|---|---|"]
+             "crown settlement [mm] | mean D within 5 m | first break [step] | broken by 80% relief |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         def pm(key, fmt):
             sd = r[key + "_sd"]
             return f"{r[key]:{fmt}} +- {sd:{fmt}}" if math.isfinite(sd) else f"{r[key]:{fmt}}"
         lines.append(f"| {r['m']:.3g} | {r['n']} | {pm('damage', '.4f')} | {pm('crack_m', '.0f')} | "
-                     f"{pm('shear_share', '.2f')} | {pm('crown_mm', '.1f')} | {pm('D_near', '.3f')} |")
+                     f"{pm('shear_share', '.2f')} | {pm('crown_mm', '.1f')} | {pm('D_near', '.3f')} | "
+                     f"{pm('first_break', '.0f')} | {pm('early', '.0f')} |")
     if skipped:
         lines.append(f"\n{skipped} case(s) not done: left out.")
     return "\n".join(lines) + "\n"
@@ -186,6 +206,7 @@ def main(argv):
         r = np.hypot(c["X"][:, 0] - CENTRE[0], c["X"][:, 1] - CENTRE[1])
         near = c["rock"] & (r < NEAR)
         c["D_near"] = float(np.mean(c["D"][near])) if near.any() else math.nan
+        c["first_break"], c["early"] = failure_onset(a.sweep_dir, c["case"])
     rows = by_modulus(cases)
     os.makedirs(a.outdir, exist_ok=True)
     study_figure(cases, rows, os.path.join(a.outdir, "homogeneity_roadway.png"))
