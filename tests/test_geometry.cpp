@@ -13,6 +13,9 @@
 #include <vector>
 
 #include "engine/geometry/domain.hpp"
+#include "engine/geometry/fitted_points.hpp"
+#include <iostream>
+#include <map>
 
 namespace htmsph {
 namespace {
@@ -680,6 +683,225 @@ TEST(GeometryRegions, RefusesBadInput) {
   r.domain.holes = {roadway_hole("r", {0, 2}, 2, 1, 0.5)};  // arch narrower than the roadway
   GroupTable g2;
   EXPECT_THROW(discretise(r, g2), std::invalid_argument);
+}
+
+
+// ---------------------------------------------------------------- fitted walls
+
+/// The scenes' hole geometries with walls = "fitted": the Kirsch plate's excavated circle,
+/// the borehole's open one, the deep roadway open and excavated, the Daqiang roadway and
+/// the Brazilian disc.
+struct FittedCase {
+  std::string name;
+  Domain domain;
+  double dx;
+};
+
+std::vector<FittedCase> fitted_cases() {
+  std::vector<FittedCase> c;
+  Domain kirsch = rect({-12, -12}, 24, 24);
+  kirsch.holes = {circle_hole("hole", {0, 0}, 1, "excavation")};
+  c.push_back({"kirsch", kirsch, 0.1});
+  Domain bore = rect({-0.8, -0.8}, 1.6, 1.6);
+  bore.holes = {circle_hole("bore", {0, 0}, 0.1)};
+  c.push_back({"borehole", bore, 0.01});
+  Domain road = rect({-20, -20}, 40, 40);
+  road.holes = {roadway_hole("roadway", {0, -2.5}, 6, 2, 3)};
+  c.push_back({"roadway_open", road, 0.4});
+  road.holes = {roadway_hole("roadway", {0, -2.5}, 6, 2, 3, "excavation")};
+  c.push_back({"roadway_excavated", road, 0.4});
+  Domain daqiang = rect({0, 0}, 24, 16);
+  daqiang.holes = {roadway_hole("roadway", {12, 3.8}, 3.8, 2.6, 1.9, "excavation")};
+  c.push_back({"daqiang", daqiang, 0.16});
+  Domain disc = rect({0, 0}, 0.05, 0.05);
+  disc.shape = DomainShape::disc;
+  c.push_back({"disc", disc, 0.001});
+  Domain arch = rect({-10, -10}, 20, 20);
+  arch.holes = {roadway_hole("arch", {0, -2}, 4, 1, 3.5)};  // a flat arch: corners at its feet
+  c.push_back({"flat_arch", arch, 0.2});
+  return c;
+}
+
+/// Each point's nearest neighbour (m) and its Shepard sum sum_j A_j W(r_ij) with the 2D
+/// cubic spline of the scenes' support, 3.015 dx (h = 1.5075 dx): 1 on a uniform arrangement.
+struct Neighbourhoods {
+  std::vector<double> nearest, shepard;
+};
+
+Neighbourhoods neighbourhoods(const ParticlePoints& pp, double dx) {
+  const std::size_t n = pp.points.size();
+  std::map<std::pair<long, long>, std::vector<std::size_t>> cells;
+  auto key = [&](const Vec2& p) {
+    return std::make_pair(std::lround(std::floor(p[0] / dx)), std::lround(std::floor(p[1] / dx)));
+  };
+  for (std::size_t i = 0; i < n; ++i) cells[key(pp.points[i])].push_back(i);
+  Neighbourhoods nb{std::vector<double>(n, INFINITY), std::vector<double>(n, 0.0)};
+  const double h = 1.5075 * dx;
+  const double sigma = 10.0 / (7.0 * std::numbers::pi * h * h);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [kx, ky] = key(pp.points[i]);
+    for (long y = ky - 4; y <= ky + 4; ++y) {
+      for (long x = kx - 4; x <= kx + 4; ++x) {
+        const auto it = cells.find({x, y});
+        if (it == cells.end()) continue;
+        for (const std::size_t j : it->second) {
+          const double r = std::hypot(pp.points[i][0] - pp.points[j][0], pp.points[i][1] - pp.points[j][1]);
+          const double q = r / h;
+          const double w = q < 1 ? 1 - 1.5 * q * q + 0.75 * q * q * q : q < 2 ? 0.25 * std::pow(2 - q, 3) : 0.0;
+          nb.shepard[i] += pp.area[j] * sigma * w;
+          if (j != i) nb.nearest[i] = std::min(nb.nearest[i], r);
+        }
+      }
+    }
+  }
+  return nb;
+}
+
+/// The smallest and largest Shepard sum of the points at least a support (3.015 dx) from
+/// every wall and edge: where the sum sees no surface.
+std::pair<double, double> interior_shepard(const FittedCase& fc, const ParticlePoints& pp) {
+  const Neighbourhoods nb = neighbourhoods(pp, fc.dx);
+  const double s = 3.015 * fc.dx;
+  double lo = INFINITY, hi = 0;
+  for (std::size_t i = 0; i < pp.points.size(); ++i) {
+    const Vec2& p = pp.points[i];
+    bool interior = p[0] - fc.domain.origin[0] >= s && p[1] - fc.domain.origin[1] >= s &&
+                    fc.domain.origin[0] + fc.domain.width - p[0] >= s &&
+                    fc.domain.origin[1] + fc.domain.height - p[1] >= s;
+    for (const Hole& h : fc.domain.holes) {
+      interior = interior && (inside_hole(h, p) ? h.excavate_at.empty() : distance_to_hole(h, p) >= s);
+    }
+    if (fc.domain.shape == DomainShape::disc) {
+      interior = interior && std::hypot(p[0] - 0.025, p[1] - 0.025) <= 0.025 - s;
+    }
+    if (!interior) continue;
+    lo = std::min(lo, nb.shepard[i]);
+    hi = std::max(hi, nb.shepard[i]);
+  }
+  return {lo, hi};
+}
+
+// walls = "fitted" on the scenes' geometries: the areas tile the rock (sum within 1e-4 of the
+// exact area; measured 2.5e-8 to 1.8e-5, the sampled Voronoi cells of the blend), no two
+// points closer than 0.65 dx (measured 0.70 dx, inside the excavated roadway's corners; the
+// lattice: dx) nor a point further than 1.1 dx from its nearest (1.04 dx), areas within
+// 0.75-1.25 dx^2 (0.79-1.20), and the Shepard sum at least a support from every wall within
+// 2% of 1 (measured 0.990-1.017; the lattice's, printed beside it, is 1.0035 at every such
+// point, the discrete sum's bias, and is cut by the staircase nearer the wall).
+TEST(FittedWalls, AreasTileTheRockAndNeighbourhoodsStayUniform) {
+  for (const FittedCase& fc : fitted_cases()) {
+    Discretisation d = disc_of(fc.dx);
+    d.walls = WallFit::fitted;
+    const ParticlePoints pp = particle_points(fc.domain, d);
+    ASSERT_EQ(pp.area.size(), pp.points.size());
+    double area = 0;
+    for (const double a : pp.area) area += a;
+    const double exact = rock_area(fc.domain);
+    EXPECT_NEAR(area, exact, 1e-4 * exact) << fc.name;
+    const Neighbourhoods nb = neighbourhoods(pp, fc.dx);
+    const double dx2 = fc.dx * fc.dx;
+    for (std::size_t i = 0; i < pp.points.size(); ++i) {
+      EXPECT_GE(nb.nearest[i], 0.65 * fc.dx) << fc.name << " point " << i;
+      EXPECT_LE(nb.nearest[i], 1.1 * fc.dx) << fc.name << " point " << i;
+      EXPECT_GE(pp.area[i], 0.75 * dx2) << fc.name << " point " << i;
+      EXPECT_LE(pp.area[i], 1.25 * dx2) << fc.name << " point " << i;
+    }
+    const auto [lo, hi] = interior_shepard(fc, pp);
+    d.walls = WallFit::lattice;
+    const auto [lattice_lo, lattice_hi] = interior_shepard(fc, particle_points(fc.domain, d));
+    std::cout << fc.name << ": " << pp.points.size() << " points, area " << area << " m^2 ("
+              << (area - exact) / exact << " off), Shepard sum " << lo << " to " << hi
+              << " (lattice " << lattice_lo << " to " << lattice_hi << ")\n";
+    EXPECT_GT(lo, 0.98) << fc.name;
+    EXPECT_LT(hi, 1.02) << fc.name;
+    EXPECT_NEAR(lattice_lo, lattice_hi, 1e-9) << fc.name;
+  }
+}
+
+// The first layer lies on the offset curve at dx / 2 from its wall (rock side), the next at
+// 3 dx / 2; the rings of a circle keep the lattice's mirror symmetries (x, y) -> (-x, y),
+// (x, -y), (y, x) about the centre, a roadway's points its mirror symmetry about the axis;
+// the same input gives the same points bitwise.
+TEST(FittedWalls, LayersFollowTheWallsAndKeepTheirSymmetries) {
+  for (const FittedCase& fc : fitted_cases()) {
+    if (fc.domain.shape == DomainShape::disc) continue;
+    Discretisation d = disc_of(fc.dx);
+    d.walls = WallFit::fitted;
+    const ParticlePoints pp = particle_points(fc.domain, d);
+    const Hole& h = fc.domain.holes.at(0);
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < pp.points.size(); ++i) {
+      if (pp.layer[i] != 1 && pp.layer[i] != 2) continue;
+      const Vec2& p = pp.points[i];
+      if (inside_hole(h, p)) continue;  // the inside layers of a hole excavated later
+      const double want = (pp.layer[i] - 0.5) * fc.dx;
+      EXPECT_NEAR(distance_to_hole(h, p), want, 1e-9 * fc.dx) << fc.name << " point " << i;
+      first += pp.layer[i] == 1 ? 1 : 0;
+    }
+    EXPECT_GT(first, 20u) << fc.name;
+    std::vector<std::array<double, 2>> pts;
+    for (std::size_t i = 0; i < pp.points.size(); ++i) {
+      if (pp.layer[i] > 0) pts.push_back({pp.points[i][0] - h.centre[0], pp.points[i][1] - h.centre[1]});
+    }
+    auto same_set = [](std::vector<std::array<double, 2>> a, std::vector<std::array<double, 2>> b) {
+      auto snap = [](std::vector<std::array<double, 2>>& v) {
+        for (auto& p : v) p = {std::round(p[0] * 1e7) / 1e7 + 0.0, std::round(p[1] * 1e7) / 1e7 + 0.0};
+        std::sort(v.begin(), v.end());
+      };
+      snap(a);
+      snap(b);
+      return a == b;
+    };
+    auto mapped = [&](auto f) {
+      std::vector<std::array<double, 2>> out;
+      for (const auto& p : pts) out.push_back(f(p));
+      return out;
+    };
+    EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{-p[0], p[1]}; }))) << fc.name;
+    if (h.shape == HoleShape::circle) {
+      EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{p[0], -p[1]}; }))) << fc.name;
+      EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{p[1], p[0]}; }))) << fc.name;
+    }
+    const ParticlePoints again = particle_points(fc.domain, d);
+    EXPECT_TRUE(again.points == pp.points && again.area == pp.area) << fc.name;
+  }
+}
+
+// A scene's particles with walls = "fitted": their volumes the points' areas times the
+// thickness, masses from them, the wall region the first layer; the lattice without holes
+// unchanged.
+TEST(FittedWalls, DiscretiseUsesTheFittedPoints) {
+  Scene scene;
+  scene.domain = rect({-12, -12}, 24, 24);
+  scene.domain.holes = {circle_hole("hole", {0, 0}, 1)};
+  scene.discretisation = disc_of(0.2, Lattice::square, 1, 0.5);
+  scene.discretisation.walls = WallFit::fitted;
+  scene.materials = {material("rock", "all", 2600)};
+  GroupTable groups;
+  const Particles P = discretise(scene, groups);
+  const ParticlePoints pp = particle_points(scene.domain, scene.discretisation);
+  ASSERT_EQ(P.n, pp.points.size());
+  const int wall = groups.bit("wall:hole");
+  std::size_t on_wall = 0, first = 0;
+  double volume = 0;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    EXPECT_EQ(P.X[i], pp.points[i][0]);
+    EXPECT_DOUBLE_EQ(P.volume[i], 0.5 * pp.area[i]);
+    EXPECT_DOUBLE_EQ(P.mass[i], 2600 * P.volume[i]);
+    volume += P.volume[i];
+    on_wall += P.in_group(i, wall) ? 1 : 0;
+    first += pp.layer[i] == 1 ? 1 : 0;
+    if (P.in_group(i, wall)) {
+      EXPECT_EQ(pp.layer[i], 1) << i;
+    }
+  }
+  EXPECT_EQ(on_wall, first);
+  EXPECT_NEAR(volume, 0.5 * rock_area(scene.domain), 1e-4 * volume);
+  Domain plain = rect({0, 0}, 3, 2);
+  Discretisation d = disc_of(0.25);
+  d.walls = WallFit::fitted;
+  const ParticlePoints lattice = particle_points(plain, d);
+  EXPECT_EQ(lattice.points, lattice_points(plain, d));
 }
 
 }  // namespace

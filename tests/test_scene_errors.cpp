@@ -119,6 +119,19 @@ TEST(SceneErrors, WrongType) {
                {"the boolean true", "a length (m, mm, cm, km), > 0 m"});
 }
 
+TEST(SceneErrors, FittedWallsNeedRoomAroundTheHole) {
+  // The hole's box (4 to 6 m) with fitted_layers + 6 = 10 spacings of 0.5 m around it leaves
+  // the 10 m domain; with one layer (3.5 m) it fits.
+  const std::string t = with("spacing = \"0.5 m\"", "spacing = \"0.5 m\"\nwalls = \"fitted\"");
+  expect_error(t, line_of(t, "walls"), "discretisation.walls",
+               {"hole \"bore\" lies within 5 m of the domain's edge", "else \"lattice\""});
+  EXPECT_NO_THROW((void)parse_scene(with("spacing = \"0.5 m\"", "spacing = \"0.5 m\"\nwalls = \"fitted\"\nfitted_layers = 1"), "bad.toml"));
+  const std::string many = with("spacing = \"0.5 m\"", "spacing = \"0.5 m\"\nfitted_layers = 17");
+  expect_error(many, line_of(many, "fitted_layers"), "discretisation.fitted_layers", {"17", "an integer from 1 to 16"});
+  const std::string kind = with("spacing = \"0.5 m\"", "spacing = \"0.5 m\"\nwalls = \"curved\"");
+  expect_error(kind, line_of(kind, "walls"), "discretisation.walls", {"\"lattice\"", "\"fitted\""});
+}
+
 TEST(SceneErrors, IntegerExpected) {
   const std::string t = with("steps = 10", "steps = 10.5");
   expect_error(t, line_of(t, "steps = 10.5"), "stage[0].steps", {"the number 10.5", "an integer >= 0"});

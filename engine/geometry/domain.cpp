@@ -1,5 +1,7 @@
 #include "engine/geometry/domain.hpp"
 
+#include "engine/geometry/fitted_points.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -119,7 +121,8 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
     throw std::invalid_argument("too many materials");
   }
 
-  const std::vector<Vec2> points = lattice_points(domain, disc);
+  const ParticlePoints fitted = particle_points(domain, disc);
+  const std::vector<Vec2>& points = fitted.points;
   const GroupBits bits = add_groups(scene, groups);
 
   std::vector<int> material_bit;
@@ -134,7 +137,6 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
   }
 
   const PointGroups groups_of(scene, bits);
-  const double volume = disc.spacing * lattice_row_spacing(disc) * disc.thickness;  // m^3
 
   Particles P;
   {
@@ -145,7 +147,8 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
     }
     P.set_positions(x, y);
   }
-  P.volume.assign(P.n, volume);
+  P.volume.resize(P.n);
+  for (std::size_t i = 0; i < P.n; ++i) P.volume[i] = fitted.area[i] * disc.thickness;  // m^3
   P.mass.resize(P.n);
   P.groups.resize(P.n);
   P.material.resize(P.n);
@@ -159,7 +162,7 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
       if (((g >> material_bit[m]) & 1u) != 0) mat = m;
     }
     P.material[i] = static_cast<std::uint16_t>(mat);
-    P.mass[i] = density.empty() ? 0.0 : volume * density[mat];
+    P.mass[i] = density.empty() ? 0.0 : P.volume[i] * density[mat];
   }
   return P;
 }

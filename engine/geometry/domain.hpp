@@ -7,7 +7,8 @@
 
 namespace htmsph {
 
-/// Particles of a scene: positions, volumes (lattice cell area x thickness), masses from
+/// Particles of a scene: positions, volumes (their areas of engine/geometry/fitted_points.hpp
+/// x thickness: the lattice cell's on the lattice), masses from
 /// the material density, material ids and group bitmasks. Fills `groups` with the
 /// built-in regions ("all", "left", "right", "bottom", "top", "wall:H", "hole:H") and the
 /// scene's [[region]]s. The sides of a rectangle: the particles within boundary_layers x dx

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/geometry/fitted_points.hpp"
 #include "engine/scene/domain_shape.hpp"
 #include "engine/scene/toml_reader.hpp"
 
@@ -161,7 +162,8 @@ Discretisation read_discretisation(const TableReader& top) {
   if (t == nullptr) top.missing("discretisation", "a [discretisation] table with spacing");
   const TableReader r(ctx, *t, "discretisation",
                       {"spacing", "lattice", "kernel", "support_factor", "support_radius",
-                       "gradient_correction", "precision", "link_precision", "thickness", "boundary_layers"});
+                       "gradient_correction", "precision", "link_precision", "thickness", "boundary_layers",
+                       "walls", "fitted_layers"});
   Discretisation d;
   d.where = r.where();
   d.spacing = r.required_quantity("spacing", dim::length, positive());
@@ -201,6 +203,13 @@ Discretisation read_discretisation(const TableReader& top) {
   }
   d.thickness = r.quantity_or("thickness", dim::length, positive(), 1.0);
   d.boundary_layers = static_cast<int>(r.integer("boundary_layers", 1).value_or(1));
+  if (auto c = r.choice("walls", {"lattice", "fitted"})) {
+    d.walls = *c == 0 ? WallFit::lattice : WallFit::fitted;
+  }
+  d.fitted_layers = static_cast<int>(r.integer("fitted_layers", 1).value_or(4));
+  if (d.fitted_layers > 16) {
+    r.fail("fitted_layers", std::to_string(d.fitted_layers), "an integer from 1 to 16");
+  }
   return d;
 }
 
@@ -473,6 +482,17 @@ void check_some_particles(const Context& ctx, const toml::table& root, const Sce
   }
 }
 
+/// walls = "fitted" needs room around every hole for its layers and blend.
+void check_fitted_walls(const Context& ctx, const toml::table& root, const Scene& scene) {
+  const std::string why = fitted_walls_problem(scene.domain, scene.discretisation);
+  if (why.empty()) return;
+  const toml::table* d = root.get("discretisation")->as_table();
+  const toml::node* at = d != nullptr && d->get("walls") != nullptr ? d->get("walls") : root.get("discretisation");
+  ctx.fail(*at, "discretisation.walls", "\"fitted\", but " + why,
+           "\"fitted\" where every hole has fitted_layers + 6 spacings of rock to the domain's "
+           "edge and twice that to the next hole, else \"lattice\"");
+}
+
 /// A [[region]] that holds no particle (outside the domain, in a hole open from the start,
 /// or a box between lattice points) is a mistake: whatever names it would act on nothing.
 void check_regions_hold_particles(const Context& ctx, const toml::table& root,
@@ -534,6 +554,7 @@ Scene read_scene(const Context& ctx, const toml::table& root) {
   scene.guards = read_guards(top);
 
   check_some_particles(ctx, root, scene);
+  check_fitted_walls(ctx, root, scene);
   check_regions_hold_particles(ctx, root, scene);
   return scene;
 }

@@ -19,6 +19,9 @@ struct SourceRef {
 enum class Lattice { square, hexagonal };
 enum class KernelKind { cubic_spline, wendland_c2 };
 enum class Precision { float64, float32 };
+/// How particles meet curved walls: the lattice's staircase, or body-fitted layers
+/// (engine/geometry/fitted_points.hpp).
+enum class WallFit { lattice, fitted };
 
 struct Discretisation {
   double spacing = 0;          // dx (m)
@@ -32,6 +35,8 @@ struct Discretisation {
   Precision link_precision = Precision::float64;
   double thickness = 1.0;      // out-of-plane thickness for volumes and masses (m)
   int boundary_layers = 1;     // particle layers that make up an outer boundary or hole wall
+  WallFit walls = WallFit::lattice;
+  int fitted_layers = 4;       // walls = fitted: the layers that follow each curved wall
   SourceRef where;
 };
 
