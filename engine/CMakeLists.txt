@@ -41,7 +41,7 @@ add_library(htmsph_scene STATIC
   scene/parse_run_control.cpp
   scene/domain_shape.cpp
   geometry/domain.cpp
-  geometry/fitted_points.cpp
+  scene/fitted_points.cpp
 )
 target_link_libraries(htmsph_scene PUBLIC htmsph_state PRIVATE tomlplusplus::tomlplusplus)
 

@@ -162,5 +162,49 @@ TEST(BoreholeCase, EachCouplingTermActs) {
   EXPECT_GT(biot.drop, 1.02 * base.drop) << "Biot stress";
 }
 
+// Fitted walls (docs/SCENE_FORMAT.md, "Fitted walls") on the cold shock at the case's own
+// spacing (a / dx = 10): the wall's held temperature and pressure on the first layer, all of
+// it at r = a + dx / 2, and the rings beyond it. Reference: the problem is axisymmetric, so
+// every particle of a ring is to read the same. Asserted at 1000 s: the first layer's hoop
+// stress within 3% of its mean at every angle (measured +-1.5%; the lattice's wall row, its
+// particles from r = 1.012 a to 1.098 a: 27.0 to 52.5 MPa about a mean of 37.3 MPa, -28% to
+// +41%) and the temperature of the second layer the same all round within 0.1 K (measured
+// a standard deviation of 0.01-0.05 K over the four decades; the lattice's row at 1.1-1.2 a:
+// 0.6-4.7 K). About 30 s on 1 thread.
+TEST(BoreholeCase, FittedWallsKeepTheColdShockAxisymmetric) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
+  Simulation sim(load_scene(scene, {"discretisation.walls=\"fitted\""}));
+  const double a = sim.scene().domain.holes.at(0).radius, dx = sim.scene().discretisation.spacing;
+  RunOptions o;
+  o.out_dir = fresh_dir("borehole_fitted");
+  o.threads = 2;
+  const RunSummary r = sim.run(o);
+  ASSERT_NEAR(r.time, 1000.0, 1.0);
+  const Particles& P = sim.state().particles;
+  std::vector<double> hoop, T2;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double rr = std::hypot(P.X[i], P.Y[i]), th = std::atan2(P.Y[i], P.X[i]);
+    const double c = std::cos(th), s = std::sin(th);
+    if (std::abs(rr - (a + 0.5 * dx)) < 1e-9) {
+      hoop.push_back(P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c);
+    } else if (std::abs(rr - (a + 1.5 * dx)) < 1e-9) {
+      T2.push_back(P.T[i]);
+    }
+  }
+  ASSERT_GE(hoop.size(), 60U);
+  ASSERT_GE(T2.size(), 60U);
+  double mean = 0, Tmean = 0, Tvar = 0;
+  for (const double h : hoop) mean += h / static_cast<double>(hoop.size());
+  for (const double t : T2) Tmean += t / static_cast<double>(T2.size());
+  for (const double t : T2) Tvar += (t - Tmean) * (t - Tmean) / static_cast<double>(T2.size());
+  const auto [lo, hi] = std::minmax_element(hoop.begin(), hoop.end());
+  std::cout << "[borehole fitted] first layer hoop stress " << *lo / 1e6 << " to " << *hi / 1e6
+            << " MPa about " << mean / 1e6 << " MPa; second layer T sd " << std::sqrt(Tvar) << " K\n";
+  EXPECT_GT(mean, 0.0) << "the cooled wall is in hoop tension";
+  EXPECT_LT(*hi, 1.03 * mean);
+  EXPECT_GT(*lo, 0.97 * mean);
+  EXPECT_LT(std::sqrt(Tvar), 0.1);
+}
+
 }  // namespace
 }  // namespace htmsph

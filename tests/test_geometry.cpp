@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "engine/geometry/domain.hpp"
-#include "engine/geometry/fitted_points.hpp"
+#include "engine/scene/fitted_points.hpp"
 #include <iostream>
 #include <map>
 

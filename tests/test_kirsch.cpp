@@ -257,3 +257,61 @@ TEST(Kirsch, FloatLinkDataMeetsTheSameTolerances) {
     EXPECT_NEAR(f.wall_ur[ax].error(), d.wall_ur[ax].error(), 1e-6) << ax;
   }
 }
+
+// Fitted walls (docs/SCENE_FORMAT.md, "Fitted walls"): the same plate with [discretisation]
+// walls = "fitted", its first layer of particles on the circle r = a + dx / 2 and the next at
+// a + 3 dx / 2. Reference: Kirsch (1898) at each particle's (r, theta). The staircase's
+// scatter is gone: the first layer's hoop stress error at every angle within 2% of each
+// other (measured -4.5% to -3.1%: a spread of 1.4%; the lattice's wall row: -11.9% to
+// +3.0%) and within 5% of the analytic value (a regression bound: the free-surface
+// treatment's offset, not the lattice's); the second
+// layer within 3% (measured -2.7% to -1.4%).
+TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
+  Scene scene = load_scene(std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/kirsch_hole.toml",
+                           {"discretisation.walls=\"fitted\""});
+  const Hole hole = scene.domain.holes.at(0);
+  const double dx = scene.discretisation.spacing;
+  const double E = *scene.materials[0][Prop::youngs_modulus];
+  const double nu = *scene.materials[0][Prop::poisson_ratio];
+  Kirsch K;
+  K.a = hole.radius;
+  K.Sy = -*scene.initial.vertical_stress;
+  K.Sx = scene.initial.lateral_coefficient * K.Sy;
+  K.G = E / (2 * (1 + nu));
+  K.kappa = 3 - 4 * nu;
+  Simulation sim(std::move(scene));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("htmsph_test_kirsch_fitted_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  (void)sim.run(opt);
+  std::filesystem::remove_all(dir);
+  const Particles& P = sim.state().particles;
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  int count[2] = {0, 0};
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!P.active[i]) continue;
+    const double x = P.X[i] - hole.centre[0], y = P.Y[i] - hole.centre[1];
+    const double r = std::hypot(x, y), th = std::atan2(y, x);
+    for (int layer = 0; layer < 2; ++layer) {
+      if (std::abs(r - (K.a + (layer + 0.5) * dx)) > 1e-9) continue;
+      const double c = std::cos(th), s = std::sin(th);
+      const double stt = P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c;
+      const double err = (stt - K.hoop(r, th)) / std::abs(K.hoop(r, th));
+      lo[layer] = std::min(lo[layer], err);
+      hi[layer] = std::max(hi[layer], err);
+      ++count[layer];
+    }
+  }
+  std::printf("fitted walls: first layer (%d particles) hoop stress %+.2f%% to %+.2f%%, second (%d) "
+              "%+.2f%% to %+.2f%%\n",
+              count[0], 100 * lo[0], 100 * hi[0], count[1], 100 * lo[1], 100 * hi[1]);
+  ASSERT_GT(count[0], 60);
+  ASSERT_GT(count[1], 60);
+  EXPECT_LT(hi[0] - lo[0], 0.02);
+  EXPECT_GT(lo[0], -0.05);
+  EXPECT_LT(hi[0], 0.05);
+  EXPECT_GT(lo[1], -0.03);
+  EXPECT_LT(hi[1], 0.03);
+}

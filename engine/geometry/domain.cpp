@@ -1,6 +1,6 @@
 #include "engine/geometry/domain.hpp"
 
-#include "engine/geometry/fitted_points.hpp"
+#include "engine/scene/fitted_points.hpp"
 
 #include <algorithm>
 #include <cmath>

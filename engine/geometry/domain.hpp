@@ -7,7 +7,7 @@
 
 namespace htmsph {
 
-/// Particles of a scene: positions, volumes (their areas of engine/geometry/fitted_points.hpp
+/// Particles of a scene: positions, volumes (their areas of engine/scene/fitted_points.hpp
 /// x thickness: the lattice cell's on the lattice), masses from
 /// the material density, material ids and group bitmasks. Fills `groups` with the
 /// built-in regions ("all", "left", "right", "bottom", "top", "wall:H", "hole:H") and the

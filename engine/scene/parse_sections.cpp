@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/geometry/fitted_points.hpp"
+#include "engine/scene/fitted_points.hpp"
 #include "engine/scene/domain_shape.hpp"
 #include "engine/scene/toml_reader.hpp"
 

@@ -20,7 +20,7 @@ enum class Lattice { square, hexagonal };
 enum class KernelKind { cubic_spline, wendland_c2 };
 enum class Precision { float64, float32 };
 /// How particles meet curved walls: the lattice's staircase, or body-fitted layers
-/// (engine/geometry/fitted_points.hpp).
+/// (engine/scene/fitted_points.hpp).
 enum class WallFit { lattice, fitted };
 
 struct Discretisation {

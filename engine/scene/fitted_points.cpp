@@ -1,4 +1,4 @@
-#include "engine/geometry/fitted_points.hpp"
+#include "engine/scene/fitted_points.hpp"
 
 #include <algorithm>
 #include <array>
