@@ -757,8 +757,8 @@ Neighbourhoods neighbourhoods(const ParticlePoints& pp, double dx) {
   return nb;
 }
 
-/// The smallest and largest Shepard sum of the points at least a support (3.015 dx) from
-/// every wall and edge: where the sum sees no surface.
+/// The smallest and largest Shepard sum of the rock's points at least a support (3.015 dx)
+/// from every wall and edge: where the sum sees no surface.
 std::pair<double, double> interior_shepard(const FittedCase& fc, const ParticlePoints& pp) {
   const Neighbourhoods nb = neighbourhoods(pp, fc.dx);
   const double s = 3.015 * fc.dx;
@@ -769,7 +769,8 @@ std::pair<double, double> interior_shepard(const FittedCase& fc, const ParticleP
                     fc.domain.origin[0] + fc.domain.width - p[0] >= s &&
                     fc.domain.origin[1] + fc.domain.height - p[1] >= s;
     for (const Hole& h : fc.domain.holes) {
-      interior = interior && (inside_hole(h, p) ? h.excavate_at.empty() : distance_to_hole(h, p) >= s);
+      // The rock that stays: not inside a hole.
+      interior = interior && !inside_hole(h, p) && distance_to_hole(h, p) >= s;
     }
     if (fc.domain.shape == DomainShape::disc) {
       interior = interior && std::hypot(p[0] - 0.025, p[1] - 0.025) <= 0.025 - s;
@@ -833,7 +834,7 @@ TEST(FittedWalls, LayersFollowTheWallsAndKeepTheirSymmetries) {
     for (std::size_t i = 0; i < pp.points.size(); ++i) {
       if (pp.layer[i] != 1 && pp.layer[i] != 2) continue;
       const Vec2& p = pp.points[i];
-      if (inside_hole(h, p)) continue;  // the inside layers of a hole excavated later
+      if (pp.inside[i] != 0) continue;  // the inside layers of a hole excavated later
       const double want = (pp.layer[i] - 0.5) * fc.dx;
       EXPECT_NEAR(distance_to_hole(h, p), want, 1e-9 * fc.dx) << fc.name << " point " << i;
       first += pp.layer[i] == 1 ? 1 : 0;
@@ -868,13 +869,15 @@ TEST(FittedWalls, LayersFollowTheWallsAndKeepTheirSymmetries) {
 }
 
 // A scene's particles with walls = "fitted": their volumes the points' areas times the
-// thickness, masses from them, the wall region the first layer; the lattice without holes
-// unchanged.
+// thickness, masses from them, the wall region the first layer (with boundary_layers = 2
+// the first two), a disc's four sides its first layer; the lattice
+// without holes unchanged.
 TEST(FittedWalls, DiscretiseUsesTheFittedPoints) {
+  for (const int layers : {1, 2}) {
   Scene scene;
   scene.domain = rect({-12, -12}, 24, 24);
   scene.domain.holes = {circle_hole("hole", {0, 0}, 1)};
-  scene.discretisation = disc_of(0.2, Lattice::square, 1, 0.5);
+  scene.discretisation = disc_of(0.2, Lattice::square, layers, 0.5);
   scene.discretisation.walls = WallFit::fitted;
   scene.materials = {material("rock", "all", 2600)};
   GroupTable groups;
@@ -890,13 +893,36 @@ TEST(FittedWalls, DiscretiseUsesTheFittedPoints) {
     EXPECT_DOUBLE_EQ(P.mass[i], 2600 * P.volume[i]);
     volume += P.volume[i];
     on_wall += P.in_group(i, wall) ? 1 : 0;
-    first += pp.layer[i] == 1 ? 1 : 0;
+    first += pp.layer[i] >= 1 && pp.layer[i] <= layers ? 1 : 0;
     if (P.in_group(i, wall)) {
-      EXPECT_EQ(pp.layer[i], 1) << i;
+      EXPECT_GE(pp.layer[i], 1) << i;
+      EXPECT_LE(pp.layer[i], layers) << i;
     }
   }
   EXPECT_EQ(on_wall, first);
   EXPECT_NEAR(volume, 0.5 * rock_area(scene.domain), 1e-4 * volume);
+  Scene round;
+  round.domain = rect({0, 0}, 0.05, 0.05);
+  round.domain.shape = DomainShape::disc;
+  round.discretisation = disc_of(0.001, Lattice::square, layers);
+  round.discretisation.walls = WallFit::fitted;
+  round.materials = {material("rock", "all", 2600)};
+  GroupTable round_groups;
+  const Particles D = discretise(round, round_groups);
+  const ParticlePoints dp = particle_points(round.domain, round.discretisation);
+  std::size_t sides = 0, ring = 0;
+  for (std::size_t i = 0; i < D.n; ++i) {
+    bool any = false;
+    for (const char* side : {"left", "right", "bottom", "top"}) any = any || D.in_group(i, round_groups.bit(side));
+    sides += any ? 1 : 0;
+    ring += dp.layer[i] >= 1 && dp.layer[i] <= layers ? 1 : 0;
+    if (any) {
+      EXPECT_GE(dp.layer[i], 1) << i;
+      EXPECT_LE(dp.layer[i], layers) << i;
+    }
+  }
+  EXPECT_EQ(sides, ring);
+  }
   Domain plain = rect({0, 0}, 3, 2);
   Discretisation d = disc_of(0.25);
   d.walls = WallFit::fitted;

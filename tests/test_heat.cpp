@@ -629,6 +629,53 @@ TEST(HeatValidation, BoreholeWallCoolingStehfest) {
   }
 }
 
+// The same cooling on fitted walls (docs/SCENE_FORMAT.md, "Fitted walls"): walls = "fitted",
+// the held layer the ring r = rb + dx / 2, each of its particles the centre of the band from
+// the wall to a spacing into the rock, and the reference Carslaw & Jaeger's at the geometric
+// radius rb, no fitted wall radius. Tolerance: 2% of |dT| at every free particle with r <=
+// 4 rb (the target for the borehole temperature), explicit and implicit as above (measured
+// 1.65% and 1.63%, at r = 0.125 m; the hexagonal lattice above: 1.85% against the radius
+// fitted from its steady run, 2.8% against its held particles' mean radius).
+TEST(HeatValidation, FittedWallCoolingMatchesTheGeometricRadius) {
+  const double rb = 0.1, dx = 0.01, t = 0.04, dT = -100.0, half = 0.8;
+  for (const std::string method : {"explicit", "implicit"}) {
+    const std::string heat = "method = \"" + method + "\"\n" +
+                             (method == "implicit" ? "dt = 2.5e-4\n" : "");
+    std::string stage = "[[stage]]\nname = \"cool\"\nkind = \"transient\"\nduration = " + fmt(t) +
+                        "\ncfl = 0.5\n";
+    if (method == "implicit") stage += "dt = 2.5e-4\n";
+    std::string text = borehole(half, rb, dx, heat, stage, dT);
+    const std::string lattice = "lattice = \"hexagonal\"\n";
+    ASSERT_NE(text.find(lattice), std::string::npos);
+    text.replace(text.find(lattice), lattice.size(), "walls = \"fitted\"\n");
+    auto sim = make(text);
+    const RunSummary r = run(*sim, "borehole_fitted_" + method);
+    const Particles& P = sim->state().particles;
+    const auto& fixed = sim->thermal()->fixed();
+    int held = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (!fixed[i]) continue;
+      EXPECT_NEAR(std::hypot(P.X[i], P.Y[i]), rb + 0.5 * dx, 1e-12) << i;
+      ++held;
+    }
+    ASSERT_GT(held, 50);
+    double worst = 0, worst_r = 0;
+    int compared = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double ri = std::hypot(P.X[i], P.Y[i]);
+      if (fixed[i] || ri > 4 * rb) continue;
+      const double exact = dT * borehole_wall_step(ri, rb, 1.0, r.time);
+      const double e = std::abs(P.T[i] - exact) / std::abs(dT);
+      if (e > worst) worst = e, worst_r = ri;
+      ++compared;
+    }
+    std::cout << "[ heat ] fitted borehole cooling " << method << ": " << held
+              << " held particles on r = rb + dx / 2; max |T - T_ref(rb)| = " << worst
+              << " of |dT| at r = " << worst_r << " m over " << compared << " particles\n";
+    EXPECT_LT(worst, 0.02) << method;
+  }
+}
+
 // Steady radial conduction between a hole wall at 100 degC and the outer ring of a disc at
 // 0 degC: T(r) = 100 ln(b/r) / ln(b/a), a and b the equivalent radii (least-squares fit of
 // T against ln r over the compared range; required within dx of the nominal 0.2 and 1 m).

@@ -45,7 +45,9 @@ GroupBits add_groups(const Scene& scene, GroupTable& groups) {
   return b;
 }
 
-/// The regions a lattice point belongs to, as a bitmask of GroupTable bits.
+/// The regions a point belongs to, as a bitmask of GroupTable bits. A fitted layer's point
+/// (engine/scene/fitted_points.hpp) is in its wall's boundary region when its layer is one of
+/// the first boundary_layers; a lattice point when it lies within boundary_layers x dx.
 class PointGroups {
  public:
   PointGroups(const Scene& scene, const GroupBits& bits) : scene_(scene), domain_(scene.domain), bits_(bits) {
@@ -54,6 +56,7 @@ class PointGroups {
     // distance included: on the hexagonal lattice the shifted rows start exactly dx from the
     // left edge, and every row needs its first particle in `left`.
     layer_ = disc.boundary_layers * disc.spacing * (1 + 1e-9);  // m
+    layers_ = disc.boundary_layers;
     x_max_ = domain_.origin[0] + domain_.width;
     y_max_ = domain_.origin[1] + domain_.height;
     is_disc_ = domain_.shape == DomainShape::disc;
@@ -64,7 +67,8 @@ class PointGroups {
     radius_ = disc_radius(domain_);
   }
 
-  [[nodiscard]] std::uint64_t operator()(const Vec2& p) const {
+  [[nodiscard]] std::uint64_t operator()(const Vec2& p, int layer = 0, int owner = -1, bool inside = false) const {
+    const bool fitted_boundary = layer > 0 && layer <= layers_;
     std::uint64_t g = std::uint64_t{1} << bits_.all;
     auto set = [&g](int b) { g |= std::uint64_t{1} << b; };
     if (!is_disc_) {
@@ -79,7 +83,8 @@ class PointGroups {
       // A tolerance on the diagonal ties, so that the four rings are mirror images of each
       // other whatever the rounding of the lattice coordinates.
       const double tie = 1e-9 * radius_;
-      if (radius_ - std::sqrt(ex * ex + ey * ey) <= layer_) {
+      const bool ring = owner == -2 ? fitted_boundary : owner == -1 && radius_ - std::sqrt(ex * ex + ey * ey) <= layer_;
+      if (ring) {
         if (-ex >= std::abs(ey) - tie) set(bits_.left);
         if (ex >= std::abs(ey) - tie) set(bits_.right);
         if (-ey >= std::abs(ex) - tie) set(bits_.bottom);
@@ -88,9 +93,10 @@ class PointGroups {
     }
     for (std::size_t h = 0; h < domain_.holes.size(); ++h) {
       const Hole& hole = domain_.holes[h];
-      if (inside_hole(hole, p)) {
+      // A fitted point's side is its layer's (a point on the wall may round either way).
+      if (owner == static_cast<int>(h) ? inside : inside_hole(hole, p)) {
         if (!hole.excavate_at.empty()) set(bits_.hole[h]);
-      } else if (distance_to_hole(hole, p) < layer_) {
+      } else if (owner == static_cast<int>(h) ? fitted_boundary : owner == -1 && distance_to_hole(hole, p) < layer_) {
         set(bits_.wall[h]);
       }
     }
@@ -105,6 +111,7 @@ class PointGroups {
   const Domain& domain_;
   const GroupBits& bits_;
   double layer_ = 0, x_max_ = 0, y_max_ = 0, radius_ = 0;
+  int layers_ = 1;
   bool is_disc_ = false;
   Vec2 centre_{};
 };
@@ -154,7 +161,7 @@ Particles discretise(const Scene& scene, GroupTable& groups) {
   P.material.resize(P.n);
   for (std::size_t i = 0; i < P.n; ++i) {
     const Vec2& p = points[i];
-    const std::uint64_t g = groups_of(p);
+    const std::uint64_t g = groups_of(p, fitted.layer[i], fitted.owner[i], fitted.inside[i] != 0);
     P.groups[i] = g;
     // The last material whose region holds the particle, the base (0) where none does.
     std::size_t mat = 0;

@@ -41,6 +41,9 @@ struct Wall {
   // a roadway: floor y0, wall tops y1, half width a, arch radius R centred at (cx, yc)
   double cx = 0, y0 = 0, y1 = 0, a = 0, R = 0, yc = 0;
   std::string name;  // for messages
+  // The layers: layer k at the offset (k + 1/2) dx owns the band from k dx to (k + 1) dx;
+  // the last band ends at `band` (m).
+  double band = 0;
 
   [[nodiscard]] bool inside(const Vec2& p) const {  // strictly inside the outline
     if (hole != nullptr) return inside_hole(*hole, p);
@@ -223,32 +226,40 @@ std::vector<Vec2> resample(const std::vector<Vec2>& c, std::size_t n) {
 }
 
 /// The layers of one wall: points and their areas.
-void add_layers(const Wall& w, double dx, int layers, ParticlePoints& out) {
+void add_layers(const Wall& w, int owner, double dx, int layers, ParticlePoints& out) {
+  constexpr double s0 = 0.5;
+  auto push = [&](const Vec2& p, double area, int k) {
+    out.points.push_back(p);
+    out.area.push_back(area);
+    out.layer.push_back(1 + k);
+    out.owner.push_back(owner);
+    out.inside.push_back(w.side < 0 && w.hole != nullptr ? 1 : 0);
+  };
+  auto lower = [&](int k) { return (k + s0 - 0.5) * dx; };
+  auto upper = [&](int k) { return (k + s0 + 0.5) * dx; };
   if (w.circle) {
     // Rings at r = R + side (k + 1/2) dx; a multiple of four points, at the angles
     // (j + 1/2) 2 pi / n, so that every ring has the lattice's mirror symmetries.
     for (int k = 0; k < layers; ++k) {
-      const double r = w.radius + w.side * (k + 0.5) * dx;
+      const double r = w.radius + w.side * (k + s0) * dx;
       if (r < dx) break;  // the inside of a small hole: the lattice fills the rest
-      const double band = pi * std::abs(std::pow(w.radius + w.side * (k + 1.0) * dx, 2) -
-                                        std::pow(w.radius + w.side * static_cast<double>(k) * dx, 2));
+      const double band = pi * std::abs(std::pow(w.radius + w.side * upper(k), 2) -
+                                        std::pow(w.radius + w.side * lower(k), 2));
       const auto n = static_cast<std::size_t>(
           4 * std::max<long>(1, std::lround(2 * pi * r / (4 * dx))));
       for (std::size_t j = 0; j < n; ++j) {
         const double t = (static_cast<double>(j) + 0.5) * 2 * pi / static_cast<double>(n);
-        out.points.push_back({w.centre[0] + r * std::cos(t), w.centre[1] + r * std::sin(t)});
-        out.area.push_back(band / static_cast<double>(n));
-        out.layer.push_back(1 + k);
+        push({w.centre[0] + r * std::cos(t), w.centre[1] + r * std::sin(t)}, band / static_cast<double>(n), k);
       }
     }
     return;
   }
   const std::vector<Sample> outline = roadway_outline(w, dx / 64);
-  std::vector<Vec2> inner = roadway_offset(w, outline, 0.0);
-  double area_inner = polygon_area(inner);
+  double area_inner = polygon_area(roadway_offset(w, outline, lower(0)));
   for (int k = 0; k < layers; ++k) {
-    const std::vector<Vec2> mid = roadway_offset(w, outline, (k + 0.5) * dx);
-    const std::vector<Vec2> outer = roadway_offset(w, outline, (k + 1.0) * dx);
+    const double s = (k + s0) * dx;
+    const std::vector<Vec2> mid = roadway_offset(w, outline, s);
+    const std::vector<Vec2> outer = roadway_offset(w, outline, upper(k));
     if (mid.size() < 16 || outer.size() < 16) break;
     const double L = polyline_length(mid);
     if (L < 4 * dx) break;
@@ -258,20 +269,20 @@ void add_layers(const Wall& w, double dx, int layers, ParticlePoints& out) {
     for (const Vec2& p : resample(mid, n)) {
       // Onto the offset curve: the polyline's chords cut the corners' arcs by up to 1e-3 dx.
       const Vec2 q = w.nearest(p);
-      const double e = norm(p[0] - q[0], p[1] - q[1]), s = (k + 0.5) * dx;
-      out.points.push_back(e > 0 ? Vec2{q[0] + s * (p[0] - q[0]) / e, q[1] + s * (p[1] - q[1]) / e} : p);
-      out.area.push_back(band / static_cast<double>(n));
-      out.layer.push_back(1 + k);
+      const double e = norm(p[0] - q[0], p[1] - q[1]);
+      push(e > 0 ? Vec2{q[0] + s * (p[0] - q[0]) / e, q[1] + s * (p[1] - q[1]) / e} : p,
+           band / static_cast<double>(n), k);
     }
     area_inner = area_outer;
   }
 }
 
-/// The distance of p from the nearest wall on whose side it lies (m; +inf: none).
-double wall_distance(const std::vector<Wall>& walls, const Vec2& p) {
+/// How far p lies beyond the fitted band of the nearest wall on whose side it lies (m; < 0:
+/// in a band; +inf: no wall).
+double beyond_band(const std::vector<Wall>& walls, const Vec2& p) {
   double d = std::numeric_limits<double>::infinity();
   for (const Wall& w : walls) {
-    if (w.on_side(p)) d = std::min(d, w.distance(p));
+    if (w.on_side(p)) d = std::min(d, w.distance(p) - w.band);
   }
   return d;
 }
@@ -389,25 +400,34 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
     out.points = lattice;
     out.area.assign(lattice.size(), lattice_area);
     out.layer.assign(lattice.size(), 0);
+    out.owner.assign(lattice.size(), -1);
+    out.inside.assign(lattice.size(), 0);
     return out;
   }
   if (const std::string why = fitted_walls_problem(domain, disc); !why.empty()) {
     throw std::invalid_argument("discretisation.walls = \"fitted\": " + why);
   }
-  const std::vector<Wall> walls = walls_of(domain);
+  std::vector<Wall> walls = walls_of(domain);
   const int K = disc.fitted_layers;
-  const double band = K * dx;
+  for (Wall& w : walls) {
+    w.band = K * dx;
+  }
 
-  // The fitted layers, then the lattice outside the band, each with its distance.
-  for (const Wall& w : walls) add_layers(w, dx, K, out);
+  // The fitted layers, then the lattice outside the bands, each with its depth beyond them.
+  for (const Wall& w : walls) {
+    const int owner = w.hole != nullptr ? static_cast<int>(w.hole - domain.holes.data()) : -2;
+    add_layers(w, owner, dx, K, out);
+  }
   const std::size_t fitted = out.points.size();
-  std::vector<double> dist(fitted, 0.0);
+  std::vector<double> dist(fitted, 0.0);  // beyond the band (m)
   for (const Vec2& p : lattice) {
-    const double d = wall_distance(walls, p);
-    if (d < band * (1 - 1e-9)) continue;
+    const double d = beyond_band(walls, p);
+    if (d < -1e-9 * dx) continue;
     out.points.push_back(p);
     out.area.push_back(lattice_area);
     out.layer.push_back(0);
+    out.owner.push_back(-1);
+    out.inside.push_back(0);
     dist.push_back(d);
   }
   const std::size_t n = out.points.size();
@@ -417,8 +437,8 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
   // uniform arrangement), the layers and the lattice further out held.
   std::vector<std::size_t> near, movable;
   for (std::size_t i = 0; i < n; ++i) {
-    if (i < fitted || dist[i] < band + 8 * dx) near.push_back(i);
-    if (i >= fitted && dist[i] < band + 2 * dx) movable.push_back(i);
+    if (i < fitted || dist[i] < 8 * dx) near.push_back(i);
+    if (i >= fitted && dist[i] < 2 * dx) movable.push_back(i);
   }
   {
     std::vector<Vec2> step(movable.size());
@@ -445,7 +465,7 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
         Vec2& p = out.points[movable[m]];
         const Vec2 q{p[0] + step[m][0], p[1] + step[m][1]};
         // Stays out of the band and in the rock.
-        if (wall_distance(walls, q) >= band - 0.25 * dx && inside_material(domain, q)) p = q;
+        if (beyond_band(walls, q) >= -0.25 * dx && inside_material(domain, q)) p = q;
       }
     }
   }
@@ -457,7 +477,7 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
   {
     std::vector<std::size_t> candidates;
     for (std::size_t i = fitted; i < n; ++i) {
-      if (dist[i] < band + 6 * dx) candidates.push_back(i);
+      if (dist[i] < 6 * dx) candidates.push_back(i);
     }
     const PointGrid grid(out.points, candidates, dx);
     std::vector<double> count(n, 0.0);
@@ -465,7 +485,7 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
     std::vector<std::array<double, 4>> boxes;
     for (const Wall& w : walls) {
       auto b = w.box();
-      const double r = w.side > 0 ? band + 5 * dx : 0.0;  // the box holds the samples below
+      const double r = w.side > 0 ? w.band + 5 * dx : 0.0;  // the box holds the samples below
       boxes.push_back({b[0] - r, b[1] - r, b[2] + r, b[3] + r});
     }
     for (std::size_t bi = 0; bi < boxes.size(); ++bi) {
@@ -480,8 +500,8 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
             earlier = boxes[a][0] <= q[0] && q[0] < boxes[a][2] && boxes[a][1] <= q[1] && q[1] < boxes[a][3];
           }
           if (earlier || !inside_material(domain, q)) continue;
-          const double d = wall_distance(walls, q);
-          if (d < band || d >= band + 4.5 * dx) continue;
+          const double d = beyond_band(walls, q);
+          if (d < 0 || d >= 4.5 * dx) continue;
           std::size_t best = n;
           double best_r2 = std::numeric_limits<double>::infinity();
           grid.for_near(q, 2, [&](std::size_t j) {
@@ -494,7 +514,7 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
       }
     }
     for (std::size_t i = fitted; i < n; ++i) {
-      if (dist[i] < band + 3.5 * dx) out.area[i] = count[i] * h * h;
+      if (dist[i] < 3.5 * dx) out.area[i] = count[i] * h * h;
     }
   }
 
@@ -512,6 +532,8 @@ ParticlePoints particle_points(const Domain& domain, const Discretisation& disc)
     sorted.points.push_back(out.points[i]);
     sorted.area.push_back(out.area[i]);
     sorted.layer.push_back(out.layer[i]);
+    sorted.owner.push_back(out.owner[i]);
+    sorted.inside.push_back(out.inside[i]);
   }
   return sorted;
 }

@@ -3,6 +3,7 @@
 // walls = "fitted" body-fitted layers along every curved wall (docs/SCENE_FORMAT.md,
 // "Fitted walls"). Pure functions of the scene model, deterministic, single-threaded.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -13,9 +14,15 @@ namespace htmsph {
 struct ParticlePoints {
   std::vector<Vec2> points;
   std::vector<double> area;  // m^2 per point (times the thickness: its volume)
-  // 0: a lattice point; 1 + k: a point of the k-th fitted layer of a wall (k = 0 on it);
-  // the lattice points the blend moved are lattice points
+  // 0: a lattice point; 1 + k: a point of the k-th fitted layer of a wall (k = 0 nearest
+  // it); the lattice points the blend moved are lattice points
   std::vector<int> layer;
+  // whose layer: the hole's index in Domain::holes (either side of it), -2 the disc's
+  // outline, -1 a lattice point
+  std::vector<int> owner;
+  // 1: a point of the layers inside a hole excavated later (by construction, not by the
+  // rounding of its coordinates)
+  std::vector<std::uint8_t> inside;
 };
 
 /// The points of the scene's discretisation: the lattice (areas dx x the row spacing) or,
