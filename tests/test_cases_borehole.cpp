@@ -30,7 +30,8 @@ using test::fresh_dir;
 TEST(BoreholeCase, PorePressureFollowsTheThermoporoelasticSolution) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
   const double dx = 0.02;
-  Simulation sim(load_scene(scene, {"discretisation.spacing=0.02 m"}));
+  // On the lattice: the profile is its row along +x (the scene's fitted rings: the test below).
+  Simulation sim(load_scene(scene, {"discretisation.spacing=0.02 m", "discretisation.walls=\"lattice\""}));
   RunOptions o;
   o.out_dir = fresh_dir("borehole_case");
   o.threads = 2;
@@ -93,7 +94,9 @@ struct BoreTerms {
 
 BoreTerms bore_terms(const std::string& name, const std::vector<std::string>& extra) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
-  std::vector<std::string> o{"discretisation.spacing=0.025 m"};
+  // On the lattice, whose row along +x the outputs are read on (what a term moves does not
+  // depend on how the wall is discretised).
+  std::vector<std::string> o{"discretisation.spacing=0.025 m", "discretisation.walls=\"lattice\""};
   o.insert(o.end(), extra.begin(), extra.end());
   Simulation sim(load_scene(scene, o));
   RunOptions r;
@@ -162,8 +165,8 @@ TEST(BoreholeCase, EachCouplingTermActs) {
   EXPECT_GT(biot.drop, 1.02 * base.drop) << "Biot stress";
 }
 
-// Fitted walls (docs/SCENE_FORMAT.md, "Fitted walls") on the cold shock at the case's own
-// spacing (a / dx = 10): the wall's held temperature and pressure on the first layer, all of
+// Fitted walls (docs/SCENE_FORMAT.md, "Fitted walls"), the scene as shipped, at the case's
+// own spacing (a / dx = 10): the wall's held temperature and pressure on the first layer, all of
 // it at r = a + dx / 2, and the rings beyond it. Reference: the problem is axisymmetric, so
 // every particle of a ring is to read the same. Asserted at 1000 s: the first layer's hoop
 // stress within 3% of its mean at every angle (measured +-1.5%; the lattice's wall row, its
@@ -173,7 +176,8 @@ TEST(BoreholeCase, EachCouplingTermActs) {
 // 0.6-4.7 K). About 30 s on 1 thread.
 TEST(BoreholeCase, FittedWallsKeepTheColdShockAxisymmetric) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
-  Simulation sim(load_scene(scene, {"discretisation.walls=\"fitted\""}));
+  Simulation sim(load_scene(scene));
+  ASSERT_EQ(sim.scene().discretisation.walls, WallFit::fitted) << "the scene as shipped";
   const double a = sim.scene().domain.holes.at(0).radius, dx = sim.scene().discretisation.spacing;
   RunOptions o;
   o.out_dir = fresh_dir("borehole_fitted");

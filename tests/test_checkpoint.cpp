@@ -288,7 +288,9 @@ TEST(Checkpoint, ResumedImplicitSolvesStartWhereTheOriginalDid) {
 // end of one, within an equilibrium and at the boundary after it, bitwise the same.
 TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
   auto borehole = [](std::vector<std::string> o) {
-    for (const char* k : {"discretisation.spacing=\"0.08 m\"", "stage[0].steps=10",
+    // One fitted layer: at 0.08 m the bore (0.1 m) leaves room for no more (the resume then
+    // covers the fitted particles too).
+    for (const char* k : {"discretisation.spacing=\"0.08 m\"", "discretisation.fitted_layers=1", "stage[0].steps=10",
                           "stage[1].steps=20", "stage[2].steps=10", "stage[3].steps=20",
                           "stage[4].steps=10", "stage[5].steps=20", "stage[6].steps=10",
                           "stage[7].steps=20"}) {

@@ -227,10 +227,11 @@ def main(argv):
         par = scene_parameters(scene)
         X = f["particles/X"][...]
         cx, cy = par["centre"]
-        # The particle row nearest the +x axis (on it, or the first row above it).
+        # The particles along the +x axis: on it or above it by less than 3/4 of a spacing
+        # (the lattice's row nearest the axis; on fitted walls each ring's point next to it,
+        # half its arc spacing above the axis).
         dy = X[:, 1] - cy
-        row = np.min(dy[dy >= -1e-9 * par["dx"]])
-        on_axis = (np.abs(dy - row) < 1e-6 * par["dx"]) & (X[:, 0] > cx)
+        on_axis = (dy >= -1e-9 * par["dx"]) & (dy < 0.75 * par["dx"]) & (X[:, 0] > cx)
         idx = np.where(on_axis)[0]
         idx = idx[np.argsort(X[idx, 0])]
         r = np.hypot(X[idx, 0] - cx, X[idx, 1] - cy)
