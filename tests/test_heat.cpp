@@ -525,6 +525,17 @@ value = )" + fmt(wall) + "\n";
   return s;
 }
 
+
+/// The borehole's wall held at dT from t = 0 for `duration` s, explicit (cfl 0.5) or implicit
+/// (heat dt 2.5e-4 s).
+std::string borehole_cooling(double half, double rb, double dx, double duration, double dT,
+                             const std::string& method) {
+  const std::string heat = "method = \"" + method + "\"\n" + (method == "implicit" ? "dt = 2.5e-4\n" : "");
+  std::string stage = "[[stage]]\nname = \"cool\"\nkind = \"transient\"\nduration = " + fmt(duration) +
+                      "\ncfl = 0.5\n";
+  if (method == "implicit") stage += "dt = 2.5e-4\n";
+  return borehole(half, rb, dx, heat, stage, dT);
+}
 }  // namespace
 
 // The Stehfest inversion itself (tests/laplace_inversion.hpp), N = 14: 1/(s+1) -> exp(-t)
@@ -588,12 +599,7 @@ TEST(HeatValidation, BoreholeWallCoolingStehfest) {
     rw = equivalent_radii(steady->state().particles, rb, half, dx, 100.0, 0.0).first;
   }
   for (const std::string method : {"explicit", "implicit"}) {
-    const std::string heat = "method = \"" + method + "\"\n" +
-                             (method == "implicit" ? "dt = 2.5e-4\n" : "");
-    std::string stage = "[[stage]]\nname = \"cool\"\nkind = \"transient\"\nduration = " + fmt(t) +
-                        "\ncfl = 0.5\n";
-    if (method == "implicit") stage += "dt = 2.5e-4\n";
-    auto sim = make(borehole(half, rb, dx, heat, stage, dT));
+    auto sim = make(borehole_cooling(half, rb, dx, t, dT, method));
     const RunSummary r = run(*sim, "borehole_" + method);
     const Particles& P = sim->state().particles;
     const auto& fixed = sim->thermal()->fixed();
@@ -639,12 +645,7 @@ TEST(HeatValidation, BoreholeWallCoolingStehfest) {
 TEST(HeatValidation, FittedWallCoolingMatchesTheGeometricRadius) {
   const double rb = 0.1, dx = 0.01, t = 0.04, dT = -100.0, half = 0.8;
   for (const std::string method : {"explicit", "implicit"}) {
-    const std::string heat = "method = \"" + method + "\"\n" +
-                             (method == "implicit" ? "dt = 2.5e-4\n" : "");
-    std::string stage = "[[stage]]\nname = \"cool\"\nkind = \"transient\"\nduration = " + fmt(t) +
-                        "\ncfl = 0.5\n";
-    if (method == "implicit") stage += "dt = 2.5e-4\n";
-    std::string text = borehole(half, rb, dx, heat, stage, dT);
+    std::string text = borehole_cooling(half, rb, dx, t, dT, method);
     const std::string lattice = "lattice = \"hexagonal\"\n";
     ASSERT_NE(text.find(lattice), std::string::npos);
     text.replace(text.find(lattice), lattice.size(), "walls = \"fitted\"\n");

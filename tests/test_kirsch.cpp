@@ -66,6 +66,19 @@ struct Pair {
 
 namespace {
 
+/// Kirsch's solution for the scene's hole, far field and rock.
+Kirsch kirsch_of(const Scene& scene) {
+  const double E = *scene.materials[0][Prop::youngs_modulus];
+  const double nu = *scene.materials[0][Prop::poisson_ratio];
+  Kirsch K;
+  K.a = scene.domain.holes.at(0).radius;
+  K.Sy = -*scene.initial.vertical_stress;
+  K.Sx = scene.initial.lateral_coefficient * K.Sy;
+  K.G = E / (2 * (1 + nu));
+  K.kappa = 3 - 4 * nu;
+  return K;
+}
+
 /// What run_kirsch measures, per axis ([0]: x, [1]: y), and the final stresses.
 struct KirschRun {
   Pair wall_hoop[2], second_hoop[2], wall_ur[2];
@@ -87,14 +100,7 @@ void run_kirsch(Precision link_precision, KirschRun& out) {
   ASSERT_GE(hole.radius / dx, 10.0 - 1e-9);  // a / dx >= 10
   ASSERT_TRUE(scene.initial.vertical_stress.has_value());
   ASSERT_EQ(scene.mechanics.surface, SurfaceTreatment::consistent);
-  const double E = *scene.materials[0][Prop::youngs_modulus];
-  const double nu = *scene.materials[0][Prop::poisson_ratio];
-  Kirsch K;
-  K.a = hole.radius;
-  K.Sy = -*scene.initial.vertical_stress;
-  K.Sx = scene.initial.lateral_coefficient * K.Sy;
-  K.G = E / (2 * (1 + nu));
-  K.kappa = 3 - 4 * nu;
+  const Kirsch K = kirsch_of(scene);
 
   Simulation sim(std::move(scene));
   // One directory per process: another build's test_kirsch may run at the same time.
@@ -271,14 +277,7 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
                            {"discretisation.walls=\"fitted\""});
   const Hole hole = scene.domain.holes.at(0);
   const double dx = scene.discretisation.spacing;
-  const double E = *scene.materials[0][Prop::youngs_modulus];
-  const double nu = *scene.materials[0][Prop::poisson_ratio];
-  Kirsch K;
-  K.a = hole.radius;
-  K.Sy = -*scene.initial.vertical_stress;
-  K.Sx = scene.initial.lateral_coefficient * K.Sy;
-  K.G = E / (2 * (1 + nu));
-  K.kappa = 3 - 4 * nu;
+  const Kirsch K = kirsch_of(scene);
   Simulation sim(std::move(scene));
   const auto dir = std::filesystem::temp_directory_path() /
                    ("htmsph_test_kirsch_fitted_" + std::to_string(::getpid()));

@@ -10,14 +10,6 @@ namespace {
 
 double hypot2(double x, double y) { return std::sqrt(x * x + y * y); }
 
-/// Distance from p to the segment a-b (m).
-double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const double ex = b[0] - a[0], ey = b[1] - a[1];
-  const double len2 = ex * ex + ey * ey;
-  double t = 0;
-  if (len2 > 0) t = std::clamp(((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / len2, 0.0, 1.0);
-  return hypot2(p[0] - (a[0] + t * ex), p[1] - (a[1] + t * ey));
-}
 
 /// The pieces of a roadway outline: floor at y0, wall tops at y1, half width a,
 /// arch circle of radius R centred at (cx, yc) with yc <= y1.
@@ -116,6 +108,19 @@ void for_each_lattice_point(const Domain& domain, const Discretisation& disc, F&
 
 }  // namespace
 
+Vec2 nearest_on_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const double ex = b[0] - a[0], ey = b[1] - a[1];
+  const double len2 = ex * ex + ey * ey;
+  double t = 0;
+  if (len2 > 0) t = std::clamp(((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / len2, 0.0, 1.0);
+  return {a[0] + t * ex, a[1] + t * ey};
+}
+
+double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 q = nearest_on_segment(p, a, b);
+  return hypot2(p[0] - q[0], p[1] - q[1]);
+}
+
 bool inside_hole(const Hole& hole, const Vec2& p) {
   if (hole.shape == HoleShape::circle) {
     const double ex = p[0] - hole.centre[0], ey = p[1] - hole.centre[1];
@@ -129,10 +134,9 @@ bool inside_hole(const Hole& hole, const Vec2& p) {
   return ex * ex + ey * ey < o.R * o.R;
 }
 
-double distance_to_hole(const Hole& hole, const Vec2& p) {
-  if (inside_hole(hole, p)) return 0;
+double distance_to_outline(const Hole& hole, const Vec2& p) {
   if (hole.shape == HoleShape::circle) {
-    return std::max(0.0, hypot2(p[0] - hole.centre[0], p[1] - hole.centre[1]) - hole.radius);
+    return std::abs(hypot2(p[0] - hole.centre[0], p[1] - hole.centre[1]) - hole.radius);
   }
   const RoadwayOutline o = roadway_outline(hole);
   const Vec2 floor_l{o.cx - o.a, o.y0}, floor_r{o.cx + o.a, o.y0};
@@ -147,6 +151,10 @@ double distance_to_hole(const Hole& hole, const Vec2& p) {
   const double rise = o.y1 - o.yc;  // >= 0
   if (ey * o.a >= std::abs(ex) * rise) d = std::min(d, std::abs(hypot2(ex, ey) - o.R));
   return d;
+}
+
+double distance_to_hole(const Hole& hole, const Vec2& p) {
+  return inside_hole(hole, p) ? 0.0 : distance_to_outline(hole, p);
 }
 
 bool inside_rectangle(const Domain& domain, const Vec2& p) {

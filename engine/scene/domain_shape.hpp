@@ -9,8 +9,13 @@
 
 namespace htmsph {
 
+/// The point of the segment a-b nearest p, and its distance from p (m).
+Vec2 nearest_on_segment(const Vec2& p, const Vec2& a, const Vec2& b);
+double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b);
 /// True when p lies strictly inside the hole's outline.
 bool inside_hole(const Hole& hole, const Vec2& p);
+/// Distance from p, inside or outside, to the hole's outline (m).
+double distance_to_outline(const Hole& hole, const Vec2& p);
 /// Distance from p (outside the hole) to the hole's outline (m); 0 inside.
 double distance_to_hole(const Hole& hole, const Vec2& p);
 /// True when p lies in the domain rectangle (closed).

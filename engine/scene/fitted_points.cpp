@@ -21,13 +21,6 @@ using scene_detail::quote;
 
 double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 
-double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const double ex = b[0] - a[0], ey = b[1] - a[1];
-  const double len2 = ex * ex + ey * ey;
-  double t = 0;
-  if (len2 > 0) t = std::clamp(((p[0] - a[0]) * ex + (p[1] - a[1]) * ey) / len2, 0.0, 1.0);
-  return norm(p[0] - (a[0] + t * ex), p[1] - (a[1] + t * ey));
-}
 
 /// A curved wall the fitted layers follow: a hole's outline seen from the rock around it
 /// (side +1), from the rock inside a hole excavated later (side -1), or the disc outline
@@ -53,13 +46,8 @@ struct Wall {
   [[nodiscard]] bool on_side(const Vec2& p) const { return side > 0 ? !inside(p) : inside(p) || distance(p) == 0; }
   /// Unsigned distance from p to the outline (m).
   [[nodiscard]] double distance(const Vec2& p) const {
-    if (circle) return std::abs(norm(p[0] - centre[0], p[1] - centre[1]) - radius);
-    const Vec2 fl{cx - a, y0}, fr{cx + a, y0}, tl{cx - a, y1}, tr{cx + a, y1};
-    double d = std::min({distance_to_segment(p, fl, fr), distance_to_segment(p, fl, tl),
-                         distance_to_segment(p, fr, tr)});
-    const double ex = p[0] - cx, ey = p[1] - yc, rise = y1 - yc;
-    if (ey * a >= std::abs(ex) * rise) d = std::min(d, std::abs(norm(ex, ey) - R));
-    return d;
+    if (hole != nullptr) return distance_to_outline(*hole, p);
+    return std::abs(norm(p[0] - centre[0], p[1] - centre[1]) - radius);
   }
   /// The point of a roadway outline nearest p (for a circle: along the radius).
   [[nodiscard]] Vec2 nearest(const Vec2& p) const {
@@ -67,11 +55,7 @@ struct Wall {
       const double ex = p[0] - centre[0], ey = p[1] - centre[1], r = norm(ex, ey);
       return r > 0 ? Vec2{centre[0] + radius * ex / r, centre[1] + radius * ey / r} : Vec2{centre[0] + radius, centre[1]};
     }
-    auto on_segment = [&](const Vec2& u, const Vec2& v) {
-      const double ex = v[0] - u[0], ey = v[1] - u[1], len2 = ex * ex + ey * ey;
-      const double t = len2 > 0 ? std::clamp(((p[0] - u[0]) * ex + (p[1] - u[1]) * ey) / len2, 0.0, 1.0) : 0.0;
-      return Vec2{u[0] + t * ex, u[1] + t * ey};
-    };
+    auto on_segment = [&](const Vec2& u, const Vec2& v) { return nearest_on_segment(p, u, v); };
     const Vec2 fl{cx - a, y0}, fr{cx + a, y0}, tl{cx - a, y1}, tr{cx + a, y1};
     Vec2 best = on_segment(fl, fr);
     double d = norm(p[0] - best[0], p[1] - best[1]);
