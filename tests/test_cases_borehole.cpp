@@ -11,9 +11,11 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "engine/sim/fracture.hpp"
 #include "engine/validate/references.hpp"
 #include "sim_test_support.hpp"
 
@@ -208,6 +210,40 @@ TEST(BoreholeCase, FittedWallsKeepTheColdShockAxisymmetric) {
   EXPECT_LT(*hi, 1.03 * mean);
   EXPECT_GT(*lo, 0.97 * mean);
   EXPECT_LT(std::sqrt(Tvar), 0.1);
+}
+
+// Fracture on fitted walls is as deterministic as on the lattice: the cold shock at 0.02 m
+// with tensile failure (Weibull tensile strengths, m = 5, mean 50 MPa; hourglass control, which
+// the broken rings need) on 1 and on 2 threads gives bitwise the same fields and link states.
+TEST(BoreholeCase, FittedWallsFailTheSameForAnyThreadCount) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
+  std::vector<std::unique_ptr<Simulation>> sims;
+  for (const int threads : {1, 2}) {
+    sims.push_back(std::make_unique<Simulation>(load_scene(
+        scene, {"discretisation.spacing=0.02 m", "physics.fracture=true",
+                "materials.granite.tensile_strength=50 MPa", "materials.granite.cohesion=200 MPa",
+                "materials.granite.friction_angle=40 deg",
+                "heterogeneity.modulus=5", "heterogeneity.tensile_strength=true", "heterogeneity.seed=1",
+                "mechanics.hourglass=10", "fracture.out_of_plane_stress=\"ignored\""})));
+    RunOptions o;
+    o.out_dir = fresh_dir("borehole_fitted_threads" + std::to_string(threads));
+    o.threads = threads;
+    sims.back()->run(o);
+  }
+  ASSERT_EQ(sims[0]->scene().discretisation.walls, WallFit::fitted);
+  const std::int64_t broken = sims[0]->fracture()->stats().broken;
+  std::cout << "[borehole fitted] " << broken << " pairs broken\n";
+  EXPECT_GT(broken, 10);
+  const Particles& a = sims[0]->state().particles;
+  const Particles& b = sims[1]->state().particles;
+  EXPECT_TRUE(std::equal(a.ux.begin(), a.ux.end(), b.ux.begin()));
+  EXPECT_TRUE(std::equal(a.sxx.begin(), a.sxx.end(), b.sxx.begin()));
+  EXPECT_TRUE(std::equal(a.sxy.begin(), a.sxy.end(), b.sxy.begin()));
+  EXPECT_EQ(a.T, b.T);
+  EXPECT_EQ(a.p, b.p);
+  EXPECT_EQ(a.D, b.D);
+  EXPECT_EQ(sims[0]->state().links.mode, sims[1]->state().links.mode);
+  EXPECT_EQ(sims[0]->state().links.broken_step, sims[1]->state().links.broken_step);
 }
 
 }  // namespace
