@@ -229,23 +229,23 @@ void expect_kirsch(const KirschRun& k) {
 
 }  // namespace
 
-TEST(Kirsch, CircularHoleUnderBiaxialFarFieldMatchesKirsch1898) {
-  KirschRun k;
-  run_kirsch(Precision::float64, k);
-  if (HasFatalFailure()) return;
-  expect_kirsch(k);
-}
-
 // The accuracy cost of the float link data (docs/PERFORMANCE.md, "Float link data"): the F
 // and momentum loops read W, dWx, dWy rounded to float (relative 6e-8). The same run to the
 // same stop rule meets the same tolerances against Kirsch (1898), and its stresses differ
 // from the double run's by at most 1e-6 of the far field (measured 1.4e-8: F reads the
-// rounding through the displacement gradient, not through F itself).
-TEST(Kirsch, FloatLinkDataMeetsTheSameTolerances) {
+// rounding through the displacement gradient, not through F itself). The double run is the
+// validation itself; both in one test, so that the plate runs twice rather than three times.
+TEST(Kirsch, CircularHoleMatchesKirsch1898AndFloatLinkDataMeetsTheSameTolerances) {
   KirschRun d, f;
   run_kirsch(Precision::float64, d);
+  if (HasFatalFailure()) return;
+  {
+    SCOPED_TRACE("double link data");
+    expect_kirsch(d);
+  }
   run_kirsch(Precision::float32, f);
   if (HasFatalFailure()) return;
+  SCOPED_TRACE("float link data");
   expect_kirsch(f);
   ASSERT_EQ(f.sxx.size(), d.sxx.size());
   double diff = 0;
