@@ -11,7 +11,8 @@ above the crown), the mean damage of the rock within 5 m of the roadway centre, 
 rock starts to fail: the excavation step of the first broken pair and the pairs broken by
 80% of the support's relief (the excavation starts at the frame that ends the steady-flow
 stage, the first with seepage time > 0; the relief's length is the resolved scene's). Writes
-OUTDIR/homogeneity_roadway.png (those against m, each seed and the mean +- sd) and
+OUTDIR/homogeneity_roadway.png (those and the first break against m, each seed and the mean
++- sd) and
 OUTDIR/homogeneity_roadway_cracks.png (the damage around the roadway at the end of the first
 seed's run for the lowest, a middle and the highest m), and prints the table (markdown;
 --report writes it too). Cases not done are left out and counted. Uses Debian's
@@ -121,7 +122,8 @@ def by_modulus(cases):
 PANELS = (("damage", "damage ratio (broken / all pairs)", 1.0),
           ("crack_m", "crack length [m]", 1.0),
           ("crown_mm", "crown settlement [mm]", 1.0),
-          ("D_near", f"mean D within {NEAR:.0f} m of the centre", 1.0))
+          ("D_near", f"mean D within {NEAR:.0f} m of the centre", 1.0),
+          ("first_break", "first broken pair [excavation step]", 1.0))
 
 
 def spacing(X):
@@ -130,7 +132,7 @@ def spacing(X):
 
 
 def study_figure(cases, rows, png):
-    fig, ax = plt.subplots(1, len(PANELS), figsize=(4.0 * len(PANELS), 3.9), dpi=110)
+    fig, ax = plt.subplots(1, len(PANELS), figsize=(3.6 * len(PANELS), 3.9), dpi=110)
     ms = np.array([r["m"] for r in rows])
     for a, (key, label, _) in zip(ax, PANELS):
         a.plot([c["m"] for c in cases], [c[key] for c in cases], "o", ms=3.5, alpha=0.5,
