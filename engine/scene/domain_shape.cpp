@@ -11,11 +11,7 @@ namespace {
 double hypot2(double x, double y) { return std::sqrt(x * x + y * y); }
 
 
-/// The pieces of a roadway outline: floor at y0, wall tops at y1, half width a,
-/// arch circle of radius R centred at (cx, yc) with yc <= y1.
-struct RoadwayOutline {
-  double cx, y0, y1, a, R, yc;
-};
+}  // namespace
 
 RoadwayOutline roadway_outline(const Hole& h) {
   const double a = 0.5 * h.width;
@@ -26,6 +22,8 @@ RoadwayOutline roadway_outline(const Hole& h) {
   const double y1 = h.centre[1] + h.wall_height;
   return {h.centre[0], h.centre[1], y1, a, std::max(R, a), y1 - rise};
 }
+
+namespace {
 
 // Lattice rows and columns. Offsets are measured from the domain origin; a point is kept
 // when its offset is at most the rectangle's extent plus a rounding tolerance, so that a
@@ -151,6 +149,27 @@ double distance_to_outline(const Hole& hole, const Vec2& p) {
   const double rise = o.y1 - o.yc;  // >= 0
   if (ey * o.a >= std::abs(ex) * rise) d = std::min(d, std::abs(hypot2(ex, ey) - o.R));
   return d;
+}
+
+Vec2 nearest_on_outline(const Hole& hole, const Vec2& p) {
+  if (hole.shape == HoleShape::circle) {
+    const double ex = p[0] - hole.centre[0], ey = p[1] - hole.centre[1], r = hypot2(ex, ey);
+    return r > 0 ? Vec2{hole.centre[0] + hole.radius * ex / r, hole.centre[1] + hole.radius * ey / r}
+                 : Vec2{hole.centre[0] + hole.radius, hole.centre[1]};
+  }
+  const RoadwayOutline o = roadway_outline(hole);
+  const Vec2 fl{o.cx - o.a, o.y0}, fr{o.cx + o.a, o.y0}, tl{o.cx - o.a, o.y1}, tr{o.cx + o.a, o.y1};
+  Vec2 best = nearest_on_segment(p, fl, fr);
+  double d = hypot2(p[0] - best[0], p[1] - best[1]);
+  for (const Vec2& q : {nearest_on_segment(p, fl, tl), nearest_on_segment(p, fr, tr)}) {
+    if (const double e = hypot2(p[0] - q[0], p[1] - q[1]); e < d) d = e, best = q;
+  }
+  // The arch, where p's direction from its centre lies in the arc's sector (as above).
+  const double ex = p[0] - o.cx, ey = p[1] - o.yc, rise = o.y1 - o.yc, r = hypot2(ex, ey);
+  if (ey * o.a >= std::abs(ex) * rise && r > 0 && std::abs(r - o.R) < d) {
+    best = {o.cx + o.R * ex / r, o.yc + o.R * ey / r};
+  }
+  return best;
 }
 
 double distance_to_hole(const Hole& hole, const Vec2& p) {

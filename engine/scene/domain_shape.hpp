@@ -9,6 +9,13 @@
 
 namespace htmsph {
 
+/// The pieces of a roadway outline: floor at y0, wall tops at y1, half width a, arch circle
+/// of radius R centred at (cx, yc) with yc <= y1.
+struct RoadwayOutline {
+  double cx, y0, y1, a, R, yc;
+};
+RoadwayOutline roadway_outline(const Hole& hole);
+
 /// The point of the segment a-b nearest p, and its distance from p (m).
 Vec2 nearest_on_segment(const Vec2& p, const Vec2& a, const Vec2& b);
 double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b);
@@ -16,6 +23,8 @@ double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b);
 bool inside_hole(const Hole& hole, const Vec2& p);
 /// Distance from p, inside or outside, to the hole's outline (m).
 double distance_to_outline(const Hole& hole, const Vec2& p);
+/// The point of the hole's outline nearest p (a circle: along the radius).
+Vec2 nearest_on_outline(const Hole& hole, const Vec2& p);
 /// Distance from p (outside the hole) to the hole's outline (m); 0 inside.
 double distance_to_hole(const Hole& hole, const Vec2& p);
 /// True when p lies in the domain rectangle (closed).

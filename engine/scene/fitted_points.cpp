@@ -27,17 +27,15 @@ double norm(double x, double y) { return std::sqrt(x * x + y * y); }
 /// seen from inside (side -1). "Outward" is away from the outline's interior.
 struct Wall {
   const Hole* hole = nullptr;  // null: the disc outline
-  Vec2 centre{};               // circle or disc
+  Vec2 centre{};               // the disc's
   double radius = 0;
-  bool circle = true;
   int side = 1;
-  // a roadway: floor y0, wall tops y1, half width a, arch radius R centred at (cx, yc)
-  double cx = 0, y0 = 0, y1 = 0, a = 0, R = 0, yc = 0;
   std::string name;  // for messages
   // The layers: layer k at the offset (k + 1/2) dx owns the band from k dx to (k + 1) dx;
   // the last band ends at `band` (m).
   double band = 0;
 
+  [[nodiscard]] bool roadway() const { return hole != nullptr && hole->shape == HoleShape::roadway; }
   [[nodiscard]] bool inside(const Vec2& p) const {  // strictly inside the outline
     if (hole != nullptr) return inside_hole(*hole, p);
     return norm(p[0] - centre[0], p[1] - centre[1]) < radius;
@@ -49,27 +47,15 @@ struct Wall {
     if (hole != nullptr) return distance_to_outline(*hole, p);
     return std::abs(norm(p[0] - centre[0], p[1] - centre[1]) - radius);
   }
-  /// The point of a roadway outline nearest p (for a circle: along the radius).
-  [[nodiscard]] Vec2 nearest(const Vec2& p) const {
-    if (circle) {
-      const double ex = p[0] - centre[0], ey = p[1] - centre[1], r = norm(ex, ey);
-      return r > 0 ? Vec2{centre[0] + radius * ex / r, centre[1] + radius * ey / r} : Vec2{centre[0] + radius, centre[1]};
-    }
-    auto on_segment = [&](const Vec2& u, const Vec2& v) { return nearest_on_segment(p, u, v); };
-    const Vec2 fl{cx - a, y0}, fr{cx + a, y0}, tl{cx - a, y1}, tr{cx + a, y1};
-    Vec2 best = on_segment(fl, fr);
-    double d = norm(p[0] - best[0], p[1] - best[1]);
-    for (const Vec2& q : {on_segment(fl, tl), on_segment(fr, tr)}) {
-      if (const double e = norm(p[0] - q[0], p[1] - q[1]); e < d) d = e, best = q;
-    }
-    const double ex = p[0] - cx, ey = p[1] - yc, rise = y1 - yc, r = norm(ex, ey);
-    if (ey * a >= std::abs(ex) * rise && r > 0 && std::abs(r - R) < d) best = {cx + R * ex / r, yc + R * ey / r};
-    return best;
-  }
   /// The outline's bounding box: {xmin, ymin, xmax, ymax}.
   [[nodiscard]] std::array<double, 4> box() const {
-    if (circle) return {centre[0] - radius, centre[1] - radius, centre[0] + radius, centre[1] + radius};
-    return {cx - a, y0, cx + a, yc + R};
+    if (roadway()) {
+      const RoadwayOutline o = roadway_outline(*hole);
+      return {o.cx - o.a, o.y0, o.cx + o.a, o.yc + o.R};
+    }
+    const Vec2 c = hole != nullptr ? hole->centre : centre;
+    const double r = hole != nullptr ? hole->radius : radius;
+    return {c[0] - r, c[1] - r, c[0] + r, c[1] + r};
   }
 };
 
@@ -87,18 +73,6 @@ std::vector<Wall> walls_of(const Domain& domain) {
     Wall w;
     w.hole = &h;
     w.name = "hole " + quote(h.name);
-    if (h.shape == HoleShape::circle) {
-      w.centre = h.centre;
-      w.radius = h.radius;
-    } else {
-      w.circle = false;
-      w.a = 0.5 * h.width;
-      w.R = std::max(h.arch_radius, w.a);
-      w.cx = h.centre[0];
-      w.y0 = h.centre[1];
-      w.y1 = h.centre[1] + h.wall_height;
-      w.yc = w.y1 - std::sqrt(std::max(0.0, w.R * w.R - w.a * w.a));
-    }
     walls.push_back(w);
     if (!h.excavate_at.empty()) {
       w.side = -1;
@@ -118,7 +92,7 @@ struct Sample {
 /// The outline of a roadway, counter-clockwise from the floor centre, sampled about every
 /// `step` along its pieces, with fans of normals at its corners (an outward offset of a
 /// corner is a circular arc about it).
-std::vector<Sample> roadway_outline(const Wall& w, double step) {
+std::vector<Sample> outline_samples(const RoadwayOutline& w, double step) {
   std::vector<Sample> s;
   auto segment = [&](Vec2 a, Vec2 b, Vec2 n) {
     const double len = norm(b[0] - a[0], b[1] - a[1]);
@@ -211,7 +185,6 @@ std::vector<Vec2> resample(const std::vector<Vec2>& c, std::size_t n) {
 
 /// The layers of one wall: points and their areas.
 void add_layers(const Wall& w, int owner, double dx, int layers, ParticlePoints& out) {
-  constexpr double s0 = 0.5;
   auto push = [&](const Vec2& p, double area, int k) {
     out.points.push_back(p);
     out.area.push_back(area);
@@ -219,31 +192,31 @@ void add_layers(const Wall& w, int owner, double dx, int layers, ParticlePoints&
     out.owner.push_back(owner);
     out.inside.push_back(w.side < 0 && w.hole != nullptr ? 1 : 0);
   };
-  auto lower = [&](int k) { return (k + s0 - 0.5) * dx; };
-  auto upper = [&](int k) { return (k + s0 + 0.5) * dx; };
-  if (w.circle) {
+  if (!w.roadway()) {
     // Rings at r = R + side (k + 1/2) dx; a multiple of four points, at the angles
     // (j + 1/2) 2 pi / n, so that every ring has the lattice's mirror symmetries.
+    const Vec2 c = w.hole != nullptr ? w.hole->centre : w.centre;
+    const double R = w.hole != nullptr ? w.hole->radius : w.radius;
     for (int k = 0; k < layers; ++k) {
-      const double r = w.radius + w.side * (k + s0) * dx;
+      const double r = R + w.side * (k + 0.5) * dx;
       if (r < dx) break;  // the inside of a small hole: the lattice fills the rest
-      const double band = pi * std::abs(std::pow(w.radius + w.side * upper(k), 2) -
-                                        std::pow(w.radius + w.side * lower(k), 2));
+      const double band = pi * std::abs(std::pow(R + w.side * (k + 1.0) * dx, 2) -
+                                        std::pow(R + w.side * static_cast<double>(k) * dx, 2));
       const auto n = static_cast<std::size_t>(
           4 * std::max<long>(1, std::lround(2 * pi * r / (4 * dx))));
       for (std::size_t j = 0; j < n; ++j) {
         const double t = (static_cast<double>(j) + 0.5) * 2 * pi / static_cast<double>(n);
-        push({w.centre[0] + r * std::cos(t), w.centre[1] + r * std::sin(t)}, band / static_cast<double>(n), k);
+        push({c[0] + r * std::cos(t), c[1] + r * std::sin(t)}, band / static_cast<double>(n), k);
       }
     }
     return;
   }
-  const std::vector<Sample> outline = roadway_outline(w, dx / 64);
-  double area_inner = polygon_area(roadway_offset(w, outline, lower(0)));
+  const std::vector<Sample> outline = outline_samples(roadway_outline(*w.hole), dx / 64);
+  double area_inner = polygon_area(roadway_offset(w, outline, 0.0));
   for (int k = 0; k < layers; ++k) {
-    const double s = (k + s0) * dx;
+    const double s = (k + 0.5) * dx;
     const std::vector<Vec2> mid = roadway_offset(w, outline, s);
-    const std::vector<Vec2> outer = roadway_offset(w, outline, upper(k));
+    const std::vector<Vec2> outer = roadway_offset(w, outline, (k + 1.0) * dx);
     if (mid.size() < 16 || outer.size() < 16) break;
     const double L = polyline_length(mid);
     if (L < 4 * dx) break;
@@ -252,7 +225,7 @@ void add_layers(const Wall& w, int owner, double dx, int layers, ParticlePoints&
     const auto n = static_cast<std::size_t>(std::max<long>(3, std::lround(L / dx)));
     for (const Vec2& p : resample(mid, n)) {
       // Onto the offset curve: the polyline's chords cut the corners' arcs by up to 1e-3 dx.
-      const Vec2 q = w.nearest(p);
+      const Vec2 q = nearest_on_outline(*w.hole, p);
       const double e = norm(p[0] - q[0], p[1] - q[1]);
       push(e > 0 ? Vec2{q[0] + s * (p[0] - q[0]) / e, q[1] + s * (p[1] - q[1]) / e} : p,
            band / static_cast<double>(n), k);
