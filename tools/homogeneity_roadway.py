@@ -73,8 +73,10 @@ def read(sweep_dir):
     return cases, skipped
 
 
-def final_state(sweep_dir, case):
-    """The case's last frame: X, Y, D and whether each particle is rock (not excavated)."""
+def case_result(sweep_dir, case):
+    """From the case's result file: X, D and whether each particle is rock (not excavated) at
+    the last frame, and the failure onset: the excavation step of the first broken pair and
+    the pairs broken by 80% of the relief."""
     with open_result(os.path.join(sweep_dir, "cases", case, "run.h5"), "homogeneity_roadway.py") as f:
         X = f["particles/X"][...]
         frames = sorted(f["frames"].values(), key=lambda g: int(g.attrs["step"]))
@@ -86,22 +88,15 @@ def final_state(sweep_dir, case):
             rock = f["particles/regions/hole:roadway"][...] == 0
         else:
             rock = np.ones(len(D), bool)
-        return X, D, rock
-
-
-def failure_onset(sweep_dir, case):
-    """(first break, pairs broken by 80% of the relief): excavation steps from the result file."""
-    with open_result(os.path.join(sweep_dir, "cases", case, "run.h5"), "homogeneity_roadway.py") as f:
-        frames = sorted(f["frames"].values(), key=lambda g: int(g.attrs["step"]))
         start = next((int(g.attrs["step"]) for g in frames if float(g.attrs.get("seepage_time", 0)) > 0), 0)
         text = f["meta"].attrs["resolved_scene"]
         scene = tomllib.loads(text.decode() if isinstance(text, bytes) else text)
         relief = next((int(st["relief_steps"]) for st in scene.get("stage", []) if "relief_steps" in st), 0)
         mode, step = f["links/mode"][...], f["links/broken_step"][...].astype(np.int64)
         broke = step[(mode == 1) | (mode == 2)] - start
-        if broke.size == 0:
-            return math.nan, 0.0
-        return float(broke.min()), float(np.count_nonzero(broke < 0.8 * relief))
+        first, early = ((float(broke.min()), float(np.count_nonzero(broke < 0.8 * relief)))
+                        if broke.size else (math.nan, 0.0))
+        return {"X": X, "D": D, "rock": rock, "first_break": first, "early": early}
 
 
 def by_modulus(cases):
@@ -204,11 +199,10 @@ def main(argv):
     a = ap.parse_args(argv)
     cases, skipped = read(a.sweep_dir)
     for c in cases:
-        c["X"], c["D"], c["rock"] = final_state(a.sweep_dir, c["case"])
+        c.update(case_result(a.sweep_dir, c["case"]))
         r = np.hypot(c["X"][:, 0] - CENTRE[0], c["X"][:, 1] - CENTRE[1])
         near = c["rock"] & (r < NEAR)
         c["D_near"] = float(np.mean(c["D"][near])) if near.any() else math.nan
-        c["first_break"], c["early"] = failure_onset(a.sweep_dir, c["case"])
     rows = by_modulus(cases)
     os.makedirs(a.outdir, exist_ok=True)
     study_figure(cases, rows, os.path.join(a.outdir, "homogeneity_roadway.png"))
