@@ -78,6 +78,7 @@ add_library(htmsph_sim STATIC
   sim/mechanics/surface_correction.cpp
   sim/mechanics/closed_cracks.cpp
   sim/mechanics/coupling_work.cpp
+  sim/mechanics/coupling_ramp.cpp
   sim/fracture.cpp
   sim/thermal.cpp
   sim/seepage.cpp

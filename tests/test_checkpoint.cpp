@@ -283,9 +283,10 @@ TEST(Checkpoint, ResumedImplicitSolvesStartWhereTheOriginalDid) {
 }
 
 // The fixed-stress split (the borehole scene at 0.08 m, cooling stages cut to 10 steps,
-// equilibrium stages to 20): the strain predicted while the mechanics waits and the mark that it
-// moved in a geostatic stage must survive a resume; resumed within a cooling stage, at the
-// end of one, within an equilibrium and at the boundary after it, bitwise the same.
+// equilibrium stages to 20, their coupling ramps to 10): the strain predicted while the
+// mechanics waits, the mark that it moved in a geostatic stage and the fields the ramp starts
+// from must survive a resume; resumed within a cooling stage, at the end of one, within an
+// equilibrium's ramp, after it and at the boundary after the stage, bitwise the same.
 TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
   auto borehole = [](std::vector<std::string> o) {
     // One fitted layer: at 0.08 m the bore (0.1 m) leaves room for no more (the resume then
@@ -293,7 +294,9 @@ TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
     for (const char* k : {"discretisation.spacing=\"0.08 m\"", "discretisation.fitted_layers=1", "stage[0].steps=10",
                           "stage[1].steps=20", "stage[2].steps=10", "stage[3].steps=20",
                           "stage[4].steps=10", "stage[5].steps=20", "stage[6].steps=10",
-                          "stage[7].steps=20"}) {
+                          "stage[7].steps=20", "stage[1].coupling_ramp_steps=10",
+                          "stage[3].coupling_ramp_steps=10", "stage[5].coupling_ramp_steps=10",
+                          "stage[7].coupling_ramp_steps=10"}) {
       o.emplace_back(k);
     }
     return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml", o);
@@ -305,7 +308,7 @@ TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
       run_into(borehole({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
   ASSERT_EQ(a.steps, 120);
   ASSERT_EQ(b.steps, 120);
-  resume_each(ckpt, resumed, plain, {5, 10, 20, 30, 41}, a.steps);
+  resume_each(ckpt, resumed, plain, {5, 10, 15, 20, 30, 41}, a.steps);
 }
 
 TEST(Checkpoint, KeepsTheNewestK) {

@@ -132,6 +132,24 @@ TEST(SceneErrors, FittedWallsNeedRoomAroundTheHole) {
   expect_error(kind, line_of(kind, "walls"), "discretisation.walls", {"\"lattice\"", "\"fitted\""});
 }
 
+// [[stage]] coupling_ramp_steps: only with a temperature or pore pressure, in a stage that
+// moves the rock (a ramp longer than the stage is cut to its steps, not refused).
+TEST(SceneErrors, CouplingRampOnlyWhereTheRockMovesUnderAField) {
+  const std::string none = with("steps = 10", "steps = 10\ncoupling_ramp_steps = 5");
+  expect_error(none, line_of(none, "coupling_ramp_steps"), "stage[0].coupling_ramp_steps",
+               {"physics.heat and physics.seepage false", "a temperature or pore pressure"});
+  const std::string heated = with(with("mechanics = true", "mechanics = true\nheat = true"),
+                                  "poisson_ratio = 0.25",
+                                  "poisson_ratio = 0.25\nthermal_conductivity = 3\n"
+                                  "specific_heat = 800\nthermal_expansion = 1e-5");
+  const std::string flow = with(with(heated, "kind = \"loading\"", "kind = \"steady_flow\""),
+                                "steps = 10", "steps = 10\ncoupling_ramp_steps = 5");
+  expect_error(flow, line_of(flow, "coupling_ramp_steps"), "stage[0].coupling_ramp_steps",
+               {"in a stage of kind \"steady_flow\"", "a stage that moves the rock"});
+  EXPECT_NO_THROW((void)parse_scene(with(heated, "steps = 10", "steps = 10\ncoupling_ramp_steps = 11"),
+                                    "good.toml"));
+}
+
 TEST(SceneErrors, IntegerExpected) {
   const std::string t = with("steps = 10", "steps = 10.5");
   expect_error(t, line_of(t, "steps = 10.5"), "stage[0].steps", {"the number 10.5", "an integer >= 0"});

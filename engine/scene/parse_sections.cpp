@@ -366,7 +366,8 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain, const Phy
     const std::string path = index_path("stage", i);
     const TableReader r(ctx, *tables[i], path,
                         {"name", "kind", "steps", "dt", "duration", "cfl", "reduce_dt", "stop",
-                         "zero_displacement", "excavate", "relief_steps", "output_every", "viscous_damping",
+                         "zero_displacement", "excavate", "relief_steps", "coupling_ramp_steps",
+                         "output_every", "viscous_damping",
                          "local_damping", "kinetic_damping", "seepage_dt", "heat_dt"});
     Stage s;
     s.where = r.where();
@@ -397,6 +398,19 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain, const Phy
     }
     s.zero_displacement = r.boolean("zero_displacement").value_or(false);
     s.relief_steps = r.integer("relief_steps", 0).value_or(0);
+    s.coupling_ramp_steps = r.integer("coupling_ramp_steps", 0).value_or(0);
+    if (s.coupling_ramp_steps > 0) {
+      if (s.kind == StageKind::steady_flow) {
+        r.fail("coupling_ramp_steps", "coupling_ramp_steps in a stage of kind \"steady_flow\"",
+               "coupling_ramp_steps only in a stage that moves the rock (the mechanics does "
+               "not run in a steady_flow stage)");
+      }
+      if (!physics.heat && !physics.seepage) {
+        r.fail("coupling_ramp_steps", "coupling_ramp_steps with physics.heat and "
+               "physics.seepage false", "coupling_ramp_steps only with a temperature or pore "
+               "pressure to ramp");
+      }
+    }
     s.output_every = r.integer("output_every", 1);
     s.viscous_damping = r.quantity_or("viscous_damping", dim::inverse_time, non_negative(), 0.0);
     s.local_damping =

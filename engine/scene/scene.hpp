@@ -335,6 +335,8 @@ struct Stage {
   std::vector<std::string> excavate;   // holes excavated at the start of this stage
   std::int64_t relief_steps = 0;       // the excavated holes' support is relaxed linearly over
                                        // this many steps (0: removed at once)
+  std::int64_t coupling_ramp_steps = 0;  // the change of T and p since the rock last moved
+                                         // enters the stress linearly over this many steps
   std::optional<std::int64_t> output_every;  // steps between frames in this stage ([output] every)
   // The time one seepage / heat update advances in this stage (a stage the mechanics steps;
   // replaces [seepage] dt / [heat] dt there): the quasi-static time mapping, stage by stage.

@@ -95,12 +95,14 @@ void add_motion_and_stress(StepGraph& graph, MechanicsModel* m) {
 }
 
 /// Link failure (Sect. 2.3): between the stress and the forces it removes links from.
-void add_link_failure(StepGraph& graph, FractureModel* fr) {
+void add_link_failure(StepGraph& graph, FractureModel* fr, const MechanicsModel* m) {
   graph.add(KernelNode{"link_failure",
                        {F::stress, F::pore_pressure, F::position, F::displacement,
                         F::link_geometry, F::link_state, F::active, F::material},
                        {F::link_state}, 1,
-                       [fr](const StepContext& c) { fr->fail(c.step); },
+                       [fr, m](const StepContext& c) {
+                         fr->fail(c.step, m->pore_pressure_read());
+                       },
                        physics_mechanics | physics_fracture});
   // The rows that lost links: their gradient correction, the release, the damage.
   graph.add(KernelNode{"link_recorrection",
@@ -178,7 +180,7 @@ void assemble_step(StepGraph& graph, SimState& state, const Scene& scene,
   const Physics run = running_physics(scene);
   if (run.mechanics) {
     add_motion_and_stress(graph, mechanics);
-    if (run.fracture) add_link_failure(graph, fracture);
+    if (run.fracture) add_link_failure(graph, fracture, mechanics);
     add_forces_and_kick(graph, scene, mechanics);
   }
   if (run.seepage) add_seepage(graph, scene, seepage);

@@ -78,20 +78,21 @@ FractureModel::FractureModel(const Scene& scene, SimState& state) : scene_(scene
   face_length_ = best > 0 ? 1 / best : 0.0;
 }
 
-void FractureModel::fail(std::int64_t step) {
+void FractureModel::fail(std::int64_t step, std::span<const double> p) {
   Particles& P = state_.particles;
   Links& L = state_.links;
   const auto step32 = static_cast<std::int32_t>(std::min<std::int64_t>(step, INT32_MAX));
   rows_.clear();
-  const bool effective = !biot_.empty() && P.p.size() == P.n;
+  if (p.empty()) p = P.p;
+  const bool effective = !biot_.empty() && p.size() == P.n;
   if (effective) {  // sigma' = sigma + alpha p I: the pore pressure carries part of the load
     for_rows(P.n, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
-        eff_xx_[i] = P.sxx[i] + biot_[i] * P.p[i];
-        eff_yy_[i] = P.syy[i] + biot_[i] * P.p[i];
+        eff_xx_[i] = P.sxx[i] + biot_[i] * p[i];
+        eff_yy_[i] = P.syy[i] + biot_[i] * p[i];
       }
       if (!eff_zz_.empty()) {  // the same shift (docs/FRACTURE.md, "The out-of-plane stress")
-        for (std::size_t i = b; i < e; ++i) eff_zz_[i] = P.szz[i] + biot_[i] * P.p[i];
+        for (std::size_t i = b; i < e; ++i) eff_zz_[i] = P.szz[i] + biot_[i] * p[i];
       }
     });
   }

@@ -5,6 +5,7 @@
 // the crack summary for the result file.
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine/io/checkpoint_file.hpp"
@@ -28,8 +29,9 @@ class FractureModel {
   FractureModel(const Scene& scene, SimState& state);
 
   /// The step's failure node: decide every intact pair; the rows that lost a link are kept
-  /// for recorrect().
-  void fail(std::int64_t step);
+  /// for recorrect(). `p`: the pore pressure the stress read (its effective stress adds
+  /// alpha p back); empty: the state's.
+  void fail(std::int64_t step, std::span<const double> p = {});
   /// The node after it, for the rows that lost links this step: recompute their gradient
   /// correction (when [fracture] recorrect), release the particles whose remaining links no
   /// longer span the plane (when [fracture] release), update D.

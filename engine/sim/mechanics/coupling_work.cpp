@@ -24,8 +24,9 @@ CouplingWork::CouplingWork(const Particles& P, std::span<const ElasticConstants>
   }
 }
 
-double CouplingWork::account(const Particles& P, std::span<const ElasticConstants> constants) {
-  const bool has_p = P.p.size() == P.n, has_T = P.T.size() == P.n;
+double CouplingWork::account(const Particles& P, std::span<const ElasticConstants> constants,
+                             std::span<const double> p, std::span<const double> T) {
+  const bool has_p = p.size() == P.n, has_T = T.size() == P.n;
   return sum_rows<double>(P.n, [&](std::size_t lo, std::size_t hi) {
     double w = 0;
     for (std::size_t i = lo; i < hi; ++i) {
@@ -34,7 +35,7 @@ double CouplingWork::account(const Particles& P, std::span<const ElasticConstant
                          0.5 * (P.Fxy[i] * P.Fxy[i] + P.Fyy[i] * P.Fyy[i] - 1);
       const ElasticConstants& c = constants[P.material[i]];
       const double b =
-          (has_p ? c.biot * (P.p[i] - p0_) : 0.0) + (has_T ? c.thermal * (P.T[i] - T0_) : 0.0);
+          (has_p ? c.biot * (p[i] - p0_) : 0.0) + (has_T ? c.thermal * (T[i] - T0_) : 0.0);
       const double db = b - b_[i];
       b_[i] = b;
       w -= P.volume[i] * 0.5 * (trE + trE_[i]) * db;

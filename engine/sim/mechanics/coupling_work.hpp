@@ -24,7 +24,9 @@ class CouplingWork {
   /// After a stress evaluation: the work of the change of b since the one before, at the
   /// mean of the two evaluations' tr E (the leapfrog's internal work over a step is the
   /// trapezoid of the forces of its two ends); b and tr E become this evaluation's.
-  [[nodiscard]] double account(const Particles& P, std::span<const ElasticConstants> constants);
+  /// p and T: the fields the stress read (the state's, or a coupling ramp's).
+  [[nodiscard]] double account(const Particles& P, std::span<const ElasticConstants> constants,
+                               std::span<const double> p, std::span<const double> T);
   /// b per particle (Pa) of the latest stress evaluation; empty when off.
   [[nodiscard]] const std::vector<double>& coupling_stress() const { return b_; }
 

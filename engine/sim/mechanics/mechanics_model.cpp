@@ -96,6 +96,7 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state)
                                                                     : StrainKind::euler_almansi;
   h_ = 0.5 * scene.discretisation.support_radius;
   coupling_work_ = CouplingWork(P, constants_, scene.initial.pore_pressure, scene.initial.temperature);
+  ramp_ = CouplingRamp(scene, P);
   set_prestress(scene, constants_, P);
   // Holes excavated by a stage are still rock now; holes open from the start have no
   // particles. Validate every stage's conditions up front, so that a bad one fails at load.
@@ -183,6 +184,11 @@ void MechanicsModel::begin_stage(std::size_t s) {
     balance_.pending = false;
   }
   relief_.clear();
+  // A ramp longer than the stage is cut to its steps: the rock ends it under the whole change.
+  const Stage& stage = scene_.stages[s];
+  const std::int64_t ramp = stage.steps > 0 ? std::min(stage.coupling_ramp_steps, stage.steps)
+                                            : stage.coupling_ramp_steps;
+  ramp_.start(runs_in(s) ? ramp : 0);
   excavate_with_relief(s);
   set_conditions(s);
   free_.assign(state_.particles.active.begin(), state_.particles.active.end());
@@ -220,6 +226,7 @@ void MechanicsModel::compute_balance(std::size_t s) {
 }
 
 void MechanicsModel::end_stage(std::size_t s) {
+  if (runs_in(s)) ramp_.remember(state_.particles);
   if (!scene_.stages[s].zero_displacement) return;
   balance_.pending = scene_.initial.balance;
   Particles& P = state_.particles;
@@ -243,7 +250,9 @@ void MechanicsModel::end_stage(std::size_t s) {
 bool MechanicsModel::converged() const {
   const StopRule& rule = scene_.stages[stage_].stop;
   if (!rule.residual && !rule.kinetic_energy) return false;
-  if (stats_.steps < 2 || stats_.steps < relief_.steps()) return false;
+  if (stats_.steps < 2 || stats_.steps < relief_.steps() || stats_.steps < ramp_.steps()) {
+    return false;
+  }
   bool ok = true;
   if (rule.residual) ok = ok && stats_.residual < *rule.residual;
   if (rule.kinetic_energy) {
@@ -315,9 +324,14 @@ void MechanicsModel::deformation() {
 
 void MechanicsModel::stress(std::int64_t step) {
   Particles& P = state_.particles;
+  const std::int64_t taken = stats_.steps;
+  if (ramp_.acting(taken)) {
+    for_rows(P.n, [&](std::size_t b, std::size_t e) { ramp_.blend(P, taken, b, e); });
+  }
+  const std::span<const double> p = ramp_.p(P, taken), T = ramp_.T(P, taken);
   const StressInput in{cspan(P.Fxx),  cspan(P.Fxy),  cspan(P.Fyx),  cspan(P.Fyy),
                        cspan(P.s0xx), cspan(P.s0yy), cspan(P.s0xy), cspan(P.s0zz),
-                       cspan(P.material), cspan(constants_), cspan(P.p), cspan(P.T),
+                       cspan(P.material), cspan(constants_), p, T,
                        scene_.initial.pore_pressure, scene_.initial.temperature, cspan(P.active)};
   const StressOutput out{mspan(P.sxx), mspan(P.syy), mspan(P.sxy), mspan(P.szz),
                          mspan(P.Pxx), mspan(P.Pxy), mspan(P.Pyx), mspan(P.Pyy)};
@@ -331,7 +345,7 @@ void MechanicsModel::stress(std::int64_t step) {
   });
   const std::size_t i = bad.load();
   if (i != StressStatus::none) throw RunError(bad_particle(P, i, step));
-  if (coupling_work_.on()) stats_.coupling_work += coupling_work_.account(P, constants_);
+  if (coupling_work_.on()) stats_.coupling_work += coupling_work_.account(P, constants_, p, T);
 }
 
 void MechanicsModel::forces(double contact_dt, bool damped) {
@@ -469,6 +483,7 @@ void MechanicsModel::save(StateRecord& out) const {
   relief_.save(out);
   contact_.save(out);
   coupling_work_.save(out);
+  ramp_.save(out);
   out.put("free", free_);
   std::string opened;
   for (const std::string& h : opened_) opened += h + "\n";
@@ -508,6 +523,7 @@ void MechanicsModel::load(const StateRecord& in) {
   }
   relief_.load(in, st.size() == 7 ? st[6] : relief_.weight());
   coupling_work_.load(in);
+  ramp_.load(in);
   previous_kinetic_ = in.get_double("previous_kinetic");
   rising_ = in.get_bool("rising");
   contact_.load(in);

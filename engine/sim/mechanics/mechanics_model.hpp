@@ -18,6 +18,7 @@
 
 #include "engine/scene/scene.hpp"
 #include "engine/sim/mechanics/closed_cracks.hpp"
+#include "engine/sim/mechanics/coupling_ramp.hpp"
 #include "engine/sim/mechanics/coupling_work.hpp"
 #include "engine/sim/mechanics/stage_conditions.hpp"
 #include "engine/sim/mechanics/support_forces.hpp"
@@ -64,8 +65,9 @@ class MechanicsModel {
   /// the removed rock's support), its constraints and loads, and the forces of the current
   /// state so that the first kick has them.
   void begin_stage(std::size_t s);
-  /// Stage `s` ends: with zero_displacement the stress becomes the prestress and u, v
-  /// are zeroed (the paper's Sect. 3.2.1).
+  /// Stage `s` ends: the coupling ramp remembers the fields the rock now stands in; with
+  /// zero_displacement the stress becomes the prestress and u, v are zeroed (the paper's
+  /// Sect. 3.2.1).
   void end_stage(std::size_t s);
   /// Whether stage `s` moves the rock (every kind but steady_flow).
   [[nodiscard]] bool runs_in(std::size_t s) const;
@@ -103,6 +105,11 @@ class MechanicsModel {
   /// latest stress evaluation used; empty when no pore pressure or temperature acts on it.
   [[nodiscard]] const std::vector<double>& coupling_stress() const {
     return coupling_work_.coupling_stress();
+  }
+  /// The pore pressure the latest stress evaluation read (the stage's coupling ramp's while
+  /// it acts, else the state's): the failure criteria's effective stress takes the same.
+  [[nodiscard]] std::span<const double> pore_pressure_read() const {
+    return ramp_.p(state_.particles, stats_.steps);
   }
 
   /// Checkpoints (docs/CHECKPOINT.md): every member that a step or a stage changes, its
@@ -147,6 +154,7 @@ class MechanicsModel {
   SurfaceCorrection surface_;
   ClosedCrackContact contact_;
   CouplingWork coupling_work_;
+  CouplingRamp ramp_;
 
   std::size_t stage_ = 0;
   MechanicsStats stats_;
