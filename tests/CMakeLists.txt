@@ -51,7 +51,7 @@ set_tests_properties(validate.quick PROPERTIES TIMEOUT 300)
 # Daqiang roadway's temperature symmetry and trough (docs/CASES.md).
 htmsph_add_test(test_cases_roadway SOURCES test_cases_roadway.cpp LIBS htmsph_sim)
 # The borehole cold shock's pore pressure against the thermoporoelastic solution (docs/CASES.md).
-htmsph_add_test(test_cases_borehole SOURCES test_cases_borehole.cpp LIBS htmsph_sim)
+htmsph_add_test(test_cases_borehole SOURCES test_cases_borehole.cpp LIBS htmsph_sweep)
 # htmsph sweep under mpirun -np 2 (skipped where mpirun is missing); built without MPI, the
 # refusal to run under mpirun.
 htmsph_add_test(test_sweep_mpi SOURCES test_sweep_mpi.cpp LIBS htmsph_sweep)

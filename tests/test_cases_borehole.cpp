@@ -8,14 +8,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
 #include "engine/sim/fracture.hpp"
+#include "engine/sweep/sweep_file.hpp"
+#include "kernels/link_failure.hpp"
 #include "engine/validate/references.hpp"
 #include "sim_test_support.hpp"
 
@@ -212,38 +216,145 @@ TEST(BoreholeCase, FittedWallsKeepTheColdShockAxisymmetric) {
   EXPECT_LT(std::sqrt(Tvar), 0.1);
 }
 
-// Fracture on fitted walls is as deterministic as on the lattice: the cold shock at 0.02 m
-// with tensile failure (Weibull tensile strengths, m = 5, mean 50 MPa; hourglass control, which
-// the broken rings need) on 1 and on 2 threads gives bitwise the same fields and link states.
-TEST(BoreholeCase, FittedWallsFailTheSameForAnyThreadCount) {
+// The coupling ramp ([[stage]] coupling_ramp_steps, docs/MECHANICS.md): the first cooling
+// decade on a 0.6 m block at 0.02 m, then its equilibrium stage, with a uniform tensile
+// strength of 60 MPa, between the relaxed hoop stress at the wall (E beta |dT| / (1 - nu) =
+// 45.6 MPa) and the constrained stress 3 K beta |dT| = 68.4 MPa that the first step of the
+// equilibrium reads when the whole cooling enters at once. Ramped over the scene's 300 steps
+// no pair breaks; without the ramp (0 steps) pairs break (105), all in that first step.
+TEST(CouplingRamp, CoolingRampedIntoTheEquilibriumBreaksNoLinkBelowItsStrength) {
   const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
-  std::vector<std::unique_ptr<Simulation>> sims;
-  for (const int threads : {1, 2}) {
-    sims.push_back(std::make_unique<Simulation>(load_scene(
-        scene, {"discretisation.spacing=0.02 m", "physics.fracture=true",
-                "materials.granite.tensile_strength=50 MPa", "materials.granite.cohesion=200 MPa",
-                "materials.granite.friction_angle=40 deg",
-                "heterogeneity.modulus=5", "heterogeneity.tensile_strength=true", "heterogeneity.seed=1",
-                "mechanics.hourglass=10", "fracture.out_of_plane_stress=\"ignored\""})));
+  auto broken = [&](int ramp) {
+    Scene sc = load_scene(
+        scene, {"domain.origin=[-0.3, -0.3]", "domain.width=\"0.6 m\"", "domain.height=\"0.6 m\"",
+                "discretisation.spacing=\"0.02 m\"", "discretisation.fitted_layers=2",
+                "physics.fracture=true",
+                "materials.granite.tensile_strength=\"60 MPa\"",
+                "materials.granite.cohesion=\"200 MPa\"", "materials.granite.friction_angle=\"40 deg\"",
+                "mechanics.hourglass=10", "stage[1].coupling_ramp_steps=" + std::to_string(ramp)});
+    sc.stages.resize(2);  // cool_1s, equilibrium_1s
+    Simulation sim(std::move(sc));
     RunOptions o;
-    o.out_dir = fresh_dir("borehole_fitted_threads" + std::to_string(threads));
+    o.out_dir = fresh_dir("borehole_ramp" + std::to_string(ramp));
+    o.threads = 2;
+    const RunSummary r = sim.run(o);
+    std::int64_t first = -1;
+    for (const std::int32_t b : sim.state().links.broken_step) {
+      if (b >= 0) first = first < 0 ? b : std::min<std::int64_t>(first, b);
+    }
+    std::cout << "[borehole ramp] " << ramp << " ramp steps: " << sim.fracture()->stats().broken
+              << " pairs broken (first at step " << first << "), " << r.steps << " steps\n";
+    return std::pair{sim.fracture()->stats().broken, first};
+  };
+  const auto [ramped, ramped_first] = broken(300);
+  const auto [at_once, at_once_first] = broken(0);
+  EXPECT_EQ(ramped, 0);
+  EXPECT_GT(at_once, 20);
+  EXPECT_EQ(at_once_first, 20) << "the first step after the 20 cooling steps";
+}
+
+// Cracks without lattice directions (docs/FRACTURE.md, "Cracks without lattice
+// directions"): seed 1 of scenarios/study_borehole_cracks.toml on fitted walls and on the
+// lattice, the cold shock on a 0.6 m block at the case's spacing with tensile failure (Weibull
+// tensile strengths, m = 5, mean 40 MPa, below the relaxed wall hoop stress of 45.6 MPa) and
+// the cooling ramped into each equilibrium stage. The statistic: the share s of the pairs
+// broken in tension or shear whose crack face (normal to the pair) lies within 11.25 degrees
+// of the lattice's axes and diagonals, 0.5 when the faces prefer no direction, 20/28 = 0.71
+// for the links of the square lattice's support, which a crack on the lattice can only
+// follow. Thresholds: |s - 0.5| <= 0.1 on fitted walls (the broken pairs of a crack are not
+// independent; the study's three seeds measured 0.49-0.54) and s >= 0.65 on the lattice
+// (0.72-0.73), so that the statistic is seen to detect the preference; the same share of all
+// pairs within 2 spacings of the wall within 0.05 of 0.5 (the lattice: 0.71). Cracks all
+// round: every 22.5-degree sector of the circumference holds broken pairs and each quadrant
+// 15-35% of them. And fracture on fitted walls is as deterministic as on the lattice: 1 and
+// 2 threads give bitwise the same fields and links.
+TEST(BoreholeCase, FittedWallsCrackWithoutLatticeDirections) {
+  sweep::SweepSpec study = sweep::load_sweep(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "study_borehole_cracks.toml");
+  const std::vector<sweep::Case> cases = sweep::expand_cases(study);
+  auto cracked = [&](const char* walls, int threads) {
+    const auto c = std::find_if(cases.begin(), cases.end(), [&](const sweep::Case& k) {
+      const auto has = [&](const std::string& o) {
+        return std::find(k.overrides.begin(), k.overrides.end(), o) != k.overrides.end();
+      };
+      return has(std::string("discretisation.walls=\"") + walls + "\"") && has("heterogeneity.seed=1");
+    });
+    EXPECT_NE(c, cases.end()) << walls;
+    auto sim = std::make_unique<Simulation>(load_scene(study.scene, c->overrides));
+    RunOptions o;
+    o.out_dir = fresh_dir(std::string("borehole_cracks_") + walls + std::to_string(threads));
     o.threads = threads;
-    sims.back()->run(o);
+    sim->run(o);
+    return sim;
+  };
+  // Within 11.25 degrees of a multiple of 45 degrees.
+  auto lattice_direction = [](double dx, double dy) {
+    const double deg = std::fmod(std::atan2(dy, dx) * 180 / std::numbers::pi + 360.0, 45.0);
+    return std::min(deg, 45 - deg) < 11.25;
+  };
+  struct Cracks {
+    std::size_t broken = 0;
+    double share = 0;             // broken pairs' faces along lattice directions
+    double links_near_wall = 0;   // the same of all pairs within 2 spacings of the wall
+    std::array<std::size_t, 16> sectors{};
+  };
+  auto measure = [&](const Simulation& sim) {
+    const Particles& P = sim.state().particles;
+    const Links& L = sim.state().links;
+    const double a = sim.scene().domain.holes.at(0).radius, dx = sim.scene().discretisation.spacing;
+    Cracks c;
+    std::size_t aligned = 0, near = 0, near_aligned = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        const std::uint32_t j = L.neighbour[k];
+        if (j <= i) continue;  // each pair once
+        const double dX = P.X[j] - P.X[i], dY = P.Y[j] - P.Y[i];
+        const double mx = 0.5 * (P.X[i] + P.X[j]), my = 0.5 * (P.Y[i] + P.Y[j]);
+        const bool along = lattice_direction(-dY, dX);  // the face is normal to the pair
+        if (std::hypot(mx, my) < a + 2 * dx) {
+          ++near;
+          near_aligned += along ? 1 : 0;
+        }
+        const auto mode = static_cast<LinkFailureMode>(L.mode[k]);
+        if (mode != LinkFailureMode::tension && mode != LinkFailureMode::shear) continue;
+        ++c.broken;
+        aligned += along ? 1 : 0;
+        const double th = std::fmod(std::atan2(my, mx) + 2 * std::numbers::pi, 2 * std::numbers::pi);
+        ++c.sectors[std::min<std::size_t>(15, static_cast<std::size_t>(th / (std::numbers::pi / 8)))];
+      }
+    }
+    c.share = c.broken > 0 ? static_cast<double>(aligned) / static_cast<double>(c.broken) : 0.0;
+    c.links_near_wall = static_cast<double>(near_aligned) / static_cast<double>(near);
+    return c;
+  };
+  const auto fitted1 = cracked("fitted", 1), fitted2 = cracked("fitted", 2);
+  const auto lattice = cracked("lattice", 2);
+  const Cracks f = measure(*fitted1), l = measure(*lattice);
+  std::cout << "[borehole cracks] fitted: " << f.broken << " pairs broken, faces along lattice "
+            << "directions " << f.share << " (links near the wall " << f.links_near_wall
+            << "); lattice: " << l.broken << ", " << l.share << " (" << l.links_near_wall << ")\n";
+  EXPECT_GT(f.broken, 200U);
+  EXPECT_NEAR(f.share, 0.5, 0.1);
+  EXPECT_NEAR(f.links_near_wall, 0.5, 0.05);
+  EXPECT_GE(l.share, 0.65);
+  EXPECT_GE(l.links_near_wall, 0.65);
+  for (std::size_t q = 0; q < 4; ++q) {
+    const std::size_t in_q = f.sectors[4 * q] + f.sectors[4 * q + 1] + f.sectors[4 * q + 2] +
+                             f.sectors[4 * q + 3];
+    const double part = static_cast<double>(in_q) / static_cast<double>(f.broken);
+    EXPECT_GT(part, 0.15) << "quadrant " << q;
+    EXPECT_LT(part, 0.35) << "quadrant " << q;
   }
-  ASSERT_EQ(sims[0]->scene().discretisation.walls, WallFit::fitted);
-  const std::int64_t broken = sims[0]->fracture()->stats().broken;
-  std::cout << "[borehole fitted] " << broken << " pairs broken\n";
-  EXPECT_GT(broken, 10);
-  const Particles& a = sims[0]->state().particles;
-  const Particles& b = sims[1]->state().particles;
+  for (std::size_t k = 0; k < 16; ++k) EXPECT_GT(f.sectors[k], 0U) << "sector " << k;
+  const Particles& a = fitted1->state().particles;
+  const Particles& b = fitted2->state().particles;
   EXPECT_TRUE(std::equal(a.ux.begin(), a.ux.end(), b.ux.begin()));
   EXPECT_TRUE(std::equal(a.sxx.begin(), a.sxx.end(), b.sxx.begin()));
   EXPECT_TRUE(std::equal(a.sxy.begin(), a.sxy.end(), b.sxy.begin()));
   EXPECT_EQ(a.T, b.T);
   EXPECT_EQ(a.p, b.p);
   EXPECT_EQ(a.D, b.D);
-  EXPECT_EQ(sims[0]->state().links.mode, sims[1]->state().links.mode);
-  EXPECT_EQ(sims[0]->state().links.broken_step, sims[1]->state().links.broken_step);
+  EXPECT_EQ(fitted1->state().links.mode, fitted2->state().links.mode);
+  EXPECT_EQ(fitted1->state().links.broken_step, fitted2->state().links.broken_step);
 }
 
 }  // namespace

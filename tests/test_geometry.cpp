@@ -820,9 +820,10 @@ TEST(FittedWalls, AreasTileTheRockAndNeighbourhoodsStayUniform) {
 }
 
 // The first layer lies on the offset curve at dx / 2 from its wall (rock side), the next at
-// 3 dx / 2; the rings of a circle keep the lattice's mirror symmetries (x, y) -> (-x, y),
-// (x, -y), (y, x) about the centre, a roadway's points its mirror symmetry about the axis;
-// the same input gives the same points bitwise.
+// 3 dx / 2; a roadway's points keep its mirror symmetry about the axis, the rings of a circle
+// theirs about the x axis (not the lattice's others, whose directions the links would then
+// follow: BoreholeCase.FittedWallsCrackWithoutLatticeDirections); the same input gives the
+// same points bitwise.
 TEST(FittedWalls, LayersFollowTheWallsAndKeepTheirSymmetries) {
   for (const FittedCase& fc : fitted_cases()) {
     if (fc.domain.shape == DomainShape::disc) continue;
@@ -858,10 +859,10 @@ TEST(FittedWalls, LayersFollowTheWallsAndKeepTheirSymmetries) {
       for (const auto& p : pts) out.push_back(f(p));
       return out;
     };
-    EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{-p[0], p[1]}; }))) << fc.name;
     if (h.shape == HoleShape::circle) {
       EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{p[0], -p[1]}; }))) << fc.name;
-      EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{p[1], p[0]}; }))) << fc.name;
+    } else {
+      EXPECT_TRUE(same_set(pts, mapped([](auto p) { return std::array<double, 2>{-p[0], p[1]}; }))) << fc.name;
     }
     const ParticlePoints again = particle_points(fc.domain, d);
     EXPECT_TRUE(again.points == pp.points && again.area == pp.area) << fc.name;

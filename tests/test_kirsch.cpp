@@ -267,11 +267,12 @@ TEST(Kirsch, CircularHoleMatchesKirsch1898AndFloatLinkDataMeetsTheSameTolerances
 // Fitted walls (docs/SCENE_FORMAT.md, "Fitted walls"): the same plate with [discretisation]
 // walls = "fitted", its first layer of particles on the circle r = a + dx / 2 and the next at
 // a + 3 dx / 2. Reference: Kirsch (1898) at each particle's (r, theta). The staircase's
-// scatter is gone: the first layer's hoop stress error at every angle within 2% of each
-// other (measured -4.5% to -3.1%: a spread of 1.4%; the lattice's wall row: -11.9% to
-// +3.0%) and within 5% of the analytic value (a regression bound: the free-surface
-// treatment's offset, not the lattice's); the second
-// layer within 3% (measured -2.7% to -1.4%).
+// scatter is gone: the first layer's hoop stress error at every angle within 3% of each
+// other (a regression bound; measured -4.45% to -2.00%: a spread of 2.45%; the lattice's
+// wall row: -11.9% to +3.0%; rings of a multiple of four points gave 1.4% but imprinted the
+// lattice's directions on cracks) and within 5% of the analytic value (a regression bound:
+// the free-surface treatment's offset, not the lattice's); the second layer within 3%
+// (measured -2.45% to -0.16%).
 TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
   Scene scene = load_scene(std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/kirsch_hole.toml",
                            {"discretisation.walls=\"fitted\""});
@@ -308,7 +309,7 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
               count[0], 100 * lo[0], 100 * hi[0], count[1], 100 * lo[1], 100 * hi[1]);
   ASSERT_GT(count[0], 60);
   ASSERT_GT(count[1], 60);
-  EXPECT_LT(hi[0] - lo[0], 0.02);
+  EXPECT_LT(hi[0] - lo[0], 0.03);
   EXPECT_GT(lo[0], -0.05);
   EXPECT_LT(hi[0], 0.05);
   EXPECT_GT(lo[1], -0.03);

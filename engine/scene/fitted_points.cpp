@@ -193,8 +193,11 @@ void add_layers(const Wall& w, int owner, double dx, int layers, ParticlePoints&
     out.inside.push_back(w.side < 0 && w.hole != nullptr ? 1 : 0);
   };
   if (!w.roadway()) {
-    // Rings at r = R + side (k + 1/2) dx; a multiple of four points, at the angles
-    // (j + 1/2) 2 pi / n, so that every ring has the lattice's mirror symmetries.
+    // Rings at r = R + side (k + 1/2) dx, n = round(2 pi r / dx) points at the angles
+    // (j + 1/2) 2 pi / n (mirror-symmetric about the x axis). The counts are not rounded to
+    // the lattice's symmetry: rings of a multiple of four points line up radially along the
+    // axes and diagonals, the links between them point there, and so do the cracks
+    // (docs/FRACTURE.md, "Cracks without lattice directions").
     const Vec2 c = w.hole != nullptr ? w.hole->centre : w.centre;
     const double R = w.hole != nullptr ? w.hole->radius : w.radius;
     for (int k = 0; k < layers; ++k) {
@@ -202,8 +205,7 @@ void add_layers(const Wall& w, int owner, double dx, int layers, ParticlePoints&
       if (r < dx) break;  // the inside of a small hole: the lattice fills the rest
       const double band = pi * std::abs(std::pow(R + w.side * (k + 1.0) * dx, 2) -
                                         std::pow(R + w.side * static_cast<double>(k) * dx, 2));
-      const auto n = static_cast<std::size_t>(
-          4 * std::max<long>(1, std::lround(2 * pi * r / (4 * dx))));
+      const auto n = static_cast<std::size_t>(std::max<long>(6, std::lround(2 * pi * r / dx)));
       for (std::size_t j = 0; j < n; ++j) {
         const double t = (static_cast<double>(j) + 0.5) * 2 * pi / static_cast<double>(n);
         push({c[0] + r * std::cos(t), c[1] + r * std::sin(t)}, band / static_cast<double>(n), k);
