@@ -325,7 +325,7 @@ fi
 # validate: one quick case passes (0), a tolerance it cannot meet fails (1), bad options (2).
 expect "validate --help" 0 "--case NAME" -- "$HTMSPH" validate --help
 expect "validate a quick case exits 0" 0 "conduction_erfc +T .* pass" -- "$HTMSPH" validate --quick --case conduction_erfc --csv val.csv --quiet
-if head -1 val.csv | grep -q '^case,field,size,l2_rel,max_rel,norm,tolerance,pass,wall_s,particles$' &&
+if head -1 val.csv | grep -q '^case,field,size,l2_rel,max_rel,norm,tolerance,bound,pass,wall_s,particles$' &&
    [ "$(wc -l <val.csv)" -eq 2 ]; then
   ok "validate --csv writes the table"
 else

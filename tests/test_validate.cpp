@@ -79,30 +79,34 @@ TEST(ValidateRows, PassFailByTheCheckedNorm) {
   e.add(1.1, 1.0);   // e = 0.1
   e.add(1.8, 2.0);   // e = -0.2
   const double l2 = std::sqrt((0.01 + 0.04) / 5.0);  // 0.1
-  const auto a = validate::make_row("T", "dx", e, 4.0, validate::Norm::l2, 0.101);
+  const auto a = validate::make_row("T", "dx", e, 4.0, validate::Norm::l2, 0.101, validate::Bound::target);
   EXPECT_NEAR(a.l2, l2, 1e-12);
   EXPECT_NEAR(a.max, 0.05, 1e-12);
   EXPECT_TRUE(a.pass);
-  EXPECT_FALSE(validate::make_row("T", "dx", e, 4.0, validate::Norm::l2, 0.099).pass);
+  EXPECT_FALSE(validate::make_row("T", "dx", e, 4.0, validate::Norm::l2, 0.099, validate::Bound::target).pass);
   // max_scale 0: relative to each point's own value (0.1 / 1 and 0.2 / 2).
-  EXPECT_NEAR(validate::make_row("T", "dx", e, 0.0, validate::Norm::max, 1.0).max, 0.1, 1e-12);
-  EXPECT_TRUE(validate::make_row("T", "dx", e, 4.0, validate::Norm::max, 0.05 + 1e-12).pass);
-  EXPECT_FALSE(validate::make_row("T", "dx", e, 4.0, validate::Norm::max, 0.049).pass);
+  EXPECT_NEAR(validate::make_row("T", "dx", e, 0.0, validate::Norm::max, 1.0, validate::Bound::target).max, 0.1, 1e-12);
+  EXPECT_TRUE(validate::make_row("T", "dx", e, 4.0, validate::Norm::max, 0.05 + 1e-12, validate::Bound::target).pass);
+  EXPECT_FALSE(validate::make_row("T", "dx", e, 4.0, validate::Norm::max, 0.049, validate::Bound::target).pass);
   // Nothing compared: not a pass.
-  EXPECT_FALSE(validate::make_row("T", "dx", validate::ErrorSum{}, 1.0, validate::Norm::l2, 1.0).pass);
+  EXPECT_FALSE(validate::make_row("T", "dx", validate::ErrorSum{}, 1.0, validate::Norm::l2, 1.0, validate::Bound::target).pass);
 
   validate::Report rep;
   rep.rows.push_back(a);
-  rep.rows.push_back(validate::make_row("p", "dx", e, 4.0, validate::Norm::max, 0.01));
+  rep.rows.push_back(validate::make_row("p", "dx", e, 4.0, validate::Norm::max, 0.01, validate::Bound::regression));
   rep.rows[0].case_name = rep.rows[1].case_name = "demo";
   EXPECT_FALSE(rep.passed());
   const std::string table = validate::format_table(rep);
   EXPECT_NE(table.find("pass"), std::string::npos);
   EXPECT_NE(table.find("FAIL"), std::string::npos);
   EXPECT_NE(table.find("2 rows, 1 failed"), std::string::npos);
+  EXPECT_NE(table.find("target"), std::string::npos);  // what each tolerance is
+  EXPECT_NE(table.find("regression"), std::string::npos);
   const std::string csv = validate::format_csv(rep);
-  EXPECT_EQ(csv.rfind("case,field,size,l2_rel,max_rel,norm,tolerance,pass,wall_s,particles\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("case,field,size,l2_rel,max_rel,norm,tolerance,bound,pass,wall_s,particles\n", 0), 0u);
   EXPECT_NE(csv.find("demo,\"p\",\"dx\","), std::string::npos);
+  EXPECT_NE(csv.find(",L2,0.101,target,1,"), std::string::npos);
+  EXPECT_NE(csv.find(",max,0.01,regression,0,"), std::string::npos);
 }
 
 // Each embedded scene is its file in the source tree as it is now, and parses.

@@ -37,16 +37,17 @@ std::string over(const char* what, int n) { return std::string("dx = ") + what +
 
 /// A row of one scalar measurement against its reference value (L2 and max: |e| / |ref|).
 Row scalar_row(const std::string& field, const std::string& size, double measured, double ref,
-               double tolerance) {
+               double tolerance, Bound bound) {
   ErrorSum e;
   e.add(std::isfinite(measured) ? measured : INFINITY, ref);
-  return make_row(field, size, e, 0.0, Norm::max, tolerance);
+  return make_row(field, size, e, 0.0, Norm::max, tolerance, bound);
 }
+constexpr Bound target = Bound::target, regression = Bound::regression;
 
 // ---------------------------------------------------------------- conduction_erfc
 // T against erfc_strip at the end of the stage, every particle, x from the fixed column.
 // L2 relative to the exact profile's norm; max relative to T1 = 1. Measured (test_heat):
-// 3.73% at L/25, 0.84% at L/100; tolerance 5% quick, 1% full.
+// 3.73% at L/25, 0.84% at L/100; tolerance 5% quick, 1% full (regression bounds).
 std::vector<Row> conduction_erfc(CaseContext& c) {
   const double dx = c.spacing();
   RunSummary s;
@@ -63,13 +64,14 @@ std::vector<Row> conduction_erfc(CaseContext& c) {
   const double Lp = xmax + 0.5 * dx - x0;
   ErrorSum e;
   for (std::size_t i = 0; i < P.n; ++i) e.add(P.T[i], ref::erfc_strip(P.X[i] - x0, Lp, a * s.time));
-  return {make_row("T", over("L", c.n()), e, 1.0, Norm::l2, c.quick() ? 0.05 : 0.01)};
+  return {make_row("T", over("L", c.n()), e, 1.0, Norm::l2, c.quick() ? 0.05 : 0.01, regression)};
 }
 
 // ---------------------------------------------------------------- seepage_radial
 // p against p0 ln(r/a) / ln(b/a), a and b the equivalent radii of the least-squares line
 // through the solution, for a + 2 dx <= r <= b - 2 dx; max relative to p0. Tolerance
-// (max): 1% full (test_seepage, measured 0.73%), 2% quick.
+// (max): 1% full (test_seepage, measured 0.73%), 2% quick (regression bounds); the
+// equivalent hole radius within a spacing of the hole's (a target).
 std::vector<Row> seepage_radial(CaseContext& c) {
   const double dx = c.spacing(), a0 = 0.2, b0 = 1.0, p0 = 1.0e6;
   auto sim = c.run("seepage_radial", {spacing_set(dx)});
@@ -85,11 +87,11 @@ std::vector<Row> seepage_radial(CaseContext& c) {
   ErrorSum e;
   for (std::size_t k = 0; k < r.size(); ++k) e.add(p[k], p0 * std::log(r[k] / a) / std::log(b / a));
   std::vector<Row> rows{make_row("p", over("b", c.n()), e, p0, Norm::max,
-                                 c.quick() ? 0.02 : 0.01)};
+                                 c.quick() ? 0.02 : 0.01, regression)};
   // The equivalent radii must lie within dx of the nominal ones for the comparison to hold.
   ErrorSum ea;
   ea.add(a, a0);
-  rows.push_back(make_row("equivalent hole radius", rows[0].size, ea, a0, Norm::max, dx / a0));
+  rows.push_back(make_row("equivalent hole radius", rows[0].size, ea, a0, Norm::max, dx / a0, target));
   return rows;
 }
 
@@ -114,7 +116,8 @@ double equivalent_wall_radius(CaseContext& c, double rb, double half) {
 
 // T / dT against the Stehfest inverse at every free particle with r <= 4 rb; r_w from the
 // steady log fit of borehole_steady. Max relative to |dT|. Tolerance (max): 2% full
-// (test_heat, measured 1.85%), 4% quick (dx = rb/5).
+// (test_heat, measured 1.85%; the target of 2% of the step), 4% quick (dx = rb/5, a
+// regression bound).
 std::vector<Row> borehole_cooling(CaseContext& c) {
   const double rb = 0.1, half = 0.8, dT = -100.0;
   const double dx = c.spacing();
@@ -129,7 +132,8 @@ std::vector<Row> borehole_cooling(CaseContext& c) {
     if (fixed[i] || ri > 4 * rb) continue;
     e.add(P.T[i], dT * ref::borehole_wall_step(std::max(ri, rw), rw, 1.0, s.time));
   }
-  return {make_row("T", over("rb", c.n()), e, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.02)};
+  return {make_row("T", over("rb", c.n()), e, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.02,
+                   c.quick() ? regression : target)};
 }
 
 // ---------------------------------------------------------------- kirsch
@@ -141,7 +145,8 @@ std::vector<Row> borehole_cooling(CaseContext& c) {
 // small, at least |Sy| = 10 MPa). Tolerances
 // (test_kirsch, a/dx = 10): 3% (axes), 3.5% (wall row), 3% (wall u_r). Quick (a/dx = 5,
 // docs/VALIDATION.md "Convergence of the wall row": +5.1% / +3.1% wall row, +0.9% / +2.6%
-// wall u_r): 7%, 4%.
+// wall u_r): 7%, 4%. The axes' 3% is a target; the wall row's and u_r's are regression bounds
+// (the wall row's target, 3% at every angle, is not met: docs/VALIDATION.md).
 std::vector<Row> kirsch(CaseContext& c) {
   const double dx = c.spacing();
   auto sim = c.run("kirsch_hole", {spacing_set(dx)});
@@ -194,16 +199,19 @@ std::vector<Row> kirsch(CaseContext& c) {
     wall_ur.add(P.ux[i] * std::cos(th) + P.uy[i] * std::sin(th), K.induced_ur(r, th));
   }
   const std::string size = over("a", c.n());
-  Row a = make_row("hoop stress, axes 2nd row-4a", size, axes, 0.0, Norm::max, 0.03);
-  Row w = make_row("hoop stress, wall row", size, wall_row, 0.0, Norm::l2, c.quick() ? 0.07 : 0.035);
-  Row u = make_row("u_r, wall within 10 deg", size, wall_ur, 0.0, Norm::l2, c.quick() ? 0.04 : 0.03);
+  Row a = make_row("hoop stress, axes 2nd row-4a", size, axes, 0.0, Norm::max, 0.03, target);
+  Row w = make_row("hoop stress, wall row", size, wall_row, 0.0, Norm::l2, c.quick() ? 0.07 : 0.035,
+                   regression);
+  Row u = make_row("u_r, wall within 10 deg", size, wall_ur, 0.0, Norm::l2, c.quick() ? 0.04 : 0.03,
+                   regression);
   return {a, w, u};
 }
 
 // ---------------------------------------------------------------- ogata_banks
 // T against Ogata-Banks over the free particles, x from the fixed column, v from the head
 // drop over the distance between the fixed columns. L2 relative. Tolerance 4% (test_coupling,
-// measured 0.73% at dx = 0.01 m), quick the same.
+// measured 0.73% at dx = 0.01 m), quick the same: a target (an accuracy a transport study
+// needs), well above the error.
 std::vector<Row> ogata_banks(CaseContext& c) {
   const double dx = c.spacing();
   RunSummary s;
@@ -226,14 +234,14 @@ std::vector<Row> ogata_banks(CaseContext& c) {
   for (std::size_t i = 0; i < P.n; ++i) {
     if (!fixed[i]) e.add(P.T[i], ref::ogata_banks(P.X[i] - x0, s.time, v, D));
   }
-  return {make_row("T", over("L", c.n()), e, 1.0, Norm::l2, 0.04)};
+  return {make_row("T", over("L", c.n()), e, 1.0, Norm::l2, 0.04, target)};
 }
 
 // ---------------------------------------------------------------- patch_test
 // u = A X + b on every particle of a free block, one step of 1 ps: F against I + A (max
 // |F - I - A| over |A|_max, every particle) and the stress against the law at I + A (L2
 // relative; max relative to the largest reference component). Exact up to round-off with the
-// corrected gradient: tolerance 1e-8 (double precision).
+// corrected gradient: tolerance 1e-8 (double precision), a target.
 std::vector<Row> patch_test(CaseContext& c) {
   const double A[2][2] = {{1.5e-3, -0.7e-3}, {2.1e-3, -0.4e-3}};
   auto sim = c.load("patch_test", {spacing_set(c.spacing())});
@@ -254,14 +262,15 @@ std::vector<Row> patch_test(CaseContext& c) {
     eS.add(P.sxx[i], ref_s[0]), eS.add(P.syy[i], ref_s[1]), eS.add(P.sxy[i], ref_s[2]);
   }
   const std::string size = over("L", c.n());
-  return {make_row("F, every particle", size, eF, 2.1e-3, Norm::max, 1e-8),
-          make_row("stress, every particle", size, eS, smax, Norm::max, 1e-8)};
+  return {make_row("F, every particle", size, eF, 2.1e-3, Norm::max, 1e-8, target),
+          make_row("stress, every particle", size, eS, smax, Norm::max, 1e-8, target)};
 }
 
 // ---------------------------------------------------------------- pwave
 // The front speed from the half-amplitude arrivals at x = 0.5 and 1.0 m against c_p (max
-// relative; tolerance 2%, tests/test_mechanics.cpp PWaveSpeedInABar, quick 3%), and the
-// velocity behind the front at the second station against the end's 0.01 m/s (10%).
+// relative), and the velocity behind the front at the second station against the end's
+// 0.01 m/s. Regression bounds of about three times the measured errors: front speed 0.169%
+// quick (H/10), 0.121% full (H/20) -> 0.5%, 0.4%; velocity 0.120%, 0.042% -> 0.4%, 0.15%.
 std::vector<Row> pwave(CaseContext& c) {
   auto sim = c.load("pwave", {spacing_set(c.spacing())});
   const Particles& P = sim->state().particles;
@@ -285,14 +294,16 @@ std::vector<Row> pwave(CaseContext& c) {
   const double cp = ref::p_wave_speed(*sc.materials[0][Prop::youngs_modulus], *sc.materials[0][Prop::poisson_ratio],
                                       *sc.materials[0][Prop::density]);
   const std::string size = over("H", c.n());
-  return {scalar_row("front speed", size, measured, cp, c.quick() ? 0.03 : 0.02),
-          scalar_row("vx behind the front", size, vb.empty() ? NAN : vb.back(), 0.01, 0.1)};
+  return {scalar_row("front speed", size, measured, cp, c.quick() ? 0.005 : 0.004, regression),
+          scalar_row("vx behind the front", size, vb.empty() ? NAN : vb.back(), 0.01,
+                     c.quick() ? 0.004 : 0.0015, regression)};
 }
 
 // ---------------------------------------------------------------- plate_period
 // The period of the tip's oscillation from its zero crossings (twice their mean spacing) against the
 // Euler-Bernoulli first mode (max relative). Tolerance 5% at H/dx = 20 (tests/test_mechanics.cpp
-// OscillatingPlatePeriod, measured +3.1%), quick (H/dx = 10, measured +8.7%) 10%.
+// OscillatingPlatePeriod, measured +3.1%), quick (H/dx = 10, measured +8.7%) 10%: regression
+// bounds (the target, 3% at H/dx = 10, is not met: first-order surface softening).
 std::vector<Row> plate_period(CaseContext& c) {
   const double L = 0.2, H = 0.02, v_tip = 0.05;
   auto sim = c.load("plate_period", {spacing_set(c.spacing())});
@@ -320,7 +331,8 @@ std::vector<Row> plate_period(CaseContext& c) {
   const Scene& sc = sim->scene();
   const double ana = ref::plate_first_period(L, H, *sc.materials[0][Prop::youngs_modulus],
                                              *sc.materials[0][Prop::poisson_ratio], *sc.materials[0][Prop::density]);
-  return {scalar_row("first-mode period", over("H", c.n()), period, ana, c.quick() ? 0.10 : 0.05)};
+  return {scalar_row("first-mode period", over("H", c.n()), period, ana, c.quick() ? 0.10 : 0.05,
+                     regression)};
 }
 
 // ---------------------------------------------------------------- column_gravity
@@ -328,7 +340,9 @@ std::vector<Row> plate_period(CaseContext& c) {
 // relative), sigma_yy and sigma_xx of the particles 1 m or more from both ends within the
 // middle fifth of the width (the side rows' one-sided neighbourhoods left out; max relative
 // to the local sigma_yy, as the test does for both). Tolerances 2% / 2% / 3%
-// (tests/test_mechanics.cpp ColumnSettlesUnderGravity), quick the same plus 1%.
+// (tests/test_mechanics.cpp ColumnSettlesUnderGravity), quick the same plus 1%: targets at
+// the full size (measured 0.44%, 0.66%, 1.36%), regression bounds at the quick one (0.81%,
+// 2.67%, 3.36%).
 std::vector<Row> column_gravity(CaseContext& c) {
   const double dx = c.spacing();
   auto sim = c.run("column_gravity", {spacing_set(dx)});
@@ -352,15 +366,18 @@ std::vector<Row> column_gravity(CaseContext& c) {
   }
   const std::string size = over("W", c.n());
   const double extra = c.quick() ? 0.01 : 0.0;
-  return {make_row("u_y", size, eu, 0.0, Norm::l2, 0.02 + extra),
-          make_row("sigma_yy, centre, 1 m from ends", size, es, 0.0, Norm::max, 0.02 + extra),
-          make_row("sigma_xx (/ |s_yy|), centre", size, ex, 0.0, Norm::max, 0.03 + extra)};
+  const Bound b = c.quick() ? regression : target;
+  return {make_row("u_y", size, eu, 0.0, Norm::l2, 0.02 + extra, b),
+          make_row("sigma_yy, centre, 1 m from ends", size, es, 0.0, Norm::max, 0.02 + extra, b),
+          make_row("sigma_xx (/ |s_yy|), centre", size, ex, 0.0, Norm::max, 0.03 + extra, b)};
 }
 
 // ---------------------------------------------------------------- terzaghi
 // Pore pressure of every free particle (the drained top row left out) at T_v = 0.2 against
 // the series (max relative to p0; tolerance 3%, tests/test_coupling.cpp TerzaghiConsolidation,
 // quick 5%), and the settlement of the top row over the bottom row (relative; 4%, quick 6%).
+// The full size's p is a target (measured 0.90%); the rest are regression bounds (settlement
+// 3.08% full, 5.66% quick; p 1.88% quick).
 std::vector<Row> terzaghi(CaseContext& c) {
   const double dx = c.spacing(), Hc = 1.0, Tv = 0.2;
   ref::Terzaghi K;
@@ -391,14 +408,17 @@ std::vector<Row> terzaghi(CaseContext& c) {
   const double settle = top / std::max(ntop, 1) - bottom / std::max(nbottom, 1);
   const double ref_settle = -K.settlement(t, 0.5 * dx, Hc - 0.5 * dx);
   const std::string size = over("Hc", c.n());
-  return {make_row("p at T_v = 0.2", size, ep, K.p0(), Norm::max, c.quick() ? 0.05 : 0.03),
-          scalar_row("settlement at T_v = 0.2", size, settle, ref_settle, c.quick() ? 0.06 : 0.04)};
+  return {make_row("p at T_v = 0.2", size, ep, K.p0(), Norm::max, c.quick() ? 0.05 : 0.03,
+                   c.quick() ? regression : target),
+          scalar_row("settlement at T_v = 0.2", size, settle, ref_settle, c.quick() ? 0.06 : 0.04,
+                     regression)};
 }
 
 // ---------------------------------------------------------------- tension_bar
 // sigma_xx in the gauge section at the step of the first broken link against the tensile
 // strength (relative; tolerance 5%, tests/test_fracture.cpp TensionBarFailsAtTheTensileStrength,
-// quick 8%), and the largest stress before it (no early break: at most 5% above).
+// quick 8%), and the largest stress before it (no early break: at most 5% above). Targets
+// (a link breaks at its strength), except the quick size's 8% (measured 3.7%).
 std::vector<Row> tension_bar(CaseContext& c) {
   auto sim = c.load("tension_bar", {spacing_set(c.spacing())});
   const std::size_t mid = nearest_particle(sim->state().particles, 0.505, 0.055);
@@ -421,9 +441,11 @@ std::vector<Row> tension_bar(CaseContext& c) {
   }
   const double st = *sim->scene().materials[0][Prop::tensile_strength];
   const std::string size = over("H", c.n());
-  Row no_early = scalar_row("peak stress before the first break", size, before, st, 0.05);
+  Row no_early = scalar_row("peak stress before the first break", size, before, st, 0.05, target);
   no_early.pass = std::isfinite(before) && before <= 1.05 * st;
-  return {scalar_row("stress at the first break", size, at, st, c.quick() ? 0.08 : 0.05), no_early};
+  return {scalar_row("stress at the first break", size, at, st, c.quick() ? 0.08 : 0.05,
+                     c.quick() ? regression : target),
+          no_early};
 }
 
 // ---------------------------------------------------------------- borehole_thermoelastic
@@ -436,6 +458,7 @@ std::vector<Row> tension_bar(CaseContext& c) {
 // relative to |dT|). Tolerances from the measured sizes (docs/VALIDATION.md: L2 9.3% / 11.8%
 // at rb/5, 6.6% / 6.6% at rb/10; T 2.4% / 1.9% max): the rows next to the free wall have
 // one-sided neighbourhoods (surface = "none"), so the max stays at 15-25% near the wall.
+// Regression bounds all.
 std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double dx = c.spacing(), rb = 0.1, dT = -100.0;
   auto sim = c.run("borehole_thermoelastic", {spacing_set(dx)});
@@ -466,9 +489,12 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   }
   const double scale = K.S * std::abs(dT);
   const std::string size = over("rb", c.n());
-  return {make_row("sigma_tt, rb + dx <= r <= 4 rb", size, et, scale, Norm::l2, c.quick() ? 0.12 : 0.09),
-          make_row("sigma_rr, rb + dx <= r <= 4 rb", size, er, scale, Norm::l2, c.quick() ? 0.15 : 0.09),
-          make_row("T, rb + dx <= r <= 4 rb", size, eT, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.03)};
+  return {make_row("sigma_tt, rb + dx <= r <= 4 rb", size, et, scale, Norm::l2, c.quick() ? 0.12 : 0.09,
+                   regression),
+          make_row("sigma_rr, rb + dx <= r <= 4 rb", size, er, scale, Norm::l2, c.quick() ? 0.15 : 0.09,
+                   regression),
+          make_row("T, rb + dx <= r <= 4 rb", size, eT, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.03,
+                   regression)};
 }
 
 }  // namespace

@@ -99,8 +99,9 @@ std::unique_ptr<Simulation> CaseContext::run(const std::string& scene,
 }
 
 Row make_row(const std::string& field, const std::string& size, const ErrorSum& s, double max_scale,
-             Norm checked, double tolerance) {
+             Norm checked, double tolerance, Bound bound) {
   Row r;
+  r.bound = bound;
   r.field = field;
   r.size = size;
   r.l2 = s.r2 > 0 ? std::sqrt(s.e2 / s.r2) : INFINITY;
@@ -113,6 +114,8 @@ Row make_row(const std::string& field, const std::string& size, const ErrorSum& 
 }
 
 namespace {
+
+const char* bound_name(Bound b) { return b == Bound::target ? "target" : "regression"; }
 
 void check_names(const std::vector<std::string>& only) {
   for (const auto& name : only) {
@@ -556,15 +559,16 @@ std::string format_table(const Report& report) {
   std::ostringstream o;
   char line[256];
   o << pad("case", wc) << ' ' << pad("field", wf) << ' ' << pad("size", ws) << ' ';
-  std::snprintf(line, sizeof line, "%-10s %-10s %-17s %-6s %8s %10s\n", "L2 rel", "max rel", "tolerance",
-                "result", "wall s", "particles");
+  std::snprintf(line, sizeof line, "%-10s %-10s %-17s %-10s %-6s %8s %10s\n", "L2 rel", "max rel",
+                "tolerance", "bound", "result", "wall s", "particles");
   o << line;
   int failed = 0;
   for (const auto& r : report.rows) {
     const std::string tol = std::string(r.checked == Norm::l2 ? "L2" : "max") + " <= " + fmt_e(r.tolerance);
     o << pad(r.case_name, wc) << ' ' << pad(r.field, wf) << ' ' << pad(r.size, ws) << ' ';
-    std::snprintf(line, sizeof line, "%-10s %-10s %-17s %-6s %8.2f %10zu\n", fmt_e(r.l2).c_str(),
-                  fmt_e(r.max).c_str(), tol.c_str(), r.pass ? "pass" : "FAIL", r.wall_seconds, r.particles);
+    std::snprintf(line, sizeof line, "%-10s %-10s %-17s %-10s %-6s %8.2f %10zu\n", fmt_e(r.l2).c_str(),
+                  fmt_e(r.max).c_str(), tol.c_str(), bound_name(r.bound), r.pass ? "pass" : "FAIL",
+                  r.wall_seconds, r.particles);
     o << line;
     failed += r.pass ? 0 : 1;
   }
@@ -576,11 +580,12 @@ std::string format_table(const Report& report) {
 
 std::string format_csv(const Report& report) {
   std::ostringstream o;
-  o << "case,field,size,l2_rel,max_rel,norm,tolerance,pass,wall_s,particles\n";
+  o << "case,field,size,l2_rel,max_rel,norm,tolerance,bound,pass,wall_s,particles\n";
   o.precision(6);
   for (const auto& r : report.rows) {
     o << r.case_name << ",\"" << r.field << "\",\"" << r.size << "\"," << r.l2 << "," << r.max << ","
-      << (r.checked == Norm::l2 ? "L2" : "max") << "," << r.tolerance << "," << (r.pass ? 1 : 0) << ","
+      << (r.checked == Norm::l2 ? "L2" : "max") << "," << r.tolerance << "," << bound_name(r.bound)
+      << "," << (r.pass ? 1 : 0) << ","
       << r.wall_seconds << "," << r.particles << "\n";
   }
   return o.str();

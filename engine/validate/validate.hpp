@@ -29,6 +29,12 @@ class ValidateError : public std::runtime_error {
 /// Which norm a row's tolerance applies to.
 enum class Norm { l2, max };
 
+/// What a row's tolerance is: a physics target (the accuracy the method is to reach there,
+/// whatever it measures today: an exact identity, a spacing, a few percent that a user
+/// needs) or a regression bound (set a little above the error measured today, so that a
+/// change that makes it worse fails).
+enum class Bound { target, regression };
+
 /// One compared quantity of a case: its errors against the reference, both relative (L2:
 /// sqrt(sum e^2 / sum ref^2) over the compared particles; max: max |e| over the case's scale,
 /// named in docs/VALIDATION.md), the tolerance on one of them, and the case's cost.
@@ -40,6 +46,7 @@ struct Row {
   double max = 0;           // relative max error
   Norm checked = Norm::l2;  // the norm held to `tolerance`
   double tolerance = 0;
+  Bound bound = Bound::regression;
   bool pass = false;
   double wall_seconds = 0;    // the whole case (all its runs)
   std::size_t particles = 0;  // of the case's main run
@@ -177,7 +184,8 @@ Report run_validation(const Options& options);
 /// The error table, one line per row, and a last line with the count of failures.
 std::string format_table(const Report& report);
 
-/// The rows as CSV (header: case,field,size,l2_rel,max_rel,norm,tolerance,pass,wall_s,particles).
+/// The rows as CSV (header: case,field,size,l2_rel,max_rel,norm,tolerance,bound,pass,wall_s,
+/// particles; bound: target or regression).
 std::string format_csv(const Report& report);
 
 /// The text of an embedded validation scene ("conduction_erfc", "kirsch_hole", ...); empty
@@ -236,7 +244,7 @@ struct ErrorSum {
   }
 };
 Row make_row(const std::string& field, const std::string& size, const ErrorSum& s, double max_scale,
-             Norm checked, double tolerance);
+             Norm checked, double tolerance, Bound bound);
 
 using CaseFunction = std::function<std::vector<Row>(CaseContext&)>;
 /// The case functions by name (engine/validate/cases.cpp), in the order of cases().
