@@ -194,32 +194,50 @@ void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
 
 namespace {
 
+/// The scalar reference of csr_apply: four partial sums a row, lane l taking the entries
+/// k0 + 4 b + l (the last quad's lanes past the row's end add +0), each product rounded before
+/// its add, the lanes added in order ((a0 + a1) + a2) + a3: one running sum would make every
+/// link wait for the previous add, and this order is the SIMD paths' (kernels/simd/csr_rows.hpp),
+/// so that every path gives the same bits. The order is fixed by the row alone, so the result
+/// does not depend on how rows are split.
 template <class Entry>
-double csr_apply_rows(std::span<const std::uint32_t> offsets,
-                      std::span<const std::uint32_t> neighbour, std::span<const double> diag,
-                      std::span<const Entry> offdiag,
-                      std::span<const double> x, std::span<double> y, std::size_t begin,
-                      std::size_t end) {
-  // Four partial sums per row: one running sum makes every link wait for the previous
-  // link's add (the FP latency, about 4 cycles per link); four chains overlap. The order
-  // is fixed by the row alone, so the result does not depend on how rows are split.
+double csr_apply_reference(const CsrApplyArgs<Entry>& a, std::size_t begin, std::size_t end) {
   double xy = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    const std::uint32_t k1 = offsets[i + 1];
-    std::uint32_t k = offsets[i];
-    double a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+    const std::uint32_t k1 = a.offsets[i + 1];
+    std::uint32_t k = a.offsets[i];
+    double s[4] = {0, 0, 0, 0};
     for (; k + 4 <= k1; k += 4) {
-      a0 += double(offdiag[k]) * x[neighbour[k]];
-      a1 += double(offdiag[k + 1]) * x[neighbour[k + 1]];
-      a2 += double(offdiag[k + 2]) * x[neighbour[k + 2]];
-      a3 += double(offdiag[k + 3]) * x[neighbour[k + 3]];
+      for (std::uint32_t l = 0; l < 4; ++l) {
+        const double t = double(a.offdiag[k + l]) * a.x[a.neighbour[k + l]];
+        s[l] = s[l] + t;
+      }
     }
-    for (; k < k1; ++k) a0 += double(offdiag[k]) * x[neighbour[k]];
-    const double acc = diag[i] * x[i] + ((a0 + a1) + (a2 + a3));
-    y[i] = acc;
-    xy += x[i] * acc;
+    if (k < k1) {
+      for (std::uint32_t l = 0; l < 4; ++l) {
+        const double t = k + l < k1 ? double(a.offdiag[k + l]) * a.x[a.neighbour[k + l]] : 0.0;
+        s[l] = s[l] + t;
+      }
+    }
+    const double acc = a.diag[i] * a.x[i] + (((s[0] + s[1]) + s[2]) + s[3]);
+    a.y[i] = acc;
+    xy += a.x[i] * acc;
   }
   return xy;
+}
+
+template <class Entry>
+double csr_apply_path(const CsrApplyArgs<Entry>& a, std::size_t begin, std::size_t end) {
+#if HTMSPH_SIMD_AVX2
+  if (simd_allows(SimdPath::avx2)) return simd::csr_apply_avx2(a, begin, end);
+#endif
+#if HTMSPH_SIMD_SSE2
+  if (simd_allows(SimdPath::sse2)) return simd::csr_apply_sse2(a, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+  if (simd_allows(SimdPath::neon)) return simd::csr_apply_neon(a, begin, end);
+#endif
+  return csr_apply_reference(a, begin, end);
 }
 
 }  // namespace
@@ -228,14 +246,14 @@ double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::ui
                  std::span<const double> diag, std::span<const double> offdiag,
                  std::span<const double> x, std::span<double> y, std::size_t begin,
                  std::size_t end) {
-  return csr_apply_rows(offsets, neighbour, diag, offdiag, x, y, begin, end);
+  return csr_apply_path(CsrApplyArgs<double>{offsets, neighbour, diag, offdiag, x, y}, begin, end);
 }
 
 double csr_apply(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,
                  std::span<const double> diag, std::span<const float> offdiag,
                  std::span<const double> x, std::span<double> y, std::size_t begin,
                  std::size_t end) {
-  return csr_apply_rows(offsets, neighbour, diag, offdiag, x, y, begin, end);
+  return csr_apply_path(CsrApplyArgs<float>{offsets, neighbour, diag, offdiag, x, y}, begin, end);
 }
 
 }  // namespace htmsph

@@ -118,7 +118,8 @@ std::vector<std::string> kernel_simd_paths() {
   else if (p == SimdPath::neon && HTMSPH_SIMD_NEON) taken = "neon";
   std::vector<std::string> out;
   for (const char* k : {"momentum", "deformation gradient", "explicit Laplacian",
-                        "scalar gradients (Darcy velocity)", "upwind advection"}) {
+                        "scalar gradients (Darcy velocity)", "upwind advection",
+                        "implicit solves' matrix product"}) {
     out.push_back(std::string(k) + ": " + taken);
   }
   return out;

@@ -191,6 +191,61 @@ TEST(DiffusionKernel, ExplicitPathsGiveTheReferenceBitwise) {
   EXPECT_EQ(compared, 4 * static_cast<int>(simd_paths_available().size()));
 }
 
+// csr_apply, the implicit solves' matrix product (every CG iteration), on each run-time path
+// against the scalar path bitwise, double and float entries: a synthetic matrix whose rows
+// hold 0 to 10 entries (every length of the last quad), random signed values and some signed
+// zeros, the rows whole and split in blocks of 7; y and the returned x . y the same bits.
+TEST(DiffusionKernel, MatrixProductPathsGiveTheReferenceBitwise) {
+  const std::size_t n = 300;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::uniform_int_distribution<std::uint32_t> pick(0, n - 1);
+  std::vector<std::uint32_t> offsets{0}, neighbour;
+  std::vector<double> off, diag(n), x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < i % 11; ++k) {
+      neighbour.push_back(pick(rng));
+      off.push_back(neighbour.size() % 13 == 0 ? -0.0 : u(rng));
+    }
+    offsets.push_back(static_cast<std::uint32_t>(neighbour.size()));
+    diag[i] = 3 + u(rng);
+    x[i] = i % 17 == 0 ? -0.0 : u(rng);
+  }
+  const std::vector<float> off_f(off.begin(), off.end());
+  auto apply = [&](auto entries, std::size_t block, std::vector<double>& y) {
+    double xy = 0;
+    for (std::size_t b = 0; b < n; b += block) {
+      xy += csr_apply(offsets, neighbour, diag, entries, x, y, b, std::min(n, b + block));
+    }
+    return xy;
+  };
+  int compared = 0;
+  for (const bool single : {false, true}) {
+    std::vector<double> ref(n);
+    double ref_xy = 0;
+    {
+      const SimdPathScope scalar(SimdPath::scalar);
+      ref_xy = single ? apply(std::span<const float>(off_f), n, ref)
+                      : apply(std::span<const double>(off), n, ref);
+    }
+    for (const SimdPath path : simd_paths_available()) {
+      SCOPED_TRACE(std::string(simd_path_name(path)) + (single ? ", float entries" : ""));
+      const SimdPathScope scope(path);
+      for (const std::size_t block : {n, std::size_t{7}}) {
+        std::vector<double> y(n);
+        const double xy = single ? apply(std::span<const float>(off_f), block, y)
+                                 : apply(std::span<const double>(off), block, y);
+        EXPECT_EQ(0, std::memcmp(y.data(), ref.data(), n * sizeof(double))) << "block " << block;
+        if (block == n) {
+          EXPECT_EQ(0, std::memcmp(&xy, &ref_xy, sizeof xy));
+        }
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 2 * static_cast<int>(simd_paths_available().size()));
+}
+
 // The whole run under each run-time SIMD path (kernels/simd.hpp, forced as HTMSPH_SIMD forces
 // one): the explicit strip, whose only SIMD kernel is the explicit Laplacian, to its end
 // (about 1000 steps); the final T bitwise the same on every path the build and CPU have.

@@ -281,7 +281,7 @@ TEST(Simd, PathsChosenAtRunTime) {
     EXPECT_EQ(simd_instruction_set(), simd_path_name(p));
     EXPECT_EQ(momentum_has_simd_path(), p != SimdPath::scalar);
     EXPECT_EQ(vector_gradient_has_simd_path(), p != SimdPath::scalar);
-    EXPECT_EQ(kernel_simd_paths().size(), 5u);
+    EXPECT_EQ(kernel_simd_paths().size(), 6u);
   }
   if (std::find(paths.begin(), paths.end(), SimdPath::neon) == paths.end()) {
     try {

@@ -72,6 +72,10 @@ struct Lanes {
   static B load(const float* v, std::uint32_t count) {
     return B{count > 0 ? double{v[0]} : 0.0, count > 1 ? double{v[1]} : 0.0};
   }
+  /// x[idx[l]] in the lanes l < count, 0 in the others (idx read only below count).
+  static B gather(const double* x, const std::uint32_t* idx, std::uint32_t count) {
+    return B{count > 0 ? x[idx[0]] : 0.0, count > 1 ? x[idx[1]] : 0.0};
+  }
 };
 
 #if defined(__SSE2__) && !defined(__AVX2__)
@@ -114,6 +118,10 @@ struct Lanes<xsimd::sse2> {
       return B(_mm_cvtps_pd(_mm_castpd_ps(_mm_set_sd(two))));
     }
     return B(_mm_set_sd(count > 0 ? double{v[0]} : 0.0));
+  }
+  static B gather(const double* x, const std::uint32_t* idx, std::uint32_t count) {
+    if (count >= 2) return B(_mm_loadh_pd(_mm_load_sd(x + idx[0]), x + idx[1]));
+    return B(_mm_set_sd(count > 0 ? x[idx[0]] : 0.0));
   }
 };
 #endif
@@ -168,6 +176,18 @@ struct Lanes<xsimd::avx2> {
     const __m128i lanes = _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(count)),
                                           _mm_setr_epi32(0, 1, 2, 3));
     return B(_mm256_cvtps_pd(_mm_maskload_ps(v, lanes)));
+  }
+  /// Four scalar loads into two halves: the hardware gather (vgatherdpd) is microcoded on the
+  /// AMD cores this runs on and took 1.7x the scalar product's time.
+  static B gather(const double* x, const std::uint32_t* idx, std::uint32_t count) {
+    if (count >= 4) {
+      const __m128d lo = _mm_loadh_pd(_mm_load_sd(x + idx[0]), x + idx[1]);
+      const __m128d hi = _mm_loadh_pd(_mm_load_sd(x + idx[2]), x + idx[3]);
+      return B(_mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1));
+    }
+    alignas(32) double v[4] = {0, 0, 0, 0};
+    for (std::uint32_t l = 0; l < count; ++l) v[l] = x[idx[l]];
+    return B(_mm256_load_pd(v));
   }
 };
 #endif

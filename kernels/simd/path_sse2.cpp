@@ -1,6 +1,7 @@
 // The run-time SIMD path for sse2 (kernels/simd.hpp): the templates of kernels/simd/
 // instantiated for xsimd::sse2. Built with that instruction set's flags only (kernels/CMakeLists.txt).
 #include "kernels/simd/advection_rows.hpp"
+#include "kernels/simd/csr_rows.hpp"
 #include "kernels/simd/diffusion_rows.hpp"
 #include "kernels/simd/gradient_rows.hpp"
 #include "kernels/simd/momentum_rows.hpp"
@@ -10,6 +11,14 @@ namespace htmsph::simd {
 
 void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end) {
   diffusion_explicit_rows<xsimd::sse2>(a, begin, end);
+}
+
+double csr_apply_sse2(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end) {
+  return csr_rows<xsimd::sse2>(a, begin, end);
+}
+
+double csr_apply_sse2(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end) {
+  return csr_rows<xsimd::sse2>(a, begin, end);
 }
 
 void scalar_gradient_sse2(const ScalarGradientInput& in, const ScalarGradientOutput& out,

@@ -38,6 +38,16 @@ struct DiffusionExplicitArgs {
   std::span<const double> packed;
 };
 
+/// csr_apply's arguments (kernels/diffusion.hpp), the off-diagonal entries double or float.
+template <class Entry>
+struct CsrApplyArgs {
+  std::span<const std::uint32_t> offsets, neighbour;
+  std::span<const double> diag;
+  std::span<const Entry> offdiag;
+  std::span<const double> x;
+  std::span<double> y;
+};
+
 /// A row with the quadratic surface correction: the scalar loop (kernels/momentum.cpp), on
 /// every path.
 void momentum_surface_row(const MomentumInput& in, const MomentumOptions& options,
@@ -47,6 +57,12 @@ namespace simd {
 void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
 void diffusion_explicit_avx2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
 void diffusion_explicit_neon(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
+double csr_apply_sse2(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
+double csr_apply_sse2(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
+double csr_apply_avx2(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
+double csr_apply_avx2(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
+double csr_apply_neon(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
+double csr_apply_neon(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
 void scalar_gradient_sse2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                           std::size_t begin, std::size_t end);
 void scalar_gradient_avx2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
