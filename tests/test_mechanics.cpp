@@ -183,7 +183,7 @@ double total_energy(const Particles& p, double E, double nu) {
 
 
 /// Run the plate with the first mode's velocity field; returns the measured period (from
-/// the downward zero crossings of the tip deflection) and the energies before and after.
+/// the zero crossings of the tip deflection, both ways) and the energies before and after.
 struct PlateRun {
   double period = NAN, analytic = NAN, e0 = 0, e1 = 0;
   std::int64_t steps = 0;
@@ -207,14 +207,16 @@ PlateRun run_plate(const std::vector<std::string>& overrides, const std::string&
   r.e1 = total_energy(sim->state().particles, E, nu);
   const Csv tip = read_csv(s.result.parent_path() / "monitors/tip.csv");
   const auto t = tip.column("time"), uy = tip.column("uy");
-  std::vector<double> down;  // at T/2, 3T/2, ...
+  // Zero crossings either way after the start (itself a crossing): T/2, T, 3T/2, ..., half a
+  // period apart, as htmsph validate's plate_period reads them.
+  std::vector<double> zero;
   for (std::size_t k = 1; k < uy.size(); ++k) {
-    if (uy[k - 1] > 0 && uy[k] <= 0) {
-      down.push_back(t[k - 1] + uy[k - 1] / (uy[k - 1] - uy[k]) * (t[k] - t[k - 1]));
+    if ((uy[k - 1] > 0 && uy[k] <= 0) || (uy[k - 1] < 0 && uy[k] >= 0)) {
+      zero.push_back(t[k - 1] + uy[k - 1] / (uy[k - 1] - uy[k]) * (t[k] - t[k - 1]));
     }
   }
-  if (down.size() >= 2) {
-    r.period = (down.back() - down.front()) / static_cast<double>(down.size() - 1);
+  if (zero.size() >= 2) {
+    r.period = 2 * (zero.back() - zero.front()) / static_cast<double>(zero.size() - 1);
   }
   return r;
 }
@@ -227,9 +229,11 @@ PlateRun run_plate(const std::vector<std::string>& overrides, const std::string&
 // (docs/VALIDATION.md): +8.7% at H/dx = 10, +3.1% at H/dx = 20, support 3.015 dx: the
 // one-sided neighbourhoods of the free surfaces soften bending at O(dx/H).
 TEST(MechanicsValidation, OscillatingPlatePeriod) {
-  const PlateRun r = run_plate({"discretisation.spacing = 0.001", "stage[0].duration = 0.42"},
+  const PlateRun r = run_plate({"discretisation.spacing = 0.001", "stage[0].duration = 0.3"},
                                "plate_period");
   ASSERT_TRUE(std::isfinite(r.period));
+  std::cout << "[plate period] " << r.period << " s against " << r.analytic << " s: "
+            << 100 * (r.period / r.analytic - 1) << "%\n";
   EXPECT_NEAR(r.period / r.analytic, 1.0, 0.05)
       << "measured " << r.period << " s, analytic " << r.analytic << " s";
 }
