@@ -489,13 +489,17 @@ TEST(DaqiangCase, TemperatureSymmetricWithoutCoupling) {
   double worst = 0.0;
   for (int i = 0; i < 150; ++i) worst = std::max(worst, std::abs(asymmetry(l, i)));
   EXPECT_LT(worst, 1e-6);
-  EXPECT_NEAR(trough_x(l), 12.0, 0.4);  // a point on the particles beside the centre line
+  // The coldest point of the line lies beside the centre line: within two spacings, since at
+  // 0.4 m the line (1.7 m above the crown) crosses the fitted layers' blend, whose particles
+  // the line's nearest-particle samples follow (measured 12.76 m).
+  EXPECT_NEAR(trough_x(l), 12.0, 0.8);
   EXPECT_LT(*std::min_element(l.T.begin(), l.T.end()), 40.0);  // the roadway cooled the line
 }
 
 // With HTM coupling (advection of heat by the Darcy flow from the left), at 50,000 h:
-// measured at 0.4 m on the particle row above the line (tools/daqiang.py), T(8 m) - T(16 m)
-// = 2.30, 3.61, 4.13 K and the trough at x = 12.6, 12.6, 13.0 m for 5, 10, 15 MPa. The
+// measured at 0.4 m on the square lattice, before the scene's fitted walls, on the particle
+// row above the line (tools/daqiang.py), T(8 m) - T(16 m) = 2.30, 3.61, 4.13 K and the
+// trough at x = 12.6, 12.6, 13.0 m for 5, 10, 15 MPa. The
 // monitor samples the row below (y = 9.8 m), where the trough sits on the particle at
 // x = 12.2 m at 5 MPa. Asserted: the left side warmer by more than 1 K, the asymmetry
 // growing with the pressure, the trough right of the centre line (without coupling the
@@ -516,8 +520,8 @@ TEST(DaqiangCase, TroughMovesRightWithBoundaryPressure) {
 // the line, because the rock at up to 46 degC conducts water better than Table 3's
 // kappa at 25 degC (Eq. 6, the thermal_permeability term: u(25)/u(46) = 1.53); the
 // difference is largest on the left, in front of the roadway, and small right of its
-// centre line. Measured at 0.4 m, 10 MPa: largest difference 0.72 MPa at x = 6.2 m; at
-// x = 16 m 0.15 MPa. Asserted: coupled >= uncoupled at every point (to 1 Pa), the largest
+// centre line. Measured at 0.4 m, 10 MPa, on the square lattice: largest difference
+// 0.72 MPa at x = 6.2 m; at x = 16 m 0.15 MPa. Asserted: coupled >= uncoupled at every point (to 1 Pa), the largest
 // difference above 0.3 MPa and left of the roadway's left wall (x = 10.1 m), the
 // difference 4 m right of the centre line below half the largest.
 TEST(DaqiangCase, CoupledPorePressureAboveUncoupled) {
@@ -537,15 +541,15 @@ TEST(DaqiangCase, CoupledPorePressureAboveUncoupled) {
 
 // Every coupling term of the Daqiang case that acts there (a term switched off changes a
 // named output, in the physically expected direction, by more than a stated margin), at
-// 0.4 m, 10 MPa, HTM. Reference values: T(7.96 m) - T(16.04 m) at 50,000 h 4.39 K, the
-// line's least T 35.09 degC (trough at x = 12.44 m), p at x = 6.2 m at 10 h 4.171 MPa. Off:
-// - advection: the line symmetric (1.6e-7 K; trough at 12.04 m) and its least T 31.13 degC:
+// 0.4 m, 10 MPa, HTM. Reference values: T(7.96 m) - T(16.04 m) at 50,000 h 4.17 K, the
+// line's least T 36.03 degC (trough at x = 13.24 m), p at x = 6.2 m at 10 h 4.204 MPa. Off:
+// - advection: the line symmetric (1.5e-7 K; trough at 12.76 m) and its least T 32.23 degC:
 //   the water from the 46 degC left boundary no longer carries heat towards the roadway;
 //   asserted |asymmetry| < 0.01 K and the least T lower by more than 2 K. p at 10 h is the
 //   same to 4 digits (the rock has hardly cooled by then, so kappa(Theta) is the same).
-// - thermal permeability: p(6.2 m, 10 h) 3.471 MPa (kappa at 25 degC, Table 3's value, not
+// - thermal permeability: p(6.2 m, 10 h) 3.489 MPa (kappa at 25 degC, Table 3's value, not
 //   at up to 46 degC: u(25)/u(46) = 1.53, the paper's Fig. 30); asserted lower by more than
-//   0.35 MPa. The asymmetry 3.91 K and the least T 34.03 degC (less water, less heat carried);
+//   0.35 MPa. The asymmetry 3.75 K and the least T 35.00 degC (less water, less heat carried);
 //   asserted the asymmetry lower by more than 0.2 K.
 // Not run: the thermal pressure (the scene gives no water_thermal_expansion, default 0:
 // bitwise the same run); thermo-osmosis is off (no soret_coefficient) and no [coupling]

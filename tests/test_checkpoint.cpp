@@ -269,7 +269,9 @@ TEST(Checkpoint, FloatLinkDataResumesBitwise) {
 // within a stage, at a stage's first step and after one, bitwise the uninterrupted results.
 TEST(Checkpoint, ResumedImplicitSolvesStartWhereTheOriginalDid) {
   auto daqiang = [](std::vector<std::string> o) {
+    // At 0.8 m the roadway leaves no room for fitted layers (3.8 m of rock below its floor).
     o.emplace_back("discretisation.spacing=\"0.8 m\"");
+    o.emplace_back("discretisation.walls=\"lattice\"");
     return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "daqiang_hydro_thermal.toml", o);
   };
   const fs::path plain = fresh_dir("dq_plain"), ckpt = fresh_dir("dq_ckpt"),
