@@ -24,20 +24,29 @@ void CouplingRamp::remember(const Particles& P) {
 
 void CouplingRamp::start(std::int64_t steps) { steps_ = on_ ? steps : 0; }
 
+namespace {
+
+/// out = from + w (now - from) over rows [b, e) (nothing when the field is absent).
+void lerp_rows(std::span<const double> from, std::span<const double> now, double w,
+               std::vector<double>& out, std::size_t b, std::size_t e) {
+  if (out.empty()) return;
+  for (std::size_t i = b; i < e; ++i) out[i] = from[i] + w * (now[i] - from[i]);
+}
+
+}  // namespace
+
 void CouplingRamp::blend(const Particles& P, std::int64_t taken, std::size_t b, std::size_t e) {
   const double w = static_cast<double>(taken) / static_cast<double>(steps_);
-  for (std::size_t i = b; i < e && !T_.empty(); ++i) T_[i] = T_from_[i] + w * (P.T[i] - T_from_[i]);
-  for (std::size_t i = b; i < e && !p_.empty(); ++i) p_[i] = p_from_[i] + w * (P.p[i] - p_from_[i]);
+  lerp_rows(T_from_, P.T, w, T_, b, e);
+  lerp_rows(p_from_, P.p, w, p_, b, e);
 }
 
 std::span<const double> CouplingRamp::T(const Particles& P, std::int64_t taken) const {
-  if (acting(taken) && !T_.empty()) return T_;
-  return P.T;
+  return acting(taken) && !T_.empty() ? std::span<const double>(T_) : std::span<const double>(P.T);
 }
 
 std::span<const double> CouplingRamp::p(const Particles& P, std::int64_t taken) const {
-  if (acting(taken) && !p_.empty()) return p_;
-  return P.p;
+  return acting(taken) && !p_.empty() ? std::span<const double>(p_) : std::span<const double>(P.p);
 }
 
 void CouplingRamp::save(StateRecord& out) const {

@@ -23,7 +23,6 @@ class CouplingRamp {
   CouplingRamp() = default;
   /// On when a stage of the scene ramps and the state holds T or p; remembers them now.
   CouplingRamp(const Scene& scene, const Particles& P);
-  [[nodiscard]] bool on() const { return on_; }
   /// The rock is in equilibrium with the fields now (the end of a stage that moved it).
   void remember(const Particles& P);
   /// A stage begins that ramps over `steps` steps (0: the fields act at once).
