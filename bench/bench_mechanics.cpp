@@ -37,6 +37,7 @@
 #include "engine/links/links.hpp"
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/spans.hpp"
+#include "kernels/contact.hpp"
 #include "kernels/deformation_gradient.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/momentum.hpp"
@@ -305,6 +306,65 @@ void stress_bench(benchmark::State& state) {
                stress_traffic(static_cast<double>(p.n), static_cast<double>(p.links.size())));
 }
 
+// contact_forces (kernels/contact.hpp) on a cracked block: in a band of a third of the
+// width, every pair (dense) or one pair in eight, at random (sparse), broken in tension (a
+// damage zone), the block under 1e-4 compression with noise of 1e-3 dx, so that about half
+// of the broken pairs are closed; tangential springs (k_t = 0.5 k_n) advanced each call.
+// reference: contact_forces_reference.
+void contact_bench(benchmark::State& state, bool reference, bool dense) {
+  Problem& p = problem(state.range(0));
+  const auto threads = bench::limit_threads(state.range(1));
+  const std::size_t n = p.n;
+  std::vector<double> ux(n), uy(n), vx(n), vy(n), fx(n), fy(n);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> d(-1, 1);
+  const double x0 = p.X[0], width = p.X[n - 1] - p.X[0];
+  const double dx = std::sqrt(p.area[0]);
+  for (std::size_t i = 0; i < n; ++i) {
+    ux[i] = -1e-4 * p.X[i] + 1e-3 * dx * d(rng);
+    uy[i] = -1e-4 * p.Y[i] + 1e-3 * dx * d(rng);
+    vx[i] = 1e-4 * d(rng);
+    vy[i] = 1e-4 * d(rng);
+  }
+  std::vector<std::uint8_t> mode(p.links.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = (p.X[i] - x0) / width;
+    if (x < 1.0 / 3 || x > 2.0 / 3) continue;
+    for (std::uint32_t k = p.links.offsets[i]; k < p.links.offsets[i + 1]; ++k) {
+      if (p.links.neighbour[k] > i && (dense || d(rng) > 0.75)) mode[k] = mode[p.links.twin[k]] = 1;
+    }
+  }
+  const std::vector<double> tan_phi{0.6};
+  const ContactInput in{p.link_view(), cspan(p.X),  cspan(p.Y),        cspan(ux),
+                        cspan(uy),     cspan(vx),   cspan(vy),         cspan(p.volume),
+                        cspan(p.area), cspan(p.mass), cspan(p.material), cspan(p.constants),
+                        cspan(mode),   cspan(tan_phi), cspan(p.active)};
+  const ContactOptions opt{0.5, p.dt};
+  std::vector<double> slip(2 * p.links.size(), 0.0);
+  for (auto _ : state) {
+    for_rows(n, [&](std::size_t b, std::size_t e) {
+      if (reference) contact_forces_reference(in, opt, mspan(slip), mspan(fx), mspan(fy), b, e);
+      else contact_forces(in, opt, mspan(slip), mspan(fx), mspan(fy), b, e);
+    });
+    benchmark::ClobberMemory();
+  }
+  std::size_t closed = 0, contacts = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = p.links.offsets[i]; k < p.links.offsets[i + 1]; ++k) {
+      ClosedPair c;
+      contacts += mode[k] != 0;
+      closed += closed_pair(in, i, k, c) ? 1 : 0;
+    }
+  }
+  state.counters["contact_links"] = static_cast<double>(contacts);
+  state.counters["closed_links"] = static_cast<double>(closed);
+  state.counters["links"] = static_cast<double>(p.links.size());
+}
+void contact_bench_simd(benchmark::State& state) { contact_bench(state, false, false); }
+void contact_bench_reference(benchmark::State& state) { contact_bench(state, true, false); }
+void contact_dense_bench_simd(benchmark::State& state) { contact_bench(state, false, true); }
+void contact_dense_bench_reference(benchmark::State& state) { contact_bench(state, true, true); }
+
 // reference: the scalar loop (momentum_reference) instead of the SIMD path. The SIMD path's
 // time includes packing the neighbour records (pack_momentum), as the engine runs it.
 void momentum_bench(benchmark::State& state, bool hourglass, bool reference = false,
@@ -466,6 +526,10 @@ constexpr KernelBench kKernels[] = {
     {"momentum_viscous_float", momentum_viscous_float_bench, false},
     {"momentum_viscous_hourglass_float", momentum_hourglass_float_bench, true},
     {"kick_drift", kick_drift_bench, true},
+    {"contact_forces", contact_bench_simd, false},
+    {"contact_forces_scalar", contact_bench_reference, false},
+    {"contact_forces_dense", contact_dense_bench_simd, false},
+    {"contact_forces_dense_scalar", contact_dense_bench_reference, false},
 };
 
 [[maybe_unused]] const bool registered = [] {

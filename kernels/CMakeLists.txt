@@ -37,5 +37,6 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
 endif()
 # The scalar references of the run-time kernels, without contraction as the paths.
 set_source_files_properties(diffusion.cpp deformation_gradient.cpp advection.cpp momentum.cpp
+  stress.cpp link_failure.cpp contact.cpp
   PROPERTIES COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
 target_compile_options(htmsph_kernels PRIVATE -O3)

@@ -92,8 +92,14 @@ inline bool closed_pair(const ContactInput& in, std::size_t i, std::uint32_t k, 
 /// contacts): options.dt > 0 advances them by the step first (once per step: after the link
 /// failure, in.ux, uy at the step's end, in.vx, vy the drift's velocities), 0 reads them.
 /// Each row writes only its own links and forces, so any split of the rows gives the same
-/// values. Skips the links of a row eight at a time where none is broken.
+/// values. Skips the links of a row eight at a time where none is broken. On the run-time
+/// SIMD path (kernels/simd.hpp), bitwise equal to contact_forces_reference.
 void contact_forces(const ContactInput& in, const ContactOptions& options, std::span<double> slip,
                     std::span<double> fx, std::span<double> fy, std::size_t begin, std::size_t end);
+
+/// The scalar reference of contact_forces.
+void contact_forces_reference(const ContactInput& in, const ContactOptions& options,
+                              std::span<double> slip, std::span<double> fx, std::span<double> fy,
+                              std::size_t begin, std::size_t end);
 
 }  // namespace htmsph

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernels/simd.hpp"
+#include "kernels/simd/paths.hpp"
+
 namespace htmsph {
 
 namespace {
@@ -65,6 +68,20 @@ void bounds_rows(const LinkFailureInput& in, double* bounds, std::size_t begin,
 
 void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::size_t begin,
                     std::size_t end) {
+#if HTMSPH_SIMD_AVX2
+  if (simd_allows(SimdPath::avx2)) return simd::failure_bounds_avx2(in, bounds, begin, end);
+#endif
+#if HTMSPH_SIMD_SSE2
+  if (simd_allows(SimdPath::sse2)) return simd::failure_bounds_sse2(in, bounds, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+  if (simd_allows(SimdPath::neon)) return simd::failure_bounds_neon(in, bounds, begin, end);
+#endif
+  failure_bounds_reference(in, bounds, begin, end);
+}
+
+void failure_bounds_reference(const LinkFailureInput& in, std::span<double> bounds,
+                              std::size_t begin, std::size_t end) {
   const bool out_of_plane = !in.szz.empty() && !in.link_plane;
   double* b = bounds.data();
   if (out_of_plane) {
@@ -77,6 +94,15 @@ void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::s
 }
 
 namespace {
+
+/// Breaks link k and its twin in mode m at `step`.
+void break_pair(const LinkFailureInput& in, const LinkFailureOutput& out, std::int32_t step,
+                std::uint32_t k, LinkFailureMode m) {
+  const std::uint32_t t = in.twin[k];
+  out.intact[k] = out.intact[t] = 0;
+  out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(m);
+  out.broken_step[k] = out.broken_step[t] = step;
+}
 
 /// The mode in which pair (i, j) fails under the mean of its particles' stresses (Eqs.
 /// 28-31), with strengths ft, c and cos(phi) cp: tension, shear or intact. zi: row i's
@@ -109,35 +135,37 @@ LinkFailureMode pair_mode(const LinkFailureInput& in, std::size_t i, std::uint32
   return LinkFailureMode::intact;
 }
 
-/// The first link of row i to a neighbour above i: rows list their neighbours in ascending
-/// order (build_links; the header's precondition), so it follows the count of those below
-/// i (a count without branches: a test of every link for j < i was mispredicted at the
-/// middle of every row).
-std::uint32_t first_upper_link(const LinkFailureInput& in, std::size_t i) {
-  const auto ii = static_cast<std::uint32_t>(i);
-  std::uint32_t below = 0;
-  for (std::uint32_t q = in.offsets[i]; q < in.offsets[i + 1]; ++q) {
-    below += in.neighbour[q] < ii ? 1u : 0u;
-  }
-  return in.offsets[i] + below;
-}
-
 }  // namespace
 
-std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
-                       std::int32_t step, std::size_t begin, std::size_t end) {
-  std::size_t broken = 0;
-  auto break_pair = [&](std::uint32_t k, LinkFailureMode m) {
-    const std::uint32_t t = in.twin[k];
-    out.intact[k] = out.intact[t] = 0;
-    out.mode[k] = out.mode[t] = static_cast<std::uint8_t>(m);
-    out.broken_step[k] = out.broken_step[t] = step;
-    ++broken;
-  };
-  const bool all_active = in.active.empty();
+std::size_t fail_link_read(const LinkFailureInput& in, const LinkFailureOutput& out,
+                           std::int32_t step, std::size_t i, std::uint32_t k, double zi) {
+  const std::uint32_t j = in.neighbour[k];
   const bool bounded = !in.bounds.empty();
+  const double ft = in.minimum ? std::min(in.tensile[i], in.tensile[j])
+                               : 0.5 * (in.tensile[i] + in.tensile[j]);
+  const double c = in.minimum ? std::min(in.cohesion[i], in.cohesion[j])
+                              : 0.5 * (in.cohesion[i] + in.cohesion[j]);
+  const double cp = 0.5 * (in.cos_phi[in.material[i]] + in.cos_phi[in.material[j]]);
+  if (bounded && in.minimum && in.material[i] == in.material[j]) {
+    // minimum strengths: far from both criteria (see the header); the margin covers the
+    // rounding of the full reading, ~1e-16 of the stresses
+    const double s1 = 0.5 * (in.bounds[2 * i] + in.bounds[2 * j]);
+    const double g = 0.5 * (in.bounds[2 * i + 1] + in.bounds[2 * j + 1]);
+    const double margin = 1e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
+    if (s1 < ft - margin && g < c * cp - margin) return 0;
+  }
+  const LinkFailureMode m = pair_mode(in, i, j, ft, c, cp, zi);
+  if (m == LinkFailureMode::intact) return 0;
+  break_pair(in, out, step, k, m);
+  return 1;
+}
+
+std::size_t fail_links_reference(const LinkFailureInput& in, const LinkFailureOutput& out,
+                                 std::int32_t step, std::size_t begin, std::size_t end) {
+  std::size_t broken = 0;
+  const bool all_active = in.active.empty();
   const bool one_material = in.sin_phi.size() == 1;  // then every pair is of one material
-  const bool slacks = bounded && !in.minimum;
+  const bool slacks = !in.bounds.empty() && !in.minimum;
   const bool stretch = in.critical_stretch > 0;
   const bool out_of_plane = !in.szz.empty() && !in.link_plane;
   const double limit2 = (1 + in.critical_stretch) * (1 + in.critical_stretch);
@@ -147,14 +175,16 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
     const double ti = slacks ? in.bounds[2 * i] : 0.0, si = slacks ? in.bounds[2 * i + 1] : 0.0;
     const double zi = out_of_plane ? in.szz[i] : 0.0;
     // the lower end decides
-    for (std::uint32_t k = first_upper_link(in, i); k < in.offsets[i + 1]; ++k) {
+    for (std::uint32_t k = first_upper_link(in.offsets, in.neighbour, i); k < in.offsets[i + 1];
+         ++k) {
       const std::uint32_t j = in.neighbour[k];
       if (out.intact[k] == 0) continue;  // never heals
       if (stretch) {
         const double Xx = in.X[j] - in.X[i], Xy = in.Y[j] - in.Y[i];
         const double dx = Xx + in.ux[j] - in.ux[i], dy = Xy + in.uy[j] - in.uy[i];
         if (dx * dx + dy * dy > limit2 * (Xx * Xx + Xy * Xy)) {
-          break_pair(k, LinkFailureMode::tension);
+          break_pair(in, out, step, k, LinkFailureMode::tension);
+          ++broken;
           continue;
         }
       }
@@ -163,24 +193,26 @@ std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
           (one_material || in.material[j] == mi)) {
         continue;
       }
-      const double ft = in.minimum ? std::min(in.tensile[i], in.tensile[j])
-                                   : 0.5 * (in.tensile[i] + in.tensile[j]);
-      const double c = in.minimum ? std::min(in.cohesion[i], in.cohesion[j])
-                                  : 0.5 * (in.cohesion[i] + in.cohesion[j]);
-      const double cp = 0.5 * (in.cos_phi[in.material[i]] + in.cos_phi[in.material[j]]);
-      if (bounded && in.minimum && in.material[i] == in.material[j]) {
-        // minimum strengths: far from both criteria (see the header); the margin covers the
-        // rounding of the full reading, ~1e-16 of the stresses
-        const double s1 = 0.5 * (in.bounds[2 * i] + in.bounds[2 * j]);
-        const double g = 0.5 * (in.bounds[2 * i + 1] + in.bounds[2 * j + 1]);
-        const double margin = 1e-10 * (std::abs(s1) + std::abs(g) + std::abs(ft) + std::abs(c));
-        if (s1 < ft - margin && g < c * cp - margin) continue;
-      }
-      const LinkFailureMode m = pair_mode(in, i, j, ft, c, cp, zi);
-      if (m != LinkFailureMode::intact) break_pair(k, m);
+      broken += fail_link_read(in, out, step, i, k, zi);
     }
   }
   return broken;
+}
+
+std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
+                       std::int32_t step, std::size_t begin, std::size_t end) {
+  if (!in.bounds.empty() && !in.minimum && !(in.critical_stretch > 0)) {
+#if HTMSPH_SIMD_AVX2
+    if (simd_allows(SimdPath::avx2)) return simd::fail_links_avx2(in, out, step, begin, end);
+#endif
+#if HTMSPH_SIMD_SSE2
+    if (simd_allows(SimdPath::sse2)) return simd::fail_links_sse2(in, out, step, begin, end);
+#endif
+#if HTMSPH_SIMD_NEON
+    if (simd_allows(SimdPath::neon)) return simd::fail_links_neon(in, out, step, begin, end);
+#endif
+  }
+  return fail_links_reference(in, out, step, begin, end);
 }
 
 void damage(std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> neighbour,

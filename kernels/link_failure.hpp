@@ -88,9 +88,14 @@ struct LinkFailureInput {
 };
 
 /// The bounds of LinkFailureInput (for its strength rule) for rows [begin, end), into
-/// bounds[2 i], bounds[2 i + 1].
+/// bounds[2 i], bounds[2 i + 1]; on the run-time SIMD path, bitwise equal to
+/// failure_bounds_reference.
 void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::size_t begin,
                     std::size_t end);
+
+/// The scalar reference of failure_bounds.
+void failure_bounds_reference(const LinkFailureInput& in, std::span<double> bounds,
+                              std::size_t begin, std::size_t end);
 
 struct LinkFailureOutput {
   std::span<std::uint8_t> intact;        // f_k, written for both directions of a pair
@@ -101,8 +106,33 @@ struct LinkFailureOutput {
 /// Decide the pairs whose lower-index end is in rows [begin, end) at `step`. Returns the
 /// number of pairs broken. Each row lists its neighbours in ascending index order (as
 /// build_links makes them).
+/// With the slacks of mean strengths and no critical stretch, on the run-time SIMD path
+/// (kernels/simd.hpp): the screen by the slacks W links at a time, the pairs it leaves read
+/// in full in link order, so the same links break in the same order as in
+/// fail_links_reference.
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end);
+
+/// The scalar reference of fail_links.
+std::size_t fail_links_reference(const LinkFailureInput& in, const LinkFailureOutput& out,
+                                 std::int32_t step, std::size_t begin, std::size_t end);
+
+/// The full reading of intact link k of row i (its neighbour above i) after the slacks'
+/// screen, zi row i's sigma_zz where it enters (else 0): breaks the pair (both links) when it
+/// fails. Returns 1 if it broke, else 0.
+std::size_t fail_link_read(const LinkFailureInput& in, const LinkFailureOutput& out,
+                           std::int32_t step, std::size_t i, std::uint32_t k, double zi);
+
+/// The first link of row i to a neighbour above i (rows list their neighbours in ascending
+/// order): the count of those below i, without branches (a test of every link for j < i was
+/// mispredicted at the middle of every row).
+inline std::uint32_t first_upper_link(std::span<const std::uint32_t> offsets,
+                                      std::span<const std::uint32_t> neighbour, std::size_t i) {
+  const auto ii = static_cast<std::uint32_t>(i);
+  std::uint32_t below = 0;
+  for (std::uint32_t q = offsets[i]; q < offsets[i + 1]; ++q) below += neighbour[q] < ii ? 1u : 0u;
+  return offsets[i] + below;
+}
 
 /// Damage (Eq. 31): D_i = sum over links broken by tension, shear or release of V_j / sum over all
 /// reference links of V_j (links across flaws are not reference links). Rows [begin, end).

@@ -117,9 +117,9 @@ std::vector<std::string> kernel_simd_paths() {
   else if (p == SimdPath::sse2 && HTMSPH_SIMD_SSE2) taken = "sse2";
   else if (p == SimdPath::neon && HTMSPH_SIMD_NEON) taken = "neon";
   std::vector<std::string> out;
-  for (const char* k : {"momentum", "deformation gradient", "explicit Laplacian",
-                        "scalar gradients (Darcy velocity)", "upwind advection",
-                        "implicit solves' matrix product"}) {
+  for (const char* k : {"momentum", "deformation gradient", "stress", "link failure",
+                        "contact", "explicit Laplacian", "scalar gradients (Darcy velocity)",
+                        "upwind advection", "implicit solves' matrix product"}) {
     out.push_back(std::string(k) + ": " + taken);
   }
   return out;

@@ -65,7 +65,12 @@ struct StressStatus {
 
 /// Writes sigma and P of rows [begin, end). A bad row gets its values written too (they may
 /// be NaN); the caller decides to stop.
+/// On the run-time SIMD path (kernels/simd.hpp), bitwise equal to stress_reference.
 StressStatus stress(const StressInput& in, const StressOutput& out, StrainKind strain,
                     std::size_t begin, std::size_t end);
+
+/// The scalar reference of stress().
+StressStatus stress_reference(const StressInput& in, const StressOutput& out, StrainKind strain,
+                              std::size_t begin, std::size_t end);
 
 }  // namespace htmsph

@@ -244,6 +244,89 @@ TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
   EXPECT_GT(skippable[1], 0u);
 }
 
+// failure_bounds and fail_links on every run-time SIMD path (the slacks' screen W links at a
+// time) against their references (the bounds bitwise, both strength rules; the links with
+// the same bounds): the block's stresses near failure, every 17th
+// pair already broken, every 23rd particle inactive, one material and two, the principal
+// reading with and without sigma_zz and the link reading, whole and split ranges (rows of
+// every length, so every tail of a register): the same count, intact flags, modes and steps.
+TEST(Fracture, FailureTestOnEveryPathGivesTheReference) {
+  auto sim = make(kBlock);
+  const Links& L0 = sim->state().links;
+  const Particles& P = sim->state().particles;
+  const std::size_t n = P.n;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> sxx(n), syy(n), sxy(n), szz(n), ft(n), c(n), ux(n), uy(n);
+  std::vector<std::uint16_t> two(n), one(n, 0);
+  std::vector<std::uint8_t> active(n, 1), intact0(L0.intact);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = P.X[i], y = P.Y[i];
+    sxx[i] = (-10 + 14 * x + 2 * u(rng)) * 1e6;
+    syy[i] = (-12 + 6 * y + 2 * u(rng)) * 1e6;
+    sxy[i] = (4 * (x - y) + u(rng)) * 1e6;
+    szz[i] = (-16 + 20 * x * y + 2 * u(rng)) * 1e6;
+    ft[i] = (1.5 + u(rng)) * 1e6;
+    c[i] = (4 + 2 * u(rng)) * 1e6;
+    ux[i] = 1e-4 * u(rng);
+    uy[i] = 1e-4 * u(rng);
+    two[i] = x > 0.6 ? 1 : 0;
+    if (i % 23 == 5) active[i] = 0;
+  }
+  for (std::size_t k = 0; k < L0.size(); k += 17) intact0[k] = intact0[L0.twin[k]] = 0;
+  const std::vector<double> sin2{std::sin(0.5), std::sin(0.7)}, cos2{std::cos(0.5), std::cos(0.7)};
+  const std::vector<double> sin1{std::sin(0.5)}, cos1{std::cos(0.5)};
+  int compared = 0;
+  for (const bool several : {false, true}) {
+    for (const int reading : {0, 1, 2}) {  // principal, principal with szz, link
+      SCOPED_TRACE(std::string(several ? "two materials" : "one material") + " reading " +
+                   std::to_string(reading));
+      LinkFailureInput in{L0.offsets, L0.neighbour, L0.twin, sxx, syy, sxy, P.X, P.Y, ux, uy,
+                          ft, c, several ? two : one, several ? sin2 : sin1,
+                          several ? cos2 : cos1, active, reading == 2, false};
+      if (reading == 1) in.szz = szz;
+      for (const bool minimum : {true, false}) {  // the bounds of both rules, bitwise
+        in.minimum = minimum;
+        std::vector<double> ref(2 * n), got(2 * n);
+        failure_bounds_reference(in, ref, 0, n);
+        for (const SimdPath path : simd_paths_available()) {
+          const SimdPathScope scope(path);
+          std::fill(got.begin(), got.end(), -1.0);
+          for (std::size_t b = 0; b < n; b += 13) failure_bounds(in, got, b, std::min(n, b + 13));
+          EXPECT_EQ(0, std::memcmp(got.data(), ref.data(), ref.size() * sizeof(double)))
+              << simd_path_name(path) << (minimum ? " minimum" : " mean");
+        }
+      }
+      std::vector<double> bounds(2 * n);
+      failure_bounds_reference(in, bounds, 0, n);
+      in.bounds = bounds;
+      std::vector<std::uint8_t> intact_r(intact0), mode_r(L0.size(), 0);
+      std::vector<std::int32_t> step_r(L0.size(), -1);
+      const std::size_t broken_r = fail_links_reference(in, {intact_r, mode_r, step_r}, 4, 0, n);
+      EXPECT_GT(broken_r, L0.size() / 40);
+      EXPECT_LT(broken_r, L0.size() / 4);
+      for (const SimdPath path : simd_paths_available()) {
+        SCOPED_TRACE(std::string(simd_path_name(path)));
+        const SimdPathScope scope(path);
+        for (const std::size_t part : {n, std::size_t{13}}) {
+          std::vector<std::uint8_t> intact(intact0), mode(L0.size(), 0);
+          std::vector<std::int32_t> step(L0.size(), -1);
+          std::size_t broken = 0;
+          for (std::size_t b = 0; b < n; b += part) {
+            broken += fail_links(in, {intact, mode, step}, 4, b, std::min(n, b + part));
+          }
+          EXPECT_EQ(broken, broken_r);
+          EXPECT_EQ(intact, intact_r);
+          EXPECT_EQ(mode, mode_r);
+          EXPECT_EQ(step, step_r);
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 6 * static_cast<int>(simd_paths_available().size()));
+}
+
 namespace {
 
 struct UniformFailure {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -281,7 +282,7 @@ TEST(Simd, PathsChosenAtRunTime) {
     EXPECT_EQ(simd_instruction_set(), simd_path_name(p));
     EXPECT_EQ(momentum_has_simd_path(), p != SimdPath::scalar);
     EXPECT_EQ(vector_gradient_has_simd_path(), p != SimdPath::scalar);
-    EXPECT_EQ(kernel_simd_paths().size(), 6u);
+    EXPECT_EQ(kernel_simd_paths().size(), 9u);
   }
   if (std::find(paths.begin(), paths.end(), SimdPath::neon) == paths.end()) {
     try {
@@ -351,6 +352,86 @@ TEST(Stress, InvertedParticleIsReported) {
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.particle, 1u);
   EXPECT_DOUBLE_EQ(st.det_F, -0.5);
+}
+
+// stress() on every run-time SIMD path against stress_reference: 103 particles (a tail on
+// every register width), F random about I, two materials and one, with and without p and T,
+// every 9th particle inactive, two particles inverted (det F < 0, the first one reported),
+// both strain measures, whole and split ranges: the same bits and the same status.
+TEST(Stress, EveryPathGivesTheReferenceBitwise) {
+  const std::size_t n = 103;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> d(-1, 1);
+  std::vector<double> F[4], s0[4], p(n), T(n);
+  for (auto& v : F) v.resize(n);
+  for (auto& v : s0) v.resize(n);
+  std::vector<std::uint16_t> mat(n);
+  std::vector<std::uint8_t> active(n, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    F[0][i] = 1 + 1e-3 * d(rng);
+    F[1][i] = 1e-3 * d(rng);
+    F[2][i] = 1e-3 * d(rng);
+    F[3][i] = 1 + 1e-3 * d(rng);
+    for (auto& v : s0) v[i] = 1e6 * d(rng);
+    p[i] = 1e6 + 1e5 * d(rng);
+    T[i] = 20 + 10 * d(rng);
+    mat[i] = static_cast<std::uint16_t>(i % 3 == 0 ? 1 : 0);
+    if (i % 9 == 4) active[i] = 0;
+  }
+  F[0][37] = -0.4;  // inverted
+  F[0][61] = -0.2;
+  const std::vector<ElasticConstants> two{ElasticConstants::from(3.6e9, 0.3, 2600, 0.8, 1e-5),
+                                          ElasticConstants::from(20e9, 0.2, 2700, 0.6, 8e-6)};
+  const std::vector<std::uint16_t> zeros(n, 0);
+  int compared = 0;
+  for (const bool several : {false, true}) {
+    for (const bool fields : {false, true}) {
+      for (const StrainKind kind : {StrainKind::euler_almansi, StrainKind::green_lagrange}) {
+        StressInput in{F[0], F[1], F[2], F[3], s0[0], s0[1], s0[2], s0[3],
+                       several ? std::span<const std::uint16_t>(mat) : zeros,
+                       several ? std::span<const ElasticConstants>(two)
+                               : std::span<const ElasticConstants>(two).first(1),
+                       {}, {}, 1e6, 20, active};
+        if (fields) {
+          in.p = p;
+          in.T = T;
+        }
+        std::vector<double> r(8 * n), o(8 * n);
+        const auto outs = [n](std::vector<double>& v) {
+          const std::span<double> a(v);
+          return StressOutput{a.subspan(0, n),     a.subspan(n, n),     a.subspan(2 * n, n),
+                              a.subspan(3 * n, n), a.subspan(4 * n, n), a.subspan(5 * n, n),
+                              a.subspan(6 * n, n), a.subspan(7 * n, n)};
+        };
+        const StressStatus ref = stress_reference(in, outs(r), kind, 0, n);
+        ASSERT_EQ(ref.particle, 37u);
+        EXPECT_EQ(r[4], 0.0);  // inactive: zero stress
+        for (const SimdPath path : simd_paths_available()) {
+          SCOPED_TRACE(std::string(simd_path_name(path)) + (several ? " two materials" : "") +
+                       (fields ? " p, T" : ""));
+          const SimdPathScope scope(path);
+          std::fill(o.begin(), o.end(), -1.0);
+          const StressStatus st = stress(in, outs(o), kind, 0, n);
+          EXPECT_EQ(st.particle, ref.particle);
+          EXPECT_EQ(std::memcmp(&st.det_F, &ref.det_F, sizeof(double)), 0);
+          EXPECT_EQ(0, std::memcmp(o.data(), r.data(), o.size() * sizeof(double)));
+          std::fill(o.begin(), o.end(), -1.0);
+          for (std::size_t b = 0; b < n; b += 7) {
+            const StressStatus part = stress(in, outs(o), kind, b, std::min(n, b + 7));
+            if (b == 35) {
+              EXPECT_EQ(part.particle, 37u);
+            }
+            if (b == 56) {
+              EXPECT_EQ(part.particle, 61u);
+            }
+          }
+          EXPECT_EQ(0, std::memcmp(o.data(), r.data(), o.size() * sizeof(double)));
+          ++compared;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 8 * static_cast<int>(simd_paths_available().size()));
 }
 
 namespace {
@@ -569,6 +650,76 @@ TEST(Momentum, EveryPathGivesTheReferenceBitwise) {
   in.packed_stride = momentum_pack_stride(false);
   momentum(in, opt, sx, sy, 0, n);
   EXPECT_EQ(sx, rx);
+}
+
+// contact_forces on every run-time SIMD path against contact_forces_reference: a block under
+// 0.1% compression with noise (about half the broken pairs closed), random velocities and
+// springs, a third of the pairs in a contact mode (tension, shear, flaw, released) and some
+// excavated, two materials, every 13th row inactive; the dashpot alone, the springs advanced
+// and the springs read (rows of every length: every tail of a register, and eight-link words
+// of intact links skipped): the same forces and springs bitwise, for any split of the rows.
+TEST(Contact, EveryPathGivesTheReferenceBitwise) {
+  MomentumCase c(0.0);
+  const std::size_t n = c.b.n;
+  const Links& L = c.b.links;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> d(-1, 1);
+  std::vector<std::uint16_t> material(n);
+  std::vector<std::uint8_t> active(n, 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    c.ux[i] = -1e-3 * c.b.X[i] + 3e-3 * c.b.dx * d(rng);
+    c.uy[i] = -1e-3 * c.b.Y[i] + 3e-3 * c.b.dx * d(rng);
+    c.vx[i] = 1e-3 * d(rng);
+    c.vy[i] = 1e-3 * d(rng);
+    material[i] = c.b.X[i] > 1.0 ? 1 : 0;
+    if (i % 13 == 6) active[i] = 0;
+  }
+  std::vector<std::uint8_t> mode(L.size(), 0);
+  const std::uint8_t kinds[5] = {1, 2, 3, 4, 5};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      if (L.neighbour[k] > i && d(rng) < -0.3) {
+        mode[k] = mode[L.twin[k]] = kinds[static_cast<std::size_t>(5 * (d(rng) + 1) / 2) % 5];
+      }
+    }
+  }
+  const std::vector<ElasticConstants> mats{c.mat[0], ElasticConstants::from(20e9, 0.25, 2700, 1, 0)};
+  const std::vector<double> tan_phi{0.5, 0.8};
+  const ContactInput in{c.b.view(), c.b.X,    c.b.Y,    c.ux, c.uy, c.vx,    c.vy, c.b.volume,
+                        c.b.area,   c.b.mass, material, mats, mode, tan_phi, active};
+  std::size_t closed = 0, open = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      ClosedPair cp;
+      if (closed_pair(in, i, k, cp)) ++closed;
+      else if (contact_mode(mode[k])) ++open;
+    }
+  }
+  std::cout << "contact links: " << closed << " closed, " << open << " open of " << L.size() << "\n";
+  EXPECT_GT(closed, L.size() / 20);
+  EXPECT_GT(open, L.size() / 20);
+  std::vector<double> slip0(2 * L.size());
+  for (double& v : slip0) v = 1e-7 * d(rng);
+  int compared = 0;
+  for (const ContactOptions o : {ContactOptions{0.0, 0.0}, ContactOptions{0.5, 1e-5},
+                                 ContactOptions{0.5, 0.0}, ContactOptions{0.05, 1e-3}}) {
+    SCOPED_TRACE("kt " + std::to_string(o.shear_stiffness) + " dt " + std::to_string(o.dt));
+    std::vector<double> rs(slip0), rx(n, 1.0), ry(n, -1.0);
+    contact_forces_reference(in, o, rs, rx, ry, 0, n);
+    for (const SimdPath path : simd_paths_available()) {
+      SCOPED_TRACE(std::string(simd_path_name(path)));
+      const SimdPathScope scope(path);
+      for (const std::size_t part : {n, std::size_t{7}}) {
+        std::vector<double> ss(slip0), sx(n, 1.0), sy(n, -1.0);
+        for (std::size_t b = 0; b < n; b += part) contact_forces(in, o, ss, sx, sy, b, std::min(n, b + part));
+        EXPECT_EQ(0, std::memcmp(sx.data(), rx.data(), n * sizeof(double)));
+        EXPECT_EQ(0, std::memcmp(sy.data(), ry.data(), n * sizeof(double)));
+        EXPECT_EQ(0, std::memcmp(ss.data(), rs.data(), ss.size() * sizeof(double)));
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 4 * static_cast<int>(simd_paths_available().size()));
 }
 
 // A closed crack's tangential spring (kernels/contact.hpp; Cundall and Strack 1979: the

@@ -76,6 +76,12 @@ struct Lanes {
   static B gather(const double* x, const std::uint32_t* idx, std::uint32_t count) {
     return B{count > 0 ? x[idx[0]] : 0.0, count > 1 ? x[idx[1]] : 0.0};
   }
+  /// Bit l set where lane l of m is.
+  static unsigned bits(const M& m) {
+    alignas(16) bool b[2];
+    m.store_aligned(b);
+    return (b[0] ? 1u : 0u) | (b[1] ? 2u : 0u);
+  }
 };
 
 #if defined(__SSE2__) && !defined(__AVX2__)
@@ -123,6 +129,7 @@ struct Lanes<xsimd::sse2> {
     if (count >= 2) return B(_mm_loadh_pd(_mm_load_sd(x + idx[0]), x + idx[1]));
     return B(_mm_set_sd(count > 0 ? x[idx[0]] : 0.0));
   }
+  static unsigned bits(const M& m) { return static_cast<unsigned>(_mm_movemask_pd(m)); }
 };
 #endif
 
@@ -189,6 +196,7 @@ struct Lanes<xsimd::avx2> {
     for (std::uint32_t l = 0; l < count; ++l) v[l] = x[idx[l]];
     return B(_mm256_load_pd(v));
   }
+  static unsigned bits(const M& m) { return static_cast<unsigned>(_mm256_movemask_pd(m)); }
 };
 #endif
 

@@ -27,6 +27,14 @@ struct ScalarGradientInput;
 struct ScalarGradientOutput;
 struct TensorOutput;
 struct VectorGradientInput;
+struct StressInput;
+struct ContactInput;
+struct ContactOptions;
+struct LinkFailureInput;
+struct LinkFailureOutput;
+struct StressOutput;
+struct StressStatus;
+enum class StrainKind;
 
 /// diffusion_explicit's arguments (kernels/diffusion.hpp), `packed` its records.
 struct DiffusionExplicitArgs {
@@ -87,6 +95,33 @@ void momentum_avx2(const MomentumInput& in, const MomentumOptions& o, std::span<
                    std::span<double> fy, std::size_t begin, std::size_t end);
 void momentum_neon(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                    std::span<double> fy, std::size_t begin, std::size_t end);
+StressStatus stress_sse2(const StressInput& in, const StressOutput& out, StrainKind strain,
+                         std::size_t begin, std::size_t end);
+StressStatus stress_avx2(const StressInput& in, const StressOutput& out, StrainKind strain,
+                         std::size_t begin, std::size_t end);
+StressStatus stress_neon(const StressInput& in, const StressOutput& out, StrainKind strain,
+                         std::size_t begin, std::size_t end);
+std::size_t fail_links_sse2(const LinkFailureInput& in, const LinkFailureOutput& out,
+                            std::int32_t step, std::size_t begin, std::size_t end);
+std::size_t fail_links_avx2(const LinkFailureInput& in, const LinkFailureOutput& out,
+                            std::int32_t step, std::size_t begin, std::size_t end);
+std::size_t fail_links_neon(const LinkFailureInput& in, const LinkFailureOutput& out,
+                            std::int32_t step, std::size_t begin, std::size_t end);
+void failure_bounds_sse2(const LinkFailureInput& in, std::span<double> bounds,
+                         std::size_t begin, std::size_t end);
+void failure_bounds_avx2(const LinkFailureInput& in, std::span<double> bounds,
+                         std::size_t begin, std::size_t end);
+void failure_bounds_neon(const LinkFailureInput& in, std::span<double> bounds,
+                         std::size_t begin, std::size_t end);
+void contact_forces_sse2(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+                         std::span<double> fx, std::span<double> fy, std::size_t begin,
+                         std::size_t end);
+void contact_forces_avx2(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+                         std::span<double> fx, std::span<double> fy, std::size_t begin,
+                         std::size_t end);
+void contact_forces_neon(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+                         std::span<double> fx, std::span<double> fy, std::size_t begin,
+                         std::size_t end);
 }  // namespace simd
 
 }  // namespace htmsph
