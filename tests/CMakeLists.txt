@@ -22,6 +22,12 @@ add_test(NAME cli.xdmf_in_paraview
   COMMAND ${CMAKE_COMMAND} -E env HTMSPH=$<TARGET_FILE:htmsph> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_reader_test.sh)
 set_tests_properties(cli.xdmf_in_paraview PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# The run-time SIMD paths on aarch64 (tools/cross-check: the kernels and
+# tests/cross/kernel_paths.cpp cross-compiled, run under qemu-user, NEON against the scalar
+# references bitwise); skipped without the cross compiler or qemu-aarch64.
+add_test(NAME cross.aarch64_kernel_paths
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/cross-check ${PROJECT_BINARY_DIR}/cross)
+set_tests_properties(cross.aarch64_kernel_paths PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 htmsph_add_test(test_heat SOURCES test_heat.cpp LIBS htmsph_sim)
 htmsph_add_test(test_seepage SOURCES test_seepage.cpp LIBS htmsph_sim)
 htmsph_add_test(test_rock_laws SOURCES test_rock_laws.cpp LIBS htmsph_sim)
