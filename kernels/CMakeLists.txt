@@ -18,7 +18,9 @@ add_library(htmsph_kernels STATIC
 target_link_libraries(htmsph_kernels PUBLIC htmsph_warnings htmsph_arch xsimd)
 
 # The run-time SIMD paths (kernels/simd.hpp): one unit per instruction set, each built for
-# that set alone whatever HTMSPH_NATIVE says (the last -march wins), chosen at start-up.
+# that set alone whatever HTMSPH_NATIVE says (the last -march wins), chosen at start-up. A
+# path unit calls no inline function shared with other units unless it is a template over its
+# architecture: the linker keeps one copy of such a function, perhaps this unit's.
 # No fused multiply-add anywhere on these paths or in their scalar references
 # (-ffp-contract=off; AVX2 without -mfma): every path gives the same bits.
 set(HTMSPH_NO_CONTRACT $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)

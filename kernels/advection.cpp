@@ -91,15 +91,8 @@ void advection_entries(const AdvectionOperator& op, std::span<double> diag,
                        std::span<double> offdiag, std::size_t begin, std::size_t end) {
   const std::size_t n = op.offsets.size() - 1;
   if (op.packed.size() >= 4 * n) {
-#if HTMSPH_SIMD_AVX2
-    if (simd_allows(SimdPath::avx2)) return simd::advection_entries_avx2(op, diag, offdiag, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-    if (simd_allows(SimdPath::sse2)) return simd::advection_entries_sse2(op, diag, offdiag, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-    if (simd_allows(SimdPath::neon)) return simd::advection_entries_neon(op, diag, offdiag, begin, end);
-#endif
+    if (const simd::Kernels* k = simd::kernels())
+      return k->advection_entries(op, diag, offdiag, begin, end);
   }
   advection_entries_reference(op, diag, offdiag, begin, end);
 }

@@ -72,15 +72,8 @@ inline void contact_link(const ContactInput& in, const ContactOptions& o, std::s
 
 void contact_forces(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
                     std::span<double> fx, std::span<double> fy, std::size_t begin, std::size_t end) {
-#if HTMSPH_SIMD_AVX2
-  if (simd_allows(SimdPath::avx2)) return simd::contact_forces_avx2(in, o, slip, fx, fy, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-  if (simd_allows(SimdPath::sse2)) return simd::contact_forces_sse2(in, o, slip, fx, fy, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-  if (simd_allows(SimdPath::neon)) return simd::contact_forces_neon(in, o, slip, fx, fy, begin, end);
-#endif
+  if (const simd::Kernels* k = simd::kernels())
+      return k->contact_forces(in, o, slip, fx, fy, begin, end);
   contact_forces_reference(in, o, slip, fx, fy, begin, end);
 }
 

@@ -115,15 +115,8 @@ void vector_gradient(const VectorGradientInput& in, const TensorOutput& out, boo
                      std::size_t begin, std::size_t end) {
   const std::size_t n = in.links.offsets.size() - 1;
   if (in.packed.size() >= 4 * n) {
-#if HTMSPH_SIMD_AVX2
-    if (simd_allows(SimdPath::avx2)) return simd::vector_gradient_avx2(in, out, add_identity, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-    if (simd_allows(SimdPath::sse2)) return simd::vector_gradient_sse2(in, out, add_identity, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-    if (simd_allows(SimdPath::neon)) return simd::vector_gradient_neon(in, out, add_identity, begin, end);
-#endif
+    if (const simd::Kernels* k = simd::kernels())
+      return k->vector_gradient(in, out, add_identity, begin, end);
   }
   vector_gradient_reference(in, out, add_identity, begin, end);
 }
@@ -191,15 +184,7 @@ void scalar_gradient(const ScalarGradientInput& in, const ScalarGradientOutput& 
                      std::size_t begin, std::size_t end) {
   const std::size_t n = in.links.offsets.size() - 1;
   if (in.packed.size() >= 4 * n) {
-#if HTMSPH_SIMD_AVX2
-    if (simd_allows(SimdPath::avx2)) return simd::scalar_gradient_avx2(in, out, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-    if (simd_allows(SimdPath::sse2)) return simd::scalar_gradient_sse2(in, out, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-    if (simd_allows(SimdPath::neon)) return simd::scalar_gradient_neon(in, out, begin, end);
-#endif
+    if (const simd::Kernels* k = simd::kernels()) return k->scalar_gradient(in, out, begin, end);
   }
   scalar_gradient_reference(in, out, begin, end);
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "kernels/simd.hpp"
 #include "kernels/simd/paths.hpp"
@@ -123,15 +124,7 @@ void diffusion_explicit(const DiffusionOperator& op, std::span<const double> phi
   const std::size_t n = op.offsets.size() - 1;
   if (packed.size() >= 4 * n) {
     const DiffusionExplicitArgs a{op, phi, volume, capacity, source, fixed, dt, out, packed};
-#if HTMSPH_SIMD_AVX2
-    if (simd_allows(SimdPath::avx2)) return simd::diffusion_explicit_avx2(a, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-    if (simd_allows(SimdPath::sse2)) return simd::diffusion_explicit_sse2(a, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-    if (simd_allows(SimdPath::neon)) return simd::diffusion_explicit_neon(a, begin, end);
-#endif
+    if (const simd::Kernels* k = simd::kernels()) return k->diffusion_explicit(a, begin, end);
   }
   diffusion_explicit_reference(op, phi, volume, capacity, source, fixed, dt, out, begin, end);
 }
@@ -228,15 +221,10 @@ double csr_apply_reference(const CsrApplyArgs<Entry>& a, std::size_t begin, std:
 
 template <class Entry>
 double csr_apply_path(const CsrApplyArgs<Entry>& a, std::size_t begin, std::size_t end) {
-#if HTMSPH_SIMD_AVX2
-  if (simd_allows(SimdPath::avx2)) return simd::csr_apply_avx2(a, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-  if (simd_allows(SimdPath::sse2)) return simd::csr_apply_sse2(a, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-  if (simd_allows(SimdPath::neon)) return simd::csr_apply_neon(a, begin, end);
-#endif
+  if (const simd::Kernels* k = simd::kernels()) {
+    if constexpr (std::is_same_v<Entry, float>) return k->csr_apply_float(a, begin, end);
+    else return k->csr_apply(a, begin, end);
+  }
   return csr_apply_reference(a, begin, end);
 }
 

@@ -68,15 +68,7 @@ void bounds_rows(const LinkFailureInput& in, double* bounds, std::size_t begin,
 
 void failure_bounds(const LinkFailureInput& in, std::span<double> bounds, std::size_t begin,
                     std::size_t end) {
-#if HTMSPH_SIMD_AVX2
-  if (simd_allows(SimdPath::avx2)) return simd::failure_bounds_avx2(in, bounds, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-  if (simd_allows(SimdPath::sse2)) return simd::failure_bounds_sse2(in, bounds, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-  if (simd_allows(SimdPath::neon)) return simd::failure_bounds_neon(in, bounds, begin, end);
-#endif
+  if (const simd::Kernels* k = simd::kernels()) return k->failure_bounds(in, bounds, begin, end);
   failure_bounds_reference(in, bounds, begin, end);
 }
 
@@ -202,15 +194,7 @@ std::size_t fail_links_reference(const LinkFailureInput& in, const LinkFailureOu
 std::size_t fail_links(const LinkFailureInput& in, const LinkFailureOutput& out,
                        std::int32_t step, std::size_t begin, std::size_t end) {
   if (!in.bounds.empty() && !in.minimum && !(in.critical_stretch > 0)) {
-#if HTMSPH_SIMD_AVX2
-    if (simd_allows(SimdPath::avx2)) return simd::fail_links_avx2(in, out, step, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-    if (simd_allows(SimdPath::sse2)) return simd::fail_links_sse2(in, out, step, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-    if (simd_allows(SimdPath::neon)) return simd::fail_links_neon(in, out, step, begin, end);
-#endif
+    if (const simd::Kernels* k = simd::kernels()) return k->fail_links(in, out, step, begin, end);
   }
   return fail_links_reference(in, out, step, begin, end);
 }

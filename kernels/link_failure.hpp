@@ -125,8 +125,9 @@ std::size_t fail_link_read(const LinkFailureInput& in, const LinkFailureOutput& 
 
 /// The first link of row i to a neighbour above i (rows list their neighbours in ascending
 /// order): the count of those below i, without branches (a test of every link for j < i was
-/// mispredicted at the middle of every row).
-inline std::uint32_t first_upper_link(std::span<const std::uint32_t> offsets,
+/// mispredicted at the middle of every row). Static: each unit has its own copy, so that the
+/// SIMD paths' units (each built for one instruction set) share none with the others.
+static inline std::uint32_t first_upper_link(std::span<const std::uint32_t> offsets,
                                       std::span<const std::uint32_t> neighbour, std::size_t i) {
   const auto ii = static_cast<std::uint32_t>(i);
   std::uint32_t below = 0;

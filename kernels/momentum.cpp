@@ -243,15 +243,8 @@ void momentum_reference(const MomentumInput& in, const MomentumOptions& options,
 void momentum(const MomentumInput& in, const MomentumOptions& options, std::span<double> fx,
               std::span<double> fy, std::size_t begin, std::size_t end) {
   if (has_records(in, options.hourglass > 0)) {
-#if HTMSPH_SIMD_AVX2
-    if (simd_allows(SimdPath::avx2)) return simd::momentum_avx2(in, options, fx, fy, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-    if (simd_allows(SimdPath::sse2)) return simd::momentum_sse2(in, options, fx, fy, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-    if (simd_allows(SimdPath::neon)) return simd::momentum_neon(in, options, fx, fy, begin, end);
-#endif
+    if (const simd::Kernels* k = simd::kernels())
+      return k->momentum(in, options, fx, fy, begin, end);
   }
   momentum_reference(in, options, fx, fy, begin, end);
 }

@@ -97,25 +97,25 @@ void set_simd_path(SimdPath p) {
                               "' is not available; allowed: " + allowed_names());
 }
 
-bool simd_allows(SimdPath p) {
-  const SimdPath c = simd_path();
-  switch (p) {
-    case SimdPath::scalar: return true;
-    case SimdPath::sse2: return c == SimdPath::sse2 || c == SimdPath::avx2;
-    case SimdPath::avx2: return c == SimdPath::avx2;
-    case SimdPath::neon: return c == SimdPath::neon;
+const simd::Kernels* simd::kernels() {
+  switch (simd_path()) {
+#if HTMSPH_SIMD_SSE2
+    case SimdPath::sse2: return &kSse2;
+#endif
+#if HTMSPH_SIMD_AVX2
+    case SimdPath::avx2: return &kAvx2;
+#endif
+#if HTMSPH_SIMD_NEON
+    case SimdPath::neon: return &kNeon;
+#endif
+    default: return nullptr;
   }
-  return false;
 }
 
 std::string_view simd_instruction_set() { return simd_path_name(simd_path()); }
 
 std::vector<std::string> kernel_simd_paths() {
-  const SimdPath p = simd_path();
-  std::string taken = "scalar";
-  if (p == SimdPath::avx2 && HTMSPH_SIMD_AVX2) taken = "avx2";
-  else if (p == SimdPath::sse2 && HTMSPH_SIMD_SSE2) taken = "sse2";
-  else if (p == SimdPath::neon && HTMSPH_SIMD_NEON) taken = "neon";
+  const std::string taken(simd::kernels() != nullptr ? simd_path_name(simd_path()) : "scalar");
   std::vector<std::string> out;
   for (const char* k : {"momentum", "deformation gradient", "stress", "link failure",
                         "contact", "explicit Laplacian", "scalar gradients (Darcy velocity)",

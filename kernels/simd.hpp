@@ -2,9 +2,9 @@
 // The SIMD path the link loops take, chosen once at run time: the widest instruction set
 // that this build holds a path for and this CPU runs, or the one the environment variable
 // HTMSPH_SIMD names (scalar, sse2, avx2, neon; for tests and comparisons). A run writes it to
-// /meta/simd. Every kernel with a SIMD path (momentum, F, the explicit Laplacian, the scalar
-// gradients, the upwind operator) takes the chosen one; every path gives its scalar
-// reference's bits (kernels/simd/lanes.hpp says how).
+// /meta/simd. Every kernel with a SIMD path (kernel_simd_paths() lists them) takes the chosen
+// one through its table (simd::kernels(), kernels/simd/paths.hpp); every path gives its
+// scalar reference's bits (kernels/simd/lanes.hpp says how).
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -39,10 +39,6 @@ class SimdPathScope {
  private:
   SimdPath before_;
 };
-
-/// Whether the chosen path allows a kernel's path p: p is scalar, or of the chosen path's
-/// family (x86: sse2 < avx2; ARM: neon) and no wider than it.
-[[nodiscard]] bool simd_allows(SimdPath p);
 
 /// The chosen path's name (as simd_path_name(simd_path())).
 [[nodiscard]] std::string_view simd_instruction_set();

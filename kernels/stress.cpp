@@ -46,15 +46,7 @@ StressStatus stress_reference(const StressInput& in, const StressOutput& out, St
 
 StressStatus stress(const StressInput& in, const StressOutput& out, StrainKind strain,
                     std::size_t begin, std::size_t end) {
-#if HTMSPH_SIMD_AVX2
-  if (simd_allows(SimdPath::avx2)) return simd::stress_avx2(in, out, strain, begin, end);
-#endif
-#if HTMSPH_SIMD_SSE2
-  if (simd_allows(SimdPath::sse2)) return simd::stress_sse2(in, out, strain, begin, end);
-#endif
-#if HTMSPH_SIMD_NEON
-  if (simd_allows(SimdPath::neon)) return simd::stress_neon(in, out, strain, begin, end);
-#endif
+  if (const simd::Kernels* k = simd::kernels()) return k->stress(in, out, strain, begin, end);
   return stress_reference(in, out, strain, begin, end);
 }
 

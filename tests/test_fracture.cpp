@@ -162,26 +162,41 @@ TEST(Fracture, PorePressureBreaksLinksThroughTheEffectiveStress) {
 // Reference: the full reading itself. With szz the principal reading breaks other pairs
 // than without it (the field matters), the link reading the same ones (it does not read
 // szz).
+namespace {
+
+/// Stresses and strengths near failure on the particles P (Pa): smooth fields plus noise,
+/// neighbours alike, so that some pairs are far from failure and some fail.
+struct NearFailure {
+  std::vector<double> sxx, syy, sxy, szz, ft, c;
+  NearFailure(const Particles& P, std::uint32_t seed)
+      : sxx(P.n), syy(P.n), sxy(P.n), szz(P.n), ft(P.n), c(P.n) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double x = P.X[i], y = P.Y[i];
+      sxx[i] = (-10 + 14 * x + 2 * u(rng)) * 1e6;
+      syy[i] = (-12 + 6 * y + 2 * u(rng)) * 1e6;
+      sxy[i] = (4 * (x - y) + u(rng)) * 1e6;
+      ft[i] = (1.5 + u(rng)) * 1e6;
+      c[i] = (4 + 2 * u(rng)) * 1e6;
+      szz[i] = (-16 + 20 * x * y + 2 * u(rng)) * 1e6;  // -16 .. +6 MPa
+    }
+  }
+};
+
+}  // namespace
+
 TEST(Fracture, FailureBoundSkipsOnlyPairsThatCannotFail) {
   auto sim = make(kBlock);
   const Links& L0 = sim->state().links;
   const Particles& P = sim->state().particles;
   const std::size_t n = P.n;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<double> sxx(n), syy(n), sxy(n), szz(n), ft(n), c(n), zero(n, 0.0);
+  const NearFailure f(P, 7);
+  const std::vector<double>&sxx = f.sxx, &syy = f.syy, &sxy = f.sxy, &szz = f.szz, &ft = f.ft,
+                           &c = f.c;
+  const std::vector<double> zero(n, 0.0);
   std::vector<std::uint16_t> mat(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    // smooth fields plus noise: neighbours alike, so that some pairs are far from failure
-    const double x = P.X[i], y = P.Y[i];
-    sxx[i] = (-10 + 14 * x + 2 * u(rng)) * 1e6;
-    syy[i] = (-12 + 6 * y + 2 * u(rng)) * 1e6;
-    sxy[i] = (4 * (x - y) + u(rng)) * 1e6;
-    ft[i] = (1.5 + u(rng)) * 1e6;
-    c[i] = (4 + 2 * u(rng)) * 1e6;
-    mat[i] = y > 0.7 ? 1 : 0;
-    szz[i] = (-16 + 20 * x * y + 2 * u(rng)) * 1e6;  // -16 .. +6 MPa
-  }
+  for (std::size_t i = 0; i < n; ++i) mat[i] = P.Y[i] > 0.7 ? 1 : 0;
   const std::vector<double> sin_phi{std::sin(0.5), std::sin(0.7)}, cos_phi{std::cos(0.5), std::cos(0.7)};
   std::size_t skippable[2] = {0, 0};  // without, with szz
   for (const bool link_plane : {false, true}) {
@@ -255,22 +270,18 @@ TEST(Fracture, FailureTestOnEveryPathGivesTheReference) {
   const Links& L0 = sim->state().links;
   const Particles& P = sim->state().particles;
   const std::size_t n = P.n;
+  const NearFailure f(P, 9);
+  const std::vector<double>&sxx = f.sxx, &syy = f.syy, &sxy = f.sxy, &szz = f.szz, &ft = f.ft,
+                           &c = f.c;
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(0, 1);
-  std::vector<double> sxx(n), syy(n), sxy(n), szz(n), ft(n), c(n), ux(n), uy(n);
+  std::vector<double> ux(n), uy(n);
   std::vector<std::uint16_t> two(n), one(n, 0);
   std::vector<std::uint8_t> active(n, 1), intact0(L0.intact);
   for (std::size_t i = 0; i < n; ++i) {
-    const double x = P.X[i], y = P.Y[i];
-    sxx[i] = (-10 + 14 * x + 2 * u(rng)) * 1e6;
-    syy[i] = (-12 + 6 * y + 2 * u(rng)) * 1e6;
-    sxy[i] = (4 * (x - y) + u(rng)) * 1e6;
-    szz[i] = (-16 + 20 * x * y + 2 * u(rng)) * 1e6;
-    ft[i] = (1.5 + u(rng)) * 1e6;
-    c[i] = (4 + 2 * u(rng)) * 1e6;
     ux[i] = 1e-4 * u(rng);
     uy[i] = 1e-4 * u(rng);
-    two[i] = x > 0.6 ? 1 : 0;
+    two[i] = P.X[i] > 0.6 ? 1 : 0;
     if (i % 23 == 5) active[i] = 0;
   }
   for (std::size_t k = 0; k < L0.size(); k += 17) intact0[k] = intact0[L0.twin[k]] = 0;

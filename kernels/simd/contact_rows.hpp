@@ -165,9 +165,10 @@ inline void contact_rows(const ContactInput& in, const ContactOptions& o, std::s
         std::memcpy(&word, &in.mode[k], sizeof word);
         if (word == 0) continue;
       }
-      for (std::uint32_t q = k; q < k + n8; ++q) {
+      for (std::uint32_t q = k; q < k + n8; ++q) {  // contact_mode's test, in this unit
+        const std::uint8_t c = in.mode[q];
         cand[m] = q;
-        m += contact_mode(in.mode[q]) ? 1u : 0u;
+        m += c == 1 || c == 2 || c == 4 || c == 5 ? 1u : 0u;
       }
       if (m + 8 > kBuffer) flush();
     }

@@ -1,8 +1,9 @@
 #pragma once
 // The run-time SIMD paths' entry points: each is one template of kernels/simd/*_rows.hpp
 // compiled for one instruction set in its own translation unit (kernels/simd/path_*.cpp,
-// built with that set's flags: kernels/CMakeLists.txt). HTMSPH_SIMD_<SET> is 1 where the
-// build holds the set's unit. Callers choose by simd_allows() (kernels/simd.hpp).
+// built with that set's flags: kernels/CMakeLists.txt), gathered in that unit's table.
+// HTMSPH_SIMD_<SET> is 1 where the build holds the set's unit. A kernel calls the entry of
+// simd::kernels() (the chosen path's table) or, where that is null, its scalar reference.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -62,66 +63,46 @@ void momentum_surface_row(const MomentumInput& in, const MomentumOptions& option
                           std::span<double> fx, std::span<double> fy, std::size_t i);
 
 namespace simd {
-void diffusion_explicit_sse2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
-void diffusion_explicit_avx2(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
-void diffusion_explicit_neon(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
-double csr_apply_sse2(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
-double csr_apply_sse2(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
-double csr_apply_avx2(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
-double csr_apply_avx2(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
-double csr_apply_neon(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
-double csr_apply_neon(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
-void scalar_gradient_sse2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
+
+/// One run-time path's entry points: the templates of kernels/simd/*_rows.hpp instantiated
+/// for one instruction set (make_kernels, kernels/simd/kernels_table.hpp), one table per
+/// kernels/simd/path_*.cpp.
+struct Kernels {
+  void (*diffusion_explicit)(const DiffusionExplicitArgs& a, std::size_t begin, std::size_t end);
+  double (*csr_apply)(const CsrApplyArgs<double>& a, std::size_t begin, std::size_t end);
+  double (*csr_apply_float)(const CsrApplyArgs<float>& a, std::size_t begin, std::size_t end);
+  void (*scalar_gradient)(const ScalarGradientInput& in, const ScalarGradientOutput& out,
                           std::size_t begin, std::size_t end);
-void scalar_gradient_avx2(const ScalarGradientInput& in, const ScalarGradientOutput& out,
-                          std::size_t begin, std::size_t end);
-void scalar_gradient_neon(const ScalarGradientInput& in, const ScalarGradientOutput& out,
-                          std::size_t begin, std::size_t end);
-void advection_entries_sse2(const AdvectionOperator& op, std::span<double> diag,
+  void (*advection_entries)(const AdvectionOperator& op, std::span<double> diag,
                             std::span<double> offdiag, std::size_t begin, std::size_t end);
-void advection_entries_avx2(const AdvectionOperator& op, std::span<double> diag,
-                            std::span<double> offdiag, std::size_t begin, std::size_t end);
-void advection_entries_neon(const AdvectionOperator& op, std::span<double> diag,
-                            std::span<double> offdiag, std::size_t begin, std::size_t end);
-void vector_gradient_sse2(const VectorGradientInput& in, const TensorOutput& out,
+  void (*vector_gradient)(const VectorGradientInput& in, const TensorOutput& out,
                           bool add_identity, std::size_t begin, std::size_t end);
-void vector_gradient_avx2(const VectorGradientInput& in, const TensorOutput& out,
-                          bool add_identity, std::size_t begin, std::size_t end);
-void vector_gradient_neon(const VectorGradientInput& in, const TensorOutput& out,
-                          bool add_identity, std::size_t begin, std::size_t end);
-void momentum_sse2(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
+  void (*momentum)(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
                    std::span<double> fy, std::size_t begin, std::size_t end);
-void momentum_avx2(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
-                   std::span<double> fy, std::size_t begin, std::size_t end);
-void momentum_neon(const MomentumInput& in, const MomentumOptions& o, std::span<double> fx,
-                   std::span<double> fy, std::size_t begin, std::size_t end);
-StressStatus stress_sse2(const StressInput& in, const StressOutput& out, StrainKind strain,
+  StressStatus (*stress)(const StressInput& in, const StressOutput& out, StrainKind strain,
                          std::size_t begin, std::size_t end);
-StressStatus stress_avx2(const StressInput& in, const StressOutput& out, StrainKind strain,
+  void (*failure_bounds)(const LinkFailureInput& in, std::span<double> bounds,
                          std::size_t begin, std::size_t end);
-StressStatus stress_neon(const StressInput& in, const StressOutput& out, StrainKind strain,
-                         std::size_t begin, std::size_t end);
-std::size_t fail_links_sse2(const LinkFailureInput& in, const LinkFailureOutput& out,
+  std::size_t (*fail_links)(const LinkFailureInput& in, const LinkFailureOutput& out,
                             std::int32_t step, std::size_t begin, std::size_t end);
-std::size_t fail_links_avx2(const LinkFailureInput& in, const LinkFailureOutput& out,
-                            std::int32_t step, std::size_t begin, std::size_t end);
-std::size_t fail_links_neon(const LinkFailureInput& in, const LinkFailureOutput& out,
-                            std::int32_t step, std::size_t begin, std::size_t end);
-void failure_bounds_sse2(const LinkFailureInput& in, std::span<double> bounds,
-                         std::size_t begin, std::size_t end);
-void failure_bounds_avx2(const LinkFailureInput& in, std::span<double> bounds,
-                         std::size_t begin, std::size_t end);
-void failure_bounds_neon(const LinkFailureInput& in, std::span<double> bounds,
-                         std::size_t begin, std::size_t end);
-void contact_forces_sse2(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+  void (*contact_forces)(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
                          std::span<double> fx, std::span<double> fy, std::size_t begin,
                          std::size_t end);
-void contact_forces_avx2(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
-                         std::span<double> fx, std::span<double> fy, std::size_t begin,
-                         std::size_t end);
-void contact_forces_neon(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
-                         std::span<double> fx, std::span<double> fy, std::size_t begin,
-                         std::size_t end);
+};
+
+#if HTMSPH_SIMD_SSE2
+extern const Kernels kSse2;
+#endif
+#if HTMSPH_SIMD_AVX2
+extern const Kernels kAvx2;
+#endif
+#if HTMSPH_SIMD_NEON
+extern const Kernels kNeon;
+#endif
+
+/// The chosen path's table (simd_path(), kernels/simd.hpp); nullptr on the scalar path.
+[[nodiscard]] const Kernels* kernels();
+
 }  // namespace simd
 
 }  // namespace htmsph

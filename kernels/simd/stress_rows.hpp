@@ -2,8 +2,10 @@
 // stress()'s rows on a run-time SIMD path: W particles a register, the law of
 // kernels/stress_law.hpp on batches (the reference's operations in its order), the material
 // constants broadcast for one material and loaded per lane for several, inactive lanes
-// zeroed, the rows past the last whole register on the scalar row. Included by
-// kernels/simd/path_*.cpp only.
+// zeroed, the rows past the last whole register by stress_reference. Included by
+// kernels/simd/path_*.cpp only: a unit built for one instruction set calls no inline function
+// of another unit that is not a template over its architecture (the linker keeps one copy of
+// such a function, and it may be this unit's, with this set's instructions).
 #include "kernels/simd/lanes.hpp"
 #include "kernels/stress_law.hpp"
 
@@ -76,11 +78,10 @@ inline StressStatus stress_lanes(const StressInput& in, const StressOutput& out,
       }
     }
   }
-  for (; i < end; ++i) {
-    if (!stress_row<EulerAlmansi>(in, out, i) && status.ok()) {
-      status.particle = i;
-      status.det_F = in.Fxx[i] * in.Fyy[i] - in.Fxy[i] * in.Fyx[i];
-    }
+  if (i < end) {  // the rest by the reference, compiled outside this unit (see the header)
+    const StressStatus tail = stress_reference(
+        in, out, EulerAlmansi ? StrainKind::euler_almansi : StrainKind::green_lagrange, i, end);
+    if (status.ok()) status = tail;
   }
   return status;
 }
