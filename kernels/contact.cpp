@@ -8,10 +8,8 @@
 
 namespace htmsph {
 
-namespace {
-
 /// The contact force on i of link k, added to (cx, cy); advances its spring by o.dt.
-inline void contact_link(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
+void contact_link(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
                          std::size_t i, std::uint32_t k, double& cx, double& cy) {
   const bool springs = o.shear_stiffness > 0;
   ClosedPair c;
@@ -67,8 +65,6 @@ inline void contact_link(const ContactInput& in, const ContactOptions& o, std::s
   cx += gx;
   cy += gy;
 }
-
-}  // namespace
 
 void contact_forces(const ContactInput& in, const ContactOptions& o, std::span<double> slip,
                     std::span<double> fx, std::span<double> fy, std::size_t begin, std::size_t end) {

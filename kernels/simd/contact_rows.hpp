@@ -1,7 +1,8 @@
 #pragma once
 // contact_forces' rows on a run-time SIMD path: a row's links in a contact mode gathered in
 // link order (eight intact links skipped per 8-byte load, as the reference), then W of them
-// a register, so that a sparse crack fills the registers too: the pair's geometry and
+// a register, so that a sparse crack fills the registers too, and those short of a register
+// by the reference's per-link code (contact_link, outside this unit): the pair's geometry and
 // whether it is closed for all W at once; where one is closed, the whole contact (normal
 // spring, tangential spring or dashpot, the caps) per lane with the reference's operations
 // (kernels/contact.hpp; its std::min(a, b) as the select b where b < a); the lanes' forces
@@ -13,6 +14,7 @@
 
 #include "kernels/contact.hpp"
 #include "kernels/simd/lanes.hpp"
+#include "kernels/simd/paths.hpp"
 
 namespace htmsph::simd {
 
@@ -152,10 +154,10 @@ inline void contact_rows(const ContactInput& in, const ContactOptions& o, std::s
     double cx = 0, cy = 0;
     std::uint32_t cand[kBuffer];
     std::uint32_t m = 0;
-    const auto flush = [&] {
-      for (std::uint32_t c = 0; c < m; c += W) {
-        contact_lanes<A>(in, o, slip, row, cand + c, std::min(W, m - c), cx, cy);
-      }
+    const auto flush = [&] {  // whole registers, then the rest link by link as the reference
+      std::uint32_t c = 0;
+      for (; c + W <= m; c += W) contact_lanes<A>(in, o, slip, row, cand + c, W, cx, cy);
+      for (; c < m; ++c) contact_link(in, o, slip, i, cand[c], cx, cy);
       m = 0;
     };
     for (std::uint32_t k = k0; k < k1; k += 8) {

@@ -62,6 +62,12 @@ struct CsrApplyArgs {
 void momentum_surface_row(const MomentumInput& in, const MomentumOptions& options,
                           std::span<double> fx, std::span<double> fy, std::size_t i);
 
+/// The contact force on row i of link k (a contact mode), added to (cx, cy), its spring
+/// advanced by options.dt: the reference's per-link code (kernels/contact.cpp), which the SIMD
+/// path takes for the links of a row short of a register.
+void contact_link(const ContactInput& in, const ContactOptions& options, std::span<double> slip,
+                  std::size_t i, std::uint32_t k, double& cx, double& cy);
+
 namespace simd {
 
 /// One run-time path's entry points: the templates of kernels/simd/*_rows.hpp instantiated
