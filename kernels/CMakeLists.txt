@@ -41,4 +41,9 @@ endif()
 set_source_files_properties(diffusion.cpp deformation_gradient.cpp advection.cpp momentum.cpp
   stress.cpp link_failure.cpp contact.cpp
   PROPERTIES COMPILE_OPTIONS "${HTMSPH_NO_CONTRACT}")
-target_compile_options(htmsph_kernels PRIVATE -O3)
+# -O3 for the kernels, but not in the sanitizer builds (asan, fuzz presets): there the preset's
+# -O1 compiles the SIMD path units in a third of the time, and what those builds test is
+# memory and undefined behaviour, not speed.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  target_compile_options(htmsph_kernels PRIVATE -O3)
+endif()
