@@ -248,14 +248,9 @@ int main() {
   };
   scalar_gradient_reference(sgin, grad_out(r_g), 0, n);
   advection_entries_reference(aop, r_ad, r_ao, 0, n);
-  std::vector<double> r_sum(2);
-  for (int prec = 0; prec < 2; ++prec) {
-    // csr_apply has no separate reference entry: the scalar path is it
-    set_simd_path(SimdPath::scalar);
-    r_sum[static_cast<std::size_t>(prec)] =
-        prec == 0 ? csr_apply(b.offsets, b.neighbour, diag, offdiag, phi, r_y, 0, n)
-                  : csr_apply(b.offsets, b.neighbour, diag, offdiag_f, phi, r_yf, 0, n);
-  }
+  // csr_apply has no separate reference entry: on the scalar path (set above) it is the reference
+  const std::vector<double> r_sum{csr_apply(b.offsets, b.neighbour, diag, offdiag, phi, r_y, 0, n),
+                                  csr_apply(b.offsets, b.neighbour, diag, offdiag_f, phi, r_yf, 0, n)};
   failure_bounds_reference(fin, r_bounds, 0, n);
   std::vector<std::uint8_t> r_intact(b.intact), r_mode(links, 0);
   std::vector<std::int32_t> r_step(links, -1);
