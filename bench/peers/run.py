@@ -1,18 +1,21 @@
 #!/usr/bin/env python3
-"""LAMMPS PERI (peri/pmb, peri/lps) and the htmsph mechanics step on the same plate, side by
-side: same particles, same links (bond family = htmsph links), same timed steps, same
-number of cores (LAMMPS: MPI ranks; htmsph: TBB threads in one process).
+"""LAMMPS PERI (peri/pmb, peri/lps), LAMMPS MACHDYN (smd/tlsph) and the htmsph mechanics step
+on the same plate, side by side: same particles, same links (bond family and smd partners =
+htmsph links), same timed steps, same number of cores (LAMMPS: MPI ranks; htmsph: TBB
+threads in one process).
 
-  bench/peers/run.py [--build DIR] [--side 200] [--steps 100] [--threads 1,2]
-                     [--styles pmb,lps] [--repeat 3] [--json FILE]
+  bench/peers/run.py [--build DIR] [--lmp LMP] [--side 200] [--steps 100] [--threads 1,2]
+                     [--styles pmb,lps,tlsph] [--repeat 3] [--json FILE]
                      [--link-precision double|float]
 
-Each measurement runs --repeat times, the codes interleaved (htmsph, pmb, lps, htmsph, ...),
-and the fastest run of each is kept: on a shared machine the least disturbed figure.
-Prints, per thread count, each code's time per step, its link-updates/s and the ratio of
-htmsph's link-update rate to LAMMPS's. Needs `lmp` (Debian: apt-get install lammps) and,
-for more than one rank, `mpirun` (apt-get install openmpi-bin); installs nothing itself.
-The fairness choices are in docs/PERFORMANCE.md ("Peer side by side").
+Each measurement runs --repeat times, the codes interleaved (htmsph, pmb, lps, tlsph,
+htmsph, ...), and the fastest run of each is kept: on a shared machine the least disturbed
+figure. Prints, per thread count, each code's time per step, its link-updates/s and the
+ratio of htmsph's link-update rate to LAMMPS's. Needs `lmp` (--lmp, else $LMP, else `lmp`
+on PATH; Debian: apt-get install lammps) and, for more than one rank, `mpirun` (apt-get
+install openmpi-bin); installs nothing itself. Without --styles it runs every style the
+`lmp` has: Debian's has PERI but not MACHDYN, so smd/tlsph needs a LAMMPS built with it
+(docs/PERFORMANCE.md, "Peer side by side", says how and lists the fairness choices).
 """
 import argparse
 import json
@@ -33,9 +36,49 @@ def die(msg):
     sys.exit(2)
 
 
+# Each style: the pair style `lmp -h` must list, and its deck.
+STYLES = {"pmb": ("peri/pmb", "plate.lmp"), "lps": ("peri/lps", "plate.lmp"),
+          "tlsph": ("smd/tlsph", "plate_tlsph.lmp")}
+
+
+def pair_styles(lmp):
+    """The pair styles this LAMMPS has (the list of `lmp -h`)."""
+    r = subprocess.run([lmp, "-h"], capture_output=True, text=True, check=False)
+    m = re.search(r"\* Pair styles:\s*\n(.*?)\n\s*\n\* ", r.stdout, re.S)
+    if r.returncode != 0 or not m:
+        die(f"cannot read the pair styles from `{lmp} -h` (exit {r.returncode})")
+    return set(m.group(1).split())
+
+
+def lammps_version(lmp):
+    """LAMMPS's version, as `lmp -h` prints it (e.g. "29 Sep 2021 - Update 2")."""
+    r = subprocess.run([lmp, "-h"], capture_output=True, text=True, check=False)
+    m = re.search(r"Massively Parallel Simulator - (.*)$", r.stdout, re.M)
+    return m.group(1).strip() if m else "unknown"
+
+
+def machine():
+    """The CPU model and core count, for the record."""
+    model = "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            m = re.search(r"^model name\s*:\s*(.*)$", f.read(), re.M)
+            model = m.group(1) if m else model
+    except OSError:
+        pass
+    return {"cpu": model, "cores": os.cpu_count()}
+
+
+def revision():
+    """htmsph's git revision (short), or "unknown" outside a checkout."""
+    r = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short=12", "HEAD"],
+                       capture_output=True, text=True, check=False)
+    return r.stdout.strip() if r.returncode == 0 else "unknown"
+
+
 def run_lammps(lmp, mpirun, style, side, steps, ranks, tmp):
-    cmd = [lmp, "-in", os.path.join(HERE, "plate.lmp"), "-var", "side", str(side), "-var",
-           "steps", str(steps), "-var", "style", style, "-log", "none", "-nocite"]
+    cmd = [lmp, "-in", os.path.join(HERE, STYLES[style][1]), "-var", "side", str(side),
+           "-var", "steps", str(steps), "-var", "style", style, "-log", "none", "-nocite"]
     if ranks > 1:
         cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
     env = dict(os.environ, OMP_NUM_THREADS="1")
@@ -45,14 +88,19 @@ def run_lammps(lmp, mpirun, style, side, steps, ranks, tmp):
             f"{r.stderr[-2000:]}")
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) "
                        r"atoms", r.stdout)
-    neigh = re.findall(r"Total # of neighbors = (\d+)", r.stdout)
-    if not loops or not neigh:
-        die(f"cannot read LAMMPS's timing from its output:\n{r.stdout[-2000:]}")
+    if style == "tlsph":
+        # smd's partners, counted from both ends by the deck.
+        count = re.findall(r"^partners ([0-9.eE+-]+)", r.stdout, re.M)
+        links = int(round(float(count[-1]))) if count else None
+    else:
+        # The last run's list is the half list of the pair (newton on): each bond once.
+        neigh = re.findall(r"Total # of neighbors = (\d+)", r.stdout)
+        links = 2 * int(neigh[-1]) if neigh else None
+    if not loops or links is None:
+        die(f"cannot read LAMMPS's timing or links from its output:\n{r.stdout[-2000:]}")
     seconds, procs, nsteps, atoms = loops[-1]
-    # The last run's list is the half list of the pair (newton on): each bond once.
-    links = 2 * int(neigh[-1])
     sec = float(seconds) / int(nsteps)
-    return {"code": f"lammps peri/{style}", "ranks": int(procs), "particles": int(atoms),
+    return {"code": f"lammps {STYLES[style][0]}", "ranks": int(procs), "particles": int(atoms),
             "links": links, "steps": int(nsteps), "seconds_per_step": sec,
             "link_updates_per_s": links / sec}
 
@@ -87,7 +135,9 @@ def main():
     ap.add_argument("--side", type=int, default=200)
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--threads", default=",".join(str(t) for t in sorted({1, os.cpu_count() or 1})))
-    ap.add_argument("--styles", default="pmb,lps")
+    ap.add_argument("--lmp", default=os.environ.get("LMP"),
+                    help="the LAMMPS executable (default $LMP, else lmp on PATH)")
+    ap.add_argument("--styles", help="of pmb, lps, tlsph (default: those the lmp has)")
     ap.add_argument("--repeat", type=int, default=3, help="runs of each, fastest kept")
     ap.add_argument("--json", help="write the rows to this file")
     ap.add_argument("--link-precision", choices=("double", "float"), default="double",
@@ -106,14 +156,29 @@ def main():
             raise ValueError
     except ValueError:
         die(f"--threads {a.threads}: allowed a comma-separated list of integers >= 1")
-    styles = a.styles.split(",")
-    for s in styles:
-        if s not in ("pmb", "lps"):
-            die(f"--styles: '{s}'; allowed pmb, lps")
-    lmp = shutil.which("lmp")
+    lmp = shutil.which(a.lmp) if a.lmp else shutil.which("lmp")
+    if a.lmp and not lmp:
+        die(f"--lmp {a.lmp}: not an executable")
     if not lmp:
         die("LAMMPS's `lmp` is not on PATH: install it (Debian: apt-get install lammps), "
-            "then run this again")
+            "or name one with --lmp, then run this again")
+    have = pair_styles(lmp)
+    if a.styles is None:
+        styles = [s for s in STYLES if STYLES[s][0] in have]
+        for s in STYLES:
+            if s not in styles:
+                print(f"peers: {lmp} has no pair style {STYLES[s][0]}: {s} not run",
+                      file=sys.stderr)
+        if not styles:
+            die(f"{lmp} has none of the pair styles {', '.join(v[0] for v in STYLES.values())}")
+    else:
+        styles = a.styles.split(",")
+        for s in styles:
+            if s not in STYLES:
+                die(f"--styles: '{s}'; allowed {', '.join(STYLES)}")
+            if STYLES[s][0] not in have:
+                die(f"--styles {s}: {lmp} has no pair style {STYLES[s][0]} (Debian's LAMMPS "
+                    "has no MACHDYN; docs/PERFORMANCE.md says how to build one that has)")
     mpirun = shutil.which("mpirun")
     if any(t > 1 for t in threads) and not mpirun:
         die("`mpirun` is not on PATH, needed for LAMMPS on more than one rank: install it "
@@ -159,7 +224,9 @@ def main():
               f"{r['link_updates_per_s'] / 1e6:9.1f} {ratio:>19}")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"load": load, "rows": rows}, f, indent=1)
+            json.dump({"load": load, "machine": machine(), "revision": revision(),
+                       "lmp": {"path": lmp, "version": lammps_version(lmp)}, "rows": rows},
+                      f, indent=1)
     return 0
 
 
