@@ -248,6 +248,40 @@ TEST(MechanicsValidation, OscillatingPlateConservesEnergy) {
   EXPECT_GT(static_cast<double>(r.steps), 5 * r.analytic / 1.6e-5);  // five periods were run
 }
 
+// surface = "quadratic" (the one-sided rows' quadratic gradient correction, the pair force
+// still the derivative of the discrete energy) against the first-order gradient, H/dx = 10,
+// the period against Euler-Bernoulli as above: +3.82% against +8.67% (docs/VALIDATION.md).
+// Tolerance 5%, and at most half the first-order error.
+TEST(MechanicsValidation, QuadraticSurfaceHalvesThePlatesBendingError) {
+  const PlateRun quad = run_plate({"stage[0].duration = 0.3", "mechanics.surface = \"quadratic\""},
+                                  "plate_quadratic");
+  const PlateRun none = run_plate({"stage[0].duration = 0.3"}, "plate_first_order");
+  ASSERT_TRUE(std::isfinite(quad.period) && std::isfinite(none.period));
+  const double e_quad = quad.period / quad.analytic - 1, e_none = none.period / none.analytic - 1;
+  std::cout << "[plate period, H/dx = 10] quadratic " << 100 * e_quad << "%, none " << 100 * e_none
+            << "%\n";
+  EXPECT_LT(std::abs(e_quad), 0.05);
+  EXPECT_LT(std::abs(e_quad), 0.5 * std::abs(e_none));
+}
+
+// The quadratic surface keeps the swinging plate's energy (kinetic + strain) within 1% over
+// five periods (velocity Verlet with a conservative force), H/dx = 5, where most rows carry
+// the correction. "consistent" adds the surface-consistency force, which is not the
+// derivative of an energy: the same plate gains energy until the energy guard stops it.
+TEST(MechanicsValidation, QuadraticSurfaceConservesThePlatesEnergy) {
+  const PlateRun r = run_plate({"discretisation.spacing = 0.004", "mechanics.surface = \"quadratic\""},
+                               "plate_quadratic_energy");
+  ASSERT_GT(r.e0, 0);
+  EXPECT_NEAR(r.e1 / r.e0, 1.0, 0.01) << "energy " << r.e0 << " -> " << r.e1 << " J";
+  try {
+    run_plate({"discretisation.spacing = 0.004", "mechanics.surface = \"consistent\""},
+              "plate_consistent_energy");
+    FAIL() << "the consistent surface kept the plate's energy";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("energy balance"), std::string::npos) << e.what();
+  }
+}
+
 namespace {
 
 const char* kColumn = R"(

@@ -135,10 +135,13 @@ enum class StrainMeasure { euler_almansi, green_lagrange };
 
 /// Free surfaces (docs/MECHANICS.md, "Free surfaces"):
 ///   none:       the first-order corrected gradient everywhere, the pair force as it is
-///   consistent: rows with a one-sided neighbourhood get the quadratic gradient correction
-///               (kernels/gradient_correction.hpp), and the rows near the outer sides and
-///               open hole walls the surface-consistency force (kernels/momentum.hpp)
-enum class SurfaceTreatment { none, consistent };
+///   quadratic:  rows with a one-sided neighbourhood get the quadratic gradient correction
+///               (kernels/gradient_correction.hpp); the pair force stays the derivative of
+///               the discrete energy (for vibrations and waves)
+///   consistent: the quadratic correction, and the rows near the outer sides and open hole
+///               walls the surface-consistency force (kernels/momentum.hpp): uniform
+///               stresses are exact equilibria (for settled states; not energy-conserving)
+enum class SurfaceTreatment { none, quadratic, consistent };
 
 struct MechanicsOptions {
   StrainMeasure strain = StrainMeasure::euler_almansi;

@@ -90,16 +90,19 @@ std::vector<std::uint8_t> within_two_links(const Links& L, std::vector<std::uint
 }  // namespace
 
 SurfaceCorrection::SurfaceCorrection(const Scene& scene, std::size_t particles) {
-  if (scene.mechanics.surface != SurfaceTreatment::consistent) return;
+  const SurfaceTreatment kind = scene.mechanics.surface;
+  if (kind == SurfaceTreatment::none) return;
   if (const char* why = refusal(scene)) {
     const SourceRef& w = scene.mechanics.where;
+    const char* name = kind == SurfaceTreatment::quadratic ? "quadratic" : "consistent";
     throw SceneError(w.file.empty() ? scene.source_path : w.file, w.line, "mechanics.surface",
-                     std::string("surface = \"consistent\": ") + why,
+                     std::string("surface = \"") + name + "\": " + why,
                      "surface = \"none\" with [physics] fracture, with seepage coupled both "
                      "ways to the mechanics ([coupling] strain_storage and biot_stress), or "
                      "with gradient_correction = false");
   }
   on_ = true;
+  consistency_ = kind == SurfaceTreatment::consistent;
   quad_on_.assign(particles, 0);
   surface_rows_.assign(particles, 0);
   for (auto& v : a_) v.assign(particles, 0.0);
@@ -155,6 +158,7 @@ SurfacePiola SurfaceCorrection::piola(std::span<double> Qxx, std::span<double> Q
 void SurfaceCorrection::build_consistency(const Scene& scene, const SimState& state,
                                           std::span<const std::string> opened,
                                           const SurfaceMaterial& m) {
+  if (!consistency_) return;  // surface = "quadratic": no consistency force
   const Particles& P = state.particles;
   const Links& L = state.links;
   std::vector<double> nx, ny;

@@ -1,8 +1,9 @@
 #pragma once
-// [mechanics] surface = "consistent" (docs/MECHANICS.md, "Free surfaces"): the quadratic
-// gradient correction of the rows near the open surfaces (kernels/gradient_correction.hpp)
-// and the surface-consistency force that makes every uniform stress an exact equilibrium of
-// its tractions (kernels/momentum.hpp, consistency_force). Built from the reference links,
+// [mechanics] surface = "quadratic" / "consistent" (docs/MECHANICS.md, "Free surfaces"): the
+// quadratic gradient correction of the rows near the open surfaces
+// (kernels/gradient_correction.hpp) and, for "consistent", the surface-consistency force that
+// makes every uniform stress an exact equilibrium of its tractions (kernels/momentum.hpp,
+// consistency_force). Built from the reference links,
 // again at each excavation; refused with fracture (broken links would leave it stale).
 #include <cstddef>
 #include <cstdint>
@@ -62,6 +63,7 @@ class SurfaceCorrection {
 
  private:
   bool on_ = false;
+  bool consistency_ = false;                // surface = "consistent": c_i built and applied
   std::vector<std::uint8_t> quad_on_;       // 1: the row has A_i, C_i
   std::vector<std::uint8_t> surface_rows_;  // 1: the row or a neighbour has them
   std::vector<double> a_[4];                // A_i: xx, xy, yx, yy
