@@ -139,7 +139,8 @@ std::vector<Row> borehole_cooling(CaseContext& c) {
 // ---------------------------------------------------------------- kirsch
 // The settled plate against Kirsch at each particle's (r, theta): the hoop stress of the
 // rows nearest the axes (|offset| <= dx/2) from the second row out to r = 4a (max relative
-// to the local value), the wall row's hoop stress, and the excavation-induced radial
+// to the local value), the wall row's hoop stress there, the same plate on fitted walls (its
+// first layer's hoop stress at every angle, below), and the excavation-induced radial
 // displacement of the wall particles within 10 deg of the axes (L2 relative; their max
 // errors relative to each particle's own value too: the hoop stress on the axes is never
 // small, at least |Sy| = 10 MPa). Tolerances
@@ -204,7 +205,23 @@ std::vector<Row> kirsch(CaseContext& c) {
                    regression);
   Row u = make_row("u_r, wall within 10 deg", size, wall_ur, 0.0, Norm::l2, c.quick() ? 0.04 : 0.03,
                    regression);
-  return {a, w, u};
+  // The same plate on fitted walls: the first layer (the circle r = a + dx/2) at every angle,
+  // max relative to each particle's own value. Measured max 4.45% (L2 2.96%) at a/dx = 10,
+  // 2.78% (1.70%) at a/dx = 5; eight fitted layers instead of four leave a/dx = 10 at 4.50%:
+  // regression bounds 5% / 3.5% (the target, 3% at every angle at a/dx = 10, is not met).
+  auto fitted = c.run("kirsch_hole", {spacing_set(dx), "discretisation.walls=\"fitted\""});
+  const Particles& Q = fitted->state().particles;
+  ErrorSum ring;
+  for (std::size_t i = 0; i < Q.n; ++i) {
+    const double x = Q.X[i] - hole.centre[0], y = Q.Y[i] - hole.centre[1];
+    const double r = std::hypot(x, y), th = std::atan2(y, x);
+    if (!Q.active[i] || std::abs(r - (K.a + 0.5 * dx)) > 1e-6 * dx) continue;
+    const double cs = std::cos(th), sn = std::sin(th);
+    ring.add(Q.sxx[i] * sn * sn + Q.syy[i] * cs * cs - 2 * Q.sxy[i] * sn * cs, K.hoop(r, th));
+  }
+  Row f = make_row("hoop stress, wall row, every angle (fitted walls)", size, ring, 0.0, Norm::max,
+                   c.quick() ? 0.035 : 0.05, regression);
+  return {a, w, u, f};
 }
 
 // ---------------------------------------------------------------- ogata_banks
