@@ -315,3 +315,75 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
   EXPECT_GT(lo[1], -0.03);
   EXPECT_LT(hi[1], 0.03);
 }
+
+namespace {
+
+/// The hoop-stress error range (relative to each particle's own value) of the rings of width
+/// dx around the wall, a + k dx <= r < a + (k + 1) dx, k = 0..3, after one step from the
+/// exact excavation-induced Kirsch displacement (a step of cfl 0.001: the displacement moves
+/// by about 1e-8 of itself), so that the stress is the engine's F and stress law applied to
+/// the exact field, without its equilibrium.
+std::vector<std::pair<double, double>> hoop_of_exact_displacement(const std::string& walls) {
+  Scene scene = load_scene(std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/kirsch_hole.toml",
+                           {"discretisation.walls=\"" + walls + "\"", "stage[0].steps = 1",
+                            "stage[0].cfl = 0.001"});
+  const Hole hole = scene.domain.holes.at(0);
+  const double dx = scene.discretisation.spacing;
+  const Kirsch K = kirsch_of(scene);
+  Simulation sim(std::move(scene));
+  Particles& U = sim.mutable_state().particles;
+  for (std::size_t i = 0; i < U.n; ++i) {
+    const double x = U.X[i] - hole.centre[0], y = U.Y[i] - hole.centre[1];
+    const double r = std::hypot(x, y), th = std::atan2(y, x);
+    if (r < K.a) continue;  // excavated
+    const double ur = K.induced_ur(r, th), ut = K.induced_ut(r, th);
+    U.ux[i] = ur * std::cos(th) - ut * std::sin(th);
+    U.uy[i] = ur * std::sin(th) + ut * std::cos(th);
+  }
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("htmsph_test_kirsch_exact_" + walls + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  (void)sim.run(opt);
+  std::filesystem::remove_all(dir);
+  const Particles& P = sim.state().particles;
+  std::vector<std::pair<double, double>> range(4, {1e300, -1e300});
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!P.active[i]) continue;
+    const double x = P.X[i] - hole.centre[0], y = P.Y[i] - hole.centre[1];
+    const double r = std::hypot(x, y), th = std::atan2(y, x);
+    const auto k = static_cast<std::size_t>(std::floor((r - K.a) / dx));
+    if (r < K.a || k >= range.size()) continue;
+    const double c = std::cos(th), s = std::sin(th);
+    const double stt = P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c;
+    const double err = (stt - K.hoop(r, th)) / std::abs(K.hoop(r, th));
+    range[k] = {std::min(range[k].first, err), std::max(range[k].second, err)};
+  }
+  return range;
+}
+
+}  // namespace
+
+// The gradient and stress law on the exact Kirsch displacement (Kirsch 1898; the induced
+// u_r, u_theta of engine/validate/references.hpp), a/dx = 10, every particle of the four
+// rings of width dx around the wall at every angle: on fitted walls within 1% of the
+// analytic hoop stress (measured +0.16% to +0.50% in the first ring, -0.34% to +0.10% in
+// the rest); the lattice's first ring reads up to +2.7% at its staircase corners. So the
+// fitted first layer's offset of -2.0% to -4.45% in the settled plate
+// (FittedWallsReadTheSameHoopStressAllRound) comes from the discrete equilibrium the
+// forces reach, not from the stress operator.
+TEST(Kirsch, TheExactDisplacementGivesKirschsHoopStressOnFittedWalls) {
+  const auto fitted = hoop_of_exact_displacement("fitted");
+  const auto lattice = hoop_of_exact_displacement("lattice");
+  for (std::size_t k = 0; k < fitted.size(); ++k) {
+    std::printf("ring %zu: fitted %+.2f%% to %+.2f%%, lattice %+.2f%% to %+.2f%%\n", k,
+                100 * fitted[k].first, 100 * fitted[k].second, 100 * lattice[k].first,
+                100 * lattice[k].second);
+    EXPECT_GT(fitted[k].first, -0.01) << k;
+    EXPECT_LT(fitted[k].second, 0.01) << k;
+  }
+  // The staircase: the lattice's first ring is further off than the fitted one.
+  EXPECT_GT(std::max(-lattice[0].first, lattice[0].second),
+            2 * std::max(-fitted[0].first, fitted[0].second));
+}

@@ -108,6 +108,12 @@ struct KirschHole {
     return (2 * m * a * a + 2 * d * ((kappa + 1) * a * a - a * a * a * a / (r * r)) * std::cos(2 * theta)) /
            (4 * G * r);
   }
+  /// Excavation-induced tangential displacement (m), likewise:
+  /// du_t = -2 d ((kappa - 1) a^2 + a^4/r^2) sin 2theta / (4 G r).
+  [[nodiscard]] double induced_ut(double r, double theta) const {
+    const double d = 0.5 * (Sx - Sy);
+    return -2 * d * ((kappa - 1) * a * a + a * a * a * a / (r * r)) * std::sin(2 * theta) / (4 * G * r);
+  }
 };
 
 /// C / C0 at x >= 0 of the half-line held at C0 at x = 0 from t = 0, uniform velocity u (m/s)
