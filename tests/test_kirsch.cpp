@@ -67,6 +67,17 @@ struct Pair {
 namespace {
 
 /// Kirsch's solution for the scene's hole, far field and rock.
+/// Runs sim with its result in a temporary directory, removed afterwards.
+void run_in_scratch(Simulation& sim, const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("htmsph_test_kirsch_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  (void)sim.run(opt);
+  std::filesystem::remove_all(dir);
+}
+
 Kirsch kirsch_of(const Scene& scene) {
   const double E = *scene.materials[0][Prop::youngs_modulus];
   const double nu = *scene.materials[0][Prop::poisson_ratio];
@@ -280,13 +291,7 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
   const double dx = scene.discretisation.spacing;
   const Kirsch K = kirsch_of(scene);
   Simulation sim(std::move(scene));
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("htmsph_test_kirsch_fitted_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  RunOptions opt;
-  opt.out_dir = dir;
-  (void)sim.run(opt);
-  std::filesystem::remove_all(dir);
+  run_in_scratch(sim, "fitted");
   const Particles& P = sim.state().particles;
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   int count[2] = {0, 0};
@@ -340,13 +345,7 @@ std::vector<std::pair<double, double>> hoop_of_exact_displacement(const std::str
     U.ux[i] = ur * std::cos(th) - ut * std::sin(th);
     U.uy[i] = ur * std::sin(th) + ut * std::cos(th);
   }
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("htmsph_test_kirsch_exact_" + walls + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  RunOptions opt;
-  opt.out_dir = dir;
-  (void)sim.run(opt);
-  std::filesystem::remove_all(dir);
+  run_in_scratch(sim, "exact_" + walls);
   const Particles& P = sim.state().particles;
   std::vector<std::pair<double, double>> range(4, {1e300, -1e300});
   for (std::size_t i = 0; i < P.n; ++i) {
