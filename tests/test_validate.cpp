@@ -115,7 +115,6 @@ TEST(ValidateScenes, EmbeddedScenesAreTheFilesAndParse) {
   const std::vector<std::pair<std::string, std::string>> scenes{
       {"conduction_erfc", "scenarios/validation/conduction_erfc.toml"},
       {"seepage_radial", "scenarios/validation/seepage_radial.toml"},
-      {"borehole_steady", "scenarios/validation/borehole_steady.toml"},
       {"borehole_cooling", "scenarios/validation/borehole_cooling.toml"},
       {"ogata_banks", "scenarios/validation/ogata_banks.toml"},
       {"patch_test", "scenarios/validation/patch_test.toml"},

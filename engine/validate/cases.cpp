@@ -96,32 +96,15 @@ std::vector<Row> seepage_radial(CaseContext& c) {
 }
 
 // ---------------------------------------------------------------- borehole_cooling
-/// The equivalent radius of the held wall layer of a borehole of radius rb on the case's
-/// lattice: the steady log fit of borehole_steady.toml (the wall at 100, the outer ring of
-/// radius `half` at 0) for rb + 2 dx <= r <= half - 2 dx reaches 100 there. A calibration
-/// of the discretisation: it takes the method choice's discretisation keys (kernel, support,
-/// correction) but solves steady, whatever the method's time integration.
-double equivalent_wall_radius(CaseContext& c, double rb, double half) {
-  const double dx = c.spacing();
-  auto steady = c.run("borehole_steady", {spacing_set(dx)}, nullptr, /*with_method=*/false);
-  const Particles& P = steady->state().particles;
-  std::vector<double> r, T;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const double ri = std::hypot(P.X[i], P.Y[i]);
-    if (ri < rb + 2 * dx || ri > half - 2 * dx) continue;
-    r.push_back(ri), T.push_back(P.T[i]);
-  }
-  return ref::log_fit(r, T).radius_at(100.0);
-}
-
-// T / dT against the Stehfest inverse at every free particle with r <= 4 rb; r_w from the
-// steady log fit of borehole_steady. Max relative to |dT|. Tolerance (max): 2% full
-// (test_heat, measured 1.85%; the target of 2% of the step), 4% quick (dx = rb/5, a
+// T / dT against the Stehfest inverse at every free particle with r <= 4 rb, the wall at the
+// geometric radius rb (the scene's fitted walls hold the first layer, at rb + dx/2, for the
+// band from the wall to a spacing in). Max relative to |dT|. Tolerance (max): 2% full (the
+// target of 2% of the step; measured 1.90%), 4% quick (dx = rb/5, measured 3.30%: a
 // regression bound).
 std::vector<Row> borehole_cooling(CaseContext& c) {
-  const double rb = 0.1, half = 0.8, dT = -100.0;
+  const double rb = 0.1, dT = -100.0;
   const double dx = c.spacing();
-  const double rw = equivalent_wall_radius(c, rb, half);
+  const double rw = rb;
   RunSummary s;
   auto sim = c.run("borehole_cooling", {spacing_set(dx)}, &s);
   const Particles& P = sim->state().particles;
@@ -468,14 +451,13 @@ std::vector<Row> tension_bar(CaseContext& c) {
 // ---------------------------------------------------------------- borehole_thermoelastic
 // The cooled borehole's equilibrium stresses against the plane-strain thermoelastic
 // solution of the traction-free annulus rb <= r <= R = 0.8 m (the scene's disc) at the heat
-// stage's end time, the temperature's wall at r_w, the equivalent radius of the held layer
-// (borehole_steady's log fit, as borehole_cooling): the particles with rb + dx <= r <= 4 rb
-// (the wall layer is held and stands for the wall), rotated to polar components: sigma_tt
-// and sigma_rr (L2 relative; max relative to the wall hoop stress S |dT|), and T there (max
-// relative to |dT|). Tolerances from the measured sizes (docs/VALIDATION.md: L2 9.3% / 11.8%
-// at rb/5, 6.6% / 6.6% at rb/10; T 2.4% / 1.9% max): the rows next to the free wall have
-// one-sided neighbourhoods (surface = "none"), so the max stays at 15-25% near the wall.
-// Regression bounds all.
+// stage's end time, the temperature's wall at the geometric radius rb (the scene's fitted
+// walls: the held first layer at rb + dx/2 stands for the band from the wall to a spacing
+// in): the particles with rb + dx <= r <= 4 rb, rotated to polar components: sigma_tt and
+// sigma_rr (L2 relative; max relative to the wall hoop stress S |dT|), and T there (max
+// relative to |dT|). Tolerances from the measured sizes (docs/VALIDATION.md: L2 6.64% / 7.75%
+// at rb/5, 3.72% / 3.80% at rb/10; T 3.03% / 1.73% max; surface = "none", the rows next to
+// the free wall one-sided). Regression bounds all.
 std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double dx = c.spacing(), rb = 0.1, dT = -100.0;
   auto sim = c.run("borehole_thermoelastic", {spacing_set(dx)});
@@ -484,7 +466,7 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double beta = *sc.materials[0][Prop::thermal_expansion];
   ref::BoreholeThermoelastic K;
   K.rb = rb;
-  K.rw = equivalent_wall_radius(c, rb, 0.8);
+  K.rw = rb;
   K.R = 0.8;
   K.a = *sc.materials[0][Prop::thermal_diffusivity];
   K.dT = dT;
@@ -506,11 +488,11 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   }
   const double scale = K.S * std::abs(dT);
   const std::string size = over("rb", c.n());
-  return {make_row("sigma_tt, rb + dx <= r <= 4 rb", size, et, scale, Norm::l2, c.quick() ? 0.12 : 0.09,
+  return {make_row("sigma_tt, rb + dx <= r <= 4 rb", size, et, scale, Norm::l2, c.quick() ? 0.08 : 0.05,
                    regression),
-          make_row("sigma_rr, rb + dx <= r <= 4 rb", size, er, scale, Norm::l2, c.quick() ? 0.15 : 0.09,
+          make_row("sigma_rr, rb + dx <= r <= 4 rb", size, er, scale, Norm::l2, c.quick() ? 0.09 : 0.05,
                    regression),
-          make_row("T, rb + dx <= r <= 4 rb", size, eT, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.03,
+          make_row("T, rb + dx <= r <= 4 rb", size, eT, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.025,
                    regression)};
 }
 

@@ -5,7 +5,6 @@
 set(HTMSPH_VALIDATION_SCENES
   ${PROJECT_SOURCE_DIR}/scenarios/validation/conduction_erfc.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/seepage_radial.toml
-  ${PROJECT_SOURCE_DIR}/scenarios/validation/borehole_steady.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/borehole_cooling.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/ogata_banks.toml
   ${PROJECT_SOURCE_DIR}/scenarios/validation/patch_test.toml
