@@ -149,8 +149,7 @@ void run_kirsch(Precision link_precision, KirschRun& out) {
           if (along < wall_along[ax]) wall_along[ax] = along, wall_r[ax] = r;
           continue;
         }
-        const double c = std::cos(th), s = std::sin(th);
-        const double stt = P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c;
+        const double stt = htmsph::reference::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], th).tt;
         const double ana = K.hoop(r, th);
         const double row = (along - wall_along[ax]) / dx;
         if (row < 0.5) {
@@ -301,8 +300,7 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
     const double r = std::hypot(x, y), th = std::atan2(y, x);
     for (int layer = 0; layer < 2; ++layer) {
       if (std::abs(r - (K.a + (layer + 0.5) * dx)) > 1e-9) continue;
-      const double c = std::cos(th), s = std::sin(th);
-      const double stt = P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c;
+      const double stt = htmsph::reference::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], th).tt;
       const double err = (stt - K.hoop(r, th)) / std::abs(K.hoop(r, th));
       lo[layer] = std::min(lo[layer], err);
       hi[layer] = std::max(hi[layer], err);
@@ -354,8 +352,7 @@ std::vector<std::pair<double, double>> hoop_of_exact_displacement(const std::str
     const double r = std::hypot(x, y), th = std::atan2(y, x);
     const auto k = static_cast<std::size_t>(std::floor((r - K.a) / dx));
     if (r < K.a || k >= range.size()) continue;
-    const double c = std::cos(th), s = std::sin(th);
-    const double stt = P.sxx[i] * s * s + P.syy[i] * c * c - 2 * P.sxy[i] * s * c;
+    const double stt = htmsph::reference::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], th).tt;
     const double err = (stt - K.hoop(r, th)) / std::abs(K.hoop(r, th));
     range[k] = {std::min(range[k].first, err), std::max(range[k].second, err)};
   }

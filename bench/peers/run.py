@@ -41,20 +41,15 @@ STYLES = {"pmb": ("peri/pmb", "plate.lmp"), "lps": ("peri/lps", "plate.lmp"),
           "tlsph": ("smd/tlsph", "plate_tlsph.lmp")}
 
 
-def pair_styles(lmp):
-    """The pair styles this LAMMPS has (the list of `lmp -h`)."""
+def lammps_help(lmp):
+    """What this LAMMPS says of itself in `lmp -h`: its pair styles (a set) and its version
+    (e.g. "29 Sep 2021 - Update 2")."""
     r = subprocess.run([lmp, "-h"], capture_output=True, text=True, check=False)
     m = re.search(r"\* Pair styles:\s*\n(.*?)\n\s*\n\* ", r.stdout, re.S)
     if r.returncode != 0 or not m:
         die(f"cannot read the pair styles from `{lmp} -h` (exit {r.returncode})")
-    return set(m.group(1).split())
-
-
-def lammps_version(lmp):
-    """LAMMPS's version, as `lmp -h` prints it (e.g. "29 Sep 2021 - Update 2")."""
-    r = subprocess.run([lmp, "-h"], capture_output=True, text=True, check=False)
-    m = re.search(r"Massively Parallel Simulator - (.*)$", r.stdout, re.M)
-    return m.group(1).strip() if m else "unknown"
+    v = re.search(r"Massively Parallel Simulator - (.*)$", r.stdout, re.M)
+    return set(m.group(1).split()), v.group(1).strip() if v else "unknown"
 
 
 def machine():
@@ -162,7 +157,7 @@ def main():
     if not lmp:
         die("LAMMPS's `lmp` is not on PATH: install it (Debian: apt-get install lammps), "
             "or name one with --lmp, then run this again")
-    have = pair_styles(lmp)
+    have, version = lammps_help(lmp)
     if a.styles is None:
         styles = [s for s in STYLES if STYLES[s][0] in have]
         for s in STYLES:
@@ -225,7 +220,7 @@ def main():
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"load": load, "machine": machine(), "revision": revision(),
-                       "lmp": {"path": lmp, "version": lammps_version(lmp)}, "rows": rows},
+                       "lmp": {"path": lmp, "version": version}, "rows": rows},
                       f, indent=1)
     return 0
 

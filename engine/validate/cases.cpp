@@ -161,8 +161,7 @@ std::vector<Row> kirsch(CaseContext& c) {
           wall_along[ax] = std::min(wall_along[ax], along);
           continue;
         }
-        const double cs = std::cos(th), sn = std::sin(th);
-        const double stt = P.sxx[i] * sn * sn + P.syy[i] * cs * cs - 2 * P.sxy[i] * sn * cs;
+        const double stt = ref::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], th).tt;
         const double ana = K.hoop(r, th);
         if ((along - wall_along[ax]) / dx < 0.5) {
           wall_row.add(stt, ana);
@@ -199,8 +198,7 @@ std::vector<Row> kirsch(CaseContext& c) {
     const double x = Q.X[i] - hole.centre[0], y = Q.Y[i] - hole.centre[1];
     const double r = std::hypot(x, y), th = std::atan2(y, x);
     if (!Q.active[i] || std::abs(r - (K.a + 0.5 * dx)) > 1e-6 * dx) continue;
-    const double cs = std::cos(th), sn = std::sin(th);
-    ring.add(Q.sxx[i] * sn * sn + Q.syy[i] * cs * cs - 2 * Q.sxy[i] * sn * cs, K.hoop(r, th));
+    ring.add(ref::polar_stress(Q.sxx[i], Q.syy[i], Q.sxy[i], th).tt, K.hoop(r, th));
   }
   Row f = make_row("hoop stress, wall row, every angle (fitted walls)", size, ring, 0.0, Norm::max,
                    c.quick() ? 0.035 : 0.05, regression);

@@ -91,6 +91,16 @@ inline double borehole_wall_step(double r, double rb, double a, double t) {
 /// Kirsch (1898): a hole of radius a in an infinite, linear elastic plate, plane strain,
 /// under the far field Sx, Sy (Pa, tension positive); theta from +x, G the shear modulus,
 /// kappa = 3 - 4 nu. m = (Sx + Sy) / 2, d = (Sx - Sy) / 2.
+/// A Cartesian stress rotated to the polar components at the angle theta (rad) about the
+/// origin: sigma_rr and sigma_tt (Pa).
+struct PolarStress {
+  double rr = 0, tt = 0;
+};
+inline PolarStress polar_stress(double sxx, double syy, double sxy, double theta) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  return {sxx * c * c + syy * s * s + 2 * sxy * s * c, sxx * s * s + syy * c * c - 2 * sxy * s * c};
+}
+
 struct KirschHole {
   double a = 0, Sx = 0, Sy = 0, G = 0, kappa = 0;
 
