@@ -17,6 +17,7 @@ option(HTMSPH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HTMSPH_BUILD_BENCH "Build the Google Benchmark suites" ON)
 option(HTMSPH_NATIVE "Compile for the host CPU (-march=native)" ON)
 option(HTMSPH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; the fuzz preset)" OFF)
+option(HTMSPH_LONG_TESTS "Register the long tests: validations, the paper's cases, the command line, embedding (off in the asan preset)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -21,6 +21,7 @@ endif()
 function(htmsph_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  add_dependencies(htmsph_tests ${name})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main htmsph_warnings)
   target_compile_definitions(${name} PRIVATE
     HTMSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
