@@ -280,10 +280,8 @@ MechanicsOptions read_mechanics(const TableReader& top) {
   if (auto c = r.choice("strain", {"euler_almansi", "green_lagrange"})) {
     m.strain = *c == 0 ? StrainMeasure::euler_almansi : StrainMeasure::green_lagrange;
   }
-  if (auto c = r.choice("surface", {"none", "quadratic", "consistent"})) {
-    constexpr SurfaceTreatment kinds[] = {SurfaceTreatment::none, SurfaceTreatment::quadratic,
-                                          SurfaceTreatment::consistent};
-    m.surface = kinds[*c];
+  if (auto c = r.choice("surface", {kSurfaceTreatmentNames.begin(), kSurfaceTreatmentNames.end()})) {
+    m.surface = static_cast<SurfaceTreatment>(*c);
   }
   m.viscosity_alpha = r.quantity_or("viscosity_alpha", dim::none, non_negative(), 1.0);
   m.viscosity_beta = r.quantity_or("viscosity_beta", dim::none, non_negative(), 0.0);

@@ -142,6 +142,9 @@ enum class StrainMeasure { euler_almansi, green_lagrange };
 ///               walls the surface-consistency force (kernels/momentum.hpp): uniform
 ///               stresses are exact equilibria (for settled states; not energy-conserving)
 enum class SurfaceTreatment { none, quadratic, consistent };
+/// The scene's words for them, indexed by the enumerator.
+inline constexpr std::array<const char*, 3> kSurfaceTreatmentNames{"none", "quadratic",
+                                                                   "consistent"};
 
 struct MechanicsOptions {
   StrainMeasure strain = StrainMeasure::euler_almansi;

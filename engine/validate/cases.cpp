@@ -477,11 +477,10 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
     if (!P.active[i]) continue;
     const double r = std::hypot(P.X[i], P.Y[i]);
     if (r < rb + dx * (1 - 1e-9) || r > 4 * rb) continue;
-    const double cs = P.X[i] / r, sn = P.Y[i] / r;
-    const double srr = P.sxx[i] * cs * cs + P.syy[i] * sn * sn + 2 * P.sxy[i] * sn * cs;
-    const double stt = P.sxx[i] * sn * sn + P.syy[i] * cs * cs - 2 * P.sxy[i] * sn * cs;
-    et.add(stt, K.stt(r, t));
-    er.add(srr, K.srr(r, t));
+    const ref::PolarStress ps =
+        ref::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], std::atan2(P.Y[i], P.X[i]));
+    et.add(ps.tt, K.stt(r, t));
+    er.add(ps.rr, K.srr(r, t));
     eT.add(P.T[i], K.temperature_change(r, t));
   }
   const double scale = K.S * std::abs(dT);

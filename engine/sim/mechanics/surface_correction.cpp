@@ -94,7 +94,7 @@ SurfaceCorrection::SurfaceCorrection(const Scene& scene, std::size_t particles) 
   if (kind == SurfaceTreatment::none) return;
   if (const char* why = refusal(scene)) {
     const SourceRef& w = scene.mechanics.where;
-    const char* name = kind == SurfaceTreatment::quadratic ? "quadratic" : "consistent";
+    const char* name = kSurfaceTreatmentNames[static_cast<std::size_t>(kind)];
     throw SceneError(w.file.empty() ? scene.source_path : w.file, w.line, "mechanics.surface",
                      std::string("surface = \"") + name + "\": " + why,
                      "surface = \"none\" with [physics] fracture, with seepage coupled both "
