@@ -99,6 +99,9 @@ const std::vector<KindInfo>& kinds() {
       {Kind::htm, "htm", {true, true, true, true, false}},
       {Kind::ht, "ht", {false, false, true, true, false}},
       {Kind::mechanics, "mechanics_float", {true, true, false, false, false, true}},
+      // with hourglass control, as smd/tlsph's force has it (bench/peers)
+      {Kind::mechanics, "mechanics_hourglass", {true, true, false, false, true}},
+      {Kind::mechanics, "mechanics_hourglass_float", {true, true, false, false, true, true}},
       {Kind::htm, "htm_float", {true, true, true, true, false, true}},
   };
   return k;
@@ -128,6 +131,7 @@ std::string scene_text(const KindInfo& k, long side, long steps) {
     << "\nfracture = " << (t.fracture ? "true" : "false")
     << "\nseepage = " << (t.seepage ? "true" : "false")
     << "\nheat = " << (t.heat ? "true" : "false") << "\ngravity = [0.0, 0.0]\n";
+  if (t.hourglass) s << "[mechanics]\nhourglass = 1.0\n";  // the roadway scenes' gamma
   if (t.seepage) s << "[seepage]\nmethod = \"explicit\"\n";
   if (t.heat) s << "[heat]\nmethod = \"explicit\"\n";
   s << "[initial]\n";

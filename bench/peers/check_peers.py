@@ -65,14 +65,21 @@ def main():
         if r.returncode == 0:
             d = json.load(open(out))
             codes = [row["code"] for row in d["rows"]]
+            # PERI against the step with viscosity alone, smd/tlsph against the one with
+            # hourglass control too
             check(codes == ["htmsph mechanics step", "lammps peri/pmb", "lammps peri/lps",
-                            "lammps smd/tlsph"], f"rows {codes}")
+                            "htmsph mechanics step with hourglass control", "lammps smd/tlsph"],
+                  f"rows {codes}")
             check(all(row["links"] == LINKS_100 for row in d["rows"]), "link counts")
-            ours = d["rows"][0]["link_updates_per_s"]
-            for row, sec in zip(d["rows"][1:], (0.5, 0.5, 2.0)):
-                check(abs(row["seconds_per_step"] - sec) < 1e-12, f"{row['code']} time")
-                want = ours / (LINKS_100 / sec)
-                check(abs(row["ratio"] - want) < 1e-9 * want, f"{row['code']} ratio")
+            if len(d["rows"]) == 5:
+                plain = d["rows"][0]["link_updates_per_s"]
+                hg = d["rows"][3]["link_updates_per_s"]
+                check(d["rows"][3]["hourglass"] and not d["rows"][0]["hourglass"], "hourglass flags")
+                for row, sec, ours in ((d["rows"][1], 0.5, plain), (d["rows"][2], 0.5, plain),
+                                       (d["rows"][4], 2.0, hg)):
+                    check(abs(row["seconds_per_step"] - sec) < 1e-12, f"{row['code']} time")
+                    want = ours / (LINKS_100 / sec)
+                    check(abs(row["ratio"] - want) < 1e-9 * want, f"{row['code']} ratio")
             check(d["lmp"]["version"] == "1 Jan 2000 - Fake", f"version {d['lmp']}")
             check("machine" in d and "revision" in d, "machine and revision recorded")
         # Without MACHDYN: tlsph is skipped with a note; asked for, it is refused.

@@ -11,7 +11,9 @@ threads in one process).
 Each measurement runs --repeat times, the codes interleaved (htmsph, pmb, lps, tlsph,
 htmsph, ...), and the fastest run of each is kept: on a shared machine the least disturbed
 figure. Prints, per thread count, each code's time per step, its link-updates/s and the
-ratio of htmsph's link-update rate to LAMMPS's. Needs `lmp` (--lmp, else $LMP, else `lmp`
+ratio of htmsph's link-update rate to LAMMPS's: against smd/tlsph, whose force has
+artificial viscosity and hourglass control, htmsph's step with both (bench_steps'
+step/mechanics_hourglass); against PERI's bonds, its step with viscosity alone. Needs `lmp` (--lmp, else $LMP, else `lmp`
 on PATH; Debian: apt-get install lammps) and, for more than one rank, `mpirun` (apt-get
 install openmpi-bin); installs nothing itself. Without --styles it runs every style the
 `lmp` has: Debian's has PERI but not MACHDYN, so smd/tlsph needs a LAMMPS built with it
@@ -36,9 +38,11 @@ def die(msg):
     sys.exit(2)
 
 
-# Each style: the pair style `lmp -h` must list, and its deck.
-STYLES = {"pmb": ("peri/pmb", "plate.lmp"), "lps": ("peri/lps", "plate.lmp"),
-          "tlsph": ("smd/tlsph", "plate_tlsph.lmp")}
+# Each style: the pair style `lmp -h` must list, its deck, and whether the htmsph step it is
+# compared with has hourglass control (smd/tlsph's force has it; PERI's bonds have neither
+# viscosity nor hourglass control, and htmsph's step for them keeps the viscosity).
+STYLES = {"pmb": ("peri/pmb", "plate.lmp", False), "lps": ("peri/lps", "plate.lmp", False),
+          "tlsph": ("smd/tlsph", "plate_tlsph.lmp", True)}
 
 
 def lammps_help(lmp):
@@ -100,10 +104,11 @@ def run_lammps(lmp, mpirun, style, side, steps, ranks, tmp):
             "link_updates_per_s": links / sec}
 
 
-def run_htmsph(build, side, steps, threads, tmp, link_precision="double"):
+def run_htmsph(build, side, steps, threads, tmp, link_precision="double", hourglass=False):
     exe = os.path.join(build, "bench", "bench_steps")
     out = os.path.join(tmp, f"htmsph-{threads}.json")
-    kind = "mechanics" if link_precision == "double" else "mechanics_float"
+    kind = ("mechanics" + ("_hourglass" if hourglass else "") +
+            ("" if link_precision == "double" else "_float"))
     cmd = [exe, f"--steps={steps}", f"--threads={threads}",
            f"--benchmark_filter=step/{kind}/side:{side}/threads:{threads}/",
            f"--benchmark_out={out}", "--benchmark_out_format=json"]
@@ -116,7 +121,9 @@ def run_htmsph(build, side, steps, threads, tmp, link_precision="double"):
         die(f"bench_steps: {b.get('error_message')}")
     scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b.get("time_unit", "ns")]
     sec = b["real_time"] * scale
-    return {"code": "htmsph mechanics step" + ("" if link_precision == "double" else " (float links)"),
+    return {"code": "htmsph mechanics step" + (" with hourglass control" if hourglass else "") +
+                    ("" if link_precision == "double" else " (float links)"),
+            "hourglass": hourglass,
             "threads": threads,
             "particles": int(b["particles"]), "links": int(b["links"]),
             "steps": int(b["iterations"]), "seconds_per_step": sec,
@@ -192,30 +199,34 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for t in threads:
             best = {}
+            # the htmsph steps the styles are compared with: without and with hourglass control
+            steps_needed = sorted({STYLES[s][2] for s in styles})
             for _ in range(a.repeat):
-                best["htmsph"] = faster(best.get("htmsph"),
-                                        run_htmsph(a.build, a.side, a.steps, t, tmp,
-                                                   a.link_precision))
+                for hg in steps_needed:
+                    best[("htmsph", hg)] = faster(best.get(("htmsph", hg)),
+                                                  run_htmsph(a.build, a.side, a.steps, t, tmp,
+                                                             a.link_precision, hg))
                 for s in styles:
                     best[s] = faster(best.get(s),
                                      run_lammps(lmp, mpirun, s, a.side, a.steps, t, tmp))
-            ours = best["htmsph"]
-            rows.append(ours)
-            for s in styles:
-                theirs = best[s]
-                if (theirs["particles"], theirs["links"]) != (ours["particles"], ours["links"]):
-                    die(f"the plates differ: LAMMPS {theirs['particles']} particles, "
-                        f"{theirs['links']} links; htmsph {ours['particles']}, {ours['links']}")
-                theirs["ratio"] = ours["link_updates_per_s"] / theirs["link_updates_per_s"]
-                rows.append(theirs)
+            for hg in steps_needed:
+                ours = best[("htmsph", hg)]
+                rows.append(ours)
+                for s in (s for s in styles if STYLES[s][2] == hg):
+                    theirs = best[s]
+                    if (theirs["particles"], theirs["links"]) != (ours["particles"], ours["links"]):
+                        die(f"the plates differ: LAMMPS {theirs['particles']} particles, "
+                            f"{theirs['links']} links; htmsph {ours['particles']}, {ours['links']}")
+                    theirs["ratio"] = ours["link_updates_per_s"] / theirs["link_updates_per_s"]
+                    rows.append(theirs)
     load = open("/proc/loadavg").read().split()[:3] if os.path.exists("/proc/loadavg") else []
     print(f"plate {a.side} x {a.side}: {rows[0]['particles']} particles, {rows[0]['links']} "
           f"links, {a.steps} timed steps, fastest of {a.repeat}; load average {' '.join(load)}")
-    print(f"{'code':<24} {'cores':>5} {'ms/step':>9} {'Mlink/s':>9} {'htmsph rate / this':>19}")
+    print(f"{'code':<46} {'cores':>5} {'ms/step':>9} {'Mlink/s':>9} {'htmsph rate / this':>19}")
     for r in rows:
         cores = r.get("threads", r.get("ranks"))
         ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
-        print(f"{r['code']:<24} {cores:>5} {r['seconds_per_step'] * 1e3:9.3f} "
+        print(f"{r['code']:<46} {cores:>5} {r['seconds_per_step'] * 1e3:9.3f} "
               f"{r['link_updates_per_s'] / 1e6:9.1f} {ratio:>19}")
     if a.json:
         with open(a.json, "w") as f:
