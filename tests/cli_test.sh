@@ -101,6 +101,10 @@ expect "info summarises the links" 0 "links: +[0-9]+ pairs, [0-9]+ broken" -- "$
 if /usr/bin/python3 -c "import h5py, matplotlib, numpy" 2>/dev/null; then
   expect "plot_cracks draws a fracture run" 0 "wrote def/cracks.png" -- /usr/bin/python3 "$SRC/tools/plot_cracks.py" def/run.h5 def/cracks.png
   expect "plot_cracks without D exits 2" 2 "has no damage D" -- /usr/bin/python3 "$SRC/tools/plot_cracks.py" run1/run.h5 run1/cracks.png
+  # The borehole report (tools/borehole.py, docs/CASES.md) on the cold shock at 2.5 cm: the
+  # axis table and the wall row at every angle.
+  expect "borehole cold shock at 2.5 cm runs" 0 "wrote bore/run.h5" -- "$HTMSPH" run "$SRC/scenarios/borehole_cold_shock.toml" --out bore --threads 2 --set 'discretisation.spacing="0.025 m"'
+  expect "borehole report: the wall row at every angle" 0 "^\| 1000 \| [0-9.]+ / [0-9.]+ / [0-9.]+ MPa \| 45.60 MPa \|" -- /usr/bin/python3 "$SRC/tools/borehole.py" bore/run.h5 bore/borehole.png --report bore/borehole.md
 else
   echo "skip   plot_cracks (no python3 h5py / matplotlib)"
 fi

@@ -28,8 +28,10 @@ The report gives, per field and time, the error of the wall row against the wall
 (T_w; sigma_rr = 0; sigma_tt = E beta |T_w - T_0| / (1 - nu)) and the maximum error over
 a + dx <= r <= 4a (the wall row is held at T_w and stands for the wall) relative to the
 field's analytic scale (|T_w - T_0| for T; the wall hoop stress
-E beta |T_w - T_0| / (1 - nu) for the stresses; the largest analytic drop for p), and sets
-the paper's t = 100 s figures beside ours. Uses Debian's python3-h5py, numpy, scipy and matplotlib.
+E beta |T_w - T_0| / (1 - nu) for the stresses; the largest analytic drop for p); then
+the wall row at every angle (every particle within dx of the wall: its hoop stress's least,
+mean and largest value against the analytic wall value, with the cooled skin's depth
+sqrt(a_T t) in spacings); and sets the paper's t = 100 s figures beside ours. Uses Debian's python3-h5py, numpy, scipy and matplotlib.
 """
 import argparse
 import math
@@ -237,10 +239,19 @@ def main(argv):
         r = np.hypot(X[idx, 0] - cx, X[idx, 1] - cy)
         c, s = (X[idx, 0] - cx) / r, (X[idx, 1] - cy) / r
         picked = frames_at(f, times)
+        # The wall row at every angle: the particles within dx of the wall (on fitted walls
+        # the first layer, one ring), their hoop stress.
+        rall = np.hypot(X[:, 0] - cx, X[:, 1] - cy)
+        ring = np.where(rall < par["a"] + par["dx"])[0]
+        ring_c, ring_s = (X[ring, 0] - cx) / rall[ring], (X[ring, 1] - cy) / rall[ring]
+        ring_stt = {}
         computed = {}
         for t, name in picked.items():
             g = f["frames"][name]
             sig = g["sigma"][...][idx]
+            rs = g["sigma"][...][ring]
+            ring_stt[t] = (ring_s * ring_s * rs[:, 0] + ring_c * ring_c * rs[:, 1] -
+                           2 * ring_c * ring_s * rs[:, 2])
             computed[t] = {"T": g["T"][...][idx] - par["T0"],
                            "p": (g["p"][...][idx] - par["poro"]["p0"]) if par["poro"] else None,
                            "srr": c * c * sig[:, 0] + s * s * sig[:, 1] + 2 * c * s * sig[:, 2],
@@ -318,6 +329,19 @@ def main(argv):
         label = {"T": "T", "p": "p - p_0"}.get(label, label)
         lines.append(f"| {t:g} | {label}{' - T_0' if label == 'T' else ''} | {cw / div:.2f} {unit} | "
                      f"{ew / div:.2f} {unit} | {100 * e0:+.1f}% | {100 * emax:.1f}% | {at:.3f} |")
+    lines += ["", f"The wall row at every angle ({len(ring)} particles, r = {rall[ring].min():.4f} to "
+              f"{rall[ring].max():.4f} m): its hoop stress against the analytic wall value, and the "
+              "cooled skin's depth sqrt(a_T t) in spacings (below one spacing the skin is thinner "
+              "than the held row).", "",
+              "| t (s) | hoop stress min / mean / max | analytic wall | min / mean / max error | "
+              "sqrt(a_T t) / dx |", "|---|---|---|---|---|"]
+    wall_stt_t = ref.scale * abs(ref.d_t)
+    for t in times:
+        h = ring_stt[t]
+        e = (np.array([h.min(), h.mean(), h.max()]) - wall_stt_t) / wall_stt_t
+        lines.append(f"| {t:g} | {h.min() / 1e6:.2f} / {h.mean() / 1e6:.2f} / {h.max() / 1e6:.2f} MPa | "
+                     f"{wall_stt_t / 1e6:.2f} MPa | {100 * e[0]:+.1f}% / {100 * e[1]:+.1f}% / "
+                     f"{100 * e[2]:+.1f}% | {np.sqrt(par['kappa'] * t) / par['dx']:.2f} |")
     t100 = computed.get(100.0)
     if t100 is not None:
         k = int(np.argmax(t100["srr"]))
