@@ -20,6 +20,9 @@
 //   mechanics_float, htm_float
 //                  mechanics and htm with discretisation.link_precision = "float" (the F and
 //                  momentum loops read W, dWx, dWy in float)
+//   mechanics_hourglass, mechanics_hourglass_float
+//                  mechanics (and with float links) with [mechanics] hourglass = 1.0, as
+//                  smd/tlsph's force has hourglass control (bench/peers)
 // Each whole-step benchmark is step/KIND/side:S/threads:T; each node alone (taken from the
 // htm scene) is node/NAME/side:S/threads:T: the node's body called on its own between two
 // steps of a running simulation (all nodes of one size and thread count are measured in one
