@@ -238,6 +238,8 @@ ElasticLoad elastic_load(const std::string& coupling) {
 // shear excess by more than 2% (HM < none; measured 4.1%). Plane strain's sigma_zz, read
 // among the principal stresses as the criteria do, is the intermediate stress at these
 // maxima. The field is deterministic, so no seed enters. 11 s on 1 thread.
+// The largest tension read is a flaw tip's; the suction's fall of it is a result of this
+// spacing on the lattice (at 0.4 m HM raises it 13%; docs/CASES.md, known gap 6).
 TEST(RoadwayCase, CouplingLoadsTheElasticRock) {
   const std::vector<std::string> order = {"none", "TM", "HM", "HTM"};
   std::vector<ElasticLoad> e;
