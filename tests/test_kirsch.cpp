@@ -66,18 +66,20 @@ struct Pair {
 
 namespace {
 
-/// Kirsch's solution for the scene's hole, far field and rock.
-/// Runs sim with its result in a temporary directory, removed afterwards.
-void run_in_scratch(Simulation& sim, const std::string& name) {
+/// Runs sim with its result in a temporary directory, removed afterwards (one directory per
+/// process and run: another build's test_kirsch may run at the same time).
+RunSummary run_in_scratch(Simulation& sim, const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("htmsph_test_kirsch_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   RunOptions opt;
   opt.out_dir = dir;
-  (void)sim.run(opt);
+  const RunSummary summary = sim.run(opt);
   std::filesystem::remove_all(dir);
+  return summary;
 }
 
+/// Kirsch's solution for the scene's hole, far field and rock.
 Kirsch kirsch_of(const Scene& scene) {
   const double E = *scene.materials[0][Prop::youngs_modulus];
   const double nu = *scene.materials[0][Prop::poisson_ratio];
@@ -114,14 +116,7 @@ void run_kirsch(Precision link_precision, KirschRun& out) {
   const Kirsch K = kirsch_of(scene);
 
   Simulation sim(std::move(scene));
-  // One directory per process: another build's test_kirsch may run at the same time.
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("htmsph_test_kirsch_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  RunOptions opt;
-  opt.out_dir = dir;
-  const RunSummary summary = sim.run(opt);
-  std::filesystem::remove_all(dir);
+  const RunSummary summary = run_in_scratch(sim, "lattice");
   ASSERT_EQ(summary.stage_steps.size(), 1u);
   // The stop rule (residual 1e-5) ended the stage, well before its cap of 6000 steps.
   EXPECT_LT(summary.stage_steps[0], sim.scene().stages[0].steps);
@@ -290,7 +285,7 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
   const double dx = scene.discretisation.spacing;
   const Kirsch K = kirsch_of(scene);
   Simulation sim(std::move(scene));
-  run_in_scratch(sim, "fitted");
+  (void)run_in_scratch(sim, "fitted");
   const Particles& P = sim.state().particles;
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   int count[2] = {0, 0};
@@ -343,7 +338,7 @@ std::vector<std::pair<double, double>> hoop_of_exact_displacement(const std::str
     U.ux[i] = ur * std::cos(th) - ut * std::sin(th);
     U.uy[i] = ur * std::sin(th) + ut * std::cos(th);
   }
-  run_in_scratch(sim, "exact_" + walls);
+  (void)run_in_scratch(sim, "exact_" + walls);
   const Particles& P = sim.state().particles;
   std::vector<std::pair<double, double>> range(4, {1e300, -1e300});
   for (std::size_t i = 0; i < P.n; ++i) {

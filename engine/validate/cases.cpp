@@ -104,7 +104,6 @@ std::vector<Row> seepage_radial(CaseContext& c) {
 std::vector<Row> borehole_cooling(CaseContext& c) {
   const double rb = 0.1, dT = -100.0;
   const double dx = c.spacing();
-  const double rw = rb;
   RunSummary s;
   auto sim = c.run("borehole_cooling", {spacing_set(dx)}, &s);
   const Particles& P = sim->state().particles;
@@ -113,7 +112,7 @@ std::vector<Row> borehole_cooling(CaseContext& c) {
   for (std::size_t i = 0; i < P.n; ++i) {
     const double ri = std::hypot(P.X[i], P.Y[i]);
     if (fixed[i] || ri > 4 * rb) continue;
-    e.add(P.T[i], dT * ref::borehole_wall_step(std::max(ri, rw), rw, 1.0, s.time));
+    e.add(P.T[i], dT * ref::borehole_wall_step(std::max(ri, rb), rb, 1.0, s.time));
   }
   return {make_row("T", over("rb", c.n()), e, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.02,
                    c.quick() ? regression : target)};
@@ -464,7 +463,6 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double beta = *sc.materials[0][Prop::thermal_expansion];
   ref::BoreholeThermoelastic K;
   K.rb = rb;
-  K.rw = rb;
   K.R = 0.8;
   K.a = *sc.materials[0][Prop::thermal_diffusivity];
   K.dT = dT;

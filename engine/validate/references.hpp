@@ -88,9 +88,6 @@ inline double borehole_wall_step(double r, double rb, double a, double t) {
       t);
 }
 
-/// Kirsch (1898): a hole of radius a in an infinite, linear elastic plate, plane strain,
-/// under the far field Sx, Sy (Pa, tension positive); theta from +x, G the shear modulus,
-/// kappa = 3 - 4 nu. m = (Sx + Sy) / 2, d = (Sx - Sy) / 2.
 /// A Cartesian stress rotated to the polar components at the angle theta (rad) about the
 /// origin: sigma_rr and sigma_tt (Pa).
 struct PolarStress {
@@ -101,6 +98,9 @@ inline PolarStress polar_stress(double sxx, double syy, double sxy, double theta
   return {sxx * c * c + syy * s * s + 2 * sxy * s * c, sxx * s * s + syy * c * c - 2 * sxy * s * c};
 }
 
+/// Kirsch (1898): a hole of radius a in an infinite, linear elastic plate, plane strain,
+/// under the far field Sx, Sy (Pa, tension positive); theta from +x, G the shear modulus,
+/// kappa = 3 - 4 nu. m = (Sx + Sy) / 2, d = (Sx - Sy) / 2.
 struct KirschHole {
   double a = 0, Sx = 0, Sy = 0, G = 0, kappa = 0;
 
@@ -237,27 +237,25 @@ struct Terzaghi {
 
 /// Quasi-static plane-strain thermoelastic stresses in a traction-free annulus rb <= r <= R
 /// (unloaded; Timoshenko & Goodier, "Theory of elasticity", Sect. 151, the thick cylinder)
-/// whose temperature change is that of a wall at r_w held at dT from t = 0 in an infinite
-/// medium of diffusivity a (dT for r <= r_w), S = E beta / (1 - nu), beta the linear
-/// expansion (tools/borehole.py gives the infinite plate's, R -> infinity):
+/// whose temperature change is that of its wall r = rb held at dT from t = 0 in an infinite
+/// medium of diffusivity a, S = E beta / (1 - nu), beta the linear expansion
+/// (tools/borehole.py gives the infinite plate's, R -> infinity):
 ///   sigma_rr = S / r^2 [(r^2 - rb^2) / (R^2 - rb^2) I(R) - I(r)],
 ///   sigma_tt = S / r^2 [(r^2 + rb^2) / (R^2 - rb^2) I(R) + I(r) - dT(r) r^2],
-/// I(r) = int_rb^r dT(r') r' dr' = dT (r_w^2 - rb^2) / 2 + int_rw^r, the last by the Stehfest
-/// inverse of dT (r_w K1(q r_w) - r K1(q r)) / (q s K0(q r_w)), q = sqrt(s / a) (Pa, tension
-/// positive).
+/// I(r) = int_rb^r dT(r') r' dr', the Stehfest inverse of
+/// dT (rb K1(q rb) - r K1(q r)) / (q s K0(q rb)), q = sqrt(s / a) (Pa, tension positive).
 struct BoreholeThermoelastic {
-  double rb = 0, rw = 0, R = 0, a = 1, dT = 0, S = 0;
+  double rb = 0, R = 0, a = 1, dT = 0, S = 0;
   [[nodiscard]] double temperature_change(double r, double t) const {
-    return r <= rw ? dT : dT * borehole_wall_step(r, rw, a, t);
+    return r <= rb ? dT : dT * borehole_wall_step(r, rb, a, t);
   }
   [[nodiscard]] double integral(double r, double t) const {
-    if (r <= rw) return dT * (r * r - rb * rb) / 2;
-    return dT * (rw * rw - rb * rb) / 2 +
-           dT * stehfest_invert(
+    if (r <= rb) return 0.0;
+    return dT * stehfest_invert(
                     [&](double s) {
                       const double q = std::sqrt(s / a);
-                      return (rw * std::cyl_bessel_k(1.0, q * rw) - r * std::cyl_bessel_k(1.0, q * r)) /
-                             (q * s * std::cyl_bessel_k(0.0, q * rw));
+                      return (rb * std::cyl_bessel_k(1.0, q * rb) - r * std::cyl_bessel_k(1.0, q * r)) /
+                             (q * s * std::cyl_bessel_k(0.0, q * rb));
                     },
                     t);
   }
