@@ -13,6 +13,9 @@
 //   steady_solve     the steady state from the start field, CG to 1e-10
 //   *_two_level      the same solves with the two-level preconditioner (the engine's
 //                    default solver = "cg"); the plain ones are Jacobi alone ("cg_jacobi")
+//   implicit_steps_two_level  backward-Euler steps one after another (dt as above), each
+//                    solve started from the latest step's change, as the engine's implicit
+//                    heat steps run: the cost of a CG solve per implicit step
 // Counters (rates over wall time, all benchmarks UseRealTime):
 //   unknowns            particles (Dirichlet rows included)
 //   time/unknown        seconds per unknown per call (the console prints ns, us)
@@ -182,6 +185,37 @@ void solve_bench(benchmark::State& state, bool steady, bool two_level = false) {
   if (!converged) state.SkipWithError("CG did not converge");
   set_counters(state, p, static_cast<double>(iterations));
 }
+// Implicit steps one after another, as the engine's implicit heat runs them: each solve
+// starts from the latest step's change (solve_diffusion_system with dt), the field evolving
+// from the start field; ten steps before the timing so that the start guess is warm.
+void implicit_steps_bench(benchmark::State& state) {
+  Problem& p = problem(state.range(0));
+  const auto threads = bench::limit_threads(state.range(1));
+  const DiffusionOperator op = p.op();
+  const double dt = 100 * p.dt_explicit;
+  std::vector<double> diag(p.n, 0.0);
+  for (std::size_t i = 0; i < p.n; ++i) diag[i] = p.capacity[i] / dt;
+  const DiffusionSystem sys{op, cspan(p.volume), cspan(diag), cspan(p.fixed)};
+  DiffusionScratch scratch;
+  set_coarse_grid(scratch, cspan(p.X), cspan(p.Y), kDx);
+  std::vector<double> x = p.start;
+  bool converged = true;
+  for (int s = 0; s < 10; ++s) {
+    converged = converged && solve_diffusion_system(sys, mspan(x), cspan(p.source), kTolerance,
+                                                    scratch, dt).converged;
+  }
+  std::int64_t iterations = 0, steps = 0;
+  for (auto _ : state) {
+    const DiffusionSolveResult r = solve_diffusion_system(sys, mspan(x), cspan(p.source),
+                                                          kTolerance, scratch, dt);
+    iterations += r.iterations;
+    ++steps;
+    converged = converged && r.converged;
+    benchmark::ClobberMemory();
+  }
+  if (!converged) state.SkipWithError("CG did not converge");
+  set_counters(state, p, steps > 0 ? static_cast<double>(iterations) / static_cast<double>(steps) : 0.0);
+}
 void implicit_solve_bench(benchmark::State& state) { solve_bench(state, false); }
 void steady_solve_bench(benchmark::State& state) { solve_bench(state, true); }
 void implicit_two_level_bench(benchmark::State& state) { solve_bench(state, false, true); }
@@ -215,6 +249,8 @@ BENCHMARK(implicit_two_level_bench)->Name("implicit_solve_two_level")->Apply(siz
     ->MinTime(0.3)->Unit(benchmark::kMillisecond);
 BENCHMARK(steady_two_level_bench)->Name("steady_solve_two_level")->Apply(size_args)
     ->Iterations(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(implicit_steps_bench)->Name("implicit_steps_two_level")->Apply(size_args)
+    ->MinTime(0.3)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(explicit_step_bench)->Name("explicit_step/smoke")->Apply(smoke_args);
 BENCHMARK(implicit_solve_bench)->Name("implicit_solve/smoke")->Apply(smoke_args);

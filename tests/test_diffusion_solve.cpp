@@ -312,6 +312,53 @@ TEST(DiffusionSolve, DirectReusesItsFactorWhileTheMatrixIsUnchanged) {
   EXPECT_EQ(x[25], held);
 }
 
+// CG keeps its coarse level (and the float entries) while the assembled matrix is unchanged
+// bitwise and prepares it anew when a value or the pattern changes, as the direct solver
+// keeps its factor. Reference: a fresh scratch, which prepares everything: every solve,
+// reused or not, gives its bits (the level is a function of the matrix alone, so a resumed
+// run solves with the same numbers), on the double and on the float matrix.
+TEST(DiffusionSolve, CgKeepsItsCoarseLevelWhileTheMatrixIsUnchanged) {
+  for (const bool single : {false, true}) {
+    SCOPED_TRACE(single ? "float matrix" : "double matrix");
+    Chain chain(400, 1e-3);
+    chain.fixed[0] = 1;
+    std::vector<double> x = random_field(chain.n, 3), source(chain.n, 0.0);
+    source[200] = 1.0;
+    DiffusionScratch ws;
+    const auto two_level = [&](DiffusionScratch& w) {
+      w.single_matrix = single;
+      w.aggregate.resize(chain.n);
+      for (std::size_t i = 0; i < chain.n; ++i) w.aggregate[i] = static_cast<std::int32_t>(i / 16);
+      w.aggregates = static_cast<std::int32_t>((chain.n + 15) / 16);
+    };
+    two_level(ws);
+    // one solve with ws (reusing what it holds), one with a fresh scratch, bitwise the same
+    const auto step = [&](bool expect_prepared) {
+      std::vector<double> fresh = x;
+      DiffusionScratch wf;
+      two_level(wf);
+      const DiffusionSolveResult rf = solve_diffusion_system(chain.system(), fresh, source, 1e-12, wf);
+      const DiffusionSolveResult r = solve_diffusion_system(chain.system(), x, source, 1e-12, ws);
+      EXPECT_TRUE(r.converged && rf.converged);
+      EXPECT_EQ(r.factorised, expect_prepared);
+      EXPECT_TRUE(rf.factorised);
+      EXPECT_EQ(r.iterations, rf.iterations);
+      EXPECT_EQ(x, fresh);
+    };
+    step(true);
+    step(false);  // a new right-hand side only
+    step(false);
+    chain.diagonal.assign(chain.n, 1.001e-3);  // another dt
+    step(true);
+    step(false);
+    chain.lambda[100] *= 1.5;  // another conductivity
+    step(true);
+    chain.fixed[300] = 1;  // another pattern
+    step(true);
+    step(false);
+  }
+}
+
 // A steady solve (no capacity) of a chain with no fixed row is singular: the factorisation
 // reports it as not converged instead of returning garbage as a solution.
 TEST(DiffusionSolve, DirectReportsASingularSteadySystem) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include <Eigen/OrderingMethods>
@@ -93,6 +94,7 @@ void set_coarse_grid(DiffusionScratch& scratch, std::span<const double> X,
   scratch.aggregate.assign(n, 0);
   scratch.aggregates = 0;
   scratch.coarse.reset();
+  scratch.prepared = false;
   if (n == 0 || !(spacing > 0) || cells_per_side < 1) return;
   double x0 = X[0], y0 = Y[0], x1 = x0, y1 = y0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -196,7 +198,8 @@ bool prepare_coarse(const DiffusionSystem& sys, DiffusionScratch& w) {
 }
 
 /// z += P A_c^-1 P^T r (the coarse correction; fixed rows: r = 0 and no correction).
-void coarse_correct(DiffusionScratch& w) {
+/// Returns r . z after it, summed in the same pass over dot()'s fixed chunks.
+double coarse_correct(DiffusionScratch& w) {
   CoarseLevel& c = *w.coarse;
   const std::size_t n = w.r.size();
   // P^T r per aggregate, its rows in row order
@@ -208,10 +211,13 @@ void coarse_correct(DiffusionScratch& w) {
     }
   });
   c.ec = c.llt.solve(c.rc);
-  for_rows(n, [&](std::size_t b, std::size_t e) {
+  return sum_rows<double>(n, [&](std::size_t b, std::size_t e) {
+    double s = 0;
     for (std::size_t i = b; i < e; ++i) {
       if (!w.fixed[i]) w.z[i] += c.ec[w.aggregate[i]];
+      s += w.r[i] * w.z[i];
     }
+    return s;
   });
 }
 
@@ -368,14 +374,42 @@ double matrix_apply(const DiffusionScratch& w, const DiffusionSystem& sys,
 /// preconditioner. Returns the system with its fixed rows in w.fixed.
 DiffusionSystem assemble_cg(const DiffusionSystem& sys_in, std::size_t n, DiffusionScratch& w) {
   for (auto* v : {&w.b, &w.r, &w.z, &w.p, &w.q, &w.inv}) v->assign(n, 0.0);
-  w.off.assign(sys_in.op.neighbour.size(), 0.0);
+  w.off_new.resize(sys_in.op.neighbour.size());  // every entry written below
   w.fixed.assign(sys_in.fixed.begin(), sys_in.fixed.end());
   DiffusionSystem sys = sys_in;
   sys.fixed = cspan(w.fixed);
   for_rows(n, [&](std::size_t b, std::size_t e) {
-    diffusion_system_entries(sys, mspan(w.inv), mspan(w.off), b, e);
+    diffusion_system_entries(sys, mspan(w.inv), mspan(w.off_new), b, e);
   });
-  if (w.single_matrix) {
+  // Rows that cannot be solved for (a steady solve's free rows without a diagonal, isolated
+  // particles: every link weight 0, so no entry refers to them) keep their value.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(w.inv[i] > 0)) w.fixed[i] = 1, w.inv[i] = 1;
+  }
+  return sys;
+}
+
+/// Whether two arrays hold the same bits.
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+/// After assemble_cg: whether the matrix (w.inv holding the diagonal, w.off_new, w.fixed) is
+/// the one the coarse level was prepared for (w.prepared_diag, w.off, w.prepared_fixed).
+bool same_matrix(const DiffusionScratch& w) {
+  if (!w.prepared || w.prepared_single != w.single_matrix) return false;
+  if (w.prepared_two_level && !(w.coarse && w.coarse->ready)) return false;  // reset since
+  return same_bits(w.inv, w.prepared_diag) && same_bits(w.off_new, w.off) &&
+         same_bits(w.fixed, w.prepared_fixed);
+}
+
+/// What assemble_cg leaves for the solve of a new matrix: the float entries ([discretisation]
+/// precision = "float"), the diagonal in w.diag and w.inv inverted (the Jacobi
+/// preconditioner). A solve of the matrix prepared last keeps w.diag, w.off_single and reads
+/// only w.inv's inverse again.
+void finish_cg(const DiffusionSystem& sys, std::size_t n, DiffusionScratch& w, bool same) {
+  if (w.single_matrix && !same) {
     // the entries rounded to float; the diagonal takes their rounding (row sums kept)
     w.off_single.resize(w.off.size());
     for_rows(n, [&](std::size_t b, std::size_t e) {
@@ -389,14 +423,10 @@ DiffusionSystem assemble_cg(const DiffusionSystem& sys_in, std::size_t n, Diffus
       }
     });
   }
-  // Rows that cannot be solved for (a steady solve's free rows without a diagonal, isolated
-  // particles: every link weight 0, so no entry refers to them) keep their value.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!(w.inv[i] > 0)) w.fixed[i] = 1, w.inv[i] = 1;
-  }
-  w.diag.assign(w.inv.begin(), w.inv.end());
-  for (double& d : w.inv) d = 1.0 / d;
-  return sys;
+  if (!same) w.diag.assign(w.inv.begin(), w.inv.end());
+  for_rows(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) w.inv[i] = 1.0 / w.diag[i];
+  });
 }
 
 /// CG's start: b from the old values, then x moved along the latest transient change (a
@@ -454,15 +484,26 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   if (w.direct) return solve_direct(sys_in, x, source, tolerance, w);
   const std::size_t n = x.size();
   const DiffusionSystem sys = assemble_cg(sys_in, n, w);
-  const bool two_level = prepare_coarse(sys, w);
+  const bool same = same_matrix(w);
+  if (!same) {  // kept before finish_cg moves the diagonal by the float rounding
+    w.prepared_diag = w.inv;
+    w.off.swap(w.off_new);
+    w.prepared_fixed = w.fixed;
+  }
+  finish_cg(sys, n, w, same);
+  if (!same) {
+    w.prepared_two_level = prepare_coarse(sys, w);
+    w.prepared = true;
+    w.prepared_single = w.single_matrix;
+  }
+  const bool two_level = w.prepared_two_level;
   cg_start(sys, x, source, dt, w);
-  if (two_level) coarse_correct(w);
+  double rz = two_level ? coarse_correct(w) : dot(cspan(w.r), cspan(w.z));
   std::copy(w.z.begin(), w.z.end(), w.p.begin());
   const double r0 = std::sqrt(dot(cspan(w.r), cspan(w.r)));
   double ref = std::sqrt(dot(cspan(w.b), cspan(w.b)));
   if (!(ref > 0)) ref = r0;
   const double goal = tolerance * ref;
-  double rz = dot(cspan(w.r), cspan(w.z));
   double rn = r0;
   std::int64_t it = 0;
   const std::int64_t max_it = std::max<std::int64_t>(1000, 4 * static_cast<std::int64_t>(n));
@@ -488,10 +529,7 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
       }
       return s;
     });
-    if (two_level) {
-      coarse_correct(w);
-      d.rz = dot(cspan(w.r), cspan(w.z));
-    }
+    if (two_level) d.rz = coarse_correct(w);  // r . z after the correction
     ++it;
     rn = std::sqrt(d.rr);
     const double beta = d.rz / rz;
@@ -508,6 +546,7 @@ DiffusionSolveResult solve_diffusion_system(const DiffusionSystem& sys_in, std::
   }
   w.last_dt = dt;
   DiffusionSolveResult res;
+  res.factorised = !same;
   res.iterations = it;
   res.residual = ref > 0 ? rn / ref : 0.0;
   res.converged = !(rn > goal);

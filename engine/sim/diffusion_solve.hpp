@@ -38,7 +38,8 @@ struct CoarseLevel;
 /// sparse factorisation instead of CG (the scene's [heat] / [seepage] solver = "direct").
 struct DiffusionScratch {
   std::vector<double> b, r, z, p, q, inv, diag;
-  std::vector<double> off;  // CG: the off-diagonal entries, per link
+  std::vector<double> off;      // CG: the off-diagonal entries, per link
+  std::vector<double> off_new;  // CG: this solve's, until compared with off
   /// CG: the products read the off-diagonal entries in single precision (`off_single`;
   /// [discretisation] precision = "float"), the diagonal moved by their rounding so that
   /// every row's sum, and with it the conservation of the operator, is kept.
@@ -51,6 +52,13 @@ struct DiffusionScratch {
   std::vector<std::int32_t> aggregate;
   std::int32_t aggregates = 0;
   std::shared_ptr<CoarseLevel> coarse;
+  /// CG: the matrix the coarse level was last prepared for (its diagonal, `off` and the
+  /// fixed rows, bitwise); a solve whose assembled matrix equals it keeps the coarse factor
+  /// (and the float entries) instead of preparing them again. The level is a function of
+  /// the matrix alone, so a resumed run, which prepares it anew, solves with the same numbers.
+  std::vector<double> prepared_diag;
+  std::vector<std::uint8_t> prepared_fixed;
+  bool prepared = false, prepared_two_level = false, prepared_single = false;
   /// CG's start of a transient solve: the change x - x_old of the latest transient solve
   /// and its step (0: none yet, or a steady solve came last). The model keeps these in its
   /// checkpoint section, so that a resumed run starts its solves where the original did.
@@ -84,7 +92,8 @@ struct DiffusionSolveResult {
   std::int64_t iterations = 0;  // CG iterations; direct: 0
   double residual = 0;          // final |r| / |b| (|b| over the unknowns)
   bool converged = true;
-  bool factorised = false;      // direct: the matrix changed and was factorised anew
+  bool factorised = false;      // the matrix changed: direct: factorised anew; CG: its
+                                // coarse level (and float entries) prepared anew
 };
 
 /// Solve M x = b for the system `sys` (its `fixed` rows keep the values in x), b from
