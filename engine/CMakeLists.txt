@@ -84,6 +84,7 @@ add_library(htmsph_sim STATIC
   sim/seepage.cpp
   sim/active_coupling.cpp
   sim/diffusion_driver.cpp
+  sim/wall_mirror.cpp
   sim/diffusion_solve.cpp
   sim/output.cpp
   sim/progress.cpp

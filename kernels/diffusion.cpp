@@ -145,6 +145,14 @@ void diffusion_system_apply(const DiffusionSystem& s, std::span<const double> x,
       acc += link_weight(op, i, k) * (xi - xj);
     }
     y[i] = s.diagonal[i] * xi + s.volume[i] * acc;
+    if (!s.wall_diag.empty()) {
+      double wall = s.wall_diag[i] * xi;
+      for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+        const std::uint32_t j = op.neighbour[k];
+        if (s.fixed[j] == 0 && takes_part(op.active, j)) wall += s.wall_off[k] * x[j];
+      }
+      y[i] += wall;
+    }
   }
 }
 
@@ -179,9 +187,14 @@ void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
       }
       const double w = link_weight(op, i, k);
       acc += w;
-      offdiag[k] = s.fixed[op.neighbour[k]] != 0 ? 0.0 : -s.volume[i] * w;
+      const std::uint32_t j = op.neighbour[k];
+      offdiag[k] = s.fixed[j] != 0 ? 0.0 : -s.volume[i] * w;
+      if (!s.wall_off.empty() && s.fixed[j] == 0 && takes_part(op.active, j)) {
+        offdiag[k] += s.wall_off[k];
+      }
     }
     diag[i] = free_row ? s.diagonal[i] + s.volume[i] * acc : 1.0;
+    if (free_row && !s.wall_diag.empty()) diag[i] += s.wall_diag[i];
   }
 }
 

@@ -93,11 +93,16 @@ void diffusion_explicit_reference(const DiffusionOperator& op, std::span<const d
 ///   M x = b,   (M x)_i = d_i x_i + V_i sum_k f_k A_j lambda_ij c_k (x_i - [j free] x_j)
 /// for free rows (d_i = capacity_i / dt, 0 for the steady state), (M x)_i = x_i for fixed
 /// rows (Dirichlet; inactive rows count as fixed). Fixed neighbours' values go to b.
+/// A wall held by mirror values (engine/sim/wall_mirror.hpp) adds, for a free row i,
+/// wall_diag_i x_i + sum_k wall_off_k x_j over its free neighbours j to (M x)_i (both empty:
+/// none); its values go to b through the source.
 struct DiffusionSystem {
   DiffusionOperator op;
   std::span<const double> volume;       // V_i (m^3)
   std::span<const double> diagonal;     // d_i (W/K)
   std::span<const std::uint8_t> fixed;  // 1: Dirichlet row (value in x, b)
+  std::span<const double> wall_diag{};  // W/K per row
+  std::span<const double> wall_off{};   // W/K per link
 };
 
 /// y = M x over rows [begin, end).
@@ -112,8 +117,9 @@ void diffusion_system_rhs(const DiffusionSystem& s, std::span<const double> phi,
 
 /// The entries of M for rows [begin, end), for a direct solver: diag_i = M_ii (1 for fixed
 /// and inactive rows) and, per link k of row i, offdiag_k = M_ij = -V_i f_k A_j lambda_ij c_k
-/// for a free row i and a free neighbour j, 0 otherwise (fixed neighbours go to b). A free
-/// row with no diagonal (an isolated particle of a steady solve) gets diag_i = 0.
+/// (+ wall_off_k) for a free row i and a free neighbour j, 0 otherwise (fixed neighbours go
+/// to b); wall_diag_i joins a free row's diagonal. A free row with no diagonal (an isolated
+/// particle of a steady solve) gets diag_i = 0.
 void diffusion_system_entries(const DiffusionSystem& s, std::span<double> diag,
                               std::span<double> offdiag, std::size_t begin, std::size_t end);
 

@@ -216,6 +216,60 @@ TEST(BoreholeCase, FittedWallsKeepTheColdShockAxisymmetric) {
   EXPECT_LT(std::sqrt(Tvar), 0.1);
 }
 
+// The temperature held at the wall itself ([[boundary]] at = "wall", engine/sim/wall_mirror.hpp;
+// the pore pressure too) against the wall row ("row", the default), the scene at 0.02 m (its
+// fitted rings), t = 1000 s, against radial conduction from a wall held at r = r_b
+// (engine/validate/references.hpp, BoreholeThermoelastic::temperature_change), relative to
+// the step |T_w - T_0| = 120 K, over the particles within 4 r_b: all of them, and those a
+// spacing or more from the wall (the row's first ring is held at T_w, half a spacing out).
+// Measured: the row 11.7% (all; its held ring) and 4.8% (beyond the first ring); at the wall
+// 1.7% and 1.7% (implicit, the scene's steps), 1.3% (explicit: the last decade's 20 steps of
+// 45 s as 60 of 15 s, the stable limit being 19.6 s). Tolerances: 3% for the wall over all
+// particles (the physics target is 2% at the case's 0.01 m, where it reads 0.9%), and half
+// the row's error beyond the first ring.
+TEST(BoreholeCase, TemperatureHeldAtTheWallFollowsTheGeometricRadius) {
+  const fs::path scene = fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml";
+  struct Worst {
+    double all = 0, beyond = 0;  // largest error / 120 K: every particle, r >= r_b + dx
+  };
+  const auto worst = [&](std::vector<std::string> o, const std::string& dir) {
+    o.emplace_back("discretisation.spacing=\"0.02 m\"");
+    Simulation sim(load_scene(scene, o));
+    RunOptions opt;
+    opt.out_dir = fresh_dir(dir);
+    opt.threads = 2;
+    const RunSummary r = sim.run(opt);
+    EXPECT_NEAR(r.time, 1000.0, 1.0);
+    reference::BoreholeThermoelastic ref;
+    ref.rb = sim.scene().domain.holes.at(0).radius;
+    ref.a = 5.1e-6;
+    ref.dT = 80.0 - 200.0;
+    const double dx = sim.scene().discretisation.spacing;
+    const Particles& P = sim.state().particles;
+    Worst w;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double rr = std::hypot(P.X[i], P.Y[i]);
+      if (rr > 4 * ref.rb) continue;
+      const double e = std::abs((P.T[i] - 200.0) - ref.temperature_change(rr, r.time)) / 120.0;
+      w.all = std::max(w.all, e);
+      if (rr >= ref.rb + dx) w.beyond = std::max(w.beyond, e);
+    }
+    return w;
+  };
+  const Worst row = worst({}, "bh_held_row");
+  const Worst wall = worst({"boundary[0].at=\"wall\"", "boundary[1].at=\"wall\""}, "bh_held_wall");
+  const Worst expl = worst({"boundary[0].at=\"wall\"", "boundary[1].at=\"wall\"",
+                            "heat.method=\"explicit\"", "stage[6].dt=\"15 s\"", "stage[6].steps=60"},
+                           "bh_held_wall_explicit");
+  std::cout << "[borehole held] largest T error within 4 r_b at 1000 s (all / beyond the first "
+               "ring): row " << 100 * row.all << "% / " << 100 * row.beyond << "%, wall "
+            << 100 * wall.all << "% / " << 100 * wall.beyond << "%, explicit " << 100 * expl.all
+            << "% / " << 100 * expl.beyond << "%\n";
+  EXPECT_LT(wall.all, 0.03);
+  EXPECT_LT(expl.all, 0.03);
+  EXPECT_LT(wall.beyond, 0.5 * row.beyond);
+}
+
 // The coupling ramp ([[stage]] coupling_ramp_steps, docs/MECHANICS.md): the first cooling
 // decade on a 0.6 m block at 0.02 m, then its equilibrium stage, with a uniform tensile
 // strength of 60 MPa, between the relaxed hoop stress at the wall (E beta |dT| / (1 - nu) =

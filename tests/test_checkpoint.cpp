@@ -313,6 +313,31 @@ TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
   resume_each(ckpt, resumed, plain, {5, 10, 15, 20, 30, 41}, a.steps);
 }
 
+// Values held at the wall itself ([[boundary]] at = "wall", the mirror of
+// engine/sim/wall_mirror.hpp) for the temperature and the pore pressure, the borehole as
+// above: the walls' values and which holes hold them are part of the models' sections, so a
+// run resumed within a cooling stage, at its end and in an equilibrium is bitwise the same.
+TEST(Checkpoint, ResumedWallConditionsHoldAtTheWall) {
+  auto borehole = [](std::vector<std::string> o) {
+    for (const char* k : {"discretisation.spacing=\"0.08 m\"", "discretisation.fitted_layers=1",
+                          "boundary[0].at=\"wall\"", "boundary[1].at=\"wall\"",
+                          "stage[0].steps=10", "stage[1].steps=20", "stage[2].steps=10",
+                          "stage[3].steps=20", "stage[4].steps=10", "stage[5].steps=20",
+                          "stage[6].steps=10", "stage[7].steps=20"}) {
+      o.emplace_back(k);
+    }
+    return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml", o);
+  };
+  const fs::path plain = fresh_dir("bhw_plain"), ckpt = fresh_dir("bhw_ckpt"),
+                 resumed = fresh_dir("bhw_resumed");
+  const RunSummary a = run_into(borehole({}), plain, 2);
+  const RunSummary b =
+      run_into(borehole({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
+  ASSERT_EQ(a.steps, 120);
+  ASSERT_EQ(b.steps, 120);
+  resume_each(ckpt, resumed, plain, {5, 10, 30, 41}, a.steps);
+}
+
 TEST(Checkpoint, KeepsTheNewestK) {
   const fs::path dir = fresh_dir("keep");
   const RunSummary s = run_into(roadway({"checkpoint.every_steps=5", "checkpoint.keep=3"}), dir, 2);

@@ -132,6 +132,39 @@ TEST(SceneErrors, FittedWallsNeedRoomAroundTheHole) {
   expect_error(kind, line_of(kind, "walls"), "discretisation.walls", {"\"lattice\"", "\"fitted\""});
 }
 
+// [[boundary]] at = "wall": only for a held temperature, pore pressure or head on the wall of
+// a circular hole open from the start; a value other than "row" or "wall" is refused.
+TEST(SceneErrors, HeldAtTheWallOnlyOnACircularHolesWall) {
+  const std::string heat = with(with("mechanics = true", "mechanics = true\nheat = true"),
+                                "poisson_ratio = 0.25",
+                                "poisson_ratio = 0.25\nthermal_conductivity = 3.0\nspecific_heat = 800");
+  const std::string held = heat + "\n[[boundary]]\nregion = \"wall:bore\"\nfield = \"temperature\"\n"
+                                  "value = \"20 degC\"\nat = \"wall\"\n";
+  EXPECT_NO_THROW((void)parse_scene(held, "bad.toml"));
+  const std::string allowed = "temperature, pore_pressure or head on wall:HOLE of a circular hole open from the start";
+  // a mechanical condition
+  const std::string mech = with(heat, "value = 0.0", "value = 0.0\nat = \"wall\"");
+  expect_error(mech, line_of(mech, "at = \"wall\""), "boundary[0].at",
+               {"\"wall\" for field \"normal_displacement\"", allowed});
+  // a region that is not a hole's wall
+  const std::string side = held.substr(0, held.rfind("region = \"wall:bore\"")) + "region = \"right\"\n" +
+                           "field = \"temperature\"\nvalue = \"20 degC\"\nat = \"wall\"\n";
+  expect_error(side, line_of(side, "at = \"wall\""), "boundary[1].at", {"on region \"right\"", allowed});
+  // a flux
+  const std::string flux = with(held, "field = \"temperature\"\nvalue = \"20 degC\"",
+                                "field = \"heat_flux\"\nvalue = \"1 W/m^2\"");
+  expect_error(flux, line_of(flux, "at = \"wall\""), "boundary[1].at", {"for field \"heat_flux\"", allowed});
+  // a hole excavated by a stage
+  const std::string later = with(held, "kind = \"loading\"\nsteps = 10",
+                                 "kind = \"loading\"\nsteps = 10\n\n[[stage]]\nname = \"dig\"\n"
+                                 "kind = \"excavation\"\nexcavate = [\"bore\"]\nsteps = 10");
+  expect_error(later, line_of(later, "at = \"wall\""), "boundary[1].at",
+               {"excavated at stage \"dig\"", allowed});
+  // another word
+  const std::string word = with(held, "at = \"wall\"", "at = \"surface\"");
+  expect_error(word, line_of(word, "at = \"surface\""), "boundary[1].at", {"\"row\"", "\"wall\""});
+}
+
 // [[stage]] coupling_ramp_steps: only with a temperature or pore pressure, in a stage that
 // moves the rock (a ramp longer than the stage is cut to its steps, not refused).
 TEST(SceneErrors, CouplingRampOnlyWhereTheRockMovesUnderAField) {

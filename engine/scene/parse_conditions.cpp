@@ -97,7 +97,7 @@ Needs needs_of_quantity(const std::string& q) {
 
 std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<std::string>& regions,
                                       const std::vector<Stage>& stages, const Physics& physics,
-                                      const Domain& /*domain*/) {
+                                      const Domain& domain) {
   const Context& ctx = top.context();
   std::vector<std::string> field_names;
   for (const auto& s : bc_specs) field_names.emplace_back(s.name);
@@ -108,7 +108,7 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
   const auto tables = top.table_array("boundary");
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const std::string path = index_path("boundary", i);
-    const TableReader r(ctx, *tables[i], path, {"region", "field", "value", "stages"});
+    const TableReader r(ctx, *tables[i], path, {"region", "field", "value", "stages", "at"});
     Boundary b;
     b.where = r.where();
     b.region = r.required_string("region", "a known region: " + join(regions));
@@ -133,6 +133,27 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
         }
       }
       b.stages = std::move(*names);
+    }
+    if (auto at = r.choice("at", {"row", "wall"})) b.at_wall = *at == 1;
+    if (b.at_wall) {
+      const std::string allowed =
+          "at = \"wall\" for a temperature, pore_pressure or head on wall:HOLE of a circular "
+          "hole open from the start; \"row\" (the default) otherwise";
+      const bool held = b.field == BcField::temperature || b.field == BcField::pore_pressure ||
+                        b.field == BcField::head;
+      if (!held) r.fail("at", "\"wall\" for field " + quote(spec.name), allowed);
+      const Hole* hole = nullptr;
+      for (const Hole& h : domain.holes) {
+        if ("wall:" + h.name == b.region) hole = &h;
+      }
+      if (hole == nullptr) r.fail("at", "\"wall\" on region " + quote(b.region), allowed);
+      if (hole->shape != HoleShape::circle) {
+        r.fail("at", "\"wall\" on the roadway " + quote(hole->name), allowed);
+      }
+      if (!hole->excavate_at.empty()) {
+        r.fail("at", "\"wall\" on " + quote(hole->name) + ", excavated at stage " +
+                         quote(hole->excavate_at), allowed);
+      }
     }
     out.push_back(std::move(b));
   }

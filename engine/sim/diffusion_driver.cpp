@@ -1,10 +1,14 @@
 #include "engine/sim/diffusion_driver.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "engine/io/checkpoint_file.hpp"
+#include "engine/links/links.hpp"
 #include "engine/sim/run_error.hpp"
 
 namespace htmsph {
@@ -34,6 +38,51 @@ bool DiffusionDriver::runs_in(std::size_t s) const {
 void DiffusionDriver::clear_conditions() {
   fixed_.assign(state_.particles.n, 0);
   source_.assign(state_.particles.n, 0.0);
+  wall_value_.assign(state_.particles.n, std::numeric_limits<double>::quiet_NaN());
+  wall_holes_.clear();
+}
+
+const WallMirror& DiffusionDriver::hold_at_wall(const Boundary& b) {
+  const auto& holes = scene_.domain.holes;
+  std::size_t h = 0;
+  while (h < holes.size() && "wall:" + holes[h].name != b.region) ++h;
+  // the scene's reader allows at = "wall" on the wall of a circular hole only
+  if (h == holes.size() || holes[h].shape != HoleShape::circle) {
+    throw std::invalid_argument("at = \"wall\" on " + b.region + ", not a circular hole's wall");
+  }
+  if (mirrors_.size() != holes.size()) {
+    mirrors_.resize(holes.size());
+    mirror_built_.assign(holes.size(), 0);
+  }
+  if (!mirror_built_[h]) {
+    mirrors_[h] = WallMirror(state_, holes[h], sph_kernel_of(scene_.discretisation), area_);
+    mirror_built_[h] = 1;
+  }
+  const auto index = static_cast<std::int32_t>(h);
+  if (std::find(wall_holes_.begin(), wall_holes_.end(), index) == wall_holes_.end()) {
+    wall_holes_.push_back(index);
+  }
+  return mirrors_[h];
+}
+
+bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const double> phi) {
+  if (wall_holes_.empty()) return false;
+  const Particles& P = state_.particles;
+  if (wall_diag_.size() != P.n) {
+    wall_diag_.assign(P.n, 0.0);
+    wall_b_.assign(P.n, 0.0);
+    wall_off_.assign(state_.links.size(), 0.0);
+  }
+  // every built mirror's entries cleared (a wall of an earlier stage leaves none), then the
+  // walls of this stage added
+  for (std::size_t h = 0; h < mirrors_.size(); ++h) {
+    if (mirror_built_[h]) mirrors_[h].clear(o, wall_diag_, wall_off_, wall_b_);
+  }
+  for (const std::int32_t h : wall_holes_) {
+    mirrors_[static_cast<std::size_t>(h)].add(o, cspan(P.volume), cspan(fixed_), phi,
+                                              cspan(wall_value_), wall_diag_, wall_off_, wall_b_);
+  }
+  return true;
 }
 
 bool DiffusionDriver::fixes(BcField f) const {
@@ -77,6 +126,15 @@ void DiffusionDriver::advance(std::vector<double>& phi, std::span<const double> 
   }
   const Particles& P = state_.particles;
   const DiffusionOperator o = op();
+  if (wall_terms(o, cspan(phi))) {  // the walls' share of the rate, from the current phi
+    wall_source_.assign(source.begin(), source.end());
+    for (const std::int32_t h : wall_holes_) {
+      mirrors_[static_cast<std::size_t>(h)].add_rate(o, cspan(phi), cspan(wall_diag_),
+                                                     cspan(wall_off_), cspan(wall_b_),
+                                                     wall_source_);
+    }
+    source = cspan(wall_source_);
+  }
   // the neighbours' records first (phi, area, conductivities), then the link sums read them
   const std::span<double> rec = records();
   for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_diffusion(o, cspan(phi), rec, b, e); });
@@ -93,7 +151,14 @@ void DiffusionDriver::solve(std::vector<double>& phi, std::span<const double> so
                             bool steady, DiffusionStats& stats) {
   const Particles& P = state_.particles;
   for (std::size_t i = 0; i < P.n; ++i) diag_[i] = steady ? 0.0 : capacity_[i] / dt;
-  const DiffusionSystem sys{op(), cspan(P.volume), cspan(diag_), cspan(fixed_)};
+  DiffusionSystem sys{op(), cspan(P.volume), cspan(diag_), cspan(fixed_)};
+  if (wall_terms(sys.op, cspan(phi))) {
+    sys.wall_diag = cspan(wall_diag_);
+    sys.wall_off = cspan(wall_off_);
+    wall_source_.assign(source.begin(), source.end());
+    for (std::size_t i = 0; i < P.n; ++i) wall_source_[i] += wall_b_[i];
+    source = cspan(wall_source_);
+  }
   const DiffusionSolveResult res = solve_diffusion_system(
       sys, mspan(phi), source, options_.tolerance, scratch_, steady ? 0.0 : dt);
   stats.iterations = res.iterations;
@@ -140,6 +205,10 @@ void DiffusionDriver::save(StateRecord& out, const DiffusionKeys& keys) const {
   out.put(keys.conductivity, conductivity_);
   if (*keys.broken_conductivity != '\0') out.put(keys.broken_conductivity, broken_);
   out.put("fixed", fixed_);
+  if (!wall_holes_.empty()) {
+    out.put("wall_value", wall_value_);
+    out.put("wall_holes", std::vector<double>(wall_holes_.begin(), wall_holes_.end()));
+  }
   save_start_guess(out, scratch_);
 }
 
@@ -149,6 +218,27 @@ void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
   conductivity_ = in.get<double>(keys.conductivity);
   if (*keys.broken_conductivity != '\0') broken_ = in.get<double>(keys.broken_conductivity);
   fixed_ = in.get<std::uint8_t>("fixed");
+  wall_value_.assign(state_.particles.n, std::numeric_limits<double>::quiet_NaN());
+  wall_holes_.clear();
+  if (in.has("wall_value") && in.has("wall_holes")) {
+    const auto& holes = scene_.domain.holes;
+    wall_value_ = in.get<double>("wall_value");
+    if (wall_value_.size() != state_.particles.n) {
+      throw CheckpointError("checkpoint section " + in.name + ": wall_value of another length",
+                            true);
+    }
+    for (const double h : in.get<double>("wall_holes")) {
+      if (!(h >= 0) || h >= static_cast<double>(holes.size()) ||
+          holes[static_cast<std::size_t>(h)].shape != HoleShape::circle) {
+        throw CheckpointError("checkpoint section " + in.name +
+                                  ": wall_holes names no circular hole of the scene",
+                              true);
+      }
+      Boundary b;
+      b.region = "wall:" + holes[static_cast<std::size_t>(h)].name;
+      (void)hold_at_wall(b);
+    }
+  }
   load_start_guess(in, scratch_);
 }
 

@@ -21,6 +21,7 @@
 #include "engine/sim/parallel.hpp"
 #include "engine/sim/sim_state.hpp"
 #include "engine/sim/spans.hpp"
+#include "engine/sim/wall_mirror.hpp"
 #include "kernels/coupling_sources.hpp"
 #include "kernels/diffusion.hpp"
 
@@ -129,6 +130,12 @@ class DiffusionDriver {
   /// The particles of `b`'s region that take part.
   [[nodiscard]] std::vector<std::uint32_t> members(const Boundary& b) const;
   [[nodiscard]] bool fixes(BcField f) const;
+  /// The mirror of the hole whose wall b names (at = "wall"), built on first use; its index
+  /// joins wall_holes_.
+  const WallMirror& hold_at_wall(const Boundary& b);
+  /// The walls' matrix terms into wall_diag_, wall_off_ and the right-hand side's into
+  /// wall_b_ for the field phi (its fixed values); false when no wall holds a value.
+  bool wall_terms(const DiffusionOperator& o, std::span<const double> phi);
 
   const Scene& scene_;
   const DiffusionOptions& options_;
@@ -145,6 +152,14 @@ class DiffusionDriver {
   std::vector<double> next_, diag_;   // scratch
   std::vector<double> records_;       // the explicit step's neighbour records
   DiffusionScratch scratch_;          // the solver's
+  // Values held at walls (at = "wall"): phi_w per particle near such a wall (NaN: none), the
+  // holes whose walls hold one this stage, every hole's mirror once built (per hole index),
+  // and the terms of a solve or step.
+  std::vector<double> wall_value_;
+  std::vector<std::int32_t> wall_holes_;
+  std::vector<WallMirror> mirrors_;
+  std::vector<std::uint8_t> mirror_built_;
+  std::vector<double> wall_diag_, wall_off_, wall_b_, wall_source_;
 };
 
 template <class Value>
@@ -155,6 +170,11 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
   for (const Boundary& b : scene_.boundaries) {
     if (!applies_in(b, stage.name)) continue;
     if (!fixes(b.field) && b.field != field_.flux) continue;
+    if (fixes(b.field) && b.at_wall) {
+      const WallMirror& m = hold_at_wall(b);
+      for (const std::uint32_t i : m.rows()) wall_value_[i] = value(i, b);
+      continue;
+    }
     const std::vector<std::uint32_t> in = members(b);
     if (fixes(b.field)) {
       for (const std::uint32_t i : in) {

@@ -1,0 +1,114 @@
+#include "engine/sim/wall_mirror.hpp"
+
+#include <cmath>
+
+#include "kernels/link_mean.hpp"
+
+namespace htmsph {
+
+namespace {
+
+bool takes_part(std::span<const std::uint8_t> active, std::size_t i) {
+  return active.empty() || active[i] != 0;
+}
+
+/// The conductivity of link k's ghost: the link's own (the broken-link conductivity where
+/// it is broken, none where broken links carry nothing).
+double ghost_conductivity(const DiffusionOperator& op, std::size_t i, std::uint32_t k) {
+  const std::uint32_t j = op.neighbour[k];
+  if (op.intact[k] == 0) {
+    if (op.broken_conductivity.empty()) return 0.0;
+    return link_conductivity(op.mean, op.broken_conductivity[i], op.broken_conductivity[j]);
+  }
+  return link_conductivity(op.mean, op.conductivity[i], op.conductivity[j]);
+}
+
+}  // namespace
+
+WallMirror::WallMirror(const SimState& state, const Hole& h, const SphKernel& kernel,
+                       std::span<const double> area) {
+  const Particles& P = state.particles;
+  const Links& L = state.links;
+  const double a = h.radius, d = kernel.support;
+  const auto radius = [&](std::size_t i) {
+    return std::hypot(P.X[i] - h.centre[0], P.Y[i] - h.centre[1]);
+  };
+  // i's view of j's ghost: A_g(j) c(|x_i - x_g(j)|), 0 beyond the support
+  const auto seen = [&](std::size_t i, std::size_t j) {
+    const double rj = radius(j);
+    if (!(rj > 0) || rj - a >= d) return 0.0;
+    const double s = (2 * a - rj) / rj;
+    const double gx = h.centre[0] + s * (P.X[j] - h.centre[0]);
+    const double gy = h.centre[1] + s * (P.Y[j] - h.centre[1]);
+    const double r = std::hypot(P.X[i] - gx, P.Y[i] - gy);
+    if (!(r > 0) || r >= d) return 0.0;
+    return s * area[j] * 2.0 * (-kernel.derivative(r)) / r;
+  };
+  begin_.push_back(0);
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (radius(i) - a >= d) continue;
+    rows_.push_back(static_cast<std::uint32_t>(i));
+    self_.push_back(seen(i, i));
+    for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+      const std::uint32_t j = L.neighbour[k];
+      // V_i A_g(j) c_ij' and V_j A_g(i) c_ji' averaged, over V_i (V_i A_j = V_j A_i at a
+      // uniform thickness, so V_j / V_i = A_j / A_i)
+      const double g = 0.5 * (seen(i, j) + (area[j] / area[i]) * seen(j, i));
+      if (g > 0) {
+        link_.push_back(k);
+        geo_.push_back(g);
+      }
+    }
+    begin_.push_back(static_cast<std::uint32_t>(link_.size()));
+  }
+}
+
+void WallMirror::clear(const DiffusionOperator& op, std::span<double> wall_diag,
+                       std::span<double> wall_off, std::span<double> wall_b) const {
+  for (const std::uint32_t i : rows_) {
+    wall_diag[i] = 0;
+    wall_b[i] = 0;
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) wall_off[k] = 0;
+  }
+}
+
+void WallMirror::add(const DiffusionOperator& op, std::span<const double> volume,
+                     std::span<const std::uint8_t> fixed, std::span<const double> phi,
+                     std::span<const double> wall_value, std::span<double> wall_diag,
+                     std::span<double> wall_off, std::span<double> wall_b) const {
+  for (std::size_t r = 0; r < rows_.size(); ++r) {
+    const std::uint32_t i = rows_[r];
+    if (fixed[i] != 0 || !takes_part(op.active, i)) continue;
+    const double v = volume[i], pw = wall_value[i];
+    const double own = v * op.conductivity[i] * self_[r];
+    double diag = 2 * own, b = 2 * pw * own;
+    for (std::uint32_t e = begin_[r]; e < begin_[r + 1]; ++e) {
+      const std::uint32_t k = link_[e], j = op.neighbour[k];
+      if (!takes_part(op.active, j)) continue;
+      const double w = v * ghost_conductivity(op, i, k) * geo_[e];
+      diag += w;
+      if (fixed[j] != 0) {
+        b += w * (2 * pw - phi[j]);  // the ghost's value is known
+      } else {
+        b += 2 * pw * w;
+        wall_off[k] += w;
+      }
+    }
+    wall_diag[i] += diag;
+    wall_b[i] += b;
+  }
+}
+
+void WallMirror::add_rate(const DiffusionOperator& op, std::span<const double> phi,
+                          std::span<const double> wall_diag, std::span<const double> wall_off,
+                          std::span<const double> wall_b, std::span<double> rate) const {
+  for (const std::uint32_t i : rows_) {
+    double s = wall_b[i] - wall_diag[i] * phi[i];
+    for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
+      s -= wall_off[k] * phi[op.neighbour[k]];
+    }
+    rate[i] += s;
+  }
+}
+
+}  // namespace htmsph
