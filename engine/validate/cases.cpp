@@ -100,7 +100,9 @@ std::vector<Row> seepage_radial(CaseContext& c) {
 // geometric radius rb (the scene's fitted walls hold the first layer, at rb + dx/2, for the
 // band from the wall to a spacing in). Max relative to |dT|. Tolerance (max): 2% full (the
 // target of 2% of the step; measured 1.90%), 4% quick (dx = rb/5, measured 3.30%: a
-// regression bound).
+// regression bound). Second row: the same scene with the wall held at rb itself (at =
+// "wall", no particle held), every particle within 4 rb: 2%, the target, full and quick
+// (measured 0.27% and 0.57%).
 std::vector<Row> borehole_cooling(CaseContext& c) {
   const double rb = 0.1, dT = -100.0;
   const double dx = c.spacing();
@@ -114,8 +116,22 @@ std::vector<Row> borehole_cooling(CaseContext& c) {
     if (fixed[i] || ri > 4 * rb) continue;
     e.add(P.T[i], dT * ref::borehole_wall_step(std::max(ri, rb), rb, 1.0, s.time));
   }
-  return {make_row("T", over("rb", c.n()), e, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.02,
-                   c.quick() ? regression : target)};
+  std::vector<Row> rows{make_row("T", over("rb", c.n()), e, std::abs(dT), Norm::max,
+                                 c.quick() ? 0.04 : 0.02, c.quick() ? regression : target)};
+  // The same cooling held at the wall itself ([[boundary]] at = "wall": the field's mirror
+  // across r = rb, no particle held): every particle within 4 rb.
+  RunSummary sw;
+  auto wall = c.run("borehole_cooling", {spacing_set(dx), "boundary[0].at=\"wall\""}, &sw);
+  const Particles& W = wall->state().particles;
+  ErrorSum ew;
+  for (std::size_t i = 0; i < W.n; ++i) {
+    const double ri = std::hypot(W.X[i], W.Y[i]);
+    if (ri > 4 * rb) continue;
+    ew.add(W.T[i], dT * ref::borehole_wall_step(std::max(ri, rb), rb, 1.0, sw.time));
+  }
+  rows.push_back(make_row("T, held at the wall, every particle", over("rb", c.n()), ew,
+                          std::abs(dT), Norm::max, 0.02, target));
+  return rows;
 }
 
 // ---------------------------------------------------------------- kirsch
