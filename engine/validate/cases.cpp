@@ -7,6 +7,7 @@
 // spacing is its length L over n (CaseContext::spacing): the quick, the full and the
 // convergence levels of `htmsph validate --convergence`, with the method choices of each.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -470,41 +471,55 @@ std::vector<Row> tension_bar(CaseContext& c) {
 // sigma_rr (L2 relative; max relative to the wall hoop stress S |dT|), and T there (max
 // relative to |dT|). Tolerances from the measured sizes (docs/VALIDATION.md: L2 6.64% / 7.75%
 // at rb/5, 3.72% / 3.80% at rb/10; T 3.03% / 1.73% max; surface = "none", the rows next to
-// the free wall one-sided). Regression bounds all.
+// the free wall one-sided). Regression bounds all. The same rows with the temperature held at
+// the wall itself (at = "wall"; measured 3.67% / 8.19% / 0.74% at rb/5, 3.04% / 4.04% / 0.57%
+// at rb/10): regression bounds for the stresses, 2% (the target) for T.
 std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double dx = c.spacing(), rb = 0.1, dT = -100.0;
-  auto sim = c.run("borehole_thermoelastic", {spacing_set(dx)});
-  const Scene& sc = sim->scene();
-  const double E = *sc.materials[0][Prop::youngs_modulus], nu = *sc.materials[0][Prop::poisson_ratio];
-  const double beta = *sc.materials[0][Prop::thermal_expansion];
-  ref::BoreholeThermoelastic K;
-  K.rb = rb;
-  K.R = 0.8;
-  K.a = *sc.materials[0][Prop::thermal_diffusivity];
-  K.dT = dT;
-  K.S = E * beta / (1 - nu);
-  // The heat clock: the cooling stage's steps times its dt.
-  const double t = static_cast<double>(sc.stages.at(0).steps) * sc.stages.at(0).dt.value_or(0.0);
-  const Particles& P = sim->state().particles;
-  ErrorSum et, er, eT;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    if (!P.active[i]) continue;
-    const double r = std::hypot(P.X[i], P.Y[i]);
-    if (r < rb + dx * (1 - 1e-9) || r > 4 * rb) continue;
-    const ref::PolarStress ps =
-        ref::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], std::atan2(P.Y[i], P.X[i]));
-    et.add(ps.tt, K.stt(r, t));
-    er.add(ps.rr, K.srr(r, t));
-    eT.add(P.T[i], K.temperature_change(r, t));
-  }
-  const double scale = K.S * std::abs(dT);
   const std::string size = over("rb", c.n());
-  return {make_row("sigma_tt, rb + dx <= r <= 4 rb", size, et, scale, Norm::l2, c.quick() ? 0.08 : 0.05,
-                   regression),
-          make_row("sigma_rr, rb + dx <= r <= 4 rb", size, er, scale, Norm::l2, c.quick() ? 0.09 : 0.05,
-                   regression),
-          make_row("T, rb + dx <= r <= 4 rb", size, eT, std::abs(dT), Norm::max, c.quick() ? 0.04 : 0.025,
-                   regression)};
+  // The rows of one run: `suffix` names them, tol[3] their tolerances, bound[3] their kinds.
+  const auto rows_of = [&](std::vector<std::string> overrides, const std::string& suffix,
+                           const std::array<double, 3>& tol, const std::array<Bound, 3>& bound) {
+    overrides.insert(overrides.begin(), spacing_set(dx));
+    auto sim = c.run("borehole_thermoelastic", overrides);
+    const Scene& sc = sim->scene();
+    const double E = *sc.materials[0][Prop::youngs_modulus], nu = *sc.materials[0][Prop::poisson_ratio];
+    const double beta = *sc.materials[0][Prop::thermal_expansion];
+    ref::BoreholeThermoelastic K;
+    K.rb = rb;
+    K.R = 0.8;
+    K.a = *sc.materials[0][Prop::thermal_diffusivity];
+    K.dT = dT;
+    K.S = E * beta / (1 - nu);
+    // The heat clock: the cooling stage's steps times its dt.
+    const double t = static_cast<double>(sc.stages.at(0).steps) * sc.stages.at(0).dt.value_or(0.0);
+    const Particles& P = sim->state().particles;
+    ErrorSum et, er, eT;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (!P.active[i]) continue;
+      const double r = std::hypot(P.X[i], P.Y[i]);
+      if (r < rb + dx * (1 - 1e-9) || r > 4 * rb) continue;
+      const ref::PolarStress ps =
+          ref::polar_stress(P.sxx[i], P.syy[i], P.sxy[i], std::atan2(P.Y[i], P.X[i]));
+      et.add(ps.tt, K.stt(r, t));
+      er.add(ps.rr, K.srr(r, t));
+      eT.add(P.T[i], K.temperature_change(r, t));
+    }
+    const double scale = K.S * std::abs(dT);
+    return std::vector<Row>{
+        make_row("sigma_tt, rb + dx <= r <= 4 rb" + suffix, size, et, scale, Norm::l2, tol[0], bound[0]),
+        make_row("sigma_rr, rb + dx <= r <= 4 rb" + suffix, size, er, scale, Norm::l2, tol[1], bound[1]),
+        make_row("T, rb + dx <= r <= 4 rb" + suffix, size, eT, std::abs(dT), Norm::max, tol[2], bound[2])};
+  };
+  const bool q = c.quick();
+  std::vector<Row> rows = rows_of({}, "", {q ? 0.08 : 0.05, q ? 0.09 : 0.05, q ? 0.04 : 0.025},
+                                  {regression, regression, regression});
+  // The same cooling with the temperature held at the wall itself (at = "wall").
+  for (Row& r : rows_of({"boundary[0].at=\"wall\""}, ", held at the wall",
+                        {q ? 0.05 : 0.04, q ? 0.09 : 0.05, 0.02}, {regression, regression, target})) {
+    rows.push_back(std::move(r));
+  }
+  return rows;
 }
 
 }  // namespace
