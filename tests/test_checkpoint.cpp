@@ -284,58 +284,51 @@ TEST(Checkpoint, ResumedImplicitSolvesStartWhereTheOriginalDid) {
   resume_each(ckpt, resumed, plain, {5, 10, 11, 75}, a.steps);
 }
 
-// The fixed-stress split (the borehole scene at 0.08 m, cooling stages cut to 10 steps,
-// equilibrium stages to 20, their coupling ramps to 10): the strain predicted while the
-// mechanics waits, the mark that it moved in a geostatic stage and the fields the ramp starts
-// from must survive a resume; resumed within a cooling stage, at the end of one, within an
-// equilibrium's ramp, after it and at the boundary after the stage, bitwise the same.
-TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
-  auto borehole = [](std::vector<std::string> o) {
-    // One fitted layer: at 0.08 m the bore (0.1 m) leaves room for no more (the resume then
-    // covers the fitted particles too).
-    for (const char* k : {"discretisation.spacing=\"0.08 m\"", "discretisation.fitted_layers=1", "stage[0].steps=10",
-                          "stage[1].steps=20", "stage[2].steps=10", "stage[3].steps=20",
-                          "stage[4].steps=10", "stage[5].steps=20", "stage[6].steps=10",
-                          "stage[7].steps=20", "stage[1].coupling_ramp_steps=10",
-                          "stage[3].coupling_ramp_steps=10", "stage[5].coupling_ramp_steps=10",
-                          "stage[7].coupling_ramp_steps=10"}) {
-      o.emplace_back(k);
-    }
-    return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml", o);
-  };
-  const fs::path plain = fresh_dir("bh_plain"), ckpt = fresh_dir("bh_ckpt"),
-                 resumed = fresh_dir("bh_resumed");
-  const RunSummary a = run_into(borehole({}), plain, 2);
-  const RunSummary b =
-      run_into(borehole({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
-  ASSERT_EQ(a.steps, 120);
-  ASSERT_EQ(b.steps, 120);
-  resume_each(ckpt, resumed, plain, {5, 10, 15, 20, 30, 41}, a.steps);
-}
-
-// Values held at the wall itself ([[boundary]] at = "wall", the mirror of
-// engine/sim/wall_mirror.hpp) for the temperature and the pore pressure, the borehole as
-// above: the walls' values and which holes hold them are part of the models' sections, so a
-// run resumed within a cooling stage, at its end and in an equilibrium is bitwise the same.
-TEST(Checkpoint, ResumedWallConditionsHoldAtTheWall) {
-  auto borehole = [](std::vector<std::string> o) {
+// The borehole scene reduced for resumes: 0.08 m with one fitted layer (the bore, 0.1 m,
+// leaves room for no more; the resume then covers the fitted particles too), cooling stages
+// cut to 10 steps, equilibrium stages to 20, plus `extra`. A plain run on 2 threads and one
+// that checkpoints every step on 1, then resumed from the checkpoints after the steps
+// `at`: bitwise the plain run.
+static void resume_borehole(const std::vector<std::string>& extra, const std::string& name,
+                            const std::vector<std::int64_t>& at) {
+  auto borehole = [&](std::vector<std::string> o) {
     for (const char* k : {"discretisation.spacing=\"0.08 m\"", "discretisation.fitted_layers=1",
-                          "boundary[0].at=\"wall\"", "boundary[1].at=\"wall\"",
                           "stage[0].steps=10", "stage[1].steps=20", "stage[2].steps=10",
                           "stage[3].steps=20", "stage[4].steps=10", "stage[5].steps=20",
                           "stage[6].steps=10", "stage[7].steps=20"}) {
       o.emplace_back(k);
     }
+    o.insert(o.end(), extra.begin(), extra.end());
     return load_scene(fs::path(HTMSPH_SOURCE_DIR) / "scenarios" / "borehole_cold_shock.toml", o);
   };
-  const fs::path plain = fresh_dir("bhw_plain"), ckpt = fresh_dir("bhw_ckpt"),
-                 resumed = fresh_dir("bhw_resumed");
+  const fs::path plain = fresh_dir(name + "_plain"), ckpt = fresh_dir(name + "_ckpt"),
+                 resumed = fresh_dir(name + "_resumed");
   const RunSummary a = run_into(borehole({}), plain, 2);
   const RunSummary b =
       run_into(borehole({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
   ASSERT_EQ(a.steps, 120);
   ASSERT_EQ(b.steps, 120);
-  resume_each(ckpt, resumed, plain, {5, 10, 30, 41}, a.steps);
+  resume_each(ckpt, resumed, plain, at, a.steps);
+}
+
+// The fixed-stress split (the reduced borehole, the equilibria's coupling ramps cut to 10
+// steps): the strain predicted while the mechanics waits, the mark that it moved in a
+// geostatic stage and the fields the ramp starts from must survive a resume; resumed within
+// a cooling stage, at the end of one, within an equilibrium's ramp, after it and at the
+// boundary after the stage, bitwise the same.
+TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
+  resume_borehole({"stage[1].coupling_ramp_steps=10", "stage[3].coupling_ramp_steps=10",
+                   "stage[5].coupling_ramp_steps=10", "stage[7].coupling_ramp_steps=10"},
+                  "bh", {5, 10, 15, 20, 30, 41});
+}
+
+// Values held at the wall itself ([[boundary]] at = "wall", the mirror of
+// engine/sim/wall_mirror.hpp) for the temperature and the pore pressure, the reduced
+// borehole: the walls' values and which holes hold them are part of the models' sections,
+// so a run resumed within a cooling stage, at its end and in an equilibrium is bitwise the
+// same.
+TEST(Checkpoint, ResumedWallConditionsHoldAtTheWall) {
+  resume_borehole({"boundary[0].at=\"wall\"", "boundary[1].at=\"wall\""}, "bhw", {5, 10, 30, 41});
 }
 
 TEST(Checkpoint, KeepsTheNewestK) {
