@@ -13,23 +13,12 @@ namespace htmsph {
 
 namespace {
 
-inline bool takes_part(std::span<const std::uint8_t> active, std::size_t i) {
-  return active.empty() || active[i] != 0;
-}
-
 /// f_k A_j lambda_ij c_k of link k (i -> j): 0 for an inactive end, and for a broken link
 /// unless the operator gives a broken-link conductivity (then that one's link mean).
 inline double link_weight(const DiffusionOperator& op, std::size_t i, std::uint32_t k) {
   const std::uint32_t j = op.neighbour[k];
   if (!takes_part(op.active, j)) return 0.0;
-  if (op.intact[k] == 0) {
-    if (op.broken_conductivity.empty()) return 0.0;
-    return op.area[j] *
-           link_conductivity(op.mean, op.broken_conductivity[i], op.broken_conductivity[j]) *
-           op.radial[k];
-  }
-  return op.area[j] * link_conductivity(op.mean, op.conductivity[i], op.conductivity[j]) *
-         op.radial[k];
+  return op.area[j] * link_lambda(op, i, k) * op.radial[k];
 }
 
 }  // namespace

@@ -58,6 +58,23 @@ struct DiffusionOperator {
   std::span<const double> broken_conductivity = {};
 };
 
+/// Whether particle i takes part (`active` empty: every particle).
+[[nodiscard]] inline bool takes_part(std::span<const std::uint8_t> active, std::size_t i) {
+  return active.empty() || active[i] != 0;
+}
+
+/// lambda_ij of link k (i -> j): the link mean of the ends' conductivities; for a broken
+/// link that of the broken-link conductivity, 0 where broken links carry nothing.
+[[nodiscard]] inline double link_lambda(const DiffusionOperator& op, std::size_t i,
+                                        std::uint32_t k) {
+  const std::uint32_t j = op.neighbour[k];
+  if (op.intact[k] == 0) {
+    if (op.broken_conductivity.empty()) return 0.0;
+    return link_conductivity(op.mean, op.broken_conductivity[i], op.broken_conductivity[j]);
+  }
+  return link_conductivity(op.mean, op.conductivity[i], op.conductivity[j]);
+}
+
 /// out_i = (L phi)_i for rows [begin, end).
 void diffusion_apply(const DiffusionOperator& op, std::span<const double> phi,
                      std::span<double> out, std::size_t begin, std::size_t end);

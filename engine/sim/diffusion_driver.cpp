@@ -50,19 +50,15 @@ const WallMirror& DiffusionDriver::hold_at_wall(const Boundary& b) {
   if (h == holes.size() || holes[h].shape != HoleShape::circle) {
     throw std::invalid_argument("at = \"wall\" on " + b.region + ", not a circular hole's wall");
   }
-  if (mirrors_.size() != holes.size()) {
-    mirrors_.resize(holes.size());
-    mirror_built_.assign(holes.size(), 0);
-  }
-  if (!mirror_built_[h]) {
-    mirrors_[h] = WallMirror(state_, holes[h], sph_kernel_of(scene_.discretisation), area_);
-    mirror_built_[h] = 1;
+  if (mirrors_.size() != holes.size()) mirrors_.resize(holes.size());
+  if (!mirrors_[h]) {
+    mirrors_[h].emplace(state_, holes[h], sph_kernel_of(scene_.discretisation), area_);
   }
   const auto index = static_cast<std::int32_t>(h);
   if (std::find(wall_holes_.begin(), wall_holes_.end(), index) == wall_holes_.end()) {
     wall_holes_.push_back(index);
   }
-  return mirrors_[h];
+  return *mirrors_[h];
 }
 
 bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const double> phi) {
@@ -75,12 +71,12 @@ bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const dou
   }
   // every built mirror's entries cleared (a wall of an earlier stage leaves none), then the
   // walls of this stage added
-  for (std::size_t h = 0; h < mirrors_.size(); ++h) {
-    if (mirror_built_[h]) mirrors_[h].clear(o, wall_diag_, wall_off_, wall_b_);
+  for (const auto& m : mirrors_) {
+    if (m) m->clear(o, wall_diag_, wall_off_, wall_b_);
   }
   for (const std::int32_t h : wall_holes_) {
-    mirrors_[static_cast<std::size_t>(h)].add(o, cspan(P.volume), cspan(fixed_), phi,
-                                              cspan(wall_value_), wall_diag_, wall_off_, wall_b_);
+    mirrors_[static_cast<std::size_t>(h)]->add(o, cspan(P.volume), cspan(fixed_), phi,
+                                               cspan(wall_value_), wall_diag_, wall_off_, wall_b_);
   }
   return true;
 }
@@ -129,7 +125,7 @@ void DiffusionDriver::advance(std::vector<double>& phi, std::span<const double> 
   if (wall_terms(o, cspan(phi))) {  // the walls' share of the rate, from the current phi
     wall_source_.assign(source.begin(), source.end());
     for (const std::int32_t h : wall_holes_) {
-      mirrors_[static_cast<std::size_t>(h)].add_rate(o, cspan(phi), cspan(wall_diag_),
+      mirrors_[static_cast<std::size_t>(h)]->add_rate(o, cspan(phi), cspan(wall_diag_),
                                                      cspan(wall_off_), cspan(wall_b_),
                                                      wall_source_);
     }

@@ -11,6 +11,7 @@
 // coupling terms, the advection and the permeability laws.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -157,8 +158,7 @@ class DiffusionDriver {
   // and the terms of a solve or step.
   std::vector<double> wall_value_;
   std::vector<std::int32_t> wall_holes_;
-  std::vector<WallMirror> mirrors_;
-  std::vector<std::uint8_t> mirror_built_;
+  std::vector<std::optional<WallMirror>> mirrors_;
   std::vector<double> wall_diag_, wall_off_, wall_b_, wall_source_;
 };
 

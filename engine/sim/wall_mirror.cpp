@@ -2,28 +2,7 @@
 
 #include <cmath>
 
-#include "kernels/link_mean.hpp"
-
 namespace htmsph {
-
-namespace {
-
-bool takes_part(std::span<const std::uint8_t> active, std::size_t i) {
-  return active.empty() || active[i] != 0;
-}
-
-/// The conductivity of link k's ghost: the link's own (the broken-link conductivity where
-/// it is broken, none where broken links carry nothing).
-double ghost_conductivity(const DiffusionOperator& op, std::size_t i, std::uint32_t k) {
-  const std::uint32_t j = op.neighbour[k];
-  if (op.intact[k] == 0) {
-    if (op.broken_conductivity.empty()) return 0.0;
-    return link_conductivity(op.mean, op.broken_conductivity[i], op.broken_conductivity[j]);
-  }
-  return link_conductivity(op.mean, op.conductivity[i], op.conductivity[j]);
-}
-
-}  // namespace
 
 WallMirror::WallMirror(const SimState& state, const Hole& h, const SphKernel& kernel,
                        std::span<const double> area) {
@@ -85,7 +64,7 @@ void WallMirror::add(const DiffusionOperator& op, std::span<const double> volume
     for (std::uint32_t e = begin_[r]; e < begin_[r + 1]; ++e) {
       const std::uint32_t k = link_[e], j = op.neighbour[k];
       if (!takes_part(op.active, j)) continue;
-      const double w = v * ghost_conductivity(op, i, k) * geo_[e];
+      const double w = v * link_lambda(op, i, k) * geo_[e];  // the link's own lambda
       diag += w;
       if (fixed[j] != 0) {
         b += w * (2 * pw - phi[j]);  // the ghost's value is known

@@ -107,32 +107,27 @@ std::vector<Row> seepage_radial(CaseContext& c) {
 std::vector<Row> borehole_cooling(CaseContext& c) {
   const double rb = 0.1, dT = -100.0;
   const double dx = c.spacing();
-  RunSummary s;
-  auto sim = c.run("borehole_cooling", {spacing_set(dx)}, &s);
-  const Particles& P = sim->state().particles;
-  const auto& fixed = sim->thermal()->fixed();
-  ErrorSum e;
-  for (std::size_t i = 0; i < P.n; ++i) {
-    const double ri = std::hypot(P.X[i], P.Y[i]);
-    if (fixed[i] || ri > 4 * rb) continue;
-    e.add(P.T[i], dT * ref::borehole_wall_step(std::max(ri, rb), rb, 1.0, s.time));
-  }
-  std::vector<Row> rows{make_row("T", over("rb", c.n()), e, std::abs(dT), Norm::max,
-                                 c.quick() ? 0.04 : 0.02, c.quick() ? regression : target)};
-  // The same cooling held at the wall itself ([[boundary]] at = "wall": the field's mirror
-  // across r = rb, no particle held): every particle within 4 rb.
-  RunSummary sw;
-  auto wall = c.run("borehole_cooling", {spacing_set(dx), "boundary[0].at=\"wall\""}, &sw);
-  const Particles& W = wall->state().particles;
-  ErrorSum ew;
-  for (std::size_t i = 0; i < W.n; ++i) {
-    const double ri = std::hypot(W.X[i], W.Y[i]);
-    if (ri > 4 * rb) continue;
-    ew.add(W.T[i], dT * ref::borehole_wall_step(std::max(ri, rb), rb, 1.0, sw.time));
-  }
-  rows.push_back(make_row("T, held at the wall, every particle", over("rb", c.n()), ew,
-                          std::abs(dT), Norm::max, 0.02, target));
-  return rows;
+  // The error of one run over its free particles within 4 rb.
+  const auto error_of = [&](std::vector<std::string> overrides) {
+    overrides.insert(overrides.begin(), spacing_set(dx));
+    RunSummary s;
+    auto sim = c.run("borehole_cooling", overrides, &s);
+    const Particles& P = sim->state().particles;
+    const auto& fixed = sim->thermal()->fixed();
+    ErrorSum e;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double ri = std::hypot(P.X[i], P.Y[i]);
+      if (fixed[i] || ri > 4 * rb) continue;
+      e.add(P.T[i], dT * ref::borehole_wall_step(std::max(ri, rb), rb, 1.0, s.time));
+    }
+    return e;
+  };
+  // The second run holds the wall at rb itself ([[boundary]] at = "wall": the field's
+  // mirror across r = rb): no particle is held, so every particle within 4 rb counts.
+  return {make_row("T", over("rb", c.n()), error_of({}), std::abs(dT), Norm::max,
+                   c.quick() ? 0.04 : 0.02, c.quick() ? regression : target),
+          make_row("T, held at the wall, every particle", over("rb", c.n()),
+                   error_of({"boundary[0].at=\"wall\""}), std::abs(dT), Norm::max, 0.02, target)};
 }
 
 // ---------------------------------------------------------------- kirsch
