@@ -417,6 +417,19 @@ TEST(SceneErrors, ExcavatingAnUnknownHole) {
   expect_error(t, line_of(t, "excavate"), "stage[0].excavate", {"did you mean \"bore\"?", "names of holes: bore"});
 }
 
+// Excavation is the mechanics': in a scene without it a hole is open from the start (an
+// excavate there was once accepted and left the hole's rock in place).
+TEST(SceneErrors, ExcavatingWithoutMechanics) {
+  const std::string t = with(with("steps = 10", "steps = 10\nexcavate = [\"bore\"]"),
+                             "mechanics = true", "mechanics = false\nheat = true");
+  const std::string heat = with(t, "poisson_ratio = 0.25",
+                                "poisson_ratio = 0.25\nthermal_conductivity = 3.0\nspecific_heat = 800");
+  const std::string no_mech = heat.substr(0, heat.find("[[boundary]]")) +
+                              heat.substr(heat.find("[[stage]]"));
+  expect_error(no_mech, line_of(no_mech, "excavate"), "stage[0].excavate",
+               {"physics.mechanics = false", "excavate only with physics.mechanics = true"});
+}
+
 TEST(SceneErrors, HoleExcavatedTwice) {
   std::string t = with("steps = 10", "steps = 10\nexcavate = [\"bore\"]");
   t += "\n[[stage]]\nname = \"dig\"\nkind = \"excavation\"\nsteps = 5\nexcavate = [\"bore\"]\n";

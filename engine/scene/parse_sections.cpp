@@ -437,6 +437,13 @@ std::vector<Stage> read_stages(const TableReader& top, Domain& domain, const Phy
       }
     }
     if (auto ex = r.strings("excavate")) {
+      // the excavation removes the rock from the mechanics' state (its particles and links)
+      if (!physics.mechanics && !ex->empty()) {
+        r.fail("excavate", "a hole excavated with physics.mechanics = false",
+               "excavate only with physics.mechanics = true (the excavation takes the hole's "
+               "rock out of the mechanics); a heat or seepage scene has its holes open from "
+               "the start");
+      }
       for (std::size_t j = 0; j < ex->size(); ++j) {
         const std::string& name = (*ex)[j];
         const auto hole = std::find_if(domain.holes.begin(), domain.holes.end(),
