@@ -22,15 +22,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "engine/io/result_file.hpp"
+#include "engine/scene/domain_shape.hpp"
 #include "engine/sim/fracture.hpp"
 #include "kernels/link_failure.hpp"
 #include "kernels/principal.hpp"
@@ -543,15 +546,16 @@ TEST(DaqiangCase, CoupledPorePressureAboveUncoupled) {
 
 // Every coupling term of the Daqiang case that acts there (a term switched off changes a
 // named output, in the physically expected direction, by more than a stated margin), at
-// 0.4 m, 10 MPa, HTM. Reference values: T(7.96 m) - T(16.04 m) at 50,000 h 4.17 K, the
-// line's least T 36.03 degC (trough at x = 13.24 m), p at x = 6.2 m at 10 h 4.204 MPa. Off:
-// - advection: the line symmetric (1.5e-7 K; trough at 12.76 m) and its least T 32.23 degC:
+// 0.4 m, 10 MPa, HTM, T and p held at the wall. Reference values: T(7.96 m) - T(16.04 m) at
+// 50,000 h 4.00 K, the line's least T 36.75 degC (trough at x = 13.24 m), p at x = 6.2 m at
+// 10 h 4.203 MPa. Off:
+// - advection: the line symmetric (1.1e-7 K; trough at 12.76 m) and its least T 32.75 degC:
 //   the water from the 46 degC left boundary no longer carries heat towards the roadway;
 //   asserted |asymmetry| < 0.01 K and the least T lower by more than 2 K. p at 10 h is the
 //   same to 4 digits (the rock has hardly cooled by then, so kappa(Theta) is the same).
-// - thermal permeability: p(6.2 m, 10 h) 3.489 MPa (kappa at 25 degC, Table 3's value, not
+// - thermal permeability: p(6.2 m, 10 h) 3.503 MPa (kappa at 25 degC, Table 3's value, not
 //   at up to 46 degC: u(25)/u(46) = 1.53, the paper's Fig. 30); asserted lower by more than
-//   0.35 MPa. The asymmetry 3.75 K and the least T 35.00 degC (less water, less heat carried);
+//   0.35 MPa. The asymmetry 3.61 K and the least T 35.69 degC (less water, less heat carried);
 //   asserted the asymmetry lower by more than 0.2 K.
 // Not run: the thermal pressure (the scene gives no water_thermal_expansion, default 0:
 // bitwise the same run); thermo-osmosis is off (no soret_coefficient) and no [coupling]
@@ -575,6 +579,167 @@ TEST(DaqiangCase, EachCouplingTermActs) {
   report("thermal_permeability", perm);
   EXPECT_LT(perm.p[77], base.p[77] - 0.35e6) << "thermal permeability: pressure";  // x = 6.2 m
   EXPECT_LT(asymmetry(perm, 99), asymmetry(base, 99) - 0.2) << "thermal permeability: heat";
+}
+
+/// A roadway 2 m wide with 1.6 m walls and a semicircular arch in an 8 m x 7 m block at
+/// 0.05 m, 50 degC, its wall held at 20 degC for 100 explicit steps of 225 s.
+std::string roadway_cooling() {
+  return R"toml(title = "roadway wall"
+[domain]
+origin = [0.0, 0.0]
+width = "8 m"
+height = "7 m"
+[[domain.hole]]
+name = "roadway"
+shape = "roadway"
+centre = [4.0, 2.0]
+width = "2 m"
+wall_height = "1.6 m"
+arch_radius = "1 m"
+[discretisation]
+spacing = "0.05 m"
+support_factor = 3.015
+[materials.rock]
+density = "2500 kg/m^3"
+specific_heat = "1000 J/(kg K)"
+thermal_conductivity = "2.5 W/(m K)"
+[physics]
+heat = true
+[heat]
+method = "explicit"
+[initial]
+temperature = "50 degC"
+[[boundary]]
+region = "wall:roadway"
+field = "temperature"
+value = "20 degC"
+[[stage]]
+name = "cool"
+kind = "transient"
+dt = "225 s"
+steps = 100
+)toml";
+}
+
+// A roadway's wall held at T_w by mirror values across its outline ([[boundary]] at = "wall",
+// engine/sim/wall_mirror.hpp) against the wall row ("row": the particles within half a
+// spacing), early in the cooling, when the skin sqrt(a t) = 0.15 m (3 spacings) is far
+// below the roadway's size: beside the wall's middle (1.6 m walls, 0.8 m from either end)
+// and under the floor's middle (1 m from the corners) the planar solution
+// T_0 + (T_w - T_0) erfc(delta / 2 sqrt(a t)) of the distance delta from the wall line
+// (Carslaw & Jaeger 2.4), above the crown the cylinder's of the arch radius
+// (engine/validate/references.hpp, borehole_wall_step); the corners' effect on these lines
+// is below erfc(0.8 / 0.3) = 1.6e-4. Over the particles within 0.6 m (4 skins) of the wall
+// on the three lines (bands of +-0.1 m), relative to the step of 30 K; explicit steps of
+// 225 s (the stable limit is about 600 s). Measured, side / floor / crown: the lattice's row
+// 9.4 / 9.4 / 11.6%, at the wall 0.39 / 0.39 / 2.8% (the arch on the lattice's staircase);
+// the fitted layers' row 9.4 / 9.4 / 10.5%, at the wall 0.51 / 0.39 / 0.68%. Asserted: 2%
+// (the borehole's physics target) on the straight walls of both and all round the fitted
+// layers, and half the row's error at the lattice's crown and on the fitted layers.
+TEST(RoadwayWall, TemperatureHeldAtTheWallFollowsTheOutline) {
+  const std::string text = roadway_cooling();
+  const double a = 1e-6, T0 = 50, Tw = 20, cx = 4, y0 = 2, y1 = 3.6, R = 1;
+  struct Worst {
+    double side = 0, floor = 0, crown = 0;
+    [[nodiscard]] double all() const { return std::max({side, floor, crown}); }
+  };
+  const auto worst = [&](const std::vector<std::string>& over, const std::string& dir) {
+    Simulation sim(parse_scene(text, "roadway_wall.toml", over));
+    RunOptions o;
+    o.out_dir = fresh_dir(dir);
+    o.threads = 2;
+    const RunSummary r = sim.run(o);
+    EXPECT_NEAR(r.time, 22500.0, 1.0);
+    const double s = 2 * std::sqrt(a * r.time);
+    const Particles& P = sim.state().particles;
+    Worst w;
+    std::size_t n_side = 0, n_floor = 0, n_crown = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      const double x = P.X[i], y = P.Y[i];
+      const auto err = [&](double ref) { return std::abs(P.T[i] - ref) / (T0 - Tw); };
+      if (std::abs(y - 0.5 * (y0 + y1)) < 0.1 && x > cx + R && x < cx + R + 0.6) {
+        w.side = std::max(w.side, err(T0 + (Tw - T0) * std::erfc((x - cx - R) / s)));
+        ++n_side;
+      } else if (std::abs(x - cx) < 0.1 && y < y0 && y > y0 - 0.6) {
+        w.floor = std::max(w.floor, err(T0 + (Tw - T0) * std::erfc((y0 - y) / s)));
+        ++n_floor;
+      } else if (const double rr = std::hypot(x - cx, y - y1);
+                 std::abs(x - cx) < 0.1 && y > y1 && rr < R + 0.6) {
+        w.crown = std::max(w.crown, err(T0 + (Tw - T0) * reference::borehole_wall_step(rr, R, a, r.time)));
+        ++n_crown;
+      }
+    }
+    EXPECT_GE(std::min({n_side, n_floor, n_crown}), 20U) << dir;
+    return w;
+  };
+  const auto print = [](const char* name, const Worst& w) {
+    std::cout << " " << name << " side " << 100 * w.side << "% floor " << 100 * w.floor
+              << "% crown " << 100 * w.crown << "%;";
+  };
+  const Worst row = worst({}, "row");
+  const Worst wall = worst({"boundary[0].at=\"wall\""}, "wall");
+  const Worst frow = worst({"discretisation.walls=\"fitted\""}, "fitted_row");
+  const Worst fwall = worst({"discretisation.walls=\"fitted\"", "boundary[0].at=\"wall\""}, "fitted_wall");
+  std::cout << "[roadway wall] largest T error within 0.6 m at 22500 s:";
+  print("lattice row", row);
+  print("wall", wall);
+  print("fitted row", frow);
+  print("wall", fwall);
+  std::cout << "\n";
+  // the target on the straight walls of either discretisation and all round the fitted
+  // layers; on the lattice's staircase at the arch the mirror halves the row's error
+  EXPECT_LT(std::max(wall.side, wall.floor), 0.02);
+  EXPECT_LT(fwall.all(), 0.02);
+  EXPECT_LT(wall.crown, 0.5 * row.crown);
+  EXPECT_LT(fwall.all(), 0.5 * frow.all());
+}
+
+// A hole excavated by a stage holds its wall so from that stage on: the roadway of
+// roadway_cooling() dug by the cooling stage itself (with the mechanics, which excavates;
+// unloaded and uncoupled, the rock stays at rest), on the lattice, whose particles inside the
+// roadway are then excavated instead of absent. The rock's temperatures equal those of the
+// hole open from the start (the same particles, links and ghosts; the excavated ones take no
+// part) to 1e-12 K (measured 7e-15 K: the sums' order).
+TEST(RoadwayWall, HeldAtTheWallOfAHoleExcavatedLater) {
+  // the mechanics excavates (unloaded, uncoupled: the rock stays at rest)
+  std::string open = roadway_cooling();
+  open.replace(open.find("heat = true"), 11,
+               "heat = true\nmechanics = true\ncoupling = \"none\"\nrun_uncoupled = true");
+  open.replace(open.find("density = "), 10, "youngs_modulus = \"10 GPa\"\npoisson_ratio = 0.25\ndensity = ");
+  open.replace(open.find("dt = \"225 s\""), 12, "heat_dt = \"225 s\"");  // mechanics: its own dt
+  const std::string dug = [&] {
+    std::string t = open;
+    t.replace(t.find("steps = 100"), 11, "steps = 100\nexcavate = [\"roadway\"]");
+    t.replace(t.find("value = \"20 degC\""), 17, "value = \"20 degC\"\nstages = [\"cool\"]");
+    return t;
+  }();
+  const auto temperatures = [](const std::string& text, const std::string& dir) {
+    Simulation sim(parse_scene(text, "roadway_wall.toml", {"boundary[0].at=\"wall\""}));
+    RunOptions o;
+    o.out_dir = fresh_dir(dir);
+    o.threads = 2;
+    sim.run(o);
+    const Particles& P = sim.state().particles;
+    std::vector<std::pair<std::array<double, 2>, double>> out;  // (X, Y) -> T of the rock
+    const Hole& h = sim.scene().domain.holes.at(0);
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (!inside_hole(h, {P.X[i], P.Y[i]})) out.push_back({{P.X[i], P.Y[i]}, P.T[i]});
+    }
+    return out;
+  };
+  const auto a = temperatures(open, "open");
+  const auto b = temperatures(dug, "dug");
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0, cooled = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].first, b[i].first) << i;
+    worst = std::max(worst, std::abs(a[i].second - b[i].second));
+    cooled = std::max(cooled, 50.0 - a[i].second);
+  }
+  std::cout << "[roadway wall] excavated by the stage against open from the start: largest |dT| "
+            << worst << " K (largest cooling " << cooled << " K)\n";
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(cooled, 20.0);
 }
 
 }  // namespace

@@ -481,6 +481,36 @@ TEST(GeometryHole, DistanceMatchesSampledOutline) {
   expect_distance_matches_sampling(low, roadway_curve(low), {-3, -7}, {3, 3});
 }
 
+// The mirror image across an outline (the ghosts of [[boundary]] at = "wall"): 2 q - p for the
+// nearest outline point q, at the same distance on the other side, with the ratio of the
+// area elements: (R - d) / (R + d) on a circle or arch, 1 on straight walls and at corners.
+TEST(GeometryHole, ImageAcrossTheOutline) {
+  const auto expect_image = [](const OutlineImage& g, Vec2 point, double ratio) {
+    EXPECT_NEAR(g.point[0], point[0], 1e-12);
+    EXPECT_NEAR(g.point[1], point[1], 1e-12);
+    EXPECT_NEAR(g.area_ratio, ratio, 1e-12);
+  };
+  const Hole circle = circle_hole("c", {1, -1}, 1.5);
+  // r = 2 at 0 deg and 90 deg: the image at r' = 1, ratio (2a - r) / r = 0.5
+  expect_image(image_across_outline(circle, {3, -1}), {2, -1}, 0.5);
+  expect_image(image_across_outline(circle, {1, 1}), {1, 0}, 0.5);
+  const Hole road = roadway_hole("s", {0, 0}, 4, 2.5, 2);  // walls at x = +-2, arch centre (0, 2.5)
+  expect_image(image_across_outline(road, {2.3, 1.0}), {1.7, 1.0}, 1.0);   // the right wall
+  expect_image(image_across_outline(road, {-0.5, -0.2}), {-0.5, 0.2}, 1.0);  // the floor
+  expect_image(image_across_outline(road, {0, 4.9}), {0, 4.1}, (2 - 0.4) / (2 + 0.4));  // crown
+  expect_image(image_across_outline(road, {2.3, -0.4}), {1.7, 0.4}, 1.0);  // past a floor corner
+  // the image lies inside the hole, at the point's distance from the outline (past a corner
+  // nearer: the corner's quadrant of the hole is nearer a wall or the floor)
+  for (const Vec2 p : {Vec2{2.3, 1.0}, Vec2{1.6, 4.0}, Vec2{-1.3, 4.2}, Vec2{0.3, -0.25}}) {
+    const OutlineImage g = image_across_outline(road, p);
+    EXPECT_TRUE(inside_hole(road, g.point)) << p[0] << ", " << p[1];
+    EXPECT_NEAR(distance_to_outline(road, g.point), distance_to_outline(road, p), 1e-12);
+  }
+  const OutlineImage corner = image_across_outline(road, {-2.1, -0.1});
+  EXPECT_TRUE(inside_hole(road, corner.point));
+  EXPECT_NEAR(distance_to_outline(road, corner.point), 0.1, 1e-12);
+}
+
 // ---------------------------------------------------------------- regions and materials
 
 Scene box_scene(int layers) {

@@ -132,16 +132,16 @@ TEST(SceneErrors, FittedWallsNeedRoomAroundTheHole) {
   expect_error(kind, line_of(kind, "walls"), "discretisation.walls", {"\"lattice\"", "\"fitted\""});
 }
 
-// [[boundary]] at = "wall": only for a held temperature, pore pressure or head on the wall of
-// a circular hole open from the start; a value other than "row" or "wall" is refused.
-TEST(SceneErrors, HeldAtTheWallOnlyOnACircularHolesWall) {
+// [[boundary]] at = "wall": only for a held temperature, pore pressure or head on a hole's
+// wall, in stages where the hole is open; a value other than "row" or "wall" is refused.
+TEST(SceneErrors, HeldAtTheWallOnlyOnAnOpenHolesWall) {
   const std::string heat = with(with("mechanics = true", "mechanics = true\nheat = true"),
                                 "poisson_ratio = 0.25",
                                 "poisson_ratio = 0.25\nthermal_conductivity = 3.0\nspecific_heat = 800");
   const std::string held = heat + "\n[[boundary]]\nregion = \"wall:bore\"\nfield = \"temperature\"\n"
                                   "value = \"20 degC\"\nat = \"wall\"\n";
   EXPECT_NO_THROW((void)parse_scene(held, "bad.toml"));
-  const std::string allowed = "temperature, pore_pressure or head on wall:HOLE of a circular hole open from the start";
+  const std::string allowed = "temperature, pore_pressure or head on wall:HOLE, in stages where the hole is open";
   // a mechanical condition
   const std::string mech = with(heat, "value = 0.0", "value = 0.0\nat = \"wall\"");
   expect_error(mech, line_of(mech, "at = \"wall\""), "boundary[0].at",
@@ -154,12 +154,22 @@ TEST(SceneErrors, HeldAtTheWallOnlyOnACircularHolesWall) {
   const std::string flux = with(held, "field = \"temperature\"\nvalue = \"20 degC\"",
                                 "field = \"heat_flux\"\nvalue = \"1 W/m^2\"");
   expect_error(flux, line_of(flux, "at = \"wall\""), "boundary[1].at", {"for field \"heat_flux\"", allowed});
-  // a hole excavated by a stage
+  // a hole excavated by a stage: in every stage, or in one before the excavation
   const std::string later = with(held, "kind = \"loading\"\nsteps = 10",
                                  "kind = \"loading\"\nsteps = 10\n\n[[stage]]\nname = \"dig\"\n"
                                  "kind = \"excavation\"\nexcavate = [\"bore\"]\nsteps = 10");
   expect_error(later, line_of(later, "at = \"wall\""), "boundary[1].at",
-               {"excavated at stage \"dig\"", allowed});
+               {"excavated at stage \"dig\", in every stage", allowed, "from \"dig\" on"});
+  const std::string early = with(later, "at = \"wall\"", "at = \"wall\"\nstages = [\"load\", \"dig\"]");
+  expect_error(early, line_of(early, "at = \"wall\""), "boundary[1].at",
+               {"in the earlier stage \"load\"", allowed});
+  EXPECT_NO_THROW((void)parse_scene(with(later, "at = \"wall\"", "at = \"wall\"\nstages = [\"dig\"]"),
+                                    "good.toml"));
+  // a roadway's wall
+  const std::string road = with(held, "shape = \"circle\"\ncentre = [5.0, 5.0]\nradius = \"1 m\"",
+                                "shape = \"roadway\"\ncentre = [5.0, 3.0]\nwidth = \"2 m\"\n"
+                                "wall_height = \"1 m\"\narch_radius = \"1 m\"");
+  EXPECT_NO_THROW((void)parse_scene(road, "good.toml"));
   // another word
   const std::string word = with(held, "at = \"wall\"", "at = \"surface\"");
   expect_error(word, line_of(word, "at = \"surface\""), "boundary[1].at", {"\"row\"", "\"wall\""});

@@ -151,25 +151,55 @@ double distance_to_outline(const Hole& hole, const Vec2& p) {
   return d;
 }
 
-Vec2 nearest_on_outline(const Hole& hole, const Vec2& p) {
+namespace {
+
+/// The outline point nearest p and the radius of curvature there (0: a straight part or a
+/// corner).
+struct OutlinePoint {
+  Vec2 point;
+  double radius;
+};
+
+OutlinePoint nearest_outline_point(const Hole& hole, const Vec2& p) {
   if (hole.shape == HoleShape::circle) {
     const double ex = p[0] - hole.centre[0], ey = p[1] - hole.centre[1], r = hypot2(ex, ey);
-    return r > 0 ? Vec2{hole.centre[0] + hole.radius * ex / r, hole.centre[1] + hole.radius * ey / r}
-                 : Vec2{hole.centre[0] + hole.radius, hole.centre[1]};
+    return {r > 0 ? Vec2{hole.centre[0] + hole.radius * ex / r, hole.centre[1] + hole.radius * ey / r}
+                  : Vec2{hole.centre[0] + hole.radius, hole.centre[1]},
+            hole.radius};
   }
   const RoadwayOutline o = roadway_outline(hole);
   const Vec2 fl{o.cx - o.a, o.y0}, fr{o.cx + o.a, o.y0}, tl{o.cx - o.a, o.y1}, tr{o.cx + o.a, o.y1};
-  Vec2 best = nearest_on_segment(p, fl, fr);
-  double d = hypot2(p[0] - best[0], p[1] - best[1]);
+  OutlinePoint best{nearest_on_segment(p, fl, fr), 0.0};
+  double d = hypot2(p[0] - best.point[0], p[1] - best.point[1]);
   for (const Vec2& q : {nearest_on_segment(p, fl, tl), nearest_on_segment(p, fr, tr)}) {
-    if (const double e = hypot2(p[0] - q[0], p[1] - q[1]); e < d) d = e, best = q;
+    if (const double e = hypot2(p[0] - q[0], p[1] - q[1]); e < d) d = e, best.point = q;
   }
   // The arch, where p's direction from its centre lies in the arc's sector (as above).
   const double ex = p[0] - o.cx, ey = p[1] - o.yc, rise = o.y1 - o.yc, r = hypot2(ex, ey);
   if (ey * o.a >= std::abs(ex) * rise && r > 0 && std::abs(r - o.R) < d) {
-    best = {o.cx + o.R * ex / r, o.yc + o.R * ey / r};
+    best = {{o.cx + o.R * ex / r, o.yc + o.R * ey / r}, o.R};
   }
   return best;
+}
+
+}  // namespace
+
+Vec2 nearest_on_outline(const Hole& hole, const Vec2& p) {
+  return nearest_outline_point(hole, p).point;
+}
+
+OutlineImage image_across_outline(const Hole& hole, const Vec2& p) {
+  if (hole.shape == HoleShape::circle) {  // along the radius
+    const double ex = p[0] - hole.centre[0], ey = p[1] - hole.centre[1], r = hypot2(ex, ey);
+    const double s = r > 0 ? (2 * hole.radius - r) / r : 0.0;
+    return {{hole.centre[0] + s * ex, hole.centre[1] + s * ey}, std::max(s, 0.0)};
+  }
+  const OutlinePoint q = nearest_outline_point(hole, p);
+  const Vec2 image{2 * q.point[0] - p[0], 2 * q.point[1] - p[1]};
+  if (q.radius == 0) return {image, 1.0};
+  // on the arch: the parallel curves at distance delta have lengths in the ratio R -+ delta
+  const double delta = hypot2(p[0] - q.point[0], p[1] - q.point[1]);
+  return {image, std::max(q.radius - delta, 0.0) / (q.radius + delta)};
 }
 
 double distance_to_hole(const Hole& hole, const Vec2& p) {

@@ -25,6 +25,15 @@ bool inside_hole(const Hole& hole, const Vec2& p);
 double distance_to_outline(const Hole& hole, const Vec2& p);
 /// The point of the hole's outline nearest p (a circle: along the radius).
 Vec2 nearest_on_outline(const Hole& hole, const Vec2& p);
+/// The mirror image of p (outside the hole, near its outline) across the outline: 2q - p for
+/// the outline point q nearest p (a circle: along the radius), and the ratio of the area
+/// elements at the image and at p, (R - delta) / (R + delta) for a circle or arch of radius R
+/// at the distance delta, 1 on the straight parts and for a point nearest a corner.
+struct OutlineImage {
+  Vec2 point;
+  double area_ratio;
+};
+OutlineImage image_across_outline(const Hole& hole, const Vec2& p);
 /// Distance from p (outside the hole) to the hole's outline (m); 0 inside.
 double distance_to_hole(const Hole& hole, const Vec2& p);
 /// True when p lies in the domain rectangle (closed).

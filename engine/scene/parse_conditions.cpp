@@ -137,8 +137,8 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
     if (auto at = r.choice("at", {"row", "wall"})) b.at_wall = *at == 1;
     if (b.at_wall) {
       const std::string allowed =
-          "at = \"wall\" for a temperature, pore_pressure or head on wall:HOLE of a circular "
-          "hole open from the start; \"row\" (the default) otherwise";
+          "at = \"wall\" for a temperature, pore_pressure or head on wall:HOLE, in stages where "
+          "the hole is open; \"row\" (the default) otherwise";
       const bool held = b.field == BcField::temperature || b.field == BcField::pore_pressure ||
                         b.field == BcField::head;
       if (!held) r.fail("at", "\"wall\" for field " + quote(spec.name), allowed);
@@ -147,12 +147,25 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
         if ("wall:" + h.name == b.region) hole = &h;
       }
       if (hole == nullptr) r.fail("at", "\"wall\" on region " + quote(b.region), allowed);
-      if (hole->shape != HoleShape::circle) {
-        r.fail("at", "\"wall\" on the roadway " + quote(hole->name), allowed);
-      }
       if (!hole->excavate_at.empty()) {
-        r.fail("at", "\"wall\" on " + quote(hole->name) + ", excavated at stage " +
-                         quote(hole->excavate_at), allowed);
+        // the mirror's ghosts stand in for the hole's particles: none may be rock meanwhile
+        const auto opens = static_cast<std::size_t>(
+            std::find(stage_names.begin(), stage_names.end(), hole->excavate_at) -
+            stage_names.begin());
+        const std::string found = "\"wall\" on " + quote(hole->name) + ", excavated at stage " +
+                                  quote(hole->excavate_at);
+        if (b.stages.empty()) {
+          r.fail("at", found + ", in every stage",
+                 allowed + " (stages = [...] from " + quote(hole->excavate_at) + " on)");
+        }
+        for (const std::string& name : b.stages) {
+          const auto at = static_cast<std::size_t>(
+              std::find(stage_names.begin(), stage_names.end(), name) - stage_names.begin());
+          if (at < opens) {
+            r.fail("at", found + ", in the earlier stage " + quote(name),
+                   allowed + " (stages from " + quote(hole->excavate_at) + " on)");
+          }
+        }
       }
     }
     out.push_back(std::move(b));

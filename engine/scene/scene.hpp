@@ -192,7 +192,7 @@ struct Boundary {
   BcField field = BcField::displacement_x;
   double value = 0;
   std::vector<std::string> stages;  // empty: every stage
-  // at = "wall" (a temperature, pore pressure or head on a circular hole's wall): the value
+  // at = "wall" (a temperature, pore pressure or head on a hole's wall): the value
   // holds at the wall itself, by mirror values across it (engine/sim/wall_mirror.hpp),
   // instead of on the region's particles ("row", the default)
   bool at_wall = false;

@@ -46,9 +46,9 @@ const WallMirror& DiffusionDriver::hold_at_wall(const Boundary& b) {
   const auto& holes = scene_.domain.holes;
   std::size_t h = 0;
   while (h < holes.size() && "wall:" + holes[h].name != b.region) ++h;
-  // the scene's reader allows at = "wall" on the wall of a circular hole only
-  if (h == holes.size() || holes[h].shape != HoleShape::circle) {
-    throw std::invalid_argument("at = \"wall\" on " + b.region + ", not a circular hole's wall");
+  // the scene's reader allows at = "wall" on a hole's wall only
+  if (h == holes.size()) {
+    throw std::invalid_argument("at = \"wall\" on " + b.region + ", not a hole's wall");
   }
   if (mirrors_.size() != holes.size()) mirrors_.resize(holes.size());
   if (!mirrors_[h]) {
@@ -224,10 +224,9 @@ void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
                             true);
     }
     for (const double h : in.get<double>("wall_holes")) {
-      if (!(h >= 0) || h >= static_cast<double>(holes.size()) ||
-          holes[static_cast<std::size_t>(h)].shape != HoleShape::circle) {
+      if (!(h >= 0) || h >= static_cast<double>(holes.size()) || h != std::floor(h)) {
         throw CheckpointError("checkpoint section " + in.name +
-                                  ": wall_holes names no circular hole of the scene",
+                                  ": wall_holes names no hole of the scene",
                               true);
       }
       Boundary b;

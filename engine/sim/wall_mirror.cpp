@@ -1,6 +1,9 @@
 #include "engine/sim/wall_mirror.hpp"
 
 #include <cmath>
+#include <cstdint>
+
+#include "engine/scene/domain_shape.hpp"
 
 namespace htmsph {
 
@@ -8,31 +11,41 @@ WallMirror::WallMirror(const SimState& state, const Hole& h, const SphKernel& ke
                        std::span<const double> area) {
   const Particles& P = state.particles;
   const Links& L = state.links;
-  const double a = h.radius, d = kernel.support;
-  const auto radius = [&](std::size_t i) {
-    return std::hypot(P.X[i] - h.centre[0], P.Y[i] - h.centre[1]);
-  };
-  // i's view of j's ghost: A_g(j) c(|x_i - x_g(j)|), 0 beyond the support
-  const auto seen = [&](std::size_t i, std::size_t j) {
-    const double rj = radius(j);
-    if (!(rj > 0) || rj - a >= d) return 0.0;
-    const double s = (2 * a - rj) / rj;
-    const double gx = h.centre[0] + s * (P.X[j] - h.centre[0]);
-    const double gy = h.centre[1] + s * (P.Y[j] - h.centre[1]);
-    const double r = std::hypot(P.X[i] - gx, P.Y[i] - gy);
-    if (!(r > 0) || r >= d) return 0.0;
-    return s * area[j] * 2.0 * (-kernel.derivative(r)) / r;
-  };
-  begin_.push_back(0);
+  const double d = kernel.support;
+  // the rows: particles of the rock (outside the outline: a hole excavated later keeps its
+  // particles until then) within a support radius of the wall, with their ghosts
+  std::vector<double> gx, gy, ga;
   for (std::size_t i = 0; i < P.n; ++i) {
-    if (radius(i) - a >= d) continue;
+    const Vec2 x{P.X[i], P.Y[i]};
+    if (inside_hole(h, x) || !(distance_to_outline(h, x) < d)) continue;
+    const OutlineImage g = image_across_outline(h, x);
     rows_.push_back(static_cast<std::uint32_t>(i));
-    self_.push_back(seen(i, i));
+    gx.push_back(g.point[0]);
+    gy.push_back(g.point[1]);
+    ga.push_back(g.area_ratio * area[i]);
+  }
+  const std::size_t m = rows_.size();
+  // row r's view of row q's ghost: A_g(q) c(|x_i - x_g(q)|), 0 beyond the support
+  const auto seen = [&](std::size_t r, std::size_t q) {
+    const std::uint32_t i = rows_[r];
+    const double dist = std::hypot(P.X[i] - gx[q], P.Y[i] - gy[q]);
+    if (!(dist > 0) || dist >= d) return 0.0;
+    return ga[q] * 2.0 * (-kernel.derivative(dist)) / dist;
+  };
+  std::vector<std::int32_t> row_of(P.n, -1);
+  for (std::size_t r = 0; r < m; ++r) row_of[rows_[r]] = static_cast<std::int32_t>(r);
+
+  begin_.push_back(0);
+  for (std::size_t r = 0; r < m; ++r) {
+    const std::uint32_t i = rows_[r];
+    self_.push_back(seen(r, r));
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       const std::uint32_t j = L.neighbour[k];
+      if (row_of[j] < 0) continue;
+      const auto q = static_cast<std::size_t>(row_of[j]);
       // V_i A_g(j) c_ij' and V_j A_g(i) c_ji' averaged, over V_i (V_i A_j = V_j A_i at a
       // uniform thickness, so V_j / V_i = A_j / A_i)
-      const double g = 0.5 * (seen(i, j) + (area[j] / area[i]) * seen(j, i));
+      const double g = 0.5 * (seen(r, q) + (area[j] / area[i]) * seen(q, r));
       if (g > 0) {
         link_.push_back(k);
         geo_.push_back(g);

@@ -1,18 +1,23 @@
 #pragma once
-// A held value at a circular wall itself ([[boundary]] at = "wall"; docs/HEAT.md, "Held
-// walls"): the field mirrored across the wall r = a. A particle j within a support radius of
-// the wall has a ghost at its radial mirror x_g = c + s_j (x_j - c), s_j = (2a - r_j) / r_j,
-// with the area s_j A_j (the points' density per area kept) and the value 2 phi_w - phi_j
-// (the field continued oddly about the wall value, so that a profile linear through phi_w at
-// r = a is continued exactly). A row i sums its ghosts as neighbours,
+// A held value at a hole's wall itself ([[boundary]] at = "wall"; docs/HEAT.md, "Held at the
+// wall"): the field mirrored across the outline. A particle j of the rock within a support
+// radius of the wall has a ghost at its mirror image x_g = 2 q_j - x_j across the outline
+// point q_j nearest it (a circle: along the radius), with the area s_j A_j (s_j the ratio of
+// the area elements: (R - delta) / (R + delta) on a circle or arch of radius R, 1 on straight
+// parts and at corners; the points' density per area kept) and the value 2 phi_w - phi_j (the
+// field continued oddly about the wall value, so that a profile linear through phi_w at the
+// wall is continued exactly). A row i sums its ghosts as neighbours,
 //   V_i sum_g A_g lambda_ig c(|x_i - x_g|) (2 phi_w - phi_j(g) - phi_i),
-// so the ghost of a neighbour j adds w to M_ii and to M_ij and 2 phi_w w to b, i's own ghost
-// adds 2 w to M_ii and 2 phi_w w to b. A ghost is farther from i than its original, so a ghost
-// is a neighbour only of rows its original is linked with: the terms sit on the links. The
-// weights of i -> j and j -> i are averaged (the radial mirror is not an isometry; they
-// differ by O(dx / a)), which keeps M symmetric; it stays diagonally dominant (c decreases
-// with distance). Ghosts follow the links: none across a broken link (or the broken-link
-// conductivity, as the link's own), none of a fixed or excavated particle.
+// so the ghost of a linked neighbour j adds w to M_ii and to M_ij and 2 phi_w w to b, i's own
+// ghost adds 2 w to M_ii and 2 phi_w w to b. The weights of i -> j and j -> i are averaged
+// (the mirror is not an isometry; they differ by O(dx / R)), which keeps M symmetric; it
+// stays diagonally dominant (c decreases with distance). The ghosts follow the links: a ghost
+// nearer to i than its original (sideways along a curved wall, around a corner, where the
+// ghosts of three sides of the rock fall into one quadrant of the hole) counts only when its
+// original is linked with i; counted with its original's value taken as phi_i, those beyond
+// the support put the cells nearest a roadway's corner farther from a finer run (docs/HEAT.md).
+// None across a broken link (or the broken-link conductivity, as the link's own), none of a
+// fixed or excavated particle.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -27,8 +32,8 @@ namespace htmsph {
 class WallMirror {
  public:
   WallMirror() = default;
-  /// The geometry of the circular hole h's wall over the reference positions and links of
-  /// `state`, with the kernel's radial factor c(r) = 2 (-W'(r)) / r and the areas A = V / t.
+  /// The geometry of hole h's wall over the reference positions and links of `state` (the
+  /// rows outside the outline: a hole excavated later may still hold particles), with the kernel's radial factor c(r) = 2 (-W'(r)) / r and the areas A = V / t.
   WallMirror(const SimState& state, const Hole& h, const SphKernel& kernel,
              std::span<const double> area);
 
