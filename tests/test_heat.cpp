@@ -121,6 +121,43 @@ TEST(DiffusionKernel, LaplacianOfAQuadraticAndSign) {
   }
 }
 
+// [heat] normalise (docs/HEAT.md, "Normalised Laplacian"): on a lattice the raw link Laplacian
+// of x^2/2 at an interior particle is its second moment n = sum_j A_j c_ij r_ij^2 / 4, a
+// constant of the lattice, kernel and support (1 in the continuum; the square lattice at 3.015
+// dx 1.0056, the hexagonal 0.9860: a diffusivity off by that factor at every resolution);
+// normalised it is 1 to rounding, for x^2/2 and y^2/2. Reference: the continuum value 1.
+TEST(DiffusionKernel, NormalisedLaplacianIsExactForAQuadratic) {
+  for (const std::string lattice : {"square", "hexagonal"}) {
+    for (const bool normalise : {false, true}) {
+      auto sim = make(strip(0.02, "explicit", 1e-4, 0),
+                      {"discretisation.lattice=\"" + lattice + "\"",
+                       std::string("heat.normalise=") + (normalise ? "true" : "false")});
+      const Particles& P = sim->state().particles;
+      const DiffusionOperator op = sim->thermal()->diffusion_operator();
+      const std::size_t mid = test::nearest(P, 0.5, 0.25);
+      std::vector<double> phi(P.n), out(P.n);
+      double lap[2];
+      for (int axis = 0; axis < 2; ++axis) {
+        for (std::size_t i = 0; i < P.n; ++i) {
+          const double d = axis == 0 ? P.X[i] - P.X[mid] : P.Y[i] - P.Y[mid];
+          phi[i] = 0.5 * d * d;
+        }
+        diffusion_apply(op, phi, out, mid, mid + 1);
+        lap[axis] = out[mid];
+      }
+      std::cout << "[ heat ] " << lattice << (normalise ? ", normalised" : ", raw")
+                << ": L(x^2/2) = " << lap[0] << ", L(y^2/2) = " << lap[1] << "\n";
+      if (normalise) {
+        EXPECT_NEAR(lap[0], 1.0, 1e-12) << lattice;
+        EXPECT_NEAR(lap[1], 1.0, 1e-12) << lattice;
+      } else {
+        EXPECT_NEAR(lap[0], lattice == "square" ? 1.0056 : 0.9860, 1e-4) << lattice;
+        EXPECT_NEAR(lap[1], lap[0], 1e-12) << lattice;
+      }
+    }
+  }
+}
+
 // The explicit step's run-time SIMD paths (kernels/simd.hpp: sse2 and avx2 on x86-64, over
 // pack_diffusion's records, the links in quads) against the scalar reference, on the strip's
 // links at dx = 0.02 (rows of every length at its edges): random phi and conductivities,
@@ -760,3 +797,56 @@ TEST(HeatValidation, SteadyRadialConduction) {
   EXPECT_NEAR(b, b0, dx);
   EXPECT_LT(worst, 1.0);
 }
+
+namespace htmsph {
+namespace {
+
+// The borehole cooling of `htmsph validate` (scenarios/validation/borehole_cooling.toml:
+// fitted walls, explicit, t = 0.04 s, skin 2 rb) held at the wall itself (at = "wall") at
+// rb/dx = 4, 5, 8, 10 (the case's convergence levels), against the Stehfest inverse of the
+// K0 solution at the geometric radius (engine/validate/references.hpp, borehole_wall_step):
+// the L2 error over the particles within 4 rb, relative to the step, and its least-squares
+// order in log-log. Target (issue's convergence order, the physics target): >= 1.8 with
+// [heat] normalise. Measured: normalised 2.18 (0.066% at rb/10), raw 1.34 (0.13%), whose
+// hexagonal lattice's moment 0.986 leaves a diffusivity error that refinement keeps.
+TEST(HeatConvergence, BoreholeHeldAtTheWallNormalisedConvergesAtSecondOrder) {
+  const auto scene = std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios" / "validation" /
+                     "borehole_cooling.toml";
+  const double rb = 0.1, dT = -100.0;
+  const auto order = [&](bool normalise) {
+    std::vector<double> dx, l2;
+    for (const int n : {4, 5, 8, 10}) {
+      Simulation sim(load_scene(scene, {"discretisation.spacing=" + fmt(rb / n),
+                                        "boundary[0].at=\"wall\"",
+                                        std::string("heat.normalise=") + (normalise ? "true" : "false")}));
+      const RunSummary r = test::run(sim, "bc_" + std::to_string(n) + (normalise ? "n" : "r"), 2);
+      const Particles& P = sim.state().particles;
+      double sum = 0, ref2 = 0;
+      for (std::size_t i = 0; i < P.n; ++i) {
+        const double ri = std::hypot(P.X[i], P.Y[i]);
+        if (ri > 4 * rb) continue;
+        const double e = P.T[i] - dT * reference::borehole_wall_step(std::max(ri, rb), rb, 1.0, r.time);
+        sum += e * e;
+        ref2 += dT * dT;
+      }
+      dx.push_back(rb / n);
+      l2.push_back(std::sqrt(sum / ref2));
+    }
+    // least-squares slope of log(l2) against log(dx)
+    double mx = 0, my = 0, sxy = 0, sxx = 0;
+    for (std::size_t k = 0; k < dx.size(); ++k) mx += std::log(dx[k]) / 4, my += std::log(l2[k]) / 4;
+    for (std::size_t k = 0; k < dx.size(); ++k) {
+      sxy += (std::log(dx[k]) - mx) * (std::log(l2[k]) - my);
+      sxx += (std::log(dx[k]) - mx) * (std::log(dx[k]) - mx);
+    }
+    const double p = sxy / sxx;
+    std::cout << "[borehole convergence] " << (normalise ? "normalised" : "raw") << ": L2 "
+              << l2[0] << " ... " << l2.back() << ", order " << p << "\n";
+    return p;
+  };
+  EXPECT_GE(order(true), 1.8);
+  EXPECT_LT(order(false), 1.8);  // the default operator's lattice moment: not second order
+}
+
+}  // namespace
+}  // namespace htmsph

@@ -257,7 +257,7 @@ namespace {
 // The keys [heat] and [seepage] share, in the order their tables list them.
 std::vector<std::string> diffusion_keys(std::initializer_list<std::string> own) {
   std::vector<std::string> keys{"method", "link_mean", "dt",    "every",
-                                "tolerance", "correction", "solver"};
+                                "tolerance", "correction", "normalise", "solver"};
   keys.insert(keys.end(), own);
   return keys;
 }
@@ -275,6 +275,7 @@ void read_diffusion_keys(const TableReader& r, DiffusionOptions& h) {
   h.every = r.integer("every", 1).value_or(1);
   h.tolerance = r.quantity_or("tolerance", dim::none, interval(0.0, 1.0, true, true), 1e-10);
   h.correction = r.boolean("correction").value_or(false);
+  h.normalise = r.boolean("normalise").value_or(false);
   if (auto c = r.choice("solver", {"cg", "cg_jacobi", "direct"})) {
     h.solver = *c == 0   ? DiffusionSolver::cg
                : *c == 1 ? DiffusionSolver::cg_jacobi

@@ -277,6 +277,8 @@ struct DiffusionOptions {
   double tolerance = 1e-10;   // CG: |r| <= tolerance |b|
   bool correction = false;    // scale the link factors by the gradient correction B
                               // (kernels/diffusion.hpp); off: the raw kernel gradient
+  bool normalise = false;     // divide the link factors by the rows' second moments
+                              // (docs/HEAT.md, "Normalised Laplacian"); off: as built
   DiffusionSolver solver = DiffusionSolver::cg;  // implicit and steady solves
   SourceRef where;
 };

@@ -29,6 +29,7 @@ DiffusionDriver::DiffusionDriver(const Scene& scene, const DiffusionOptions& opt
   radial_ = link_radial_factors(state_, scene.discretisation, options.correction);
   for (auto* v : {&next_, &diag_}) v->assign(P.n, 0.0);
   clear_conditions();
+  normalise_links();
 }
 
 bool DiffusionDriver::runs_in(std::size_t s) const {
@@ -76,7 +77,8 @@ bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const dou
   }
   for (const std::int32_t h : wall_holes_) {
     mirrors_[static_cast<std::size_t>(h)]->add(o, cspan(P.volume), cspan(fixed_), phi,
-                                               cspan(wall_value_), wall_diag_, wall_off_, wall_b_);
+                                               cspan(wall_value_), wall_diag_, wall_off_, wall_b_,
+                                               cspan(norm_));
   }
   return true;
 }
@@ -109,9 +111,45 @@ DiffusionOperator DiffusionDriver::op() const {
 
 DiffusionOperator DiffusionDriver::op(std::span<const double> conductivity) const {
   const Links& L = state_.links;
-  return DiffusionOperator{cspan(L.offsets), cspan(L.neighbour), cspan(L.intact),
-                           cspan(radial_),   cspan(area_),      conductivity,
-                           cspan(state_.particles.active), options_.link_mean};
+  return DiffusionOperator{cspan(L.offsets),
+                           cspan(L.neighbour),
+                           cspan(L.intact),
+                           options_.normalise ? cspan(normalised_) : cspan(radial_),
+                           cspan(area_),
+                           conductivity,
+                           cspan(state_.particles.active),
+                           options_.link_mean};
+}
+
+void DiffusionDriver::normalise_links() {
+  if (!options_.normalise) return;
+  const Particles& P = state_.particles;
+  const Links& L = state_.links;
+  norm_.assign(P.n, 0.0);
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      if (!takes_part(cspan(P.active), i)) continue;
+      double n = 0;
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        const std::uint32_t j = L.neighbour[k];
+        if (!takes_part(cspan(P.active), j)) continue;
+        const double dx = P.X[j] - P.X[i], dy = P.Y[j] - P.Y[i];
+        n += area_[j] * radial_[k] * (dx * dx + dy * dy);
+      }
+      norm_[i] = 0.25 * n;
+    }
+  });
+  for (const std::int32_t h : wall_holes_) mirrors_[static_cast<std::size_t>(h)]->add_moments(norm_);
+  // a row without a neighbour keeps its (zero) factors
+  for (double& n : norm_) n = n > 0 ? n : 1.0;
+  normalised_.resize(radial_.size());
+  for_rows(P.n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
+        normalised_[k] = radial_[k] / std::sqrt(norm_[i] * norm_[L.neighbour[k]]);
+      }
+    }
+  });
 }
 
 void DiffusionDriver::advance(std::vector<double>& phi, std::span<const double> source,
@@ -234,6 +272,7 @@ void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
       (void)hold_at_wall(b);
     }
   }
+  normalise_links();  // with the walls held at the checkpoint's stage
   load_start_guess(in, scratch_);
 }
 

@@ -134,6 +134,10 @@ class DiffusionDriver {
   /// The mirror of the hole whose wall b names (at = "wall"), built on first use; its index
   /// joins wall_holes_.
   const WallMirror& hold_at_wall(const Boundary& b);
+  /// With [heat] / [seepage] normalise: each row's second moment n_i = sum_j A_j c_ij
+  /// r_ij^2 / 4 over the links to particles that take part, plus the ghosts of this stage's
+  /// held walls, and the operator's link factors c_ij / sqrt(n_i n_j); else nothing.
+  void normalise_links();
   /// The walls' matrix terms into wall_diag_, wall_off_ and the right-hand side's into
   /// wall_b_ for the field phi (its fixed values); false when no wall holds a value.
   bool wall_terms(const DiffusionOperator& o, std::span<const double> phi);
@@ -144,6 +148,8 @@ class DiffusionDriver {
   DiffusionField field_;
   std::vector<double> area_;          // V / thickness (m^2)
   std::vector<double> radial_;        // per link 2 (-W') / r (1/m^4)
+  std::vector<double> norm_;          // normalise: n_i per particle; else empty
+  std::vector<double> normalised_;    // normalise: radial_ / sqrt(n_i n_j) per link
   std::vector<double> capacity_;      // C V
   std::vector<double> conductivity_;  // per particle, the current value
   std::vector<double> broken_;        // per particle, what a broken link carries; empty: none
@@ -186,6 +192,7 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
     // A flux over the region's length, shared equally (outward positive: a loss).
     add_boundary_flux(scene_, b, in, field_.flux_key, field_.fixed_keys, source_);
   }
+  normalise_links();
 }
 
 template <class Value>

@@ -78,6 +78,8 @@ class ThermalModel {
     return diffusion_.conductivity();
   }
   [[nodiscard]] const std::vector<std::uint8_t>& fixed() const { return diffusion_.fixed(); }
+  /// The link Laplacian the updates use (its factors normalised with [heat] normalise).
+  [[nodiscard]] DiffusionOperator diffusion_operator() const { return diffusion_.op(); }
   /// Study hook (Simulation::scale_capacities): divide every rho c V by `factor` (> 0).
   void scale_capacity(double factor);
 

@@ -35,10 +35,17 @@ WallMirror::WallMirror(const SimState& state, const Hole& h, const SphKernel& ke
   std::vector<std::int32_t> row_of(P.n, -1);
   for (std::size_t r = 0; r < m; ++r) row_of[rows_[r]] = static_cast<std::int32_t>(r);
 
+  // A_g c r^2 / 4 of row r's view of row q's ghost
+  const auto moment = [&](std::size_t r, std::size_t q) {
+    const std::uint32_t i = rows_[r];
+    const double dx = P.X[i] - gx[q], dy = P.Y[i] - gy[q];
+    return 0.25 * seen(r, q) * (dx * dx + dy * dy);
+  };
   begin_.push_back(0);
   for (std::size_t r = 0; r < m; ++r) {
     const std::uint32_t i = rows_[r];
     self_.push_back(seen(r, r));
+    double mom = moment(r, r);
     for (std::uint32_t k = L.offsets[i]; k < L.offsets[i + 1]; ++k) {
       const std::uint32_t j = L.neighbour[k];
       if (row_of[j] < 0) continue;
@@ -46,13 +53,19 @@ WallMirror::WallMirror(const SimState& state, const Hole& h, const SphKernel& ke
       // V_i A_g(j) c_ij' and V_j A_g(i) c_ji' averaged, over V_i (V_i A_j = V_j A_i at a
       // uniform thickness, so V_j / V_i = A_j / A_i)
       const double g = 0.5 * (seen(r, q) + (area[j] / area[i]) * seen(q, r));
+      mom += moment(r, q);
       if (g > 0) {
         link_.push_back(k);
         geo_.push_back(g);
       }
     }
     begin_.push_back(static_cast<std::uint32_t>(link_.size()));
+    moment_.push_back(mom);
   }
+}
+
+void WallMirror::add_moments(std::span<double> n) const {
+  for (std::size_t r = 0; r < rows_.size(); ++r) n[rows_[r]] += moment_[r];
 }
 
 void WallMirror::clear(const DiffusionOperator& op, std::span<double> wall_diag,
@@ -67,17 +80,20 @@ void WallMirror::clear(const DiffusionOperator& op, std::span<double> wall_diag,
 void WallMirror::add(const DiffusionOperator& op, std::span<const double> volume,
                      std::span<const std::uint8_t> fixed, std::span<const double> phi,
                      std::span<const double> wall_value, std::span<double> wall_diag,
-                     std::span<double> wall_off, std::span<double> wall_b) const {
+                     std::span<double> wall_off, std::span<double> wall_b,
+                     std::span<const double> norm) const {
   for (std::size_t r = 0; r < rows_.size(); ++r) {
     const std::uint32_t i = rows_[r];
     if (fixed[i] != 0 || !takes_part(op.active, i)) continue;
     const double v = volume[i], pw = wall_value[i];
-    const double own = v * op.conductivity[i] * self_[r];
+    const double ni = norm.empty() ? 1.0 : norm[i];
+    const double own = v * op.conductivity[i] * self_[r] / ni;
     double diag = 2 * own, b = 2 * pw * own;
     for (std::uint32_t e = begin_[r]; e < begin_[r + 1]; ++e) {
       const std::uint32_t k = link_[e], j = op.neighbour[k];
       if (!takes_part(op.active, j)) continue;
-      const double w = v * link_lambda(op, i, k) * geo_[e];  // the link's own lambda
+      double w = v * link_lambda(op, i, k) * geo_[e];  // the link's own lambda
+      if (!norm.empty()) w /= std::sqrt(ni * norm[j]);
       diag += w;
       if (fixed[j] != 0) {
         b += w * (2 * pw - phi[j]);  // the ghost's value is known

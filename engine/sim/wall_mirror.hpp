@@ -46,11 +46,18 @@ class WallMirror {
 
   /// Adds this wall's terms (W/K; wall_b in W) for the operator's conductivities: fixed
   /// neighbours j (value in phi) move their ghost's value to wall_b. wall_value: phi_w per
-  /// row (read at rows()).
+  /// row (read at rows()). norm: the rows' second moments n_i of a normalised Laplacian
+  /// (a linked ghost's weight over sqrt(n_i n_j), i's own over n_i); empty: none.
   void add(const DiffusionOperator& op, std::span<const double> volume,
            std::span<const std::uint8_t> fixed, std::span<const double> phi,
            std::span<const double> wall_value, std::span<double> wall_diag,
-           std::span<double> wall_off, std::span<double> wall_b) const;
+           std::span<double> wall_off, std::span<double> wall_b,
+           std::span<const double> norm = {}) const;
+
+  /// n_i += sum over the ghosts row i sees (its own, its linked neighbours') of
+  /// A_g c(r_ig) r_ig^2 / 4: the ghosts' share of the second moment (1 over a full
+  /// neighbourhood in the continuum).
+  void add_moments(std::span<double> n) const;
 
   /// rate_i += wall_b_i - wall_diag_i phi_i - sum_k wall_off_k phi_j over rows() (the
   /// explicit update's share of the wall).
@@ -64,6 +71,7 @@ class WallMirror {
   std::vector<std::uint32_t> begin_;  // rows_.size() + 1: the row's entries in link_, geo_
   std::vector<std::uint32_t> link_;  // the link k (i -> j) of an entry
   std::vector<double> geo_;          // its averaged weight / V_i (1/m^2)
+  std::vector<double> moment_;       // per row of rows_: its ghosts' sum A_g c r^2 / 4
 };
 
 }  // namespace htmsph

@@ -103,7 +103,9 @@ std::vector<Row> seepage_radial(CaseContext& c) {
 // target of 2% of the step; measured 1.90%), 4% quick (dx = rb/5, measured 3.30%: a
 // regression bound). Second row: the same scene with the wall held at rb itself (at =
 // "wall", no particle held), every particle within 4 rb: 2%, the target, full and quick
-// (measured 0.27% and 0.57%).
+// (measured 0.27% and 0.57%). Third: that run with [heat] normalise (the link factors over
+// the rows' second moments, the wall's ghosts counted): 2%, the target (measured 0.18% and
+// 0.66%; its order 2.19 in L2 over rb/4 to rb/10 against 1.35, docs/VALIDATION.md).
 std::vector<Row> borehole_cooling(CaseContext& c) {
   const double rb = 0.1, dT = -100.0;
   const double dx = c.spacing();
@@ -127,7 +129,10 @@ std::vector<Row> borehole_cooling(CaseContext& c) {
   return {make_row("T", over("rb", c.n()), error_of({}), std::abs(dT), Norm::max,
                    c.quick() ? 0.04 : 0.02, c.quick() ? regression : target),
           make_row("T, held at the wall, every particle", over("rb", c.n()),
-                   error_of({"boundary[0].at=\"wall\""}), std::abs(dT), Norm::max, 0.02, target)};
+                   error_of({"boundary[0].at=\"wall\""}), std::abs(dT), Norm::max, 0.02, target),
+          make_row("T, held at the wall, normalised, every particle", over("rb", c.n()),
+                   error_of({"boundary[0].at=\"wall\"", "heat.normalise=true"}), std::abs(dT),
+                   Norm::max, 0.02, target)};
 }
 
 // ---------------------------------------------------------------- kirsch
@@ -548,19 +553,23 @@ const std::vector<std::pair<CaseInfo, CaseFunction>>& case_table() {
         {wendland(), support(2.0), set("correction", {"heat.correction=true"}), heat_implicit(4, 1.0),
          {"implicit_dt_2.25ms", [](double) {
             return std::vector<std::string>{"heat.method=\"implicit\"", "stage[0].dt=0.00225"};
-          }}}},
+          }},
+         set("normalise", {"heat.normalise=true"})}},
        conduction_erfc},
       {{"seepage_radial", "steady radial seepage to a hole against p0 ln(r/a)/ln(b/a) (Thiem)",
         "dx = b/25", "dx = b/50", 1.0, 25, 50, {20, 25, 40, 50},
-        {wendland(), set("correction", {"seepage.correction=true"})}},
+        {wendland(), set("correction", {"seepage.correction=true"}),
+         set("normalise", {"seepage.normalise=true"})}},
        seepage_radial},
       {{"borehole_cooling", "borehole wall cooling against the Stehfest inverse of the K0 solution",
         "dx = rb/5", "dx = rb/10", 0.1, 5, 10, {4, 5, 8, 10},
-        {set("correction", {"heat.correction=true"}), heat_implicit(4, 1.0)}},
+        {set("correction", {"heat.correction=true"}), heat_implicit(4, 1.0),
+         set("normalise", {"heat.normalise=true"})}},
        borehole_cooling},
       {{"ogata_banks", "advection-diffusion of heat by steady seepage against Ogata-Banks",
         "dx = L/50", "dx = L/100", 1.0, 50, 100, {25, 50, 100},
-        {wendland(), set("correction", {"heat.correction=true"})}},
+        {wendland(), set("correction", {"heat.correction=true"}),
+         set("normalise", {"heat.normalise=true"})}},
        ogata_banks},
       {{"terzaghi", "1D consolidation under a sudden load against Terzaghi's series (HM coupling)",
         "dx = Hc/20", "dx = Hc/40", 1.0, 20, 40, {10, 20, 40},
