@@ -326,8 +326,9 @@ TEST(Checkpoint, ResumedFixedStressSplitKeepsItsPrediction) {
 // engine/sim/wall_mirror.hpp) for the temperature and the pore pressure, the reduced
 // borehole: the walls' values and which holes hold them are part of the models' sections,
 // so a run resumed within a cooling stage, at its end and in an equilibrium is bitwise the
-// same. Both fields normalised ([heat] / [seepage] normalise): the moments count the walls'
-// ghosts, so the load recomputes them with the walls it restores.
+// same. Both fields normalised ([heat] / [seepage] normalise), whose moments count the walls'
+// ghosts (the load recomputes them; here every stage holds the same walls, so the test
+// would not see a load that kept the constructor's).
 TEST(Checkpoint, ResumedWallConditionsHoldAtTheWall) {
   resume_borehole({"boundary[0].at=\"wall\"", "boundary[1].at=\"wall\"", "heat.normalise=true",
                    "seepage.normalise=true"},
