@@ -335,6 +335,77 @@ TEST(Checkpoint, ResumedWallConditionsHoldAtTheWall) {
                   "bhw", {5, 10, 30, 41});
 }
 
+// Sides held and insulated at the wall (the odd and even mirrors of the rectangle's sides
+// and their corners' double images) with [heat] normalise: a strip whose left side is held
+// at the wall in the first stage and insulated at the wall in the second, the other sides
+// insulated at the wall throughout. Which walls are insulated and the held values are part
+// of the heat section: resumed within each stage and at the change, bitwise the same.
+TEST(Checkpoint, ResumedSidesHeldAndInsulatedAtTheWall) {
+  const std::string text = R"toml(title = "sides at the wall"
+[domain]
+width = 0.5
+height = 0.25
+[discretisation]
+spacing = 0.025
+[materials.rock]
+density = 1.0
+specific_heat = 1.0
+thermal_conductivity = 1.0
+[physics]
+heat = true
+[heat]
+method = "explicit"
+normalise = true
+[initial]
+temperature = 0.0
+[[boundary]]
+region = "left"
+field = "temperature"
+value = 1.0
+at = "wall"
+stages = ["hold"]
+[[boundary]]
+region = "left"
+field = "heat_flux"
+value = 0.0
+at = "wall"
+stages = ["rest"]
+[[boundary]]
+region = "bottom"
+field = "heat_flux"
+value = 0.0
+at = "wall"
+[[boundary]]
+region = "top"
+field = "heat_flux"
+value = 0.0
+at = "wall"
+[[boundary]]
+region = "right"
+field = "heat_flux"
+value = 0.0
+at = "wall"
+[[stage]]
+name = "hold"
+kind = "transient"
+dt = 1e-4
+steps = 20
+[[stage]]
+name = "rest"
+kind = "transient"
+dt = 1e-4
+steps = 20
+)toml";
+  const auto scene = [&](const std::vector<std::string>& o) { return parse_scene(text, "sides.toml", o); };
+  const fs::path plain = fresh_dir("sides_plain"), ckpt = fresh_dir("sides_ckpt"),
+                 resumed = fresh_dir("sides_resumed");
+  const RunSummary a = run_into(scene({}), plain, 2);
+  const RunSummary b = run_into(scene({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
+  ASSERT_EQ(a.steps, 40);
+  ASSERT_EQ(b.steps, 40);
+  resume_each(ckpt, resumed, plain, {5, 20, 21, 33}, a.steps);
+}
+
 TEST(Checkpoint, KeepsTheNewestK) {
   const fs::path dir = fresh_dir("keep");
   const RunSummary s = run_into(roadway({"checkpoint.every_steps=5", "checkpoint.keep=3"}), dir, 2);

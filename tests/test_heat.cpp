@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -846,6 +847,79 @@ TEST(HeatConvergence, BoreholeHeldAtTheWallNormalisedConvergesAtSecondOrder) {
   };
   EXPECT_GE(order(true), 1.8);
   EXPECT_LT(order(false), 1.8);  // the default operator's lattice moment: not second order
+}
+
+// The strip's left column held at T1 (the row, its particles at dx/2) against the same value
+// held at the side x = 0 itself ([[boundary]] at = "wall": the field mirrored oddly across the
+// side's line), then with the other three sides insulated at the wall too (heat_flux = 0,
+// at = "wall": the even mirror, and the corners' double images), and each with [heat]
+// normalise; t = 0.02 s (skin 0.14 m), dx = 0.05, 0.025, 0.0125 (rows at dx/2 from every
+// side). Reference: the strip's erfc with images (Carslaw & Jaeger 3.3), from the fixed
+// column's centres for the row, from x = 0 at the wall; relative L2 over every particle.
+// Measured (L2 at the three sizes, order): the row 7.0 / 3.8 / 1.9%, 0.95; at the wall 3.2 /
+// 1.3 / 0.51%, 1.34; the sides insulated at the wall too, normalised, 0.73 / 0.18 / 0.044%,
+// 2.02 (raw 0.55 / 0.11 / 0.18%: the square lattice's moment 1.0056 stops it). Asserted: the
+// insulated sides leave the field independent of y to 1e-12 (it is 1D, as the solution), and
+// the normalised package converges at order >= 1.8 (the target) to below a tenth of
+// the row's error.
+TEST(HeatConvergence, StripHeldAtTheSideItself) {
+  struct Result {
+    std::vector<double> l2;
+    double order = 0, spread = 0;  // spread: the largest range of T along a column
+  };
+  const std::string insulated =
+      "\n[[boundary]]\nregion = \"bottom\"\nfield = \"heat_flux\"\nvalue = 0.0\nat = \"wall\"\n"
+      "\n[[boundary]]\nregion = \"top\"\nfield = \"heat_flux\"\nvalue = 0.0\nat = \"wall\"\n"
+      "\n[[boundary]]\nregion = \"right\"\nfield = \"heat_flux\"\nvalue = 0.0\nat = \"wall\"\n";
+  const std::vector<double> sizes{0.05, 0.025, 0.0125};
+  const auto study = [&](const std::vector<std::string>& over, bool wall, bool sides) {
+    Result res;
+    for (const double h : sizes) {
+      std::string text = strip(h, "explicit", 0.02, 0);
+      if (sides) text.insert(text.find("[[stage]]"), insulated);
+      auto sim = make(text, over);
+      const RunSummary r = test::run(*sim, "strip_" + std::to_string(res.l2.size()), 2);
+      const Particles& P = sim->state().particles;
+      if (wall) {
+        double e2 = 0, n2 = 0;
+        for (std::size_t i = 0; i < P.n; ++i) {
+          const double exact = erfc_strip(P.X[i], 1.0, r.time);
+          e2 += (P.T[i] - exact) * (P.T[i] - exact);
+          n2 += exact * exact;
+        }
+        res.l2.push_back(std::sqrt(e2 / n2));
+      } else {
+        res.l2.push_back(erfc_error(*sim, r.time));
+      }
+      std::map<long, std::pair<double, double>> column;  // by x in half spacings
+      for (std::size_t i = 0; i < P.n; ++i) {
+        auto [it, fresh] = column.try_emplace(std::lround(2 * P.X[i] / h), P.T[i], P.T[i]);
+        it->second = {std::min(it->second.first, P.T[i]), std::max(it->second.second, P.T[i])};
+      }
+      for (const auto& [c, range] : column) {
+        res.spread = std::max(res.spread, range.second - range.first);
+      }
+    }
+    res.order = std::log(res.l2.front() / res.l2.back()) / std::log(sizes.front() / sizes.back());
+    return res;
+  };
+  const std::string at_wall = "boundary[0].at=\"wall\"";
+  const Result row = study({}, false, false);
+  const Result wall = study({at_wall}, true, false);
+  const Result sides = study({at_wall}, true, true);
+  const Result both = study({at_wall, "heat.normalise=true"}, true, true);
+  for (const auto& [name, r] : {std::pair{"row", row}, {"wall", wall},
+                                {"wall, sides insulated at the wall", sides},
+                                {"wall, sides insulated, normalised", both}}) {
+    std::cout << "[strip held] " << name << ": L2 " << r.l2[0] << " / " << r.l2[1] << " / "
+              << r.l2[2] << ", order " << r.order << ", spread along a column " << r.spread << "\n";
+  }
+  EXPECT_LT(sides.spread, 1e-12);
+  EXPECT_LT(both.spread, 1e-12);
+  EXPECT_GT(wall.spread, 1e-4);  // the truncated supports beside the natural sides
+  EXPECT_GE(both.order, 1.8);
+  EXPECT_LT(both.l2.back(), 0.1 * row.l2.back());
+  EXPECT_LT(wall.l2.back(), row.l2.back());
 }
 
 }  // namespace

@@ -141,19 +141,27 @@ TEST(SceneErrors, HeldAtTheWallOnlyOnAnOpenHolesWall) {
   const std::string held = heat + "\n[[boundary]]\nregion = \"wall:bore\"\nfield = \"temperature\"\n"
                                   "value = \"20 degC\"\nat = \"wall\"\n";
   EXPECT_NO_THROW((void)parse_scene(held, "bad.toml"));
-  const std::string allowed = "temperature, pore_pressure or head on wall:HOLE, in stages where the hole is open";
+  const std::string allowed = "temperature, pore_pressure or head, or a heat_flux or water_flux of 0 (an insulated wall), on wall:HOLE";
   // a mechanical condition
   const std::string mech = with(heat, "value = 0.0", "value = 0.0\nat = \"wall\"");
   expect_error(mech, line_of(mech, "at = \"wall\""), "boundary[0].at",
                {"\"wall\" for field \"normal_displacement\"", allowed});
-  // a region that is not a hole's wall
+  // a side of the rectangle, not of a disc; not another region
   const std::string side = held.substr(0, held.rfind("region = \"wall:bore\"")) + "region = \"right\"\n" +
                            "field = \"temperature\"\nvalue = \"20 degC\"\nat = \"wall\"\n";
-  expect_error(side, line_of(side, "at = \"wall\""), "boundary[1].at", {"on region \"right\"", allowed});
+  EXPECT_NO_THROW((void)parse_scene(side, "good.toml"));
+  const std::string disc = with(side, "height = \"10 m\"", "height = \"10 m\"\nshape = \"disc\"");
+  expect_error(disc, line_of(disc, "at = \"wall\""), "boundary[1].at",
+               {"on the side \"right\" of a disc", allowed});
+  const std::string all = with(side, "region = \"right\"", "region = \"all\"");
+  expect_error(all, line_of(all, "at = \"wall\""), "boundary[1].at", {"on region \"all\"", allowed});
   // a flux
   const std::string flux = with(held, "field = \"temperature\"\nvalue = \"20 degC\"",
                                 "field = \"heat_flux\"\nvalue = \"1 W/m^2\"");
-  expect_error(flux, line_of(flux, "at = \"wall\""), "boundary[1].at", {"for field \"heat_flux\"", allowed});
+  expect_error(flux, line_of(flux, "at = \"wall\""), "boundary[1].at",
+               {"for field \"heat_flux\" with a value other than 0", allowed});
+  // an insulated wall: a flux of 0
+  EXPECT_NO_THROW((void)parse_scene(with(flux, "value = \"1 W/m^2\"", "value = \"0 W/m^2\""), "good.toml"));
   // a hole excavated by a stage: in every stage, or in one before the excavation
   const std::string later = with(held, "kind = \"loading\"\nsteps = 10",
                                  "kind = \"loading\"\nsteps = 10\n\n[[stage]]\nname = \"dig\"\n"

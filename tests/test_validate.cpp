@@ -162,7 +162,7 @@ TEST(ValidateRun, QuickConductionCase) {
   o.threads = 2;
   o.only = {"conduction_erfc"};
   const validate::Report rep = validate::run_validation(o);
-  ASSERT_EQ(rep.rows.size(), 1u);
+  ASSERT_EQ(rep.rows.size(), 2u);
   const auto& r = rep.rows[0];
   EXPECT_EQ(r.case_name, "conduction_erfc");
   EXPECT_TRUE(r.pass);
@@ -170,6 +170,9 @@ TEST(ValidateRun, QuickConductionCase) {
   EXPECT_LT(r.l2, 0.05);
   EXPECT_EQ(r.particles, 25u * 13u);
   EXPECT_GT(r.wall_seconds, 0.0);
+  // held and insulated at the walls, normalised: a tenth of the row's error or less
+  EXPECT_EQ(rep.rows[1].field, "T, held and insulated at the walls, normalised");
+  EXPECT_LT(rep.rows[1].l2, 0.1 * r.l2);
   EXPECT_TRUE(rep.passed());
 }
 

@@ -137,17 +137,31 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
     if (auto at = r.choice("at", {"row", "wall"})) b.at_wall = *at == 1;
     if (b.at_wall) {
       const std::string allowed =
-          "at = \"wall\" for a temperature, pore_pressure or head on wall:HOLE, in stages where "
-          "the hole is open; \"row\" (the default) otherwise";
+          "at = \"wall\" for a temperature, pore_pressure or head, or a heat_flux or water_flux "
+          "of 0 (an insulated wall), on wall:HOLE, in stages where the hole is open, or on a side "
+          "(left, right, bottom, top) of a rectangular domain; \"row\" (the default) otherwise";
       const bool held = b.field == BcField::temperature || b.field == BcField::pore_pressure ||
                         b.field == BcField::head;
-      if (!held) r.fail("at", "\"wall\" for field " + quote(spec.name), allowed);
+      const bool insulated =
+          (b.field == BcField::heat_flux || b.field == BcField::water_flux) && b.value == 0;
+      if (!held && !insulated) {
+        r.fail("at", "\"wall\" for field " + quote(spec.name) +
+                         (b.field == BcField::heat_flux || b.field == BcField::water_flux
+                              ? " with a value other than 0"
+                              : ""),
+               allowed);
+      }
       const Hole* hole = nullptr;
       for (const Hole& h : domain.holes) {
         if ("wall:" + h.name == b.region) hole = &h;
       }
-      if (hole == nullptr) r.fail("at", "\"wall\" on region " + quote(b.region), allowed);
-      if (!hole->excavate_at.empty()) {
+      const bool side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
+                        b.region == "top";
+      if (side && domain.shape != DomainShape::rectangle) {
+        r.fail("at", "\"wall\" on the side " + quote(b.region) + " of a disc", allowed);
+      }
+      if (hole == nullptr && !side) r.fail("at", "\"wall\" on region " + quote(b.region), allowed);
+      if (hole != nullptr && !hole->excavate_at.empty()) {
         // the mirror's ghosts stand in for the hole's particles: none may be rock meanwhile
         const auto opens = static_cast<std::size_t>(
             std::find(stage_names.begin(), stage_names.end(), hole->excavate_at) -

@@ -1,6 +1,7 @@
 #include "engine/sim/diffusion_driver.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -39,27 +40,84 @@ bool DiffusionDriver::runs_in(std::size_t s) const {
 void DiffusionDriver::clear_conditions() {
   fixed_.assign(state_.particles.n, 0);
   source_.assign(state_.particles.n, 0.0);
-  wall_value_.assign(state_.particles.n, std::numeric_limits<double>::quiet_NaN());
+  clear_conditions_of_walls();
+}
+
+void DiffusionDriver::clear_conditions_of_walls() {
+  for (std::vector<double>& v : wall_values_) v.clear();
+  std::fill(wall_insulated_.begin(), wall_insulated_.end(), 0);
   wall_holes_.clear();
 }
 
-const WallMirror& DiffusionDriver::hold_at_wall(const Boundary& b) {
+namespace {
+
+// The mirrors' index: the holes in scene order, then the rectangle's four sides, then its
+// four corners (the images across two sides), named by their sides.
+constexpr std::array<const char*, 4> kSides{"left", "right", "bottom", "top"};
+constexpr std::array<std::array<std::size_t, 2>, 4> kCorners{{{0, 2}, {1, 2}, {0, 3}, {1, 3}}};
+
+}  // namespace
+
+std::string DiffusionDriver::wall_region(std::size_t index) const {
   const auto& holes = scene_.domain.holes;
-  std::size_t h = 0;
-  while (h < holes.size() && "wall:" + holes[h].name != b.region) ++h;
-  // the scene's reader allows at = "wall" on a hole's wall only
-  if (h == holes.size()) {
-    throw std::invalid_argument("at = \"wall\" on " + b.region + ", not a hole's wall");
+  if (index < holes.size()) return "wall:" + holes[index].name;
+  index -= holes.size();
+  if (index < kSides.size()) return kSides.at(index);
+  const auto& c = kCorners.at(index - kSides.size());
+  return std::string("corner:") + kSides[c[0]] + "-" + kSides[c[1]];
+}
+
+void DiffusionDriver::hold_corners(const std::array<std::uint8_t, 4>& side_kind,
+                                   const std::array<const Boundary*, 4>& side_held,
+                                   const ValueAt& value) {
+  for (const auto& c : kCorners) {
+    if (side_kind[c[0]] == 0 || side_kind[c[1]] == 0) continue;
+    Boundary b;
+    b.region = std::string("corner:") + kSides[c[0]] + "-" + kSides[c[1]];
+    const std::size_t h = hold_at_wall(b);
+    // one side held: the double image continues the field oddly about the held side's
+    // value; none or both (two held values meet: the mean of the two orders) evenly
+    const int held = (side_kind[c[0]] == 1 ? 1 : 0) + (side_kind[c[1]] == 1 ? 1 : 0);
+    wall_insulated_[h] = held == 1 ? 0 : 1;
+    if (held != 1) {
+      wall_values_[h].clear();
+      continue;
+    }
+    const Boundary& from = *side_held[side_kind[c[0]] == 1 ? c[0] : c[1]];
+    const std::span<const std::uint32_t> rows = mirrors_[h]->rows();
+    for (std::size_t r = 0; r < rows.size(); ++r) wall_values_[h][r] = value(rows[r], from);
   }
-  if (mirrors_.size() != holes.size()) mirrors_.resize(holes.size());
+}
+
+std::size_t DiffusionDriver::hold_at_wall(const Boundary& b) {
+  const auto& holes = scene_.domain.holes;
+  const std::size_t count = holes.size() + kSides.size() + kCorners.size();
+  std::size_t h = 0;
+  while (h < count && wall_region(h) != b.region) ++h;
+  // the scene's reader allows at = "wall" on a hole's wall and a rectangle's side only
+  if (h == count) {
+    throw std::invalid_argument("at = \"wall\" on " + b.region + ", not a hole's wall or a side");
+  }
+  if (mirrors_.size() != count) {
+    mirrors_.resize(count), wall_values_.resize(count), wall_insulated_.resize(count, 0);
+  }
   if (!mirrors_[h]) {
-    mirrors_[h].emplace(state_, holes[h], sph_kernel_of(scene_.discretisation), area_);
+    const SphKernel kernel = sph_kernel_of(scene_.discretisation);
+    if (h < holes.size()) {
+      mirrors_[h].emplace(state_, holes[h], kernel, area_);
+    } else if (h < holes.size() + kSides.size()) {
+      mirrors_[h].emplace(state_, scene_.domain, b.region, kernel, area_);
+    } else {
+      const auto& c = kCorners[h - holes.size() - kSides.size()];
+      mirrors_[h].emplace(state_, scene_.domain, kSides[c[0]], kSides[c[1]], kernel, area_);
+    }
   }
   const auto index = static_cast<std::int32_t>(h);
   if (std::find(wall_holes_.begin(), wall_holes_.end(), index) == wall_holes_.end()) {
     wall_holes_.push_back(index);
   }
-  return *mirrors_[h];
+  wall_values_[h].resize(mirrors_[h]->rows().size());
+  return h;
 }
 
 bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const double> phi) {
@@ -77,9 +135,18 @@ bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const dou
   }
   for (const std::int32_t h : wall_holes_) {
     mirrors_[static_cast<std::size_t>(h)]->add(o, cspan(P.volume), cspan(fixed_), phi,
-                                               cspan(wall_value_), wall_diag_, wall_off_, wall_b_,
-                                               cspan(norm_));
+                                               cspan(wall_values_[static_cast<std::size_t>(h)]),
+                                               wall_diag_, wall_off_, wall_b_, cspan(norm_),
+                                               wall_insulated_[static_cast<std::size_t>(h)] != 0);
   }
+  // the rows near any of them, each once (two walls' rows meet at a corner)
+  wall_rows_.clear();
+  for (const std::int32_t h : wall_holes_) {
+    const auto rows = mirrors_[static_cast<std::size_t>(h)]->rows();
+    wall_rows_.insert(wall_rows_.end(), rows.begin(), rows.end());
+  }
+  std::sort(wall_rows_.begin(), wall_rows_.end());
+  wall_rows_.erase(std::unique(wall_rows_.begin(), wall_rows_.end()), wall_rows_.end());
   return true;
 }
 
@@ -162,11 +229,8 @@ void DiffusionDriver::advance(std::vector<double>& phi, std::span<const double> 
   const DiffusionOperator o = op();
   if (wall_terms(o, cspan(phi))) {  // the walls' share of the rate, from the current phi
     wall_source_.assign(source.begin(), source.end());
-    for (const std::int32_t h : wall_holes_) {
-      mirrors_[static_cast<std::size_t>(h)]->add_rate(o, cspan(phi), cspan(wall_diag_),
-                                                     cspan(wall_off_), cspan(wall_b_),
-                                                     wall_source_);
-    }
+    add_wall_rate(o, cspan(wall_rows_), cspan(phi), cspan(wall_diag_), cspan(wall_off_),
+                  cspan(wall_b_), wall_source_);
     source = cspan(wall_source_);
   }
   // the neighbours' records first (phi, area, conductivities), then the link sums read them
@@ -240,8 +304,18 @@ void DiffusionDriver::save(StateRecord& out, const DiffusionKeys& keys) const {
   if (*keys.broken_conductivity != '\0') out.put(keys.broken_conductivity, broken_);
   out.put("fixed", fixed_);
   if (!wall_holes_.empty()) {
-    out.put("wall_value", wall_value_);
+    // the walls' values, per wall in wall_holes_'s order, per row of its mirror
+    std::vector<double> values;
+    for (const std::int32_t h : wall_holes_) {
+      if (wall_insulated_[static_cast<std::size_t>(h)] != 0) continue;  // holds no value
+      const std::vector<double>& v = wall_values_[static_cast<std::size_t>(h)];
+      values.insert(values.end(), v.begin(), v.end());
+    }
+    out.put("wall_value", values);
     out.put("wall_holes", std::vector<double>(wall_holes_.begin(), wall_holes_.end()));
+    std::vector<std::uint8_t> insulated;
+    for (const std::int32_t h : wall_holes_) insulated.push_back(wall_insulated_[static_cast<std::size_t>(h)]);
+    out.put("wall_insulated", insulated);
   }
   save_start_guess(out, scratch_);
 }
@@ -252,24 +326,46 @@ void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
   conductivity_ = in.get<double>(keys.conductivity);
   if (*keys.broken_conductivity != '\0') broken_ = in.get<double>(keys.broken_conductivity);
   fixed_ = in.get<std::uint8_t>("fixed");
-  wall_value_.assign(state_.particles.n, std::numeric_limits<double>::quiet_NaN());
-  wall_holes_.clear();
+  clear_conditions_of_walls();
   if (in.has("wall_value") && in.has("wall_holes")) {
     const auto& holes = scene_.domain.holes;
-    wall_value_ = in.get<double>("wall_value");
-    if (wall_value_.size() != state_.particles.n) {
-      throw CheckpointError("checkpoint section " + in.name + ": wall_value of another length",
+    const std::vector<double> values = in.get<double>("wall_value");
+    const std::vector<double> walls = in.get<double>("wall_holes");
+    const std::vector<std::uint8_t> insulated =
+        in.has("wall_insulated") ? in.get<std::uint8_t>("wall_insulated")
+                                 : std::vector<std::uint8_t>(walls.size(), 0);
+    if (insulated.size() != walls.size()) {
+      throw CheckpointError("checkpoint section " + in.name +
+                                ": wall_insulated of another length than wall_holes",
                             true);
     }
-    for (const double h : in.get<double>("wall_holes")) {
-      if (!(h >= 0) || h >= static_cast<double>(holes.size()) || h != std::floor(h)) {
+    std::size_t at = 0;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      const double h = walls[w];
+      const bool sides = scene_.domain.shape == DomainShape::rectangle;
+      if (!(h >= 0) ||
+          h >= static_cast<double>(holes.size() + (sides ? kSides.size() + kCorners.size() : 0)) ||
+          h != std::floor(h)) {
         throw CheckpointError("checkpoint section " + in.name +
-                                  ": wall_holes names no hole of the scene",
+                                  ": wall_holes names no hole or side of the scene",
                               true);
       }
       Boundary b;
-      b.region = "wall:" + holes[static_cast<std::size_t>(h)].name;
-      (void)hold_at_wall(b);
+      b.region = wall_region(static_cast<std::size_t>(h));
+      const std::size_t index = hold_at_wall(b);
+      wall_insulated_[index] = insulated[w] != 0 ? 1 : 0;
+      if (wall_insulated_[index] != 0) wall_values_[index].clear();  // none held
+      std::vector<double>& v = wall_values_[index];
+      if (values.size() - at < v.size()) break;
+      std::copy_n(values.begin() + static_cast<std::ptrdiff_t>(at), v.size(), v.begin());
+      at += v.size();
+    }
+    if (at != values.size()) {
+      throw CheckpointError("checkpoint section " + in.name +
+                                ": wall_value does not match the walls' rows (" +
+                                std::to_string(values.size()) + " values, " +
+                                std::to_string(at) + " rows)",
+                            true);
     }
   }
   normalise_links();  // with the walls held at the checkpoint's stage

@@ -10,7 +10,9 @@
 // what differs: the material properties, the conversion of their conditions to phi, the
 // coupling terms, the advection and the permeability laws.
 #include <cstddef>
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -128,12 +130,23 @@ class DiffusionDriver {
   void solve(std::vector<double>& phi, std::span<const double> source, double dt, bool steady,
              DiffusionStats& stats);
   void clear_conditions();
+  void clear_conditions_of_walls();
   /// The particles of `b`'s region that take part.
   [[nodiscard]] std::vector<std::uint32_t> members(const Boundary& b) const;
   [[nodiscard]] bool fixes(BcField f) const;
-  /// The mirror of the hole whose wall b names (at = "wall"), built on first use; its index
-  /// joins wall_holes_.
-  const WallMirror& hold_at_wall(const Boundary& b);
+  /// The mirror of the hole's wall or the rectangle's side b names (at = "wall"), built on
+  /// first use; its index joins wall_holes_.
+  std::size_t hold_at_wall(const Boundary& b);
+  /// The region of mirror `index`: "wall:HOLE" for the holes in scene order, then "left",
+  /// "right", "bottom", "top".
+  [[nodiscard]] std::string wall_region(std::size_t index) const;
+  /// phi_w of boundary b at particle i (set_stage_conditions's value).
+  using ValueAt = std::function<double(std::uint32_t, const Boundary&)>;
+  /// The corners of two sides held or insulated at the wall this stage (side_kind per side
+  /// left, right, bottom, top: 0 none, 1 held, 2 insulated; side_held: the held ones'
+  /// boundaries): their double images.
+  void hold_corners(const std::array<std::uint8_t, 4>& side_kind,
+                    const std::array<const Boundary*, 4>& side_held, const ValueAt& value);
   /// With [heat] / [seepage] normalise: each row's second moment n_i = sum_j A_j c_ij
   /// r_ij^2 / 4 over the links to particles that take part, plus the ghosts of this stage's
   /// held walls, and the operator's link factors c_ij / sqrt(n_i n_j); else nothing.
@@ -159,13 +172,15 @@ class DiffusionDriver {
   std::vector<double> next_, diag_;   // scratch
   std::vector<double> records_;       // the explicit step's neighbour records
   DiffusionScratch scratch_;          // the solver's
-  // Values held at walls (at = "wall"): phi_w per particle near such a wall (NaN: none), the
-  // holes whose walls hold one this stage, every hole's mirror once built (per hole index),
-  // and the terms of a solve or step.
-  std::vector<double> wall_value_;
+  // Values held at walls (at = "wall"): phi_w per wall and row of its mirror, the
+  // walls (holes, then the rectangle's sides: wall_region) that hold one this stage, every
+  // wall's mirror once built (per index), and the terms of a solve or step.
+  std::vector<std::vector<double>> wall_values_;  // per wall: phi_w per row of its mirror
+  std::vector<std::uint8_t> wall_insulated_;      // per wall: 1 for the even mirror (no flux)
   std::vector<std::int32_t> wall_holes_;
   std::vector<std::optional<WallMirror>> mirrors_;
   std::vector<double> wall_diag_, wall_off_, wall_b_, wall_source_;
+  std::vector<std::uint32_t> wall_rows_;  // the rows near this stage's walls, ascending
 };
 
 template <class Value>
@@ -173,12 +188,38 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
   clear_conditions();
   fixed_value_.assign(state_.particles.n, 0.0);
   const Stage& stage = scene_.stages[s];
+  std::vector<std::uint8_t> held;  // per wall: a value held at it this stage
+  std::array<std::uint8_t, 4> side_kind{};      // left, right, bottom, top: 1 held, 2 insulated
+  std::array<const Boundary*, 4> side_held{};
+  const auto side_of = [](const std::string& region) {
+    const std::array<const char*, 4> sides{"left", "right", "bottom", "top"};
+    for (std::size_t k = 0; k < sides.size(); ++k) {
+      if (region == sides[k]) return static_cast<int>(k);
+    }
+    return -1;
+  };
   for (const Boundary& b : scene_.boundaries) {
     if (!applies_in(b, stage.name)) continue;
     if (!fixes(b.field) && b.field != field_.flux) continue;
+    if (b.at_wall && !fixes(b.field)) {  // an insulated wall (the reader allows 0 only)
+      const std::size_t h = hold_at_wall(b);
+      if (held.size() <= h || held[h] == 0) wall_insulated_[h] = 1;
+      if (const int k = side_of(b.region); k >= 0 && side_kind[static_cast<std::size_t>(k)] == 0) {
+        side_kind[static_cast<std::size_t>(k)] = 2;
+      }
+      continue;
+    }
     if (fixes(b.field) && b.at_wall) {
-      const WallMirror& m = hold_at_wall(b);
-      for (const std::uint32_t i : m.rows()) wall_value_[i] = value(i, b);
+      const std::size_t h = hold_at_wall(b);
+      held.resize(mirrors_.size(), 0);
+      held[h] = 1;  // a value held at the wall wins over a flux of 0 there
+      wall_insulated_[h] = 0;
+      if (const int k = side_of(b.region); k >= 0) {
+        side_kind[static_cast<std::size_t>(k)] = 1;
+        side_held[static_cast<std::size_t>(k)] = &b;
+      }
+      const std::span<const std::uint32_t> rows = mirrors_[h]->rows();
+      for (std::size_t r = 0; r < rows.size(); ++r) wall_values_[h][r] = value(rows[r], b);
       continue;
     }
     const std::vector<std::uint32_t> in = members(b);
@@ -192,6 +233,8 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
     // A flux over the region's length, shared equally (outward positive: a loss).
     add_boundary_flux(scene_, b, in, field_.flux_key, field_.fixed_keys, source_);
   }
+  hold_corners(side_kind, side_held,
+               [&](std::uint32_t i, const Boundary& b) { return value(i, b); });
   normalise_links();
 }
 

@@ -10,19 +10,70 @@ namespace htmsph {
 WallMirror::WallMirror(const SimState& state, const Hole& h, const SphKernel& kernel,
                        std::span<const double> area) {
   const Particles& P = state.particles;
-  const Links& L = state.links;
-  const double d = kernel.support;
   // the rows: particles of the rock (outside the outline: a hole excavated later keeps its
   // particles until then) within a support radius of the wall, with their ghosts
-  std::vector<double> gx, gy, ga;
+  std::vector<std::uint32_t> rows;
+  std::vector<OutlineImage> images;
   for (std::size_t i = 0; i < P.n; ++i) {
     const Vec2 x{P.X[i], P.Y[i]};
-    if (inside_hole(h, x) || !(distance_to_outline(h, x) < d)) continue;
-    const OutlineImage g = image_across_outline(h, x);
-    rows_.push_back(static_cast<std::uint32_t>(i));
-    gx.push_back(g.point[0]);
-    gy.push_back(g.point[1]);
-    ga.push_back(g.area_ratio * area[i]);
+    if (inside_hole(h, x) || !(distance_to_outline(h, x) < kernel.support)) continue;
+    rows.push_back(static_cast<std::uint32_t>(i));
+    images.push_back(image_across_outline(h, x));
+  }
+  build(state, kernel, area, rows, images);
+}
+
+WallMirror::WallMirror(const SimState& state, const Domain& domain, const std::string& side,
+                       const SphKernel& kernel, std::span<const double> area) {
+  const Particles& P = state.particles;
+  // the side's line: x = c (left, right) or y = c (bottom, top)
+  const bool vertical = side == "left" || side == "right";
+  const double c = side == "left"     ? domain.origin[0]
+                   : side == "right"  ? domain.origin[0] + domain.width
+                   : side == "bottom" ? domain.origin[1]
+                                      : domain.origin[1] + domain.height;
+  std::vector<std::uint32_t> rows;
+  std::vector<OutlineImage> images;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    const double v = vertical ? P.X[i] : P.Y[i];
+    if (!(std::abs(v - c) < kernel.support)) continue;
+    rows.push_back(static_cast<std::uint32_t>(i));
+    images.push_back(vertical ? OutlineImage{{2 * c - P.X[i], P.Y[i]}, 1.0}
+                              : OutlineImage{{P.X[i], 2 * c - P.Y[i]}, 1.0});
+  }
+  build(state, kernel, area, rows, images);
+}
+
+WallMirror::WallMirror(const SimState& state, const Domain& domain, const std::string& vertical,
+                       const std::string& horizontal, const SphKernel& kernel,
+                       std::span<const double> area) {
+  const Particles& P = state.particles;
+  const double cx = vertical == "left" ? domain.origin[0] : domain.origin[0] + domain.width;
+  const double cy = horizontal == "bottom" ? domain.origin[1] : domain.origin[1] + domain.height;
+  std::vector<std::uint32_t> rows;
+  std::vector<OutlineImage> images;
+  for (std::size_t i = 0; i < P.n; ++i) {
+    if (!(std::abs(P.X[i] - cx) < kernel.support) || !(std::abs(P.Y[i] - cy) < kernel.support)) {
+      continue;
+    }
+    rows.push_back(static_cast<std::uint32_t>(i));
+    images.push_back(OutlineImage{{2 * cx - P.X[i], 2 * cy - P.Y[i]}, 1.0});
+  }
+  build(state, kernel, area, rows, images);
+}
+
+void WallMirror::build(const SimState& state, const SphKernel& kernel,
+                       std::span<const double> area, const std::vector<std::uint32_t>& rows,
+                       const std::vector<OutlineImage>& images) {
+  const Particles& P = state.particles;
+  const Links& L = state.links;
+  const double d = kernel.support;
+  rows_ = rows;
+  std::vector<double> gx, gy, ga;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    gx.push_back(images[r].point[0]);
+    gy.push_back(images[r].point[1]);
+    ga.push_back(images[r].area_ratio * area[rows[r]]);
   }
   const std::size_t m = rows_.size();
   // row r's view of row q's ghost: A_g(q) c(|x_i - x_g(q)|), 0 beyond the support
@@ -81,21 +132,27 @@ void WallMirror::add(const DiffusionOperator& op, std::span<const double> volume
                      std::span<const std::uint8_t> fixed, std::span<const double> phi,
                      std::span<const double> wall_value, std::span<double> wall_diag,
                      std::span<double> wall_off, std::span<double> wall_b,
-                     std::span<const double> norm) const {
+                     std::span<const double> norm, bool insulated) const {
   for (std::size_t r = 0; r < rows_.size(); ++r) {
     const std::uint32_t i = rows_[r];
     if (fixed[i] != 0 || !takes_part(op.active, i)) continue;
-    const double v = volume[i], pw = wall_value[i];
+    const double v = volume[i], pw = insulated ? 0.0 : wall_value[r];
     const double ni = norm.empty() ? 1.0 : norm[i];
     const double own = v * op.conductivity[i] * self_[r] / ni;
-    double diag = 2 * own, b = 2 * pw * own;
+    double diag = insulated ? 0.0 : 2 * own, b = insulated ? 0.0 : 2 * pw * own;
     for (std::uint32_t e = begin_[r]; e < begin_[r + 1]; ++e) {
       const std::uint32_t k = link_[e], j = op.neighbour[k];
       if (!takes_part(op.active, j)) continue;
       double w = v * link_lambda(op, i, k) * geo_[e];  // the link's own lambda
       if (!norm.empty()) w /= std::sqrt(ni * norm[j]);
       diag += w;
-      if (fixed[j] != 0) {
+      if (insulated) {  // w (phi_j - phi_i)
+        if (fixed[j] != 0) {
+          b += w * phi[j];
+        } else {
+          wall_off[k] -= w;
+        }
+      } else if (fixed[j] != 0) {
         b += w * (2 * pw - phi[j]);  // the ghost's value is known
       } else {
         b += 2 * pw * w;
@@ -107,10 +164,11 @@ void WallMirror::add(const DiffusionOperator& op, std::span<const double> volume
   }
 }
 
-void WallMirror::add_rate(const DiffusionOperator& op, std::span<const double> phi,
-                          std::span<const double> wall_diag, std::span<const double> wall_off,
-                          std::span<const double> wall_b, std::span<double> rate) const {
-  for (const std::uint32_t i : rows_) {
+void add_wall_rate(const DiffusionOperator& op, std::span<const std::uint32_t> rows,
+                   std::span<const double> phi, std::span<const double> wall_diag,
+                   std::span<const double> wall_off, std::span<const double> wall_b,
+                   std::span<double> rate) {
+  for (const std::uint32_t i : rows) {
     double s = wall_b[i] - wall_diag[i] * phi[i];
     for (std::uint32_t k = op.offsets[i]; k < op.offsets[i + 1]; ++k) {
       s -= wall_off[k] * phi[op.neighbour[k]];

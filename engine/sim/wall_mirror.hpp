@@ -20,8 +20,10 @@
 // fixed or excavated particle.
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
+#include "engine/scene/domain_shape.hpp"
 #include "engine/scene/scene.hpp"
 #include "engine/sim/sim_state.hpp"
 #include "kernels/diffusion.hpp"
@@ -36,6 +38,17 @@ class WallMirror {
   /// rows outside the outline: a hole excavated later may still hold particles), with the kernel's radial factor c(r) = 2 (-W'(r)) / r and the areas A = V / t.
   WallMirror(const SimState& state, const Hole& h, const SphKernel& kernel,
              std::span<const double> area);
+  /// The same across side `side` ("left", "right", "bottom" or "top") of the domain's
+  /// rectangle: the image of x is its reflection across the side's line (area ratio 1); the
+  /// rows are the particles within a support radius of the line.
+  WallMirror(const SimState& state, const Domain& domain, const std::string& side,
+             const SphKernel& kernel, std::span<const double> area);
+  /// The corner of the rectangle where the sides `vertical` ("left", "right") and
+  /// `horizontal` ("bottom", "top") meet: the image of x is its reflection through the
+  /// corner point (across both sides' lines: the ghosts the two sides' mirrors leave out);
+  /// the rows are the particles within a support radius of both lines.
+  WallMirror(const SimState& state, const Domain& domain, const std::string& vertical,
+             const std::string& horizontal, const SphKernel& kernel, std::span<const double> area);
 
   /// The rows within a support radius of the wall, ascending.
   [[nodiscard]] std::span<const std::uint32_t> rows() const { return rows_; }
@@ -46,26 +59,28 @@ class WallMirror {
 
   /// Adds this wall's terms (W/K; wall_b in W) for the operator's conductivities: fixed
   /// neighbours j (value in phi) move their ghost's value to wall_b. wall_value: phi_w per
-  /// row (read at rows()). norm: the rows' second moments n_i of a normalised Laplacian
+  /// row of rows(). norm: the rows' second moments n_i of a normalised Laplacian
   /// (a linked ghost's weight over sqrt(n_i n_j), i's own over n_i); empty: none.
+  /// insulated: the even mirror instead, the ghost's value phi_j (no flux through the wall:
+  /// each linked ghost w (phi_j - phi_i), i's own nothing; wall_value unused).
   void add(const DiffusionOperator& op, std::span<const double> volume,
            std::span<const std::uint8_t> fixed, std::span<const double> phi,
            std::span<const double> wall_value, std::span<double> wall_diag,
            std::span<double> wall_off, std::span<double> wall_b,
-           std::span<const double> norm = {}) const;
+           std::span<const double> norm = {}, bool insulated = false) const;
 
   /// n_i += sum over the ghosts row i sees (its own, its linked neighbours') of
   /// A_g c(r_ig) r_ig^2 / 4: the ghosts' share of the second moment (1 over a full
   /// neighbourhood in the continuum).
   void add_moments(std::span<double> n) const;
 
-  /// rate_i += wall_b_i - wall_diag_i phi_i - sum_k wall_off_k phi_j over rows() (the
-  /// explicit update's share of the wall).
-  void add_rate(const DiffusionOperator& op, std::span<const double> phi,
-                std::span<const double> wall_diag, std::span<const double> wall_off,
-                std::span<const double> wall_b, std::span<double> rate) const;
 
  private:
+  /// The rows (particles near the wall, with their images: point and area ratio) and their
+  /// ghosts' terms over the links of `state`.
+  void build(const SimState& state, const SphKernel& kernel, std::span<const double> area,
+             const std::vector<std::uint32_t>& rows, const std::vector<OutlineImage>& images);
+
   std::vector<std::uint32_t> rows_;
   std::vector<double> self_;         // per row of rows_: A_g(i) c(|x_i - x_g(i)|) (1/m^2)
   std::vector<std::uint32_t> begin_;  // rows_.size() + 1: the row's entries in link_, geo_
@@ -73,5 +88,12 @@ class WallMirror {
   std::vector<double> geo_;          // its averaged weight / V_i (1/m^2)
   std::vector<double> moment_;       // per row of rows_: its ghosts' sum A_g c r^2 / 4
 };
+
+/// rate_i += wall_b_i - wall_diag_i phi_i - sum_k wall_off_k phi_j over `rows` (the
+/// explicit update's share of the walls; each row once, however many walls it is near).
+void add_wall_rate(const DiffusionOperator& op, std::span<const std::uint32_t> rows,
+                   std::span<const double> phi, std::span<const double> wall_diag,
+                   std::span<const double> wall_off, std::span<const double> wall_b,
+                   std::span<double> rate);
 
 }  // namespace htmsph

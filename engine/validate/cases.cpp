@@ -48,9 +48,26 @@ constexpr Bound target = Bound::target, regression = Bound::regression;
 // ---------------------------------------------------------------- conduction_erfc
 // T against erfc_strip at the end of the stage, every particle, x from the fixed column.
 // L2 relative to the exact profile's norm; max relative to T1 = 1. Measured (test_heat):
-// 3.73% at L/25, 0.84% at L/100; tolerance 5% quick, 1% full (regression bounds).
+// 3.73% at L/25, 0.84% at L/100; tolerance 5% quick, 1% full (regression bounds). Second
+// row: the left side's value and the other sides' zero flux held at the wall itself (at =
+// "wall": odd and even mirrors, docs/HEAT.md) with [heat] normalise, x from the side x = 0:
+// tolerance 1% quick and full (a target; measured in the table, docs/VALIDATION.md).
 std::vector<Row> conduction_erfc(CaseContext& c) {
   const double dx = c.spacing();
+  RunSummary w;
+  auto held = c.run("conduction_erfc",
+                    {spacing_set(dx), "boundary[0].at=\"wall\"", "boundary[1].at=\"wall\"",
+                     "boundary[2].at=\"wall\"", "boundary[3].at=\"wall\"", "heat.normalise=true"},
+                    &w);
+  ErrorSum at_wall;
+  {
+    const Particles& P = held->state().particles;
+    const double a = *held->scene().materials[0][Prop::thermal_conductivity] /
+                     (*held->scene().materials[0][Prop::density] *
+                      *held->scene().materials[0][Prop::specific_heat]);
+    const double L = held->scene().domain.width;
+    for (std::size_t i = 0; i < P.n; ++i) at_wall.add(P.T[i], ref::erfc_strip(P.X[i], L, a * w.time));
+  }
   RunSummary s;
   auto sim = c.run("conduction_erfc", {spacing_set(dx)}, &s);
   const Particles& P = sim->state().particles;
@@ -65,7 +82,9 @@ std::vector<Row> conduction_erfc(CaseContext& c) {
   const double Lp = xmax + 0.5 * dx - x0;
   ErrorSum e;
   for (std::size_t i = 0; i < P.n; ++i) e.add(P.T[i], ref::erfc_strip(P.X[i] - x0, Lp, a * s.time));
-  return {make_row("T", over("L", c.n()), e, 1.0, Norm::l2, c.quick() ? 0.05 : 0.01, regression)};
+  return {make_row("T", over("L", c.n()), e, 1.0, Norm::l2, c.quick() ? 0.05 : 0.01, regression),
+          make_row("T, held and insulated at the walls, normalised", over("L", c.n()), at_wall, 1.0,
+                   Norm::l2, 0.01, target)};
 }
 
 // ---------------------------------------------------------------- seepage_radial
