@@ -330,7 +330,7 @@ fi
 expect "validate --help" 0 "--case NAME" -- "$HTMSPH" validate --help
 expect "validate a quick case exits 0" 0 "conduction_erfc +T .* pass" -- "$HTMSPH" validate --quick --case conduction_erfc --csv val.csv --quiet
 if head -1 val.csv | grep -q '^case,field,size,l2_rel,max_rel,norm,tolerance,bound,pass,wall_s,particles$' &&
-   [ "$(wc -l <val.csv)" -eq 2 ]; then
+   [ "$(wc -l <val.csv)" -eq 3 ]; then  # the header and conduction_erfc's two rows
   ok "validate --csv writes the table"
 else
   bad "validate --csv writes the table" "$(cat val.csv)"
