@@ -5,18 +5,11 @@
 #include <cmath>
 #include <cstdint>
 
+#include "kernels/diffusion.hpp"  // takes_part
 #include "kernels/simd.hpp"
 #include "kernels/simd/paths.hpp"
 
 namespace htmsph {
-
-namespace {
-
-inline bool takes_part(std::span<const std::uint8_t> active, std::size_t i) {
-  return active.empty() || active[i] != 0;
-}
-
-}  // namespace
 
 void advection_entries_reference(const AdvectionOperator& op, std::span<double> diag,
                                  std::span<double> offdiag, std::size_t begin,
