@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -30,7 +29,7 @@ DiffusionDriver::DiffusionDriver(const Scene& scene, const DiffusionOptions& opt
   radial_ = link_radial_factors(state_, scene.discretisation, options.correction);
   for (auto* v : {&next_, &diag_}) v->assign(P.n, 0.0);
   clear_conditions();
-  normalise_links();
+  walls_changed();
 }
 
 bool DiffusionDriver::runs_in(std::size_t s) const {
@@ -139,7 +138,11 @@ bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const dou
                                                wall_diag_, wall_off_, wall_b_, cspan(norm_),
                                                wall_insulated_[static_cast<std::size_t>(h)] != 0);
   }
-  // the rows near any of them, each once (two walls' rows meet at a corner)
+  return true;
+}
+
+void DiffusionDriver::walls_changed() {
+  // the rows near any wall of the stage, each once (two walls' rows meet at a corner)
   wall_rows_.clear();
   for (const std::int32_t h : wall_holes_) {
     const auto rows = mirrors_[static_cast<std::size_t>(h)]->rows();
@@ -147,7 +150,14 @@ bool DiffusionDriver::wall_terms(const DiffusionOperator& o, std::span<const dou
   }
   std::sort(wall_rows_.begin(), wall_rows_.end());
   wall_rows_.erase(std::unique(wall_rows_.begin(), wall_rows_.end()), wall_rows_.end());
-  return true;
+  normalise_links();
+}
+
+int DiffusionDriver::side_index(const std::string& region) {
+  for (std::size_t k = 0; k < kSides.size(); ++k) {
+    if (region == kSides[k]) return static_cast<int>(k);
+  }
+  return -1;
 }
 
 bool DiffusionDriver::fixes(BcField f) const {
@@ -339,10 +349,10 @@ void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
                                 ": wall_insulated of another length than wall_holes",
                             true);
     }
+    const bool sides = scene_.domain.shape == DomainShape::rectangle;
     std::size_t at = 0;
     for (std::size_t w = 0; w < walls.size(); ++w) {
       const double h = walls[w];
-      const bool sides = scene_.domain.shape == DomainShape::rectangle;
       if (!(h >= 0) ||
           h >= static_cast<double>(holes.size() + (sides ? kSides.size() + kCorners.size() : 0)) ||
           h != std::floor(h)) {
@@ -368,7 +378,7 @@ void DiffusionDriver::load(const StateRecord& in, const DiffusionKeys& keys) {
                             true);
     }
   }
-  normalise_links();  // with the walls held at the checkpoint's stage
+  walls_changed();  // the walls held at the checkpoint's stage
   load_start_guess(in, scratch_);
 }
 

@@ -151,6 +151,11 @@ class DiffusionDriver {
   /// r_ij^2 / 4 over the links to particles that take part, plus the ghosts of this stage's
   /// held walls, and the operator's link factors c_ij / sqrt(n_i n_j); else nothing.
   void normalise_links();
+  /// After the walls held at the wall change (a stage's start, a load): the rows near them
+  /// (wall_rows_) and the normalised factors.
+  void walls_changed();
+  /// 0-3 for "left", "right", "bottom", "top" (the mirrors' order of the sides); -1 else.
+  [[nodiscard]] static int side_index(const std::string& region);
   /// The walls' matrix terms into wall_diag_, wall_off_ and the right-hand side's into
   /// wall_b_ for the field phi (its fixed values); false when no wall holds a value.
   bool wall_terms(const DiffusionOperator& o, std::span<const double> phi);
@@ -191,20 +196,13 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
   std::vector<std::uint8_t> held;  // per wall: a value held at it this stage
   std::array<std::uint8_t, 4> side_kind{};      // left, right, bottom, top: 1 held, 2 insulated
   std::array<const Boundary*, 4> side_held{};
-  const auto side_of = [](const std::string& region) {
-    const std::array<const char*, 4> sides{"left", "right", "bottom", "top"};
-    for (std::size_t k = 0; k < sides.size(); ++k) {
-      if (region == sides[k]) return static_cast<int>(k);
-    }
-    return -1;
-  };
   for (const Boundary& b : scene_.boundaries) {
     if (!applies_in(b, stage.name)) continue;
     if (!fixes(b.field) && b.field != field_.flux) continue;
     if (b.at_wall && !fixes(b.field)) {  // an insulated wall (the reader allows 0 only)
       const std::size_t h = hold_at_wall(b);
       if (held.size() <= h || held[h] == 0) wall_insulated_[h] = 1;
-      if (const int k = side_of(b.region); k >= 0 && side_kind[static_cast<std::size_t>(k)] == 0) {
+      if (const int k = side_index(b.region); k >= 0 && side_kind[static_cast<std::size_t>(k)] == 0) {
         side_kind[static_cast<std::size_t>(k)] = 2;
       }
       continue;
@@ -214,7 +212,7 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
       held.resize(mirrors_.size(), 0);
       held[h] = 1;  // a value held at the wall wins over a flux of 0 there
       wall_insulated_[h] = 0;
-      if (const int k = side_of(b.region); k >= 0) {
+      if (const int k = side_index(b.region); k >= 0) {
         side_kind[static_cast<std::size_t>(k)] = 1;
         side_held[static_cast<std::size_t>(k)] = &b;
       }
@@ -235,7 +233,7 @@ void DiffusionDriver::set_stage_conditions(std::size_t s, Value value) {
   }
   hold_corners(side_kind, side_held,
                [&](std::uint32_t i, const Boundary& b) { return value(i, b); });
-  normalise_links();
+  walls_changed();
 }
 
 template <class Value>
