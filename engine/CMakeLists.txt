@@ -73,6 +73,7 @@ add_library(htmsph_sim STATIC
   sim/boundary.cpp
   sim/mechanics/mechanics_model.cpp
   sim/mechanics/stage_conditions.cpp
+  sim/mechanics/wall_ghosts.cpp
   sim/mechanics/excavation.cpp
   sim/mechanics/support_forces.cpp
   sim/mechanics/surface_correction.cpp

@@ -406,6 +406,77 @@ steps = 20
   resume_each(ckpt, resumed, plain, {5, 20, 21, 33}, a.steps);
 }
 
+// A clamp held at the wall in the first stage and on the row in the second (the ghosts of
+// engine/sim/mechanics/wall_ghosts.hpp are rebuilt from the scene at each stage and after a
+// load): a plate sagging under gravity, resumed within each stage and at the change,
+// bitwise the same as the uninterrupted run.
+TEST(Checkpoint, ResumedClampHeldAtTheWall) {
+  const std::string text = R"toml(title = "clamp at the wall"
+[domain]
+origin = [-0.012, -0.01]
+width = 0.112
+height = 0.02
+[discretisation]
+spacing = 0.004
+[materials.plate]
+density = 1000.0
+youngs_modulus = 2e6
+poisson_ratio = 0.3975
+[physics]
+mechanics = true
+gravity = [0.0, -9.81]
+[mechanics]
+strain = "green_lagrange"
+surface = "quadratic"
+viscosity_alpha = 0.0
+[[region]]
+name = "clamp"
+shape = "box"
+min = [-0.02, -0.02]
+max = [0.0, 0.02]
+[[boundary]]
+region = "clamp"
+field = "displacement_x"
+value = 0.0
+at = "wall"
+stages = ["wall"]
+[[boundary]]
+region = "clamp"
+field = "displacement_y"
+value = 0.0
+at = "wall"
+stages = ["wall"]
+[[boundary]]
+region = "clamp"
+field = "displacement_x"
+value = 0.0
+stages = ["row"]
+[[boundary]]
+region = "clamp"
+field = "displacement_y"
+value = 0.0
+stages = ["row"]
+[[stage]]
+name = "wall"
+kind = "transient"
+steps = 20
+cfl = 0.5
+[[stage]]
+name = "row"
+kind = "transient"
+steps = 20
+cfl = 0.5
+)toml";
+  const auto scene = [&](const std::vector<std::string>& o) { return parse_scene(text, "clamp.toml", o); };
+  const fs::path plain = fresh_dir("clamp_plain"), ckpt = fresh_dir("clamp_ckpt"),
+                 resumed = fresh_dir("clamp_resumed");
+  const RunSummary a = run_into(scene({}), plain, 2);
+  const RunSummary b = run_into(scene({"checkpoint.every_steps=1", "checkpoint.keep=1000"}), ckpt, 1);
+  ASSERT_EQ(a.steps, 40);
+  ASSERT_EQ(b.steps, 40);
+  resume_each(ckpt, resumed, plain, {5, 20, 21, 33}, a.steps);
+}
+
 TEST(Checkpoint, KeepsTheNewestK) {
   const fs::path dir = fresh_dir("keep");
   const RunSummary s = run_into(roadway({"checkpoint.every_steps=5", "checkpoint.keep=3"}), dir, 2);

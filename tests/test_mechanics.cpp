@@ -224,44 +224,110 @@ PlateRun run_plate(const std::vector<std::string>& overrides, const std::string&
 }  // namespace
 
 // The oscillating plate: first-mode period against Euler-Bernoulli for a plane-strain plate,
-// omega^2 = E H^2 k^4 / (12 rho (1 - nu^2)), k L = 1.8751 (Gray et al. 2001, Eq. 6.2; the
-// Timoshenko correction at L/H = 10 is below 1%). Tolerance 5% at H/dx = 20. Measured
-// (docs/VALIDATION.md): +8.7% at H/dx = 10, +3.1% at H/dx = 20, support 3.015 dx: the
-// one-sided neighbourhoods of the free surfaces soften bending at O(dx/H).
+// omega^2 = E H^2 k^4 / (12 rho (1 - nu^2)), k L = 1.8751 (Gray et al. 2001, Eq. 6.2; a 2D
+// plane-strain elastic solution of the same clamped plate is +0.46% longer: shear, rotary
+// inertia, the clamped face), H/dx = 10. The target is 3%: met with the quadratic
+// surface and the clamp held at the wall (measured +1.39%, docs/VALIDATION.md). Each part is
+// needed: the clamp on the row (u = 0 over its particles' rows, the plate about 1.7 spacings
+// longer) +3.82%, and without the quadratic surface as well +8.67%, the one-sided rows of the
+// free faces softening bending at O(dx/H). Asserted: the target with both, each switched off
+// outside it, and the quadratic surface at most half the first-order error.
 TEST(MechanicsValidation, OscillatingPlatePeriod) {
-  const PlateRun r = run_plate({"discretisation.spacing = 0.001", "stage[0].duration = 0.3"},
-                               "plate_period");
-  ASSERT_TRUE(std::isfinite(r.period));
-  std::cout << "[plate period] " << r.period << " s against " << r.analytic << " s: "
-            << 100 * (r.period / r.analytic - 1) << "%\n";
-  EXPECT_NEAR(r.period / r.analytic, 1.0, 0.05)
-      << "measured " << r.period << " s, analytic " << r.analytic << " s";
+  const std::vector<std::string> wall{"boundary[0].at = \"wall\"", "boundary[1].at = \"wall\""};
+  const std::string quad = "mechanics.surface = \"quadratic\"", t = "stage[0].duration = 0.3";
+  const PlateRun both = run_plate({t, quad, wall[0], wall[1]}, "plate_wall_quadratic");
+  const PlateRun row = run_plate({t, quad}, "plate_quadratic");
+  const PlateRun none = run_plate({t}, "plate_first_order");
+  ASSERT_TRUE(std::isfinite(both.period) && std::isfinite(row.period) && std::isfinite(none.period));
+  const double e_both = both.period / both.analytic - 1, e_row = row.period / row.analytic - 1,
+               e_none = none.period / none.analytic - 1;
+  std::cout << "[plate period, H/dx = 10] clamp at the wall, quadratic " << 100 * e_both
+            << "%; on the row, quadratic " << 100 * e_row << "%, none " << 100 * e_none << "%\n";
+  EXPECT_LT(std::abs(e_both), 0.03);
+  EXPECT_GT(std::abs(e_row), 0.03);
+  EXPECT_LT(std::abs(e_row), 0.5 * std::abs(e_none));
 }
 
 // Energy (kinetic + strain) drifts under 1% over five periods without artificial viscosity
 // (St Venant-Kirchhoff, so the discrete energy is exact; reference: conservation of energy
-// by velocity Verlet for a conservative force). H/dx = 10.
+// by velocity Verlet for a conservative force). H/dx = 10, the clamp held at the wall: the
+// pair force with the clamp's mirror images is the derivative of the plate's energy alone
+// (engine/sim/mechanics/wall_ghosts.hpp), so the energy keeps.
 TEST(MechanicsValidation, OscillatingPlateConservesEnergy) {
-  const PlateRun r = run_plate({}, "plate_energy");
+  const PlateRun r = run_plate({"boundary[0].at = \"wall\"", "boundary[1].at = \"wall\""}, "plate_energy");
   ASSERT_GT(r.e0, 0);
+  std::cout << "[plate energy, clamp at the wall] " << r.e0 << " -> " << r.e1 << " J\n";
   EXPECT_NEAR(r.e1 / r.e0, 1.0, 0.01) << "energy " << r.e0 << " -> " << r.e1 << " J";
   EXPECT_GT(static_cast<double>(r.steps), 5 * r.analytic / 1.6e-5);  // five periods were run
 }
 
-// surface = "quadratic" (the one-sided rows' quadratic gradient correction, the pair force
-// still the derivative of the discrete energy) against the first-order gradient, H/dx = 10,
-// the period against Euler-Bernoulli as above: +3.82% against +8.67% (docs/VALIDATION.md).
-// Tolerance 5%, and at most half the first-order error.
-TEST(MechanicsValidation, QuadraticSurfaceHalvesThePlatesBendingError) {
-  const PlateRun quad = run_plate({"stage[0].duration = 0.3", "mechanics.surface = \"quadratic\""},
-                                  "plate_quadratic");
-  const PlateRun none = run_plate({"stage[0].duration = 0.3"}, "plate_first_order");
-  ASSERT_TRUE(std::isfinite(quad.period) && std::isfinite(none.period));
-  const double e_quad = quad.period / quad.analytic - 1, e_none = none.period / none.analytic - 1;
-  std::cout << "[plate period, H/dx = 10] quadratic " << 100 * e_quad << "%, none " << 100 * e_none
-            << "%\n";
-  EXPECT_LT(std::abs(e_quad), 0.05);
-  EXPECT_LT(std::abs(e_quad), 0.5 * std::abs(e_none));
+// A clamp held at the wall (at = "wall"): the clamp's particles within reach of the plate
+// carry the odd image of its displacement across the side x = 0, so a linear field that
+// vanishes there, u = (e x, e x / 2), continues through them as itself, and every plate
+// particle's F is exact (reference: the first-order corrected gradient is exact for linear
+// fields; tolerance 1e-9 e); the clamp's particles keep F = I. On the row the clamp holds
+// u = 0 over its rows: the plate's first column reads F_xx - 1 off by more than 10% of e.
+TEST(Mechanics, ClampHeldAtTheWallIsExactForALinearField) {
+  const double e = 1e-3;
+  auto first_column_error = [&](const std::vector<std::string>& o, bool check_all) {
+    auto sim = make(kCantilever, o);
+    SimState& st = sim->mutable_state();
+    Particles& P = st.particles;
+    MechanicsModel m(sim->scene(), st);
+    m.begin_stage(0);
+    for (std::size_t i = 0; i < P.n; ++i) {
+      P.ux[i] = P.X[i] > 0 ? e * P.X[i] : 0.0;
+      P.uy[i] = P.X[i] > 0 ? 0.5 * e * P.X[i] : 0.0;
+    }
+    m.deformation();
+    double worst = 0, first = 0;
+    for (std::size_t i = 0; i < P.n; ++i) {
+      if (P.X[i] < 0) {
+        if (check_all) {
+          EXPECT_EQ(P.Fxx[i], 1.0);
+          EXPECT_EQ(P.Fyx[i], 0.0);
+        }
+        continue;
+      }
+      const double err = std::max({std::abs(P.Fxx[i] - 1 - e), std::abs(P.Fyx[i] - 0.5 * e),
+                                   std::abs(P.Fxy[i]), std::abs(P.Fyy[i] - 1)});
+      worst = std::max(worst, err);
+      if (P.X[i] < 0.002) first = std::max(first, std::abs(P.Fxx[i] - 1 - e));
+    }
+    if (check_all) {
+      EXPECT_LT(worst, 1e-9 * e);
+    }
+    return first;
+  };
+  const double wall = first_column_error({"boundary[0].at = \"wall\"", "boundary[1].at = \"wall\""}, true);
+  const double row = first_column_error({}, false);
+  std::cout << "[clamp, linear field] first column's F_xx error / e: at the wall " << wall / e
+            << ", on the row " << row / e << "\n";
+  EXPECT_GT(row, 0.1 * e);
+}
+
+// What a clamp at the wall cannot carry is refused when the rock is built, naming the
+// boundary's line and key: one component only, the consistent surface (its force balances
+// tractions the mirror does not carry), and a box side that is not midway between particle
+// rows (a held particle linked to the plate then has no plate particle at its image).
+TEST(Mechanics, ClampHeldAtTheWallRefusesWhatItCannotCarry) {
+  const std::string wall_x = "boundary[0].at = \"wall\"", wall_y = "boundary[1].at = \"wall\"";
+  auto refused = [&](const std::vector<std::string>& o, std::initializer_list<std::string> parts) {
+    try {
+      auto sim = make(kCantilever, o);
+      ADD_FAILURE() << "no error";
+    } catch (const SceneError& err) {
+      const std::string what = err.what();
+      EXPECT_EQ(err.key(), "boundary.at") << what;
+      EXPECT_GT(err.line(), 0) << what;
+      for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << p << " not in: " << what;
+    }
+  };
+  refused({wall_x}, {"\"wall\" for displacement_x of region 'clamp'", "not for displacement_y",
+                     "both displacement_x and displacement_y"});
+  refused({wall_x, wall_y, "mechanics.surface = \"consistent\""}, {"surface = \"consistent\""});
+  refused({wall_x, wall_y, "region[0].max = [0.0005, 0.02]"},
+          {"has no rock particle at its image", "midway between particle rows"});
 }
 
 // The quadratic surface keeps the swinging plate's energy (kinetic + strain) within 1% over

@@ -146,6 +146,12 @@ TEST(SceneErrors, HeldAtTheWallOnlyOnAnOpenHolesWall) {
   const std::string mech = with(heat, "value = 0.0", "value = 0.0\nat = \"wall\"");
   expect_error(mech, line_of(mech, "at = \"wall\""), "boundary[0].at",
                {"\"wall\" for field \"normal_displacement\"", allowed});
+  // a displacement at the wall: only on a region of held particles beyond the wall
+  const std::string side_clamp = with(heat, "field = \"normal_displacement\"\nvalue = 0.0",
+                                      "field = \"displacement_x\"\nvalue = 0.0\nat = \"wall\"");
+  expect_error(side_clamp, line_of(side_clamp, "at = \"wall\""), "boundary[0].at",
+               {"\"wall\" for \"displacement_x\" on \"left\", which has no particles beyond its wall",
+                "on a [[region]] box of held particles"});
   // a side of the rectangle, not of a disc; not another region
   const std::string side = held.substr(0, held.rfind("region = \"wall:bore\"")) + "region = \"right\"\n" +
                            "field = \"temperature\"\nvalue = \"20 degC\"\nat = \"wall\"\n";

@@ -139,11 +139,31 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
       const std::string allowed =
           "at = \"wall\" for a temperature, pore_pressure or head, or a heat_flux or water_flux "
           "of 0 (an insulated wall), on wall:HOLE, in stages where the hole is open, or on a side "
-          "(left, right, bottom, top) of a rectangular domain; \"row\" (the default) otherwise";
+          "(left, right, bottom, top) of a rectangular domain; for displacement_x or "
+          "displacement_y on a [[region]] box of held particles; \"row\" (the default) otherwise";
       const bool held = b.field == BcField::temperature || b.field == BcField::pore_pressure ||
                         b.field == BcField::head;
       const bool insulated =
           (b.field == BcField::heat_flux || b.field == BcField::water_flux) && b.value == 0;
+      const bool clamp = b.field == BcField::displacement_x || b.field == BcField::displacement_y;
+      const Hole* wall_of = nullptr;
+      for (const Hole& h : domain.holes) {
+        if ("wall:" + h.name == b.region) wall_of = &h;
+      }
+      const bool on_side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
+                           b.region == "top";
+      if (clamp) {
+        // the region's particles stand beyond the wall as the rock's mirror images
+        // (engine/sim/mechanics/wall_ghosts.hpp): a region of held particles, not a side
+        if (wall_of != nullptr || on_side || b.region == "all") {
+          r.fail("at", "\"wall\" for " + quote(spec.name) + " on " + quote(b.region) +
+                           ", which has no particles beyond its wall",
+                 "at = \"wall\" for displacement_x or displacement_y on a [[region]] box of held "
+                 "particles, the wall its sides that face the rock; \"row\" on sides and hole walls");
+        }
+        out.push_back(std::move(b));
+        continue;
+      }
       if (!held && !insulated) {
         r.fail("at", "\"wall\" for field " + quote(spec.name) +
                          (b.field == BcField::heat_flux || b.field == BcField::water_flux

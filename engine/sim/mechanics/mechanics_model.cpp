@@ -108,6 +108,7 @@ MechanicsModel::MechanicsModel(const Scene& scene, SimState& state)
     surface_.build_consistency(scene_, state_, opened_, {area_, density_, constants_, h_});
   }
   conditions_ = StageConditions{};
+  ghosts_ = WallGhosts{};
   passes_ = force_passes(scene);
 }
 
@@ -153,6 +154,7 @@ bool MechanicsModel::runs_in(std::size_t s) const {
 
 void MechanicsModel::set_conditions(std::size_t s, bool opened_walls_only) {
   conditions_.set(scene_, state_, s, opened_, opened_walls_only);
+  ghosts_.set(scene_, state_, s);
 }
 
 void MechanicsModel::excavate(const std::string& hole) {
@@ -311,7 +313,8 @@ double MechanicsModel::external_power() const {
 void MechanicsModel::deformation() {
   Particles& P = state_.particles;
   const Links& L = state_.links;
-  VectorGradientInput in{link_view(L),      cspan(area_), cspan(P.ux),  cspan(P.uy),
+  const WallGhosts::Kinematics k = ghosts_.images(P);
+  VectorGradientInput in{link_view(L),      cspan(area_), k.ux,  k.uy,
                          quadratic_view(),  cspan(L.Bxx), cspan(L.Bxy), cspan(L.Byx),
                          cspan(L.Byy)};
   const TensorOutput out{mspan(P.Fxx), mspan(P.Fxy), mspan(P.Fyx), mspan(P.Fyy)};
@@ -320,6 +323,7 @@ void MechanicsModel::deformation() {
   for_rows(P.n, [&](std::size_t b, std::size_t e) { pack_vector_gradient(in, records, b, e); });
   in.packed = records;
   for_rows(P.n, [&](std::size_t b, std::size_t e) { vector_gradient(in, out, true, b, e); });
+  ghosts_.rigid(P);
 }
 
 void MechanicsModel::stress(std::int64_t step) {
@@ -345,6 +349,7 @@ void MechanicsModel::stress(std::int64_t step) {
   });
   const std::size_t i = bad.load();
   if (i != StressStatus::none) throw RunError(bad_particle(P, i, step));
+  ghosts_.unload(P);
   if (coupling_work_.on()) stats_.coupling_work += coupling_work_.account(P, constants_, p, T);
 }
 
@@ -360,8 +365,9 @@ void MechanicsModel::link_forces(double /*dt*/) {
   const Links& L = state_.links;
   const QuadraticView quad = quadratic_view();
   const SurfacePiola sp = surface_.piola(mspan(qxx_), mspan(qxy_), mspan(qyx_), mspan(qyy_));
+  const WallGhosts::Kinematics k = ghosts_.images(P);
   MomentumInput in{link_view(L),
-                   cspan(P.X), cspan(P.Y), cspan(P.ux), cspan(P.uy), cspan(P.vx), cspan(P.vy),
+                   cspan(P.X), cspan(P.Y), k.ux, k.uy, k.vx, k.vy,
                    cspan(P.Fxx), cspan(P.Fxy), cspan(P.Fyx), cspan(P.Fyy),
                    cspan(P.Pxx), cspan(P.Pxy), cspan(P.Pyx), cspan(P.Pyy),
                    cspan(P.volume), cspan(area_), cspan(P.mass), cspan(P.material),
@@ -392,6 +398,7 @@ void MechanicsModel::link_forces(double /*dt*/) {
   for_rows(P.n, [&](std::size_t b, std::size_t e) {
     momentum(in, opt, mspan(P.fx), mspan(P.fy), b, e);
   });
+  ghosts_.fold(mspan(P.fx), mspan(P.fy));
 }
 
 void MechanicsModel::contact(double dt) {
@@ -510,6 +517,7 @@ void MechanicsModel::load(const StateRecord& in) {
   std::istringstream opened(in.get_text("opened"));
   for (std::string h; std::getline(opened, h);) opened_.push_back(h);
   stage_ = static_cast<std::size_t>(in.get_int("stage"));
+  if (stage_ < scene_.stages.size()) ghosts_.set(scene_, state_, stage_);  // from the scene
   const auto& st = in.get<double>("stats");
   const auto& sc = in.get<std::int64_t>("stats_counts");
   // 4 values: a checkpoint written before the work was kept (it counts from the resume).

@@ -4,7 +4,8 @@
 // each have a file of their own in this folder: the stage's constraints and loads
 // (stage_conditions), excavation, the balance and relief forces (support_forces), the
 // consistent free surface (surface_correction), the contact of closed cracks
-// (closed_cracks) and the coupling stress's work (coupling_work).
+// (closed_cracks), the coupling stress's work (coupling_work) and a clamp held at the wall
+// (wall_ghosts).
 //
 // The step graph (engine/sim/assemble.cpp) runs, in velocity Verlet order,
 //   kick_drift -> deformation -> stress -> [link_failure] -> force passes -> kick
@@ -23,6 +24,7 @@
 #include "engine/sim/mechanics/stage_conditions.hpp"
 #include "engine/sim/mechanics/support_forces.hpp"
 #include "engine/sim/mechanics/surface_correction.hpp"
+#include "engine/sim/mechanics/wall_ghosts.hpp"
 #include "engine/sim/sim_state.hpp"
 #include "engine/state/fields.hpp"
 #include "kernels/stress.hpp"
@@ -147,6 +149,7 @@ class MechanicsModel {
   std::vector<ForcePass> passes_;
 
   StageConditions conditions_;
+  WallGhosts ghosts_;                // a clamp held at the wall: the held rows' mirror images
   std::vector<std::uint8_t> free_;   // 1: counts in the residual
   std::vector<std::string> opened_;  // holes excavated so far
   BalanceForce balance_;
