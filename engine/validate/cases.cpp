@@ -334,9 +334,11 @@ std::vector<Row> pwave(CaseContext& c) {
 
 // ---------------------------------------------------------------- plate_period
 // The period of the tip's oscillation from its zero crossings (twice their mean spacing) against the
-// Euler-Bernoulli first mode (max relative), with the scene's surface = "quadratic". Tolerance 3%
-// at H/dx = 20 (measured +2.06%), quick (H/dx = 10, measured +3.82%; +8.67% with surface =
-// "none") 5%: regression bounds (the target, 3% at H/dx = 10, is not met).
+// Euler-Bernoulli first mode (max relative), with the scene's surface = "quadratic" and clamp
+// held at the wall. Tolerance 3% at both sizes, the physics target (measured +0.82% at
+// H/dx = 20, +1.39% at H/dx = 10; at H/dx = 10 the clamp on the row +3.82%, with surface =
+// "none" as well +8.67%). Of the error, +0.46% is the plane-strain plate's own (a 2D elastic solution's period
+// over Euler-Bernoulli's: shear, rotary inertia, the clamped face; docs/VALIDATION.md).
 std::vector<Row> plate_period(CaseContext& c) {
   const double L = 0.2, H = 0.02, v_tip = 0.05;
   auto sim = c.load("plate_period", {spacing_set(c.spacing())});
@@ -364,8 +366,7 @@ std::vector<Row> plate_period(CaseContext& c) {
   const Scene& sc = sim->scene();
   const double ana = ref::plate_first_period(L, H, *sc.materials[0][Prop::youngs_modulus],
                                              *sc.materials[0][Prop::poisson_ratio], *sc.materials[0][Prop::density]);
-  return {scalar_row("first-mode period", over("H", c.n()), period, ana, c.quick() ? 0.05 : 0.03,
-                     regression)};
+  return {scalar_row("first-mode period", over("H", c.n()), period, ana, 0.03, target)};
 }
 
 // ---------------------------------------------------------------- column_gravity
@@ -621,7 +622,8 @@ const std::vector<std::pair<CaseInfo, CaseFunction>>& case_table() {
        pwave},
       {{"plate_period", "oscillating plate's first-mode period against Euler-Bernoulli (Gray et al. 2001)",
         "dx = H/10", "dx = H/20", 0.02, 10, 20, {5, 10, 15, 20},
-        {wendland(), set("surface_none", {"mechanics.surface=\"none\""})}},
+        {wendland(), set("surface_none", {"mechanics.surface=\"none\""}),
+         set("clamp_row", {"boundary[0].at=\"row\"", "boundary[1].at=\"row\""})}},
        plate_period},
       {{"column_gravity", "column on rollers settling under gravity against uniaxial strain",
         "dx = W/10", "dx = W/20", 1.0, 10, 20, {5, 10, 20, 40},
