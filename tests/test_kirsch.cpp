@@ -271,16 +271,16 @@ TEST(Kirsch, CircularHoleMatchesKirsch1898AndFloatLinkDataMeetsTheSameTolerances
 
 // Fitted walls (docs/SCENE_FORMAT.md, "Fitted walls"): the same plate with [discretisation]
 // walls = "fitted", its first layer of particles on the circle r = a + dx / 2 and the next at
-// a + 3 dx / 2. Reference: Kirsch (1898) at each particle's (r, theta). The staircase's
-// scatter is gone: the first layer's hoop stress error at every angle within 3% of each
-// other (a regression bound; measured -4.45% to -2.00%: a spread of 2.45%; the lattice's
-// wall row: -11.9% to +3.0%; rings of a multiple of four points gave 1.4% but imprinted the
-// lattice's directions on cracks) and within 5% of the analytic value (a regression bound:
-// the free-surface treatment's offset, not the lattice's); the second layer within 3%
-// (measured -2.45% to -0.16%).
+// a + 3 dx / 2, and surface = "quadratic" (the quadratic gradient correction without the
+// consistency force, whose neighbourhood-averaged stress holds the first layer at the radial
+// stress of the rows inside it: -3.2 MPa where Kirsch has -1.0, and the hoop stress 2.0-4.45%
+// too compressive). Reference: Kirsch (1898) at each particle's (r, theta). The issue's
+// target: the first layer within 3% of the analytic hoop stress at every angle (measured
+// +0.96% to +1.66%; the lattice's wall row: -11.9% to +3.0%), the second too (a regression
+// bound; measured -0.83% to +0.00%).
 TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
   Scene scene = load_scene(std::filesystem::path(HTMSPH_SOURCE_DIR) / "scenarios/kirsch_hole.toml",
-                           {"discretisation.walls=\"fitted\""});
+                           {"discretisation.walls=\"fitted\"", "mechanics.surface=\"quadratic\""});
   const Hole hole = scene.domain.holes.at(0);
   const double dx = scene.discretisation.spacing;
   const Kirsch K = kirsch_of(scene);
@@ -307,9 +307,8 @@ TEST(Kirsch, FittedWallsReadTheSameHoopStressAllRound) {
               count[0], 100 * lo[0], 100 * hi[0], count[1], 100 * lo[1], 100 * hi[1]);
   ASSERT_GT(count[0], 60);
   ASSERT_GT(count[1], 60);
-  EXPECT_LT(hi[0] - lo[0], 0.03);
-  EXPECT_GT(lo[0], -0.05);
-  EXPECT_LT(hi[0], 0.05);
+  EXPECT_GT(lo[0], -0.03);
+  EXPECT_LT(hi[0], 0.03);
   EXPECT_GT(lo[1], -0.03);
   EXPECT_LT(hi[1], 0.03);
 }
@@ -360,10 +359,9 @@ std::vector<std::pair<double, double>> hoop_of_exact_displacement(const std::str
 // u_r, u_theta of engine/validate/references.hpp), a/dx = 10, every particle of the four
 // rings of width dx around the wall at every angle: on fitted walls within 1% of the
 // analytic hoop stress (measured +0.16% to +0.50% in the first ring, -0.34% to +0.10% in
-// the rest); the lattice's first ring reads up to +2.7% at its staircase corners. So the
-// fitted first layer's offset of -2.0% to -4.45% in the settled plate
-// (FittedWallsReadTheSameHoopStressAllRound) comes from the discrete equilibrium the
-// forces reach, not from the stress operator.
+// the rest); the lattice's first ring reads up to +2.7% at its staircase corners. So what
+// the settled plate's first layer is off by (FittedWallsReadTheSameHoopStressAllRound) comes
+// from the discrete equilibrium the forces reach, not from the stress operator.
 TEST(Kirsch, TheExactDisplacementGivesKirschsHoopStressOnFittedWalls) {
   const auto fitted = hoop_of_exact_displacement("fitted");
   const auto lattice = hoop_of_exact_displacement("lattice");

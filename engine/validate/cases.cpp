@@ -222,11 +222,13 @@ std::vector<Row> kirsch(CaseContext& c) {
                    regression);
   Row u = make_row("u_r, wall within 10 deg", size, wall_ur, 0.0, Norm::l2, c.quick() ? 0.04 : 0.03,
                    regression);
-  // The same plate on fitted walls: the first layer (the circle r = a + dx/2) at every angle,
-  // max relative to each particle's own value. Measured max 4.45% (L2 2.96%) at a/dx = 10,
-  // 2.78% (1.70%) at a/dx = 5; eight fitted layers instead of four leave a/dx = 10 at 4.50%:
-  // regression bounds 5% / 3.5% (the target, 3% at every angle at a/dx = 10, is not met).
-  auto fitted = c.run("kirsch_hole", {spacing_set(dx), "discretisation.walls=\"fitted\""});
+  // The same plate on fitted walls with surface = "quadratic" (the consistency force of the
+  // scene's "consistent" holds the first layer at its neighbourhood's averaged radial stress:
+  // 4.45% at a/dx = 10): the first layer (the circle r = a + dx/2) at every angle, max
+  // relative to each particle's own value. Measured max 1.66% (L2 1.30%) at a/dx = 10, the
+  // issue's target of 3% (met); 4.29% (3.49%) at a/dx = 5, a regression bound of 5%.
+  auto fitted = c.run("kirsch_hole", {spacing_set(dx), "discretisation.walls=\"fitted\"",
+                                      "mechanics.surface=\"quadratic\""});
   const Particles& Q = fitted->state().particles;
   ErrorSum ring;
   for (std::size_t i = 0; i < Q.n; ++i) {
@@ -236,7 +238,7 @@ std::vector<Row> kirsch(CaseContext& c) {
     ring.add(ref::polar_stress(Q.sxx[i], Q.syy[i], Q.sxy[i], th).tt, K.hoop(r, th));
   }
   Row f = make_row("hoop stress, wall row, every angle (fitted walls)", size, ring, 0.0, Norm::max,
-                   c.quick() ? 0.035 : 0.05, regression);
+                   c.quick() ? 0.05 : 0.03, c.quick() ? regression : target);
   return {a, w, u, f};
 }
 
@@ -604,7 +606,7 @@ const std::vector<std::pair<CaseInfo, CaseFunction>>& case_table() {
         0.1, 5, 10, {5, 10, 20}, {wendland(), set("link_plane", {"fracture.plane=\"link\""})}},
        tension_bar},
       {{"kirsch", "circular hole under biaxial far-field stress against Kirsch (1898)", "dx = a/5",
-        "dx = a/10", 1.0, 5, 10, {4, 5, 8, 10},
+        "dx = a/10", 1.0, 5, 10, {5, 10, 15, 20},
         {wendland(), set("surface_none", {"mechanics.surface=\"none\""}),
          set("hourglass_0", {"mechanics.hourglass=0"})}},
        kirsch},
