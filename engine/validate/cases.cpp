@@ -491,11 +491,12 @@ std::vector<Row> tension_bar(CaseContext& c) {
 // walls: the held first layer at rb + dx/2 stands for the band from the wall to a spacing
 // in): the particles with rb + dx <= r <= 4 rb, rotated to polar components: sigma_tt and
 // sigma_rr (L2 relative; max relative to the wall hoop stress S |dT|), and T there (max
-// relative to |dT|). Tolerances from the measured sizes (docs/VALIDATION.md: L2 6.64% / 7.75%
-// at rb/5, 3.72% / 3.80% at rb/10; T 3.03% / 1.73% max; surface = "none", the rows next to
-// the free wall one-sided). Regression bounds all. The same rows with the temperature held at
-// the wall itself (at = "wall"; measured 3.67% / 8.19% / 0.74% at rb/5, 3.04% / 4.04% / 0.57%
-// at rb/10): regression bounds for the stresses, 2% (the target) for T.
+// relative to |dT|). The scene's surface = "quadratic" with hourglass 1, 80 heat steps.
+// Tolerances from the measured sizes (docs/VALIDATION.md: L2 5.67% / 3.86% at rb/5, 2.37% /
+// 1.86% at rb/10; T 3.23% / 1.86% max). Regression bounds all. The same rows with the
+// temperature held at the wall itself (at = "wall") and normalised (measured 1.15% / 2.53% /
+// 0.71% at rb/5, 0.58% / 1.13% / 0.22% at rb/10; with surface = "none" and 20 heat steps
+// 3.04% / 4.04% / 0.57% at rb/10): regression bounds for the stresses, 2% (the target) for T.
 std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double dx = c.spacing(), rb = 0.1, dT = -100.0;
   const std::string size = over("rb", c.n());
@@ -534,11 +535,13 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
         make_row("T, rb + dx <= r <= 4 rb" + suffix, size, eT, std::abs(dT), Norm::max, tol[2], bound[2])};
   };
   const bool q = c.quick();
-  std::vector<Row> rows = rows_of({}, "", {q ? 0.08 : 0.05, q ? 0.09 : 0.05, q ? 0.04 : 0.025},
+  std::vector<Row> rows = rows_of({}, "", {q ? 0.08 : 0.04, q ? 0.06 : 0.03, q ? 0.04 : 0.025},
                                   {regression, regression, regression});
-  // The same cooling with the temperature held at the wall itself (at = "wall").
-  for (Row& r : rows_of({"boundary[0].at=\"wall\""}, ", held at the wall",
-                        {q ? 0.05 : 0.04, q ? 0.09 : 0.05, 0.02}, {regression, regression, target})) {
+  // The same cooling with the temperature held at the wall itself (at = "wall") and the
+  // normalised Laplacian (docs/HEAT.md: exact for quadratics once the wall's ghosts complete
+  // the supports; on the held row it over-corrects, so the run above keeps it off).
+  for (Row& r : rows_of({"boundary[0].at=\"wall\"", "heat.normalise=true"}, ", held at the wall",
+                        {q ? 0.03 : 0.015, q ? 0.05 : 0.025, 0.02}, {regression, regression, target})) {
     rows.push_back(std::move(r));
   }
   return rows;
@@ -611,8 +614,8 @@ const std::vector<std::pair<CaseInfo, CaseFunction>>& case_table() {
          set("hourglass_0", {"mechanics.hourglass=0"})}},
        kirsch},
       {{"borehole_thermoelastic", "thermoelastic stresses around a cooled borehole (plane strain, Stehfest)",
-        "dx = rb/5", "dx = rb/10", 0.1, 5, 10, {4, 5, 8},
-        {set("hourglass_1", {"mechanics.hourglass=1.0"})}},
+        "dx = rb/5", "dx = rb/10", 0.1, 5, 10, {5, 10, 20},
+        {set("surface_none", {"mechanics.surface=\"none\"", "mechanics.hourglass=0"})}},
        borehole_thermoelastic},
       {{"patch_test", "an affine displacement gives F = I + A and its uniform stress at every particle",
         "dx = L/10", "dx = L/40", 1.0, 10, 40, {10, 20, 40},
