@@ -491,12 +491,12 @@ std::vector<Row> tension_bar(CaseContext& c) {
 // walls: the held first layer at rb + dx/2 stands for the band from the wall to a spacing
 // in): the particles with rb + dx <= r <= 4 rb, rotated to polar components: sigma_tt and
 // sigma_rr (L2 relative; max relative to the wall hoop stress S |dT|), and T there (max
-// relative to |dT|). The scene's surface = "quadratic" with hourglass 1, 80 heat steps.
-// Tolerances from the measured sizes (docs/VALIDATION.md: L2 5.67% / 3.86% at rb/5, 2.37% /
-// 1.86% at rb/10; T 3.23% / 1.86% max). Regression bounds all. The same rows with the
-// temperature held at the wall itself (at = "wall") and normalised (measured 1.15% / 2.53% /
-// 0.71% at rb/5, 0.58% / 1.13% / 0.22% at rb/10; with surface = "none" and 20 heat steps
-// 3.04% / 4.04% / 0.57% at rb/10): regression bounds for the stresses, 2% (the target) for T.
+// relative to |dT|), against the annulus insulated at R as the disc is. The scene's surface =
+// "quadratic" with hourglass 1, 80 heat steps. Tolerances from the measured sizes
+// (docs/VALIDATION.md: L2 5.94% / 4.12% at rb/5, 2.53% / 2.11% at rb/10; T 3.23% / 1.86%
+// max). Regression bounds all. The same rows with the temperature held at the wall itself
+// (at = "wall") and normalised (measured 1.46% / 2.31% / 0.71% at rb/5, 0.49% / 0.94% /
+// 0.23% at rb/10): regression bounds for the stresses, 2% (the target) for T.
 std::vector<Row> borehole_thermoelastic(CaseContext& c) {
   const double dx = c.spacing(), rb = 0.1, dT = -100.0;
   const std::string size = over("rb", c.n());
@@ -511,6 +511,7 @@ std::vector<Row> borehole_thermoelastic(CaseContext& c) {
     ref::BoreholeThermoelastic K;
     K.rb = rb;
     K.R = 0.8;
+    K.insulated = true;  // the disc's outer face conducts nothing (no condition on it)
     K.a = *sc.materials[0][Prop::thermal_diffusivity];
     K.dT = dT;
     K.S = E * beta / (1 - nu);

@@ -237,25 +237,44 @@ struct Terzaghi {
 
 /// Quasi-static plane-strain thermoelastic stresses in a traction-free annulus rb <= r <= R
 /// (unloaded; Timoshenko & Goodier, "Theory of elasticity", Sect. 151, the thick cylinder)
-/// whose temperature change is that of its wall r = rb held at dT from t = 0 in an infinite
-/// medium of diffusivity a, S = E beta / (1 - nu), beta the linear expansion
-/// (tools/borehole.py gives the infinite plate's, R -> infinity):
+/// whose temperature change is that of its wall r = rb held at dT from t = 0, S = E beta /
+/// (1 - nu), beta the linear expansion (tools/borehole.py gives the infinite plate's,
+/// R -> infinity):
 ///   sigma_rr = S / r^2 [(r^2 - rb^2) / (R^2 - rb^2) I(R) - I(r)],
 ///   sigma_tt = S / r^2 [(r^2 + rb^2) / (R^2 - rb^2) I(R) + I(r) - dT(r) r^2],
-/// I(r) = int_rb^r dT(r') r' dr', the Stehfest inverse of
-/// dT (rb K1(q rb) - r K1(q r)) / (q s K0(q rb)), q = sqrt(s / a) (Pa, tension positive).
+/// I(r) = int_rb^r dT(r') r' dr' (Pa, tension positive), dT and I the Stehfest inverses of
+/// their transforms, q = sqrt(s / a): in an infinite medium (insulated = false)
+///   dT K0(q r) / (s K0(q rb)),  dT (rb K1(q rb) - r K1(q r)) / (q s K0(q rb));
+/// with the outer face r = R insulated (insulated = true: the annulus conducts alone, the
+/// heat that would leave it kept in it), D = K0(q rb) I1(q R) + I0(q rb) K1(q R),
+///   dT [K0(q r) I1(q R) + I0(q r) K1(q R)] / (s D),
+///   dT [I1(q R) (rb K1(q rb) - r K1(q r)) + K1(q R) (r I1(q r) - rb I1(q rb))] / (q s D).
 struct BoreholeThermoelastic {
   double rb = 0, R = 0, a = 1, dT = 0, S = 0;
+  bool insulated = false;
   [[nodiscard]] double temperature_change(double r, double t) const {
-    return r <= rb ? dT : dT * borehole_wall_step(r, rb, a, t);
+    if (r <= rb) return dT;
+    if (!insulated) return dT * borehole_wall_step(r, rb, a, t);
+    return dT * stehfest_invert(
+                    [&](double s) {
+                      const double q = std::sqrt(s / a);
+                      return (std::cyl_bessel_k(0.0, q * r) * std::cyl_bessel_i(1.0, q * R) +
+                              std::cyl_bessel_i(0.0, q * r) * std::cyl_bessel_k(1.0, q * R)) /
+                             (s * outer(q));
+                    },
+                    t);
   }
   [[nodiscard]] double integral(double r, double t) const {
     if (r <= rb) return 0.0;
     return dT * stehfest_invert(
                     [&](double s) {
                       const double q = std::sqrt(s / a);
-                      return (rb * std::cyl_bessel_k(1.0, q * rb) - r * std::cyl_bessel_k(1.0, q * r)) /
-                             (q * s * std::cyl_bessel_k(0.0, q * rb));
+                      const double inner = rb * std::cyl_bessel_k(1.0, q * rb) - r * std::cyl_bessel_k(1.0, q * r);
+                      if (!insulated) return inner / (q * s * std::cyl_bessel_k(0.0, q * rb));
+                      return (std::cyl_bessel_i(1.0, q * R) * inner +
+                              std::cyl_bessel_k(1.0, q * R) *
+                                  (r * std::cyl_bessel_i(1.0, q * r) - rb * std::cyl_bessel_i(1.0, q * rb))) /
+                             (q * s * outer(q));
                     },
                     t);
   }
@@ -265,6 +284,12 @@ struct BoreholeThermoelastic {
   [[nodiscard]] double stt(double r, double t) const {
     return S / (r * r) *
            ((r * r + rb * rb) / (R * R - rb * rb) * integral(R, t) + integral(r, t) - temperature_change(r, t) * r * r);
+  }
+
+ private:
+  [[nodiscard]] double outer(double q) const {
+    return std::cyl_bessel_k(0.0, q * rb) * std::cyl_bessel_i(1.0, q * R) +
+           std::cyl_bessel_i(0.0, q * rb) * std::cyl_bessel_k(1.0, q * R);
   }
 };
 
