@@ -146,16 +146,16 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
       const bool insulated =
           (b.field == BcField::heat_flux || b.field == BcField::water_flux) && b.value == 0;
       const bool clamp = b.field == BcField::displacement_x || b.field == BcField::displacement_y;
-      const Hole* wall_of = nullptr;
+      const Hole* hole = nullptr;
       for (const Hole& h : domain.holes) {
-        if ("wall:" + h.name == b.region) wall_of = &h;
+        if ("wall:" + h.name == b.region) hole = &h;
       }
-      const bool on_side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
-                           b.region == "top";
+      const bool side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
+                        b.region == "top";
       if (clamp) {
         // the region's particles stand beyond the wall as the rock's mirror images
         // (engine/sim/mechanics/wall_ghosts.hpp): a region of held particles, not a side
-        if (wall_of != nullptr || on_side || b.region == "all") {
+        if (hole != nullptr || side || b.region == "all") {
           r.fail("at", "\"wall\" for " + quote(spec.name) + " on " + quote(b.region) +
                            ", which has no particles beyond its wall",
                  "at = \"wall\" for displacement_x or displacement_y on a [[region]] box of held "
@@ -171,12 +171,6 @@ std::vector<Boundary> read_boundaries(const TableReader& top, const std::vector<
                               : ""),
                allowed);
       }
-      const Hole* hole = nullptr;
-      for (const Hole& h : domain.holes) {
-        if ("wall:" + h.name == b.region) hole = &h;
-      }
-      const bool side = b.region == "left" || b.region == "right" || b.region == "bottom" ||
-                        b.region == "top";
       if (side && domain.shape != DomainShape::rectangle) {
         r.fail("at", "\"wall\" on the side " + quote(b.region) + " of a disc", allowed);
       }

@@ -258,9 +258,7 @@ struct BoreholeThermoelastic {
     return dT * stehfest_invert(
                     [&](double s) {
                       const double q = std::sqrt(s / a);
-                      return (std::cyl_bessel_k(0.0, q * r) * std::cyl_bessel_i(1.0, q * R) +
-                              std::cyl_bessel_i(0.0, q * r) * std::cyl_bessel_k(1.0, q * R)) /
-                             (s * outer(q));
+                      return annulus(q, r) / (s * annulus(q, rb));
                     },
                     t);
   }
@@ -274,7 +272,7 @@ struct BoreholeThermoelastic {
                       return (std::cyl_bessel_i(1.0, q * R) * inner +
                               std::cyl_bessel_k(1.0, q * R) *
                                   (r * std::cyl_bessel_i(1.0, q * r) - rb * std::cyl_bessel_i(1.0, q * rb))) /
-                             (q * s * outer(q));
+                             (q * s * annulus(q, rb));
                     },
                     t);
   }
@@ -287,9 +285,11 @@ struct BoreholeThermoelastic {
   }
 
  private:
-  [[nodiscard]] double outer(double q) const {
-    return std::cyl_bessel_k(0.0, q * rb) * std::cyl_bessel_i(1.0, q * R) +
-           std::cyl_bessel_i(0.0, q * rb) * std::cyl_bessel_k(1.0, q * R);
+  /// K0(q x) I1(q R) + I0(q x) K1(q R): the insulated annulus's radial solution (zero slope
+  /// at R); at x = rb it is D.
+  [[nodiscard]] double annulus(double q, double x) const {
+    return std::cyl_bessel_k(0.0, q * x) * std::cyl_bessel_i(1.0, q * R) +
+           std::cyl_bessel_i(0.0, q * x) * std::cyl_bessel_k(1.0, q * R);
   }
 };
 
